@@ -40,7 +40,7 @@ import numpy as np
 
 from actuator_design import turns as _turns_model
 from actuator_design.section import wall_nodes
-from hea.errors import InputError, ModelError
+from hea_core.errors import InputError, ModelError
 
 #: largest axial stretch of the wall inside the model's range (300 % strain; beyond it elastomers tear)
 LAMBDA_MAX = 4.0
@@ -72,8 +72,7 @@ def wall_moment(design, kappa, lam2=1.0, model=None, nodes=None):
         Quadrature nodes (default :func:`actuator_design.section.wall_nodes`).
     """
     model = design.model() if model is None else model
-    d, w, skin = nodes if nodes is not None else wall_nodes(design.r_out_m, design.r_in_m,
-                                                             design.fiber_diameter_m)
+    d, w, skin = nodes if nodes is not None else wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
     s = np.where(skin, _skin_factor(design, model), 1.0)
     k, l2 = np.broadcast_arrays(np.asarray(kappa, float), np.asarray(lam2, float))
     l1 = 1.0 + (k * l2)[..., None] * d
@@ -82,19 +81,22 @@ def wall_moment(design, kappa, lam2=1.0, model=None, nodes=None):
 
 
 def _skin_factor(design, model):
-    return float(_turns_model.skin_stiffening(design.length_m, design.fiber_turns, design.fiber_diameter_m,
-                                              model.mu0, design.winding_stiffening))
+    return float(
+        _turns_model.skin_stiffening(
+            design.length_m, design.fiber_turns, design.fiber_diameter_m, model.mu0, design.winding_stiffening
+        )
+    )
 
 
 @dataclass(frozen=True)
 class MomentTable:
     """Tabulated wall moments of one geometry and material: core and skin parts (N m)."""
 
-    e: np.ndarray            # (n_e,) largest axial strain 2 r_o kappa lambda_2
-    lam2: np.ndarray         # (n_l,)
-    core: np.ndarray         # (n_l, n_e)
-    skin: np.ndarray         # (n_l, n_e), to be multiplied by the skin factor
-    n_valid: np.ndarray      # (n_l,) int: usable columns per row (the model stops stiffening beyond)
+    e: np.ndarray  # (n_e,) largest axial strain 2 r_o kappa lambda_2
+    lam2: np.ndarray  # (n_l,)
+    core: np.ndarray  # (n_l, n_e)
+    skin: np.ndarray  # (n_l, n_e), to be multiplied by the skin factor
+    n_valid: np.ndarray  # (n_l,) int: usable columns per row (the model stops stiffening beyond)
     r_out_m: float
 
 
@@ -136,12 +138,12 @@ class Bending:
     pressure_Pa: np.ndarray
     kappa_1_per_m: np.ndarray
     angle_rad: np.ndarray
-    lam2: np.ndarray            # mean hoop stretch used
+    lam2: np.ndarray  # mean hoop stretch used
     hoop_strain_mid: np.ndarray  # mid-span hoop strain between turns
-    status: np.ndarray          # int codes, see STATUS_NAMES
-    pressure_moment_Nm: np.ndarray     # M_p = p Q lambda_2^3
+    status: np.ndarray  # int codes, see STATUS_NAMES
+    pressure_moment_Nm: np.ndarray  # M_p = p Q lambda_2^3
     wall_moment_straight_Nm: np.ndarray  # M_w at kappa = 0 (non-zero only with ballooning)
-    length_m: float                    # the design's length L (m)
+    length_m: float  # the design's length L (m)
 
     @property
     def blocked_force_straight_N(self) -> np.ndarray:
@@ -171,8 +173,11 @@ def _invert(table: MomentTable, target, lam2, s):
     r0, r1, r2 = j * n_e, (j + 1) * n_e, (j + 2) * n_e
 
     def M(i):
-        return (c0 * (core[r0 + i] + s * skin[r0 + i]) + c1 * (core[r1 + i] + s * skin[r1 + i])
-                + c2 * (core[r2 + i] + s * skin[r2 + i]))
+        return (
+            c0 * (core[r0 + i] + s * skin[r0 + i])
+            + c1 * (core[r1 + i] + s * skin[r1 + i])
+            + c2 * (core[r2 + i] + s * skin[r2 + i])
+        )
 
     m0, mtop = M(np.zeros_like(j)), M(top)
     lo = np.zeros_like(j)
@@ -206,19 +211,18 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None) -> Bending:
     n = np.asarray(design.fiber_turns if fiber_turns is None else fiber_turns)
     p, n = np.broadcast_arrays(p, n)
     table = moment_table(design, model)
-    g_mean, g_mid = _turns_model.hoop_compliance(design.length_m, design.r_out_m, design.r_in_m, n,
-                                                 design.fiber_diameter_m, model.mu0)
+    g_mean, g_mid = _turns_model.hoop_compliance(
+        design.length_m, design.r_out_m, design.r_in_m, n, design.fiber_diameter_m, model.mu0
+    )
     lam2 = 1.0 + g_mean * p
     mid = g_mid * p
-    s = _turns_model.skin_stiffening(design.length_m, n, design.fiber_diameter_m, model.mu0,
-                                     design.winding_stiffening)
-    target = p * design.Q_m3 * lam2 ** 3
+    s = _turns_model.skin_stiffening(design.length_m, n, design.fiber_diameter_m, model.mu0, design.winding_stiffening)
+    target = p * design.Q_m3 * lam2**3
     inside = lam2 <= table.lam2[-1]
     e, status, m0 = _invert(table, target, np.minimum(lam2, table.lam2[-1]), s)
     status = np.where(~inside | (mid > _turns_model.BALLOON_LIMIT), BALLOONING, status)
     kappa = e / (2.0 * design.r_out_m * lam2)
-    return Bending(p, kappa, kappa * design.length_m, lam2, mid, status.astype(int), target, m0,
-                   design.length_m)
+    return Bending(p, kappa, kappa * design.length_m, lam2, mid, status.astype(int), target, m0, design.length_m)
 
 
 def _raise_bad(design, sol: Bending):
@@ -227,11 +231,15 @@ def _raise_bad(design, sol: Bending):
         i = int(np.flatnonzero(bad.ravel())[0])
         code = int(sol.status.ravel()[i])
         p = float(sol.pressure_Pa.ravel()[i])
-        why = {OVERSTRETCH: f"axial stretch would exceed {LAMBDA_MAX} (or the material model stops stiffening)",
-               BALLOONING: f"the wall balloons between turns beyond the model (mid-span hoop strain "
-                           f"{float(sol.hoop_strain_mid.ravel()[i]):.2f} > {_turns_model.BALLOON_LIMIT})"}[code]
-        raise ModelError(f"{design.material}, {design.fiber_turns} turns at pressure {p:g} Pa: {why}; "
-                         f"{int(bad.sum())} of {bad.size} point(s) outside the model")
+        why = {
+            OVERSTRETCH: f"axial stretch would exceed {LAMBDA_MAX} (or the material model stops stiffening)",
+            BALLOONING: f"the wall balloons between turns beyond the model (mid-span hoop strain "
+            f"{float(sol.hoop_strain_mid.ravel()[i]):.2f} > {_turns_model.BALLOON_LIMIT})",
+        }[code]
+        raise ModelError(
+            f"{design.material}, {design.fiber_turns} turns at pressure {p:g} Pa: {why}; "
+            f"{int(bad.sum())} of {bad.size} point(s) outside the model"
+        )
 
 
 def bending_angle(design, pressure_Pa, model=None):
@@ -239,7 +247,7 @@ def bending_angle(design, pressure_Pa, model=None):
 
     Raises
     ------
-    hea.errors.ModelError
+    hea_core.errors.ModelError
         A pressure outside the model's range (overstretch or ballooning); the message names it.
     """
     sol = solve(design, pressure_Pa, model=model)
@@ -262,14 +270,15 @@ def reference_angle(design, pressure_Pa, model=None, n_r=8, n_phi=48):
 
     model = design.model() if model is None else model
     nodes = wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m, n_r, n_phi)
-    g_mean, _ = _turns_model.hoop_compliance(design.length_m, design.r_out_m, design.r_in_m,
-                                             design.fiber_turns, design.fiber_diameter_m, model.mu0)
+    g_mean, _ = _turns_model.hoop_compliance(
+        design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
+    )
     out = []
     for p in np.atleast_1d(np.asarray(pressure_Pa, float)):
         l2 = 1.0 + float(g_mean) * p
-        target = p * design.Q_m3 * l2 ** 3
+        target = p * design.Q_m3 * l2**3
 
-        def f(k):
+        def f(k, l2=l2, target=target):
             return float(wall_moment(design, k, l2, model, nodes)) - target
 
         kmax = (LAMBDA_MAX - 1.0) / (2.0 * design.r_out_m * l2)

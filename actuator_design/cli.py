@@ -12,13 +12,21 @@ def _design_options(p, with_turns=True):
     p.add_argument("--length-mm", type=float, default=170.0, help="active length (mm, default 170)")
     p.add_argument("--r-out-mm", type=float, default=8.0, help="outer radius (mm, default 8)")
     p.add_argument("--r-in-mm", type=float, default=5.0, help="inner radius (mm, default 5)")
-    p.add_argument("--fiber-diameter-mm", type=float, default=None,
-                   help="yarn diameter (mm; default 0.45, the stated Technora T-240 assumption)")
+    p.add_argument(
+        "--fiber-diameter-mm",
+        type=float,
+        default=None,
+        help="yarn diameter (mm; default 0.45, the stated Technora T-240 assumption)",
+    )
     p.add_argument("--cap", choices=("VHB4910", "NR"), default="VHB4910", help="tip cap (default VHB4910, 1.5 mm)")
-    p.add_argument("--no-winding-stiffening", action="store_true",
-                   help="loose turns: no Halpin-Tsai stiffening of the outer skin")
-    p.add_argument("--model-json", default=None,
-                   help='fitted material model file {"model": ..., "params": {...}} replacing the Shore-A default')
+    p.add_argument(
+        "--no-winding-stiffening", action="store_true", help="loose turns: no Halpin-Tsai stiffening of the outer skin"
+    )
+    p.add_argument(
+        "--model-json",
+        default=None,
+        help='fitted material model file {"model": ..., "params": {...}} replacing the Shore-A default',
+    )
 
 
 def _design_from_args(args):
@@ -29,17 +37,24 @@ def _design_from_args(args):
     model = None
     if args.model_json:
         from elastomers.hyperelastic import model_from_dict
-
-        from hea.jsonfile import read_json_object
+        from hea_core.jsonfile import read_json_object
 
         path = Path(args.model_json)
         d = read_json_object(path, "--model-json file")
         model = model_from_dict(d.get("material_model", d))
         model.source = d.get("source") or f"fitted model from {path}"
     fd = FIBER_DIAMETER_M if args.fiber_diameter_mm is None else args.fiber_diameter_mm * 1e-3
-    return Design(length_m=args.length_mm * 1e-3, r_out_m=args.r_out_mm * 1e-3, r_in_m=args.r_in_mm * 1e-3,
-                  fiber_turns=getattr(args, "turns", 240), material=args.material, fiber_diameter_m=fd,
-                  cap_material=args.cap, winding_stiffening=not args.no_winding_stiffening, material_model=model)
+    return Design(
+        length_m=args.length_mm * 1e-3,
+        r_out_m=args.r_out_mm * 1e-3,
+        r_in_m=args.r_in_mm * 1e-3,
+        fiber_turns=getattr(args, "turns", 240),
+        material=args.material,
+        fiber_diameter_m=fd,
+        cap_material=args.cap,
+        winding_stiffening=not args.no_winding_stiffening,
+        material_model=model,
+    )
 
 
 def _floats(text, name):
@@ -68,9 +83,15 @@ def register(subparsers) -> None:
     s.add_argument("--wall-mm", default="3", help="wall thicknesses (mm): list or range")
     s.add_argument("--length-mm", default="170", help="lengths (mm): list or range")
     s.add_argument("--no-winding-stiffening", action="store_true", help="loose turns (no skin stiffening)")
-    s.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local processes)")
-    s.add_argument("--executor", choices=("processes", "serial"), default="processes",
-                   help="local executor when no --scheduler is given")
+    s.add_argument(
+        "--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local processes)"
+    )
+    s.add_argument(
+        "--executor",
+        choices=("processes", "serial"),
+        default="processes",
+        help="local executor when no --scheduler is given",
+    )
     s.add_argument("--figure", default=None, help="also write the turns-effect figure (PNG) here")
     s.add_argument("--out", required=True, help="output table (.parquet or .csv)")
     s.add_argument("--json", action="store_true", help="print one JSON summary")
@@ -110,8 +131,8 @@ def cmd_evaluate(args) -> int:
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.kinematics import tip_from_angle
     from actuator_design.volume import compliance
-    from hea.errors import InputError, ModelError
-    from hea.output import info, print_json
+    from hea_core.errors import InputError, ModelError
+    from hea_core.output import info, print_json
 
     d = _design_from_args(args)
     model = d.model()
@@ -127,18 +148,30 @@ def cmd_evaluate(args) -> int:
             th = float(sol.angle_rad[i])
             x, y = tip_from_angle(th, d.length_m)
             l2 = float(sol.lam2[i])
-            dV = d.bore_area_m2 * l2 ** 2 * d.length_m * (1 + sol.kappa_1_per_m[i] * l2 * d.r_out_m) - d.bore_volume_m3
-            pt.update({"angle_deg": float(np.degrees(th)), "curvature_1_per_m": float(sol.kappa_1_per_m[i]),
-                       "tip_x_mm": x * 1e3, "tip_y_mm": y * 1e3,
-                       "blocked_force_N": float(sol.blocked_force_straight_N[i]), "volume_m3": float(dV),
-                       "hoop_stretch": l2})
+            dV = d.bore_area_m2 * l2**2 * d.length_m * (1 + sol.kappa_1_per_m[i] * l2 * d.r_out_m) - d.bore_volume_m3
+            pt.update(
+                {
+                    "angle_deg": float(np.degrees(th)),
+                    "curvature_1_per_m": float(sol.kappa_1_per_m[i]),
+                    "tip_x_mm": x * 1e3,
+                    "tip_y_mm": y * 1e3,
+                    "blocked_force_N": float(sol.blocked_force_straight_N[i]),
+                    "volume_m3": float(dV),
+                    "hoop_stretch": l2,
+                }
+            )
             if args.payload_g is not None:
                 from actuator_design.elastica import shape
 
                 try:
                     sh = shape(d, pi, args.payload_g * 1e-3, model=model)
-                    pt.update({"payload_tip_x_mm": sh.tip_x_m * 1e3, "payload_tip_y_mm": sh.tip_y_m * 1e3,
-                               "payload_angle_deg": float(np.degrees(sh.angle_rad))})
+                    pt.update(
+                        {
+                            "payload_tip_x_mm": sh.tip_x_m * 1e3,
+                            "payload_tip_y_mm": sh.tip_y_m * 1e3,
+                            "payload_angle_deg": float(np.degrees(sh.angle_rad)),
+                        }
+                    )
                 except ModelError as exc:
                     pt["payload_status"] = str(exc)
         else:
@@ -149,8 +182,13 @@ def cmd_evaluate(args) -> int:
         ca = compliance(d, args.operating_pressure_kPa * 1e3, model=model)
     except ModelError:
         ca = None
-    doc = {"design": d.to_dict(), "material_model": _model_dict(d, model), "points": points,
-           "operating_pressure_kPa": args.operating_pressure_kPa, "compliance_Pa_per_m3": ca}
+    doc = {
+        "design": d.to_dict(),
+        "material_model": _model_dict(d, model),
+        "points": points,
+        "operating_pressure_kPa": args.operating_pressure_kPa,
+        "compliance_Pa_per_m3": ca,
+    }
     if args.payload_g is not None:
         doc["payload_g"] = args.payload_g
     if args.json:
@@ -160,12 +198,15 @@ def cmd_evaluate(args) -> int:
         sys.stdout.write("pressure_kPa  angle_deg  tip_x_mm  tip_y_mm  blocked_force_N  volume_ml  status\n")
         for pt in points:
             if pt.get("angle_deg") is None:
-                sys.stdout.write(f"{pt['pressure_kPa']:12.4g}  {'-':>9}  {'-':>8}  {'-':>8}  {'-':>15}  {'-':>9}  "
-                                 f"{pt['status']}\n")
+                sys.stdout.write(
+                    f"{pt['pressure_kPa']:12.4g}  {'-':>9}  {'-':>8}  {'-':>8}  {'-':>15}  {'-':>9}  {pt['status']}\n"
+                )
             else:
-                sys.stdout.write(f"{pt['pressure_kPa']:12.4g}  {pt['angle_deg']:9.3f}  {pt['tip_x_mm']:8.2f}  "
-                                 f"{pt['tip_y_mm']:8.2f}  {pt['blocked_force_N']:15.4f}  {pt['volume_m3'] * 1e6:9.4f}  "
-                                 f"{pt['status']}\n")
+                sys.stdout.write(
+                    f"{pt['pressure_kPa']:12.4g}  {pt['angle_deg']:9.3f}  {pt['tip_x_mm']:8.2f}  "
+                    f"{pt['tip_y_mm']:8.2f}  {pt['blocked_force_N']:15.4f}  {pt['volume_m3'] * 1e6:9.4f}  "
+                    f"{pt['status']}\n"
+                )
         if ca is not None:
             sys.stdout.write(f"C_A at {args.operating_pressure_kPa:g} kPa: {ca:.4g} Pa/m^3 (paper 3.3e11)\n")
     return 0
@@ -182,7 +223,7 @@ def _read_table(path):
 
     import pandas as pd
 
-    from hea.errors import DataFormatError, InputError
+    from hea_core.errors import DataFormatError, InputError
 
     path = Path(path)
     if not path.exists():
@@ -192,7 +233,7 @@ def _read_table(path):
             return pd.read_parquet(path)
         if path.suffix.lower() == ".csv":
             return pd.read_csv(path)
-    except Exception as exc:  # noqa: BLE001 - any reader failure is a format problem of this file
+    except Exception as exc:
         raise DataFormatError(f"cannot read the sweep table: {exc}", file=path) from None
     raise InputError("expected a .parquet or .csv sweep table", file=path)
 
@@ -200,13 +241,13 @@ def _read_table(path):
 def _write_table(df, path):
     from pathlib import Path
 
-    from hea.errors import InputError
+    from hea_core.errors import InputError
 
     path = Path(path)
     ext = path.suffix.lower()
     if ext not in (".parquet", ".csv"):
         raise InputError("expected --out ending in .parquet or .csv", file=path)
-    from hea.atomic import write_table
+    from hea_core.atomic import write_table
 
     write_table(df, path)
 
@@ -217,7 +258,7 @@ def cmd_sweep(args) -> int:
     import numpy as np
 
     from actuator_design import sweep
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     materials = [m.strip() for m in args.materials.split(",") if m.strip()]
     from elastomers.library import get_material
@@ -226,11 +267,15 @@ def cmd_sweep(args) -> int:
         get_material(m)  # unknown names fail here, before any work
     turns = [int(round(t)) for t in _floats(args.turns, "turns")]
     p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
-    tasks = sweep.make_tasks(materials, turns, p,
-                             r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
-                             wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
-                             length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
-                             winding_stiffening=not args.no_winding_stiffening)
+    tasks = sweep.make_tasks(
+        materials,
+        turns,
+        p,
+        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
+        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
+        length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
+        winding_stiffening=not args.no_winding_stiffening,
+    )
     executor = args.scheduler or args.executor
     info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
     t0 = time.perf_counter()
@@ -238,8 +283,14 @@ def cmd_sweep(args) -> int:
     dt = time.perf_counter() - t0
     _write_table(df, args.out)
     counts = df["status"].value_counts().to_dict()
-    doc = {"out": str(args.out), "n_points": int(len(df)), "n_tasks": len(tasks), "elapsed_s": dt,
-           "executor": "dask" if args.scheduler else args.executor, "status_counts": counts}
+    doc = {
+        "out": str(args.out),
+        "n_points": int(len(df)),
+        "n_tasks": len(tasks),
+        "elapsed_s": dt,
+        "executor": "dask" if args.scheduler else args.executor,
+        "status_counts": counts,
+    }
     if args.figure:
         from actuator_design.report import turns_figure
 
@@ -260,37 +311,58 @@ def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
     from actuator_design.geometry import Design
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     df = _read_table(args.sweep)
     missing = [c for c in sweep.COLUMNS if c not in df.columns]
     if missing:
-        from hea.errors import DataFormatError
+        from hea_core.errors import DataFormatError
 
         raise DataFormatError(f"not a sweep table: missing column(s) {', '.join(missing)}", file=args.sweep)
     summary = sweep.summarise(df, args.operating_pressure_kPa * 1e3, args.payload_g * 1e-3)
     choice = sweep.choose(summary, args.rule)
-    d = Design(length_m=float(choice["length_m"]), r_out_m=float(choice["r_out_m"]), r_in_m=float(choice["r_in_m"]),
-               fiber_turns=int(choice["fiber_turns"]), material=str(choice["material"]),
-               winding_stiffening=bool(choice["winding_stiffening"]))
+    d = Design(
+        length_m=float(choice["length_m"]),
+        r_out_m=float(choice["r_out_m"]),
+        r_in_m=float(choice["r_in_m"]),
+        fiber_turns=int(choice["fiber_turns"]),
+        material=str(choice["material"]),
+        winding_stiffening=bool(choice["winding_stiffening"]),
+    )
     choice = {k: v for k, v in choice.items()}
-    choice.update({"sweep": str(args.sweep), "operating_pressure_Pa": args.operating_pressure_kPa * 1e3,
-                   "required_payload_kg": args.payload_g * 1e-3})
+    choice.update(
+        {
+            "sweep": str(args.sweep),
+            "operating_pressure_Pa": args.operating_pressure_kPa * 1e3,
+            "required_payload_kg": args.payload_g * 1e-3,
+        }
+    )
     info(f"chosen by {args.rule}: {d.material}, {d.fiber_turns} turns; writing {args.out}")
     if args.n_pressures < 3:
-        from hea.errors import ParameterError
+        from hea_core.errors import ParameterError
 
         raise ParameterError("n-pressures", args.n_pressures, ">= 3")
-    doc = write_design(args.out, d, operating_pressure_Pa=args.operating_pressure_kPa * 1e3, choice=choice,
-                       n_pressures=args.n_pressures)
-    out = {"out": str(args.out), "choice": choice, "compliance_Pa_per_m3": doc["compliance_Pa_per_m3"],
-           "payload_limit": doc["payload_limit"]}
+    doc = write_design(
+        args.out,
+        d,
+        operating_pressure_Pa=args.operating_pressure_kPa * 1e3,
+        choice=choice,
+        n_pressures=args.n_pressures,
+    )
+    out = {
+        "out": str(args.out),
+        "choice": choice,
+        "compliance_Pa_per_m3": doc["compliance_Pa_per_m3"],
+        "payload_limit": doc["payload_limit"],
+    }
     if args.json:
         print_json(out)
     else:
-        sys.stdout.write(f"{d.material} {d.fiber_turns} turns: angle {choice['angle_op_rad']:.4f} rad, force "
-                         f"{choice['force_op_N']:.4f} N at {args.operating_pressure_kPa:g} kPa; feasible "
-                         f"{choice['feasible']}, pareto {choice['pareto']} -> {args.out}\n")
+        sys.stdout.write(
+            f"{d.material} {d.fiber_turns} turns: angle {choice['angle_op_rad']:.4f} rad, force "
+            f"{choice['force_op_N']:.4f} N at {args.operating_pressure_kPa:g} kPa; feasible "
+            f"{choice['feasible']}, pareto {choice['pareto']} -> {args.out}\n"
+        )
     return 0
 
 
@@ -298,14 +370,16 @@ def cmd_mesh(args) -> int:
     from pathlib import Path
 
     from actuator_design import meshes
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     ext = Path(args.out).suffix.lower().lstrip(".")
     if ext not in meshes.EXPORT_TYPES:
-        from hea.errors import InputError
+        from hea_core.errors import InputError
 
-        raise InputError(f"unknown mesh format {Path(args.out).suffix!r}; expected one of "
-                         f".{', .'.join(meshes.EXPORT_TYPES)}", file=args.out)
+        raise InputError(
+            f"unknown mesh format {Path(args.out).suffix!r}; expected one of .{', .'.join(meshes.EXPORT_TYPES)}",
+            file=args.out,
+        )
     if args.design:
         from actuator_design.designfile import load_design
 
@@ -329,8 +403,11 @@ def cmd_mesh(args) -> int:
     if args.mould:
         for name, m in meshes.mould_meshes(d).items():
             written += meshes.export({name: m}, out.with_name(f"{out.stem}_{name}{out.suffix}"))
-    doc = {"written": [str(w) for w in written], "checks": checks,
-           "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0)}
+    doc = {
+        "written": [str(w) for w in written],
+        "checks": checks,
+        "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0),
+    }
     if args.json:
         print_json(doc)
     else:
@@ -340,7 +417,7 @@ def cmd_mesh(args) -> int:
 
 def cmd_report(args) -> int:
     from actuator_design.report import write_report
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     path = write_report(args.out)
     if args.json:

@@ -1,16 +1,7 @@
-"""``design.json`` (schema ``hea-design/1``): a design and its model tables, read by ``control/`` and ``vision/``.
+"""``design.json`` (schema ``hea-design/1``): a design and its model tables, read by the drive and the camera.
 
-Layout (all SI; see CONTRIBUTING.md, "design.json")::
-
-    {"schema": "hea-design/1",
-     "design": {...Design.to_dict()...},
-     "material_model": {"model", "params", "source"},
-     "mass_kg", "bore_volume_m3",
-     "tables": {"pressure_Pa" (0 first, increasing), "angle_rad", "curvature_1_per_m", "blocked_force_N",
-                "volume_m3" (added over V0, increasing), "tip_x_m", "tip_y_m", "hoop_stretch"},
-     "payload_tables": {"0": {...}, "0.01": {"pressure_Pa", "tip_x_m", "tip_y_m", "angle_rad"}},  # kg; self-weight in all
-     "operating_pressure_Pa", "compliance_Pa_per_m3" (secant p/dV there), "compliance_tangent_Pa_per_m3",
-     "payload_limit": {...}, "choice": {"rule", ...}, "tip_frame", "generator", "notes"}
+The schema (layout, checks) is :mod:`hea_core.designschema`; this module computes the document of a
+``Design`` (:func:`design_document`) and reads one back (:func:`load_design`).
 
 Tip tables are the strain-limiting layer's arc of length L (kinematics frame: origin at the layer's base,
 x along the straight tube, y toward the bending side); the payload tables come from the elastica with
@@ -25,26 +16,35 @@ from pathlib import Path
 
 import numpy as np
 
-from hea.errors import InputError, ModelError, Problem, ValidationError
+from actuator_design import __name__ as pkg
+from actuator_design.bending import OK, STATUS_NAMES, solve
+from actuator_design.elastica import payload_limit, shapes
+from actuator_design.geometry import design_from_dict
+from actuator_design.kinematics import tip_from_angle
+from actuator_design.volume import compliance
+from elastomers.hyperelastic import model_from_dict
+from hea_core import paper
+from hea_core.designschema import SCHEMA, check_design_document
+from hea_core.errors import InputError, ModelError
+from hea_core.jsonfile import read_json_object
 
-SCHEMA = "hea-design/1"
-TABLE_KEYS = ("pressure_Pa", "angle_rad", "curvature_1_per_m", "blocked_force_N", "volume_m3", "tip_x_m", "tip_y_m")
-DESIGN_KEYS = ("material", "length_m", "r_out_m", "r_in_m", "fiber_turns", "fiber_diameter_m", "winding_angle_deg",
-               "cap")
 
-
-def design_document(design, *, p_max_Pa=600e3, n_pressures=61, payloads_kg=(0.0, 0.01), operating_pressure_Pa=2e5,
-                    choice=None, gravity=(0.0, -1.0), model=None) -> dict:
+def design_document(
+    design,
+    *,
+    p_max_Pa=paper.SUPPLY_MAX_PA,
+    n_pressures=61,
+    payloads_kg=(0.0, 0.01),
+    operating_pressure_Pa=2e5,
+    choice=None,
+    gravity=(0.0, -1.0),
+    model=None,
+) -> dict:
     """Compute the ``design.json`` document of ``design`` (see the module docstring).
 
     Payload tables are aligned with ``tables.pressure_Pa`` (same pressures; they repeat them as their own
     ``pressure_Pa``); if the elastica finds no equilibrium at some pressure every table stops below it.
     """
-    from actuator_design import __name__ as pkg
-    from actuator_design.bending import OK, STATUS_NAMES, solve
-    from actuator_design.elastica import payload_limit, shapes
-    from actuator_design.kinematics import tip_from_angle
-    from actuator_design.volume import compliance
 
     model = design.model() if model is None else model
     p = np.linspace(0.0, float(p_max_Pa), int(n_pressures))
@@ -57,19 +57,31 @@ def design_document(design, *, p_max_Pa=600e3, n_pressures=61, payloads_kg=(0.0,
         p = p[:first_bad]
         sol = solve(design, p, model=model)
     if p.size < 3:
-        raise ModelError(f"{design.material} with {design.fiber_turns} turns leaves the model below "
-                         f"{p[-1] if p.size else 0:g} Pa: no usable table")
+        raise ModelError(
+            f"{design.material} with {design.fiber_turns} turns leaves the model below "
+            f"{p[-1] if p.size else 0:g} Pa: no usable table"
+        )
     l2 = sol.lam2
-    dV = design.bore_area_m2 * l2 ** 2 * design.length_m * (1 + sol.kappa_1_per_m * l2 * design.r_out_m) \
+    dV = (
+        design.bore_area_m2 * l2**2 * design.length_m * (1 + sol.kappa_1_per_m * l2 * design.r_out_m)
         - design.bore_volume_m3
+    )
     x, y = tip_from_angle(sol.angle_rad, design.length_m)
     p_op = float(operating_pressure_Pa)
     if not (0 < p_op <= p[-1]):
-        raise InputError(f"operating pressure {p_op:g} Pa outside the design's range 0..{p[-1]:g} Pa",
-                         column="operating_pressure")
-    tables = {"pressure_Pa": p, "angle_rad": sol.angle_rad, "curvature_1_per_m": sol.kappa_1_per_m,
-              "blocked_force_N": sol.blocked_force_straight_N, "volume_m3": dV, "tip_x_m": x, "tip_y_m": y,
-              "hoop_stretch": l2}
+        raise InputError(
+            f"operating pressure {p_op:g} Pa outside the design's range 0..{p[-1]:g} Pa", column="operating_pressure"
+        )
+    tables = {
+        "pressure_Pa": p,
+        "angle_rad": sol.angle_rad,
+        "curvature_1_per_m": sol.kappa_1_per_m,
+        "blocked_force_N": sol.blocked_force_straight_N,
+        "volume_m3": dV,
+        "tip_x_m": x,
+        "tip_y_m": y,
+        "hoop_stretch": l2,
+    }
     payload_tables = {}
     for m in payloads_kg:
         got, ok = shapes(design, p, m, gravity, True, model)
@@ -83,13 +95,17 @@ def design_document(design, *, p_max_Pa=600e3, n_pressures=61, payloads_kg=(0.0,
             tables = {key: v[:k] for key, v in tables.items()}
             payload_tables = {key: {kk: vv[:k] for kk, vv in v.items()} for key, v in payload_tables.items()}
             got = got[:k]
-        payload_tables[f"{m:g}"] = {"pressure_Pa": p, "tip_x_m": np.array([sh.tip_x_m for sh in got]),
-                                    "tip_y_m": np.array([sh.tip_y_m for sh in got]),
-                                    "angle_rad": np.array([sh.angle_rad for sh in got])}
+        payload_tables[f"{m:g}"] = {
+            "pressure_Pa": p,
+            "tip_x_m": np.array([sh.tip_x_m for sh in got]),
+            "tip_y_m": np.array([sh.tip_y_m for sh in got]),
+            "angle_rad": np.array([sh.angle_rad for sh in got]),
+        }
     if p_op > p[-1]:
         raise ModelError(f"operating pressure {p_op:g} Pa is beyond the tables ({limit})")
-    mdict = model.to_dict() if hasattr(model, "to_dict") else {"model": getattr(model, "name", "?"),
-                                                                "params": model.params}
+    mdict = (
+        model.to_dict() if hasattr(model, "to_dict") else {"model": getattr(model, "name", "?"), "params": model.params}
+    )
     mdict.setdefault("source", getattr(model, "source", None) or design.model_source())
     doc = {
         "schema": SCHEMA,
@@ -108,21 +124,21 @@ def design_document(design, *, p_max_Pa=600e3, n_pressures=61, payloads_kg=(0.0,
         "gravity": list(gravity),
         "choice": choice or {"rule": "given", "rule_text": "design given directly, not chosen from a sweep"},
         "tip_frame": "layer arc of length L: origin at the strain-limiting layer's base, x along the straight "
-                     "tube, y toward the bending side; the tube axis runs r_out_m beside it (-y at the base)",
+        "tube, y toward the bending side; the tube axis runs r_out_m beside it (-y at the base)",
         "generator": f"{pkg} (hea-toolkit) model output, not a measurement",
         "notes": "quasi-static model: free bending by moment balance (Polygerinos et al. 2015 adapted), "
-                 "ballooning between turns (ring-stiffened shell), Halpin-Tsai skin stiffening when "
-                 "winding_stiffening is true; payload tables from the planar elastica with self-weight",
+        "ballooning between turns (ring-stiffened shell), Halpin-Tsai skin stiffening when "
+        "winding_stiffening is true; payload tables from the planar elastica with self-weight",
     }
     return doc
 
 
 def write_design(path, design, **kw) -> dict:
     """Compute and write ``design.json`` atomically (temp file + rename); returns the document."""
-    from hea.output import dumps
+    from hea_core.output import dumps
 
     doc = design_document(design, **kw)
-    from hea.atomic import write_text
+    from hea_core.atomic import write_text
 
     write_text(Path(path), dumps(doc) + "\n")
     return doc
@@ -173,67 +189,17 @@ class DesignFile:
 
 
 def load_design(path) -> DesignFile:
-    """Read and validate ``design.json``; every problem is reported at once (ValidationError)."""
-    from actuator_design.geometry import design_from_dict
-
-    from hea.jsonfile import read_json_object
-
+    """Read and validate ``design.json`` (:func:`hea_core.designschema.check_design_document`, complete);
+    every problem is reported at once (ValidationError)."""
     path = Path(path)
     doc = read_json_object(path, "design file")
-    problems = []
-
-    def need(obj, key, where):
-        if not isinstance(obj, dict) or key not in obj:
-            problems.append(Problem(f"missing {where}{key}", file=str(path), column=f"{where}{key}"))
-            return False
-        return True
-
-    if doc.get("schema") != SCHEMA:
-        problems.append(Problem(f"schema {doc.get('schema')!r}, expected {SCHEMA!r}", file=str(path), column="schema"))
-    for k in ("design", "material_model", "mass_kg", "bore_volume_m3", "tables", "operating_pressure_Pa",
-              "compliance_Pa_per_m3"):
-        need(doc, k, "")
-    for k in ("design", "material_model", "tables"):
-        if k in doc and not isinstance(doc[k], dict):
-            problems.append(Problem(f"{k} must be a JSON object, got a {type(doc[k]).__name__}", file=str(path),
-                                    column=k))
-    tables = {}
-    if isinstance(doc.get("design"), dict):
-        for k in DESIGN_KEYS:
-            need(doc["design"], k, "design.")
-    if isinstance(doc.get("tables"), dict):
-        n = None
-        for k in TABLE_KEYS:
-            if not need(doc["tables"], k, "tables."):
-                continue
-            try:
-                arr = np.asarray(doc["tables"][k], dtype=float)
-            except (TypeError, ValueError):
-                problems.append(Problem("not a list of numbers", file=str(path), column=f"tables.{k}"))
-                continue
-            if arr.ndim != 1 or not np.all(np.isfinite(arr)):
-                problems.append(Problem("must be a list of finite numbers", file=str(path), column=f"tables.{k}"))
-                continue
-            if n is not None and arr.size != n:
-                problems.append(Problem(f"has {arr.size} values, tables.pressure_Pa has {n}", file=str(path),
-                                        column=f"tables.{k}"))
-            n = arr.size if n is None else n
-            tables[k] = arr
-        for k in ("pressure_Pa", "volume_m3"):
-            a = tables.get(k)
-            if a is not None and (a.size < 2 or a[0] != 0 or np.any(np.diff(a) <= 0)):
-                problems.append(Problem("must start at 0 and increase strictly", file=str(path), column=f"tables.{k}"))
-    if problems:
-        raise ValidationError(problems, file=path)
-    for k, v in doc["tables"].items():
-        if k not in tables:
-            tables[k] = np.asarray(v, dtype=float)
+    checked = check_design_document(doc, file=path, complete=True)
+    tables = checked.tables
     model = None
     try:
-        from elastomers.hyperelastic import model_from_dict
-
-        model = model_from_dict({k: v for k, v in doc["material_model"].items() if k in ("model", "params",
-                                                                                           "convention")})
+        model = model_from_dict(
+            {k: v for k, v in doc["material_model"].items() if k in ("model", "params", "convention")}
+        )
         if doc["material_model"].get("source"):
             model.source = doc["material_model"]["source"]
     except InputError as exc:
@@ -242,6 +208,5 @@ def load_design(path) -> DesignFile:
         design = design_from_dict(doc["design"], material_model=model)
     except InputError as exc:
         raise InputError(f"design: {exc}", file=path, column="design") from None
-    payload = {k: {kk: np.asarray(vv, dtype=float) for kk, vv in v.items()}
-               for k, v in (doc.get("payload_tables") or {}).items()}
+    payload = {f"{m:g}": tab for m, tab in checked.payload_tables.items()}
     return DesignFile(path, doc, design, tables, payload)

@@ -26,7 +26,8 @@ Payload limits (:func:`payload_limit`), two criteria, both reported:
    deflection ``1 / sqrt((1 - B/B_x)(1 - C/B_x))`` (Trahair 1993, *Flexural-Torsional Buckling of
    Structures*, ch. 6, cited from memory for its form; it raises the load by 24 % here). Lateral
    stiffness ``B = 4 mu0 I_c`` (the hoop turns make the wall planar: 4 mu), torsion
-   ``C = mu0 pi/2 (r_o^4 - r_i^4)``, in-plane ``B_x = 4 mu0 I_layer``. It is a straight-beam result applied to the unpressurised tube.
+   ``C = mu0 pi/2 (r_o^4 - r_i^4)``, in-plane ``B_x = 4 mu0 I_layer``. It is a straight-beam result applied
+   to the unpressurised tube.
 2. Lift: the largest tip mass for which the tip at the given pressure is still at or above the base
    height (y >= 0 for gravity -y), from the elastica.
 """
@@ -41,9 +42,10 @@ import numpy as np
 from actuator_design import turns as _turns_model
 from actuator_design.bending import LAMBDA_MAX, wall_moment
 from actuator_design.section import wall_nodes
-from hea.errors import InputError, ModelError
+from hea_core import paper
+from hea_core.errors import InputError, ModelError
 
-G_ACCEL = 9.80665
+G_ACCEL = paper.G_STANDARD
 N_STEPS = 100
 LAMBDA_MIN = 0.5
 
@@ -87,7 +89,7 @@ class _RowTables:
         first_flat = np.where(rising.all(axis=1), n_k, np.argmin(rising, axis=1))
         self.top = M[np.arange(n_p), np.maximum(first_flat - 1, 0)]
         self.lo = M[:, :1]
-        span = (mono - self.lo)
+        span = mono - self.lo
         self.width = float(span.max()) * 1.01 + 1e-30
         eps = self.width * 1e-15 * np.arange(n_k)
         self.flat = (span + eps + np.arange(n_p)[:, None] * self.width).ravel()
@@ -108,15 +110,20 @@ class _RowTables:
 
 def _tables(design, model, p):
     """Row tables kappa(M) of the wall at each pressure (hoop stretch from ballooning) and M_p (column)."""
-    g_mean, _ = _turns_model.hoop_compliance(design.length_m, design.r_out_m, design.r_in_m,
-                                             design.fiber_turns, design.fiber_diameter_m, model.mu0)
+    g_mean, _ = _turns_model.hoop_compliance(
+        design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
+    )
     l2 = (1.0 + float(g_mean) * p)[:, None]
     # strain grid e = 2 r_o kappa lambda_2, quadratic spacing on both sides of 0 (small loads, small angles)
-    e = np.concatenate([(LAMBDA_MIN - 1.0) * np.linspace(1.0, 0.0, 200, endpoint=False) ** 2,
-                        (LAMBDA_MAX - 1.0) * np.linspace(0.0, 1.0, 500) ** 2])
+    e = np.concatenate(
+        [
+            (LAMBDA_MIN - 1.0) * np.linspace(1.0, 0.0, 200, endpoint=False) ** 2,
+            (LAMBDA_MAX - 1.0) * np.linspace(0.0, 1.0, 500) ** 2,
+        ]
+    )
     K = e[None, :] / (2.0 * design.r_out_m * l2)
     M = wall_moment(design, K, l2, model, wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m))
-    Mp = p[:, None] * design.Q_m3 * l2 ** 3
+    Mp = p[:, None] * design.Q_m3 * l2**3
     return _RowTables(K, M), Mp
 
 
@@ -156,8 +163,9 @@ def _integrate(tab, Mp, m0, m_tip, rho_l, g, L, keep=False):
 def _gravity(gravity):
     g = np.asarray(gravity, float)
     if g.shape != (2,) or not np.all(np.isfinite(g)) or np.hypot(*g) == 0:
-        raise InputError(f"gravity must be a non-zero 2-vector (x, y) in the base frame, got {gravity!r}",
-                         column="gravity")
+        raise InputError(
+            f"gravity must be a non-zero 2-vector (x, y) in the base frame, got {gravity!r}", column="gravity"
+        )
     return g / np.hypot(*g) * G_ACCEL
 
 
@@ -168,7 +176,7 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     rho_l = design.linear_weight_density_kg_per_m if self_weight else 0.0
     m_tip = (payload + (design.cap_mass_kg if self_weight else 0.0))[:, None]
     tab, Mp = _tables(design, model, p)
-    ok = (Mp[:, 0] <= tab.top)
+    ok = Mp[:, 0] <= tab.top
     span = (m_tip[:, 0] + rho_l * L) * G_ACCEL * L * 1.0001 + 1e-12
     cand = span[:, None] * np.linspace(-1.0, 1.0, 41)[None, :]
     mL = _integrate(tab, Mp, cand, m_tip, rho_l, g, L)[3]
@@ -177,8 +185,9 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     # several equilibria: take the bracket nearest the moment of the loads on the free (unloaded) arc
     fx, fy, _, _ = _integrate(tab, Mp, np.zeros((n, 1)), 0.0, 0.0, g, L, keep=True)
     sgrid = np.linspace(0.0, L, N_STEPS + 1)
-    est = (m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0])
-           + rho_l * np.trapezoid(fx[:, 0] * g[1] - fy[:, 0] * g[0], sgrid, axis=-1))
+    est = m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0]) + rho_l * np.trapezoid(
+        fx[:, 0] * g[1] - fy[:, 0] * g[0], sgrid, axis=-1
+    )
     mids = 0.5 * (cand[:, :-1] + cand[:, 1:])
     b = np.argmin(np.where(sc, np.abs(mids - est[:, None]), np.inf), axis=1)
     r = np.arange(n)
@@ -217,8 +226,9 @@ def shapes(design, pressures_Pa, payload_kg=0.0, gravity=(0.0, -1.0), self_weigh
     pay = np.full(p.shape, float(payload_kg))
     _check(p, pay)
     s, x, y, phi, kap, ok = _solve_rows(design, model, p, pay, _gravity(gravity), self_weight)
-    out = [Shape(s, x[j], y[j], phi[j], kap[j], float(p[j]), float(payload_kg)) if ok[j] else None
-           for j in range(p.size)]
+    out = [
+        Shape(s, x[j], y[j], phi[j], kap[j], float(p[j]), float(payload_kg)) if ok[j] else None for j in range(p.size)
+    ]
     return out, ok
 
 
@@ -234,14 +244,15 @@ def shape(design, pressure_Pa, payload_kg=0.0, gravity=(0.0, -1.0), self_weight=
 
     Raises
     ------
-    hea.errors.ModelError
+    hea_core.errors.ModelError
         No planar equilibrium inside the model's stretch range.
     """
     p = float(pressure_Pa)
     out, ok = shapes(design, [p], payload_kg, gravity, self_weight, model)
     if not ok[0]:
-        raise ModelError(f"no planar equilibrium inside the model's stretch range at {p:g} Pa with "
-                         f"{payload_kg * 1e3:g} g at the tip")
+        raise ModelError(
+            f"no planar equilibrium inside the model's stretch range at {p:g} Pa with {payload_kg * 1e3:g} g at the tip"
+        )
     return out[0]
 
 
@@ -254,13 +265,13 @@ def buckling_payload_kg(design, model=None, self_weight=True, fiber_turns=None):
     model = design.model() if model is None else model
     mu = model.mu0
     ro, ri, L = design.r_out_m, design.r_in_m, design.length_m
-    Ic = math.pi / 4.0 * (ro ** 4 - ri ** 4)
+    Ic = math.pi / 4.0 * (ro**4 - ri**4)
     B = 4.0 * mu * Ic
-    C = mu * math.pi / 2.0 * (ro ** 4 - ri ** 4)
+    C = mu * math.pi / 2.0 * (ro**4 - ri**4)
     Bx = 4.0 * mu * design.I_layer_m4
     corr = 1.0 / math.sqrt((1.0 - B / Bx) * (1.0 - C / Bx))
-    P_cr = 4.013 * math.sqrt(B * C) / L ** 2 * corr
-    qL_cr = 12.85 * math.sqrt(B * C) / L ** 2 * corr
+    P_cr = 4.013 * math.sqrt(B * C) / L**2 * corr
+    qL_cr = 12.85 * math.sqrt(B * C) / L**2 * corr
     n = np.asarray(design.fiber_turns if fiber_turns is None else fiber_turns, dtype=float)
     turn_len = 2.0 * math.pi * (ro + design.fiber_diameter_m / 2.0)
     extra_fiber = design.fiber_linear_density_kg_per_m * (n - design.fiber_turns) * turn_len
@@ -302,6 +313,10 @@ def payload_limit(design, pressure_Pa, gravity=(0.0, -1.0), model=None) -> dict:
     """Both payload limits (kg) and which binds: ``{"buckling_kg", "lift_kg", "limit_kg", "binding"}``."""
     b = buckling_payload_kg(design, model)
     lift = lift_payload_kg(design, pressure_Pa, gravity, model)
-    return {"buckling_kg": b, "lift_kg": lift, "limit_kg": min(b, lift),
-            "binding": "lateral-torsional buckling" if b <= lift else "lift against gravity",
-            "pressure_Pa": float(pressure_Pa)}
+    return {
+        "buckling_kg": b,
+        "lift_kg": lift,
+        "limit_kg": min(b, lift),
+        "binding": "lateral-torsional buckling" if b <= lift else "lift against gravity",
+        "pressure_Pa": float(pressure_Pa),
+    }

@@ -28,7 +28,7 @@ import numpy as np
 from actuator_design import turns as _turns_model
 from actuator_design.bending import wall_moment
 from actuator_design.kinematics import tip_from_angle
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 
 def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None):
@@ -45,10 +45,11 @@ def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None):
     if np.any(~np.isfinite(th)) or np.any(th < 0) or np.any(th >= np.pi):
         raise InputError("angle must be finite, 0 <= angle < pi rad", column="angle_rad")
     p, th = np.broadcast_arrays(p, th)
-    g_mean, _ = _turns_model.hoop_compliance(design.length_m, design.r_out_m, design.r_in_m,
-                                             design.fiber_turns, design.fiber_diameter_m, model.mu0)
+    g_mean, _ = _turns_model.hoop_compliance(
+        design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
+    )
     lam2 = 1.0 + float(g_mean) * p
-    Mp = p * design.Q_m3 * lam2 ** 3
+    Mp = p * design.Q_m3 * lam2**3
     Mw = wall_moment(design, th / design.length_m, lam2, model)
     x, _ = tip_from_angle(th.ravel(), design.length_m)
     F = np.maximum(Mp - Mw, 0.0) / np.reshape(x, th.shape)

@@ -27,7 +27,10 @@ import numbers
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
-from hea.errors import InputError, ParameterError
+from elastomers.hardness import default_model
+from elastomers.library import get_material
+from hea_core import paper
+from hea_core.errors import InputError, ParameterError
 
 #: assumed Technora T-240 yarn diameter (m); derivation in the module docstring
 FIBER_DIAMETER_M = 4.5e-4
@@ -73,10 +76,10 @@ class Design:
         method stated in :meth:`model_source`).
     """
 
-    length_m: float = 0.17
-    r_out_m: float = 0.008
-    r_in_m: float = 0.005
-    fiber_turns: int = 240
+    length_m: float = paper.LENGTH_M
+    r_out_m: float = paper.R_OUT_M
+    r_in_m: float = paper.R_IN_M
+    fiber_turns: int = paper.CHOSEN_TURNS
     material: str = "PDMS"
     fiber_diameter_m: float = FIBER_DIAMETER_M
     cap_material: str = "VHB4910"
@@ -94,8 +97,9 @@ class Design:
         if self.r_in_m >= self.r_out_m:
             raise ParameterError("r_in_m", self.r_in_m, f"< r_out_m = {self.r_out_m} m")
         if self.fiber_diameter_m >= self.r_out_m - self.r_in_m:
-            raise ParameterError("fiber_diameter_m", self.fiber_diameter_m,
-                                 f"< wall thickness {self.r_out_m - self.r_in_m} m")
+            raise ParameterError(
+                "fiber_diameter_m", self.fiber_diameter_m, f"< wall thickness {self.r_out_m - self.r_in_m} m"
+            )
         n = self.fiber_turns
         if isinstance(n, bool) or not isinstance(n, numbers.Real) or not float(n).is_integer() or n < 0:
             raise ParameterError("fiber_turns", n, "an integer >= 0")
@@ -104,8 +108,12 @@ class Design:
             raise ParameterError("cap_material", self.cap_material, f"one of {', '.join(CAPS)}")
         if self.cap_length_m is None:
             object.__setattr__(self, "cap_length_m", CAPS[self.cap_material])
-        elif (isinstance(self.cap_length_m, bool) or not isinstance(self.cap_length_m, numbers.Real)
-              or not math.isfinite(self.cap_length_m) or self.cap_length_m < 0):
+        elif (
+            isinstance(self.cap_length_m, bool)
+            or not isinstance(self.cap_length_m, numbers.Real)
+            or not math.isfinite(self.cap_length_m)
+            or self.cap_length_m < 0
+        ):
             raise ParameterError("cap_length_m", self.cap_length_m, ">= 0 m")
         if not isinstance(self.material, str) or not self.material.strip():
             raise ParameterError("material", self.material, "a material name")
@@ -132,11 +140,11 @@ class Design:
 
     @property
     def bore_area_m2(self) -> float:
-        return math.pi * self.r_in_m ** 2
+        return math.pi * self.r_in_m**2
 
     @property
     def wall_area_m2(self) -> float:
-        return math.pi * (self.r_out_m ** 2 - self.r_in_m ** 2)
+        return math.pi * (self.r_out_m**2 - self.r_in_m**2)
 
     @property
     def Q_m3(self) -> float:
@@ -147,7 +155,7 @@ class Design:
     def I_layer_m4(self) -> float:
         """Second moment of the wall about the layer (m^4)."""
         ro, ri = self.r_out_m, self.r_in_m
-        return math.pi / 4.0 * (ro ** 4 - ri ** 4) + self.wall_area_m2 * ro ** 2
+        return math.pi / 4.0 * (ro**4 - ri**4) + self.wall_area_m2 * ro**2
 
     @property
     def bore_volume_m3(self) -> float:
@@ -173,13 +181,14 @@ class Design:
     # --- masses (kg) ------------------------------------------------------------------------------
     @property
     def fiber_linear_density_kg_per_m(self) -> float:
-        return FIBER_DENSITY_KG_PER_M3 * FIBER_PACKING * math.pi * self.fiber_diameter_m ** 2 / 4.0
+        return FIBER_DENSITY_KG_PER_M3 * FIBER_PACKING * math.pi * self.fiber_diameter_m**2 / 4.0
 
     @property
     def elastomer_mass_kg(self) -> float:
         """Wall plus a solid cap of the tube's outer section (cap density taken as the wall's)."""
-        return self.density_kg_per_m3 * (self.wall_area_m2 * self.length_m +
-                                          math.pi * self.r_out_m ** 2 * self.cap_length_m)
+        return self.density_kg_per_m3 * (
+            self.wall_area_m2 * self.length_m + math.pi * self.r_out_m**2 * self.cap_length_m
+        )
 
     @property
     def fiber_mass_kg(self) -> float:
@@ -198,12 +207,15 @@ class Design:
     @property
     def linear_weight_density_kg_per_m(self) -> float:
         """Mass per length of the water-filled tube (wall + water + fiber, no cap) (kg/m)."""
-        return (self.density_kg_per_m3 * self.wall_area_m2 + WATER_DENSITY_KG_PER_M3 * self.bore_area_m2
-                + self.fiber_mass_kg / self.length_m)
+        return (
+            self.density_kg_per_m3 * self.wall_area_m2
+            + WATER_DENSITY_KG_PER_M3 * self.bore_area_m2
+            + self.fiber_mass_kg / self.length_m
+        )
 
     @property
     def cap_mass_kg(self) -> float:
-        return self.density_kg_per_m3 * math.pi * self.r_out_m ** 2 * self.cap_length_m
+        return self.density_kg_per_m3 * math.pi * self.r_out_m**2 * self.cap_length_m
 
     # --- serialisation ----------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -218,7 +230,7 @@ class Design:
         d["strain_limiting_layer"] = "one Technora T-240 yarn along the outer wall (inextensible)"
         return d
 
-    def replace(self, **changes) -> "Design":
+    def replace(self, **changes) -> Design:
         import dataclasses
 
         return dataclasses.replace(self, **changes)
@@ -229,8 +241,6 @@ def _default_model(material: str):
     """Shore-A neo-Hookean of a library material, memoised (the library is read-only data)."""
     import warnings
 
-    from elastomers.hardness import default_model
-
     with warnings.catch_warnings():
         # the out-of-range note is carried in model.source and reported by Design.model_source()
         warnings.simplefilter("ignore")
@@ -240,24 +250,33 @@ def _default_model(material: str):
 @lru_cache(maxsize=64)
 def _density(material: str) -> float:
     try:
-        from elastomers.library import get_material
-    except ImportError:  # pragma: no cover - the library ships with the project
-        return PDMS_DENSITY_FALLBACK
-    try:
         return float(get_material(material).density_kg_per_m3)
     except InputError:
         import warnings
 
-        from hea.errors import HEAWarning
+        from hea_core.errors import HEAWarning
 
-        warnings.warn(f"material {material!r} is not in elastomers.library: density {PDMS_DENSITY_FALLBACK:g} "
-                      "kg/m^3 (PDMS, Sylgard 184 data sheet) assumed for its weight", HEAWarning, stacklevel=3)
+        warnings.warn(
+            f"material {material!r} is not in elastomers.library: density {PDMS_DENSITY_FALLBACK:g} "
+            "kg/m^3 (PDMS, Sylgard 184 data sheet) assumed for its weight",
+            HEAWarning,
+            stacklevel=3,
+        )
         return PDMS_DENSITY_FALLBACK
 
 
 def design_from_dict(d: dict, material_model=None) -> Design:
     """Build a :class:`Design` from :meth:`Design.to_dict` output (derived keys are ignored)."""
-    keys = ("length_m", "r_out_m", "r_in_m", "fiber_turns", "material", "fiber_diameter_m",
-            "cap_material", "cap_length_m", "winding_stiffening")
+    keys = (
+        "length_m",
+        "r_out_m",
+        "r_in_m",
+        "fiber_turns",
+        "material",
+        "fiber_diameter_m",
+        "cap_material",
+        "cap_length_m",
+        "winding_stiffening",
+    )
     kw = {k: d[k] for k in keys if k in d}
     return Design(**kw, material_model=material_model)

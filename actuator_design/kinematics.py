@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 
 class UnreachableTip(InputError):
@@ -35,8 +35,11 @@ class UnreachableTip(InputError):
     def __init__(self, indices, length, rel_tol):
         self.indices = [int(i) for i in indices]
         shown = ", ".join(str(i) for i in self.indices[:10]) + (", ..." if len(self.indices) > 10 else "")
-        super().__init__(f"{len(self.indices)} tip position(s) at index {shown} are not on any arc of length "
-                         f"{length:g} m from the base (tolerance {rel_tol:g} of the length)", column="tip")
+        super().__init__(
+            f"{len(self.indices)} tip position(s) at index {shown} are not on any arc of length "
+            f"{length:g} m from the base (tolerance {rel_tol:g} of the length)",
+            column="tip",
+        )
 
 
 def _sinc_terms(theta):
@@ -45,7 +48,7 @@ def _sinc_terms(theta):
     small = np.abs(t) < 1e-4
     ts = np.where(small, 1.0, t)
     a = np.where(small, 1.0 - t * t / 6.0, np.sin(ts) / ts)
-    b = np.where(small, t / 2.0 - t ** 3 / 24.0, (1.0 - np.cos(ts)) / ts)
+    b = np.where(small, t / 2.0 - t**3 / 24.0, (1.0 - np.cos(ts)) / ts)
     return a, b
 
 

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 SIDES = 96
 AXIAL_PER_M = 1000  # axial rings per metre of tube (1 mm): bent faces stay close to the arc
@@ -84,10 +84,10 @@ def tube_mesh(design, sides: int = SIDES):
     c_bore, c_cap = v.shape[0] - 2, v.shape[0] - 1
     faces = [_strip(k * n, (k + 1) * n, n) for k in range(no - 1)]
     faces += [_strip(io + (k + 1) * n, io + k * n, n) for k in range(ka)]  # bore wall faces the bore
-    faces.append(_annulus(io, 0, n))                            # base annulus, facing -x
+    faces.append(_annulus(io, 0, n))  # base annulus, facing -x
     if c > 0:
         faces.append(_fan(c_bore, io + ka * n, n, reverse=True))  # bore end, facing into the bore (-x)
-        faces.append(_fan(c_cap, (no - 1) * n, n))                # cap end, facing +x
+        faces.append(_fan(c_cap, (no - 1) * n, n))  # cap end, facing +x
     else:  # no cap: the bore runs through; close the tip wall with an annulus facing +x
         faces.append(_annulus(io + ka * n, (no - 1) * n, n)[:, [0, 2, 1]])
     return _trimesh(v, np.concatenate(faces))
@@ -116,8 +116,9 @@ def _closed_tube(points, radius, sides):
         n1[k] = v / np.linalg.norm(v)
     n2 = np.cross(t, n1)
     a = 2.0 * np.pi * np.arange(sides) / sides
-    ring = (radius * (np.cos(a)[None, :, None] * n1[:, None, :] + np.sin(a)[None, :, None] * n2[:, None, :])
-            + p[:, None, :]).reshape(-1, 3)
+    ring = (
+        radius * (np.cos(a)[None, :, None] * n1[:, None, :] + np.sin(a)[None, :, None] * n2[:, None, :]) + p[:, None, :]
+    ).reshape(-1, 3)
     k = len(p)
     verts = np.concatenate([ring, p[[0, -1]]])
     faces = [_strip(i * sides, (i + 1) * sides, sides) for i in range(k - 1)]
@@ -185,8 +186,8 @@ def bend(mesh, design, theta=None, shape=None):
     lam1 = np.maximum(1.0 + k_at * d_ref, 1e-6)
     in_wall = (r <= ro + 1e-12) & (r >= ri - 1e-12) & (x <= L)
     beyond = r > ro + 1e-12
-    r_outer_new = np.sqrt(ri ** 2 + (ro ** 2 - ri ** 2) / lam1)
-    r_new = np.where(in_wall, np.sqrt(ri ** 2 + (np.clip(r, ri, ro) ** 2 - ri ** 2) / lam1), r)
+    r_outer_new = np.sqrt(ri**2 + (ro**2 - ri**2) / lam1)
+    r_new = np.where(in_wall, np.sqrt(ri**2 + (np.clip(r, ri, ro) ** 2 - ri**2) / lam1), r)
     r_new = np.where(beyond & (x <= L), r_outer_new + (r - ro), r_new)
     scale = np.where(r > 0, r_new / np.where(r > 0, r, 1.0), 1.0)
     y2, z2 = y * scale, z * scale
@@ -260,12 +261,16 @@ def _prism(inner, outer, x0, x1):
     radial = np.column_stack([np.zeros(m1 - 1), mid_yz])
     faces.append(oriented(quads(I0 + j, I0 + j + 1, I1 + j + 1, I1 + j), np.tile(-radial, (2, 1))))
     mid_out = 0.5 * (outer[:-1] + outer[1:])
-    faces.append(oriented(quads(O0 + j, O0 + j + 1, O1 + j + 1, O1 + j),
-                          np.tile(np.column_stack([np.zeros(m1 - 1), mid_out]), (2, 1))))
+    faces.append(
+        oriented(
+            quads(O0 + j, O0 + j + 1, O1 + j + 1, O1 + j), np.tile(np.column_stack([np.zeros(m1 - 1), mid_out]), (2, 1))
+        )
+    )
     down = np.array([[0.0, 0.0, -1.0]] * 2)
     for k in (0, m1 - 1):
-        faces.append(oriented(quads(np.array([I0 + k]), np.array([O0 + k]), np.array([O1 + k]),
-                                    np.array([I1 + k])), down))
+        faces.append(
+            oriented(quads(np.array([I0 + k]), np.array([O0 + k]), np.array([O1 + k]), np.array([I1 + k])), down)
+        )
     return _trimesh(v, np.concatenate(faces))
 
 
@@ -283,11 +288,14 @@ def check_meshes(design, theta=None, shape=None) -> dict:
     ``theta`` or an elastica ``shape`` when given)."""
     tube = tube_mesh(design)
     bore = bore_mesh(design)
-    out = {"tube_watertight": bool(tube.is_watertight), "bore_watertight": bool(bore.is_watertight),
-           "bore_volume_m3": float(bore.volume), "bore_volume_exact_m3": design.bore_volume_m3}
+    out = {
+        "tube_watertight": bool(tube.is_watertight),
+        "bore_watertight": bool(bore.is_watertight),
+        "bore_volume_m3": float(bore.volume),
+        "bore_volume_exact_m3": design.bore_volume_m3,
+    }
     out["bore_volume_rel_error"] = out["bore_volume_m3"] / design.bore_volume_m3 - 1.0
-    wall_exact = (math.pi * design.r_out_m ** 2 * (design.length_m + design.cap_length_m)
-                  - design.bore_volume_m3)
+    wall_exact = math.pi * design.r_out_m**2 * (design.length_m + design.cap_length_m) - design.bore_volume_m3
     out["wall_volume_m3"] = float(tube.volume)
     out["wall_volume_rel_error"] = out["wall_volume_m3"] / wall_exact - 1.0
     bent_by = theta is not None or shape is not None
@@ -296,8 +304,12 @@ def check_meshes(design, theta=None, shape=None) -> dict:
         out["bent_watertight"] = bool(bent.is_watertight)
         out["bent_wall_volume_m3"] = float(bent.volume)
         out["bent_wall_volume_change"] = out["bent_wall_volume_m3"] / out["wall_volume_m3"] - 1.0
-    out["ok"] = bool(out["tube_watertight"] and out["bore_watertight"] and abs(out["bore_volume_rel_error"]) < 0.01
-                     and (not bent_by or (out["bent_watertight"] and abs(out["bent_wall_volume_change"]) < 0.01)))
+    out["ok"] = bool(
+        out["tube_watertight"]
+        and out["bore_watertight"]
+        and abs(out["bore_volume_rel_error"]) < 0.01
+        and (not bent_by or (out["bent_watertight"] and abs(out["bent_wall_volume_change"]) < 0.01))
+    )
     return out
 
 
@@ -313,8 +325,7 @@ def export(parts: dict, path) -> list[Path]:
     path = Path(path)
     ext = path.suffix.lower().lstrip(".")
     if ext not in EXPORT_TYPES:
-        raise InputError(f"unknown mesh format {path.suffix!r}; expected one of .{', .'.join(EXPORT_TYPES)}",
-                         file=path)
+        raise InputError(f"unknown mesh format {path.suffix!r}; expected one of .{', .'.join(EXPORT_TYPES)}", file=path)
     if ext == "glb":
         scene = trimesh.Scene()
         for name, m in parts.items():
@@ -324,7 +335,7 @@ def export(parts: dict, path) -> list[Path]:
         data = trimesh.util.concatenate(list(parts.values())).export(file_type=ext)
     if isinstance(data, str):
         data = data.encode()
-    from hea.atomic import write_bytes
+    from hea_core.atomic import write_bytes
 
     write_bytes(path, data)
     return [path]

@@ -34,16 +34,22 @@ def units_question(materials=PAPER_MATERIALS, pressures_Pa=(5e3, 500e3), turns=2
             model = d.model()
             sol = solve(d, np.asarray(pressures_Pa, float), model=model)
             for i, p in enumerate(pressures_Pa):
-                rows.append({"material": m, "pressure_kPa": p / 1e3, "winding_stiffening": stiff,
-                             "mu0_MPa": model.mu0 / 1e6, "angle_deg": float(np.degrees(sol.angle_rad[i])),
-                             "status": STATUS_NAMES[int(sol.status[i])],
-                             "force_straight_N": float(sol.blocked_force_straight_N[i]),
-                             f"force_at_{contact_deg:g}deg_N": float(blocked_force(d, p, np.radians(contact_deg),
-                                                                                   model))})
+                rows.append(
+                    {
+                        "material": m,
+                        "pressure_kPa": p / 1e3,
+                        "winding_stiffening": stiff,
+                        "mu0_MPa": model.mu0 / 1e6,
+                        "angle_deg": float(np.degrees(sol.angle_rad[i])),
+                        "status": STATUS_NAMES[int(sol.status[i])],
+                        "force_straight_N": float(sol.blocked_force_straight_N[i]),
+                        f"force_at_{contact_deg:g}deg_N": float(blocked_force(d, p, np.radians(contact_deg), model)),
+                    }
+                )
     return pd.DataFrame(rows)
 
 
-def turns_effect(material="PDMS", pressures_Pa=(5e3, OPERATING_PRESSURE_PA, 500e3), turns=range(0, 401)):
+def turns_effect(material="PDMS", pressures_Pa=(5e3, OPERATING_PRESSURE_PA, 500e3), turns=range(401)):
     """DataFrame over N of angle and straight blocked force at each pressure, with and without stiffening."""
     import pandas as pd
 
@@ -57,11 +63,20 @@ def turns_effect(material="PDMS", pressures_Pa=(5e3, OPERATING_PRESSURE_PA, 500e
         model = d.model()
         for p in pressures_Pa:
             sol = solve(d, np.full(n.shape, float(p)), n, model=model)
-            frames.append(pd.DataFrame({
-                "material": material, "winding_stiffening": stiff, "pressure_kPa": p / 1e3, "fiber_turns": n,
-                "angle_deg": np.degrees(sol.angle_rad), "force_straight_N": sol.blocked_force_straight_N,
-                "hoop_strain_mid": sol.hoop_strain_mid,
-                "status": [STATUS_NAMES[int(c)] for c in sol.status]}))
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "material": material,
+                        "winding_stiffening": stiff,
+                        "pressure_kPa": p / 1e3,
+                        "fiber_turns": n,
+                        "angle_deg": np.degrees(sol.angle_rad),
+                        "force_straight_N": sol.blocked_force_straight_N,
+                        "hoop_strain_mid": sol.hoop_strain_mid,
+                        "status": [STATUS_NAMES[int(c)] for c in sol.status],
+                    }
+                )
+            )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -77,18 +92,25 @@ def turns_summary(df) -> list[dict]:
         fmax = ok["force_straight_N"].max()
         # force saturates: report the fewest turns reaching 99 % of the best
         n99 = int(ok[ok["force_straight_N"] >= 0.99 * fmax]["fiber_turns"].min())
-        out.append({"winding_stiffening": bool(stiff), "pressure_kPa": float(p),
-                    "best_angle_turns": int(ok.loc[ia, "fiber_turns"]), "best_angle_deg": float(ok.loc[ia, "angle_deg"]),
-                    "angle_at_240_deg": float(row240["angle_deg"].iloc[0]) if len(row240) else None,
-                    "force_max_N": float(fmax), "force_99pct_from_turns": n99,
-                    "force_at_240_N": float(row240["force_straight_N"].iloc[0]) if len(row240) else None,
-                    "min_turns_in_model": int(ok["fiber_turns"].min())})
+        out.append(
+            {
+                "winding_stiffening": bool(stiff),
+                "pressure_kPa": float(p),
+                "best_angle_turns": int(ok.loc[ia, "fiber_turns"]),
+                "best_angle_deg": float(ok.loc[ia, "angle_deg"]),
+                "angle_at_240_deg": float(row240["angle_deg"].iloc[0]) if len(row240) else None,
+                "force_max_N": float(fmax),
+                "force_99pct_from_turns": n99,
+                "force_at_240_N": float(row240["force_straight_N"].iloc[0]) if len(row240) else None,
+                "min_turns_in_model": int(ok["fiber_turns"].min()),
+            }
+        )
     return out
 
 
 def turns_figure(df, path):
     """The paper's Fig. 4 axes: bending angle and blocked force vs turns (one line per pressure)."""
-    from hea import plotting
+    from hea_core import plotting
 
     fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.0, 3.6))
     for (stiff, p), g in df.groupby(["winding_stiffening", "pressure_kPa"]):
@@ -111,9 +133,8 @@ def turns_figure(df, path):
 
 def write_report(out_dir) -> Path:
     """Write ``design_report.html``, ``turns_effect.png``, ``units_question.csv``, ``turns_effect.csv``."""
-    from hea.html import Page
-
-    from hea.atomic import write_table, write_text
+    from hea_core.atomic import write_table, write_text
+    from hea_core.html import Page
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -123,9 +144,11 @@ def write_report(out_dir) -> Path:
     write_table(te, out / "turns_effect.csv")
     turns_figure(te, out / "turns_effect.png")
     page = Page("Actuator design: the pressure-unit question and the effect of fiber turns")
-    page.p("Model output (not measurements): free bending by moment balance, Shore-A neo-Hookean materials, "
-           "240 turns, the paper's tube. 'stiff skin' applies the Halpin-Tsai winding-stiffening assumption; "
-           "'loose turns' does not.")
+    page.p(
+        "Model output (not measurements): free bending by moment balance, Shore-A neo-Hookean materials, "
+        "240 turns, the paper's tube. 'stiff skin' applies the Halpin-Tsai winding-stiffening assumption; "
+        "'loose turns' does not."
+    )
     page.table(uq, caption="Bending and blocked force at 5 kPa and 500 kPa")
     page.image_file(out / "turns_effect.png", caption="Bending and force vs turns (PDMS)")
     import pandas as pd

@@ -29,18 +29,41 @@ import sys
 
 import numpy as np
 
-from hea.errors import InputError
+from hea_core import paper
+from hea_core.errors import InputError
 
-SUPPLY_LIMIT_PA = 600e3
+SUPPLY_LIMIT_PA = paper.SUPPLY_MAX_PA
 OPERATING_PRESSURE_PA = 200e3
 PAYLOAD_KG = 0.030
 RULES = ("max-angle", "max-force", "paper")
-PAPER_DESIGN = {"material": "PDMS", "fiber_turns": 240, "r_in_m": 0.005, "wall_thickness_m": 0.003,
-                "length_m": 0.17}
+PAPER_DESIGN = {
+    "material": paper.CHOSEN_MATERIAL,
+    "fiber_turns": paper.CHOSEN_TURNS,
+    "r_in_m": paper.R_IN_M,
+    "wall_thickness_m": paper.R_OUT_M - paper.R_IN_M,
+    "length_m": paper.LENGTH_M,
+}
 
-COLUMNS = ["material", "fiber_turns", "r_in_m", "r_out_m", "wall_thickness_m", "length_m", "winding_stiffening",
-           "pressure_Pa", "angle_rad", "curvature_1_per_m", "blocked_force_N", "volume_m3", "hoop_stretch",
-           "hoop_strain_mid", "status", "winding_fits", "buckling_payload_kg", "mu0_Pa"]
+COLUMNS = [
+    "material",
+    "fiber_turns",
+    "r_in_m",
+    "r_out_m",
+    "wall_thickness_m",
+    "length_m",
+    "winding_stiffening",
+    "pressure_Pa",
+    "angle_rad",
+    "curvature_1_per_m",
+    "blocked_force_N",
+    "volume_m3",
+    "hoop_stretch",
+    "hoop_strain_mid",
+    "status",
+    "winding_fits",
+    "buckling_payload_kg",
+    "mu0_Pa",
+]
 
 
 def evaluate_task(task: dict) -> dict:
@@ -55,16 +78,22 @@ def evaluate_task(task: dict) -> dict:
 
     r_in = float(task["r_in_m"])
     r_out = r_in + float(task["wall_thickness_m"])
-    base = Design(length_m=float(task["length_m"]), r_out_m=r_out, r_in_m=r_in, fiber_turns=0,
-                  material=task["material"], fiber_diameter_m=float(task["fiber_diameter_m"]),
-                  winding_stiffening=bool(task["winding_stiffening"]))
+    base = Design(
+        length_m=float(task["length_m"]),
+        r_out_m=r_out,
+        r_in_m=r_in,
+        fiber_turns=0,
+        material=task["material"],
+        fiber_diameter_m=float(task["fiber_diameter_m"]),
+        winding_stiffening=bool(task["winding_stiffening"]),
+    )
     model = base.model()
     turns = np.asarray(task["turns"], dtype=int)
     p = np.asarray(task["pressures_Pa"], dtype=float)
     N, P = np.meshgrid(turns, p, indexing="ij")
     sol = solve(base, P, N, model=model)
     l2 = sol.lam2
-    dV = base.bore_area_m2 * l2 ** 2 * base.length_m * (1.0 + sol.kappa_1_per_m * l2 * r_out) - base.bore_volume_m3
+    dV = base.bore_area_m2 * l2**2 * base.length_m * (1.0 + sol.kappa_1_per_m * l2 * r_out) - base.bore_volume_m3
     fits = N * base.fiber_diameter_m <= base.length_m
     # the buckling payload depends on turns only through the fiber's mass: one value per turns count
     buck = np.atleast_1d(buckling_payload_kg(base, model, fiber_turns=turns))
@@ -76,8 +105,10 @@ def evaluate_task(task: dict) -> dict:
     return {
         "material": np.full(n_pts, base.material, dtype=object),
         "fiber_turns": N.ravel(),
-        "r_in_m": full(r_in), "r_out_m": full(r_out),
-        "wall_thickness_m": full(r_out - r_in), "length_m": full(base.length_m),
+        "r_in_m": full(r_in),
+        "r_out_m": full(r_out),
+        "wall_thickness_m": full(r_out - r_in),
+        "length_m": full(base.length_m),
         "winding_stiffening": full(base.winding_stiffening),
         "pressure_Pa": P.ravel(),
         "angle_rad": sol.angle_rad.ravel(),
@@ -93,8 +124,16 @@ def evaluate_task(task: dict) -> dict:
     }
 
 
-def make_tasks(materials, turns, pressures_Pa, r_in_m=(0.005,), wall_thickness_m=(0.003,), length_m=(0.17,),
-               winding_stiffening=True, fiber_diameter_m=None):
+def make_tasks(
+    materials,
+    turns,
+    pressures_Pa,
+    r_in_m=(0.005,),
+    wall_thickness_m=(0.003,),
+    length_m=(0.17,),
+    winding_stiffening=True,
+    fiber_diameter_m=None,
+):
     """The task list of a full-factorial sweep (pressures above the supply limit are refused)."""
     from actuator_design.geometry import FIBER_DIAMETER_M
 
@@ -118,11 +157,26 @@ def make_tasks(materials, turns, pressures_Pa, r_in_m=(0.005,), wall_thickness_m
                 for L in length_m:
                     # validate here, in the caller's process: a bad group fails before any work with a
                     # project error naming the parameter (exceptions raised in workers lose their type)
-                    Design(length_m=float(L), r_out_m=float(ri) + float(w), r_in_m=float(ri), fiber_turns=0,
-                           material=str(m), fiber_diameter_m=fd).model()
-                    tasks.append({"material": str(m), "r_in_m": float(ri), "wall_thickness_m": float(w),
-                                  "length_m": float(L), "turns": [int(x) for x in t], "pressures_Pa": p.tolist(),
-                                  "winding_stiffening": bool(winding_stiffening), "fiber_diameter_m": fd})
+                    Design(
+                        length_m=float(L),
+                        r_out_m=float(ri) + float(w),
+                        r_in_m=float(ri),
+                        fiber_turns=0,
+                        material=str(m),
+                        fiber_diameter_m=fd,
+                    ).model()
+                    tasks.append(
+                        {
+                            "material": str(m),
+                            "r_in_m": float(ri),
+                            "wall_thickness_m": float(w),
+                            "length_m": float(L),
+                            "turns": [int(x) for x in t],
+                            "pressures_Pa": p.tolist(),
+                            "winding_stiffening": bool(winding_stiffening),
+                            "fiber_diameter_m": fd,
+                        }
+                    )
     return tasks
 
 
@@ -167,13 +221,17 @@ def _run_dask(tasks, executor, bar):
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover - dask is an optional extra
-        raise InputError("a Dask scheduler was given but dask[distributed] is not installed "
-                         "(pip install 'hea-toolkit[dask]')", column="scheduler") from exc
+        raise InputError(
+            "a Dask scheduler was given but dask[distributed] is not installed (pip install 'hea-toolkit[dask]')",
+            column="scheduler",
+        ) from exc
     own = False
     if isinstance(executor, str):
         if not executor.startswith(("tcp://", "tls://", "inproc://", "ws://")):
-            raise InputError(f"unknown executor {executor!r}; expected serial, processes or a scheduler "
-                             "address tcp://host:port", column="scheduler")
+            raise InputError(
+                f"unknown executor {executor!r}; expected serial, processes or a scheduler address tcp://host:port",
+                column="scheduler",
+            )
         try:
             client = Client(executor, timeout="10s")
         except OSError as exc:
@@ -212,8 +270,10 @@ def summarise(df, operating_pressure_Pa=OPERATING_PRESSURE_PA, payload_kg=PAYLOA
         g = g.sort_values("pressure_Pa")
         p = g["pressure_Pa"].to_numpy()
         if not (p.min() <= p_op <= p.max()):
-            raise InputError(f"operating pressure {p_op:g} Pa outside the swept pressures {p.min():g}..{p.max():g} Pa",
-                             column="operating_pressure")
+            raise InputError(
+                f"operating pressure {p_op:g} Pa outside the swept pressures {p.min():g}..{p.max():g} Pa",
+                column="operating_pressure",
+            )
         ok = (g["status"].to_numpy() == "ok") | (g["status"].to_numpy() == "no-bending")
         row = dict(zip(DESIGN_KEYS, key))
         row["in_model"] = bool(ok.all())
@@ -268,11 +328,15 @@ def choose(summary, rule="max-angle") -> dict:
             col = s[k].to_numpy()
             m &= (col == v) if isinstance(v, str) else np.isclose(col.astype(float), v)
         if not m.any():
-            raise InputError("the sweep does not contain the paper's design (PDMS, 240 turns, r_i 5 mm, wall 3 mm, "
-                             "L 170 mm)", column="rule")
+            raise InputError(
+                "the sweep does not contain the paper's design (PDMS, 240 turns, r_i 5 mm, wall 3 mm, L 170 mm)",
+                column="rule",
+            )
         row = s[m].iloc[0]
-        text = ("the paper's chosen design (Kelageri et al.: PDMS, 240 turns per 170 mm), evaluated by this model; "
-                "feasible and pareto say whether the model agrees it is a good choice")
+        text = (
+            "the paper's chosen design (Kelageri et al.: PDMS, 240 turns per 170 mm), evaluated by this model; "
+            "feasible and pareto say whether the model agrees it is a good choice"
+        )
     else:
         if feas.empty:
             raise InputError("no feasible design in the sweep (see in_model, winding_fits, payload_ok)", column="rule")

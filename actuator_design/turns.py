@@ -60,7 +60,7 @@ def balloon_factors(length_m, r_out_m, r_in_m, fiber_turns, fiber_diameter_m):
     """
     a = 0.5 * (np.asarray(r_in_m, float) + np.asarray(r_out_m, float))
     t = np.asarray(r_out_m, float) - np.asarray(r_in_m, float)
-    beta = (3.0 * (1.0 - NU ** 2) / (a * a * t * t)) ** 0.25
+    beta = (3.0 * (1.0 - NU**2) / (a * a * t * t)) ** 0.25
     span = _spans(length_m, fiber_turns, fiber_diameter_m)
     u = np.minimum(beta * span / 2.0, 30.0)  # beyond u = 30 the end effects are below 1e-13 of w0
     u = np.where(np.isfinite(span), u, 30.0)

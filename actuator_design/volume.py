@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from actuator_design.bending import solve, _raise_bad
-from hea.errors import InputError
+from actuator_design.bending import _raise_bad, solve
+from hea_core import paper
+from hea_core.errors import InputError
 
 #: the paper's actuator constant (Pa/m^3), Section III-C
-PAPER_C_A = 3.3e11
+PAPER_C_A = paper.C_A_PA_PER_M3
 
 
 def _number(v) -> float:
@@ -42,7 +43,7 @@ def volume_added(design, pressure_Pa, model=None):
     sol = solve(design, pressure_Pa, model=model)
     _raise_bad(design, sol)
     l2 = sol.lam2
-    V = design.bore_area_m2 * l2 ** 2 * design.length_m * (1.0 + sol.kappa_1_per_m * l2 * design.r_out_m)
+    V = design.bore_area_m2 * l2**2 * design.length_m * (1.0 + sol.kappa_1_per_m * l2 * design.r_out_m)
     dV = V - design.bore_volume_m3
     return float(dV) if np.ndim(dV) == 0 else dV
 

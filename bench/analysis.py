@@ -48,15 +48,17 @@ def value_column(points: pd.DataFrame) -> str:
 
 def plateau_means(points: pd.DataFrame, col: str) -> pd.DataFrame:
     """Mean of the samples of each (repeat, direction, step)."""
-    return (points.groupby(["repeat", "direction", "step"], as_index=False)
-            .agg(nominal_Pa=("nominal_Pa", "first"), value=(col, "mean"), n_samples=(col, "size")))
+    return points.groupby(["repeat", "direction", "step"], as_index=False).agg(
+        nominal_Pa=("nominal_Pa", "first"), value=(col, "mean"), n_samples=(col, "size")
+    )
 
 
 def repeat_stats(points: pd.DataFrame, col: str) -> pd.DataFrame:
     """Mean, standard deviation and count over repeats per (direction, step); sorted by direction, step."""
     pm = plateau_means(points, col)
     g = pm.groupby(["direction", "step"], as_index=False).agg(
-        nominal_Pa=("nominal_Pa", "first"), mean=("value", "mean"), std=("value", "std"), n=("value", "size"))
+        nominal_Pa=("nominal_Pa", "first"), mean=("value", "mean"), std=("value", "std"), n=("value", "size")
+    )
     g.loc[g["n"] < 2, "std"] = np.nan
     return g.sort_values(["direction", "step"]).reset_index(drop=True)
 
@@ -75,8 +77,12 @@ def hysteresis(points: pd.DataFrame, col: str, stats: pd.DataFrame | None = None
     p = load.loc[common, "nominal_Pa"].to_numpy()
     d = unload.loc[common, "mean"].to_numpy() - load.loc[common, "mean"].to_numpy()
     i = int(np.argmax(np.abs(d)))
-    return {"loop_area": float(np.trapezoid(d, p)), "max_gap": float(abs(d[i])),
-            "max_gap_pressure_Pa": float(p[i]), "n_steps": int(len(common))}
+    return {
+        "loop_area": float(np.trapezoid(d, p)),
+        "max_gap": float(abs(d[i])),
+        "max_gap_pressure_Pa": float(p[i]),
+        "n_steps": int(len(common)),
+    }
 
 
 def noise_floor(points: pd.DataFrame, col: str) -> float | None:
@@ -86,7 +92,7 @@ def noise_floor(points: pd.DataFrame, col: str) -> float | None:
     dof = len(points) - g.ngroups
     if dof <= 0:
         return None
-    return float(math.sqrt(float((resid ** 2).sum()) / dof))
+    return float(math.sqrt(float((resid**2).sum()) / dof))
 
 
 def saturation(points: pd.DataFrame, col: str, stats: pd.DataFrame | None = None) -> dict:
@@ -122,11 +128,15 @@ def summarize_test(points: pd.DataFrame, rec: dict | None = None) -> tuple[dict,
     st = repeat_stats(points, col)
     load = st[st["direction"] == "load"]
     top = load.loc[load["step"].idxmax()] if len(load) else None
-    summary = {"value_column": col, "n_points": int(len(points)), "n_repeats": int(points["repeat"].nunique()),
-               "top_pressure_Pa": None if top is None else float(top["nominal_Pa"]),
-               "top_mean": None if top is None else float(top["mean"]),
-               "top_std": None if top is None or not np.isfinite(top["std"]) else float(top["std"]),
-               "noise_floor": noise_floor(points, col)}
+    summary = {
+        "value_column": col,
+        "n_points": int(len(points)),
+        "n_repeats": int(points["repeat"].nunique()),
+        "top_pressure_Pa": None if top is None else float(top["nominal_Pa"]),
+        "top_mean": None if top is None else float(top["mean"]),
+        "top_std": None if top is None or not np.isfinite(top["std"]) else float(top["std"]),
+        "noise_floor": noise_floor(points, col),
+    }
     summary.update({f"hysteresis_{k}": v for k, v in hysteresis(points, col, st).items()})
     summary.update(saturation(points, col, st))
     return summary, st
@@ -144,7 +154,15 @@ def test_table(store, with_stats: bool = False):
         pts = store.points(test_id=rec["test_id"])
         s, st = summarize_test(pts, rec)
         stats[rec["test_id"]] = st
-        rows.append({"test_id": rec["test_id"], "kind": rec["kind"], "material": rec["material"],
-                     "fiber_turns": int(rec["fiber_turns"]), "synthetic": rec["synthetic"], **s})
+        rows.append(
+            {
+                "test_id": rec["test_id"],
+                "kind": rec["kind"],
+                "material": rec["material"],
+                "fiber_turns": int(rec["fiber_turns"]),
+                "synthetic": rec["synthetic"],
+                **s,
+            }
+        )
     df = pd.DataFrame(rows)
     return (df, stats) if with_stats else df

@@ -51,27 +51,37 @@ def _help(p: argparse.ArgumentParser) -> int:
 
 def _ingest(args) -> int:
     from bench.store import Store
-    from hea.errors import InputError
-    from hea.output import info, print_json
+    from hea_core.errors import InputError
+    from hea_core.output import info, print_json
 
     with Store(args.db) as st:
         rep = st.ingest(args.files)
     for f in rep.files:
-        info(f"{f.status:9s} {f.path}" + (f" ({len(f.test_ids)} tests, {f.n_points} points)"
-                                          if f.status == "ingested" else f": {f.problems[0]}" if f.problems else ""))
+        info(
+            f"{f.status:9s} {f.path}"
+            + (
+                f" ({len(f.test_ids)} tests, {f.n_points} points)"
+                if f.status == "ingested"
+                else f": {f.problems[0]}"
+                if f.problems
+                else ""
+            )
+        )
     if args.json:
         print_json(rep.to_dict())
     if rep.rejected:
         first = rep.rejected[0]
         more = len(first.problems) - 1
-        raise InputError(f"{len(rep.rejected)} of {len(rep.files)} files rejected, nothing stored from them; "
-                         f"first: {first.problems[0]}" + (f" (and {more} more problems in that file)" if more else ""))
+        raise InputError(
+            f"{len(rep.rejected)} of {len(rep.files)} files rejected, nothing stored from them; "
+            f"first: {first.problems[0]}" + (f" (and {more} more problems in that file)" if more else "")
+        )
     return 0
 
 
 def _list(args) -> int:
     from bench.store import Store
-    from hea.output import print_json
+    from hea_core.output import print_json
 
     with Store(args.db) as st:
         df = st.tests(kind=args.kind)
@@ -90,22 +100,29 @@ def _records(df):
 
     out = []
     for rec in df.to_dict(orient="records"):
-        out.append({k: (None if v is pd.NA or v is None or (isinstance(v, float) and not math.isfinite(v))
-                        else v) for k, v in rec.items()})
+        out.append(
+            {
+                k: (None if v is pd.NA or v is None or (isinstance(v, float) and not math.isfinite(v)) else v)
+                for k, v in rec.items()
+            }
+        )
     return out
 
 
 def _show(args) -> int:
     from bench.analysis import summarize_test
     from bench.store import Store
-    from hea.output import print_json
+    from hea_core.output import print_json
 
     with Store(args.db) as st:
         rec = st.test(args.test_id)
         if rec["kind"] == "tensile":
             pts = st.material_points(args.test_id)
-            summary = {"n_points": len(pts), "max_strain": float(pts["strain"].max()),
-                       "max_stress_Pa": float(pts["stress_Pa"].max())}
+            summary = {
+                "n_points": len(pts),
+                "max_strain": float(pts["strain"].max()),
+                "max_stress_Pa": float(pts["stress_Pa"].max()),
+            }
             steps = None
         else:
             pts = st.points(test_id=args.test_id)
@@ -116,8 +133,18 @@ def _show(args) -> int:
             out["steps"] = _records(steps)
         print_json(out)
         return 0
-    for k in ("test_id", "kind", "material", "fiber_turns", "sample_id", "source", "sha256", "synthetic",
-              "generator", "seed"):
+    for k in (
+        "test_id",
+        "kind",
+        "material",
+        "fiber_turns",
+        "sample_id",
+        "source",
+        "sha256",
+        "synthetic",
+        "generator",
+        "seed",
+    ):
         print(f"{k:12s} {rec.get(k)}")
     for k, v in summary.items():
         print(f"{k:28s} {v}")
@@ -128,12 +155,13 @@ def _show(args) -> int:
 
 def _records_one(rec):
     return _records(__import__("pandas").DataFrame([{k: v for k, v in rec.items() if k != "meta"}]))[0] | {
-        "meta": rec.get("meta")}
+        "meta": rec.get("meta")
+    }
 
 
 def _export(args) -> int:
     from bench.store import Store
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     with Store(args.db) as st:
         out = st.export(args.out, args.format)
@@ -147,7 +175,7 @@ def _export(args) -> int:
 def _fit(args) -> int:
     from bench.fit import fit_all
     from bench.store import Store
-    from hea.output import print_json
+    from hea_core.output import print_json
 
     with Store(args.db) as st:
         df = fit_all(st, material=args.material)

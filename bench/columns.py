@@ -4,7 +4,7 @@ A bench file's measured columns carry their unit in the name (``pressure_kPa``, 
 ``tip_x_mm``, ``angle_deg``); :func:`canonical_columns` maps each header (after applying the lab's
 column map, e.g. ``{"Pressure (kPa)": "pressure_kPa"}``) to a canonical quantity and its SI factor.
 
-Canonical quantities (SI name in the store -> hea.units quantity):
+Canonical quantities (SI name in the store -> hea_core.units quantity):
 
 ==============  ===========  ==========================================================
 quantity        SI column    meaning
@@ -25,9 +25,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hea.units import FACTORS
+from hea_core.units import FACTORS
 
-#: measured quantity -> hea.units quantity
+#: measured quantity -> hea_core.units quantity
 MEASURED: dict[str, str] = {
     "pressure": "pressure",
     "force": "force",
@@ -92,8 +92,7 @@ def parse_column(header: str, column_map: dict[str, str] | None = None):
         return _unknown(header, name)
     table = FACTORS[MEASURED[base]]
     if unit not in table:
-        return (f"unknown {MEASURED[base]} unit {unit!r} in column {header!r}; expected one of "
-                f"{', '.join(table)}")
+        return f"unknown {MEASURED[base]} unit {unit!r} in column {header!r}; expected one of {', '.join(table)}"
     return ColumnSpec(header, name, base, unit, table[unit])
 
 

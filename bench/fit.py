@@ -38,7 +38,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from hea.errors import HEAWarning, ModelError
+from actuator_design.bending import NO_BENDING, OK, solve
+from actuator_design.force import blocked_force
+from actuator_design.geometry import Design
+from elastomers.hardness import default_model
+from elastomers.hyperelastic import NeoHookean
+from hea_core.errors import HEAWarning, ModelError
 
 #: search range of mu around the starting estimate (factor either side)
 SEARCH_FACTOR = 10.0
@@ -69,20 +74,29 @@ class GroupFit:
     notes: list[str] = field(default_factory=list)
 
     def row(self) -> dict:
-        return {"material": self.material, "fiber_turns": self.fiber_turns, "kind": self.kind,
-                "n_tests": len(self.test_ids), "n_values": int(len(self.observed)),
-                "mu_Pa": self.mu_Pa, "mu_ci_low_Pa": None if self.ci_Pa is None else self.ci_Pa[0],
-                "mu_ci_high_Pa": None if self.ci_Pa is None else self.ci_Pa[1], "rel_std_error": self.rel_se,
-                "rmse": self.rmse, "unit": "N" if self.kind == "force" else "rad",
-                "shore_mu_Pa": self.shore_mu_Pa,
-                "fit_over_shore": None if self.mu_Pa is None or not self.shore_mu_Pa else self.mu_Pa / self.shore_mu_Pa,
-                "true_mu_Pa": self.true_mu_Pa, "n_excluded": self.n_excluded, "notes": "; ".join(self.notes)}
+        return {
+            "material": self.material,
+            "fiber_turns": self.fiber_turns,
+            "kind": self.kind,
+            "n_tests": len(self.test_ids),
+            "n_values": int(len(self.observed)),
+            "mu_Pa": self.mu_Pa,
+            "mu_ci_low_Pa": None if self.ci_Pa is None else self.ci_Pa[0],
+            "mu_ci_high_Pa": None if self.ci_Pa is None else self.ci_Pa[1],
+            "rel_std_error": self.rel_se,
+            "rmse": self.rmse,
+            "unit": "N" if self.kind == "force" else "rad",
+            "shore_mu_Pa": self.shore_mu_Pa,
+            "fit_over_shore": None if self.mu_Pa is None or not self.shore_mu_Pa else self.mu_Pa / self.shore_mu_Pa,
+            "true_mu_Pa": self.true_mu_Pa,
+            "n_excluded": self.n_excluded,
+            "notes": "; ".join(self.notes),
+        }
 
 
 def shore_mu(material: str) -> float | None:
     """Shore-A neo-Hookean shear modulus of a library material (Gent 1958), None if not in the library."""
-    from elastomers.hardness import default_model
-    from hea.errors import InputError
+    from hea_core.errors import InputError
 
     try:
         with warnings.catch_warnings():
@@ -93,17 +107,18 @@ def shore_mu(material: str) -> float | None:
 
 
 def _design(material, turns, geom):
-    from actuator_design.geometry import Design
 
-    return Design(material=material, fiber_turns=int(turns), length_m=float(geom["length_m"]),
-                  r_out_m=float(geom["r_out_m"]), r_in_m=float(geom["r_in_m"]))
+    return Design(
+        material=material,
+        fiber_turns=int(turns),
+        length_m=float(geom["length_m"]),
+        r_out_m=float(geom["r_out_m"]),
+        r_in_m=float(geom["r_in_m"]),
+    )
 
 
 def _predict(design, kind, p, theta_c, mu):
     """Model values at pressures ``p`` and a mask of points inside the model's range."""
-    from actuator_design.bending import NO_BENDING, OK, solve
-    from actuator_design.force import blocked_force
-    from elastomers.hyperelastic import NeoHookean
 
     model = NeoHookean(mu)
     sol = solve(design, p, model=model)
@@ -131,8 +146,7 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
     theta_c = float(thc.iloc[0] or 0.0)
     design = _design(material, turns, geom.iloc[0])
     loading = points[points["direction"] == "load"]
-    pm = loading.groupby(["test_id", "repeat", "step"], as_index=False).agg(
-        p=("pressure_Pa", "mean"), y=(col, "mean"))
+    pm = loading.groupby(["test_id", "repeat", "step"], as_index=False).agg(p=("pressure_Pa", "mean"), y=(col, "mean"))
     p, y = pm["p"].to_numpy(), pm["y"].to_numpy()
     mu_s = shore_mu(material)
     start = mu_s or 1e6
@@ -146,8 +160,9 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
     # reaches the load cell) the sum of squares is flat, and a local search started there stays there
     grid = np.linspace(lo, hi, GRID)
     i = int(np.argmin([ssr(g) for g in grid]))
-    res = minimize_scalar(ssr, bounds=(grid[max(i - 1, 0)], grid[min(i + 1, GRID - 1)]), method="bounded",
-                          options={"xatol": XATOL})
+    res = minimize_scalar(
+        ssr, bounds=(grid[max(i - 1, 0)], grid[min(i + 1, GRID - 1)]), method="bounded", options={"xatol": XATOL}
+    )
     x = float(res.x)
     f, ok = _predict(design, kind, p, theta_c, math.exp(x))
     n_excl = int((~ok).sum())
@@ -159,15 +174,18 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
     J = ((fp - fm) / (2 * h))[ok]
     r = (f - y)[ok]
     n = int(ok.sum())
-    rmse = float(math.sqrt(np.mean(r ** 2))) if n else None  # no point inside the model: undefined, not NaN
-    jj = float(np.sum(J ** 2))
+    rmse = float(math.sqrt(np.mean(r**2))) if n else None  # no point inside the model: undefined, not NaN
+    jj = float(np.sum(J**2))
     scale = float(np.max(np.abs(y))) if len(y) else 1.0
     mu, ci, rel = math.exp(x), None, None
     at_bound = min(x - lo, hi - x) < 1e-3
     if n < 2 or jj <= (1e-6 * max(scale, 1e-12)) ** 2 * n or at_bound:
-        notes.append("modulus not identifiable from these data (the model barely depends on it"
-                     + (", e.g. a force test held straight" if kind == "force" and theta_c == 0 else "")
-                     + (", or the fit ran to its search bound" if at_bound else "") + ")")
+        notes.append(
+            "modulus not identifiable from these data (the model barely depends on it"
+            + (", e.g. a force test held straight" if kind == "force" and theta_c == 0 else "")
+            + (", or the fit ran to its search bound" if at_bound else "")
+            + ")"
+        )
         mu = None
     else:
         clusters = (pm["test_id"].astype(str) + "#" + pm["repeat"].astype(str)).to_numpy()[ok]
@@ -176,17 +194,32 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
             # cluster-robust (sandwich) variance over repeats: a repeat's scatter moves all its steps
             score = np.array([np.sum((J * r)[clusters == c]) for c in names])
             G = len(names)
-            se = math.sqrt(G / (G - 1) * float(np.sum(score ** 2))) / jj
+            se = math.sqrt(G / (G - 1) * float(np.sum(score**2))) / jj
             dof = G - 1
         else:
-            se = math.sqrt(float(np.sum(r ** 2)) / (n - 1) / jj)
+            se = math.sqrt(float(np.sum(r**2)) / (n - 1) / jj)
             dof = n - 1
             notes.append("one repeat only: interval from the plateau scatter, assuming independent plateaus")
         tq = float(student_t.ppf(0.975, dof))
         ci = (math.exp(x - tq * se), math.exp(x + tq * se))
         rel = se  # se of ln mu is the relative standard error of mu
-    return GroupFit(material, turns, kind, sorted(points["test_id"].unique()), mu, ci, rel, rmse, mu_s, true_mu,
-                    p, y, f, n_excl, notes)
+    return GroupFit(
+        material,
+        turns,
+        kind,
+        sorted(points["test_id"].unique()),
+        mu,
+        ci,
+        rel,
+        rmse,
+        mu_s,
+        true_mu,
+        p,
+        y,
+        f,
+        n_excl,
+        notes,
+    )
 
 
 #: bump when the fitting method changes, so results cached in a store are recomputed
@@ -202,8 +235,23 @@ def _fingerprint(g: pd.DataFrame) -> str:
 
 
 def _to_json(f: GroupFit) -> dict:
-    d = {k: getattr(f, k) for k in ("material", "fiber_turns", "kind", "test_ids", "mu_Pa", "ci_Pa", "rel_se",
-                                    "rmse", "shore_mu_Pa", "true_mu_Pa", "n_excluded", "notes")}
+    d = {
+        k: getattr(f, k)
+        for k in (
+            "material",
+            "fiber_turns",
+            "kind",
+            "test_ids",
+            "mu_Pa",
+            "ci_Pa",
+            "rel_se",
+            "rmse",
+            "shore_mu_Pa",
+            "true_mu_Pa",
+            "n_excluded",
+            "notes",
+        )
+    }
     for k in ("pressure_Pa", "observed", "predicted"):
         d[k] = np.asarray(getattr(f, k), float).tolist()
     return d
@@ -247,6 +295,22 @@ def fit_groups(store, material: str | None = None, use_cache: bool = True) -> li
 def fit_all(store, material: str | None = None, use_cache: bool = True) -> pd.DataFrame:
     """One row per (material, fiber_turns, kind): fitted mu with 95 % CI, Shore-A mu, ratio, rmse."""
     rows = [g.row() for g in fit_groups(store, material, use_cache)]
-    cols = ["material", "fiber_turns", "kind", "n_tests", "n_values", "mu_Pa", "mu_ci_low_Pa", "mu_ci_high_Pa",
-            "rel_std_error", "rmse", "unit", "shore_mu_Pa", "fit_over_shore", "true_mu_Pa", "n_excluded", "notes"]
+    cols = [
+        "material",
+        "fiber_turns",
+        "kind",
+        "n_tests",
+        "n_values",
+        "mu_Pa",
+        "mu_ci_low_Pa",
+        "mu_ci_high_Pa",
+        "rel_std_error",
+        "rmse",
+        "unit",
+        "shore_mu_Pa",
+        "fit_over_shore",
+        "true_mu_Pa",
+        "n_excluded",
+        "notes",
+    ]
     return pd.DataFrame(rows, columns=cols)

@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 
 from bench.readers import sha256_of
+from elastomers.readers import is_srmd as _is
+from elastomers.readers import read_srmd_file
 
 
 @dataclass
@@ -28,14 +30,12 @@ class MaterialTest:
 
 
 def is_srmd(path) -> bool:
-    from elastomers.readers import is_srmd as _is
 
     return _is(path)
 
 
 def load_srmd(path) -> tuple[str, list, list[MaterialTest]]:
     """Read one SRMD file as a material test: (sha256, [], [MaterialTest])."""
-    from elastomers.readers import read_srmd_file
 
     path = Path(path)
     df = read_srmd_file(path)
@@ -43,9 +43,16 @@ def load_srmd(path) -> tuple[str, list, list[MaterialTest]]:
     meta = {k: v for k, v in a.items() if isinstance(v, (str, int, float)) or v is None}
     meta["material"] = a.get("material") or path.stem
     meta["instrument"] = a.get("machine")
-    meta["source"] = ("Soft Robotics Materials Database (Marechal et al. 2021, doi:10.1089/soro.2019.0115), "
-                      "real measurement")
+    meta["source"] = (
+        "Soft Robotics Materials Database (Marechal et al. 2021, doi:10.1089/soro.2019.0115), real measurement"
+    )
     n = len(df)
-    pts = pd.DataFrame({"row": np.arange(1, n + 1), "time_s": df["time_s"] if "time_s" in df else np.nan,
-                        "strain": df["engineering_strain"].to_numpy(), "stress_Pa": df["nominal_stress_Pa"].to_numpy()})
+    pts = pd.DataFrame(
+        {
+            "row": np.arange(1, n + 1),
+            "time_s": df["time_s"] if "time_s" in df else np.nan,
+            "strain": df["engineering_strain"].to_numpy(),
+            "stress_Pa": df["nominal_stress_Pa"].to_numpy(),
+        }
+    )
     return sha256_of(path), [], [MaterialTest(f"SRMD:{path.stem}", meta, pts)]

@@ -27,26 +27,50 @@ from pathlib import Path
 
 import yaml
 
-from hea.errors import DataFormatError, Problem
-from hea.units import FACTORS, split_unit
+from hea_core import paper
+from hea_core.errors import DataFormatError, Problem
+from hea_core.units import FACTORS, split_unit
 
-#: field -> hea.units quantity (dimensioned) or a python type
+#: field -> hea_core.units quantity (dimensioned) or a python type
 FIELDS: dict[str, object] = {
-    "test_id": str, "sample_id": str, "material": str, "fiber_turns": int, "kind": str,
-    "length": "length", "r_out": "length", "r_in": "length", "fiber_diameter": "length",
-    "date": str, "operator": str, "instrument": str, "notes": str,
-    "load_cell_capacity": "force", "load_cell_noise": "force", "contact_angle": "angle",
-    "synthetic": bool, "generator": str, "seed": int, "true_mu": "stress",
-    "steps": dict, "pressure_range": dict, "column_map": dict, "tdms_group": str,
+    "test_id": str,
+    "sample_id": str,
+    "material": str,
+    "fiber_turns": int,
+    "kind": str,
+    "length": "length",
+    "r_out": "length",
+    "r_in": "length",
+    "fiber_diameter": "length",
+    "date": str,
+    "operator": str,
+    "instrument": str,
+    "notes": str,
+    "load_cell_capacity": "force",
+    "load_cell_noise": "force",
+    "contact_angle": "angle",
+    "synthetic": bool,
+    "generator": str,
+    "seed": int,
+    "true_mu": "stress",
+    "steps": dict,
+    "pressure_range": dict,
+    "column_map": dict,
+    "tdms_group": str,
 }
 
 _SI_UNIT = {"length": "m", "force": "N", "stress": "Pa", "pressure": "Pa", "angle": "rad"}
 
 #: the paper's tube (Appendix: length 170 mm, outer radius 8 mm, inner radius 5 mm) and its 10 N cell
-DEFAULTS = {"length_m": 0.170, "r_out_m": 0.008, "r_in_m": 0.005, "load_cell_capacity_N": 10.0,
-            "contact_angle_rad": 0.0,
-            # assumed noise of a 10 N strain-gauge cell with a LabVIEW DAQ (about 0.1 % of range)
-            "load_cell_noise_N": 0.01}
+DEFAULTS = {
+    "length_m": 0.170,
+    "r_out_m": paper.R_OUT_M,
+    "r_in_m": paper.R_IN_M,
+    "load_cell_capacity_N": 10.0,
+    "contact_angle_rad": 0.0,
+    # assumed noise of a 10 N strain-gauge cell with a LabVIEW DAQ (about 0.1 % of range)
+    "load_cell_noise_N": 0.01,
+}
 
 
 def sidecar_path(path: Path) -> Path | None:
@@ -81,8 +105,9 @@ def parse_header_yaml(lines: list[str], file: Path, first_line: int) -> dict:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         row = first_line + mark.line if mark is not None else first_line
-        raise DataFormatError(f"header metadata is not 'key: value' lines: {exc}".split("\n")[0],
-                              file=file, row=row) from None
+        raise DataFormatError(
+            f"header metadata is not 'key: value' lines: {exc}".split("\n")[0], file=file, row=row
+        ) from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -104,8 +129,13 @@ def normalise(raw: dict, origin: str, file) -> tuple[dict, list[Problem]]:
             continue
         if isinstance(kind, str):
             if unit is None or unit not in FACTORS[kind]:
-                problems.append(Problem(f"{origin} metadata {key!r} needs a {kind} unit suffix, e.g. "
-                                        f"{base}_{next(iter(FACTORS[kind]))}", file=file))
+                problems.append(
+                    Problem(
+                        f"{origin} metadata {key!r} needs a {kind} unit suffix, e.g. "
+                        f"{base}_{next(iter(FACTORS[kind]))}",
+                        file=file,
+                    )
+                )
                 continue
             try:
                 v = float(value) * FACTORS[kind][unit]
@@ -161,8 +191,11 @@ def _steps(d: dict, origin, file, meta) -> list[Problem]:
     problems: list[Problem] = []
     unit = d.get("unit")
     if unit not in FACTORS["pressure"]:
-        return [Problem(f"{origin} metadata steps.unit={unit!r}: expected one of "
-                        f"{', '.join(FACTORS['pressure'])}", file=file)]
+        return [
+            Problem(
+                f"{origin} metadata steps.unit={unit!r}: expected one of {', '.join(FACTORS['pressure'])}", file=file
+            )
+        ]
     vals = {}
     for k in ("start", "stop", "step"):
         if k not in d:
@@ -190,8 +223,12 @@ def _range(d: dict, origin, file, meta) -> list[Problem]:
     problems: list[Problem] = []
     unit = d.get("unit")
     if unit not in FACTORS["pressure"]:
-        return [Problem(f"{origin} metadata pressure_range.unit={unit!r}: expected one of "
-                        f"{', '.join(FACTORS['pressure'])}", file=file)]
+        return [
+            Problem(
+                f"{origin} metadata pressure_range.unit={unit!r}: expected one of {', '.join(FACTORS['pressure'])}",
+                file=file,
+            )
+        ]
     lo = _pressure(d.get("min"), unit, "pressure_range.min", origin, file, problems)
     hi = _pressure(d.get("max"), unit, "pressure_range.max", origin, file, problems)
     if problems:
@@ -220,17 +257,29 @@ def merge(header: dict, sidecar: dict, file, sidecar_file) -> tuple[dict, list[P
             out.setdefault("extra", {}).update(v)
             continue
         if k in header and not _same(header[k], v):
-            problems.append(Problem(f"mismatched metadata {k!r}: file header says {header[k]!r}, "
-                                    f"{Path(str(sidecar_file)).name} says {v!r}", file=file))
+            problems.append(
+                Problem(
+                    f"mismatched metadata {k!r}: file header says {header[k]!r}, "
+                    f"{Path(str(sidecar_file)).name} says {v!r}",
+                    file=file,
+                )
+            )
         out[k] = v
     return out, problems
 
 
 #: key -> (lowest, highest, whether the bounds are open) of the values the models can use (SI)
-RANGES = {"length_m": (0.0, None, True), "r_out_m": (0.0, None, True), "r_in_m": (0.0, None, True),
-          "fiber_diameter_m": (0.0, None, True), "load_cell_capacity_N": (0.0, None, True),
-          "load_cell_noise_N": (0.0, None, False), "contact_angle_rad": (0.0, math.pi, False),
-          "true_mu_Pa": (0.0, None, True), "fiber_turns": (0, None, False)}
+RANGES = {
+    "length_m": (0.0, None, True),
+    "r_out_m": (0.0, None, True),
+    "r_in_m": (0.0, None, True),
+    "fiber_diameter_m": (0.0, None, True),
+    "load_cell_capacity_N": (0.0, None, True),
+    "load_cell_noise_N": (0.0, None, False),
+    "contact_angle_rad": (0.0, math.pi, False),
+    "true_mu_Pa": (0.0, None, True),
+    "fiber_turns": (0, None, False),
+}
 
 
 def check_ranges(meta: dict, file) -> list[Problem]:

@@ -9,11 +9,18 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 
-def step_sequence(start_Pa: float, stop_Pa: float, step_Pa: float, repeats: int = 3,
-                  samples_per_step: int = 1, unload: bool = True, dt_s: float = 0.1) -> pd.DataFrame:
+def step_sequence(
+    start_Pa: float,
+    stop_Pa: float,
+    step_Pa: float,
+    repeats: int = 3,
+    samples_per_step: int = 1,
+    unload: bool = True,
+    dt_s: float = 0.1,
+) -> pd.DataFrame:
     """Samples of a stepped load/unload protocol.
 
     Parameters

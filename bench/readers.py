@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.metadata import parse_header_yaml
-from hea.errors import DataFormatError
+from hea_core.errors import DataFormatError
 
 FORMATS = {".csv": "csv", ".lvm": "lvm", ".tdms": "tdms"}
 
@@ -64,8 +64,9 @@ def read_raw(path, tdms_group: str | None = None) -> RawFile:
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
-        raise DataFormatError(f"unknown bench file type {path.suffix!r}; expected one of "
-                              f"{', '.join(FORMATS)}", file=path)
+        raise DataFormatError(
+            f"unknown bench file type {path.suffix!r}; expected one of {', '.join(FORMATS)}", file=path
+        )
     if not path.is_file():
         raise DataFormatError("no such file", file=path)
     raw = {"csv": read_csv_raw, "lvm": read_lvm_raw, "tdms": lambda p: read_tdms_raw(p, tdms_group)}[fmt](path)
@@ -97,7 +98,7 @@ def read_csv_raw(path: Path) -> RawFile:
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
         raise DataFormatError(f"duplicate column name(s) {', '.join(dup)}", file=path, row=i + 1)
-    body = lines[i + 1:]
+    body = lines[i + 1 :]
     if body and all(ln.strip() for ln in body):
         fast = _csv_fast(path, "\n".join(body), names, i + 2)
         if fast is not None:
@@ -111,8 +112,9 @@ def read_csv_raw(path: Path) -> RawFile:
         if not rec or all(not c.strip() for c in rec):
             continue
         if len(rec) != len(names):
-            raise DataFormatError(f"{len(rec)} fields, header has {len(names)} (wrong separator?)",
-                                  file=path, row=lineno)
+            raise DataFormatError(
+                f"{len(rec)} fields, header has {len(names)} (wrong separator?)", file=path, row=lineno
+            )
         for n, c in zip(names, rec):
             columns[n].append(c.strip())
         rows.append(lineno)
@@ -171,11 +173,13 @@ def read_lvm_raw(path: Path) -> RawFile:
             names = seg_names
             columns = {n: [] for n in names}
         elif seg_names != names:
-            raise DataFormatError(f"segment {s + 1} has channels {seg_names}, the first had {names}",
-                                  file=path, row=start)
+            raise DataFormatError(
+                f"segment {s + 1} has channels {seg_names}, the first had {names}", file=path, row=start
+            )
         if data.ndim != 2 or data.shape[1] < len(names):
-            raise DataFormatError(f"segment {s + 1}: {data.shape} values for {len(names)} channels",
-                                  file=path, row=start)
+            raise DataFormatError(
+                f"segment {s + 1}: {data.shape} values for {len(names)} channels", file=path, row=start
+            )
         for j, n in enumerate(names):
             columns[n].extend(data[:, j].tolist())
         rows.extend(range(start + 1, start + 1 + data.shape[0]))
@@ -232,10 +236,10 @@ def read_tdms_raw(path: Path, group: str | None = None) -> RawFile:
         if n is None:
             n = len(values)
         elif len(values) != n:
-            raise DataFormatError(f"channel {ch.name!r} has {len(values)} samples, the first had {n}",
-                                  file=path)
-        columns[name] = [v.decode() if isinstance(v, bytes) else (v if isinstance(v, str) else float(v))
-                         for v in values]
+            raise DataFormatError(f"channel {ch.name!r} has {len(values)} samples, the first had {n}", file=path)
+        columns[name] = [
+            v.decode() if isinstance(v, bytes) else (v if isinstance(v, str) else float(v)) for v in values
+        ]
     if not n:
         raise DataFormatError(f"TDMS group {g.name!r} has no samples", file=path)
     return RawFile(path, "tdms", columns, list(range(1, n + 1)), header)

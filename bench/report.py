@@ -1,7 +1,7 @@
 """Material comparison report from the bench store: the paper's Fig. 2-4 and Table II, fits, conclusions.
 
 ``write_materials_report(db_path, out_dir) -> Path`` writes ``out_dir/materials.html`` (self-contained,
-:class:`hea.html.Page`), the tables as ``shore_table.csv``, ``fits.csv``, ``analysis.csv``, the computed
+:class:`hea_core.html.Page`), the tables as ``shore_table.csv``, ``fits.csv``, ``analysis.csv``, the computed
 conclusions as ``conclusions.json`` (``{"conclusions": [...]}``) and each figure as PNG and SVG beside it:
 
 - ``fig2_force_pressure``: loading force vs pressure per elastomer at the paper's 240 turns, repeat
@@ -24,10 +24,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hea.errors import InputError
+from elastomers.report import add_srmd_section, shore_table
+from hea_core import paper
+from hea_core.errors import InputError
 
 PAPER_ORDER = ("PUR", "TPE", "NR", "PDMS")
-PAPER_TURNS = 240
+PAPER_TURNS = paper.CHOSEN_TURNS
 
 
 def _ordered(materials):
@@ -48,10 +50,18 @@ def _top(stats, tests, kind):
         if L.empty:
             continue
         t = L.iloc[-1]
-        rows.append({"test_id": rec["test_id"], "material": rec["material"], "fiber_turns": int(rec["fiber_turns"]),
-                     "top_Pa": float(t["nominal_Pa"]), "declared_top_Pa": float(rec["step_stop_Pa"]),
-                     "mean": float(t["mean"]), "std": float(t["std"]) if np.isfinite(t["std"]) else 0.0,
-                     "n": int(t["n"])})
+        rows.append(
+            {
+                "test_id": rec["test_id"],
+                "material": rec["material"],
+                "fiber_turns": int(rec["fiber_turns"]),
+                "top_Pa": float(t["nominal_Pa"]),
+                "declared_top_Pa": float(rec["step_stop_Pa"]),
+                "mean": float(t["mean"]),
+                "std": float(t["std"]) if np.isfinite(t["std"]) else 0.0,
+                "n": int(t["n"]),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -60,7 +70,7 @@ def write_materials_report(db_path, out_dir) -> Path:
 
     Raises
     ------
-    hea.errors.InputError
+    hea_core.errors.InputError
         The database does not exist or holds no actuator tests.
     """
     import warnings
@@ -68,8 +78,7 @@ def write_materials_report(db_path, out_dir) -> Path:
     from bench.analysis import test_table
     from bench.fit import fit_groups
     from bench.store import Store
-    from hea import plotting
-    from hea.html import Page
+    from hea_core.html import Page
 
     db_path = Path(db_path)
     if not db_path.is_file():
@@ -90,15 +99,26 @@ def write_materials_report(db_path, out_dir) -> Path:
         page = Page("Elastomer comparison: force, bending, fiber turns and moduli")
         n_syn = int(act["synthetic"].sum())
         if n_syn:
-            gens = ", ".join(sorted({f"{g} (seed {int(s)})" for g, s in
-                                     act.loc[act["synthetic"], ["generator", "seed"]].itertuples(index=False)
-                                     if g is not None and s is not None and s == s}))
-            page.p(f"SYNTHETIC DATA: {n_syn} of {len(act)} actuator tests in this store are synthetic, made by "
-                   f"{gens or 'a generator'} from the project's own models; they show what the pipeline does, "
-                   "not what the paper's actuators did.", cls="synthetic")
-        page.p(f"Store: {db_path} ({len(act)} actuator tests, {int((tests['kind'] == 'tensile').sum())} tensile "
-               "tests). Pressures in kPa (the paper's '0.5 to 5 KPa' read as 0.5-5 bar, see data/bench/README.md "
-               "and actuator_design). Error bars: +-1 standard deviation over repeats of the plateau means.")
+            gens = ", ".join(
+                sorted(
+                    {
+                        f"{g} (seed {int(s)})"
+                        for g, s in act.loc[act["synthetic"], ["generator", "seed"]].itertuples(index=False)
+                        if g is not None and s is not None and s == s
+                    }
+                )
+            )
+            page.p(
+                f"SYNTHETIC DATA: {n_syn} of {len(act)} actuator tests in this store are synthetic, made by "
+                f"{gens or 'a generator'} from the project's own models; they show what the pipeline does, "
+                "not what the paper's actuators did.",
+                cls="synthetic",
+            )
+        page.p(
+            f"Store: {db_path} ({len(act)} actuator tests, {int((tests['kind'] == 'tensile').sum())} tensile "
+            "tests). Pressures in kPa (the paper's '0.5 to 5 KPa' read as 0.5-5 bar, see data/bench/README.md "
+            "and actuator_design). Error bars: +-1 standard deviation over repeats of the plateau means."
+        )
         conclusions = _conclusions(force_top, bend_top, fit_df, analysis)
         page.h("Conclusions (computed from the store)")
         page.raw("<ul>" + "".join(f"<li>{_esc(c)}</li>" for c in conclusions) + "</ul>")
@@ -106,21 +126,29 @@ def write_materials_report(db_path, out_dir) -> Path:
         page.h("Force vs pressure (paper Fig. 2)")
         fig2 = _fig_force(stats, act, fits, out)
         if fig2:
-            page.image_file(fig2, f"Loading force vs pressure at {PAPER_TURNS} turns, mean +- 1 std over repeats; "
-                                  "dashed: the model at the fitted modulus.")
+            page.image_file(
+                fig2,
+                f"Loading force vs pressure at {PAPER_TURNS} turns, mean +- 1 std over repeats; "
+                "dashed: the model at the fitted modulus.",
+            )
         else:
             page.p(f"No force tests at {PAPER_TURNS} turns in the store.", cls="note")
         page.h("Bending at the top pressure (paper Fig. 3)")
         fig3 = _fig_bending(bend_top, out)
         if fig3:
-            page.image_file(fig3, f"Bending angle at the top pressure, {PAPER_TURNS} turns, mean +- 1 std over repeats.")
+            page.image_file(
+                fig3, f"Bending angle at the top pressure, {PAPER_TURNS} turns, mean +- 1 std over repeats."
+            )
         else:
             page.p(f"No bending tests at {PAPER_TURNS} turns in the store.", cls="note")
         page.h("Effect of fiber turns on PDMS (paper Fig. 4)")
         fig4 = _fig_turns(force_top, bend_top, out)
         if fig4:
-            page.image_file(fig4, "PDMS force and bending at the top pressure vs fiber turns; open markers: the test "
-                                  "stopped below the declared top pressure (value at its own top step).")
+            page.image_file(
+                fig4,
+                "PDMS force and bending at the top pressure vs fiber turns; open markers: the test "
+                "stopped below the declared top pressure (value at its own top step).",
+            )
         else:
             page.p("Fewer than two PDMS turn counts in the store.", cls="note")
 
@@ -130,48 +158,61 @@ def write_materials_report(db_path, out_dir) -> Path:
         _write_csv(fit_df, out / "fits.csv")
         _write_csv(analysis, out / "analysis.csv")
         _write_json({"conclusions": conclusions, "db": str(db_path)}, out / "conclusions.json")
-        page.table(shore, caption="mu in MPa. Estimates: elastomers.hardness "
-                   "(Gent 1958, log-linear, BS 903); fitted: bench.fit on the loading branch, 95 % interval.")
+        page.table(
+            shore,
+            caption="mu in MPa. Estimates: elastomers.hardness "
+            "(Gent 1958, log-linear, BS 903); fitted: bench.fit on the loading branch, 95 % interval.",
+        )
         page.h("All model fits")
         shown = fit_df.copy()
         for c in ("mu_Pa", "mu_ci_low_Pa", "mu_ci_high_Pa", "shore_mu_Pa", "true_mu_Pa"):
             shown[c] = shown[c].astype(float) / 1e6
         shown = shown.rename(columns=lambda c: c.replace("_Pa", "_MPa"))
-        page.table(shown, caption="One fit per material, turns and test kind. true_mu: the value a synthetic "
-                   "file was generated with (empty for real data).")
+        page.table(
+            shown,
+            caption="One fit per material, turns and test kind. true_mu: the value a synthetic "
+            "file was generated with (empty for real data).",
+        )
         res = _fig_residuals(fits, out)
         if res:
             page.image_file(res, "Residuals (data - model) of each fit vs pressure.")
         page.h("Per-test analysis")
-        page.table(_analysis_table(analysis), caption="Top-step loading mean +- std; hysteresis loop area "
-                   "(integral of unloading - loading over pressure) and largest gap; noise floor (pooled "
-                   "within-plateau std); saturation pressure (lowest step from which the loading curve stays "
-                   "within max(5 % of its rise, 2 median std)).")
+        page.table(
+            _analysis_table(analysis),
+            caption="Top-step loading mean +- std; hysteresis loop area "
+            "(integral of unloading - loading over pressure) and largest gap; noise floor (pooled "
+            "within-plateau std); saturation pressure (lowest step from which the loading curve stays "
+            "within max(5 % of its rise, 2 median std)).",
+        )
         page.h("Methods and limits")
-        page.p("Models: actuator_design's free-bending moment balance and blocked tip force (Polygerinos et al. "
-               "2015, adapted to the circular tube) with a neo-Hookean wall; force tests use the contact angle "
-               "in their metadata (the tube's angle where its tip meets the load cell). One shear modulus is "
-               "fitted per material, turns and test kind to the loading plateaus (the unloading branch carries "
-               "the loss an elastic model lacks); the 95 % interval is repeat-clustered, so with three repeats "
-               "it is wide. A force test held straight (contact angle 0) cannot identify a modulus: the model's "
-               "force p Q / L does not depend on it, and the fit says so.")
-        page.p("Ingest rejects any sample off the declared step pattern, so a continuous LabVIEW log with ramps "
-               "between plateaus must be trimmed to its plateaus first; direction and repeat not logged are "
-               "inferred from the step sequence, assuming equal dwell on each plateau.")
+        page.p(
+            "Models: actuator_design's free-bending moment balance and blocked tip force (Polygerinos et al. "
+            "2015, adapted to the circular tube) with a neo-Hookean wall; force tests use the contact angle "
+            "in their metadata (the tube's angle where its tip meets the load cell). One shear modulus is "
+            "fitted per material, turns and test kind to the loading plateaus (the unloading branch carries "
+            "the loss an elastic model lacks); the 95 % interval is repeat-clustered, so with three repeats "
+            "it is wide. A force test held straight (contact angle 0) cannot identify a modulus: the model's "
+            "force p Q / L does not depend on it, and the fit says so."
+        )
+        page.p(
+            "Ingest rejects any sample off the declared step pattern, so a continuous LabVIEW log with ramps "
+            "between plateaus must be trimmed to its plateaus first; direction and repeat not logged are "
+            "inferred from the step sequence, assuming equal dwell on each plateau."
+        )
         _srmd(page, store, tests)
         html = page.write(out / "materials.html")
     return html
 
 
 def _write_csv(df: pd.DataFrame, path: Path) -> None:
-    from hea.atomic import write_table
+    from hea_core.atomic import write_table
 
     write_table(df, path)
 
 
 def _write_json(obj, path: Path) -> None:
-    from hea.atomic import write_text
-    from hea.output import dumps
+    from hea_core.atomic import write_text
+    from hea_core.output import dumps
 
     write_text(path, dumps(obj) + "\n")
 
@@ -183,7 +224,7 @@ def _esc(s):
 
 
 def _fig_force(stats, act, fits, out):
-    from hea import plotting
+    from hea_core import plotting
 
     f = act[(act["kind"] == "force") & (act["fiber_turns"] == PAPER_TURNS)]
     if f.empty:
@@ -193,8 +234,9 @@ def _fig_force(stats, act, fits, out):
     for mat in _ordered(f["material"].unique()):
         for tid in f[f["material"] == mat]["test_id"]:
             L = _load_stats(stats, tid)
-            line = ax.errorbar(L["nominal_Pa"] / 1e3, L["mean"], yerr=L["std"].fillna(0.0), marker="o", ms=3,
-                               capsize=3, label=f"{mat}")
+            line = ax.errorbar(
+                L["nominal_Pa"] / 1e3, L["mean"], yerr=L["std"].fillna(0.0), marker="o", ms=3, capsize=3, label=f"{mat}"
+            )
         g = fitmap.get((mat, "force"))
         if g is not None and g.mu_Pa is not None:
             o = np.argsort(g.pressure_Pa)
@@ -207,9 +249,8 @@ def _fig_force(stats, act, fits, out):
 
 
 def _save(fig, out, name):
-    from hea import plotting
-
-    from hea.atomic import atomic_path
+    from hea_core import plotting
+    from hea_core.atomic import atomic_path
 
     with atomic_path(out / f"{name}.svg") as tmp:
         fig.savefig(tmp, format="svg", bbox_inches="tight")
@@ -218,7 +259,7 @@ def _save(fig, out, name):
 
 
 def _fig_bending(bend_top, out):
-    from hea import plotting
+    from hea_core import plotting
 
     b = bend_top[bend_top["fiber_turns"] == PAPER_TURNS] if len(bend_top) else bend_top
     if b.empty:
@@ -233,7 +274,7 @@ def _fig_bending(bend_top, out):
 
 
 def _fig_turns(force_top, bend_top, out):
-    from hea import plotting
+    from hea_core import plotting
 
     def pdms(df):
         return df[df["material"] == "PDMS"].sort_values("fiber_turns") if len(df) else df
@@ -243,18 +284,33 @@ def _fig_turns(force_top, bend_top, out):
         return None
     fig, ax = plotting.new_figure(size=(6.4, 4.0))
     ax2 = ax.twinx()
-    for df, axis, color, label, scale in ((f, ax, "#c44e52", "force (N)", 1.0),
-                                          (b, ax2, "#4878a8", "bending (deg)", 180 / math.pi)):
+    for df, axis, color, label, scale in (
+        (f, ax, "#c44e52", "force (N)", 1.0),
+        (b, ax2, "#4878a8", "bending (deg)", 180 / math.pi),
+    ):
         if df.empty:
             continue
         full = np.isclose(df["top_Pa"], df["declared_top_Pa"]).astype(bool)
         d1, d0 = df[full], df[~full]
-        axis.errorbar(d1["fiber_turns"], d1["mean"] * scale, yerr=d1["std"] * scale, color=color, marker="o",
-                      capsize=3, label=label)
+        axis.errorbar(
+            d1["fiber_turns"],
+            d1["mean"] * scale,
+            yerr=d1["std"] * scale,
+            color=color,
+            marker="o",
+            capsize=3,
+            label=label,
+        )
         axis.plot(d0["fiber_turns"], d0["mean"] * scale, "o", mfc="white", color=color, ms=7)
         for _, r in d0.iterrows():
-            axis.annotate(f"stopped at {r['top_Pa'] / 1e3:g} kPa", (r["fiber_turns"], r["mean"] * scale),
-                          textcoords="offset points", xytext=(6, 4), fontsize=7, color=color)
+            axis.annotate(
+                f"stopped at {r['top_Pa'] / 1e3:g} kPa",
+                (r["fiber_turns"], r["mean"] * scale),
+                textcoords="offset points",
+                xytext=(6, 4),
+                fontsize=7,
+                color=color,
+            )
         axis.set_ylabel(label, color=color)
     ax.set_xlabel("fiber turns over the length")
     ax.set_title("PDMS: effect of fiber turns at the top pressure")
@@ -266,7 +322,7 @@ def _fig_turns(force_top, bend_top, out):
 
 
 def _fig_residuals(fits, out):
-    from hea import plotting
+    from hea_core import plotting
 
     fs = [g for g in fits if g.mu_Pa is not None]
     if not fs:
@@ -275,8 +331,13 @@ def _fig_residuals(fits, out):
     for ax, kind, unit, scale in ((axes[0], "force", "N", 1.0), (axes[1], "bending", "deg", 180 / math.pi)):
         for g in fs:
             if g.kind == kind:
-                ax.plot(g.pressure_Pa / 1e3, (g.observed - g.predicted) * scale, ".", ms=4,
-                        label=f"{g.material} {g.fiber_turns}")
+                ax.plot(
+                    g.pressure_Pa / 1e3,
+                    (g.observed - g.predicted) * scale,
+                    ".",
+                    ms=4,
+                    label=f"{g.material} {g.fiber_turns}",
+                )
         ax.axhline(0, color="k", lw=0.8)
         ax.set_xlabel("pressure (kPa)")
         ax.set_ylabel(f"residual ({unit})")
@@ -286,7 +347,6 @@ def _fig_residuals(fits, out):
 
 
 def _shore_fit_table(act, fit_df):
-    from elastomers.report import shore_table
 
     mats = [m for m in _ordered(act["material"].unique())]
     try:
@@ -313,16 +373,30 @@ def _analysis_table(a: pd.DataFrame) -> pd.DataFrame:
     for r in a.to_dict(orient="records"):
         is_f = r["value_column"] == "force_N"
         sc, unit = (1.0, "N") if is_f else (180 / math.pi, "deg")
-        fmt = (lambda v, s=sc: "" if v is None or v != v else f"{v * s:.3g}")
-        rows.append({"test_id": r["test_id"], "kind": r["kind"], "material": r["material"],
-                     "turns": r["fiber_turns"], "unit": unit,
-                     "top_kPa": "" if r["top_pressure_Pa"] is None else f"{r['top_pressure_Pa'] / 1e3:g}",
-                     "top_mean": fmt(r["top_mean"]), "top_std": fmt(r["top_std"]),
-                     "loop_area_unit_kPa": fmt(None if r["hysteresis_loop_area"] is None
-                                               else r["hysteresis_loop_area"] / 1e3),
-                     "max_gap": fmt(r["hysteresis_max_gap"]), "noise_floor": fmt(r["noise_floor"]),
-                     "saturation_kPa": "none" if r["saturation_pressure_Pa"] is None
-                     else f"{r['saturation_pressure_Pa'] / 1e3:g}"})
+
+        def fmt(v, s=sc):
+            return "" if v is None or v != v else f"{v * s:.3g}"
+
+        rows.append(
+            {
+                "test_id": r["test_id"],
+                "kind": r["kind"],
+                "material": r["material"],
+                "turns": r["fiber_turns"],
+                "unit": unit,
+                "top_kPa": "" if r["top_pressure_Pa"] is None else f"{r['top_pressure_Pa'] / 1e3:g}",
+                "top_mean": fmt(r["top_mean"]),
+                "top_std": fmt(r["top_std"]),
+                "loop_area_unit_kPa": fmt(
+                    None if r["hysteresis_loop_area"] is None else r["hysteresis_loop_area"] / 1e3
+                ),
+                "max_gap": fmt(r["hysteresis_max_gap"]),
+                "noise_floor": fmt(r["noise_floor"]),
+                "saturation_kPa": "none"
+                if r["saturation_pressure_Pa"] is None
+                else f"{r['saturation_pressure_Pa'] / 1e3:g}",
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -339,49 +413,70 @@ def _conclusions(force_top, bend_top, fit_df, analysis) -> list[str]:
         hi, lo = f.iloc[0], f.iloc[-1]
         sep = hi["mean"] - f.iloc[1]["mean"]
         noise = math.hypot(hi["std"], f.iloc[1]["std"])
-        out.append(f"Highest force at the top pressure ({hi['top_Pa'] / 1e3:g} kPa, {PAPER_TURNS} turns): "
-                   f"{hi['material']}, {hi['mean']:.3g} +- {hi['std']:.2g} N; lowest: {lo['material']}, "
-                   f"{lo['mean']:.3g} N" + ("" if sep > 2 * noise else
-                                             f" (the lead over {f.iloc[1]['material']} is within the repeat scatter)")
-                   + ". The paper reports TPE highest and PUR poorest: "
-                   + ("the same order at both ends." if hi["material"] == "TPE" and lo["material"] == "PUR"
-                      else "these data order them differently."))
+        out.append(
+            f"Highest force at the top pressure ({hi['top_Pa'] / 1e3:g} kPa, {PAPER_TURNS} turns): "
+            f"{hi['material']}, {hi['mean']:.3g} +- {hi['std']:.2g} N; lowest: {lo['material']}, "
+            f"{lo['mean']:.3g} N"
+            + ("" if sep > 2 * noise else f" (the lead over {f.iloc[1]['material']} is within the repeat scatter)")
+            + ". The paper reports TPE highest and PUR poorest: "
+            + (
+                "the same order at both ends."
+                if hi["material"] == "TPE" and lo["material"] == "PUR"
+                else "these data order them differently."
+            )
+        )
     if len(b) >= 2:
         b = b.sort_values("mean", ascending=False)
         hi = b.iloc[0]
         near90 = [r["material"] for _, r in b.iterrows() if abs(math.degrees(r["mean"]) - 90) <= 20]
-        out.append(f"Largest bending at the top pressure: {hi['material']}, {math.degrees(hi['mean']):.3g} deg "
-                   f"(then " + ", ".join(f"{r['material']} {math.degrees(r['mean']):.3g}" for _, r in b.iloc[1:].iterrows())
-                   + " deg). Within 20 deg of the paper's 'about 90 deg': "
-                   + (", ".join(near90) if near90 else "none") + ".")
+        out.append(
+            f"Largest bending at the top pressure: {hi['material']}, {math.degrees(hi['mean']):.3g} deg "
+            f"(then "
+            + ", ".join(f"{r['material']} {math.degrees(r['mean']):.3g}" for _, r in b.iloc[1:].iterrows())
+            + " deg). Within 20 deg of the paper's 'about 90 deg': "
+            + (", ".join(near90) if near90 else "none")
+            + "."
+        )
     if len(analysis):
         sat = analysis[(analysis["kind"] == "force") & analysis["saturation_pressure_Pa"].notna()]
         if len(sat):
-            out.append("Force saturates (loading curve flat within tolerance up to the top step) in: "
-                       + "; ".join(f"{r['material']} {r['fiber_turns']} turns from {r['saturation_pressure_Pa'] / 1e3:g} kPa"
-                                   for _, r in sat.iterrows())
-                       + ". The paper: PDMS force constant above 2.")
+            out.append(
+                "Force saturates (loading curve flat within tolerance up to the top step) in: "
+                + "; ".join(
+                    f"{r['material']} {r['fiber_turns']} turns from {r['saturation_pressure_Pa'] / 1e3:g} kPa"
+                    for _, r in sat.iterrows()
+                )
+                + ". The paper: PDMS force constant above 2."
+            )
         else:
-            out.append("No force test saturates: every loading curve still rises at its top steps (the paper "
-                       "saw PDMS force constant above 2; the models used for these data have no such limit).")
+            out.append(
+                "No force test saturates: every loading curve still rises at its top steps (the paper "
+                "saw PDMS force constant above 2; the models used for these data have no such limit)."
+            )
     for kind, df, unit in (("force", force_top, "N"), ("bending", bend_top, "deg")):
         p = df[(df["material"] == "PDMS") & np.isclose(df["top_Pa"], df["declared_top_Pa"])] if len(df) else df
         if len(p) >= 2:
             best = p.sort_values("mean", ascending=False).iloc[0]
             v = best["mean"] * (1 if kind == "force" else 180 / math.pi)
-            out.append(f"PDMS {kind} at the top pressure is largest at {best['fiber_turns']} turns ({v:.3g} {unit}) "
-                       f"among {sorted(int(t) for t in p['fiber_turns'])} turns reaching it; the paper found "
-                       f"240 turns best: " + ("consistent." if best["fiber_turns"] == 240 else "not reproduced."))
+            out.append(
+                f"PDMS {kind} at the top pressure is largest at {best['fiber_turns']} turns ({v:.3g} {unit}) "
+                f"among {sorted(int(t) for t in p['fiber_turns'])} turns reaching it; the paper found "
+                f"240 turns best: " + ("consistent." if best["fiber_turns"] == 240 else "not reproduced.")
+            )
     ok = fit_df[fit_df["mu_Pa"].notna() & fit_df["shore_mu_Pa"].notna()] if len(fit_df) else fit_df
     if len(ok):
         r = ok["fit_over_shore"]
-        out.append(f"Fitted shear moduli are {r.min():.2f} to {r.max():.2f} times the Shore-A (Gent) estimates "
-                   f"over {len(ok)} fits; {int(fit_df['mu_Pa'].isna().sum())} group(s) did not identify a modulus.")
+        out.append(
+            f"Fitted shear moduli are {r.min():.2f} to {r.max():.2f} times the Shore-A (Gent) estimates "
+            f"over {len(ok)} fits; {int(fit_df['mu_Pa'].isna().sum())} group(s) did not identify a modulus."
+        )
         tr = ok[ok["true_mu_Pa"].notna()]
         if len(tr):
             e = (tr["mu_Pa"] / tr["true_mu_Pa"] - 1).abs()
-            out.append(f"On synthetic files the fits recover the generating modulus within {100 * e.max():.1f} % "
-                       f"(median {100 * e.median():.1f} %).")
+            out.append(
+                f"On synthetic files the fits recover the generating modulus within {100 * e.max():.1f} % "
+                f"(median {100 * e.median():.1f} %)."
+            )
     return out
 
 
@@ -389,7 +484,6 @@ def _srmd(page, store, tests):
     t = tests[tests["kind"] == "tensile"]
     if t.empty:
         return
-    from elastomers.report import add_srmd_section
 
     dirs = sorted({str(Path(s).parent) for s in t["source"]})
     materials = [Path(s).stem for s in t["source"] if Path(s).parent == Path(dirs[0])]

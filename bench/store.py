@@ -29,13 +29,13 @@ import json
 import sqlite3
 import time
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from hea.errors import InputError, Problem, StoreError, ValidationError
+from hea_core.errors import InputError, Problem, StoreError, ValidationError
 
 SCHEMA_VERSION = 1
 BUSY_TIMEOUT_S = 60.0
@@ -66,8 +66,21 @@ CREATE TABLE IF NOT EXISTS material_points(
     time_s REAL, strain REAL NOT NULL, stress_Pa REAL NOT NULL, PRIMARY KEY(test_id, seq));
 """
 
-_POINT_COLS = ("test_id", "seq", "row", "pressure_Pa", "step", "nominal_Pa", "direction", "repeat",
-               "force_N", "angle_rad", "tip_x_m", "tip_y_m", "time_s")
+_POINT_COLS = (
+    "test_id",
+    "seq",
+    "row",
+    "pressure_Pa",
+    "step",
+    "nominal_Pa",
+    "direction",
+    "repeat",
+    "force_N",
+    "angle_rad",
+    "tip_x_m",
+    "tip_y_m",
+    "time_s",
+)
 
 
 @dataclass
@@ -83,8 +96,14 @@ class FileResult:
     problems: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return dict(path=self.path, status=self.status, sha256=self.sha256, test_ids=self.test_ids,
-                    n_points=self.n_points, problems=self.problems)
+        return dict(
+            path=self.path,
+            status=self.status,
+            sha256=self.sha256,
+            test_ids=self.test_ids,
+            n_points=self.n_points,
+            problems=self.problems,
+        )
 
 
 @dataclass
@@ -106,8 +125,12 @@ class IngestReport:
         return [f for f in self.files if f.status == "rejected"]
 
     def to_dict(self) -> dict:
-        return {"files": [f.to_dict() for f in self.files], "ingested": len(self.ingested),
-                "duplicates": len(self.duplicates), "rejected": len(self.rejected)}
+        return {
+            "files": [f.to_dict() for f in self.files],
+            "ingested": len(self.ingested),
+            "duplicates": len(self.duplicates),
+            "rejected": len(self.rejected),
+        }
 
 
 def _json_default(o):
@@ -190,6 +213,7 @@ class Store:
             try:
                 if p.suffix.lower() == ".csv" and _is_srmd(p):
                     from bench.material_tests import load_srmd
+
                     raw_sha, tests, mtests = load_srmd(p)
                     fmt = "srmd-csv"
                 else:
@@ -214,17 +238,28 @@ class Store:
             dup = con.execute("SELECT path FROM sources WHERE sha256 = ?", (sha,)).fetchone()
             if dup is not None:
                 con.execute("ROLLBACK")
-                return FileResult(str(path), "duplicate", sha,
-                                  problems=[f"same sha256 as {dup[0]}, already in the store: nothing changed"])
+                return FileResult(
+                    str(path),
+                    "duplicate",
+                    sha,
+                    problems=[f"same sha256 as {dup[0]}, already in the store: nothing changed"],
+                )
             problems = self._conflicts(path, tests, mtests)
             if problems:
                 con.execute("ROLLBACK")
                 raise ValidationError(problems, file=path)
             n_points = sum(len(t.points) for t in tests) + sum(len(m.points) for m in mtests)
-            cur = con.execute("INSERT INTO sources(path, sha256, format, ingested_at, n_tests, n_points) "
-                              "VALUES (?,?,?,?,?,?)",
-                              (str(path), sha, fmt, datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                               len(tests) + len(mtests), n_points))
+            cur = con.execute(
+                "INSERT INTO sources(path, sha256, format, ingested_at, n_tests, n_points) VALUES (?,?,?,?,?,?)",
+                (
+                    str(path),
+                    sha,
+                    fmt,
+                    datetime.now(UTC).isoformat(timespec="seconds"),
+                    len(tests) + len(mtests),
+                    n_points,
+                ),
+            )
             sid = cur.lastrowid
             for t in tests:
                 self._insert_test(sid, t)
@@ -242,61 +277,110 @@ class Store:
         """Problems only the store can see: a test_id already stored, a sample whose facts differ."""
         out = []
         for t in list(tests) + list(mtests):
-            row = self._con.execute("SELECT s.path FROM tests t JOIN sources s USING(source_id) WHERE test_id=?",
-                                    (t.test_id,)).fetchone()
+            row = self._con.execute(
+                "SELECT s.path FROM tests t JOIN sources s USING(source_id) WHERE test_id=?", (t.test_id,)
+            ).fetchone()
             if row:
                 out.append(Problem(f"test_id {t.test_id!r} is already in the store from {row[0]}", file=path))
         for t in tests:
             m = t.meta
-            row = self._con.execute("SELECT material, fiber_turns, length_m, r_out_m, r_in_m FROM samples "
-                                    "WHERE sample_id=?", (m["sample_id"],)).fetchone()
+            row = self._con.execute(
+                "SELECT material, fiber_turns, length_m, r_out_m, r_in_m FROM samples WHERE sample_id=?",
+                (m["sample_id"],),
+            ).fetchone()
             if row is None:
                 continue
             want = (m["material"], m["fiber_turns"], m["length_m"], m["r_out_m"], m["r_in_m"])
             for name, a, b in zip(("material", "fiber_turns", "length_m", "r_out_m", "r_in_m"), row, want):
-                if a is not None and b is not None and (a != b if isinstance(a, str) else abs(float(a) - float(b)) > 1e-12):
-                    out.append(Problem(f"mismatched metadata: sample {m['sample_id']!r} is stored with "
-                                       f"{name}={a!r}, this file says {b!r}", file=path))
+                if (
+                    a is not None
+                    and b is not None
+                    and (a != b if isinstance(a, str) else abs(float(a) - float(b)) > 1e-12)
+                ):
+                    out.append(
+                        Problem(
+                            f"mismatched metadata: sample {m['sample_id']!r} is stored with "
+                            f"{name}={a!r}, this file says {b!r}",
+                            file=path,
+                        )
+                    )
         return out
 
     def _insert_test(self, sid: int, t) -> None:
         m = t.meta
         con = self._con
-        con.execute("INSERT OR IGNORE INTO samples VALUES (?,?,?,?,?,?)",
-                    (m["sample_id"], m["material"], m["fiber_turns"], m["length_m"], m["r_out_m"], m["r_in_m"]))
-        con.execute("INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-                    (t.test_id, sid, m["sample_id"], t.kind, m["material"], m["fiber_turns"], m.get("date"),
-                     m.get("operator"), m.get("instrument"), int(bool(m.get("synthetic", False))),
-                     m.get("generator"), m.get("seed"), m["load_cell_noise_N"], m["load_cell_capacity_N"],
-                     m["step_start_Pa"], m["step_stop_Pa"], m["step_Pa"], m["contact_angle_rad"],
-                     m.get("true_mu_Pa"), json.dumps(m, default=_json_default, sort_keys=True)))
+        con.execute(
+            "INSERT OR IGNORE INTO samples VALUES (?,?,?,?,?,?)",
+            (m["sample_id"], m["material"], m["fiber_turns"], m["length_m"], m["r_out_m"], m["r_in_m"]),
+        )
+        con.execute(
+            "INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+            (
+                t.test_id,
+                sid,
+                m["sample_id"],
+                t.kind,
+                m["material"],
+                m["fiber_turns"],
+                m.get("date"),
+                m.get("operator"),
+                m.get("instrument"),
+                int(bool(m.get("synthetic", False))),
+                m.get("generator"),
+                m.get("seed"),
+                m["load_cell_noise_N"],
+                m["load_cell_capacity_N"],
+                m["step_start_Pa"],
+                m["step_stop_Pa"],
+                m["step_Pa"],
+                m["contact_angle_rad"],
+                m.get("true_mu_Pa"),
+                json.dumps(m, default=_json_default, sort_keys=True),
+            ),
+        )
         pts = t.points
         n = len(pts)
         cols = [_column_values(pts[c]) if c in pts else [None] * n for c in _POINT_COLS[1:]]
-        con.executemany(f"INSERT INTO points VALUES ({','.join('?' * len(_POINT_COLS))})",
-                        zip([t.test_id] * n, *cols))
+        con.executemany(f"INSERT INTO points VALUES ({','.join('?' * len(_POINT_COLS))})", zip([t.test_id] * n, *cols))
 
     def _insert_material_test(self, sid: int, m) -> None:
         con = self._con
         meta = m.meta
-        con.execute("INSERT INTO tests(test_id, source_id, sample_id, kind, material, synthetic, instrument, "
-                    "meta_json) VALUES (?,?,?,?,?,?,?,?)",
-                    (m.test_id, sid, None, "tensile", meta["material"], 0, meta.get("instrument"),
-                     json.dumps(meta, default=_json_default, sort_keys=True)))
+        con.execute(
+            "INSERT INTO tests(test_id, source_id, sample_id, kind, material, synthetic, instrument, "
+            "meta_json) VALUES (?,?,?,?,?,?,?,?)",
+            (
+                m.test_id,
+                sid,
+                None,
+                "tensile",
+                meta["material"],
+                0,
+                meta.get("instrument"),
+                json.dumps(meta, default=_json_default, sort_keys=True),
+            ),
+        )
         p = m.points
-        con.executemany("INSERT INTO material_points VALUES (?,?,?,?,?,?)",
-                        ((m.test_id, i, int(r), _py(ts), float(e), float(s)) for i, (r, ts, e, s) in
-                         enumerate(zip(p["row"], p["time_s"], p["strain"], p["stress_Pa"]))))
+        con.executemany(
+            "INSERT INTO material_points VALUES (?,?,?,?,?,?)",
+            (
+                (m.test_id, i, int(r), _py(ts), float(e), float(s))
+                for i, (r, ts, e, s) in enumerate(zip(p["row"], p["time_s"], p["strain"], p["stress_Pa"]))
+            ),
+        )
 
     # --- queries ---------------------------------------------------------------------------------
     def tests(self, kind: str | None = None) -> pd.DataFrame:
         """One row per test with its sample and source (no point data)."""
-        q = ("SELECT t.test_id, t.kind, t.material, t.fiber_turns, t.sample_id, t.date, t.operator, "
-             "t.instrument, t.synthetic, t.generator, t.seed, t.load_cell_noise_N, t.load_cell_capacity_N, "
-             "t.step_start_Pa, t.step_stop_Pa, t.step_Pa, t.contact_angle_rad, t.true_mu_Pa, s.path AS source, s.sha256, s.format, "
-             "s.ingested_at, (SELECT count(*) FROM points p WHERE p.test_id=t.test_id) + "
-             "(SELECT count(*) FROM material_points m WHERE m.test_id=t.test_id) AS n_points "
-             "FROM tests t JOIN sources s USING(source_id)")
+        q = (
+            "SELECT t.test_id, t.kind, t.material, t.fiber_turns, t.sample_id, t.date, t.operator, "
+            "t.instrument, t.synthetic, t.generator, t.seed, t.load_cell_noise_N, t.load_cell_capacity_N, "
+            "t.step_start_Pa, t.step_stop_Pa, t.step_Pa, t.contact_angle_rad, t.true_mu_Pa, s.path AS source, "
+            "s.sha256, s.format, "
+            "s.ingested_at, (SELECT count(*) FROM points p WHERE p.test_id=t.test_id) + "
+            "(SELECT count(*) FROM material_points m WHERE m.test_id=t.test_id) AS n_points "
+            "FROM tests t JOIN sources s USING(source_id)"
+        )
         args: tuple = ()
         if kind:
             q += " WHERE t.kind = ?"
@@ -315,16 +399,18 @@ class Store:
         if hit.empty:
             raise InputError(f"no test {test_id!r} in {self.path} (hea bench list shows the test ids)")
         rec = hit.iloc[0].to_dict()
-        rec["meta"] = json.loads(self._con.execute("SELECT meta_json FROM tests WHERE test_id=?",
-                                                   (test_id,)).fetchone()[0])
+        rec["meta"] = json.loads(
+            self._con.execute("SELECT meta_json FROM tests WHERE test_id=?", (test_id,)).fetchone()[0]
+        )
         return rec
 
-    def points(self, test_id: str | None = None, material: str | None = None,
-               kind: str | None = None) -> pd.DataFrame:
+    def points(self, test_id: str | None = None, material: str | None = None, kind: str | None = None) -> pd.DataFrame:
         """Actuator test points joined with their test's material, turns, kind and geometry, SI columns."""
-        q = ("SELECT p.*, t.kind, t.material, t.fiber_turns, t.sample_id, t.contact_angle_rad, "
-             "s.length_m, s.r_out_m, s.r_in_m FROM points p JOIN tests t USING(test_id) "
-             "LEFT JOIN samples s ON s.sample_id = t.sample_id")
+        q = (
+            "SELECT p.*, t.kind, t.material, t.fiber_turns, t.sample_id, t.contact_angle_rad, "
+            "s.length_m, s.r_out_m, s.r_in_m FROM points p JOIN tests t USING(test_id) "
+            "LEFT JOIN samples s ON s.sample_id = t.sample_id"
+        )
         where, args = [], []
         for col, val in (("p.test_id", test_id), ("t.material", material), ("t.kind", kind)):
             if val is not None:
@@ -373,7 +459,7 @@ class Store:
         """Write every actuator point (joined with its test) to CSV or Parquet, atomically."""
         if fmt not in ("csv", "parquet"):
             raise InputError(f"export format {fmt!r}: expected csv or parquet")
-        from hea.atomic import write_table
+        from hea_core.atomic import write_table
 
         return write_table(self.points(), out, fmt=fmt)
 

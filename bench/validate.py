@@ -26,16 +26,23 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from actuator_design.kinematics import UnreachableTip, angle_from_tip
 from bench import metadata as md
 from bench.columns import PLAIN, ColumnSpec, parse_column
 from bench.readers import RawFile, read_raw
-from hea.errors import Problem, ValidationError
-from hea.units import FACTORS
+from hea_core.errors import Problem, ValidationError
+from hea_core.units import FACTORS
 
 #: force below -NOISE_SIGMAS * noise is not noise (a load cell mounted or zeroed wrongly)
 NOISE_SIGMAS = 3.0
-_DIRECTIONS = {"load": "load", "loading": "load", "up": "load", "unload": "unload",
-               "unloading": "unload", "down": "unload"}
+_DIRECTIONS = {
+    "load": "load",
+    "loading": "load",
+    "up": "load",
+    "unload": "unload",
+    "unloading": "unload",
+    "down": "unload",
+}
 
 
 @dataclass
@@ -97,8 +104,14 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
             problems.append(Problem(spec, file, hrow, header))
             continue
         if spec.quantity in specs:
-            problems.append(Problem(f"two columns give {spec.quantity}: {specs[spec.quantity].source!r} "
-                                    f"and {header!r}", file, hrow, header))
+            problems.append(
+                Problem(
+                    f"two columns give {spec.quantity}: {specs[spec.quantity].source!r} and {header!r}",
+                    file,
+                    hrow,
+                    header,
+                )
+            )
             continue
         specs[spec.quantity] = spec
     if "pressure" not in specs:
@@ -107,17 +120,29 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
     for a, b in (("tip_x", "tip_y"), ("tip_dx", "tip_dy")):
         if (a in specs) != (b in specs):
             problems.append(Problem(f"column {a}_<unit> needs {b}_<unit> too (and back)", file, hrow))
-    groups = [g for g in (("force",), ("angle",), ("tip_x", "tip_y"), ("tip_dx", "tip_dy"))
-              if all(q in specs for q in g)]
+    groups = [
+        g for g in (("force",), ("angle",), ("tip_x", "tip_y"), ("tip_dx", "tip_dy")) if all(q in specs for q in g)
+    ]
     if not measured:
-        problems.append(Problem("missing a measured column: force_<unit>, angle_<unit>, "
-                                "tip_x_<unit>/tip_y_<unit> or tip_dx_<unit>/tip_dy_<unit>", file, hrow))
+        problems.append(
+            Problem(
+                "missing a measured column: force_<unit>, angle_<unit>, "
+                "tip_x_<unit>/tip_y_<unit> or tip_dx_<unit>/tip_dy_<unit>",
+                file,
+                hrow,
+            )
+        )
     elif len(groups) > 1:
-        problems.append(Problem("a file measures either force or bending (one of force, angle, tip, "
-                                "tip transition), found " + ", ".join(g[0] for g in groups), file, hrow))
+        problems.append(
+            Problem(
+                "a file measures either force or bending (one of force, angle, tip, "
+                "tip transition), found " + ", ".join(g[0] for g in groups),
+                file,
+                hrow,
+            )
+        )
     if "step_Pa" not in meta:
-        problems.append(Problem("metadata has no declared step pattern (steps: {start, stop, step, unit})",
-                                file))
+        problems.append(Problem("metadata has no declared step pattern (steps: {start, stop, step, unit})", file))
     if problems and ("pressure" not in specs or not groups or len(groups) > 1):
         return []
 
@@ -136,8 +161,9 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
         if q in ("repeat", "fiber_turns"):
             bad = np.isfinite(arr) & ((arr != np.round(arr)) | (arr < 0))
             for i in np.flatnonzero(bad):
-                problems.append(Problem(f"{q} {arr[i]:g} is not a non-negative integer", file,
-                                        int(rows[i]), spec.source))
+                problems.append(
+                    Problem(f"{q} {arr[i]:g} is not a non-negative integer", file, int(rows[i]), spec.source)
+                )
             values[q] = arr
         else:
             values[q] = arr * spec.factor
@@ -148,8 +174,14 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
         test_ids = np.array([tid] * n, dtype=object)
     elif "test_id" in meta:
         for i in np.flatnonzero(test_ids != meta["test_id"])[:1]:
-            problems.append(Problem(f"mismatched metadata: row test_id {test_ids[i]!r}, metadata test_id "
-                                    f"{meta['test_id']!r}", file, int(rows[i]), "test_id"))
+            problems.append(
+                Problem(
+                    f"mismatched metadata: row test_id {test_ids[i]!r}, metadata test_id {meta['test_id']!r}",
+                    file,
+                    int(rows[i]),
+                    "test_id",
+                )
+            )
     tests = []
     for tid in dict.fromkeys(test_ids):
         idx = np.flatnonzero(test_ids == tid)
@@ -172,8 +204,14 @@ def _numbers(col, file, rows, name, problems) -> np.ndarray:
         except (TypeError, ValueError):
             problems.append(Problem(f"{v!r} is not a number", file, int(rows[i]), name))
             continue
-        problems.append(Problem(f"{'missing value' if v == '' else 'non-finite value ' + repr(v)}"
-                                f" (NaN/inf are not accepted)", file, int(rows[i]), name))
+        problems.append(
+            Problem(
+                f"{'missing value' if v == '' else 'non-finite value ' + repr(v)} (NaN/inf are not accepted)",
+                file,
+                int(rows[i]),
+                name,
+            )
+        )
     return out
 
 
@@ -185,8 +223,9 @@ def _directions(col, file, rows, name, problems) -> np.ndarray:
         else:
             d = _DIRECTIONS.get(str(v).strip().lower())
         if d is None:
-            problems.append(Problem(f"direction {v!r}: expected load or unload (+1/-1 in LVM/TDMS)",
-                                    file, int(rows[i]), name))
+            problems.append(
+                Problem(f"direction {v!r}: expected load or unload (+1/-1 in LVM/TDMS)", file, int(rows[i]), name)
+            )
         out[i] = d
     return out
 
@@ -204,8 +243,14 @@ def _unique_or_meta(key, idx, values, meta, file, rows, problems, cast=str):
         if distinct:
             v = distinct[0]
             if key in meta and meta[key] != v:
-                problems.append(Problem(f"mismatched metadata: rows say {key}={v!r}, metadata says "
-                                        f"{meta[key]!r}", file, int(rows[idx[0]]), key))
+                problems.append(
+                    Problem(
+                        f"mismatched metadata: rows say {key}={v!r}, metadata says {meta[key]!r}",
+                        file,
+                        int(rows[idx[0]]),
+                        key,
+                    )
+                )
             return v
     return meta.get(key)
 
@@ -216,8 +261,9 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
     tmeta = {k: v for k, v in meta.items()}
     tmeta["test_id"] = tid
     tmeta["material"] = _unique_or_meta("material", idx, values, meta, file, np.asarray(raw.rows), problems)
-    turns = _unique_or_meta("fiber_turns", idx, values, meta, file, np.asarray(raw.rows), problems,
-                            cast=lambda v: int(v))
+    turns = _unique_or_meta(
+        "fiber_turns", idx, values, meta, file, np.asarray(raw.rows), problems, cast=lambda v: int(v)
+    )
     tmeta["fiber_turns"] = turns
     tmeta["sample_id"] = _unique_or_meta("sample_id", idx, values, meta, file, np.asarray(raw.rows), problems)
     if not tmeta["material"]:
@@ -241,14 +287,26 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
     nominal = start + k * step
     pcol = specs["pressure"].source
     for i in np.flatnonzero(ok_p & ((p < lo) | (p > hi))):
-        problems.append(Problem(f"pressure {p[i] / f:.4g} {unit} outside the declared range "
-                                f"[{lo / f:.4g}, {hi / f:.4g}] {unit}", file, int(rows[i]), pcol))
+        problems.append(
+            Problem(
+                f"pressure {p[i] / f:.4g} {unit} outside the declared range [{lo / f:.4g}, {hi / f:.4g}] {unit}",
+                file,
+                int(rows[i]),
+                pcol,
+            )
+        )
     inside = ok_p & (p >= lo) & (p <= hi)
     off = inside & ((np.abs(p - nominal) > tol) | (k < 0) | (k > nsteps))
     for i in np.flatnonzero(off):
-        problems.append(Problem(f"pressure {p[i] / f:.4g} {unit} does not follow the declared steps "
-                                f"{start / f:g}:{step / f:g}:{stop / f:g} {unit} within {tol / f:g} {unit}",
-                                file, int(rows[i]), pcol))
+        problems.append(
+            Problem(
+                f"pressure {p[i] / f:.4g} {unit} does not follow the declared steps "
+                f"{start / f:g}:{step / f:g}:{stop / f:g} {unit} within {tol / f:g} {unit}",
+                file,
+                int(rows[i]),
+                pcol,
+            )
+        )
     good = ok_p & ~off & (k >= 0) & (k <= nsteps)
     kk = np.where(good, k, -1).astype(int)
 
@@ -257,9 +315,15 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
     direction, repeat = _infer_sequence(kk, direction, repeat)
     _check_sequence(kk, direction, repeat, rows, file, pcol, problems)
 
-    pts = {"row": rows, "seq": np.arange(len(idx)), "pressure_Pa": p, "step": kk,
-           "nominal_Pa": np.where(kk >= 0, start + kk * step, np.nan), "direction": direction,
-           "repeat": repeat.astype(int) if np.all(np.isfinite(repeat)) else repeat}
+    pts = {
+        "row": rows,
+        "seq": np.arange(len(idx)),
+        "pressure_Pa": p,
+        "step": kk,
+        "nominal_Pa": np.where(kk >= 0, start + kk * step, np.nan),
+        "direction": direction,
+        "repeat": repeat.astype(int) if np.all(np.isfinite(repeat)) else repeat,
+    }
     if "time" in values:
         pts["time_s"] = values["time"][idx]
     if "force" in specs:
@@ -268,11 +332,18 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
         fcol = specs["force"].source
         noise, cap = meta["load_cell_noise_N"], meta["load_cell_capacity_N"]
         for i in np.flatnonzero(np.isfinite(F) & (F < -NOISE_SIGMAS * noise)):
-            problems.append(Problem(f"negative force {F[i]:.4g} N beyond the load cell noise "
-                                    f"({NOISE_SIGMAS:g} x {noise:g} N)", file, int(rows[i]), fcol))
+            problems.append(
+                Problem(
+                    f"negative force {F[i]:.4g} N beyond the load cell noise ({NOISE_SIGMAS:g} x {noise:g} N)",
+                    file,
+                    int(rows[i]),
+                    fcol,
+                )
+            )
         for i in np.flatnonzero(np.isfinite(F) & (np.abs(F) > cap)):
-            problems.append(Problem(f"force {F[i]:.4g} N over the load cell range ({cap:g} N)",
-                                    file, int(rows[i]), fcol))
+            problems.append(
+                Problem(f"force {F[i]:.4g} N over the load cell range ({cap:g} N)", file, int(rows[i]), fcol)
+            )
         pts["force_N"] = F
     else:
         kind = "bending"
@@ -305,8 +376,11 @@ def _infer_sequence(k, direction, repeat):
         # runs of equal valid step (invalid samples, k < 0, join the run they sit in)
         runs: list[list[int]] = []
         for i in range(n):
-            if runs and (k[i] < 0 or k[runs[-1][0]] == k[i] or k[runs[-1][0]] < 0) and \
-                    (repeat is None or repeat[i] == repeat[runs[-1][0]]):
+            if (
+                runs
+                and (k[i] < 0 or k[runs[-1][0]] == k[i] or k[runs[-1][0]] < 0)
+                and (repeat is None or repeat[i] == repeat[runs[-1][0]])
+            ):
                 runs[-1].append(i)
             else:
                 runs.append([i])
@@ -325,8 +399,13 @@ def _infer_sequence(k, direction, repeat):
                     cur = "load"
                 elif kr < prev:
                     cur = "unload"
-            rising_next = nxt is not None and nxt >= 0 and kr >= 0 and nxt > kr and \
-                (repeat is None or repeat[runs[r + 1][0]] == repeat[run[0]])
+            rising_next = (
+                nxt is not None
+                and nxt >= 0
+                and kr >= 0
+                and nxt > kr
+                and (repeat is None or repeat[runs[r + 1][0]] == repeat[run[0]])
+            )
             if cur == "unload" and rising_next and len(run) > 1:
                 cut = (len(run) + 1) // 2
                 for i in run[:cut]:
@@ -368,18 +447,30 @@ def _check_sequence(k, direction, repeat, rows, file, col, problems):
         if prev is not None:
             want = 1 if dv[j] else -1
             if (key + (kv[j],)) in seen:
-                problems.append(Problem(f"duplicate step {kv[j]} (repeat {rv[j]:g}, {key[1]}): "
-                                        f"already measured at row {seen[key + (kv[j],)]}", file, int(rows[i]), col))
+                problems.append(
+                    Problem(
+                        f"duplicate step {kv[j]} (repeat {rv[j]:g}, {key[1]}): "
+                        f"already measured at row {seen[key + (kv[j],)]}",
+                        file,
+                        int(rows[i]),
+                        col,
+                    )
+                )
             elif kv[j] - prev != want:
-                problems.append(Problem(f"step {kv[j]} after step {prev} does not follow the declared pattern "
-                                        f"({key[1]} moves one step {'up' if want > 0 else 'down'})",
-                                        file, int(rows[i]), col))
+                problems.append(
+                    Problem(
+                        f"step {kv[j]} after step {prev} does not follow the declared pattern "
+                        f"({key[1]} moves one step {'up' if want > 0 else 'down'})",
+                        file,
+                        int(rows[i]),
+                        col,
+                    )
+                )
         seen.setdefault(key + (kv[j],), int(rows[i]))
         last[key] = kv[j]
 
 
 def _angles(x, y, L, rows, file, col, problems):
-    from actuator_design.kinematics import UnreachableTip, angle_from_tip
 
     ok = np.isfinite(x) & np.isfinite(y)
     out = np.full(len(x), np.nan)
@@ -391,8 +482,15 @@ def _angles(x, y, L, rows, file, col, problems):
         where = np.flatnonzero(ok)
         bad = set(int(where[j]) for j in exc.indices)
         for i in sorted(bad):
-            problems.append(Problem(f"tip ({x[i] * 1e3:.4g}, {y[i] * 1e3:.4g}) mm: no constant-curvature arc of "
-                                    f"length {L * 1e3:g} mm reaches it", file, int(rows[i]), col))
+            problems.append(
+                Problem(
+                    f"tip ({x[i] * 1e3:.4g}, {y[i] * 1e3:.4g}) mm: no constant-curvature arc of "
+                    f"length {L * 1e3:g} mm reaches it",
+                    file,
+                    int(rows[i]),
+                    col,
+                )
+            )
         good = [i for i in where if i not in bad]
         if good:
             out[good] = angle_from_tip(x[good], y[good], L)

@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from hea.errors import InputError
-from hea.units import from_si
+from hea_core.errors import InputError
+from hea_core.units import from_si
 
 
 def with_units(points: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
@@ -23,8 +23,16 @@ def with_units(points: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
     ``units`` maps a quantity (``pressure``, ``force``, ``angle``, ``tip_x``, ...) to the unit to write;
     columns without a unit (``direction``, ``repeat``, ...) pass through.
     """
-    q_of = {"pressure": "pressure", "force": "force", "angle": "angle", "tip_x": "length",
-            "tip_y": "length", "tip_dx": "length", "tip_dy": "length", "time": "time"}
+    q_of = {
+        "pressure": "pressure",
+        "force": "force",
+        "angle": "angle",
+        "tip_x": "length",
+        "tip_y": "length",
+        "tip_dx": "length",
+        "tip_dy": "length",
+        "time": "time",
+    }
     out = {}
     for c in points.columns:
         base, _, si = c.rpartition("_")
@@ -37,7 +45,7 @@ def with_units(points: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
 
 
 def _atomic(path: Path, write) -> Path:
-    from hea.atomic import atomic_path
+    from hea_core.atomic import atomic_path
 
     with atomic_path(path) as tmp:
         write(tmp)
@@ -46,17 +54,26 @@ def _atomic(path: Path, write) -> Path:
 
 def write_csv(path, frame: pd.DataFrame, meta: dict | None = None, float_format: str = "%.6g") -> Path:
     """Tidy CSV; ``meta`` becomes ``# key: value`` YAML lines above the header."""
+
     def write(tmp):
         with open(tmp, "w", encoding="utf-8", newline="") as f:
             if meta:
                 for line in yaml.safe_dump(meta, sort_keys=False, default_flow_style=None, width=1000).splitlines():
                     f.write(f"# {line}\n")
             frame.to_csv(f, index=False, float_format=float_format, lineterminator="\n")
+
     return _atomic(path, write)
 
 
-def write_lvm(path, frame: pd.DataFrame, meta: dict | None = None, operator: str = "",
-              date: str = "2016/09/01", time: str = "10:00:00", x_column: str | None = "time_s") -> Path:
+def write_lvm(
+    path,
+    frame: pd.DataFrame,
+    meta: dict | None = None,
+    operator: str = "",
+    date: str = "2016/09/01",
+    time: str = "10:00:00",
+    x_column: str | None = "time_s",
+) -> Path:
     """LabVIEW Measurement File (Writer_Version 2, tab separated, one segment, one X column).
 
     Every column but ``x_column`` must be numeric (LVM channels are numbers); ``meta`` goes into the
@@ -71,21 +88,37 @@ def write_lvm(path, frame: pd.DataFrame, meta: dict | None = None, operator: str
         raise InputError("LVM description cannot hold tabs or newlines")
     n = len(frame)
     x = frame[x_column].to_numpy(dtype=float) if x_column else np.arange(n, dtype=float)
-    lines = ["LabVIEW Measurement\t", "Writer_Version\t2", "Reader_Version\t2", "Separator\tTab",
-             "Decimal_Separator\t.", "Multi_Headings\tNo", "X_Columns\tOne", "Time_Pref\tRelative",
-             f"Operator\t{operator}", f"Date\t{date}", f"Time\t{time}", f"Description\t{desc}",
-             "***End_of_Header***\t", "",
-             f"Channels\t{len(chans)}\t", "Samples\t" + "\t".join([str(n)] * len(chans)) + "\t",
-             "Date\t" + "\t".join([date] * len(chans)) + "\t", "Time\t" + "\t".join([time] * len(chans)) + "\t",
-             "X_Dimension\t" + "\t".join(["Time"] * len(chans)) + "\t",
-             "X0\t" + "\t".join(["0.0000000000000000E+0"] * len(chans)) + "\t",
-             "Delta_X\t" + "\t".join([f"{(x[1] - x[0]) if n > 1 else 1.0:.6g}"] * len(chans)) + "\t",
-             "***End_of_Header***\t", "X_Value\t" + "\t".join(chans) + "\tComment"]
+    lines = [
+        "LabVIEW Measurement\t",
+        "Writer_Version\t2",
+        "Reader_Version\t2",
+        "Separator\tTab",
+        "Decimal_Separator\t.",
+        "Multi_Headings\tNo",
+        "X_Columns\tOne",
+        "Time_Pref\tRelative",
+        f"Operator\t{operator}",
+        f"Date\t{date}",
+        f"Time\t{time}",
+        f"Description\t{desc}",
+        "***End_of_Header***\t",
+        "",
+        f"Channels\t{len(chans)}\t",
+        "Samples\t" + "\t".join([str(n)] * len(chans)) + "\t",
+        "Date\t" + "\t".join([date] * len(chans)) + "\t",
+        "Time\t" + "\t".join([time] * len(chans)) + "\t",
+        "X_Dimension\t" + "\t".join(["Time"] * len(chans)) + "\t",
+        "X0\t" + "\t".join(["0.0000000000000000E+0"] * len(chans)) + "\t",
+        "Delta_X\t" + "\t".join([f"{(x[1] - x[0]) if n > 1 else 1.0:.6g}"] * len(chans)) + "\t",
+        "***End_of_Header***\t",
+        "X_Value\t" + "\t".join(chans) + "\tComment",
+    ]
     data = np.column_stack([x] + [frame[c].to_numpy(dtype=float) for c in chans])
     body = ["\t".join(f"{v:.6g}" for v in r) for r in data]
 
     def write(tmp):
         Path(tmp).write_text("\n".join(lines + body) + "\n", encoding="utf-8")
+
     return _atomic(path, write)
 
 
@@ -103,7 +136,7 @@ def write_tdms(path, frame: pd.DataFrame, meta: dict | None = None, group: str =
     """
     from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
 
-    from hea.units import split_unit
+    from hea_core.units import split_unit
 
     props = {k: (_inline(v) if isinstance(v, (dict, list)) else v) for k, v in (meta or {}).items()}
     objs = [RootObject(properties=props), GroupObject(group)]
@@ -117,4 +150,5 @@ def write_tdms(path, frame: pd.DataFrame, meta: dict | None = None, group: str =
     def write(tmp):
         with TdmsWriter(str(tmp)) as w:
             w.write_segment(objs)
+
     return _atomic(path, write)

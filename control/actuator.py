@@ -36,9 +36,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from control.params import C_A_PAPER
-from hea.errors import ParameterError
+from hea_core import paper
+from hea_core.errors import ParameterError
 
-G = 9.80665
+G = paper.G_STANDARD
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,7 @@ class Actuator:
     tip_y_m: np.ndarray
     length_m: float
     payload_tables: dict = field(default_factory=dict)
-    bending_stiffness_Nm2: float = 1.5e6 * math.pi * (0.008 ** 4 - 0.005 ** 4) / 4.0
+    bending_stiffness_Nm2: float = 1.5e6 * math.pi * (paper.R_OUT_M**4 - paper.R_IN_M**4) / 4.0
     source: str = ""
 
     @property
@@ -93,9 +94,12 @@ class Actuator:
             return np.interp(p, pg, ang), np.interp(p, pg, tx), np.interp(p, pg, ty)
         theta = np.interp(p, self.tip_pressure_Pa, self.angle_rad)
         if payload_kg == 0.0:
-            return theta, np.interp(p, self.tip_pressure_Pa, self.tip_x_m), np.interp(
-                p, self.tip_pressure_Pa, self.tip_y_m)
-        theta = theta - payload_kg * G * self.length_m ** 2 / self.bending_stiffness_Nm2 * _arc_rotation_factor(theta)
+            return (
+                theta,
+                np.interp(p, self.tip_pressure_Pa, self.tip_x_m),
+                np.interp(p, self.tip_pressure_Pa, self.tip_y_m),
+            )
+        theta = theta - payload_kg * G * self.length_m**2 / self.bending_stiffness_Nm2 * _arc_rotation_factor(theta)
         x, y = arc_tip(theta, self.length_m)
         return theta, x, y
 
@@ -114,7 +118,7 @@ def _arc_rotation_factor(theta):
     t = np.asarray(theta, dtype=float)
     small = np.abs(t) < 1e-3
     ts = np.where(small, 1.0, t)
-    exact = np.sin(ts) / ts - (1.0 - np.cos(ts)) / ts ** 2
+    exact = np.sin(ts) / ts - (1.0 - np.cos(ts)) / ts**2
     return np.where(small, 0.5 - t * t / 8.0, exact)
 
 
@@ -130,7 +134,7 @@ def arc_tip(theta, length_m):
     th = np.asarray(theta, dtype=float)
     small = np.abs(th) < 1e-6
     ts = np.where(small, 1.0, th)
-    x = np.where(small, length_m * (1 - th ** 2 / 6), length_m * np.sin(ts) / ts)
+    x = np.where(small, length_m * (1 - th**2 / 6), length_m * np.sin(ts) / ts)
     y = np.where(small, length_m * th / 2, length_m * (1 - np.cos(ts)) / ts)
     return x, y
 
@@ -150,11 +154,19 @@ def interp_extrap(x, xp, fp):
     return float(y) if y.ndim == 0 else y
 
 
-def paper_actuator(C_A_Pa_per_m3: float = C_A_PAPER, length_m: float = 0.17,
-                   theta_ref_rad: float = math.pi / 2, p_ref_Pa: float = 300e3) -> Actuator:
+def paper_actuator(
+    C_A_Pa_per_m3: float = C_A_PAPER,
+    length_m: float = paper.LENGTH_M,
+    theta_ref_rad: float = math.pi / 2,
+    p_ref_Pa: float = 300e3,
+) -> Actuator:
     """The paper's linear actuator with the assumed linear tip map (see the module docstring)."""
-    for name, v in (("C_A_Pa_per_m3", C_A_Pa_per_m3), ("length_m", length_m), ("theta_ref_rad", theta_ref_rad),
-                    ("p_ref_Pa", p_ref_Pa)):
+    for name, v in (
+        ("C_A_Pa_per_m3", C_A_Pa_per_m3),
+        ("length_m", length_m),
+        ("theta_ref_rad", theta_ref_rad),
+        ("p_ref_Pa", p_ref_Pa),
+    ):
         if not (math.isfinite(v) and v > 0):
             raise ParameterError(name, v, "> 0")
     pmax = 700e3
@@ -163,6 +175,14 @@ def paper_actuator(C_A_Pa_per_m3: float = C_A_PAPER, length_m: float = 0.17,
     pg = np.linspace(0.0, pmax, 141)
     theta = theta_ref_rad * pg / p_ref_Pa
     x, y = arc_tip(theta, length_m)
-    return Actuator(vol, pres, pg, theta, x, y, length_m,
-                    source=f"paper linear model p = C_A V, C_A = {C_A_Pa_per_m3:.3g} Pa/m^3; assumed tip map "
-                           f"theta = {math.degrees(theta_ref_rad):.0f} deg * p / {p_ref_Pa / 1e3:.0f} kPa")
+    return Actuator(
+        vol,
+        pres,
+        pg,
+        theta,
+        x,
+        y,
+        length_m,
+        source=f"paper linear model p = C_A V, C_A = {C_A_Pa_per_m3:.3g} Pa/m^3; assumed tip map "
+        f"theta = {math.degrees(theta_ref_rad):.0f} deg * p / {p_ref_Pa / 1e3:.0f} kPa",
+    )

@@ -19,13 +19,12 @@ from control.actuator import paper_actuator
 from control.mbc import MBCParams, chirp_reference
 from control.params import P_SIZE, DriveParams, ValveTiming
 from control.simulator import Drive, ticks_per
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 TICK_S = 1e-3
 
 
-def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2,
-                  base: DriveParams | None = None):
+def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2, base: DriveParams | None = None):
     """``n`` plant variants: (list of DriveParams, array of C_A in Pa/m^3). Relative spreads are 1-sigma."""
     if not (isinstance(n, (int, np.integer)) and n >= 1):
         raise ParameterError("n", n, "an integer >= 1")
@@ -37,18 +36,33 @@ def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2
     out = []
     c_a = paper_actuator().compliance_Pa_per_m3 * np.exp(rng.normal(0, c_a_rel, n))
     for _ in range(n):
+
         def tim(t: ValveTiming):
             f = np.clip(1 + rng.normal(0, timing_rel, 5), 0.0, None)
-            return ValveTiming(*(np.array([t.delay_open_s, t.move_open_s, t.delay_close_s, t.move_close_s,
-                                           t.stick_s]) * f).tolist())
-        out.append(replace(base, kv_hp=base.kv_hp * float(np.exp(rng.normal(0, kv_rel))),
-                           kv_lp=base.kv_lp * float(np.exp(rng.normal(0, kv_rel))),
-                           valve_hp=tim(base.valve_hp), valve_lp=tim(base.valve_lp)))
+            return ValveTiming(
+                *(np.array([t.delay_open_s, t.move_open_s, t.delay_close_s, t.move_close_s, t.stick_s]) * f).tolist()
+            )
+
+        out.append(
+            replace(
+                base,
+                kv_hp=base.kv_hp * float(np.exp(rng.normal(0, kv_rel))),
+                kv_lp=base.kv_lp * float(np.exp(rng.normal(0, kv_rel))),
+                valve_hp=tim(base.valve_hp),
+                valve_lp=tim(base.valve_lp),
+            )
+        )
     return out, c_a
 
 
-def monte_carlo(n: int = 1000, duration_s: float = 10.0, seed: int = 0, mbc: MBCParams | None = None,
-                p0_Pa: float = 200e3, **spreads) -> tuple[pd.DataFrame, dict]:
+def monte_carlo(
+    n: int = 1000,
+    duration_s: float = 10.0,
+    seed: int = 0,
+    mbc: MBCParams | None = None,
+    p0_Pa: float = 200e3,
+    **spreads,
+) -> tuple[pd.DataFrame, dict]:
     """Run the paper's chirp for ``n`` variants; returns (per-variant DataFrame, summary dict).
 
     The DataFrame has the drawn parameters and ``rms_error_kPa``, ``max_error_kPa`` per variant; the
@@ -79,12 +93,24 @@ def monte_carlo(n: int = 1000, duration_s: float = 10.0, seed: int = 0, mbc: MBC
     if not np.all(np.isfinite(res)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(res), axis=1))[0])
         raise ParameterError("variant", bad, "a plant variant that simulates to finite pressures")
-    df = pd.DataFrame({"kv_hp": [v.kv_hp for v in variants], "kv_lp": [v.kv_lp for v in variants],
-                       "C_A_Pa_per_m3": c_a, "delay_open_hp_s": [v.valve_hp.delay_open_s for v in variants],
-                       "rms_error_kPa": res[:, 0] / 1e3, "max_error_kPa": res[:, 1] / 1e3})
-    summ = {"n": n, "duration_s": duration_s, "seed": seed, "sim_wall_s": wall,
-            "realtime_factor": n * duration_s / wall,
-            "rms_error_kPa_p50": float(np.percentile(df.rms_error_kPa, 50)),
-            "rms_error_kPa_p95": float(np.percentile(df.rms_error_kPa, 95)),
-            "max_error_kPa_p95": float(np.percentile(df.max_error_kPa, 95))}
+    df = pd.DataFrame(
+        {
+            "kv_hp": [v.kv_hp for v in variants],
+            "kv_lp": [v.kv_lp for v in variants],
+            "C_A_Pa_per_m3": c_a,
+            "delay_open_hp_s": [v.valve_hp.delay_open_s for v in variants],
+            "rms_error_kPa": res[:, 0] / 1e3,
+            "max_error_kPa": res[:, 1] / 1e3,
+        }
+    )
+    summ = {
+        "n": n,
+        "duration_s": duration_s,
+        "seed": seed,
+        "sim_wall_s": wall,
+        "realtime_factor": n * duration_s / wall,
+        "rms_error_kPa_p50": float(np.percentile(df.rms_error_kPa, 50)),
+        "rms_error_kPa_p95": float(np.percentile(df.rms_error_kPa, 95)),
+        "max_error_kPa_p95": float(np.percentile(df.max_error_kPa, 95)),
+    }
     return df, summ

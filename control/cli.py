@@ -50,7 +50,7 @@ def _clean(obj):
 
 
 def _write_csv_atomic(df, path) -> None:
-    from hea.atomic import atomic_path
+    from hea_core.atomic import atomic_path
 
     with atomic_path(path) as tmp:
         df.to_csv(tmp, index=False)
@@ -58,7 +58,7 @@ def _write_csv_atomic(df, path) -> None:
 
 def _simulate(args) -> int:
     from control.experiments import run_scenario
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s)
     doc = {"scenario": res.name, **res.metrics}
@@ -88,8 +88,8 @@ def _identify(args) -> int:
     from control.designfile import load_actuator
     from control.identify import identify_kv, read_log
     from control.params import KV_PAPER, DriveParams
-    from hea.errors import InputError
-    from hea.output import info, print_json
+    from hea_core.errors import InputError
+    from hea_core.output import info, print_json
 
     df = read_log(args.log)
     phase = None
@@ -105,8 +105,7 @@ def _identify(args) -> int:
     # 0 is a bad value to report, not a request for the default
     kv0 = (KV_PAPER if args.kv_hp is None else args.kv_hp, KV_PAPER if args.kv_lp is None else args.kv_lp)
     res = identify_kv(df, DriveParams(), actuator=act, kv0=kv0, file=args.log)
-    doc = {"log": str(args.log), "phase": phase, "kv_hp_presumed": kv0[0], "kv_lp_presumed": kv0[1],
-           **res.to_dict()}
+    doc = {"log": str(args.log), "phase": phase, "kv_hp_presumed": kv0[0], "kv_lp_presumed": kv0[1], **res.to_dict()}
     if args.json:
         print_json(_clean(doc))
     else:

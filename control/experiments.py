@@ -37,11 +37,11 @@ from control.designfile import load_actuator
 from control.fusion import BiasKalman
 from control.hysteresis import default_pi
 from control.identify import identify_kv
-from control.mbc import MBCParams, chirp_reference
+from control.mbc import MBCParams, chirp_reference, warm_up
 from control.params import KV_PAPER, DriveParams
 from control.position import Camera, CascadeController, SwitchingController, run_position
-from control.simulator import Drive, count_switches, log_frame, warm_up
-from hea.errors import InputError, ParameterError
+from control.simulator import Drive, count_switches, log_frame
+from hea_core.errors import InputError, ParameterError
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 PAPER_POSITION_ERRORS_MM = (0.30, 0.36)
@@ -60,7 +60,8 @@ class ScenarioResult:
 
     def plot(self, path):
         """Write the scenario's figure (PNG/SVG by suffix) and return the path."""
-        from hea import plotting
+        from hea_core import plotting
+
         return _PLOTTERS[self.name](self, plotting, Path(path))
 
 
@@ -90,10 +91,13 @@ def _pressure_metrics(df: pd.DataFrame, skip_s: float = 0.0) -> dict:
     e = (df["p_ref_kPa"] - df["pressure_kPa"])[sel]
     est = (df["p_hat_kPa"] - df["pressure_kPa"])[sel]
     u = df["u_hp"].to_numpy(), df["u_lp"].to_numpy()
-    return {"rms_error_kPa": float(np.sqrt(np.mean(e ** 2))), "max_error_kPa": float(np.max(np.abs(e))),
-            "estimate_rms_error_kPa": float(np.sqrt(np.mean(est ** 2))),
-            "valve_switches": count_switches(u[0]) + count_switches(u[1]),
-            "min_command_ms": _min_run_ms(u[0], u[1])}
+    return {
+        "rms_error_kPa": float(np.sqrt(np.mean(e**2))),
+        "max_error_kPa": float(np.max(np.abs(e))),
+        "estimate_rms_error_kPa": float(np.sqrt(np.mean(est**2))),
+        "valve_switches": count_switches(u[0]) + count_switches(u[1]),
+        "min_command_ms": _min_run_ms(u[0], u[1]),
+    }
 
 
 def _min_run_ms(*us) -> float:
@@ -121,24 +125,43 @@ def _chirp_run(act, duration, plant_params, mbc, p0=200e3):
     return log_frame(log), wall
 
 
-def chirp(act, duration_s=None, kv_hp=KV_PAPER, kv_lp=KV_PAPER, tol_kPa=10.0, ideal_valves=False,
-          use_measured_supply=False, controller_model="linear") -> ScenarioResult:
+def chirp(
+    act,
+    duration_s=None,
+    kv_hp=KV_PAPER,
+    kv_lp=KV_PAPER,
+    tol_kPa=10.0,
+    ideal_valves=False,
+    use_measured_supply=False,
+    controller_model="linear",
+) -> ScenarioResult:
     """``controller_model``: "linear" (the paper's p = C_A V; with a design, its secant at 250 kPa) or
     "design" (the controller knows the design's nonlinear p(V))."""
     duration = duration_s or 20.0
     from control.params import ValveTiming
+
     if controller_model not in ("linear", "design"):
         raise ParameterError("controller_model", controller_model, "'linear' or 'design'")
     pp = DriveParams(kv_hp=kv_hp, kv_lp=kv_lp)
     if ideal_valves:
         pp = pp.with_(valve_hp=ValveTiming.ideal(), valve_lp=ValveTiming.ideal())
-    mbc = MBCParams(kv_hp=kv_hp, kv_lp=kv_lp, tol_Pa=tol_kPa * 1e3,
-                    actuator=_linearised(act) if controller_model == "linear" else act,
-                    use_measured_supply=use_measured_supply)
+    mbc = MBCParams(
+        kv_hp=kv_hp,
+        kv_lp=kv_lp,
+        tol_Pa=tol_kPa * 1e3,
+        actuator=_linearised(act) if controller_model == "linear" else act,
+        use_measured_supply=use_measured_supply,
+    )
     df, wall = _chirp_run(act, duration, pp, mbc)
     m = _pressure_metrics(df)
-    m.update(duration_s=duration, sim_wall_s=wall, realtime_factor=duration / wall, tolerance_kPa=tol_kPa,
-             controller_model=controller_model, ideal_valves=ideal_valves)
+    m.update(
+        duration_s=duration,
+        sim_wall_s=wall,
+        realtime_factor=duration / wall,
+        tolerance_kPa=tol_kPa,
+        controller_model=controller_model,
+        ideal_valves=ideal_valves,
+    )
     return ScenarioResult("chirp", df, m)
 
 
@@ -163,14 +186,24 @@ def chirp_mismatch(act, duration_s=None, factors=MISMATCH) -> ScenarioResult:
     df_a, wall_a = _chirp_run(act, duration, true, after_c)
     mb, ma = _pressure_metrics(df_b), _pressure_metrics(df_a)
     df = pd.concat([df_b.assign(phase="presumed"), df_a.assign(phase="corrected")], ignore_index=True)
-    m = {"rms_error_kPa": ma["rms_error_kPa"], "max_error_kPa": ma["max_error_kPa"],
-         "rms_error_before_kPa": mb["rms_error_kPa"], "max_error_before_kPa": mb["max_error_kPa"],
-         "rms_error_after_kPa": ma["rms_error_kPa"], "max_error_after_kPa": ma["max_error_kPa"],
-         "valve_switches": ma["valve_switches"], "valve_switches_before": mb["valve_switches"],
-         "true_factor_hp": factors[0], "true_factor_lp": factors[1],
-         "identified_factor_hp": ident.factor_hp, "identified_factor_lp": ident.factor_lp,
-         "identification_rms_residual_kPa": ident.rms_residual_Pa / 1e3,
-         "duration_s": duration, "sim_wall_s": wall_b + wall_a, "realtime_factor": 2 * duration / (wall_b + wall_a)}
+    m = {
+        "rms_error_kPa": ma["rms_error_kPa"],
+        "max_error_kPa": ma["max_error_kPa"],
+        "rms_error_before_kPa": mb["rms_error_kPa"],
+        "max_error_before_kPa": mb["max_error_kPa"],
+        "rms_error_after_kPa": ma["rms_error_kPa"],
+        "max_error_after_kPa": ma["max_error_kPa"],
+        "valve_switches": ma["valve_switches"],
+        "valve_switches_before": mb["valve_switches"],
+        "true_factor_hp": factors[0],
+        "true_factor_lp": factors[1],
+        "identified_factor_hp": ident.factor_hp,
+        "identified_factor_lp": ident.factor_lp,
+        "identification_rms_residual_kPa": ident.rms_residual_Pa / 1e3,
+        "duration_s": duration,
+        "sim_wall_s": wall_b + wall_a,
+        "realtime_factor": 2 * duration / (wall_b + wall_a),
+    }
     return ScenarioResult("chirp-mismatch", df, m)
 
 
@@ -180,8 +213,9 @@ def default_targets(act: Actuator, payload_kg: float = 0.0):
     return [float(act.tip(100e3, payload_kg)[2]), float(act.tip(200e3, payload_kg)[2])]
 
 
-def _position_runs(act, duration, controller, payload_kg, targets, camera, sensor, name, kalman_r_m2=None,
-                   hysteresis=None):
+def _position_runs(
+    act, duration, controller, payload_kg, targets, camera, sensor, name, kalman_r_m2=None, hysteresis=None
+):
     targets = targets or default_targets(act)
     runs, rows, frames = [], [], []
     warm_up()
@@ -189,44 +223,75 @@ def _position_runs(act, duration, controller, payload_kg, targets, camera, senso
     for i, y in enumerate(targets, start=1):
         kf = BiasKalman(r_m2=kalman_r_m2) if kalman_r_m2 else None  # a fresh filter per run
         w0 = time.perf_counter()
-        r = run_position([(0.0, y)], duration, controller, actuator=act, payload_kg=payload_kg,
-                         camera=camera, sensor=sensor, kalman=kf, hysteresis=hysteresis)
+        r = run_position(
+            [(0.0, y)],
+            duration,
+            controller,
+            actuator=act,
+            payload_kg=payload_kg,
+            camera=camera,
+            sensor=sensor,
+            kalman=kf,
+            hysteresis=hysteresis,
+        )
         wall += time.perf_counter() - w0
         runs.append(r.log.assign(run=i))
         frames.append(r.frames.assign(run=i))
-        rows.append({"point": f"Desired Point {i}", "target_mm": y * 1e3,
-                     "final_tip_y_mm": r.metrics["final_tip_y_mm"][0],
-                     "position_error_mm": r.metrics["final_error_mm"][0],
-                     "switches_last_0_5_s": r.metrics["switches_last_window"][0],
-                     "paper_error_mm": PAPER_POSITION_ERRORS_MM[i - 1] if i <= 2 else math.nan,
-                     "valve_capacity_fraction": r.metrics.get("valve_capacity_fraction", math.nan),
-                     "initial_tip_y_mm": float(r.log["tip_y_mm"].iloc[0])})
+        rows.append(
+            {
+                "point": f"Desired Point {i}",
+                "target_mm": y * 1e3,
+                "final_tip_y_mm": r.metrics["final_tip_y_mm"][0],
+                "position_error_mm": r.metrics["final_error_mm"][0],
+                "switches_last_0_5_s": r.metrics["switches_last_window"][0],
+                "paper_error_mm": PAPER_POSITION_ERRORS_MM[i - 1] if i <= 2 else math.nan,
+                "valve_capacity_fraction": r.metrics.get("valve_capacity_fraction", math.nan),
+                "initial_tip_y_mm": float(r.log["tip_y_mm"].iloc[0]),
+            }
+        )
     df = pd.concat(runs, ignore_index=True)
     table = pd.DataFrame(rows)
-    m = {"final_error_mm": table["position_error_mm"].tolist(), "target_mm": table["target_mm"].tolist(),
-         "paper_final_error_mm": list(PAPER_POSITION_ERRORS_MM),
-         "valve_switches": int(sum(count_switches(g[c]) for _, g in df.groupby("run") for c in ("u_hp", "u_lp"))),
-         "payload_kg": payload_kg, "duration_s": duration * len(targets), "sim_wall_s": wall,
-         "realtime_factor": duration * len(targets) / wall,
-         "limit_cycling": bool((table["switches_last_0_5_s"] > 0).any())}
+    m = {
+        "final_error_mm": table["position_error_mm"].tolist(),
+        "target_mm": table["target_mm"].tolist(),
+        "paper_final_error_mm": list(PAPER_POSITION_ERRORS_MM),
+        "valve_switches": int(sum(count_switches(g[c]) for _, g in df.groupby("run") for c in ("u_hp", "u_lp"))),
+        "payload_kg": payload_kg,
+        "duration_s": duration * len(targets),
+        "sim_wall_s": wall,
+        "realtime_factor": duration * len(targets) / wall,
+        "limit_cycling": bool((table["switches_last_0_5_s"] > 0).any()),
+    }
     cap = table["valve_capacity_fraction"].dropna()
     if len(cap):
         m["valve_capacity_fraction"] = float(cap.mean())
     return ScenarioResult(name, df, m, {"errors": table, "frames": pd.concat(frames, ignore_index=True)})
 
 
-def position(act, duration_s=None, targets=None, threshold_mm=0.5, duty=0.2, pwm_period_s=0.025,
-             period_s=0.1, camera=None, sensor=None, payload_kg=0.0, hysteresis=None) -> ScenarioResult:
+def position(
+    act,
+    duration_s=None,
+    targets=None,
+    threshold_mm=0.5,
+    duty=0.2,
+    pwm_period_s=0.025,
+    period_s=0.1,
+    camera=None,
+    sensor=None,
+    payload_kg=0.0,
+    hysteresis=None,
+) -> ScenarioResult:
     """Switching control; ``targets`` in m (default :func:`default_targets`); ``duty``/``pwm_period_s``
     set the valve modulation (default 5 ms of every 25 ms: 17 % of capacity with the armature timings)."""
-    ctl = SwitchingController(period_s=period_s, threshold_m=threshold_mm * 1e-3, duty=duty,
-                              pwm_period_s=pwm_period_s)
-    res = _position_runs(act, duration_s or 8.0, ctl, payload_kg, targets, camera, sensor, "position",
-                         hysteresis=hysteresis)
+    ctl = SwitchingController(period_s=period_s, threshold_m=threshold_mm * 1e-3, duty=duty, pwm_period_s=pwm_period_s)
+    res = _position_runs(
+        act, duration_s or 8.0, ctl, payload_kg, targets, camera, sensor, "position", hysteresis=hysteresis
+    )
     res.metrics["threshold_mm"] = threshold_mm
     # why the error is what it is: tip motion of one modulated controller period near each target
-    res.metrics["tip_step_per_period_mm"] = [tip_step_mm(act, y * 1e-3, ctl.pattern(1), payload_kg)
-                                             for y in res.metrics["target_mm"]]
+    res.metrics["tip_step_per_period_mm"] = [
+        tip_step_mm(act, y * 1e-3, ctl.pattern(1), payload_kg) for y in res.metrics["target_mm"]
+    ]
     return res
 
 
@@ -247,41 +312,85 @@ def loaded(act, duration_s=None, payload_kg=0.01, **kw) -> ScenarioResult:
     un = position(act, duration_s, **kw)
     lo = position(act, duration_s, payload_kg=payload_kg, **kw)
     df = pd.concat([un.log.assign(payload_kg=0.0), lo.log.assign(payload_kg=payload_kg)], ignore_index=True)
-    tab = pd.concat([un.tables["errors"].assign(payload_kg=0.0), lo.tables["errors"].assign(payload_kg=payload_kg)],
-                    ignore_index=True)
-    m = {"final_error_mm": lo.metrics["final_error_mm"], "final_error_unloaded_mm": un.metrics["final_error_mm"],
-         "initial_tip_y_unloaded_mm": float(un.log["tip_y_mm"].iloc[0]),
-         "initial_tip_y_loaded_mm": float(lo.log["tip_y_mm"].iloc[0]), "payload_kg": payload_kg,
-         "valve_switches": lo.metrics["valve_switches"],
-         "sim_wall_s": un.metrics["sim_wall_s"] + lo.metrics["sim_wall_s"],
-         "duration_s": un.metrics["duration_s"] + lo.metrics["duration_s"]}
+    tab = pd.concat(
+        [un.tables["errors"].assign(payload_kg=0.0), lo.tables["errors"].assign(payload_kg=payload_kg)],
+        ignore_index=True,
+    )
+    m = {
+        "final_error_mm": lo.metrics["final_error_mm"],
+        "final_error_unloaded_mm": un.metrics["final_error_mm"],
+        "initial_tip_y_unloaded_mm": float(un.log["tip_y_mm"].iloc[0]),
+        "initial_tip_y_loaded_mm": float(lo.log["tip_y_mm"].iloc[0]),
+        "payload_kg": payload_kg,
+        "valve_switches": lo.metrics["valve_switches"],
+        "sim_wall_s": un.metrics["sim_wall_s"] + lo.metrics["sim_wall_s"],
+        "duration_s": un.metrics["duration_s"] + lo.metrics["duration_s"],
+    }
     m["realtime_factor"] = m["duration_s"] / m["sim_wall_s"]
     return ScenarioResult("loaded", df, m, {"errors": tab})
 
 
-def cascade(act, duration_s=None, targets=None, feedback="vision", camera=None, sensor=None,
-            kp_Pa_per_mm=500.0, ki_Pa_per_mm_s=2500.0, payload_kg=0.0, name="cascade",
-            kalman_r_m2=None, hysteresis=None) -> ScenarioResult:
+def cascade(
+    act,
+    duration_s=None,
+    targets=None,
+    feedback="vision",
+    camera=None,
+    sensor=None,
+    kp_Pa_per_mm=500.0,
+    ki_Pa_per_mm_s=2500.0,
+    payload_kg=0.0,
+    name="cascade",
+    kalman_r_m2=None,
+    hysteresis=None,
+) -> ScenarioResult:
     """PI (gains per mm of tip error) over the model-based loop (tolerance 3 kPa); vision feedback."""
-    ctl = CascadeController(kp_Pa_per_m=kp_Pa_per_mm * 1e3, ki_Pa_per_m_s=ki_Pa_per_mm_s * 1e3, feedback=feedback,
-                            mbc=MBCParams(tol_Pa=3e3, actuator=_linearised(act)))
-    return _position_runs(act, duration_s or 8.0, ctl, payload_kg, targets, camera, sensor, name,
-                          kalman_r_m2=kalman_r_m2, hysteresis=hysteresis)
+    ctl = CascadeController(
+        kp_Pa_per_m=kp_Pa_per_mm * 1e3,
+        ki_Pa_per_m_s=ki_Pa_per_mm_s * 1e3,
+        feedback=feedback,
+        mbc=MBCParams(tol_Pa=3e3, actuator=_linearised(act)),
+    )
+    return _position_runs(
+        act,
+        duration_s or 8.0,
+        ctl,
+        payload_kg,
+        targets,
+        camera,
+        sensor,
+        name,
+        kalman_r_m2=kalman_r_m2,
+        hysteresis=hysteresis,
+    )
 
 
-def fusion(act, duration_s=None, targets=None, noise_mm=0.2, camera=None, sensor=None,
-           hysteresis=None) -> ScenarioResult:
+def fusion(
+    act, duration_s=None, targets=None, noise_mm=0.2, camera=None, sensor=None, hysteresis=None
+) -> ScenarioResult:
     """Cascade on the fused estimate; the ideal camera adds ``noise_mm`` (seed 1) unless a sensor is given."""
     cam = camera or Camera(noise_m=noise_mm * 1e-3, seed=1)
-    res = cascade(act, duration_s, targets, feedback="fused", camera=cam, sensor=sensor, name="fusion",
-                  kalman_r_m2=max(noise_mm * 1e-3, 0.05e-3) ** 2, hysteresis=hysteresis)
+    res = cascade(
+        act,
+        duration_s,
+        targets,
+        feedback="fused",
+        camera=cam,
+        sensor=sensor,
+        name="fusion",
+        kalman_r_m2=max(noise_mm * 1e-3, 0.05e-3) ** 2,
+        hysteresis=hysteresis,
+    )
     # estimator errors against the truth, over every tick (1 kHz)
     df = res.log
     truth = df["tip_y_mm"].to_numpy()
     vision = _vision_zoh(df, res.tables["frames"])
     out = {}
-    for label, est in (("fused", df["tip_y_fused_mm"].to_numpy()), ("model", df["tip_y_model_mm"].to_numpy()),
-                       ("vision", vision)):
+    for label, est in (
+        ("fused", df["tip_y_fused_mm"].to_numpy()),
+        ("model", df["tip_y_model_mm"].to_numpy()),
+        ("vision", vision),
+    ):
         ok = np.isfinite(est)
         out[f"{label}_rms_error_mm"] = float(np.sqrt(np.mean((est[ok] - truth[ok]) ** 2)))
     res.metrics.update(out)
@@ -304,15 +413,19 @@ def _vision_zoh(df, frames):
 
 
 # ----------------------------------------------------------------------------------------- hysteresis
-def hysteresis(act, duration_s=None, levels_kPa=(0, 100, 200, 300, 200, 100, 0, 200, 300, 100, 200),
-               hold_s=None, payload_kg=0.0) -> ScenarioResult:
+def hysteresis(
+    act, duration_s=None, levels_kPa=(0, 100, 200, 300, 200, 100, 0, 200, 300, 100, 200), hold_s=None, payload_kg=0.0
+) -> ScenarioResult:
     """Pressure staircase through the model-based controller (pressure measured for the figure, as in
     the paper's experiment); the PI hysteresis makes the tip at equal pressure depend on the path."""
     hold = hold_s or ((duration_s / len(levels_kPa)) if duration_s else 1.0)
     n_hold = int(round(hold / TICK_S))
     if n_hold < 1:
-        raise ParameterError("hold_s" if hold_s else "duration_s", hold_s or duration_s,
-                             f"at least {TICK_S} s per pressure level ({len(levels_kPa)} levels)")
+        raise ParameterError(
+            "hold_s" if hold_s else "duration_s",
+            hold_s or duration_s,
+            f"at least {TICK_S} s per pressure level ({len(levels_kPa)} levels)",
+        )
     ref = np.repeat(np.asarray(levels_kPa, dtype=float) * 1e3, n_hold)
     mbc = MBCParams(actuator=_linearised(act), tol_Pa=5e3)
     drive = Drive(DriveParams(), act, p_A0=ref[0])
@@ -334,25 +447,37 @@ def hysteresis(act, duration_s=None, levels_kPa=(0, 100, 200, 300, 200, 100, 0, 
     spread = ends.groupby("level_kPa")["tip_y_mm"].agg(lambda s: float(s.max() - s.min()))
     pres_spread = ends.groupby("level_kPa")["pressure_kPa"].agg(lambda s: float(s.max() - s.min()))
     off = ends["tip_minus_static_mm"]
-    m = {"tip_spread_at_equal_level_mm": {f"{k:g}": v for k, v in spread.items()},
-         "pressure_spread_at_equal_level_kPa": {f"{k:g}": v for k, v in pres_spread.items()},
-         "path_offset_range_mm": float(off.max() - off.min()),
-         "loop_width_kPa": 2 * float(np.dot(hy.weights, hy.thresholds)) / 1e3,
-         "hysteresis_model": hy.to_dict(), "duration_s": float(df["time_s"].iloc[-1]), "sim_wall_s": wall,
-         "realtime_factor": float(df["time_s"].iloc[-1]) / wall,
-         "valve_switches": count_switches(df["u_hp"]) + count_switches(df["u_lp"])}
-    return ScenarioResult("hysteresis", df, m, {"holds": ends[["step", "level_kPa", "pressure_kPa", "tip_y_mm",
-                                                               "tip_minus_static_mm"]]})
+    m = {
+        "tip_spread_at_equal_level_mm": {f"{k:g}": v for k, v in spread.items()},
+        "pressure_spread_at_equal_level_kPa": {f"{k:g}": v for k, v in pres_spread.items()},
+        "path_offset_range_mm": float(off.max() - off.min()),
+        "loop_width_kPa": 2 * float(np.dot(hy.weights, hy.thresholds)) / 1e3,
+        "hysteresis_model": hy.to_dict(),
+        "duration_s": float(df["time_s"].iloc[-1]),
+        "sim_wall_s": wall,
+        "realtime_factor": float(df["time_s"].iloc[-1]) / wall,
+        "valve_switches": count_switches(df["u_hp"]) + count_switches(df["u_lp"]),
+    }
+    return ScenarioResult(
+        "hysteresis", df, m, {"holds": ends[["step", "level_kPa", "pressure_kPa", "tip_y_mm", "tip_minus_static_mm"]]}
+    )
 
 
-_RUNNERS = {"chirp": chirp, "chirp-mismatch": chirp_mismatch, "position": position, "loaded": loaded,
-            "hysteresis": hysteresis, "cascade": cascade, "fusion": fusion}
+_RUNNERS = {
+    "chirp": chirp,
+    "chirp-mismatch": chirp_mismatch,
+    "position": position,
+    "loaded": loaded,
+    "hysteresis": hysteresis,
+    "cascade": cascade,
+    "fusion": fusion,
+}
 
 
 # ------------------------------------------------------------------------------------------------ plots
 def _plot_pressure(res, plotting, path):
     fig, axes = plotting.new_figure(2, 1, size=(7.0, 5.0), sharex=True)
-    for phase, g in (res.log.groupby("phase") if "phase" in res.log else [("", res.log)]):
+    for phase, g in res.log.groupby("phase") if "phase" in res.log else [("", res.log)]:
         axes[0].plot(g["time_s"], g["pressure_kPa"], lw=0.8, label=f"plant {phase}".strip())
     g0 = res.log[res.log.get("phase", "") == "presumed"] if "phase" in res.log else res.log
     axes[0].plot(g0["time_s"], g0["p_ref_kPa"], "k--", lw=0.8, label="reference")
@@ -394,6 +519,12 @@ def _plot_hysteresis(res, plotting, path):
     return plotting.save(fig, path)
 
 
-_PLOTTERS = {"chirp": _plot_pressure, "chirp-mismatch": _plot_pressure, "position": _plot_position,
-             "loaded": _plot_position, "cascade": _plot_position, "fusion": _plot_position,
-             "hysteresis": _plot_hysteresis}
+_PLOTTERS = {
+    "chirp": _plot_pressure,
+    "chirp-mismatch": _plot_pressure,
+    "position": _plot_position,
+    "loaded": _plot_position,
+    "cascade": _plot_position,
+    "fusion": _plot_position,
+    "hysteresis": _plot_hysteresis,
+}

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 
 @dataclass
@@ -47,7 +47,7 @@ class BiasKalman:
         self.t_last = t_now
         K = self.P / (self.P + self.r_m2)
         self.b += K * (z_m - (y_model_at_frame_m + self.b))
-        self.P *= (1.0 - K)
+        self.P *= 1.0 - K
         self.n_updates += 1
         return self.b
 

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import nnls
 
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 
 @njit(cache=True)

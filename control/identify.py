@@ -27,7 +27,7 @@ from control.orifice import orifice_flow_scalar
 from control.params import KV_PAPER, DriveParams
 from control.plant import table_eval
 from control.valve import V_SIZE, valve_init, valve_step
-from hea.errors import DataFormatError, InputError, ModelError, ParameterError
+from hea_core.errors import DataFormatError, InputError, ModelError, ParameterError
 
 REQUIRED = ("time_s", "u_hp", "u_lp", "pressure_kPa", "supply_kPa")
 
@@ -76,14 +76,27 @@ class IdentResult:
     n_samples: int
 
     def to_dict(self) -> dict:
-        return {"kv_hp": self.kv_hp, "kv_lp": self.kv_lp, "factor_hp": self.factor_hp,
-                "factor_lp": self.factor_lp, "change_hp_percent": 100 * (self.factor_hp - 1),
-                "change_lp_percent": 100 * (self.factor_lp - 1), "rms_residual_kPa": self.rms_residual_Pa / 1e3,
-                "std_err_hp": self.std_err_hp, "std_err_lp": self.std_err_lp, "n_samples": self.n_samples}
+        return {
+            "kv_hp": self.kv_hp,
+            "kv_lp": self.kv_lp,
+            "factor_hp": self.factor_hp,
+            "factor_lp": self.factor_lp,
+            "change_hp_percent": 100 * (self.factor_hp - 1),
+            "change_lp_percent": 100 * (self.factor_lp - 1),
+            "rms_residual_kPa": self.rms_residual_Pa / 1e3,
+            "std_err_hp": self.std_err_hp,
+            "std_err_lp": self.std_err_lp,
+            "n_samples": self.n_samples,
+        }
 
 
-def identify_kv(log: pd.DataFrame, params: DriveParams | None = None, actuator: Actuator | None = None,
-                kv0=(KV_PAPER, KV_PAPER), file=None) -> IdentResult:
+def identify_kv(
+    log: pd.DataFrame,
+    params: DriveParams | None = None,
+    actuator: Actuator | None = None,
+    kv0=(KV_PAPER, KV_PAPER),
+    file=None,
+) -> IdentResult:
     """Fit Kv_HP and Kv_LP to a log (DataFrame with the columns of the module docstring)."""
     params = (params or DriveParams()).validate()
     act = actuator or paper_actuator()
@@ -127,8 +140,21 @@ def identify_kv(log: pd.DataFrame, params: DriveParams | None = None, actuator: 
         raise InputError("the log must open both valves at least once to identify both flow factors", file=file)
 
     def model(z):
-        return replay(cmd[1:], ps[1:], v0, n_sub, dt, kv0[0] * np.exp(z[0]), kv0[1] * np.exp(z[1]),
-                      params.p_tr_Pa, params.p_tank_Pa, th, tl, aV, aP)
+        return replay(
+            cmd[1:],
+            ps[1:],
+            v0,
+            n_sub,
+            dt,
+            kv0[0] * np.exp(z[0]),
+            kv0[1] * np.exp(z[1]),
+            params.p_tr_Pa,
+            params.p_tank_Pa,
+            th,
+            tl,
+            aV,
+            aP,
+        )
 
     def resid(z):
         return (model(z) - p_meas[1:]) / 1e3
@@ -145,9 +171,16 @@ def identify_kv(log: pd.DataFrame, params: DriveParams | None = None, actuator: 
     except np.linalg.LinAlgError:
         se = np.array([np.inf, np.inf])
     f = np.exp(sol.x)
-    return IdentResult(float(kv0[0] * f[0]), float(kv0[1] * f[1]), float(f[0]), float(f[1]),
-                       float(np.sqrt(np.mean(r ** 2)) * 1e3), float(kv0[0] * f[0] * se[0]),
-                       float(kv0[1] * f[1] * se[1]), int(r.size))
+    return IdentResult(
+        float(kv0[0] * f[0]),
+        float(kv0[1] * f[1]),
+        float(f[0]),
+        float(f[1]),
+        float(np.sqrt(np.mean(r**2)) * 1e3),
+        float(kv0[0] * f[0] * se[0]),
+        float(kv0[1] * f[1] * se[1]),
+        int(r.size),
+    )
 
 
 def read_log(path) -> pd.DataFrame:

@@ -25,8 +25,9 @@ import numpy as np
 from control import plant
 from control.actuator import Actuator, paper_actuator
 from control.params import KV_PAPER
-from control.simulator import ticks_per
-from hea.errors import ParameterError
+from control.simulator import Drive, ticks_per
+from hea_core import paper
+from hea_core.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -48,13 +49,13 @@ class MBCParams:
     kv_lp: float = KV_PAPER
     supply_Pa: float = 575e3
     tank_Pa: float = 0.0
-    tol_Pa: float = 10e3
+    tol_Pa: float = paper.MBC_TOLERANCE_PA
     period_s: float = 5e-3
     p_tr_Pa: float = 1000.0
     use_measured_supply: bool = False
     actuator: Actuator = field(default_factory=paper_actuator)
 
-    def validate(self) -> "MBCParams":
+    def validate(self) -> MBCParams:
         for name in ("kv_hp", "kv_lp", "supply_Pa", "period_s", "p_tr_Pa"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
@@ -78,8 +79,12 @@ class MBCParams:
         C[plant.C_USE_PS] = 1.0 if self.use_measured_supply else 0.0
         C[plant.C_T] = self.period_s
         decim = ticks_per(self.period_s, tick_s, "period_s")
-        return (C, np.ascontiguousarray(self.actuator.volume_m3, dtype=float),
-                np.ascontiguousarray(self.actuator.pressure_Pa, dtype=float), decim)
+        return (
+            C,
+            np.ascontiguousarray(self.actuator.volume_m3, dtype=float),
+            np.ascontiguousarray(self.actuator.pressure_Pa, dtype=float),
+            decim,
+        )
 
     def initial_state(self, p0_Pa: float = 0.0) -> np.ndarray:
         """Controller state believing the actuator is at ``p0_Pa``."""
@@ -89,7 +94,14 @@ class MBCParams:
         return cs
 
 
-def chirp_reference(t_s, p_min_Pa=150e3, p_max_Pa=250e3, f0_Hz=0.0, f1_Hz=1.0, duration_s=20.0):
+def chirp_reference(
+    t_s,
+    p_min_Pa=paper.CHIRP_MIN_PA,
+    p_max_Pa=paper.CHIRP_MAX_PA,
+    f0_Hz=paper.CHIRP_F0_HZ,
+    f1_Hz=paper.CHIRP_F1_HZ,
+    duration_s=20.0,
+):
     """The paper's reference: a sine between ``p_min`` and ``p_max`` whose frequency rises linearly from
     ``f0`` to ``f1`` over ``duration_s``; starts at the mean, phase ``2 pi (f0 t + (f1 - f0) t^2 / (2 D))``.
 
@@ -98,5 +110,13 @@ def chirp_reference(t_s, p_min_Pa=150e3, p_max_Pa=250e3, f0_Hz=0.0, f1_Hz=1.0, d
     t = np.asarray(t_s, dtype=float)
     mid = 0.5 * (p_min_Pa + p_max_Pa)
     amp = 0.5 * (p_max_Pa - p_min_Pa)
-    phase = 2 * np.pi * (f0_Hz * t + (f1_Hz - f0_Hz) * t ** 2 / (2 * duration_s))
+    phase = 2 * np.pi * (f0_Hz * t + (f1_Hz - f0_Hz) * t**2 / (2 * duration_s))
     return mid + amp * np.sin(phase)
+
+
+def warm_up() -> None:
+    """Load (or compile) the compiled loop in both modes, so a timed run measures the loop alone."""
+    d = Drive()
+    d.run_commands(np.zeros((2, 2)), 1e-3)
+    m = MBCParams()
+    d.run_mbc(m.arrays(1e-3), m.initial_state(0.0), np.zeros(2), 1e-3)

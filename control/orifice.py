@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 
 def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 998.0) -> float:
@@ -50,7 +50,7 @@ def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 
         raise ParameterError("cd", cd, "in (0, 1]")
     if not (math.isfinite(rho_kg_per_m3) and rho_kg_per_m3 > 0):
         raise ParameterError("rho_kg_per_m3", rho_kg_per_m3, "> 0")
-    return cd * math.pi * diameter_m ** 2 / 4.0 * math.sqrt(2.0 / rho_kg_per_m3)
+    return cd * math.pi * diameter_m**2 / 4.0 * math.sqrt(2.0 / rho_kg_per_m3)
 
 
 @njit(cache=True, inline="always")

@@ -6,7 +6,7 @@ on/off valves with about 0.7 mm orifices, water. Section III: actuator ``p_A = C
 ``C_A = 3.3e11 Pa/m^3``, shortest valve command 5 ms, controller tolerance 10 kPa. Values not in the paper
 are marked "assumed" below; pressures are gauge (Pa above atmosphere) except where named ``_abs``.
 
-:func:`DriveParams.validate` raises :class:`hea.errors.ParameterError` naming the first bad parameter.
+:func:`DriveParams.validate` raises :class:`hea_core.errors.ParameterError` naming the first bad parameter.
 :func:`DriveParams.pack` gives the flat float array the compiled loop reads (offsets ``P_*``).
 """
 
@@ -18,12 +18,13 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 
 from control.orifice import kv_from_orifice
-from hea.errors import ParameterError
+from hea_core import paper
+from hea_core.errors import ParameterError
 
 #: Kv of the paper's 0.7 mm orifice with Cd = 0.65 (assumed) and water: 1.12e-8 m^3/(s sqrt(Pa))
-KV_PAPER = kv_from_orifice(0.7e-3, 0.65, 998.0)
+KV_PAPER = kv_from_orifice(paper.ORIFICE_DIAMETER_M, 0.65, 998.0)
 #: the paper's linear actuator compliance inverse, Pa/m^3
-C_A_PAPER = 3.3e11
+C_A_PAPER = paper.C_A_PA_PER_M3
 P_ATM = 101325.0
 
 
@@ -38,12 +39,13 @@ class ValveTiming:
     stick_s: float = 0.5e-3
 
     @classmethod
-    def ideal(cls) -> "ValveTiming":
+    def ideal(cls) -> ValveTiming:
         return cls(0.0, 0.0, 0.0, 0.0, 0.0)
 
     def as_array(self) -> np.ndarray:
-        return np.array([self.delay_open_s, self.move_open_s, self.delay_close_s, self.move_close_s,
-                         self.stick_s], dtype=float)
+        return np.array(
+            [self.delay_open_s, self.move_open_s, self.delay_close_s, self.move_close_s, self.stick_s], dtype=float
+        )
 
     def validate(self, prefix: str) -> None:
         for k, v in asdict(self).items():
@@ -83,26 +85,26 @@ class DriveParams:
     p_tr_Pa: float = 1000.0
     valve_hp: ValveTiming = field(default_factory=ValveTiming)
     valve_lp: ValveTiming = field(default_factory=ValveTiming)
-    pump_q_max_m3_per_s: float = 3.6e-3 / 60.0
+    pump_q_max_m3_per_s: float = paper.PUMP_Q_MAX_M3_PER_S
     pump_p_stall_Pa: float = 1.2e6
-    motor_power_W: float = 36.0
+    motor_power_W: float = paper.MOTOR_POWER_W
     pump_efficiency: float = 0.6
     motor_tau_s: float = 0.05
-    switch_off_Pa: float = 600e3
+    switch_off_Pa: float = paper.SUPPLY_MAX_PA
     switch_band_Pa: float = 50e3
     acc_gas_volume_m3: float = 0.16e-3
     acc_precharge_Pa: float = 250e3
     acc_polytropic_n: float = 1.4
     line_volume_m3: float = 20e-6
     line_bulk_modulus_Pa: float = 0.3e9
-    tank_volume_m3: float = 0.5e-3
+    tank_volume_m3: float = paper.TANK_VOLUME_M3
     tank_fill_m3: float = 0.4e-3
     p_tank_Pa: float = 0.0
 
-    def with_(self, **kw) -> "DriveParams":
+    def with_(self, **kw) -> DriveParams:
         return replace(self, **kw)
 
-    def validate(self) -> "DriveParams":
+    def validate(self) -> DriveParams:
         def pos(name, upper=None):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -114,17 +116,28 @@ class DriveParams:
         pos("kv_hp")
         pos("kv_lp")
         pos("p_tr_Pa", 50e3)
-        for name in ("pump_q_max_m3_per_s", "pump_p_stall_Pa", "motor_power_W", "motor_tau_s",
-                     "switch_off_Pa", "switch_band_Pa", "acc_gas_volume_m3", "acc_polytropic_n",
-                     "line_volume_m3", "line_bulk_modulus_Pa", "tank_volume_m3"):
+        for name in (
+            "pump_q_max_m3_per_s",
+            "pump_p_stall_Pa",
+            "motor_power_W",
+            "motor_tau_s",
+            "switch_off_Pa",
+            "switch_band_Pa",
+            "acc_gas_volume_m3",
+            "acc_polytropic_n",
+            "line_volume_m3",
+            "line_bulk_modulus_Pa",
+            "tank_volume_m3",
+        ):
             pos(name)
         if not (0 < self.pump_efficiency <= 1):
             raise ParameterError("pump_efficiency", self.pump_efficiency, "in (0, 1]")
         if not (1.0 <= self.acc_polytropic_n <= 1.67):
             raise ParameterError("acc_polytropic_n", self.acc_polytropic_n, "in [1, 1.67]")
         if not (0 <= self.acc_precharge_Pa < self.switch_off_Pa - self.switch_band_Pa):
-            raise ParameterError("acc_precharge_Pa", self.acc_precharge_Pa,
-                                 ">= 0 and below the switch's restart pressure")
+            raise ParameterError(
+                "acc_precharge_Pa", self.acc_precharge_Pa, ">= 0 and below the switch's restart pressure"
+            )
         if self.switch_band_Pa >= self.switch_off_Pa:
             raise ParameterError("switch_band_Pa", self.switch_band_Pa, "< switch_off_Pa")
         if not (0 <= self.tank_fill_m3 <= self.tank_volume_m3):
@@ -143,8 +156,8 @@ class DriveParams:
         a[P_KV_HP] = self.kv_hp
         a[P_KV_LP] = self.kv_lp
         a[P_PTR] = self.p_tr_Pa
-        a[P_VHP:P_VHP + 5] = self.valve_hp.as_array()
-        a[P_VLP:P_VLP + 5] = self.valve_lp.as_array()
+        a[P_VHP : P_VHP + 5] = self.valve_hp.as_array()
+        a[P_VLP : P_VLP + 5] = self.valve_lp.as_array()
         a[P_QMAX] = self.pump_q_max_m3_per_s
         a[P_PSTALL] = self.pump_p_stall_Pa
         a[P_PHYD] = self.motor_power_W * self.pump_efficiency
@@ -161,8 +174,9 @@ class DriveParams:
 
 
 (P_DT, P_KV_HP, P_KV_LP, P_PTR) = range(4)
-P_VHP = 4          # 5 timings of the HP valve
-P_VLP = 9          # 5 timings of the LP valve
-(P_QMAX, P_PSTALL, P_PHYD, P_MTAU, P_SWOFF, P_SWON, P_VGAS, P_PRE_ABS, P_NPOLY, P_CLINE, P_PATM,
- P_PTANK) = range(14, 26)
+P_VHP = 4  # 5 timings of the HP valve
+P_VLP = 9  # 5 timings of the LP valve
+(P_QMAX, P_PSTALL, P_PHYD, P_MTAU, P_SWOFF, P_SWON, P_VGAS, P_PRE_ABS, P_NPOLY, P_CLINE, P_PATM, P_PTANK) = range(
+    14, 26
+)
 P_SIZE = 26

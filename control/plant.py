@@ -41,22 +41,52 @@ import numpy as np
 from numba import njit
 
 from control.orifice import orifice_flow_scalar
-from control.params import (P_CLINE, P_DT, P_KV_HP, P_KV_LP, P_MTAU, P_NPOLY, P_PATM, P_PHYD, P_PRE_ABS,
-                            P_PSTALL, P_PTANK, P_PTR, P_QMAX, P_SWOFF, P_SWON, P_VGAS, P_VHP, P_VLP)
+from control.params import (
+    P_CLINE,
+    P_DT,
+    P_KV_HP,
+    P_KV_LP,
+    P_MTAU,
+    P_NPOLY,
+    P_PATM,
+    P_PHYD,
+    P_PRE_ABS,
+    P_PSTALL,
+    P_PTANK,
+    P_PTR,
+    P_QMAX,
+    P_SWOFF,
+    P_SWON,
+    P_VGAS,
+    P_VHP,
+    P_VLP,
+)
 from control.valve import V_OP, V_PENDING, V_SIZE, V_TARGET, V_ULAST, valve_init, valve_step
 
 # state vector offsets
 (X_T0, X_STEP, X_VA, X_VS, X_VT, X_PA, X_PS, X_SW, X_SPEED, X_AIDX) = range(10)
 X_VHP = 10
 X_VLP = X_VHP + V_SIZE
-X_CUM_HP = X_VLP + V_SIZE      # integral of Q_HP dt (m^3)
-X_CUM_LP = X_CUM_HP + 1        # integral of Q_LP dt
-X_CUM_P = X_CUM_HP + 2         # integral of Q_P dt
+X_CUM_HP = X_VLP + V_SIZE  # integral of Q_HP dt (m^3)
+X_CUM_LP = X_CUM_HP + 1  # integral of Q_LP dt
+X_CUM_P = X_CUM_HP + 2  # integral of Q_P dt
 X_SIZE = X_CUM_HP + 3
 
 # log columns (one row per tick, values at the tick's end; openings and pump flow are tick means)
-LOG_COLUMNS = ("time_s", "pressure_Pa", "supply_Pa", "volume_m3", "op_hp", "op_lp", "u_hp", "u_lp",
-               "p_ref_Pa", "p_hat_Pa", "motor_on", "pump_flow_m3_per_s")
+LOG_COLUMNS = (
+    "time_s",
+    "pressure_Pa",
+    "supply_Pa",
+    "volume_m3",
+    "op_hp",
+    "op_lp",
+    "u_hp",
+    "u_lp",
+    "p_ref_Pa",
+    "p_hat_Pa",
+    "motor_on",
+    "pump_flow_m3_per_s",
+)
 (L_T, L_PA, L_PS, L_VA, L_OPHP, L_OPLP, L_UHP, L_ULP, L_PREF, L_PHAT, L_SW, L_QP) = range(12)
 L_SIZE = 12
 
@@ -137,8 +167,7 @@ def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
 
 @njit(cache=True, inline="always")
 def _at_rest(x, o, u):
-    return (x[o + V_ULAST] == u and x[o + V_PENDING] < 0.0 and x[o + V_OP] == x[o + V_TARGET]
-            and x[o + V_OP] == u)
+    return x[o + V_ULAST] == u and x[o + V_PENDING] < 0.0 and x[o + V_OP] == x[o + V_TARGET] and x[o + V_OP] == u
 
 
 @njit(cache=True)
@@ -340,5 +369,17 @@ def batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, steps_per_tick, decim, s
     return out
 
 
-__all__ = ["LOG_COLUMNS", "X_SIZE", "C_SIZE", "CS_SIZE", "init_state", "plant_steps", "run_ticks",
-           "batch_mbc", "table_eval", "supply_volume", "supply_pressure", "V_OP"]
+__all__ = [
+    "LOG_COLUMNS",
+    "X_SIZE",
+    "C_SIZE",
+    "CS_SIZE",
+    "init_state",
+    "plant_steps",
+    "run_ticks",
+    "batch_mbc",
+    "table_eval",
+    "supply_volume",
+    "supply_pressure",
+    "V_OP",
+]

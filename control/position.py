@@ -37,7 +37,7 @@ from control.hysteresis import PIHysteresis, default_pi
 from control.mbc import MBCParams
 from control.params import DriveParams
 from control.simulator import Drive, log_frame, ticks_per
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 TICK_S = 1e-3
 
@@ -78,8 +78,7 @@ class SwitchingController:
         if not (0 < self.duty <= 1):
             raise ParameterError("duty", self.duty, "in (0, 1]")
         if self.duty < 1 and self.duty * self.pwm_period_s < 5e-3 - 1e-12:
-            raise ParameterError("duty", self.duty,
-                                 f">= {5e-3 / self.pwm_period_s:.3g} so the on-time is >= 5 ms")
+            raise ParameterError("duty", self.duty, f">= {5e-3 / self.pwm_period_s:.3g} so the on-time is >= 5 ms")
         ticks_per(self.period_s, TICK_S, "period_s")
         ticks_per(self.pwm_period_s, TICK_S, "pwm_period_s")
         if self.period_s / self.pwm_period_s % 1 > 1e-9 and abs(self.period_s / self.pwm_period_s % 1 - 1) > 1e-9:
@@ -97,7 +96,7 @@ class SwitchingController:
         on = int(round(self.duty * m))
         col = 0 if u > 0 else 1
         for start in range(0, n, m):
-            cmd[start:start + on, col] = 1.0
+            cmd[start : start + on, col] = 1.0
         return cmd
 
 
@@ -145,11 +144,20 @@ def _target_at(targets, t):
     return y
 
 
-def run_position(targets, duration_s: float, controller=None, params: DriveParams | None = None,
-                 actuator: Actuator | None = None, payload_kg: float = 0.0,
-                 hysteresis: PIHysteresis | None = None, camera: Camera | None = None, sensor=None,
-                 p_A0: float = 0.0, kalman: BiasKalman | None = None, settle_window_s: float = 0.5
-                 ) -> PositionRun:
+def run_position(
+    targets,
+    duration_s: float,
+    controller=None,
+    params: DriveParams | None = None,
+    actuator: Actuator | None = None,
+    payload_kg: float = 0.0,
+    hysteresis: PIHysteresis | None = None,
+    camera: Camera | None = None,
+    sensor=None,
+    p_A0: float = 0.0,
+    kalman: BiasKalman | None = None,
+    settle_window_s: float = 0.5,
+) -> PositionRun:
     """Simulate position control toward piecewise-constant tip-y targets.
 
     Parameters
@@ -183,7 +191,8 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
     drive = Drive(params, act, p_A0=p_A0)
     rng = np.random.default_rng(camera.seed)
     if sensor is None:
-        def sensor(t, state):  # noqa: ARG001 - the hook's signature
+
+        def sensor(t, state):
             return state["tip_y_m"] + (rng.normal(0.0, camera.noise_m) if camera.noise_m > 0 else 0.0)
 
     frame_ticks = sorted(set(int(round(k / camera.fps / TICK_S)) for k in range(int(duration_s * camera.fps) + 1)))
@@ -205,7 +214,7 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
 
     logs = []
     frames = []
-    pending = []          # (arrival_tick, frame_tick, z, y_model_at_frame)
+    pending = []  # (arrival_tick, frame_tick, z, y_model_at_frame)
     latest_meas = None
     integ = 0.0
     p_ref = float(p_A0)
@@ -225,8 +234,13 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
         # camera frame
         if fi < len(frame_ticks) and frame_ticks[fi] == k:
             ang, tx, ty = act.tip(p_eff_now, payload_kg)
-            state = {"pressure_Pa": drive.pressure_Pa, "angle_rad": float(ang), "tip_x_m": float(tx),
-                     "tip_y_m": float(ty), "t": t}
+            state = {
+                "pressure_Pa": drive.pressure_Pa,
+                "angle_rad": float(ang),
+                "tip_x_m": float(tx),
+                "tip_y_m": float(ty),
+                "t": t,
+            }
             z = sensor(t, state)
             if z is not None:
                 z = float(z)
@@ -248,7 +262,9 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
                     p_ref = ff
                 else:
                     e = y_t - y_fb
-                    trial = ff + controller.kp_Pa_per_m * e + controller.ki_Pa_per_m_s * (integ + e * controller.period_s)
+                    trial = (
+                        ff + controller.kp_Pa_per_m * e + controller.ki_Pa_per_m_s * (integ + e * controller.period_s)
+                    )
                     if controller.p_min_Pa < trial < controller.p_max_Pa:
                         integ += e * controller.period_s
                     p_ref = ff + controller.kp_Pa_per_m * e + controller.ki_Pa_per_m_s * integ
@@ -271,15 +287,18 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
         if cascade:
             lg = drive.run_mbc(arrs, cs, np.full(nxt - k, p_ref), TICK_S)
         else:
-            lg = drive.run_commands(cmd_pattern[k - pattern_start: nxt - pattern_start], TICK_S)
+            lg = drive.run_commands(cmd_pattern[k - pattern_start : nxt - pattern_start], TICK_S)
         p_eff_chunk, hyst_state = hyst.apply(lg[:, plant.L_PA], hyst_state)
         p_eff_now = float(p_eff_chunk[-1])
-        logs.append(np.column_stack([lg, p_eff_chunk, np.full(lg.shape[0], p_ref), np.full(lg.shape[0], u),
-                                     np.full(lg.shape[0], kf.b)]))
+        logs.append(
+            np.column_stack(
+                [lg, p_eff_chunk, np.full(lg.shape[0], p_ref), np.full(lg.shape[0], u), np.full(lg.shape[0], kf.b)]
+            )
+        )
         k = nxt
 
     L = np.vstack(logs)
-    df = log_frame(L[:, :plant.L_SIZE])
+    df = log_frame(L[:, : plant.L_SIZE])
     p_eff = L[:, plant.L_SIZE]
     ang, tx, ty = act.tip(p_eff, payload_kg)
     df["p_eff_kPa"] = p_eff / 1e3
@@ -311,8 +330,7 @@ def run_position(targets, duration_s: float, controller=None, params: DriveParam
 def position_metrics(df: pd.DataFrame, targets, duration_s, window_s) -> dict:
     """Final position error of each target segment: mean |target - tip_y| over its last ``window_s``."""
     ends = [t for t, _ in targets[1:]] + [duration_s]
-    out = {"final_error_mm": [], "final_tip_y_mm": [], "target_mm": [], "valve_switches": 0,
-           "switches_last_window": []}
+    out = {"final_error_mm": [], "final_tip_y_mm": [], "target_mm": [], "valve_switches": 0, "switches_last_window": []}
     t = df["time_s"].to_numpy()
     for (t0, y), t1 in zip(targets, ends):
         sel = (t > max(t0, t1 - window_s)) & (t <= t1 + 1e-9)
@@ -322,7 +340,7 @@ def position_metrics(df: pd.DataFrame, targets, duration_s, window_s) -> dict:
         out["final_error_mm"].append(float(err.mean()))
         out["final_tip_y_mm"].append(float(df["tip_y_mm"].to_numpy()[sel][-1]))
         out["target_mm"].append(y * 1e3)
-        u = (df["u_hp"].to_numpy()[sel] + df["u_lp"].to_numpy()[sel])
+        u = df["u_hp"].to_numpy()[sel] + df["u_lp"].to_numpy()[sel]
         out["switches_last_window"].append(int(np.sum(np.diff(u) > 0)))
     for c in ("u_hp", "u_lp"):
         u = df[c].to_numpy()

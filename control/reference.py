@@ -19,7 +19,7 @@ from control.actuator import Actuator, interp_extrap, paper_actuator
 from control.orifice import orifice_flow_scalar
 from control.params import DriveParams
 from control.valve import V_OP, V_SIZE, valve_init, valve_step
-from hea.errors import ModelError, ParameterError
+from hea_core.errors import ModelError, ParameterError
 
 
 @njit(cache=True)
@@ -50,8 +50,16 @@ def valve_knots(cmd, tick_s, timing, trace_dt=1e-5):
     return t[keep], op[keep]
 
 
-def simulate_reference(commands, tick_s, params: DriveParams | None = None, actuator: Actuator | None = None,
-                       p_A0=0.0, p_S0=None, rtol=1e-9, out_times=None):
+def simulate_reference(
+    commands,
+    tick_s,
+    params: DriveParams | None = None,
+    actuator: Actuator | None = None,
+    p_A0=0.0,
+    p_S0=None,
+    rtol=1e-9,
+    out_times=None,
+):
     """Replay per-tick commands ``commands`` (n x 2: HP, LP) from rest with solve_ivp.
 
     Returns a dict of arrays at ``out_times`` (default: tick ends): ``time_s``, ``pressure_Pa``,
@@ -73,7 +81,11 @@ def simulate_reference(commands, tick_s, params: DriveParams | None = None, actu
     sw = y[3]
     ps_guess = [float(p_S0)]
     ptr, kvh, kvl = params.p_tr_Pa, params.kv_hp, params.kv_lp
-    qmax, pstall, phyd = params.pump_q_max_m3_per_s, params.pump_p_stall_Pa, params.motor_power_W * params.pump_efficiency
+    qmax, pstall, phyd = (
+        params.pump_q_max_m3_per_s,
+        params.pump_p_stall_Pa,
+        params.motor_power_W * params.pump_efficiency,
+    )
     tau = params.motor_tau_s
     p_on = params.switch_off_Pa - params.switch_band_Pa
 
@@ -112,12 +124,27 @@ def simulate_reference(commands, tick_s, params: DriveParams | None = None, actu
     nfev = 0
     for i in range(knots.size - 1):
         a, b = knots[i], knots[i + 1]
-        seg = (a, b, float(np.interp(a, th, oh)), float(np.interp(b, th, oh)),
-               float(np.interp(a, tl, ol)), float(np.interp(b, tl, ol)))
+        seg = (
+            a,
+            b,
+            float(np.interp(a, th, oh)),
+            float(np.interp(b, th, oh)),
+            float(np.interp(a, tl, ol)),
+            float(np.interp(b, tl, ol)),
+        )
         ta = a
         while ta < b - 1e-15:
-            sol = solve_ivp(rhs, (ta, b), y, method="RK45", rtol=rtol, atol=[1e-15, 1e-13, 1e-12, 1e-9],
-                            args=(sw, seg), events=(ev_off, ev_on), dense_output=True)
+            sol = solve_ivp(
+                rhs,
+                (ta, b),
+                y,
+                method="RK45",
+                rtol=rtol,
+                atol=[1e-15, 1e-13, 1e-12, 1e-9],
+                args=(sw, seg),
+                events=(ev_off, ev_on),
+                dense_output=True,
+            )
             if sol.status < 0:
                 raise ModelError(f"solve_ivp failed at t={ta:.6f} s: {sol.message}")
             nfev += sol.nfev
@@ -141,6 +168,11 @@ def simulate_reference(commands, tick_s, params: DriveParams | None = None, actu
     ps = np.array([plant.supply_pressure(v, params.switch_off_Pa, prm) for v in Y[:, 1]])
     if not np.all(np.isfinite(pa)):
         raise ModelError("reference solution produced non-finite pressures")
-    return {"time_s": out_times, "pressure_Pa": np.asarray(pa), "supply_Pa": ps, "volume_m3": Y[:, 0],
-            "nfev": nfev, "T": T}
-
+    return {
+        "time_s": out_times,
+        "pressure_Pa": np.asarray(pa),
+        "supply_Pa": ps,
+        "volume_m3": Y[:, 0],
+        "nfev": nfev,
+        "T": T,
+    }

@@ -15,7 +15,7 @@ import pandas as pd
 from control import plant
 from control.actuator import Actuator, paper_actuator
 from control.params import DriveParams
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 
 def ticks_per(period_s: float, tick_s: float, name: str) -> int:
@@ -30,8 +30,14 @@ def ticks_per(period_s: float, tick_s: float, name: str) -> int:
 class Drive:
     """The plant with its state. ``p_A0``/``p_S0``: initial actuator and supply pressures (Pa)."""
 
-    def __init__(self, params: DriveParams | None = None, actuator: Actuator | None = None,
-                 p_A0: float = 0.0, p_S0: float | None = None, t0: float = 0.0):
+    def __init__(
+        self,
+        params: DriveParams | None = None,
+        actuator: Actuator | None = None,
+        p_A0: float = 0.0,
+        p_S0: float | None = None,
+        t0: float = 0.0,
+    ):
         self.params = (params or DriveParams()).validate()
         self.actuator = actuator or paper_actuator()
         self.prm = self.params.pack()
@@ -71,11 +77,26 @@ class Drive:
         if cmd.ndim != 2 or cmd.shape[1] != 2 or np.any((cmd != 0) & (cmd != 1)):
             raise ParameterError("cmd", cmd.shape, "an (n, 2) array of 0/1 valve commands")
         if np.any((cmd[:, 0] == 1) & (cmd[:, 1] == 1)):
-            raise ParameterError("cmd", "HP and LP open together", "at most one valve open (the paper's "
-                                 "three feasible combinations)")
+            raise ParameterError(
+                "cmd", "HP and LP open together", "at most one valve open (the paper's three feasible combinations)"
+            )
         log = np.empty((cmd.shape[0], plant.L_SIZE))
-        plant.run_ticks(self.x, self.prm, self.aV, self.aP, 0, cmd, self._empty_c, self.aV, self.aP,
-                        self._empty_cs, np.zeros(cmd.shape[0]), self.steps_per_tick(tick_s), 1, log)
+        plant.run_ticks(
+            self.x,
+            self.prm,
+            self.aV,
+            self.aP,
+            0,
+            cmd,
+            self._empty_c,
+            self.aV,
+            self.aP,
+            self._empty_cs,
+            np.zeros(cmd.shape[0]),
+            self.steps_per_tick(tick_s),
+            1,
+            log,
+        )
         return log
 
     def run_mbc(self, mbc_arrays, cs, ref, tick_s: float) -> np.ndarray:
@@ -85,25 +106,41 @@ class Drive:
         if ref.ndim != 1 or not np.all(np.isfinite(ref)):
             raise ParameterError("ref", "non-finite", "finite pressure references (Pa)")
         log = np.empty((ref.shape[0], plant.L_SIZE))
-        plant.run_ticks(self.x, self.prm, self.aV, self.aP, 1, np.zeros((1, 2)), C, cV, cP, cs, ref,
-                        self.steps_per_tick(tick_s), decim, log)
+        plant.run_ticks(
+            self.x,
+            self.prm,
+            self.aV,
+            self.aP,
+            1,
+            np.zeros((1, 2)),
+            C,
+            cV,
+            cP,
+            cs,
+            ref,
+            self.steps_per_tick(tick_s),
+            decim,
+            log,
+        )
         return log
 
 
 def log_frame(log: np.ndarray) -> pd.DataFrame:
     """Tidy DataFrame of a plant log with units in the column names (kPa, ml for readability)."""
-    df = pd.DataFrame({
-        "time_s": log[:, plant.L_T],
-        "pressure_kPa": log[:, plant.L_PA] / 1e3,
-        "supply_kPa": log[:, plant.L_PS] / 1e3,
-        "volume_ml": log[:, plant.L_VA] * 1e6,
-        "op_hp": log[:, plant.L_OPHP],
-        "op_lp": log[:, plant.L_OPLP],
-        "u_hp": log[:, plant.L_UHP].astype(int),
-        "u_lp": log[:, plant.L_ULP].astype(int),
-        "motor_on": log[:, plant.L_SW].astype(int),
-        "pump_flow_l_per_min": log[:, plant.L_QP] * 60e3,
-    })
+    df = pd.DataFrame(
+        {
+            "time_s": log[:, plant.L_T],
+            "pressure_kPa": log[:, plant.L_PA] / 1e3,
+            "supply_kPa": log[:, plant.L_PS] / 1e3,
+            "volume_ml": log[:, plant.L_VA] * 1e6,
+            "op_hp": log[:, plant.L_OPHP],
+            "op_lp": log[:, plant.L_OPLP],
+            "u_hp": log[:, plant.L_UHP].astype(int),
+            "u_lp": log[:, plant.L_ULP].astype(int),
+            "motor_on": log[:, plant.L_SW].astype(int),
+            "pump_flow_l_per_min": log[:, plant.L_QP] * 60e3,
+        }
+    )
     if np.all(np.isfinite(log[:, plant.L_PREF])):
         df["p_ref_kPa"] = log[:, plant.L_PREF] / 1e3
         df["p_hat_kPa"] = log[:, plant.L_PHAT] / 1e3
@@ -114,12 +151,3 @@ def count_switches(u) -> int:
     """Number of 0 -> 1 command edges."""
     u = np.asarray(u)
     return int(np.sum((u[1:] > 0.5) & (u[:-1] < 0.5)) + (1 if u.size and u[0] > 0.5 else 0))
-
-
-def warm_up() -> None:
-    """Load (or compile) the compiled loop in both modes, so a timed run measures the loop alone."""
-    from control.mbc import MBCParams
-    d = Drive()
-    d.run_commands(np.zeros((2, 2)), 1e-3)
-    m = MBCParams()
-    d.run_mbc(m.arrays(1e-3), m.initial_state(0.0), np.zeros(2), 1e-3)

@@ -1,1 +1,1 @@
-"""Bundled reference data (installed as the package ``hea.data``); see data/README.md."""
+"""Bundled reference data (installed as the package ``hea_core.data``); see data/README.md."""

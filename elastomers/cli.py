@@ -16,8 +16,11 @@ MODEL_NAMES = ("neo-hookean", "mooney-rivlin", "yeoh", "ogden", "gent", "arruda-
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("materials", help="elastomer library, Shore A -> modulus, hyperelastic fits",
-                              description="Elastomer library, Shore A -> modulus, hyperelastic fits.")
+    p = subparsers.add_parser(
+        "materials",
+        help="elastomer library, Shore A -> modulus, hyperelastic fits",
+        description="Elastomer library, Shore A -> modulus, hyperelastic fits.",
+    )
     sub = p.add_subparsers(dest="materials_command", metavar="SUBCOMMAND")
 
     q = sub.add_parser("list", help="the materials library")
@@ -32,8 +35,10 @@ def register(subparsers) -> None:
     q.add_argument("--json", action="store_true", help="print one JSON document")
     q.set_defaults(func=_modulus)
 
-    for name, helptext in (("fit", "fit a hyperelastic model to tensile data"),
-                           ("plot", "plot tensile data and a fitted model per load case")):
+    for name, helptext in (
+        ("fit", "fit a hyperelastic model to tensile data"),
+        ("plot", "plot tensile data and a fitted model per load case"),
+    ):
         q = sub.add_parser(name, help=helptext)
         q.add_argument("data", help="tidy CSV or SRMD tensile file")
         q.add_argument("--model", default="ogden", choices=MODEL_NAMES)
@@ -68,12 +73,14 @@ def _help(parser) -> int:
 
 def _list(args) -> int:
     from elastomers.library import load_materials
-    from hea.output import print_json
+    from hea_core.output import print_json
 
     df = load_materials()
     if args.json:
-        rows = [{k: (None if (isinstance(v, float) and v != v) else v) for k, v in r.items()}
-                for r in df.to_dict(orient="records")]
+        rows = [
+            {k: (None if (isinstance(v, float) and v != v) else v) for k, v in r.items()}
+            for r in df.to_dict(orient="records")
+        ]
         print_json({"materials": rows})
         return 0
     cols = ["name", "shore_a", "hardness", "hardness_scale", "supplier", "density_kg_per_m3"]
@@ -83,17 +90,19 @@ def _list(args) -> int:
 
 def _modulus(args) -> int:
     from elastomers import hardness
-    from hea.output import print_json
+    from hea_core.output import print_json
 
     shore = args.shore_a
     if args.material:
         from elastomers.library import get_material
-        from hea.errors import InputError
+        from hea_core.errors import InputError
 
         mat = get_material(args.material)
         if mat.shore_a is None:
-            raise InputError(f"material {mat.name!r} has no Shore A hardness (Shore {mat.hardness_scale} "
-                             f"{mat.hardness:g})", column="material")
+            raise InputError(
+                f"material {mat.name!r} has no Shore A hardness (Shore {mat.hardness_scale} {mat.hardness:g})",
+                column="material",
+            )
         shore = mat.shore_a
     methods = hardness.METHODS if args.method == "all" else (args.method,)
     res = hardness.shore_a_to_modulus_all(shore, methods, warn=False)
@@ -113,18 +122,25 @@ def _modulus(args) -> int:
 def _do_fit(args):
     from elastomers.fitting import fit
 
-    return fit(args.data, model=args.model, terms=args.terms, modes=args.modes, residual=args.residual,
-               starts=args.starts, seed=args.seed)
+    return fit(
+        args.data,
+        model=args.model,
+        terms=args.terms,
+        modes=args.modes,
+        residual=args.residual,
+        starts=args.starts,
+        seed=args.seed,
+    )
 
 
 def _fit(args) -> int:
-    from hea.output import dumps, info, print_json
+    from hea_core.output import dumps, info, print_json
 
     res = _do_fit(args)
     if args.save:
         from pathlib import Path
 
-        from hea.atomic import write_text
+        from hea_core.atomic import write_text
 
         out = write_text(Path(args.save), dumps(res.model.to_dict()) + "\n")
         info(f"wrote {out}")
@@ -147,7 +163,7 @@ def _fit(args) -> int:
 
 def _plot(args) -> int:
     from elastomers.report import plot_fit
-    from hea.output import info
+    from hea_core.output import info
 
     res = _do_fit(args)
     path = plot_fit(args.data, res, args.out)
@@ -157,7 +173,7 @@ def _plot(args) -> int:
 
 def _report(args) -> int:
     from elastomers.report import write_materials_page
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
 
     path = write_materials_page(args.out, srmd_dir=args.srmd_dir)
     if args.json:

@@ -1,4 +1,4 @@
-"""Fitting hyperelastic models to nominal stress-stretch data (re-exported as ``hyperelastic.fit``).
+"""Fitting hyperelastic models to nominal stress-stretch data.
 
 Least squares over every selected load case at once (a joint fit), with bounds, residuals relative
 (default) or absolute, several starts for Ogden (its objective has many local minima), parameter
@@ -35,7 +35,7 @@ import numpy as np
 
 from elastomers import hyperelastic as hy
 from elastomers.stability import StabilityReport, drucker_stability
-from hea.errors import InputError, ModelError
+from hea_core.errors import InputError, ModelError
 
 _FLOOR = 0.01
 _ILL = 1e8
@@ -71,12 +71,21 @@ class FitResult:
 
     def to_dict(self) -> dict:
         """The JSON document of ``hea materials fit --json``."""
-        return {"model": self.model.name, "params": dict(self.params), "std_errors": dict(self.std_errors),
-                "metrics": self.metrics, "stable": bool(self.stable), "warnings": list(self.warnings),
-                "mu0_Pa": float(self.model.mu0), "modes": list(self.modes), "residual": self.residual,
-                "n_points": self.n_points, "condition_number": _json_float(self.condition_number),
-                "stability": self.stability.summary(),
-                **({"convention": "ogden1972"} if self.model.name == "ogden" else {})}
+        return {
+            "model": self.model.name,
+            "params": dict(self.params),
+            "std_errors": dict(self.std_errors),
+            "metrics": self.metrics,
+            "stable": bool(self.stable),
+            "warnings": list(self.warnings),
+            "mu0_Pa": float(self.model.mu0),
+            "modes": list(self.modes),
+            "residual": self.residual,
+            "n_points": self.n_points,
+            "condition_number": _json_float(self.condition_number),
+            "stability": self.stability.summary(),
+            **({"convention": "ogden1972"} if self.model.name == "ogden" else {}),
+        }
 
 
 def _json_float(v):
@@ -97,8 +106,7 @@ def _prepare(data, modes):
             if m not in hy.MODES:
                 raise InputError(f"unknown mode {m!r}; expected one of {', '.join(hy.MODES)}", column="modes")
             if m not in present:
-                raise InputError(f"mode {m!r} requested but the data has only {', '.join(present)}",
-                                 column="modes")
+                raise InputError(f"mode {m!r} requested but the data has only {', '.join(present)}", column="modes")
     df = df[df["mode"].isin(use)]
     if df.empty:
         raise InputError("no data points to fit", column="stretch")
@@ -106,7 +114,7 @@ def _prepare(data, modes):
     P = df["nominal_stress_Pa"].to_numpy(float)
     mode = df["mode"].to_numpy(str)
     l1 = lam.copy()
-    l2 = np.where(mode == "uniaxial", lam ** -0.5, np.where(mode == "equibiaxial", lam, 1.0))
+    l2 = np.where(mode == "uniaxial", lam**-0.5, np.where(mode == "equibiaxial", lam, 1.0))
     l3 = 1.0 / (l1 * l2)
     w = np.empty_like(P)
     for m in use:
@@ -159,8 +167,17 @@ def _fd_jac(cls, x, l1, l2, P0):
     return J
 
 
-def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = "relative", *,
-        starts: int | None = None, seed: int = 0, stability_range=None) -> FitResult:
+def fit(
+    data,
+    model: str = "ogden",
+    terms: int = 3,
+    modes=None,
+    residual: str = "relative",
+    *,
+    starts: int | None = None,
+    seed: int = 0,
+    stability_range=None,
+) -> FitResult:
     """Fit a hyperelastic model to nominal stress-stretch data, jointly over the selected load cases.
 
     Parameters
@@ -206,7 +223,7 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
     S = float(np.max(np.abs(P)))
     n = P.size
     warns: list[str] = []
-    I1max = float(np.max(l1 ** 2 + l2 ** 2 + l3 ** 2)) - 3.0
+    I1max = float(np.max(l1**2 + l2**2 + l3**2)) - 3.0
 
     if cls in (hy.NeoHookean, hy.MooneyRivlin, hy.Yeoh):
         p = 1 if cls is hy.NeoHookean else (2 if cls is hy.MooneyRivlin else terms)
@@ -222,18 +239,23 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
         x = sol.x / cs
         J = A
         r = A @ x - P / w
-        names = (cls.param_names if cls is not hy.Yeoh else hy.Yeoh.names_for(p))
+        names = cls.param_names if cls is not hy.Yeoh else hy.Yeoh.names_for(p)
         if cls is hy.NeoHookean:
             x = np.maximum(x, 1e-12 * S)
         if cls is not hy.MooneyRivlin and x[0] <= lb[0] * (1.0 + 1e-6):
-            warns.append(f"{names[0]} = {x[0]:.3g} Pa is at its lower bound (> 0): these data do not support a "
-                         "positive modulus (check the sign and units of the stress)")
+            warns.append(
+                f"{names[0]} = {x[0]:.3g} Pa is at its lower bound (> 0): these data do not support a "
+                "positive modulus (check the sign and units of the stress)"
+            )
     elif cls is hy.Ogden:
         p = 2 * terms
         if n < p:
             # Levenberg-Marquardt needs at least as many residuals as unknowns
-            raise InputError(f"{n} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
-                             "model; give more points or fewer terms", column="terms")
+            raise InputError(
+                f"{n} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
+                "model; give more points or fewer terms",
+                column="terms",
+            )
         x, J, r, ok_conv = _fit_ogden(terms, l1, l3, P, w, S, starts, seed)
         if not ok_conv:
             warns.append("optimiser stopped without converging (function evaluation limit)")
@@ -258,8 +280,9 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
                 return (_stress(cls, x, l1, l2) - P) / w
 
             try:
-                sol = least_squares(res, x0, bounds=(lo, hi), x_scale=np.array([S, max(x0[1], 1.0)]),
-                                    method="trf", max_nfev=300)
+                sol = least_squares(
+                    res, x0, bounds=(lo, hi), x_scale=np.array([S, max(x0[1], 1.0)]), method="trf", max_nfev=300
+                )
             except (ModelError, ValueError):
                 continue
             if best is None or sol.cost < best.cost:
@@ -280,7 +303,7 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
     cn[cn == 0] = 1.0
     sv = np.linalg.svd(J / cn, compute_uv=False)
     cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
-    std: dict[str, float | None] = {k: None for k in names}
+    std: dict[str, float | None] = dict.fromkeys(names)
     if n > p and np.isfinite(cond):
         s2 = float(r @ r) / (n - p)
         try:
@@ -292,8 +315,10 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
     else:
         warns.append(f"{n} points for {p} parameters: no standard errors")
     if not np.isfinite(cond) or cond > _ILL:
-        warns.append(f"ill-conditioned fit (condition number {cond:.3g} > {_ILL:.0e}): these data do not "
-                     "determine the parameters independently; their standard errors are not meaningful")
+        warns.append(
+            f"ill-conditioned fit (condition number {cond:.3g} > {_ILL:.0e}): these data do not "
+            "determine the parameters independently; their standard errors are not meaningful"
+        )
     # metrics
     Pm = fitted.nominal_stress_biaxial(l1, l2)[0]
     metrics = {}
@@ -303,9 +328,11 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
         ss_tot = float(np.sum((d - d.mean()) ** 2))
         ss_res = float(np.sum((e - d) ** 2))
         floor = _FLOOR * np.max(np.abs(d))
-        metrics[m] = {"r2": (1.0 - ss_res / ss_tot) if ss_tot > 0 else None,
-                      "mean_rel_error": float(np.mean(np.abs(e - d) / np.maximum(np.abs(d), floor))),
-                      "n": int(sel.sum())}
+        metrics[m] = {
+            "r2": (1.0 - ss_res / ss_tot) if ss_tot > 0 else None,
+            "mean_rel_error": float(np.mean(np.abs(e - d) / np.maximum(np.abs(d), floor))),
+            "n": int(sel.sum()),
+        }
     # stability
     if stability_range is None:
         stability_range = (min(0.5, float(l1.min())), max(float(l1.max()), 1.0))
@@ -316,10 +343,21 @@ def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = 
         warns.append("fitted model is " + rep.summary())
     params = {k: float(v) for k, v in zip(names, x)}
     fitted.source = f"fit of {cls.name} to {n} points ({', '.join(use)}), {residual} residual"
-    return FitResult(model=fitted, params=params, std_errors=std, metrics=metrics, stable=rep.stable,
-                     warnings=warns, stability=rep, modes=list(use), residual=residual, n_points=int(n),
-                     cost=float(0.5 * r @ r), condition_number=cond,
-                     data_attrs={k: v for k, v in attrs.items() if isinstance(v, (str, int, float))})
+    return FitResult(
+        model=fitted,
+        params=params,
+        std_errors=std,
+        metrics=metrics,
+        stable=rep.stable,
+        warnings=warns,
+        stability=rep,
+        modes=list(use),
+        residual=residual,
+        n_points=int(n),
+        cost=float(0.5 * r @ r),
+        condition_number=cond,
+        data_attrs={k: v for k, v in attrs.items() if isinstance(v, (str, int, float))},
+    )
 
 
 def _fit_ogden(terms, l1, l3, P, w, S, starts, seed):
@@ -352,7 +390,7 @@ def _fit_ogden(terms, l1, l3, P, w, S, starts, seed):
     costs = np.array([float(np.sum(projected(a) ** 2)) for a in cands])
     nst = starts if starts is not None else 4
     best = None
-    for i in np.argsort(costs)[:max(int(nst), 1)]:
+    for i in np.argsort(costs)[: max(int(nst), 1)]:
         sol = least_squares(projected, cands[i], method="lm", max_nfev=400)
         if np.isfinite(sol.cost) and (best is None or sol.cost < best.cost):
             best = sol

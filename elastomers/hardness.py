@@ -2,8 +2,8 @@
 
 Three empirical conversions, each with the range over which its source supports it. A value outside
 the range is still returned, but flagged (``in_range=False``, a ``warning`` text, and a
-:class:`hea.errors.RangeWarning`), never silently. Hardness outside 0 <= S < 100 has no meaning on the
-Shore A scale and raises :class:`hea.errors.ParameterError`.
+:class:`hea_core.errors.RangeWarning`), never silently. Hardness outside 0 <= S < 100 has no meaning on the
+Shore A scale and raises :class:`hea_core.errors.ParameterError`.
 
 ``gent``
     Gent (1958)::
@@ -50,7 +50,7 @@ import math
 import warnings
 from dataclasses import asdict, dataclass
 
-from hea.errors import InputError, ParameterError, RangeWarning
+from hea_core.errors import InputError, ParameterError, RangeWarning
 
 #: method -> (lowest, highest) Shore A of the source's validity range (inclusive)
 VALID_RANGES: dict[str, tuple[float, float]] = {
@@ -139,7 +139,7 @@ def shore_a_to_modulus(shore_a, method: str = "gent", *, warn: bool = True) -> M
         Shore A hardness, 0 <= S < 100.
     method : {"gent", "loglinear", "bs903"}
     warn : bool
-        Also issue a :class:`~hea.errors.RangeWarning` when out of range (the estimate carries the
+        Also issue a :class:`~hea_core.errors.RangeWarning` when out of range (the estimate carries the
         text either way).
 
     Returns
@@ -147,20 +147,19 @@ def shore_a_to_modulus(shore_a, method: str = "gent", *, warn: bool = True) -> M
     ModulusEstimate
     """
     if method not in _FUNCS:
-        raise InputError(f"unknown method {method!r}; expected one of {', '.join(METHODS)} or all",
-                         column="method")
+        raise InputError(f"unknown method {method!r}; expected one of {', '.join(METHODS)} or all", column="method")
     s = _check_shore(shore_a)
     E = _FUNCS[method](s)
     lo, hi = VALID_RANGES[method]
     in_range = lo <= s <= hi
     msg = None
     if not in_range:
-        msg = (f"Shore A {s:g} is outside the {method} range {lo:g}-{hi:g}; "
-               f"E = {E / 1e6:.3g} MPa is an extrapolation")
+        msg = f"Shore A {s:g} is outside the {method} range {lo:g}-{hi:g}; E = {E / 1e6:.3g} MPa is an extrapolation"
         if warn:
             warnings.warn(msg, RangeWarning, stacklevel=2)
-    return ModulusEstimate(method=method, shore_a=s, E_Pa=float(E), mu_Pa=float(E) / 3.0,
-                           in_range=in_range, warning=msg)
+    return ModulusEstimate(
+        method=method, shore_a=s, E_Pa=float(E), mu_Pa=float(E) / 3.0, in_range=in_range, warning=msg
+    )
 
 
 def shore_a_to_modulus_all(shore_a, methods=METHODS, *, warn: bool = True) -> list[ModulusEstimate]:
@@ -197,7 +196,7 @@ def default_model(material_name_or_shore_a, method: str = "gent"):
         A library material name (``"PDMS"``) or a Shore A hardness.
     method : str
         Conversion used (default Gent 1958). Out-of-range hardness (PDMS, 37, is below Gent's 40) gives
-        a :class:`~hea.errors.RangeWarning`.
+        a :class:`~hea_core.errors.RangeWarning`.
 
     Returns
     -------
@@ -211,15 +210,20 @@ def default_model(material_name_or_shore_a, method: str = "gent"):
 
         mat = get_material(material_name_or_shore_a)
         if mat.shore_a is None:
-            raise InputError(f"material {mat.name!r} has no Shore A hardness (its hardness is "
-                             f"{mat.hardness:g} on the Shore {mat.hardness_scale} scale); fit its tensile "
-                             "data instead", column="material")
+            raise InputError(
+                f"material {mat.name!r} has no Shore A hardness (its hardness is "
+                f"{mat.hardness:g} on the Shore {mat.hardness_scale} scale); fit its tensile "
+                "data instead",
+                column="material",
+            )
         label, s = mat.name, mat.shore_a
     else:
         label, s = None, material_name_or_shore_a
     est = shore_a_to_modulus(s, method, warn=True)
     model = NeoHookean(est.mu_Pa)
     what = f"{label} " if label else ""
-    model.source = (f"{what}Shore A {est.shore_a:g} -> E = {est.E_Pa / 1e6:.4g} MPa by {method} "
-                    f"({SOURCES[method]}); mu = E/3" + ("" if est.in_range else f"; {est.warning}"))
+    model.source = (
+        f"{what}Shore A {est.shore_a:g} -> E = {est.E_Pa / 1e6:.4g} MPa by {method} "
+        f"({SOURCES[method]}); mu = E/3" + ("" if est.in_range else f"; {est.warning}")
+    )
     return model

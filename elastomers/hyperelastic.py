@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hea.errors import InputError, ParameterError
+from elastomers.stability import drucker_stability
+from hea_core.errors import InputError, ParameterError
 
 MODES = ("uniaxial", "equibiaxial", "planar")
 
@@ -67,10 +68,10 @@ def mode_stretches(stretch, mode: str):
     if np.any(~np.isfinite(lam)) or np.any(lam <= 0):
         raise InputError("stretch must be finite and > 0", column="stretch")
     if mode == "uniaxial":
-        t = lam ** -0.5
+        t = lam**-0.5
         return lam, t, t
     if mode == "equibiaxial":
-        return lam, lam, lam ** -2.0
+        return lam, lam, lam**-2.0
     if mode == "planar":
         return lam, np.ones_like(lam), 1.0 / lam
     raise InputError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}", column="mode")
@@ -141,8 +142,6 @@ class Hyperelastic:
 
     def drucker_stability(self, stretch_range=(0.1, 10.0), n: int = 400, I1_max=None):
         """Drucker stability over a stretch range; see :func:`elastomers.stability.drucker_stability`."""
-        from elastomers.stability import drucker_stability
-
         return drucker_stability(self, stretch_range=stretch_range, n=n, I1_max=I1_max)
 
     def to_dict(self) -> dict:
@@ -373,11 +372,11 @@ class Ogden(Hyperelastic):
         out = []
         for lam in (l1, l2, l3):
             lam = np.asarray(lam, dtype=float)
-            out.append(sum(m * lam ** a for m, a in zip(self.mu, self.alpha)))
+            out.append(sum(m * lam**a for m, a in zip(self.mu, self.alpha)))
         return tuple(out)
 
     def energy_stretches(self, l1, l2, l3):
-        return sum((m / a) * (l1 ** a + l2 ** a + l3 ** a - 3.0) for m, a in zip(self.mu, self.alpha))
+        return sum((m / a) * (l1**a + l2**a + l3**a - 3.0) for m, a in zip(self.mu, self.alpha))
 
     @property
     def mu0(self) -> float:
@@ -398,7 +397,7 @@ class Ogden(Hyperelastic):
         return self.mu * self.alpha / 2.0, self.alpha.copy()
 
     @classmethod
-    def from_abaqus(cls, mu, alpha) -> "Ogden":
+    def from_abaqus(cls, mu, alpha) -> Ogden:
         """An Ogden model from Abaqus-convention ``mu_A_i`` (Pa) and ``alpha_i``: ``mu_i = 2 mu_A_i / alpha_i``."""
         a = np.atleast_1d(np.asarray(alpha, dtype=float))
         if np.any(a == 0):
@@ -410,7 +409,7 @@ class Gent(InvariantModel):
     """Gent: ``W = -(mu Jm / 2) ln(1 - (I1 - 3)/Jm)`` (Gent 1996, Rubber Chem. Technol. 69:59).
 
     ``dW/dI1 = (mu/2) / (1 - (I1 - 3)/Jm)``; ``mu0 = mu``; tends to neo-Hookean as Jm -> inf. Defined only
-    for ``I1 - 3 < Jm``; evaluating beyond the limit raises :class:`hea.errors.ModelError`.
+    for ``I1 - 3 < Jm``; evaluating beyond the limit raises :class:`hea_core.errors.ModelError`.
 
     Parameters
     ----------
@@ -438,10 +437,12 @@ class Gent(InvariantModel):
     def _x(self, I1):
         x = 1.0 - (np.asarray(I1, dtype=float) - 3.0) / self.Jm
         if np.any(x <= 0):
-            from hea.errors import ModelError
+            from hea_core.errors import ModelError
 
-            raise ModelError(f"Gent model evaluated beyond its extensibility limit I1 - 3 < Jm = {self.Jm:g} "
-                             f"(max I1 - 3 = {float(np.max(I1)) - 3.0:.4g})")
+            raise ModelError(
+                f"Gent model evaluated beyond its extensibility limit I1 - 3 < Jm = {self.Jm:g} "
+                f"(max I1 - 3 = {float(np.max(I1)) - 3.0:.4g})"
+            )
         return x
 
     def dW_dI1(self, I1, I2):
@@ -496,17 +497,17 @@ class ArrudaBoyce(InvariantModel):
 
     def dW_dI1(self, I1, I2):
         I1 = np.asarray(I1, dtype=float)
-        b = 1.0 / self.lambda_m ** 2
-        return self.mu * sum((i + 1) * c * b ** i * I1 ** i for i, c in enumerate(_AB_C))
+        b = 1.0 / self.lambda_m**2
+        return self.mu * sum((i + 1) * c * b**i * I1**i for i, c in enumerate(_AB_C))
 
     def energy_invariants(self, I1, I2):
-        b = 1.0 / self.lambda_m ** 2
-        return self.mu * sum(c * b ** i * (I1 ** (i + 1) - 3.0 ** (i + 1)) for i, c in enumerate(_AB_C))
+        b = 1.0 / self.lambda_m**2
+        return self.mu * sum(c * b**i * (I1 ** (i + 1) - 3.0 ** (i + 1)) for i, c in enumerate(_AB_C))
 
     @property
     def mu0(self) -> float:
-        b = 1.0 / self.lambda_m ** 2
-        return 2.0 * self.mu * sum((i + 1) * c * b ** i * 3.0 ** i for i, c in enumerate(_AB_C))
+        b = 1.0 / self.lambda_m**2
+        return 2.0 * self.mu * sum((i + 1) * c * b**i * 3.0**i for i, c in enumerate(_AB_C))
 
     def to_vector(self):
         return np.array([self.mu, self.lambda_m])
@@ -518,8 +519,12 @@ class ArrudaBoyce(InvariantModel):
 
 #: model name (CLI / JSON) -> class
 MODELS: dict[str, type[Hyperelastic]] = {
-    "neo-hookean": NeoHookean, "mooney-rivlin": MooneyRivlin, "yeoh": Yeoh, "ogden": Ogden,
-    "gent": Gent, "arruda-boyce": ArrudaBoyce,
+    "neo-hookean": NeoHookean,
+    "mooney-rivlin": MooneyRivlin,
+    "yeoh": Yeoh,
+    "ogden": Ogden,
+    "gent": Gent,
+    "arruda-boyce": ArrudaBoyce,
 }
 
 
@@ -538,7 +543,7 @@ def model_from_dict(d: dict) -> Hyperelastic:
 
     Raises
     ------
-    hea.errors.InputError
+    hea_core.errors.InputError
         Unknown model, missing or extra parameters (named).
     """
     if not isinstance(d, dict) or "model" not in d or not isinstance(d.get("params"), dict):
@@ -557,8 +562,11 @@ def model_from_dict(d: dict) -> Hyperelastic:
     missing = [k for k in names if k not in p]
     extra = [k for k in p if k not in names]
     if missing or extra or (cls is Ogden and len(p) % 2):
-        raise InputError(f"{cls.name} expects parameters {', '.join(names)}; missing {missing or 'none'}, "
-                         f"unexpected {extra or 'none'}", column="params")
+        raise InputError(
+            f"{cls.name} expects parameters {', '.join(names)}; missing {missing or 'none'}, "
+            f"unexpected {extra or 'none'}",
+            column="params",
+        )
     x = [p[k] for k in names]
     if cls is Ogden and str(d.get("convention", "ogden1972")).lower() == "abaqus":
         model = Ogden.from_abaqus(mu=x[0::2], alpha=x[1::2])
@@ -567,14 +575,3 @@ def model_from_dict(d: dict) -> Hyperelastic:
     if d.get("source"):
         model.source = str(d["source"])
     return model
-
-
-def fit(data, model: str = "ogden", terms: int = 3, modes=None, residual: str = "relative", **options):
-    """Fit a model to nominal stress-stretch data; see :func:`elastomers.fitting.fit` (re-exported here).
-
-    Returns :class:`elastomers.fitting.FitResult` (``.model``, ``.params``, ``.std_errors``, ``.metrics``,
-    ``.stable``, ``.warnings``).
-    """
-    from elastomers.fitting import fit as _fit
-
-    return _fit(data, model=model, terms=terms, modes=modes, residual=residual, **options)

@@ -1,4 +1,4 @@
-"""The materials library: ``data/elastomers.csv`` (installed as ``hea.data``).
+"""The materials library: ``data/elastomers.csv`` (installed as ``hea_core.data``).
 
 The paper's four tube elastomers (Kelageri et al., Appendix and Table "Hardness of Elastomers"): PUR
 (ToppFlex, Oy Toppi Ab, Shore A 85), TPE (polyolefin TPV LKA 05/08, Teknikum Oy, 55), NR (in-house, 45 phr
@@ -21,14 +21,22 @@ import math
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 
-from hea.errors import DataFormatError, InputError
-from hea.paths import data_path
+from hea_core.errors import DataFormatError, InputError
+from hea_core.paths import data_path
 
 #: the paper's four elastomers, in the order of its table
 PAPER_MATERIALS = ("PUR", "TPE", "NR", "PDMS")
 
-_REQUIRED = ("name", "shore_a", "hardness", "hardness_scale", "supplier", "density_kg_per_m3",
-             "density_source", "source")
+_REQUIRED = (
+    "name",
+    "shore_a",
+    "hardness",
+    "hardness_scale",
+    "supplier",
+    "density_kg_per_m3",
+    "density_source",
+    "source",
+)
 
 
 @dataclass(frozen=True)
@@ -98,8 +106,9 @@ def _table():
         raise DataFormatError(f"missing column(s) {', '.join(missing)}", file=path)
     for i, row in df.iterrows():
         if not (row["density_kg_per_m3"] > 0):
-            raise DataFormatError("density_kg_per_m3 must be > 0", file=path, row=int(i) + 2,
-                                  column="density_kg_per_m3")
+            raise DataFormatError(
+                "density_kg_per_m3 must be > 0", file=path, row=int(i) + 2, column="density_kg_per_m3"
+            )
         if not isinstance(row["source"], str) or not row["source"].strip():
             raise DataFormatError("every material needs a source", file=path, row=int(i) + 2, column="source")
     return df
@@ -119,7 +128,7 @@ def get_material(name: str) -> Material:
 
     Raises
     ------
-    hea.errors.InputError
+    hea_core.errors.InputError
         Unknown name; the message lists the known ones.
     """
     df = _table()

@@ -18,9 +18,9 @@ SRMD file (Marechal et al., Soft Robotics 8(3) 2021, doi:10.1089/soro.2019.0115)
     stress are the rupture (the stress falls as the specimen tears), so the curve is cut at its maximum
     and the number of rows dropped is recorded in ``df.attrs["rows_dropped_after_failure"]``.
 
-Every problem is an :class:`hea.errors.InputError` subclass naming the file, the 1-based line of the file
-and the column: :class:`~hea.errors.DataFormatError` for a file that is not the format (empty, wrong
-separator, no header), :class:`~hea.errors.ValidationError` with all bad rows at once otherwise.
+Every problem is an :class:`hea_core.errors.InputError` subclass naming the file, the 1-based line of the file
+and the column: :class:`~hea_core.errors.DataFormatError` for a file that is not the format (empty, wrong
+separator, no header), :class:`~hea_core.errors.ValidationError` with all bad rows at once otherwise.
 """
 
 from __future__ import annotations
@@ -29,13 +29,21 @@ from pathlib import Path
 
 import numpy as np
 
-from hea.errors import DataFormatError, InputError, Problem, ValidationError
-from hea.units import to_si
+from hea_core.errors import DataFormatError, InputError, Problem, ValidationError
+from hea_core.units import to_si
 
 MODES = ("uniaxial", "equibiaxial", "planar")
-_ALIASES = {"uniaxial": "uniaxial", "uniaxial tension": "uniaxial", "equibiaxial": "equibiaxial",
-            "biaxial": "equibiaxial", "planar": "planar", "pure_shear": "planar", "pure-shear": "planar",
-            "pure shear": "planar", "shear": "planar"}
+_ALIASES = {
+    "uniaxial": "uniaxial",
+    "uniaxial tension": "uniaxial",
+    "equibiaxial": "equibiaxial",
+    "biaxial": "equibiaxial",
+    "planar": "planar",
+    "pure_shear": "planar",
+    "pure-shear": "planar",
+    "pure shear": "planar",
+    "shear": "planar",
+}
 STRESS_COLUMNS = {"nominal_stress_Pa": "Pa", "nominal_stress_kPa": "kPa", "nominal_stress_MPa": "MPa"}
 SRMD_COLUMNS = ("Time (s)", "True Strain", "True Stress (MPa)", "Engineering Strain", "Engineering Stress (MPa)")
 
@@ -64,14 +72,15 @@ def normalise_mode(value: str) -> str | None:
 def _frame(mode, stretch, stress, attrs):
     import pandas as pd
 
-    df = pd.DataFrame({"mode": list(mode), "stretch": np.asarray(stretch, float),
-                       "nominal_stress_Pa": np.asarray(stress, float)})
+    df = pd.DataFrame(
+        {"mode": list(mode), "stretch": np.asarray(stretch, float), "nominal_stress_Pa": np.asarray(stress, float)}
+    )
     df.attrs.update(attrs)
     return df
 
 
 # --- tidy CSV --------------------------------------------------------------------------------------------
-def read_tidy_csv(path) -> "pd.DataFrame":  # noqa: F821
+def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
     """Read a tidy tensile CSV (see the module docstring) into the tidy SI DataFrame."""
     import csv
     import io
@@ -80,38 +89,49 @@ def read_tidy_csv(path) -> "pd.DataFrame":  # noqa: F821
     text = _read_text(path)
     lines = [ln for ln in text.splitlines()]
     if not any(ln.strip() for ln in lines):
-        raise DataFormatError("empty file; expected a header row with mode, stretch and nominal_stress_Pa",
-                              file=path)
+        raise DataFormatError("empty file; expected a header row with mode, stretch and nominal_stress_Pa", file=path)
     header_line = next((i for i, ln in enumerate(lines) if ln.strip() and not ln.lstrip().startswith("#")), None)
     if header_line is None:
-        raise DataFormatError("only comment lines; expected a header row with mode, stretch and "
-                              "nominal_stress_Pa", file=path)
+        raise DataFormatError(
+            "only comment lines; expected a header row with mode, stretch and nominal_stress_Pa", file=path
+        )
     header = lines[header_line]
     if "," not in header:
         for sep, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars")):
             if sep in header:
-                raise DataFormatError(f"columns separated by {name}; expected comma-separated columns "
-                                      "(an SRMD semicolon file starts with PARAMETER;INFO;URL)",
-                                      file=path, row=header_line + 1)
+                raise DataFormatError(
+                    f"columns separated by {name}; expected comma-separated columns "
+                    "(an SRMD semicolon file starts with PARAMETER;INFO;URL)",
+                    file=path,
+                    row=header_line + 1,
+                )
     rows = list(csv.reader(io.StringIO("\n".join(lines[header_line:]))))
     cols = [c.strip() for c in rows[0]]
     problems: list[Problem] = []
     if "mode" not in cols:
-        raise InputError(f"missing column 'mode' (have {', '.join(cols)})", file=path, row=header_line + 1,
-                         column="mode")
+        raise InputError(
+            f"missing column 'mode' (have {', '.join(cols)})", file=path, row=header_line + 1, column="mode"
+        )
     if "stretch" in cols:
         xcol = "stretch"
     elif "strain" in cols:
         xcol = "strain"
     else:
-        raise InputError(f"missing column 'stretch' or 'strain' (have {', '.join(cols)})", file=path,
-                         row=header_line + 1, column="stretch")
+        raise InputError(
+            f"missing column 'stretch' or 'strain' (have {', '.join(cols)})",
+            file=path,
+            row=header_line + 1,
+            column="stretch",
+        )
     scols = [c for c in cols if c in STRESS_COLUMNS]
     if len(scols) != 1:
         what = "missing" if not scols else "more than one"
-        raise InputError(f"{what} stress column; expected exactly one of {', '.join(STRESS_COLUMNS)} "
-                         f"(have {', '.join(cols)})", file=path, row=header_line + 1,
-                         column="nominal_stress_Pa")
+        raise InputError(
+            f"{what} stress column; expected exactly one of {', '.join(STRESS_COLUMNS)} (have {', '.join(cols)})",
+            file=path,
+            row=header_line + 1,
+            column="nominal_stress_Pa",
+        )
     scol = scols[0]
     im, ix, isg = cols.index("mode"), cols.index(xcol), cols.index(scol)
     modes, xs, ss = [], [], []
@@ -124,23 +144,38 @@ def read_tidy_csv(path) -> "pd.DataFrame":  # noqa: F821
             continue
         m = normalise_mode(row[im])
         if m is None:
-            problems.append(Problem(f"unknown mode {row[im].strip()!r}; expected one of {', '.join(MODES)}",
-                                    file=str(path), row=line, column="mode"))
+            problems.append(
+                Problem(
+                    f"unknown mode {row[im].strip()!r}; expected one of {', '.join(MODES)}",
+                    file=str(path),
+                    row=line,
+                    column="mode",
+                )
+            )
         x = _number(row[ix])
         if x is None:
-            problems.append(Problem(f"{row[ix].strip() or 'empty'!s} is not a finite number", file=str(path),
-                                    row=line, column=xcol))
+            problems.append(
+                Problem(f"{row[ix].strip() or 'empty'!s} is not a finite number", file=str(path), row=line, column=xcol)
+            )
         else:
             lam = x if xcol == "stretch" else 1.0 + x
             if lam <= 0:
-                problems.append(Problem(f"stretch {lam:g} <= 0 (expected > 0"
-                                        + ("" if xcol == "stretch" else "; strain > -1") + ")",
-                                        file=str(path), row=line, column=xcol))
+                problems.append(
+                    Problem(
+                        f"stretch {lam:g} <= 0 (expected > 0" + ("" if xcol == "stretch" else "; strain > -1") + ")",
+                        file=str(path),
+                        row=line,
+                        column=xcol,
+                    )
+                )
             x = lam
         s = _number(row[isg])
         if s is None:
-            problems.append(Problem(f"{row[isg].strip() or 'empty'!s} is not a finite number", file=str(path),
-                                    row=line, column=scol))
+            problems.append(
+                Problem(
+                    f"{row[isg].strip() or 'empty'!s} is not a finite number", file=str(path), row=line, column=scol
+                )
+            )
         modes.append(m)
         xs.append(x)
         ss.append(s)
@@ -148,9 +183,18 @@ def read_tidy_csv(path) -> "pd.DataFrame":  # noqa: F821
         raise ValidationError(problems, file=path)
     if not modes:
         raise DataFormatError("no data rows after the header", file=path, row=header_line + 1)
-    return _frame(modes, xs, to_si(np.asarray(ss, float), STRESS_COLUMNS[scol], "stress"),
-                  {"source_file": str(path), "format": "tidy-csv", "x_column": xcol, "stress_column": scol,
-                   "material": path.stem})
+    return _frame(
+        modes,
+        xs,
+        to_si(np.asarray(ss, float), STRESS_COLUMNS[scol], "stress"),
+        {
+            "source_file": str(path),
+            "format": "tidy-csv",
+            "x_column": xcol,
+            "stress_column": scol,
+            "material": path.stem,
+        },
+    )
 
 
 # --- SRMD ------------------------------------------------------------------------------------------------
@@ -185,8 +229,7 @@ def read_srmd_file(path, *, trim_failure: bool = True):
     if not any(ln.strip() for ln in lines):
         raise DataFormatError("empty file; expected an SRMD tensile file", file=path)
     if not lines[0].lstrip("\ufeff").upper().startswith("PARAMETER;"):
-        raise DataFormatError("not an SRMD file: the first line should start with PARAMETER;INFO;URL",
-                              file=path, row=1)
+        raise DataFormatError("not an SRMD file: the first line should start with PARAMETER;INFO;URL", file=path, row=1)
     meta: dict[str, str] = {}
     urls: dict[str, str] = {}
     i = 1
@@ -205,8 +248,9 @@ def read_srmd_file(path, *, trim_failure: bool = True):
     header = [h.strip() for h in lines[i].split(";")]
     for c in ("Engineering Strain", "Engineering Stress (MPa)"):
         if c not in header:
-            raise InputError(f"missing column {c!r} (have {', '.join(h for h in header if h)})", file=path,
-                             row=i + 1, column=c)
+            raise InputError(
+                f"missing column {c!r} (have {', '.join(h for h in header if h)})", file=path, row=i + 1, column=c
+            )
     idx = {c: header.index(c) for c in SRMD_COLUMNS if c in header}
     data = {c: [] for c in idx}
     problems: list[Problem] = []
@@ -220,8 +264,14 @@ def read_srmd_file(path, *, trim_failure: bool = True):
         for c, j in idx.items():
             v = _number(parts[j]) if j < len(parts) else None
             if v is None:
-                problems.append(Problem(f"{(parts[j].strip() if j < len(parts) else '') or 'empty'} is not a "
-                                        "finite number", file=str(path), row=k + 1, column=c))
+                problems.append(
+                    Problem(
+                        f"{(parts[j].strip() if j < len(parts) else '') or 'empty'} is not a finite number",
+                        file=str(path),
+                        row=k + 1,
+                        column=c,
+                    )
+                )
             vals[c] = v
         for c in idx:
             data[c].append(vals[c])
@@ -233,22 +283,42 @@ def read_srmd_file(path, *, trim_failure: bool = True):
     sig = to_si(np.asarray(data["Engineering Stress (MPa)"], float), "MPa", "stress")
     bad = np.flatnonzero(1.0 + eps <= 0)
     if bad.size:
-        raise ValidationError([Problem(f"engineering strain {eps[b]:g} gives stretch <= 0", file=str(path),
-                                       row=line_of[int(b)], column="Engineering Strain") for b in bad[:20]],
-                              file=path)
+        raise ValidationError(
+            [
+                Problem(
+                    f"engineering strain {eps[b]:g} gives stretch <= 0",
+                    file=str(path),
+                    row=line_of[int(b)],
+                    column="Engineering Strain",
+                )
+                for b in bad[:20]
+            ],
+            file=path,
+        )
     n_all = eps.size
     end = int(np.argmax(sig)) + 1 if trim_failure else n_all
-    attrs = {"source_file": str(path), "format": "srmd", "material": meta.get("Material", path.stem),
-             "file_material": path.stem, "supplier": meta.get("Material supplier"),
-             "url": urls.get("Material supplier"), "standard": meta.get("Standard"),
-             "test": meta.get("Type of test"), "machine": meta.get("Machine"), "lab": meta.get("Lab"),
-             "strain_measurement": meta.get("Strain Measurement"),
-             "rows_read": int(n_all), "rows_dropped_after_failure": int(n_all - end),
-             "trim_rule": "cut after the highest engineering stress (rupture)" if trim_failure else "none",
-             "metadata": meta}
-    for key, si_key, unit, q in (("Thickness (mm)", "thickness_m", "mm", "length"),
-                                 ("Width (mm)", "width_m", "mm", "length"),
-                                 ("Length (mm)", "gauge_length_m", "mm", "length")):
+    attrs = {
+        "source_file": str(path),
+        "format": "srmd",
+        "material": meta.get("Material", path.stem),
+        "file_material": path.stem,
+        "supplier": meta.get("Material supplier"),
+        "url": urls.get("Material supplier"),
+        "standard": meta.get("Standard"),
+        "test": meta.get("Type of test"),
+        "machine": meta.get("Machine"),
+        "lab": meta.get("Lab"),
+        "strain_measurement": meta.get("Strain Measurement"),
+        "rows_read": int(n_all),
+        "rows_dropped_after_failure": int(n_all - end),
+        "trim_rule": "cut after the highest engineering stress (rupture)" if trim_failure else "none",
+        "metadata": meta,
+    }
+    for key, si_key, unit, q in (
+        ("Thickness (mm)", "thickness_m", "mm", "length"),
+        ("Width (mm)", "width_m", "mm", "length"),
+        ("Length (mm)", "gauge_length_m", "mm", "length"),
+    ):
         v = meta.get("Specimen " + key, meta.get(key))
         if v is not None and _number(v) is not None:
             attrs[si_key] = to_si(_number(v), unit, q)
@@ -257,8 +327,11 @@ def read_srmd_file(path, *, trim_failure: bool = True):
         attrs["speed_mm_per_min"] = sp
     df = _frame(["uniaxial"] * end, 1.0 + eps[:end], sig[:end], attrs)
     df["engineering_strain"] = eps[:end]
-    for c, name, conv in (("Time (s)", "time_s", 1.0), ("True Strain", "true_strain", 1.0),
-                          ("True Stress (MPa)", "true_stress_Pa", 1e6)):
+    for c, name, conv in (
+        ("Time (s)", "time_s", 1.0),
+        ("True Strain", "true_strain", 1.0),
+        ("True Stress (MPa)", "true_stress_Pa", 1e6),
+    ):
         if c in data:
             df[name] = np.asarray(data[c], float)[:end] * conv
     return df
@@ -326,8 +399,11 @@ def as_tidy(data):
     problems = []
     for k, (m, l, p) in enumerate(zip(modes, lam, P)):
         if m is None:
-            problems.append(Problem(f"unknown mode {df['mode'].iloc[k]!r}; expected one of {', '.join(MODES)}",
-                                    row=k + 1, column="mode"))
+            problems.append(
+                Problem(
+                    f"unknown mode {df['mode'].iloc[k]!r}; expected one of {', '.join(MODES)}", row=k + 1, column="mode"
+                )
+            )
         if not np.isfinite(l) or l <= 0:
             problems.append(Problem(f"stretch {l} must be finite and > 0", row=k + 1, column="stretch"))
         if not np.isfinite(p):

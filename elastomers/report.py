@@ -2,7 +2,7 @@
 
 - :func:`shore_table` -- the paper's Shore A table with each conversion's modulus.
 - :func:`plot_fit` -- data and fitted curves per load case.
-- :func:`add_srmd_section` -- fits of real SRMD tensile curves, added to a :class:`hea.html.Page`.
+- :func:`add_srmd_section` -- fits of real SRMD tensile curves, added to a :class:`hea_core.html.Page`.
 - :func:`write_materials_page` -- the whole page (``hea materials report``, ``make demo``).
 """
 
@@ -50,7 +50,7 @@ def shore_table(method: str = "all", materials=PAPER_MATERIALS):
 
 
 def _shore_figure():
-    from hea import plotting
+    from hea_core import plotting
 
     fig, ax = plotting.new_figure(size=(6.4, 4.0))
     s = np.linspace(5, 95, 400)
@@ -58,7 +58,7 @@ def _shore_figure():
         E = np.array([hardness.shore_a_to_modulus(v, meth, warn=False).E_Pa for v in s]) / 1e6
         lo, hi = hardness.VALID_RANGES[meth]
         inr = (s >= lo) & (s <= hi)
-        line, = ax.semilogy(s[inr], E[inr], style, lw=2, label=f"{meth} (valid {lo:g}-{hi:g})")
+        (line,) = ax.semilogy(s[inr], E[inr], style, lw=2, label=f"{meth} (valid {lo:g}-{hi:g})")
         ax.semilogy(s, np.where(inr, np.nan, E), style, lw=0.8, color=line.get_color(), alpha=0.6)
     for name in PAPER_MATERIALS:
         m = get_material(name)
@@ -84,18 +84,26 @@ def plot_fit(data, result, out=None, title: str | None = None):
         Where to save (PNG/SVG); without it the figure is returned open.
     """
     from elastomers.readers import as_tidy
-    from hea import plotting
+    from hea_core import plotting
 
     df = as_tidy(data)
     fig, ax = plotting.new_figure(size=(6.0, 4.0))
     for mode in result.modes:
         d = df[df["mode"] == mode]
         lam = d["stretch"].to_numpy(float)
-        pts, = ax.plot(lam, d["nominal_stress_Pa"].to_numpy(float) / 1e6, "o", ms=3, mfc="none", alpha=0.45,
-                       label=f"{mode} data")
+        (pts,) = ax.plot(
+            lam, d["nominal_stress_Pa"].to_numpy(float) / 1e6, "o", ms=3, mfc="none", alpha=0.45, label=f"{mode} data"
+        )
         grid = np.linspace(min(1.0, lam.min()), lam.max(), 300)
-        ax.plot(grid, result.model.nominal_stress(grid, mode) / 1e6, "-", lw=1.6, color=pts.get_color(),
-                label=f"{mode} {result.model.name}", zorder=3)
+        ax.plot(
+            grid,
+            result.model.nominal_stress(grid, mode) / 1e6,
+            "-",
+            lw=1.6,
+            color=pts.get_color(),
+            label=f"{mode} {result.model.name}",
+            zorder=3,
+        )
     ax.set_xlabel("stretch")
     ax.set_ylabel("nominal stress (MPa)")
     ax.legend()
@@ -125,13 +133,14 @@ def _fit_table(results: dict):
     return pd.DataFrame(rows)
 
 
-def add_srmd_section(page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh", terms: int = 3,
-                     level: int = 2) -> list:
+def add_srmd_section(
+    page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh", terms: int = 3, level: int = 2
+) -> list:
     """Fit real SRMD uniaxial curves and add figures and a parameter table to ``page``.
 
     Parameters
     ----------
-    page : hea.html.Page
+    page : hea_core.html.Page
     srmd_dir : path
         Folder of SRMD files (``<material>.csv``).
     materials : sequence of str
@@ -146,14 +155,16 @@ def add_srmd_section(page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh"
     """
     from elastomers.fitting import fit
     from elastomers.readers import read_srmd_file, srmd_path
-    from hea import plotting
-    from hea.errors import InputError
+    from hea_core import plotting
+    from hea_core.errors import InputError
 
     page.h(f"Real tensile curves: {model} fits (Soft Robotics Materials Database)", level)
-    page.p("Uniaxial pull-to-failure tests (ASTM D412 die C, Instron 5569, crosshead strain) from Marechal "
-           "et al., Soft Robotics 8(3), 2021, doi:10.1089/soro.2019.0115, ODbL. Engineering strain and "
-           "stress as published; stretch = 1 + strain; each curve is cut after its highest stress "
-           "(rupture). Relative residuals, floor 1 % of the largest stress.")
+    page.p(
+        "Uniaxial pull-to-failure tests (ASTM D412 die C, Instron 5569, crosshead strain) from Marechal "
+        "et al., Soft Robotics 8(3), 2021, doi:10.1089/soro.2019.0115, ODbL. Engineering strain and "
+        "stress as published; stretch = 1 + strain; each curve is cut after its highest stress "
+        "(rupture). Relative residuals, floor 1 % of the largest stress."
+    )
     results, fitted = [], {}
     for name in materials:
         try:
@@ -165,10 +176,13 @@ def add_srmd_section(page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh"
         r = fit(df, model=model, terms=terms)
         results.append(r)
         fitted[name] = r
-        fig = plot_fit(df, r, title=f"{name}: {model}" + (f"-{terms}" if model in ('yeoh', 'ogden') else ""))
-        page.figure(fig, caption=f"{name} ({df.attrs.get('supplier') or 'supplier n/a'}): {len(df)} points "
-                    f"to stretch {df['stretch'].max():.2f}, {df.attrs['rows_dropped_after_failure']} "
-                    f"post-failure row(s) dropped. {r.stability.summary()}.")
+        fig = plot_fit(df, r, title=f"{name}: {model}" + (f"-{terms}" if model in ("yeoh", "ogden") else ""))
+        page.figure(
+            fig,
+            caption=f"{name} ({df.attrs.get('supplier') or 'supplier n/a'}): {len(df)} points "
+            f"to stretch {df['stretch'].max():.2f}, {df.attrs['rows_dropped_after_failure']} "
+            f"post-failure row(s) dropped. {r.stability.summary()}.",
+        )
         plotting.close(fig)
         for w in r.warnings:
             page.p(f"{name}: {w}", cls="note")
@@ -186,7 +200,7 @@ def hardness_check_table(results):
     """
     import pandas as pd
 
-    from hea.errors import InputError
+    from hea_core.errors import InputError
 
     rows = []
     for r in results:
@@ -209,12 +223,12 @@ def hardness_check_table(results):
 def write_materials_page(out_dir, srmd_dir=None) -> Path:
     """Write ``out_dir/index.html``: library, Shore A conversions, SRMD fits. Returns its path.
 
-    ``srmd_dir`` defaults to ``hea.paths.shared_dir()/data/soft-robotics-materials-database``; when that
+    ``srmd_dir`` defaults to ``hea_core.paths.shared_dir()/data/soft-robotics-materials-database``; when that
     does not exist the page says so instead of the fits.
     """
-    from hea import plotting
-    from hea.html import Page
-    from hea.paths import shared_dir
+    from hea_core import plotting
+    from hea_core.html import Page
+    from hea_core.paths import shared_dir
 
     out_dir = Path(out_dir)
     if srmd_dir is None:
@@ -222,39 +236,56 @@ def write_materials_page(out_dir, srmd_dir=None) -> Path:
         cand = None if s is None else s / "data" / "soft-robotics-materials-database"
         srmd_dir = cand if cand is not None and cand.is_dir() else None
     page = Page("Elastomers for the hydraulic actuator: hardness, modulus and hyperelastic fits")
-    page.p("The paper (Kelageri et al., Appendix) compares four tube elastomers by Shore A hardness only. "
-           "This page converts those hardnesses to moduli with three published correlations, each with "
-           "its range of validity, and fits hyperelastic models to real tensile curves of soft-robotics "
-           "silicones, since the paper's own materials have no published stress-strain data.")
+    page.p(
+        "The paper (Kelageri et al., Appendix) compares four tube elastomers by Shore A hardness only. "
+        "This page converts those hardnesses to moduli with three published correlations, each with "
+        "its range of validity, and fits hyperelastic models to real tensile curves of soft-robotics "
+        "silicones, since the paper's own materials have no published stress-strain data."
+    )
     page.h("The paper's elastomers: Shore A -> modulus")
-    page.table(shore_table("all"), caption="E and mu = E/3 (MPa) by Gent 1958, Kunz & Studer 2006 "
-               "(log-linear) and BS 903 / ISO 48; 'no' marks an extrapolation outside the method's range")
+    page.table(
+        shore_table("all"),
+        caption="E and mu = E/3 (MPa) by Gent 1958, Kunz & Studer 2006 "
+        "(log-linear) and BS 903 / ISO 48; 'no' marks an extrapolation outside the method's range",
+    )
     fig = _shore_figure()
     page.figure(fig, caption="The three conversions; thick where each source supports it")
     plotting.close(fig)
-    page.p("The conversions disagree by up to about a factor of two at the paper's hardnesses (PUR: "
-           "10 to 23 MPa), and PDMS (37) "
-           "lies below Gent's range: a modulus from hardness is an estimate to within tens of percent, "
-           "not a measurement.", cls="note")
-    lib = load_materials()[["name", "family", "shore_a", "hardness", "hardness_scale", "supplier",
-                            "density_kg_per_m3", "source"]]
+    page.p(
+        "The conversions disagree by up to about a factor of two at the paper's hardnesses (PUR: "
+        "10 to 23 MPa), and PDMS (37) "
+        "lies below Gent's range: a modulus from hardness is an estimate to within tens of percent, "
+        "not a measurement.",
+        cls="note",
+    )
+    lib = load_materials()[
+        ["name", "family", "shore_a", "hardness", "hardness_scale", "supplier", "density_kg_per_m3", "source"]
+    ]
     # an empty Shore A means "measured on another scale", which the hardness columns show; not a NaN
     lib["shore_a"] = [("-" if v != v else f"{v:g}") for v in lib["shore_a"]]
     page.h("Materials library")
     page.table(lib, caption="data/elastomers.csv (densities with their sources in the file)")
     if srmd_dir is None:
-        page.p("The real SRMD tensile files (../shared/data/soft-robotics-materials-database) were not found "
-               "on this machine, so no fits of measured curves are shown.", cls="note")
+        page.p(
+            "The real SRMD tensile files (../shared/data/soft-robotics-materials-database) were not found "
+            "on this machine, so no fits of measured curves are shown.",
+            cls="note",
+        )
     else:
         results = add_srmd_section(page, srmd_dir)
         check = hardness_check_table(results)
         if not check.empty:
             page.h("How far does hardness go? Conversions against fitted moduli")
-            page.table(check, caption="mu from Shore A (supplier's hardness) against the initial shear modulus "
-                       "mu0 of the fit to the real curve; ratios > 1 mean the conversion is stiffer")
-            page.p("The Dragon Skin hardnesses (10-30 Shore A) lie below or at the edge of every "
-                   "conversion's range. The SRMD strains come from the crosshead (the specimen outside the "
-                   "gauge length stretches too: Dragon Skin 30 breaks here at 709 % strain, against 364 % "
-                   "elongation at break in Smooth-On's bulletin), so the fitted moduli are low estimates.",
-                   cls="note")
+            page.table(
+                check,
+                caption="mu from Shore A (supplier's hardness) against the initial shear modulus "
+                "mu0 of the fit to the real curve; ratios > 1 mean the conversion is stiffer",
+            )
+            page.p(
+                "The Dragon Skin hardnesses (10-30 Shore A) lie below or at the edge of every "
+                "conversion's range. The SRMD strains come from the crosshead (the specimen outside the "
+                "gauge length stretches too: Dragon Skin 30 breaks here at 709 % strain, against 364 % "
+                "elongation at break in Smooth-On's bulletin), so the fitted moduli are low estimates.",
+                cls="note",
+            )
     return page.write(out_dir / "index.html")

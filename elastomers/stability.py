@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 _H = 1e-5
 
@@ -60,17 +60,24 @@ class StabilityReport:
             s = "Drucker-unstable in " + "; ".join(parts)
         if self.outside_domain:
             s += "; model undefined in " + "; ".join(
-                f"{u['mode']} stretch {u['stretch_from']:.3g}-{u['stretch_to']:.3g}" for u in self.outside_domain)
+                f"{u['mode']} stretch {u['stretch_from']:.3g}-{u['stretch_to']:.3g}" for u in self.outside_domain
+            )
         return s
 
     def to_dict(self) -> dict:
-        return {"stable": self.stable, "stretch_range": list(self.stretch_range), "unstable": self.unstable,
-                "outside_domain": self.outside_domain, "I1_max": self.I1_max, "summary": self.summary()}
+        return {
+            "stable": self.stable,
+            "stretch_range": list(self.stretch_range),
+            "unstable": self.unstable,
+            "outside_domain": self.outside_domain,
+            "I1_max": self.I1_max,
+            "summary": self.summary(),
+        }
 
 
 def _mode_l1_l2(lam, mode):
     if mode == "uniaxial":
-        return lam, lam ** -0.5
+        return lam, lam**-0.5
     if mode == "equibiaxial":
         return lam, lam
     return lam, np.ones_like(lam)
@@ -138,7 +145,7 @@ def drucker_stability(model, stretch_range=(0.1, 10.0), n: int = 400, I1_max: fl
             ok &= model.in_domain(a, b, 1.0 / (a * b))
         bad = np.zeros(lam.shape, dtype=bool)
         if I1_max is not None:
-            seen = l1 ** 2 + l2 ** 2 + 1.0 / (l1 * l2) ** 2 <= I1_max * (1 + 1e-12)
+            seen = l1**2 + l2**2 + 1.0 / (l1 * l2) ** 2 <= I1_max * (1 + 1e-12)
         else:
             seen = np.ones(lam.shape, dtype=bool)
         ok &= seen
@@ -155,5 +162,10 @@ def drucker_stability(model, stretch_range=(0.1, 10.0), n: int = 400, I1_max: fl
             bad[ok] = lmin < -1e-7 * np.maximum(norm, 1e-12 * scale)
         unstable += _intervals(lam, bad, mode)
         outside += _intervals(lam, ~ok & seen, mode)
-    return StabilityReport(stable=not unstable, stretch_range=(lo, hi), unstable=unstable, outside_domain=outside,
-                           I1_max=None if I1_max is None else float(I1_max))
+    return StabilityReport(
+        stable=not unstable,
+        stretch_range=(lo, hi),
+        unstable=unstable,
+        outside_domain=outside,
+        I1_max=None if I1_max is None else float(I1_max),
+    )

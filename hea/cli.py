@@ -16,7 +16,7 @@ import sys
 import warnings
 
 from hea import __version__
-from hea.errors import HEAError, InputError
+from hea_core.errors import HEAError, InputError
 
 #: command -> (module providing register(), one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -43,7 +43,7 @@ def _unavailable(name: str) -> int:
 class OneLineParser(argparse.ArgumentParser):
     """argparse parser whose usage errors are one line on stderr and exit code 2."""
 
-    def error(self, message: str):  # noqa: D102 - argparse API
+    def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module, help_) in COMMANDS.items():
         try:
             mod = importlib.import_module(module)
-            register = getattr(mod, "register")
+            register = mod.register
         except (ImportError, AttributeError):
             _not_yet(name, help_, sub)
             continue

@@ -1,6 +1,6 @@
 """The pipeline's configuration file (TOML): schema, defaults, validation.
 
-Every key is known; an unknown key is an :class:`hea.errors.InputError` naming it (``[design].turnz``), a
+Every key is known; an unknown key is an :class:`hea_core.errors.InputError` naming it (``[design].turnz``), a
 wrong type names the key and the type expected. Paths in the file are relative to the file itself.
 
 Example (every key optional)::
@@ -36,39 +36,61 @@ import copy
 import tomllib
 from pathlib import Path
 
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 STAGES = ("bench", "materials", "design", "control", "loop", "report")
 
 DEFAULTS: dict[str, dict] = {
     "bench": {"data": None, "srmd_dir": None},
-    "design": {"materials": ["PUR", "TPE", "NR", "PDMS"], "turns": [0, 400, 20], "max_pressure_kPa": 600.0,
-               "operating_pressure_kPa": 200.0, "payload_g": 10.0, "rule": "max-angle"},
-    "control": {"scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade",
-                              "fusion"], "duration_s": 20.0},
-    "loop": {"enabled": True, "fps": 30.0, "latency_ms": 40.0, "can_delay_ms": 4.0, "duration_s": 4.0,
-             "targets_mm": []},
+    "design": {
+        "materials": ["PUR", "TPE", "NR", "PDMS"],
+        "turns": [0, 400, 20],
+        "max_pressure_kPa": 600.0,
+        "operating_pressure_kPa": 200.0,
+        "payload_g": 10.0,
+        "rule": "max-angle",
+    },
+    "control": {
+        "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
+        "duration_s": 20.0,
+    },
+    "loop": {
+        "enabled": True,
+        "fps": 30.0,
+        "latency_ms": 40.0,
+        "can_delay_ms": 4.0,
+        "duration_s": 4.0,
+        "targets_mm": [],
+    },
     "camera": {"calibration": None},
 }
 
 # key -> (accepted python types, description for messages, is_path)
 _TYPES: dict[str, dict[str, tuple]] = {
-    "bench": {"data": ((list, str, type(None)), "a path, glob or list of them", True),
-              "srmd_dir": ((str, type(None)), "a folder path", True)},
-    "design": {"materials": ((list,), "a list of material names", False),
-               "turns": ((list,), "[start, stop, step] fiber turns", False),
-               "max_pressure_kPa": ((int, float), "a number (kPa)", False),
-               "operating_pressure_kPa": ((int, float), "a number (kPa)", False),
-               "payload_g": ((int, float), "a number (g)", False),
-               "rule": ((str,), "max-angle, max-force or paper", False)},
-    "control": {"scenarios": ((list,), "a list of scenario names", False),
-                "duration_s": ((int, float), "a number (s)", False)},
-    "loop": {"enabled": ((bool,), "true or false", False),
-             "fps": ((int, float), "a number (frames per second)", False),
-             "latency_ms": ((int, float), "a number (ms)", False),
-             "can_delay_ms": ((int, float), "a number (ms)", False),
-             "duration_s": ((int, float), "a number (s)", False),
-             "targets_mm": ((list,), "a list of tip-y targets (mm)", False)},
+    "bench": {
+        "data": ((list, str, type(None)), "a path, glob or list of them", True),
+        "srmd_dir": ((str, type(None)), "a folder path", True),
+    },
+    "design": {
+        "materials": ((list,), "a list of material names", False),
+        "turns": ((list,), "[start, stop, step] fiber turns", False),
+        "max_pressure_kPa": ((int, float), "a number (kPa)", False),
+        "operating_pressure_kPa": ((int, float), "a number (kPa)", False),
+        "payload_g": ((int, float), "a number (g)", False),
+        "rule": ((str,), "max-angle, max-force or paper", False),
+    },
+    "control": {
+        "scenarios": ((list,), "a list of scenario names", False),
+        "duration_s": ((int, float), "a number (s)", False),
+    },
+    "loop": {
+        "enabled": ((bool,), "true or false", False),
+        "fps": ((int, float), "a number (frames per second)", False),
+        "latency_ms": ((int, float), "a number (ms)", False),
+        "can_delay_ms": ((int, float), "a number (ms)", False),
+        "duration_s": ((int, float), "a number (s)", False),
+        "targets_mm": ((list,), "a list of tip-y targets (mm)", False),
+    },
     "camera": {"calibration": ((str, type(None)), "a calibration JSON path", True)},
 }
 
@@ -111,16 +133,20 @@ def merge_config(cfg: dict, raw: dict, *, base_dir: Path | None = None, file=Non
         for key, value in values.items():
             spec = _TYPES[section].get(key)
             if spec is None:
-                raise InputError(f"unknown key [{section}].{key}; expected one of "
-                                 f"{', '.join(_TYPES[section])}", file=file)
+                raise InputError(
+                    f"unknown key [{section}].{key}; expected one of {', '.join(_TYPES[section])}", file=file
+                )
             types, desc, is_path = spec
             if isinstance(value, bool) and bool not in types:
                 raise InputError(f"[{section}].{key} = {value!r}: expected {desc}", file=file)
             if not isinstance(value, types):
                 raise InputError(f"[{section}].{key} = {value!r}: expected {desc}", file=file)
             if is_path and value is not None and base_dir is not None:
-                value = ([str(_resolve(v, base_dir)) for v in value] if isinstance(value, list)
-                         else str(_resolve(value, base_dir)))
+                value = (
+                    [str(_resolve(v, base_dir)) for v in value]
+                    if isinstance(value, list)
+                    else str(_resolve(value, base_dir))
+                )
             cfg[section][key] = value
     _check_values(cfg, file)
     return cfg
@@ -134,10 +160,17 @@ def _resolve(p: str, base: Path) -> Path:
 def _check_values(cfg: dict, file) -> None:
     d = cfg["design"]
     t = d["turns"]
-    if len(t) != 3 or not all(isinstance(v, int) and not isinstance(v, bool) for v in t) or t[0] < 0 \
-            or t[1] < t[0] or t[2] <= 0:
-        raise InputError(f"[design].turns = {t!r}: expected [start, stop, step] integers with "
-                         "0 <= start <= stop and step > 0", file=file)
+    if (
+        len(t) != 3
+        or not all(isinstance(v, int) and not isinstance(v, bool) for v in t)
+        or t[0] < 0
+        or t[1] < t[0]
+        or t[2] <= 0
+    ):
+        raise InputError(
+            f"[design].turns = {t!r}: expected [start, stop, step] integers with 0 <= start <= stop and step > 0",
+            file=file,
+        )
     for key in ("max_pressure_kPa", "operating_pressure_kPa"):
         if not d[key] > 0:
             raise InputError(f"[design].{key} = {d[key]!r}: expected > 0", file=file)
@@ -151,8 +184,9 @@ def _check_values(cfg: dict, file) -> None:
         raise InputError("[design].materials: expected a non-empty list of names", file=file)
     for s in cfg["control"]["scenarios"]:
         if s not in SCENARIOS:
-            raise InputError(f"[control].scenarios: unknown scenario {s!r}; expected any of "
-                             f"{', '.join(SCENARIOS)}", file=file)
+            raise InputError(
+                f"[control].scenarios: unknown scenario {s!r}; expected any of {', '.join(SCENARIOS)}", file=file
+            )
     if not cfg["control"]["duration_s"] > 0:
         raise InputError("[control].duration_s: expected > 0", file=file)
     lp = cfg["loop"]

@@ -4,16 +4,20 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
-    p = sub.add_parser("pipeline", help="the main job: bench data -> design -> drive -> vision loop -> report",
-                       description="Run the whole flow on the bundled data (or the data a config names) and "
-                                   "write out/index.html and out/summary.json.")
+    p = sub.add_parser(
+        "pipeline",
+        help="the main job: bench data -> design -> drive -> vision loop -> report",
+        description="Run the whole flow on the bundled data (or the data a config names) and "
+        "write out/index.html and out/summary.json.",
+    )
     p.add_argument("--config", help="pipeline TOML file (every key optional; unknown keys are an error)")
     p.add_argument("--db", help="bench database (default OUT/hea.db)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
-    p.add_argument("--stages", help="comma-separated subset of bench,materials,design,control,loop,report; "
-                                    "others are reused from OUT")
-    p.add_argument("--quick", action="store_true",
-                   help="reduced run (short durations, few designs) for smoke tests")
+    p.add_argument(
+        "--stages",
+        help="comma-separated subset of bench,materials,design,control,loop,report; others are reused from OUT",
+    )
+    p.add_argument("--quick", action="store_true", help="reduced run (short durations, few designs) for smoke tests")
     p.add_argument("--json", action="store_true", help="print summary.json on stdout")
     p.set_defaults(func=_run)
 
@@ -22,8 +26,8 @@ def _run(args) -> int:
     from pathlib import Path
 
     from hea.config import load_config, parse_stages, quick_overrides
-    from hea.output import info, print_json
     from hea.pipeline import run_pipeline
+    from hea_core.output import info, print_json
 
     cfg = load_config(args.config)
     if args.quick:

@@ -57,13 +57,13 @@ class ShapeLibrary:
     """
 
     pressure_Pa: np.ndarray
-    x: np.ndarray      # (n_p, n_s) layer x (m)
-    y: np.ndarray      # (n_p, n_s) layer y (m)
-    phi: np.ndarray    # (n_p, n_s) tangent angle (rad)
+    x: np.ndarray  # (n_p, n_s) layer x (m)
+    y: np.ndarray  # (n_p, n_s) layer y (m)
+    phi: np.ndarray  # (n_p, n_s) tangent angle (rad)
     r_out_m: float
 
     @classmethod
-    def from_design_file(cls, path, payload_kg: float = 0.0) -> "ShapeLibrary":
+    def from_design_file(cls, path, payload_kg: float = 0.0) -> ShapeLibrary:
         from actuator_design.designfile import load_design
         from actuator_design.elastica import shapes
 
@@ -77,8 +77,13 @@ class ShapeLibrary:
         sh, ok = shapes(doc.design, p, float(key), gravity=gravity)
         p = p[ok]
         rows = [s for s in sh if s is not None]
-        return cls(p, np.array([r.x for r in rows]), np.array([r.y for r in rows]),
-                   np.array([r.phi for r in rows]), float(doc.design.r_out_m))
+        return cls(
+            p,
+            np.array([r.x for r in rows]),
+            np.array([r.y for r in rows]),
+            np.array([r.phi for r in rows]),
+            float(doc.design.r_out_m),
+        )
 
     def centreline(self, tip_y_m: float):
         """Axis curve (x, y) in the axis-base frame for the shape whose layer tip y is ``tip_y_m``."""
@@ -139,7 +144,7 @@ class VisionSensor:
         self._scene = Scene(self.rig.calib, int(self.supersample))
 
     def __call__(self, t: float, state: dict):
-        from hea.errors import InputError
+        from hea_core.errors import InputError
         from vision.measure import measure
         from vision.rig import board_to_base, render_centreline
 
@@ -150,9 +155,16 @@ class VisionSensor:
         else:
             x, y = axis_centreline(angle, self.length_m, self.r_out_m)
         t0 = time.perf_counter()
-        img, truth = render_centreline(self.rig, x, y, scene=self._scene, seed=self.seed + i,
-                                       noise_dn=self.noise_dn, blur_px=self.blur_px,
-                                       jpeg_quality=self.jpeg_quality)
+        img, truth = render_centreline(
+            self.rig,
+            x,
+            y,
+            scene=self._scene,
+            seed=self.seed + i,
+            noise_dn=self.noise_dn,
+            blur_px=self.blur_px,
+            jpeg_quality=self.jpeg_quality,
+        )
         t1 = time.perf_counter()
         kw = self.rig.measure_kwargs()
         # the axis is longer than L by r_o * theta; the previous frame's angle is the tracker's prior
@@ -164,10 +176,16 @@ class VisionSensor:
             m = None
             flags = f"lost: {exc}"
         t2 = time.perf_counter()
-        rec = {"frame": i, "time_s": float(t), "true_tip_y_mm": float(state["tip_y_m"]) * 1e3,
-               "true_angle_deg": math.degrees(angle), "render_ms": (t1 - t0) * 1e3,
-               "measure_ms": (t2 - t1) * 1e3, "ok": bool(m is not None and m.ok),
-               "flags": flags if m is None else ";".join(m.flags)}
+        rec = {
+            "frame": i,
+            "time_s": float(t),
+            "true_tip_y_mm": float(state["tip_y_m"]) * 1e3,
+            "true_angle_deg": math.degrees(angle),
+            "render_ms": (t1 - t0) * 1e3,
+            "measure_ms": (t2 - t1) * 1e3,
+            "ok": bool(m is not None and m.ok),
+            "flags": flags if m is None else ";".join(m.flags),
+        }
         value = None
         if m is not None and self._model is None:
             self._model = m.model
@@ -175,9 +193,12 @@ class VisionSensor:
             ax, ay = board_to_base(m.tip_x_mm, m.tip_y_mm, self.rig)
             th = math.radians(m.angle_deg)
             y_layer = layer_tip_y_from_axis(ay, th, self.r_out_m)
-            rec.update(measured_tip_y_mm=y_layer * 1e3, measured_angle_deg=m.angle_deg,
-                       tip_error_mm=y_layer * 1e3 - rec["true_tip_y_mm"],
-                       angle_error_deg=m.angle_deg - rec["true_angle_deg"])
+            rec.update(
+                measured_tip_y_mm=y_layer * 1e3,
+                measured_angle_deg=m.angle_deg,
+                tip_error_mm=y_layer * 1e3 - rec["true_tip_y_mm"],
+                angle_error_deg=m.angle_deg - rec["true_angle_deg"],
+            )
             if m.ok:  # a frame the measurement itself flags is not delivered: the controller waits
                 value = y_layer
                 self._last_angle = th
@@ -201,10 +222,14 @@ class VisionSensor:
         d = df[df["delivered"]]
         e = d["tip_error_mm"].to_numpy()
         a = d["angle_error_deg"].to_numpy()
-        return {"frames": int(len(df)), "frames_measured": int(e.size),
-                "frames_flagged": int((~df["delivered"]).sum()),
-                "tip_y_error_mean_mm": float(e.mean()), "tip_y_error_rms_mm": float(np.sqrt(np.mean(e ** 2))),
-                "tip_y_error_max_mm": float(np.abs(e).max()),
-                "angle_error_rms_deg": float(np.sqrt(np.mean(a ** 2))),
-                "render_ms_median": float(df["render_ms"].median()),
-                "measure_ms_median": float(df["measure_ms"].median())}
+        return {
+            "frames": int(len(df)),
+            "frames_measured": int(e.size),
+            "frames_flagged": int((~df["delivered"]).sum()),
+            "tip_y_error_mean_mm": float(e.mean()),
+            "tip_y_error_rms_mm": float(np.sqrt(np.mean(e**2))),
+            "tip_y_error_max_mm": float(np.abs(e).max()),
+            "angle_error_rms_deg": float(np.sqrt(np.mean(a**2))),
+            "render_ms_median": float(df["render_ms"].median()),
+            "measure_ms_median": float(df["measure_ms"].median()),
+        }

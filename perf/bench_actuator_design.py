@@ -46,17 +46,21 @@ def main():
     n = rng.integers(20, 401, n_pts)
     bending.solve(d, p[:10], n[:10], model=model)  # build the table outside the timing
     best, med = best_of(lambda: bending.solve(d, p, n, model=model), 3)
-    print(f"free bending: {n_pts} points in {best:.3f} s (median {med:.3f} s) -> {n_pts / best:.3g} points/s "
-          f"[{pinned}; target >= 5e5/s]")
+    print(
+        f"free bending: {n_pts} points in {best:.3f} s (median {med:.3f} s) -> {n_pts / best:.3g} points/s "
+        f"[{pinned}; target >= 5e5/s]"
+    )
 
-    tasks = sweep.make_tasks(["PUR", "TPE", "NR", "PDMS"], range(0, 401), np.linspace(0, 6e5, 50))
+    tasks = sweep.make_tasks(["PUR", "TPE", "NR", "PDMS"], range(401), np.linspace(0, 6e5, 50))
     bending._TABLES.clear()
     t0 = time.perf_counter()
     df = sweep.run(tasks, "serial")
     cold = time.perf_counter() - t0
     best, med = best_of(lambda: sweep.run(tasks, "serial"), 5)
-    print(f"sweep 401 turns x 4 materials x 50 pressures = {len(df)} points, serial: cold {cold:.3f} s "
-          f"(tables built), warm best {best:.3f} s, median {med:.3f} s [target < 1 s]")
+    print(
+        f"sweep 401 turns x 4 materials x 50 pressures = {len(df)} points, serial: cold {cold:.3f} s "
+        f"(tables built), warm best {best:.3f} s, median {med:.3f} s [target < 1 s]"
+    )
     try:
         os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
     except (AttributeError, OSError):

@@ -17,7 +17,7 @@ import numpy as np
 from bench.protocol import step_sequence
 from bench.store import Store
 from bench.writers import with_units, write_csv, write_lvm, write_tdms
-from hea.paths import data_path
+from hea_core.paths import data_path
 
 STEPS = {"start": 0.5, "stop": 5.0, "step": 0.5, "unit": "bar"}
 
@@ -44,7 +44,9 @@ def main() -> int:
                 rep = st.ingest([path])
                 dt = time.perf_counter() - t
             n = rep.files[0].n_points
-            print(f"ingest {fmt:4s}: {n} points in {dt:.2f} s = {n / dt:,.0f} points/s (read, validate, one transaction)")
+            print(
+                f"ingest {fmt:4s}: {n} points in {dt:.2f} s = {n / dt:,.0f} points/s (read, validate, one transaction)"
+            )
         with Store(d / "ref.db") as st:
             t = time.perf_counter()
             st.ingest([data_path("bench")])

@@ -29,6 +29,7 @@ def chirp_run(duration, dt=1e-4, p0=200e3):
     from control.mbc import MBCParams, chirp_reference
     from control.params import DriveParams
     from control.simulator import Drive
+
     m = MBCParams()
     t = (np.arange(int(round(duration * 1000))) + 1) * 1e-3
     ref = chirp_reference(t, duration_s=duration)
@@ -45,7 +46,8 @@ def interpreted_child():
 
 
 def main():
-    from control.simulator import warm_up
+    from control.mbc import warm_up
+
     warm_up()
     out = {}
     # 1. real-time factor
@@ -55,8 +57,10 @@ def main():
         w, log, plant = chirp_run(duration)
         walls.append(w)
     out["realtime_factor"] = duration / min(walls)
-    print(f"1. chirp {duration:.0f} s, dt 0.1 ms, plant + MBC: best wall {min(walls) * 1e3:.1f} ms -> "
-          f"{out['realtime_factor']:.0f}x real time (target >= 2000x)")
+    print(
+        f"1. chirp {duration:.0f} s, dt 0.1 ms, plant + MBC: best wall {min(walls) * 1e3:.1f} ms -> "
+        f"{out['realtime_factor']:.0f}x real time (target >= 2000x)"
+    )
     # 2. interpreted
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     p = subprocess.run([sys.executable, __file__, "--child"], capture_output=True, text=True, env=env)
@@ -64,13 +68,16 @@ def main():
         child = json.loads(p.stdout.strip().splitlines()[-1])
         rt_py = child["duration"] / child["wall"]
         out["interpreted_realtime_factor"] = rt_py
-        print(f"2. same loop interpreted (NUMBA_DISABLE_JIT=1), {child['duration']} s: {rt_py:.2f}x real time -> "
-              f"numba is {out['realtime_factor'] / rt_py:.0f}x faster")
+        print(
+            f"2. same loop interpreted (NUMBA_DISABLE_JIT=1), {child['duration']} s: {rt_py:.2f}x real time -> "
+            f"numba is {out['realtime_factor'] / rt_py:.0f}x faster"
+        )
     else:
         print("2. interpreted run failed:", p.stderr.strip().splitlines()[-1:])
     # 3. reference
     from control.params import DriveParams
     from control.reference import simulate_reference
+
     dref = 5.0 if not QUICK else 1.0
     runs = [chirp_run(dref) for _ in range(3)]
     wf = min(r[0] for r in runs)
@@ -84,18 +91,23 @@ def main():
     dev_fine = float(np.max(np.abs(logfine[:, plant.L_PA] - logf[:, plant.L_PA])))
     same_cmd = bool(np.array_equal(logfine[:, [plant.L_UHP, plant.L_ULP]], cmd))
     out.update(ref_ratio=wr / wf, dev_ref_kPa=dev_ref / 1e3, dev_fine_kPa=dev_fine / 1e3)
-    print(f"3. chirp {dref:.0f} s: fixed step {wf * 1e3:.1f} ms, solve_ivp (RK45, rtol 1e-9, split at valve "
-          f"breakpoints) {wr:.2f} s -> {wr / wf:.0f}x (target >= 200x); largest |dp| vs solve_ivp "
-          f"{dev_ref / 1e3:.4f} kPa, vs 10 us fixed step {dev_fine / 1e3:.4f} kPa (same commands: {same_cmd}; "
-          f"target <= 0.5 kPa)")
+    print(
+        f"3. chirp {dref:.0f} s: fixed step {wf * 1e3:.1f} ms, solve_ivp (RK45, rtol 1e-9, split at valve "
+        f"breakpoints) {wr:.2f} s -> {wr / wf:.0f}x (target >= 200x); largest |dp| vs solve_ivp "
+        f"{dev_ref / 1e3:.4f} kPa, vs 10 us fixed step {dev_fine / 1e3:.4f} kPa (same commands: {same_cmd}; "
+        f"target <= 0.5 kPa)"
+    )
     # 4. batch
     from control.batch import monte_carlo
+
     n, dur = (1000, 10.0) if not QUICK else (50, 2.0)
     df, s = monte_carlo(n, dur, seed=0)
     out["batch_wall_s"] = s["sim_wall_s"]
-    print(f"4. Monte Carlo {n} variants x {dur:.0f} s (Kv +-10 %, C_A +-10 %, timings +-20 %, 1 sigma): "
-          f"{s['sim_wall_s']:.2f} s wall (target <= 10 s), {s['realtime_factor']:.0f}x real time; "
-          f"rms error p50 {s['rms_error_kPa_p50']:.1f} kPa, p95 {s['rms_error_kPa_p95']:.1f} kPa")
+    print(
+        f"4. Monte Carlo {n} variants x {dur:.0f} s (Kv +-10 %, C_A +-10 %, timings +-20 %, 1 sigma): "
+        f"{s['sim_wall_s']:.2f} s wall (target <= 10 s), {s['realtime_factor']:.0f}x real time; "
+        f"rms error p50 {s['rms_error_kPa_p50']:.1f} kPa, p95 {s['rms_error_kPa_p95']:.1f} kPa"
+    )
     print(json.dumps(out))
 
 

@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 from elastomers.fitting import fit  # noqa: E402
 from elastomers.hyperelastic import Ogden  # noqa: E402
 from elastomers.readers import read_tensile  # noqa: E402
-from hea.paths import data_path  # noqa: E402
+from hea_core.paths import data_path  # noqa: E402
 
 
 def timed(fn, repeat):
@@ -45,10 +45,15 @@ def timed(fn, repeat):
 
 def rel_cost(model, df):
     P = df["nominal_stress_Pa"].to_numpy(float)
-    Pm = np.concatenate([model.nominal_stress(df.loc[df["mode"] == m, "stretch"].to_numpy(float), m)
-                         for m in ("uniaxial", "equibiaxial", "planar")])
-    Pd = np.concatenate([df.loc[df["mode"] == m, "nominal_stress_Pa"].to_numpy(float)
-                         for m in ("uniaxial", "equibiaxial", "planar")])
+    Pm = np.concatenate(
+        [
+            model.nominal_stress(df.loc[df["mode"] == m, "stretch"].to_numpy(float), m)
+            for m in ("uniaxial", "equibiaxial", "planar")
+        ]
+    )
+    Pd = np.concatenate(
+        [df.loc[df["mode"] == m, "nominal_stress_Pa"].to_numpy(float) for m in ("uniaxial", "equibiaxial", "planar")]
+    )
     return float(np.sum(((Pm - Pd) / Pd) ** 2)), P.size
 
 
@@ -58,10 +63,11 @@ def main() -> int:
     med, best, res = timed(lambda: fit(df, "ogden", terms=3), 15)
     cost, n = rel_cost(res.model, df)
     print(f"points: {n} (uniaxial 25, equibiaxial 15, planar 15)")
-    print(f"hea elastomers.fitting.fit ogden-3: median {med * 1e3:.1f} ms, best {best * 1e3:.1f} ms "
-          f"(target 200 ms) -> {'met' if med <= 0.2 else 'MISSED'}")
-    print(f"  sum of squared relative residuals {cost:.5f}; mu0 = {res.model.mu0 / 1e6:.4f} MPa "
-          "(generator 0.4225 MPa)")
+    print(
+        f"hea elastomers.fitting.fit ogden-3: median {med * 1e3:.1f} ms, best {best * 1e3:.1f} ms "
+        f"(target 200 ms) -> {'met' if med <= 0.2 else 'MISSED'}"
+    )
+    print(f"  sum of squared relative residuals {cost:.5f}; mu0 = {res.model.mu0 / 1e6:.4f} MPa (generator 0.4225 MPa)")
     try:
         import felupe
         import tensortrax  # noqa: F401
@@ -73,21 +79,23 @@ def main() -> int:
     ps = [df.loc[df["mode"] == "planar", c].to_numpy(float) for c in ("stretch", "nominal_stress_Pa")]
     # felupe's optimiser is slow here (automatic differentiation per evaluation, finite-difference
     # Jacobian in scipy): one start, capped evaluations, timed once, so `make perf` stays short
-    x_mu, x_alpha = [0.63e6 * 1.3 / 2 * 0.8, 1e3, 1e4], [1.0, 4.0, -1.0]   # Abaqus convention, near truth
+    x_mu, x_alpha = [0.63e6 * 1.3 / 2 * 0.8, 1e3, 1e4], [1.0, 4.0, -1.0]  # Abaqus convention, near truth
 
     def felupe_fit(max_nfev):
         umat = felupe.Hyperelastic(felupe.ogden, mu=x_mu, alpha=x_alpha)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return umat.optimize(ux=ux, bx=bx, ps=ps, incompressible=True, relative=True,
-                                 x_scale="jac", max_nfev=max_nfev)
+            return umat.optimize(
+                ux=ux, bx=bx, ps=ps, incompressible=True, relative=True, x_scale="jac", max_nfev=max_nfev
+            )
 
     umat = felupe.Hyperelastic(felupe.ogden, mu=x_mu, alpha=x_alpha)
     view = felupe.ViewMaterialIncompressible(umat, ux=ux[0], ps=ps[0], bx=bx[0])
     t_eval, _, _ = timed(lambda: (view.uniaxial(), view.planar(), view.biaxial()), 5)
     o = Ogden.from_abaqus(x_mu, x_alpha)
-    t_ours, _, _ = timed(lambda: [o.nominal_stress(v[0], m) for v, m in
-                                   ((ux, "uniaxial"), (bx, "equibiaxial"), (ps, "planar"))], 200)
+    t_ours, _, _ = timed(
+        lambda: [o.nominal_stress(v[0], m) for v, m in ((ux, "uniaxial"), (bx, "equibiaxial"), (ps, "planar"))], 200
+    )
     print(f"one evaluation of the 55 stresses: felupe {t_eval * 1e3:.2f} ms, hea {t_ours * 1e6:.0f} us")
     t0 = time.perf_counter()
     m, r = felupe_fit(60)
@@ -95,9 +103,11 @@ def main() -> int:
     p = m.kwargs
     of = Ogden.from_abaqus(p["mu"], p["alpha"])
     cost_f, _ = rel_cost(of, df)
-    print(f"felupe {felupe.__version__} Hyperelastic(ogden).optimize (1 start near the truth, max_nfev 60): "
-          f"{dt:.1f} s, nfev {r.nfev}, status {r.status}, sum of squared relative residuals {cost_f:.5f}, "
-          f"mu0 = {of.mu0 / 1e6:.4f} MPa")
+    print(
+        f"felupe {felupe.__version__} Hyperelastic(ogden).optimize (1 start near the truth, max_nfev 60): "
+        f"{dt:.1f} s, nfev {r.nfev}, status {r.status}, sum of squared relative residuals {cost_f:.5f}, "
+        f"mu0 = {of.mu0 / 1e6:.4f} MPa"
+    )
     return 0
 
 

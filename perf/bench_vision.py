@@ -17,10 +17,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
 
-import math  # noqa: E402
-import time  # noqa: E402
+import math
+import time
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 
 def main() -> None:
@@ -57,11 +57,15 @@ def main() -> None:
                 arc.append(m.arc_length_mm - tr["arc_length_mm"])
         tip, ang, kap, arc = map(np.asarray, (tip, ang, kap, arc))
         results[label] = {
-            "frames": len(angles) * len(seeds), "not_ok": bad,
-            "tip_rms_mm": float(np.sqrt(np.mean(tip ** 2))), "tip_max_mm": float(tip.max()),
-            "angle_rms_deg": float(np.sqrt(np.mean(ang ** 2))), "angle_max_deg": float(np.abs(ang).max()),
-            "curv_rms_1_per_m": float(np.sqrt(np.mean(kap ** 2))), "curv_max_1_per_m": float(np.abs(kap).max()),
-            "arc_rms_mm": float(np.sqrt(np.mean(arc ** 2))),
+            "frames": len(angles) * len(seeds),
+            "not_ok": bad,
+            "tip_rms_mm": float(np.sqrt(np.mean(tip**2))),
+            "tip_max_mm": float(tip.max()),
+            "angle_rms_deg": float(np.sqrt(np.mean(ang**2))),
+            "angle_max_deg": float(np.abs(ang).max()),
+            "curv_rms_1_per_m": float(np.sqrt(np.mean(kap**2))),
+            "curv_max_1_per_m": float(np.abs(kap).max()),
+            "arc_rms_mm": float(np.sqrt(np.mean(arc**2))),
         }
     # throughput: colour model from the first frame, then every frame measured with it
     m0 = measure(frames_jpeg[0], rig.calib, **kw)
@@ -90,19 +94,27 @@ def main() -> None:
     t_render3 = (time.perf_counter() - w0) / 5
 
     print("### accuracy (rendered 800x600, angles 0-180 deg step 5, 3 seeds)")
-    print("| set | frames | not ok | tip RMS mm | tip max mm | angle RMS deg | angle max deg | "
-          "curvature RMS 1/m | curvature max 1/m | arc length RMS mm |")
+    print(
+        "| set | frames | not ok | tip RMS mm | tip max mm | angle RMS deg | angle max deg | "
+        "curvature RMS 1/m | curvature max 1/m | arc length RMS mm |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|")
     for k, r in results.items():
-        print(f"| {k} | {r['frames']} | {r['not_ok']} | {r['tip_rms_mm']:.3f} | {r['tip_max_mm']:.3f} | "
-              f"{r['angle_rms_deg']:.3f} | {r['angle_max_deg']:.3f} | {r['curv_rms_1_per_m']:.3f} | "
-              f"{r['curv_max_1_per_m']:.3f} | {r['arc_rms_mm']:.3f} |")
+        print(
+            f"| {k} | {r['frames']} | {r['not_ok']} | {r['tip_rms_mm']:.3f} | {r['tip_max_mm']:.3f} | "
+            f"{r['angle_rms_deg']:.3f} | {r['angle_max_deg']:.3f} | {r['curv_rms_1_per_m']:.3f} | "
+            f"{r['curv_max_1_per_m']:.3f} | {r['arc_rms_mm']:.3f} |"
+        )
     print()
     print("### speed (one thread)")
-    print(f"- measurement: {n} frames, {n / wall:.0f} frames/s wall ({1e3 * wall / n:.2f} ms/frame), "
-          f"{n / cpu:.0f} frames/s CPU time ({1e3 * cpu / n:.2f} ms/frame)")
-    print(f"- render 800x600: {1e3 * t_render2:.1f} ms/frame at 2x2 rays/px, {1e3 * t_render3:.1f} ms/frame "
-          f"at 3x3; Scene (ray map + board) built once: {t_scene2:.2f} s (2x2), {t_scene3:.2f} s (3x3)")
+    print(
+        f"- measurement: {n} frames, {n / wall:.0f} frames/s wall ({1e3 * wall / n:.2f} ms/frame), "
+        f"{n / cpu:.0f} frames/s CPU time ({1e3 * cpu / n:.2f} ms/frame)"
+    )
+    print(
+        f"- render 800x600: {1e3 * t_render2:.1f} ms/frame at 2x2 rays/px, {1e3 * t_render3:.1f} ms/frame "
+        f"at 3x3; Scene (ray map + board) built once: {t_scene2:.2f} s (2x2), {t_scene3:.2f} s (3x3)"
+    )
 
 
 if __name__ == "__main__":

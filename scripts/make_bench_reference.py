@@ -62,12 +62,26 @@ L_MM, RO_MM, RI_MM = 170.0, 8.0, 5.0
 
 
 def _meta(material, turns, kind, extra=None):
-    m = {"synthetic": True, "generator": GENERATOR, "seed": SEED,
-         "notes": "SYNTHETIC reference data from the project's own models, not a measurement",
-         "material": material, "fiber_turns": turns, "length_mm": L_MM, "r_out_mm": RO_MM, "r_in_mm": RI_MM,
-         "true_mu_Pa": TRUE_MU_PA[material], "instrument": "synthetic: Kyowa LTS-1KA 10 N load cell, LabVIEW 2012"
-         if kind == "force" else "synthetic: tip transition", "load_cell_capacity_N": 10.0,
-         "load_cell_noise_N": 0.01, "steps": STEPS, "date": "2016-09-01", "operator": "synthetic"}
+    m = {
+        "synthetic": True,
+        "generator": GENERATOR,
+        "seed": SEED,
+        "notes": "SYNTHETIC reference data from the project's own models, not a measurement",
+        "material": material,
+        "fiber_turns": turns,
+        "length_mm": L_MM,
+        "r_out_mm": RO_MM,
+        "r_in_mm": RI_MM,
+        "true_mu_Pa": TRUE_MU_PA[material],
+        "instrument": "synthetic: Kyowa LTS-1KA 10 N load cell, LabVIEW 2012"
+        if kind == "force"
+        else "synthetic: tip transition",
+        "load_cell_capacity_N": 10.0,
+        "load_cell_noise_N": 0.01,
+        "steps": STEPS,
+        "date": "2016-09-01",
+        "operator": "synthetic",
+    }
     if kind == "force":
         m["contact_angle_deg"] = CONTACT_DEG
     m.update(extra or {})
@@ -85,8 +99,7 @@ def _valid_stop(design, model):
 
 def _test(rng, material, turns, kind):
     """One synthetic test in SI: time_s, pressure_Pa, direction, repeat and the measured value(s)."""
-    design = Design(material=material, fiber_turns=turns, length_m=L_MM / 1e3, r_out_m=RO_MM / 1e3,
-                    r_in_m=RI_MM / 1e3)
+    design = Design(material=material, fiber_turns=turns, length_m=L_MM / 1e3, r_out_m=RO_MM / 1e3, r_in_m=RI_MM / 1e3)
     model = NeoHookean(TRUE_MU_PA[material])
     stop = _valid_stop(design, model)
     notes = {}
@@ -94,8 +107,10 @@ def _test(rng, material, turns, kind):
         raise SystemExit(f"{material} {turns} turns: no step inside the model's range")
     if stop < STEPS["stop"]:
         notes["stopped_at_bar"] = stop
-        notes["notes"] = (f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the model's wall balloons "
-                          "between turns (a real tube would burst or balloon)")
+        notes["notes"] = (
+            f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the model's wall balloons "
+            "between turns (a real tube would burst or balloon)"
+        )
     seq = step_sequence(STEPS["start"] * 1e5, stop * 1e5, STEPS["step"] * 1e5, REPEATS, SAMPLES)
     n = len(seq)
     p = seq["nominal_Pa"].to_numpy() + rng.normal(0, P_NOISE_BAR * 1e5, n)
@@ -128,14 +143,30 @@ def main(argv=None) -> int:
     written = []
     for mat in MATERIALS:
         t, notes = _test(rng, mat, 240, "force")
-        frame = pd.DataFrame({"time_s": t["time_s"], "pressure_bar": t["pressure_Pa"] / 1e5,
-                              "force_N": t["force_N"], "direction": t["direction"], "repeat": t["repeat"]})
-        written.append(write_csv(out / f"force_{mat}.csv", frame,
-                                 _meta(mat, 240, "force", {"test_id": f"{mat}-240-force", **notes})))
+        frame = pd.DataFrame(
+            {
+                "time_s": t["time_s"],
+                "pressure_bar": t["pressure_Pa"] / 1e5,
+                "force_N": t["force_N"],
+                "direction": t["direction"],
+                "repeat": t["repeat"],
+            }
+        )
+        written.append(
+            write_csv(
+                out / f"force_{mat}.csv", frame, _meta(mat, 240, "force", {"test_id": f"{mat}-240-force", **notes})
+            )
+        )
     for mat in MATERIALS:
         t, notes = _test(rng, mat, 240, "bending")
-        frame = pd.DataFrame({"time_s": t["time_s"], "Pressure (bar)": t["pressure_Pa"] / 1e5,
-                              "Tip X (mm)": t["tip_x_m"] * 1e3, "Tip Y (mm)": t["tip_y_m"] * 1e3})
+        frame = pd.DataFrame(
+            {
+                "time_s": t["time_s"],
+                "Pressure (bar)": t["pressure_Pa"] / 1e5,
+                "Tip X (mm)": t["tip_x_m"] * 1e3,
+                "Tip Y (mm)": t["tip_y_m"] * 1e3,
+            }
+        )
         meta = _meta(mat, 240, "bending", {"test_id": f"{mat}-240-bending", **notes})
         head = {k: meta[k] for k in ("synthetic", "generator", "seed")}
         path = write_lvm(out / f"bending_{mat}.lvm", frame, head, operator="synthetic")
@@ -145,22 +176,42 @@ def main(argv=None) -> int:
         import yaml
 
         (out / f"bending_{mat}.yaml").write_text(
-            "# SYNTHETIC metadata of bending_%s.lvm (%s, seed %d)\n" % (mat, GENERATOR, SEED)
-            + yaml.safe_dump(side, sort_keys=False), encoding="utf-8")
+            f"# SYNTHETIC metadata of bending_{mat}.lvm ({GENERATOR}, seed {SEED})\n"
+            + yaml.safe_dump(side, sort_keys=False),
+            encoding="utf-8",
+        )
         written.append(path)
     force_parts, bend_parts = [], []
     for n in TURNS:
         t, notes = _test(rng, "PDMS", n, "force")
-        force_parts.append(pd.DataFrame({"test_id": f"PDMS-{n}-force", "fiber_turns": float(n),
-                                         "time_s": t["time_s"], "pressure_bar": t["pressure_Pa"] / 1e5,
-                                         "force_N": t["force_N"], "direction": t["direction"],
-                                         "repeat": t["repeat"].astype(float)}))
+        force_parts.append(
+            pd.DataFrame(
+                {
+                    "test_id": f"PDMS-{n}-force",
+                    "fiber_turns": float(n),
+                    "time_s": t["time_s"],
+                    "pressure_bar": t["pressure_Pa"] / 1e5,
+                    "force_N": t["force_N"],
+                    "direction": t["direction"],
+                    "repeat": t["repeat"].astype(float),
+                }
+            )
+        )
         t, notes_b = _test(rng, "PDMS", n, "bending")
-        bend_parts.append(pd.DataFrame({"test_id": f"PDMS-{n}-bending", "fiber_turns": n, "time_s": t["time_s"],
-                                        "pressure_bar": t["pressure_Pa"] / 1e5,
-                                        "tip_dx_mm": (t["tip_x_m"] - L_MM / 1e3) * 1e3,
-                                        "tip_dy_mm": t["tip_y_m"] * 1e3, "direction": t["direction"],
-                                        "repeat": t["repeat"]}))
+        bend_parts.append(
+            pd.DataFrame(
+                {
+                    "test_id": f"PDMS-{n}-bending",
+                    "fiber_turns": n,
+                    "time_s": t["time_s"],
+                    "pressure_bar": t["pressure_Pa"] / 1e5,
+                    "tip_dx_mm": (t["tip_x_m"] - L_MM / 1e3) * 1e3,
+                    "tip_dy_mm": t["tip_y_m"] * 1e3,
+                    "direction": t["direction"],
+                    "repeat": t["repeat"],
+                }
+            )
+        )
     meta = _meta("PDMS", None, "force")
     meta.pop("fiber_turns")
     meta["notes"] += "; one test per fiber_turns value; tests stop where the model leaves its range"

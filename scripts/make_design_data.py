@@ -31,12 +31,32 @@ def main():
     OUT.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         sw = Path(tmp) / "sweep.parquet"
-        hea("design", "sweep", "--turns", "0:400:20", "--materials", "PUR,TPE,NR,PDMS", "--pressure-kPa", "0:600:10",
-            "--executor", "serial", "--out", str(sw))
+        hea(
+            "design",
+            "sweep",
+            "--turns",
+            "0:400:20",
+            "--materials",
+            "PUR,TPE,NR,PDMS",
+            "--pressure-kPa",
+            "0:600:10",
+            "--executor",
+            "serial",
+            "--out",
+            str(sw),
+        )
         # run from the temporary folder so design.json records the sweep as "sweep.parquet", not a temp path
         hea("design", "choose", "sweep.parquet", "--rule", "paper", "--out", str(OUT / "design.json"), cwd=tmp)
-        hea("design", "choose", "sweep.parquet", "--rule", "max-angle", "--out", str(OUT / "design_max_angle.json"),
-            cwd=tmp)
+        hea(
+            "design",
+            "choose",
+            "sweep.parquet",
+            "--rule",
+            "max-angle",
+            "--out",
+            str(OUT / "design_max_angle.json"),
+            cwd=tmp,
+        )
         import pandas as pd
 
         from actuator_design import sweep

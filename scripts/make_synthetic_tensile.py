@@ -33,8 +33,10 @@ def make():
     return rows
 
 
-HEADER = (f"# synthetic: true (not a measurement)\n# generator: scripts/make_synthetic_tensile.py\n# seed: {SEED}\n"
-          "# notes: Ogden 1972 three-term Treloar parameters, 2 % multiplicative Gaussian noise\n")
+HEADER = (
+    f"# synthetic: true (not a measurement)\n# generator: scripts/make_synthetic_tensile.py\n# seed: {SEED}\n"
+    "# notes: Ogden 1972 three-term Treloar parameters, 2 % multiplicative Gaussian noise\n"
+)
 
 
 def text() -> str:
@@ -44,7 +46,7 @@ def text() -> str:
 
 
 def main():
-    from hea.atomic import write_text
+    from hea_core.atomic import write_text
 
     out = Path(__file__).resolve().parent.parent / "data" / "elastomers" / "synthetic_ogden3.csv"
     out.parent.mkdir(parents=True, exist_ok=True)

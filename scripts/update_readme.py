@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from hea.report import headline_rows  # noqa: E402
+
 START, END = "<!-- generated:start -->", "<!-- generated:end -->"
 STAGES = ("bench", "materials", "design", "control", "loop")
 
@@ -26,9 +27,14 @@ def block(out: Path) -> str:
     summary = json.loads((out / "summary.json").read_text())
     figs = ROOT / "docs" / "figures"
     figs.mkdir(parents=True, exist_ok=True)
-    lines = [START, "", f"Generated from `{out.name}/summary.json` of `make demo` "
-             f"(commit {summary.get('run', {}).get('software', {}).get('git_commit', '?')}, "
-             f"{summary.get('run', {}).get('total_wall_s', 0):.0f} s).", ""]
+    lines = [
+        START,
+        "",
+        f"Generated from `{out.name}/summary.json` of `make demo` "
+        f"(commit {summary.get('run', {}).get('software', {}).get('git_commit', '?')}, "
+        f"{summary.get('run', {}).get('total_wall_s', 0):.0f} s).",
+        "",
+    ]
     for stage in STAGES:
         sec_path = out / stage / "section.json"
         if not sec_path.exists():

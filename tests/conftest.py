@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from hea.paths import shared_dir
+from hea_core.paths import shared_dir
 
 
 @pytest.fixture(scope="session")

@@ -21,10 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from numba import njit
 
-from hea.errors import ModelError, ParameterError
+from hea_core.errors import ModelError, ParameterError
 
 
 @dataclass(frozen=True)
@@ -179,7 +178,7 @@ def _hyper_nb(x, y):
         sc = 1.0
     A, B, C, D = _hyper_moments(X / sc, Y / sc)
     # undo the scaling: A z/sc^2 + B x/sc + C y/sc + D = 0
-    return _normalise_nb(A / sc ** 2, B / sc, C / sc, D, ox, oy, X, Y)
+    return _normalise_nb(A / sc**2, B / sc, C / sc, D, ox, oy, X, Y)
 
 
 @njit(cache=True)

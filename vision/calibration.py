@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hea.errors import DataFormatError, InputError, ParameterError
+from hea_core.errors import DataFormatError, InputError, ParameterError
 
 SCHEMA = "hea-camera/1"
 
@@ -111,19 +111,19 @@ class Calibration:
             "reference": self.reference,
             "source": self.source,
             "board_frame": "OpenCV object points: origin first inner corner, x along columns, y along rows, "
-                           "z into the board; rvec/tvec_mm map board -> camera",
+            "z into the board; rvec/tvec_mm map board -> camera",
         }
 
     def save(self, path) -> Path:
         """Write the JSON file atomically (temp file + rename)."""
-        from hea.atomic import write_text
+        from hea_core.atomic import write_text
 
         return write_text(Path(path), json.dumps(self.to_dict(), indent=2))
 
 
 def load_calibration(path) -> Calibration:
     """Read a calibration JSON file; raises :class:`DataFormatError` naming the file and the field."""
-    from hea.jsonfile import read_json_object
+    from hea_core.jsonfile import read_json_object
 
     path = Path(path)
     d = read_json_object(path, "calibration file")
@@ -132,20 +132,34 @@ def load_calibration(path) -> Calibration:
     if missing:
         raise DataFormatError(f"missing field(s) {', '.join(missing)}", file=path)
     try:
-        c = Calibration(d["image_size"], d["camera_matrix"], d["dist_coeffs"], d["pattern"],
-                        d["square_mm"], d["rvec"], d["tvec_mm"], float(d.get("rms_px", 0.0)),
-                        list(d.get("views", [])), d.get("reference"), str(d.get("source", "")))
+        c = Calibration(
+            d["image_size"],
+            d["camera_matrix"],
+            d["dist_coeffs"],
+            d["pattern"],
+            d["square_mm"],
+            d["rvec"],
+            d["tvec_mm"],
+            float(d.get("rms_px", 0.0)),
+            list(d.get("views", [])),
+            d.get("reference"),
+            str(d.get("source", "")),
+        )
     except (TypeError, ValueError) as exc:
         raise DataFormatError(f"malformed field ({exc})", file=path) from None
     K = c.camera_matrix
-    bad = [name for name, ok in [
-        ("camera_matrix", np.all(np.isfinite(K)) and K[0, 0] > 0 and K[1, 1] > 0 and K[2, 2] == 1),
-        ("dist_coeffs", np.all(np.isfinite(c.dist_coeffs))),
-        ("image_size", c.image_size[0] > 0 and c.image_size[1] > 0),
-        ("tvec_mm", np.all(np.isfinite(c.tvec_mm)) and c.tvec_mm[2] > 0),
-        ("rvec", np.all(np.isfinite(c.rvec))),
-        ("square_mm", c.square_mm > 0),
-    ] if not ok]
+    bad = [
+        name
+        for name, ok in [
+            ("camera_matrix", np.all(np.isfinite(K)) and K[0, 0] > 0 and K[1, 1] > 0 and K[2, 2] == 1),
+            ("dist_coeffs", np.all(np.isfinite(c.dist_coeffs))),
+            ("image_size", c.image_size[0] > 0 and c.image_size[1] > 0),
+            ("tvec_mm", np.all(np.isfinite(c.tvec_mm)) and c.tvec_mm[2] > 0),
+            ("rvec", np.all(np.isfinite(c.rvec))),
+            ("square_mm", c.square_mm > 0),
+        ]
+        if not ok
+    ]
     if bad:
         raise DataFormatError(f"unusable calibration: bad {', '.join(bad)}", file=path)
     return c
@@ -206,9 +220,18 @@ def _view_rms(obj, img_pts, rvec, tvec, K, dist) -> float:
     return float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - img_pts.reshape(-1, 2)) ** 2, axis=1))))
 
 
-def calibrate(images, pattern=(9, 6), square_mm: float = 25.0, reference=None, *,
-              reject_px: float = 1.0, reject_factor: float = 3.0, min_views: int = 3,
-              flags: int = 0, names=None) -> Calibration:
+def calibrate(
+    images,
+    pattern=(9, 6),
+    square_mm: float = 25.0,
+    reference=None,
+    *,
+    reject_px: float = 1.0,
+    reject_factor: float = 3.0,
+    min_views: int = 3,
+    flags: int = 0,
+    names=None,
+) -> Calibration:
     """Calibrate a camera from chessboard images and find the board pose in the reference view.
 
     Parameters
@@ -254,16 +277,18 @@ def calibrate(images, pattern=(9, 6), square_mm: float = 25.0, reference=None, *
         if size is None:
             size = hw
         elif hw != size:
-            raise InputError(f"image size {hw[0]}x{hw[1]} differs from the first image's "
-                             f"{size[0]}x{size[1]}", file=names[i])
+            raise InputError(
+                f"image size {hw[0]}x{hw[1]} differs from the first image's {size[0]}x{size[1]}", file=names[i]
+            )
         c, det = find_corners(img, pattern)
-        views.append({"file": names[i], "found": c is not None, "detector": det, "rms_px": None,
-                      "used": False})
+        views.append({"file": names[i], "found": c is not None, "detector": det, "rms_px": None, "used": False})
         if c is not None:
             found.append((i, c))
     if len(found) < min_views:
-        raise InputError(f"pattern {pattern[0]}x{pattern[1]} found in {len(found)} of {len(images)} "
-                         f"images; need at least {min_views}")
+        raise InputError(
+            f"pattern {pattern[0]}x{pattern[1]} found in {len(found)} of {len(images)} "
+            f"images; need at least {min_views}"
+        )
     used = list(range(len(found)))
     while True:
         objs = [obj] * len(used)
@@ -297,16 +322,32 @@ def calibrate(images, pattern=(9, 6), square_mm: float = 25.0, reference=None, *
         ref_name = str(reference) if isinstance(reference, (str, Path)) else "reference"
         rimg = _read(reference) if isinstance(reference, (str, Path)) else np.asarray(reference)
         if (rimg.shape[1], rimg.shape[0]) != size:
-            raise InputError(f"reference image size {rimg.shape[1]}x{rimg.shape[0]} differs from the "
-                             f"calibration images' {size[0]}x{size[1]}", file=ref_name)
+            raise InputError(
+                f"reference image size {rimg.shape[1]}x{rimg.shape[0]} differs from the "
+                f"calibration images' {size[0]}x{size[1]}",
+                file=ref_name,
+            )
         c, _ = find_corners(rimg, pattern)
         if c is None:
-            raise InputError(f"pattern {pattern[0]}x{pattern[1]} not found in the reference view: every "
-                             "inner corner must be visible there (the actuator may hide only the board's "
-                             "margin)", file=ref_name)
+            raise InputError(
+                f"pattern {pattern[0]}x{pattern[1]} not found in the reference view: every "
+                "inner corner must be visible there (the actuator may hide only the board's "
+                "margin)",
+                file=ref_name,
+            )
         ok, rvec, tvec = cv2.solvePnP(obj, c.reshape(-1, 1, 2), K, dist, flags=cv2.SOLVEPNP_ITERATIVE)
         if not ok:
             raise InputError("board pose could not be solved in the reference view", file=ref_name)
-    return Calibration(size, K, dist, pattern, square_mm, np.ravel(rvec), np.ravel(tvec), float(rms),
-                       views, ref_name, f"opencv {cv2.__version__} calibrateCamera, {len(used)} of "
-                                        f"{len(images)} views used, flags={flags}")
+    return Calibration(
+        size,
+        K,
+        dist,
+        pattern,
+        square_mm,
+        np.ravel(rvec),
+        np.ravel(tvec),
+        float(rms),
+        views,
+        ref_name,
+        f"opencv {cv2.__version__} calibrateCamera, {len(used)} of {len(images)} views used, flags={flags}",
+    )

@@ -38,8 +38,13 @@ def project(calib, pts_board_mm) -> np.ndarray:
     import cv2
 
     p = np.asarray(pts_board_mm, dtype=float).reshape(-1, 3)
-    uv, _ = cv2.projectPoints(p, np.asarray(calib.rvec, float), np.asarray(calib.tvec_mm, float),
-                              np.asarray(calib.camera_matrix, float), np.asarray(calib.dist_coeffs, float))
+    uv, _ = cv2.projectPoints(
+        p,
+        np.asarray(calib.rvec, float),
+        np.asarray(calib.tvec_mm, float),
+        np.asarray(calib.camera_matrix, float),
+        np.asarray(calib.dist_coeffs, float),
+    )
     return uv.reshape(-1, 2)
 
 
@@ -50,8 +55,9 @@ def normalized_rays(calib, px) -> np.ndarray:
     p = np.ascontiguousarray(np.asarray(px, dtype=np.float64).reshape(-1, 1, 2))
     if p.shape[0] == 0:
         return np.zeros((0, 2))
-    out = cv2.undistortPoints(p, np.asarray(calib.camera_matrix, float),
-                              np.asarray(calib.dist_coeffs, float), criteria=_UNDISTORT_CRITERIA)
+    out = cv2.undistortPoints(
+        p, np.asarray(calib.camera_matrix, float), np.asarray(calib.dist_coeffs, float), criteria=_UNDISTORT_CRITERIA
+    )
     return out.reshape(-1, 2)
 
 
@@ -65,7 +71,7 @@ def backproject_to_plane(calib, px, z_mm: float) -> np.ndarray:
     R = rotation(calib.rvec)
     t = np.asarray(calib.tvec_mm, float).reshape(3)
     d = np.column_stack([xy, np.ones(len(xy))]) @ R  # rows: R^T d
-    o = -(R.T @ t)                                    # camera centre in the board frame
+    o = -(R.T @ t)  # camera centre in the board frame
     lam = (z_mm - o[2]) / d[:, 2]
     return o[:2] + lam[:, None] * d[:, :2]
 

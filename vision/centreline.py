@@ -55,8 +55,11 @@ def _sample(img, bg, mode, w, x, y):
             if mode == 0:
                 s = w[0] * img[yy, xx, 0] + w[1] * img[yy, xx, 1] + w[2] * img[yy, xx, 2]
             else:
-                s = (abs(float(img[yy, xx, 0]) - bg[yy, xx, 0]) + abs(float(img[yy, xx, 1]) - bg[yy, xx, 1])
-                     + abs(float(img[yy, xx, 2]) - bg[yy, xx, 2]))
+                s = (
+                    abs(float(img[yy, xx, 0]) - bg[yy, xx, 0])
+                    + abs(float(img[yy, xx, 1]) - bg[yy, xx, 1])
+                    + abs(float(img[yy, xx, 2]) - bg[yy, xx, 2])
+                )
             v += wt * s
     return v
 
@@ -150,7 +153,7 @@ def _fit_edge(xi, v, min_contrast, rms_out):
     M = np.empty((5, 5))
     r = np.empty(5)
     J = np.empty(5)
-    for it in range(3):
+    for _ in range(3):
         M[:, :] = 0.0
         r[:] = 0.0
         Ao, Ai, b, x0, sg = p[0], p[1], p[2], p[3], p[4]
@@ -210,8 +213,11 @@ def fit_edge(xi, v):
 def _pixel(img, bg, mode, w, x, y):
     if mode == 0 or mode == 2:
         return w[0] * img[y, x, 0] + w[1] * img[y, x, 1] + w[2] * img[y, x, 2]
-    return (abs(float(img[y, x, 0]) - bg[y, x, 0]) + abs(float(img[y, x, 1]) - bg[y, x, 1])
-            + abs(float(img[y, x, 2]) - bg[y, x, 2]))
+    return (
+        abs(float(img[y, x, 0]) - bg[y, x, 0])
+        + abs(float(img[y, x, 1]) - bg[y, x, 1])
+        + abs(float(img[y, x, 2]) - bg[y, x, 2])
+    )
 
 
 @njit(cache=True)
@@ -316,7 +322,7 @@ def march(img, bg, mode, w, x0, y0, ux, uy, step_px, half_w, level, max_stations
     px, py = x0, y0
     code = 3
     fails = 0
-    for k in range(max_stations):
+    for _ in range(max_stations):
         nx, ny = -uy, ux
         off, wd, m = _section(img, bg, mode, w, px, py, nx, ny, half_w, level, False)
         if not m == m:
@@ -328,8 +334,9 @@ def march(img, bg, mode, w, x0, y0, ux, uy, step_px, half_w, level, max_stations
         if not off == off or wd < 0.6 * 2 * half_w or wd > 1.5 * 2 * half_w:
             # a section that cuts the end face has no clean pair of edges: it is the free end if there is
             # no tube a width further on
-            _, _, m2 = _section(img, bg, mode, w, px + 2 * half_w * ux, py + 2 * half_w * uy, nx, ny,
-                                half_w, level, False)
+            _, _, m2 = _section(
+                img, bg, mode, w, px + 2 * half_w * ux, py + 2 * half_w * uy, nx, ny, half_w, level, False
+            )
             if m2 == m2 and m2 < 0.5 * level:
                 code = 0
                 break

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 
 def _pair(text: str, name: str, typ=float):
@@ -36,8 +36,12 @@ def register(subparsers) -> None:
     c.add_argument("--square-mm", type=float, default=25.0, help="square side, mm (default 25)")
     c.add_argument("--reference", help="image giving the board pose (default: the first used view)")
     c.add_argument("--out", required=True, help="calibration JSON to write")
-    c.add_argument("--reject-px", type=float, default=1.0,
-                   help="drop views whose RMS reprojection error exceeds max(this, 3 x median) px")
+    c.add_argument(
+        "--reject-px",
+        type=float,
+        default=1.0,
+        help="drop views whose RMS reprojection error exceeds max(this, 3 x median) px",
+    )
     c.add_argument("--fix-aspect", action="store_true", help="fx = fy (cv2.CALIB_FIX_ASPECT_RATIO)")
     c.add_argument("--json", action="store_true", help="print the result as one JSON document")
     c.set_defaults(func=_calibrate)
@@ -47,13 +51,18 @@ def register(subparsers) -> None:
     m.add_argument("--calib", required=True, help="calibration JSON (hea vision calibrate)")
     m.add_argument("--base-mm", required=True, help="clamp position X,Y in board mm")
     m.add_argument("--axis-deg", type=float, required=True, help="straight tube's direction, deg from board +x")
-    m.add_argument("--plane-offset-mm", type=float, required=True,
-                   help="D: the tube's axis lies D mm in front of the board (plane z = -D)")
+    m.add_argument(
+        "--plane-offset-mm",
+        type=float,
+        required=True,
+        help="D: the tube's axis lies D mm in front of the board (plane z = -D)",
+    )
     m.add_argument("--length-mm", type=float, default=170.0, help="tube length, mm (default 170)")
     m.add_argument("--radius-mm", type=float, default=8.0, help="tube outer radius, mm (default 8)")
     g = m.add_mutually_exclusive_group()
-    g.add_argument("--color", help="tube HSV range H1,S1,V1:H2,S2,V2 (OpenCV: H 0-179); default: any "
-                                   "strongly coloured pixel")
+    g.add_argument(
+        "--color", help="tube HSV range H1,S1,V1:H2,S2,V2 (OpenCV: H 0-179); default: any strongly coloured pixel"
+    )
     g.add_argument("--background", help="a frame without the tube; segment by difference from it")
     m.add_argument("--fps", type=float, default=30.0, help="frame rate of a folder of images (default 30)")
     m.add_argument("--out", help="track file for videos/folders: .csv or .parquet")
@@ -64,8 +73,9 @@ def register(subparsers) -> None:
     r = sub.add_parser("render", help="render a synthetic frame of the tube with its ground truth")
     r.add_argument("--calib", help="calibration JSON; default: the synthetic rig's camera (vision.rig)")
     r.add_argument("--angle-deg", type=float, help="constant-curvature bending angle, deg")
-    r.add_argument("--centreline", help="CSV centreline from clamp to tip: x_m,y_m (base frame) or "
-                                        "x_mm,y_mm[,z_mm] (board frame)")
+    r.add_argument(
+        "--centreline", help="CSV centreline from clamp to tip: x_m,y_m (base frame) or x_mm,y_mm[,z_mm] (board frame)"
+    )
     r.add_argument("--base-mm", help="clamp X,Y in board mm (default: the rig's 70,50)")
     r.add_argument("--axis-deg", type=float, help="straight tube's direction (default: the rig's 0)")
     r.add_argument("--plane-offset-mm", type=float, help="D (default: the rig's 20)")
@@ -88,27 +98,28 @@ def register(subparsers) -> None:
 def _calibrate(args) -> int:
     import cv2
 
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
     from vision.calibration import calibrate
 
     pattern = _pair(args.pattern, "--pattern", int)
     flags = cv2.CALIB_FIX_ASPECT_RATIO if args.fix_aspect else 0
-    calib = calibrate(args.images, pattern, args.square_mm, args.reference, reject_px=args.reject_px,
-                      flags=flags)
+    calib = calibrate(args.images, pattern, args.square_mm, args.reference, reject_px=args.reject_px, flags=flags)
     calib.save(args.out)
     used = sum(1 for v in calib.views if v["used"])
     if args.json:
         print_json({**calib.to_dict(), "out": str(args.out)})
     else:
-        print(f"rms {calib.rms_px:.4f} px, fx {calib.fx:.2f} fy {calib.fy:.2f} px, principal point "
-              f"({calib.principal_point[0]:.1f}, {calib.principal_point[1]:.1f}) px, {used} of "
-              f"{len(calib.views)} views -> {args.out}")
+        print(
+            f"rms {calib.rms_px:.4f} px, fx {calib.fx:.2f} fy {calib.fy:.2f} px, principal point "
+            f"({calib.principal_point[0]:.1f}, {calib.principal_point[1]:.1f}) px, {used} of "
+            f"{len(calib.views)} views -> {args.out}"
+        )
     info(f"calibration written to {args.out}")
     return 0
 
 
 def _measure(args) -> int:
-    from hea.output import info, print_json
+    from hea_core.output import info, print_json
     from vision.calibration import load_calibration
     from vision.measure import draw_overlay, measure
     from vision.video import is_image_path, read_image, track, write_track
@@ -120,8 +131,9 @@ def _measure(args) -> int:
     kw = dict(color=args.color, background=bg)
     if src.is_file() and is_image_path(src):
         img = read_image(src)
-        m = measure(img, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm, args.radius_mm,
-                    where=str(src), **kw)
+        m = measure(
+            img, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm, args.radius_mm, where=str(src), **kw
+        )
         if args.overlay:
             _write_image(args.overlay, draw_overlay(img, m, calib, args.plane_offset_mm))
         if args.out:
@@ -130,18 +142,23 @@ def _measure(args) -> int:
             from vision.video import COLUMNS
 
             d = m.to_dict()
-            write_track(pd.DataFrame([{"frame": 0, "time_s": 0.0, **d, "flags": ";".join(d["flags"])}],
-                                     columns=COLUMNS), args.out)
+            write_track(
+                pd.DataFrame([{"frame": 0, "time_s": 0.0, **d, "flags": ";".join(d["flags"])}], columns=COLUMNS),
+                args.out,
+            )
         if args.json:
             print_json(m.to_dict())
         else:
             d = m.to_dict()
-            print(f"tip ({d['tip_x_mm']}, {d['tip_y_mm']}) mm, angle {d['angle_deg']} deg, curvature "
-                  f"{d['curvature_1_per_m']} 1/m, arc {d['arc_length_mm']} mm, ok={d['ok']} "
-                  f"flags={','.join(d['flags']) or '-'}")
+            print(
+                f"tip ({d['tip_x_mm']}, {d['tip_y_mm']}) mm, angle {d['angle_deg']} deg, curvature "
+                f"{d['curvature_1_per_m']} 1/m, arc {d['arc_length_mm']} mm, ok={d['ok']} "
+                f"flags={','.join(d['flags']) or '-'}"
+            )
         return 0
-    df, ms, stats = track(src, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm,
-                          args.radius_mm, fps=args.fps, **kw)
+    df, ms, stats = track(
+        src, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm, args.radius_mm, fps=args.fps, **kw
+    )
     if args.out:
         write_track(df, args.out)
     if args.overlay and ms:
@@ -152,11 +169,14 @@ def _measure(args) -> int:
                 _write_image(args.overlay, draw_overlay(img, ms[0], calib, args.plane_offset_mm))
             break
     fps = stats["fps"]
-    info(f"{stats['frames']} frames, {stats['ok_frames']} ok, "
-         + (f"{fps:.1f} frames/s measured after the first frame" if fps else "no timing"))
+    info(
+        f"{stats['frames']} frames, {stats['ok_frames']} ok, "
+        + (f"{fps:.1f} frames/s measured after the first frame" if fps else "no timing")
+    )
     if args.json:
-        print_json([{"frame": int(r.frame), "time_s": float(r.time_s), **m.to_dict()}
-                    for r, m in zip(df.itertuples(), ms)])
+        print_json(
+            [{"frame": int(r.frame), "time_s": float(r.time_s), **m.to_dict()} for r, m in zip(df.itertuples(), ms)]
+        )
     else:
         print(f"{stats['frames']} frames, {stats['ok_frames']} ok" + (f" -> {args.out}" if args.out else ""))
     return 0
@@ -171,7 +191,7 @@ def _write_image(path, img) -> None:
     ok, buf = cv2.imencode(path.suffix or ".png", img)
     if not ok:
         raise InputError("cannot encode an image with this suffix", file=path)
-    from hea.atomic import write_bytes
+    from hea_core.atomic import write_bytes
 
     write_bytes(path, buf.tobytes())
 
@@ -181,7 +201,7 @@ def _render(args) -> int:
 
     import numpy as np
 
-    from hea.output import dumps, print_json
+    from hea_core.output import dumps, print_json
     from vision.calibration import load_calibration
     from vision.render import Scene
     from vision.rig import Rig, synthetic_rig
@@ -189,14 +209,24 @@ def _render(args) -> int:
     rig0 = synthetic_rig()
     calib = load_calibration(args.calib) if args.calib else rig0.calib
     base = _pair(args.base_mm, "--base-mm") if args.base_mm else rig0.base_mm
-    rig = Rig(calib, base, rig0.axis_deg if args.axis_deg is None else args.axis_deg,
-              rig0.plane_offset_mm if args.plane_offset_mm is None else args.plane_offset_mm,
-              args.length_mm, args.radius_mm, _bgr(args.color_bgr))
+    rig = Rig(
+        calib,
+        base,
+        rig0.axis_deg if args.axis_deg is None else args.axis_deg,
+        rig0.plane_offset_mm if args.plane_offset_mm is None else args.plane_offset_mm,
+        args.length_mm,
+        args.radius_mm,
+        _bgr(args.color_bgr),
+    )
     if (args.angle_deg is None) == (args.centreline is None):
         raise InputError("give exactly one of --angle-deg and --centreline")
-    opts = dict(blur_px=args.blur_px, noise_dn=args.noise_dn,
-                jpeg_quality=None if args.jpeg_quality == 0 else args.jpeg_quality, seed=args.seed,
-                color_bgr=rig.color_bgr)
+    opts = dict(
+        blur_px=args.blur_px,
+        noise_dn=args.noise_dn,
+        jpeg_quality=None if args.jpeg_quality == 0 else args.jpeg_quality,
+        seed=args.seed,
+        color_bgr=rig.color_bgr,
+    )
     scene = Scene(calib, args.supersample)
     if args.angle_deg is not None:
         P, T = rig.arc_centreline(np.radians(args.angle_deg))
@@ -204,11 +234,17 @@ def _render(args) -> int:
     else:
         P = _read_centreline(args.centreline, rig)
         img, truth = scene.render(P, rig.radius_mm, **opts)
-    truth.update({"generator": "hea vision render (vision.render, ray-cast)", "seed": args.seed,
-                  "image": str(args.out), "options": {k: v for k, v in opts.items() if k != "color_bgr"}})
+    truth.update(
+        {
+            "generator": "hea vision render (vision.render, ray-cast)",
+            "seed": args.seed,
+            "image": str(args.out),
+            "options": {k: v for k, v in opts.items() if k != "color_bgr"},
+        }
+    )
     _write_image(args.out, img)
     if args.truth:
-        from hea.atomic import write_text
+        from hea_core.atomic import write_text
 
         write_text(args.truth, dumps(truth) + "\n")
     if args.write_calib:
@@ -235,8 +271,7 @@ def _read_centreline(path, rig):
             v = pd.to_numeric(df[c], errors="coerce")
             bad = np.flatnonzero(v.isna().to_numpy() & df[c].notna().to_numpy())
             if bad.size:
-                raise InputError(f"not a number: {df[c].iloc[bad[0]]!r}", file=path, row=int(bad[0]) + 2,
-                                 column=c)
+                raise InputError(f"not a number: {df[c].iloc[bad[0]]!r}", file=path, row=int(bad[0]) + 2, column=c)
             df[c] = v
     if {"x_m", "y_m"} <= set(df.columns):
         x, y = df["x_m"].to_numpy(float), df["y_m"].to_numpy(float)

@@ -38,18 +38,24 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from hea.errors import InputError, ParameterError
-from vision import camera
 from numba import njit
 
+from hea_core.errors import InputError, ParameterError
+from vision import camera
 from vision.arcfit import CircleFit, _circle, _geometric_nb, _hyper_nb
 from vision.centreline import end_crossing, march, refine
 from vision.segment import ColourModel, background_model, chroma_mask, colour_model, hsv_mask, parse_hsv_range
 
 #: flags that make a measurement untrustworthy (others are informative)
-SEVERE = {"tip_not_found", "left_image", "width_out_of_range", "too_long", "length_mismatch",
-          "tip_near_border", "no_tube"}
+SEVERE = {
+    "tip_not_found",
+    "left_image",
+    "width_out_of_range",
+    "too_long",
+    "length_mismatch",
+    "tip_near_border",
+    "no_tube",
+}
 
 #: a centreline within this RMS distance of one circle is treated as one arc when extrapolating to the tip
 ARC_RMS_MM = 0.25
@@ -85,10 +91,19 @@ class Measurement:
     def to_dict(self) -> dict:
         def f(v, nd=4):
             return None if v is None else round(float(v), nd)
-        return {"tip_x_mm": f(self.tip_x_mm), "tip_y_mm": f(self.tip_y_mm), "angle_deg": f(self.angle_deg),
-                "curvature_1_per_m": f(self.curvature_1_per_m), "arc_length_mm": f(self.arc_length_mm),
-                "ok": bool(self.ok), "flags": list(self.flags), "free_angle_deg": f(self.free_angle_deg),
-                "fit_rms_mm": f(self.fit_rms_mm), "width_px": f(self.width_px, 3)}
+
+        return {
+            "tip_x_mm": f(self.tip_x_mm),
+            "tip_y_mm": f(self.tip_y_mm),
+            "angle_deg": f(self.angle_deg),
+            "curvature_1_per_m": f(self.curvature_1_per_m),
+            "arc_length_mm": f(self.arc_length_mm),
+            "ok": bool(self.ok),
+            "flags": list(self.flags),
+            "free_angle_deg": f(self.free_angle_deg),
+            "fit_rms_mm": f(self.fit_rms_mm),
+            "width_px": f(self.width_px, 3),
+        }
 
 
 def failed(flag: str) -> Measurement:
@@ -101,8 +116,11 @@ def make_model(image, *, color=None, background=None, where="image") -> ColourMo
     if background is not None:
         return background_model(image, background, where=where)[0]
     if color is not None:
-        lo, hi = parse_hsv_range(color) if isinstance(color, str) else (np.asarray(color[0], np.uint8),
-                                                                        np.asarray(color[1], np.uint8))
+        lo, hi = (
+            parse_hsv_range(color)
+            if isinstance(color, str)
+            else (np.asarray(color[0], np.uint8), np.asarray(color[1], np.uint8))
+        )
         mask = hsv_mask(image, lo, hi)
     else:
         mask = chroma_mask(image)
@@ -116,16 +134,25 @@ def _check_image(image, calib, where):
     if not isinstance(image, np.ndarray) or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
         raise InputError("expected an 8-bit BGR image", file=where)
     if (image.shape[1], image.shape[0]) != tuple(calib.image_size):
-        raise InputError(f"image is {image.shape[1]}x{image.shape[0]} but the calibration is for "
-                         f"{calib.image_size[0]}x{calib.image_size[1]}", file=where)
+        raise InputError(
+            f"image is {image.shape[1]}x{image.shape[0]} but the calibration is for "
+            f"{calib.image_size[0]}x{calib.image_size[1]}",
+            file=where,
+        )
 
 
 def _camera_vector(calib) -> np.ndarray:
     """fx, fy, cx, cy, k1, k2, p1, p2, k3, R (row-major, board -> camera), t (mm): what the numba
     projections below take."""
     K = calib.camera_matrix
-    return np.concatenate([[K[0, 0], K[1, 1], K[0, 2], K[1, 2]], np.asarray(calib.dist_coeffs, float)[:5],
-                           camera.rotation(calib.rvec).ravel(), np.asarray(calib.tvec_mm, float).ravel()])
+    return np.concatenate(
+        [
+            [K[0, 0], K[1, 1], K[0, 2], K[1, 2]],
+            np.asarray(calib.dist_coeffs, float)[:5],
+            camera.rotation(calib.rvec).ravel(),
+            np.asarray(calib.tvec_mm, float).ravel(),
+        ]
+    )
 
 
 @njit(cache=True)
@@ -256,7 +283,7 @@ def _local_arc(Q, n):
     """Circle through the last ``n`` centreline points: foot of the last point, unit tangent along the
     tube, signed curvature (1/mm, positive toward the tangent's +90 deg side)."""
     m = min(n, Q.shape[0])
-    Qn = Q[Q.shape[0] - m:]
+    Qn = Q[Q.shape[0] - m :]
     A, B, C, D, ox, oy, _ = _hyper_nb(Qn[:, 0].copy(), Qn[:, 1].copy())
     lx, ly = Qn[m - 1, 0], Qn[m - 1, 1]
     X, Y = lx - ox, ly - oy
@@ -354,8 +381,7 @@ def _tip_from_end(cam, p0x, p0y, tx, ty, k, s_e, D, r, half_w):
     du, dv = u1 - u0, v1 - v0
     nd = math.sqrt(du * du + dv * dv)
     c, sn = math.cos(k * s_e), math.sin(k * s_e)
-    ext = _end_face_extent(cam, ax, ay, -D, c * tx - sn * ty, sn * tx + c * ty, r, du / nd, dv / nd,
-                           0.5 * half_w)
+    ext = _end_face_extent(cam, ax, ay, -D, c * tx - sn * ty, sn * tx + c * ty, r, du / nd, dv / nd, 0.5 * half_w)
     s_tip = s_e - ext / (nd / 0.5)
     x, y = _arc_pt(p0x, p0y, tx, ty, k, s_tip)
     return s_tip, x, y
@@ -401,8 +427,8 @@ def _free_curve(bx, by, Q, tipx, tipy, A):
     Fx = np.empty(nF)
     Fy = np.empty(nF)
     Fx[0], Fy[0] = bx, by
-    Fx[1:nF - 1] = Q[:, 0]
-    Fy[1:nF - 1] = Q[:, 1]
+    Fx[1 : nF - 1] = Q[:, 0]
+    Fy[1 : nF - 1] = Q[:, 1]
     Fx[nF - 1], Fy[nF - 1] = tipx, tipy
     ch = np.empty(nF)
     ch[0] = 0.0
@@ -449,9 +475,21 @@ def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, length_mm: float = 170.0,
-            radius_mm: float = 8.0, *, color=None, background=None, model: ColourModel | None = None,
-            step_px: float = 3.0, where: str = "image") -> Measurement:
+def measure(
+    image,
+    calib,
+    base_mm,
+    axis_deg: float,
+    plane_offset_mm: float,
+    length_mm: float = 170.0,
+    radius_mm: float = 8.0,
+    *,
+    color=None,
+    background=None,
+    model: ColourModel | None = None,
+    step_px: float = 3.0,
+    where: str = "image",
+) -> Measurement:
     """Measure the tube in one frame.
 
     Parameters
@@ -510,12 +548,27 @@ def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, leng
     max_st = int(1.6 * L * px_per_mm / step_px) + 10
     img = np.ascontiguousarray(image)
     mode, w, level = model.mode, np.asarray(model.w, float), float(model.level)
-    C, _, _, code = march(img, bg, mode, w, float(p[0, 0]), float(p[0, 1]), float(u[0]), float(u[1]),
-                          float(step_px), half_w, level, max_st)
+    C, _, _, code = march(
+        img,
+        bg,
+        mode,
+        w,
+        float(p[0, 0]),
+        float(p[0, 1]),
+        float(u[0]),
+        float(u[1]),
+        float(step_px),
+        half_w,
+        level,
+        max_st,
+    )
     if len(C) < 3:
-        raise NoTubeError(f"no tube at the clamp: base_mm={tuple(base_mm)} projects to pixel "
-                          f"({p[0, 0]:.0f}, {p[0, 1]:.0f}) where the tube's colour is not found "
-                          "(check --base-mm, --axis-deg and the colour range)", file=where)
+        raise NoTubeError(
+            f"no tube at the clamp: base_mm={tuple(base_mm)} projects to pixel "
+            f"({p[0, 0]:.0f}, {p[0, 1]:.0f}) where the tube's colour is not found "
+            "(check --base-mm, --axis-deg and the colour range)",
+            file=where,
+        )
     C2, wd = refine(img, bg, mode, w, C, half_w, level, 2)
     keep = np.isfinite(wd)
     C2, wd = C2[keep], wd[keep]
@@ -524,15 +577,22 @@ def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, leng
         flags.append(STOP_FLAGS[code])
     H, W = image.shape[:2]
     margin = 2 * half_w + 20
-    roi = (int(max(C2[:, 0].min() - margin, 0)), int(max(C2[:, 1].min() - margin, 0)),
-           int(min(C2[:, 0].max() + margin, W)), int(min(C2[:, 1].max() + margin, H)))
+    roi = (
+        int(max(C2[:, 0].min() - margin, 0)),
+        int(max(C2[:, 1].min() - margin, 0)),
+        int(min(C2[:, 0].max() + margin, W)),
+        int(min(C2[:, 1].max() + margin, H)),
+    )
     Q = _backproject(cam, C2, -D)
     width = float(np.median(wd)) if len(wd) else None
     if width is not None and abs(width / (2 * half_w) - 1) > 0.25:
         flags.append("width_unexpected")
     if len(C2) < 8:
-        raise NoTubeError(f"too little of the tube is visible: {len(C2)} usable sections from the clamp "
-                          f"(need >= 8, about {8 * 2 * step_px / px_per_mm:.0f} mm of tube)", file=where)
+        raise NoTubeError(
+            f"too little of the tube is visible: {len(C2)} usable sections from the clamp "
+            f"(need >= 8, about {8 * 2 * step_px / px_per_mm:.0f} mm of tube)",
+            file=where,
+        )
     tip = tip_px = None
     if code == 0:
         hit = None
@@ -540,8 +600,7 @@ def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, leng
         # station closer to it than 0.6 r + 1 mm, and find it again if any was dropped.
         # Extrapolate to the end along the arc through all points when the centreline is one arc within
         # 0.25 mm RMS (the noise of a station is ~0.1 mm), else along the arc through its last half
-        n_arc = len(Q) if _circle(_hyper_nb(Q[:, 0].copy(), Q[:, 1].copy())).rms < ARC_RMS_MM \
-            else max(14, len(Q) // 2)
+        n_arc = len(Q) if _circle(_hyper_nb(Q[:, 0].copy(), Q[:, 1].copy())).rms < ARC_RMS_MM else max(14, len(Q) // 2)
         for trim in (2, 0):
             hit = _find_end(img, bg, mode, w, cam, Q[: len(Q) - trim], D, r, half_w, n_arc)
             if not math.isfinite(hit[5]):
@@ -564,9 +623,22 @@ def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, leng
             flags.append("tip_not_found")
     circle = _circle(_geometric_nb(Q[:, 0].copy(), Q[:, 1].copy(), 8))
     if tip is None:
-        return Measurement(None, None, None, circle.curvature * 1e3, None, False, flags,
-                           fit_rms_mm=circle.rms, width_px=width, centreline_px=C2, centreline_mm=Q,
-                           circle=circle, model=model, roi=roi)
+        return Measurement(
+            None,
+            None,
+            None,
+            circle.curvature * 1e3,
+            None,
+            False,
+            flags,
+            fit_rms_mm=circle.rms,
+            width_px=width,
+            centreline_px=C2,
+            centreline_mm=Q,
+            circle=circle,
+            model=model,
+            roi=roi,
+        )
     # free curve through clamp, centreline and tip
     # turning of the free curve's tangent (unwrapped): orients the arc and picks the branch beyond 180 deg
     arc_len, turn, dx1, dy1 = _free_curve(float(base3[0]), float(base3[1]), Q, tx_mm, ty_mm, A)
@@ -588,8 +660,24 @@ def measure(image, calib, base_mm, axis_deg: float, plane_offset_mm: float, leng
     if circle.rms > 0.5:
         flags.append("not_constant_curvature")
     ok = not (set(flags) & SEVERE)
-    return Measurement(float(tip[0]), float(tip[1]), math.degrees(angle), kappa * 1e3, arc_len, ok, flags,
-                       math.degrees(free_angle), circle.rms, width, tip_px, C2, Q, circle, model, roi)
+    return Measurement(
+        float(tip[0]),
+        float(tip[1]),
+        math.degrees(angle),
+        kappa * 1e3,
+        arc_len,
+        ok,
+        flags,
+        math.degrees(free_angle),
+        circle.rms,
+        width,
+        tip_px,
+        C2,
+        Q,
+        circle,
+        model,
+        roi,
+    )
 
 
 def draw_overlay(image, m: Measurement, calib=None, plane_offset_mm: float | None = None):
@@ -603,12 +691,16 @@ def draw_overlay(image, m: Measurement, calib=None, plane_offset_mm: float | Non
     if m.circle is not None and calib is not None and plane_offset_mm is not None and m.centreline_mm is not None:
         Qp = np.column_stack(m.circle.project(m.centreline_mm[:, 0], m.centreline_mm[:, 1]))
         uv = camera.project(calib, np.column_stack([Qp, np.full(len(Qp), -plane_offset_mm)]))
-        cv2.polylines(out, [np.round(uv * 4).astype(np.int32).reshape(-1, 1, 2)], False, (255, 120, 0), 1,
-                      cv2.LINE_AA, shift=2)
+        cv2.polylines(
+            out, [np.round(uv * 4).astype(np.int32).reshape(-1, 1, 2)], False, (255, 120, 0), 1, cv2.LINE_AA, shift=2
+        )
     if m.tip_px is not None:
         x, y = m.tip_px
         cv2.drawMarker(out, (int(round(x)), int(round(y))), (0, 0, 255), cv2.MARKER_CROSS, 12, 1)
-    label = (f"tip ({m.tip_x_mm:.2f}, {m.tip_y_mm:.2f}) mm  angle {m.angle_deg:.2f} deg"
-             if m.tip_x_mm is not None else "no tip: " + ",".join(m.flags))
+    label = (
+        f"tip ({m.tip_x_mm:.2f}, {m.tip_y_mm:.2f}) mm  angle {m.angle_deg:.2f} deg"
+        if m.tip_x_mm is not None
+        else "no tip: " + ",".join(m.flags)
+    )
     cv2.putText(out, label, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 255), 1, cv2.LINE_AA)
     return out

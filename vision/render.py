@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 from vision import camera
 
 
@@ -81,10 +81,10 @@ def _raycast(dirs, ox, oy, oz, kind, pa, pb, rad, bbox, planes, use_plane, x_off
                     else:
                         t0 = (0.0 - ww) / dd
                         t1 = (h - ww) / dd
-                        f0, f1 = 1, 2
+                        f0 = 1
                         if t0 > t1:
                             t0, t1 = t1, t0
-                            f0, f1 = 2, 1
+                            f0 = 2
                         if t0 > tin:
                             tin = t0
                             face = f0
@@ -182,9 +182,18 @@ class Scene:
         Stratified jittered supersampling (default) with this seed; False puts samples on a regular grid.
     """
 
-    def __init__(self, calib, supersample: int = 2, *, board_white: float = 0.82, board_black: float = 0.07,
-                 wall: float = 0.45, lighting: Lighting | None = None, jitter: bool = True,
-                 jitter_seed: int = 12345):
+    def __init__(
+        self,
+        calib,
+        supersample: int = 2,
+        *,
+        board_white: float = 0.82,
+        board_black: float = 0.07,
+        wall: float = 0.45,
+        lighting: Lighting | None = None,
+        jitter: bool = True,
+        jitter_seed: int = 12345,
+    ):
         if int(supersample) < 1:
             raise ParameterError("supersample", supersample, "an integer >= 1")
         self.calib = calib
@@ -241,9 +250,19 @@ class Scene:
             out = out + ks * np.clip(np.sum(n * hv, axis=1), 0.0, None) ** lt.shininess
         return out
 
-    def render(self, centreline_board_mm, radius_mm: float, *, tangents=None, color_bgr=(40, 110, 230),
-               blur_px: float = 0.8, noise_dn: float = 2.0, jpeg_quality: int | None = 92, seed: int = 0,
-               segment_mm: float = 1.5):
+    def render(
+        self,
+        centreline_board_mm,
+        radius_mm: float,
+        *,
+        tangents=None,
+        color_bgr=(40, 110, 230),
+        blur_px: float = 0.8,
+        noise_dn: float = 2.0,
+        jpeg_quality: int | None = 92,
+        seed: int = 0,
+        segment_mm: float = 1.5,
+    ):
         """Render one frame; see :func:`render_tube`."""
         P, T0, T1 = _prepare_centreline(centreline_board_mm, tangents, segment_mm)
         r = float(radius_mm)
@@ -256,8 +275,9 @@ class Scene:
         ss, W, H = self.ss, self.W, self.H
         calib = self.calib
         if np.any(P[:, 2] + r >= 0):
-            raise ParameterError("centreline_board_mm", "z >= -radius",
-                                 "the tube in front of the board: z + radius_mm < 0 everywhere")
+            raise ParameterError(
+                "centreline_board_mm", "z >= -radius", "the tube in front of the board: z + radius_mm < 0 everywhere"
+            )
         img = np.repeat(self.bg[:, :, None], 3, axis=2) * 255.0
         # pieces: cylinders between consecutive points (end ones lengthened by r so that the exact end
         # planes, not the chord's caps, make the flat faces) and spheres at the interior joints
@@ -280,9 +300,9 @@ class Scene:
         # screen boxes of the pieces (supersampled pixels), from the projected ends +- a generous radius
         ends = np.concatenate([pa, pb])
         uv = camera.project(calib, ends)
-        uva, uvb = uv[: len(pa)], uv[len(pa):]
+        uva, uvb = uv[: len(pa)], uv[len(pa) :]
         depth = np.linalg.norm(ends - self.origin, axis=1)
-        rpx = 1.3 * r * max(calib.fx, calib.fy) / np.minimum(depth[: len(pa)], depth[len(pa):]) + 2.0
+        rpx = 1.3 * r * max(calib.fx, calib.fy) / np.minimum(depth[: len(pa)], depth[len(pa) :]) + 2.0
         lo = (np.minimum(uva, uvb) - rpx[:, None] + 0.5) * ss
         hi = (np.maximum(uva, uvb) + rpx[:, None] + 0.5) * ss
         bbox = np.column_stack([np.floor(lo[:, 0]), np.ceil(hi[:, 0]), np.floor(lo[:, 1]), np.ceil(hi[:, 1])])
@@ -299,8 +319,23 @@ class Scene:
             tbuf = np.full((y1 - y0, x1 - x0), np.inf, np.float64)
             nbuf = np.zeros((y1 - y0, x1 - x0, 3), np.float64)
             o = self.origin
-            _raycast(self.dirs, float(o[0]), float(o[1]), float(o[2]), kinds, pa, pb, r, bbox, planes,
-                     use_plane, x0, y0, tbuf, nbuf)
+            _raycast(
+                self.dirs,
+                float(o[0]),
+                float(o[1]),
+                float(o[2]),
+                kinds,
+                pa,
+                pb,
+                r,
+                bbox,
+                planes,
+                use_plane,
+                x0,
+                y0,
+                tbuf,
+                nbuf,
+            )
             hit = np.isfinite(tbuf)
             col = np.asarray(color_bgr, float) / 255.0
             roi_bg = self.bg_ss[y0:y1, x0:x1]
@@ -315,7 +350,7 @@ class Scene:
                 spec = lt.specular * np.clip(np.sum(nn * hv, axis=1), 0.0, None) ** lt.shininess
                 out[hit] = col[None, :] * (lt.ambient + lt.diffuse * diff)[:, None] + spec[:, None]
             hh, ww = (y1 - y0) // ss, (x1 - x0) // ss
-            img[y0 // ss: y1 // ss, x0 // ss: x1 // ss] = out.reshape(hh, ss, ww, ss, 3).mean(axis=(1, 3)) * 255
+            img[y0 // ss : y1 // ss, x0 // ss : x1 // ss] = out.reshape(hh, ss, ww, ss, 3).mean(axis=(1, 3)) * 255
         return _finish(img, blur_px, noise_dn, jpeg_quality, seed), truth
 
 
@@ -376,8 +411,11 @@ def _truth(P, T0, T1, s, calib, r):
     tip = P[-1]
     return {
         "synthetic": True,
-        "tip_x_mm": float(tip[0]), "tip_y_mm": float(tip[1]), "tip_z_mm": float(tip[2]),
-        "base_x_mm": float(P[0, 0]), "base_y_mm": float(P[0, 1]),
+        "tip_x_mm": float(tip[0]),
+        "tip_y_mm": float(tip[1]),
+        "tip_z_mm": float(tip[2]),
+        "base_x_mm": float(P[0, 0]),
+        "base_y_mm": float(P[0, 1]),
         "angle_deg": float(np.degrees(turn)),
         "curvature_1_per_m": turn / length * 1e3,
         "arc_length_mm": length,
@@ -386,8 +424,9 @@ def _truth(P, T0, T1, s, calib, r):
     }
 
 
-def render_tube(calib, centreline_board_mm, radius_mm: float, *, scene: Scene | None = None,
-                supersample: int = 2, **options):
+def render_tube(
+    calib, centreline_board_mm, radius_mm: float, *, scene: Scene | None = None, supersample: int = 2, **options
+):
     """Render a tube around a centreline in front of the chessboard; returns ``(image, truth)``.
 
     Parameters
@@ -426,8 +465,15 @@ def render_tube(calib, centreline_board_mm, radius_mm: float, *, scene: Scene | 
     return scene.render(centreline_board_mm, radius_mm, **options)
 
 
-def render_board_view(calib, *, supersample: int = 2, blur_px: float = 0.8, noise_dn: float = 2.0,
-                      jpeg_quality: int | None = 92, seed: int = 0):
+def render_board_view(
+    calib,
+    *,
+    supersample: int = 2,
+    blur_px: float = 0.8,
+    noise_dn: float = 2.0,
+    jpeg_quality: int | None = 92,
+    seed: int = 0,
+):
     """The chessboard alone as ``calib`` sees it (for calibration tests); BGR uint8, synthetic."""
     scene = Scene(calib, supersample)
     img = np.repeat(scene.bg[:, :, None], 3, axis=2) * 255.0

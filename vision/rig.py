@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 from vision.calibration import Calibration
 
 
@@ -42,9 +42,13 @@ class Rig:
 
     def measure_kwargs(self) -> dict:
         """Keyword arguments of :func:`vision.measure.measure` for this rig."""
-        return {"base_mm": tuple(self.base_mm), "axis_deg": self.axis_deg,
-                "plane_offset_mm": self.plane_offset_mm, "length_mm": self.length_mm,
-                "radius_mm": self.radius_mm}
+        return {
+            "base_mm": tuple(self.base_mm),
+            "axis_deg": self.axis_deg,
+            "plane_offset_mm": self.plane_offset_mm,
+            "length_mm": self.length_mm,
+            "radius_mm": self.radius_mm,
+        }
 
     def to_board(self, x_m, y_m) -> np.ndarray:
         """Board-frame points (N, 3) mm of base-frame points (metres), on the plane z = -D."""
@@ -104,13 +108,25 @@ def look_at_pose(eye_mm, target_mm, down=(0.0, 1.0, 0.0)) -> tuple[np.ndarray, n
     return rvec.ravel(), -R @ eye
 
 
-def synthetic_camera(eye_mm=(220.0, 90.0, -450.0), target_mm=(180.0, 120.0, 0.0), pattern=(13, 9),
-                     square_mm: float = 30.0) -> Calibration:
+def synthetic_camera(
+    eye_mm=(220.0, 90.0, -450.0), target_mm=(180.0, 120.0, 0.0), pattern=(13, 9), square_mm: float = 30.0
+) -> Calibration:
     """The rig's synthetic camera (see the module docstring) with the board pose for a given eye."""
     rvec, tvec = look_at_pose(eye_mm, target_mm)
     K = [[620.0, 0.0, 403.5], [0.0, 620.0, 296.5], [0.0, 0.0, 1.0]]
-    return Calibration((800, 600), K, [-0.09, 0.06, 5e-4, -3e-4, 0.0], pattern, square_mm, rvec, tvec, 0.0,
-                       [], None, "synthetic: vision.rig.synthetic_camera (no random numbers)")
+    return Calibration(
+        (800, 600),
+        K,
+        [-0.09, 0.06, 5e-4, -3e-4, 0.0],
+        pattern,
+        square_mm,
+        rvec,
+        tvec,
+        0.0,
+        [],
+        None,
+        "synthetic: vision.rig.synthetic_camera (no random numbers)",
+    )
 
 
 def synthetic_rig(plane_offset_mm: float = 20.0) -> Rig:
@@ -179,7 +195,7 @@ def make_sensor(rig: Rig, scene=None, seed: int = 0, **render_options):
     kw = rig.measure_kwargs()
 
     def sensor(t, state):
-        s = (int(seed) + int(round(float(t) * 1e6))) % (2 ** 32)
+        s = (int(seed) + int(round(float(t) * 1e6))) % (2**32)
         img, _ = render_angle(rig, float(state["angle_rad"]), scene, seed=s, **render_options)
         m = measure(img, rig.calib, model=model, **kw)
         if not m.ok:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 DEFAULT_MIN_CHROMA = 50
 
@@ -79,27 +79,33 @@ def colour_model(image, mask, *, min_pixels: int = 50, where: str = "image") -> 
     w = c - c.mean()
     nw = np.linalg.norm(w)
     if nw < 15:
-        raise InputError(f"the selected pixels are nearly grey (chroma {nw:.1f}); choose a colour range "
-                         "that matches the tube or use --background", file=where)
+        raise InputError(
+            f"the selected pixels are nearly grey (chroma {nw:.1f}); choose a colour range "
+            "that matches the tube or use --background",
+            file=where,
+        )
     w = w / nw
     level = float(np.median(image[sel].astype(float) @ w))
     return ColourModel(0, w, level)
 
 
-def background_model(image, background, *, threshold: float = 60.0, min_pixels: int = 50,
-                     where: str = "image") -> tuple[ColourModel, np.ndarray]:
+def background_model(
+    image, background, *, threshold: float = 60.0, min_pixels: int = 50, where: str = "image"
+) -> tuple[ColourModel, np.ndarray]:
     """Background-difference model and the mask of changed pixels."""
     import cv2
 
     if background.shape != image.shape:
-        raise InputError(f"background size {background.shape[1]}x{background.shape[0]} differs from the "
-                         f"image's {image.shape[1]}x{image.shape[0]}", file=where)
+        raise InputError(
+            f"background size {background.shape[1]}x{background.shape[0]} differs from the "
+            f"image's {image.shape[1]}x{image.shape[0]}",
+            file=where,
+        )
     diff = cv2.absdiff(image, background).astype(np.float32).sum(axis=2)
     mask = (diff > threshold).astype(np.uint8) * 255
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     n = int((mask > 0).sum())
     if n < min_pixels:
-        raise InputError(f"no tube visible: {n} pixels differ from the background (need >= {min_pixels})",
-                         file=where)
+        raise InputError(f"no tube visible: {n} pixels differ from the background (need >= {min_pixels})", file=where)
     level = float(np.median(diff[mask > 0]))
     return ColourModel(1, np.zeros(3), level, np.ascontiguousarray(background.astype(np.float32))), mask

@@ -15,11 +15,22 @@ from pathlib import Path
 
 import numpy as np
 
-from hea.errors import DataFormatError, InputError
+from hea_core.errors import DataFormatError, InputError
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm"}
-COLUMNS = ["frame", "time_s", "tip_x_mm", "tip_y_mm", "angle_deg", "curvature_1_per_m", "arc_length_mm",
-           "ok", "flags", "free_angle_deg", "fit_rms_mm"]
+COLUMNS = [
+    "frame",
+    "time_s",
+    "tip_x_mm",
+    "tip_y_mm",
+    "angle_deg",
+    "curvature_1_per_m",
+    "arc_length_mm",
+    "ok",
+    "flags",
+    "free_angle_deg",
+    "fit_rms_mm",
+]
 
 
 def is_image_path(path) -> bool:
@@ -102,8 +113,20 @@ def count_frames(source) -> int | None:
     return n or None
 
 
-def track(source, calib, base_mm, axis_deg, plane_offset_mm, length_mm=170.0, radius_mm=8.0, *,
-          color=None, background=None, fps: float = 30.0, progress: bool = True):
+def track(
+    source,
+    calib,
+    base_mm,
+    axis_deg,
+    plane_offset_mm,
+    length_mm=170.0,
+    radius_mm=8.0,
+    *,
+    color=None,
+    background=None,
+    fps: float = 30.0,
+    progress: bool = True,
+):
     """Measure every frame; returns ``(DataFrame with COLUMNS, measurements, stats)``.
 
     ``stats`` holds ``frames``, ``ok_frames``, ``seconds`` (measurement time only), ``first_frame_s`` and
@@ -128,17 +151,36 @@ def track(source, calib, base_mm, axis_deg, plane_offset_mm, length_mm=170.0, ra
             else:
                 m = None
                 try:
-                    m = measure(img, calib, base_mm, axis_deg, plane_offset_mm, length_mm, radius_mm,
-                                color=color, background=background, model=model, where=name)
+                    m = measure(
+                        img,
+                        calib,
+                        base_mm,
+                        axis_deg,
+                        plane_offset_mm,
+                        length_mm,
+                        radius_mm,
+                        color=color,
+                        background=background,
+                        model=model,
+                        where=name,
+                    )
                 except InputError as exc:
                     if model is not None:
                         # re-learn the colour inside the last region of interest, once
                         try:
                             sub = img if roi is None else _crop_model_source(img, roi)
-                            model2 = make_model(sub, color=color, background=_crop_bg(background, roi),
-                                                where=name)
-                            m = measure(img, calib, base_mm, axis_deg, plane_offset_mm, length_mm, radius_mm,
-                                        model=model2, where=name)
+                            model2 = make_model(sub, color=color, background=_crop_bg(background, roi), where=name)
+                            m = measure(
+                                img,
+                                calib,
+                                base_mm,
+                                axis_deg,
+                                plane_offset_mm,
+                                length_mm,
+                                radius_mm,
+                                model=model2,
+                                where=name,
+                            )
                         except InputError:
                             m = failed("no_tube")
                     else:
@@ -149,8 +191,9 @@ def track(source, calib, base_mm, axis_deg, plane_offset_mm, length_mm=170.0, ra
                     model, roi = m.model, m.roi
             busy.append(time.perf_counter() - t0)
             d = m.to_dict()
-            rows.append({"frame": i, "time_s": t, **{k: d[k] for k in COLUMNS if k in d},
-                         "flags": ";".join(d["flags"])})
+            rows.append(
+                {"frame": i, "time_s": t, **{k: d[k] for k in COLUMNS if k in d}, "flags": ";".join(d["flags"])}
+            )
             ms.append(m)
             bar.update(1)
     finally:
@@ -160,9 +203,13 @@ def track(source, calib, base_mm, axis_deg, plane_offset_mm, length_mm=170.0, ra
     # the first frame also loads the compiled kernels and learns the colour: left out of the rate
     steady = busy[1:] if n > 1 else busy
     sec = float(sum(steady))
-    stats = {"frames": n, "ok_frames": int(df["ok"].sum()) if n else 0, "seconds": float(sum(busy)),
-             "first_frame_s": busy[0] if busy else None,
-             "fps": (len(steady) / sec) if sec > 0 else None}
+    stats = {
+        "frames": n,
+        "ok_frames": int(df["ok"].sum()) if n else 0,
+        "seconds": float(sum(busy)),
+        "first_frame_s": busy[0] if busy else None,
+        "fps": (len(steady) / sec) if sec > 0 else None,
+    }
     return df, ms, stats
 
 
@@ -181,6 +228,6 @@ def _crop_bg(bg, roi):
 
 def write_track(df, path) -> Path:
     """Write the track as CSV or Parquet (by suffix), atomically (temp file, then rename)."""
-    from hea.atomic import write_table
+    from hea_core.atomic import write_table
 
     return write_table(df, path)

@@ -9,14 +9,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from actuator_design.bending import (NO_BENDING, OK, OVERSTRETCH, bending_angle, reference_angle, solve,
-                                     wall_moment)
+from actuator_design.bending import OK, OVERSTRETCH, bending_angle, reference_angle, solve, wall_moment
 from actuator_design.force import blocked_force
 from actuator_design.geometry import Design
 from actuator_design.kinematics import UnreachableTip, angle_from_tip, angle_from_tip_y, tip_from_angle
 from actuator_design.turns import balloon_factors, skin_stiffening
 from elastomers.hyperelastic import NeoHookean
-from hea.errors import InputError, ModelError, ParameterError
+from hea_core.errors import InputError, ModelError, ParameterError
 
 MU = 0.5e6
 NH = NeoHookean(MU)
@@ -30,7 +29,7 @@ def paper(**kw):
 # --- geometry -------------------------------------------------------------------------------------
 def test_paper_tube_section_numbers():
     d = paper()
-    assert d.Q_m3 == pytest.approx(math.pi * 0.005 ** 2 * 0.008)  # 6.283e-7
+    assert d.Q_m3 == pytest.approx(math.pi * 0.005**2 * 0.008)  # 6.283e-7
     assert d.Q_m3 == pytest.approx(6.2832e-7, rel=1e-4)
     assert d.I_layer_m4 == pytest.approx(1.05675e-8, rel=1e-4)
     assert d.bore_volume_m3 == pytest.approx(1.33518e-5, rel=1e-4)
@@ -40,9 +39,16 @@ def test_paper_tube_section_numbers():
     assert d.winding_fits and not paper(fiber_turns=400).winding_fits
 
 
-@pytest.mark.parametrize("kw,name", [({"r_in_m": 0.008}, "r_in_m"), ({"fiber_turns": -1}, "fiber_turns"),
-                                     ({"length_m": 0.0}, "length_m"), ({"fiber_turns": 2.5}, "fiber_turns"),
-                                     ({"cap_material": "glue"}, "cap_material")])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        ({"r_in_m": 0.008}, "r_in_m"),
+        ({"fiber_turns": -1}, "fiber_turns"),
+        ({"length_m": 0.0}, "length_m"),
+        ({"fiber_turns": 2.5}, "fiber_turns"),
+        ({"cap_material": "glue"}, "cap_material"),
+    ],
+)
 def test_invalid_geometry_names_parameter(kw, name):
     with pytest.raises(ParameterError) as ei:
         Design(**kw)
@@ -122,7 +128,7 @@ def test_moment_balance_holds_at_solution():
     sol = solve(d, p)
     assert np.all(sol.status == OK)
     Mw = wall_moment(d, sol.kappa_1_per_m, sol.lam2)
-    assert np.allclose(Mw, p * d.Q_m3 * sol.lam2 ** 3, rtol=2e-4)
+    assert np.allclose(Mw, p * d.Q_m3 * sol.lam2**3, rtol=2e-4)
 
 
 def test_angle_zero_at_zero_pressure_and_monotone():
@@ -162,8 +168,8 @@ def test_negative_pressure_is_input_error():
 # --- turns ----------------------------------------------------------------------------------------
 def test_ballooning_limits_and_stiffening_worked_value():
     fm, fmid = balloon_factors(0.17, 0.008, 0.005, np.array([0, 400]), 4.5e-4)
-    assert fm[0] == 1.0 and fmid[0] == 1.0          # free shell
-    assert fm[1] == 0.0                              # pitch below the yarn diameter: no clear span
+    assert fm[0] == 1.0 and fmid[0] == 1.0  # free shell
+    assert fm[1] == 0.0  # pitch below the yarn diameter: no clear span
     # Halpin-Tsai, xi=2, phi = pi/4 (close packed), eta ~ 1: (1 + 2 phi)/(1 - phi) = 11.97
     s = skin_stiffening(0.17, 400, 4.5e-4, MU)
     phi = math.pi / 4
@@ -178,13 +184,18 @@ def test_balloon_mean_matches_numerical_shell_solution():
     from scipy.integrate import solve_bvp
 
     a, t, nu, E = 6.5e-3, 3e-3, 0.5, 1.5e6
-    D = E * t ** 3 / (12 * (1 - nu ** 2))
-    k = E * t / a ** 2
+    D = E * t**3 / (12 * (1 - nu**2))
+    k = E * t / a**2
     span = 0.17 / 10 - 4.5e-4
     x = np.linspace(0, span, 200)
-    sol = solve_bvp(lambda x, y: np.vstack([y[1], y[2], y[3], (1 - k * y[0]) / D]),
-                    lambda ya, yb: np.array([ya[0], ya[1], yb[0], yb[1]]), x, np.zeros((4, 200)), tol=1e-10,
-                    max_nodes=100000)
+    sol = solve_bvp(
+        lambda x, y: np.vstack([y[1], y[2], y[3], (1 - k * y[0]) / D]),
+        lambda ya, yb: np.array([ya[0], ya[1], yb[0], yb[1]]),
+        x,
+        np.zeros((4, 200)),
+        tol=1e-10,
+        max_nodes=100000,
+    )
     w = sol.sol(np.linspace(0, span, 20001))[0] * k
     fm, fmid = balloon_factors(0.17, 0.008, 0.005, 10, 4.5e-4)
     assert float(fm) == pytest.approx(w.mean(), rel=1e-3)
@@ -242,7 +253,7 @@ def test_units_question_numbers():
     loose5 = uq[(uq.pressure_kPa == 5) & ~uq.winding_stiffening].iloc[0]
     d = Design(material="PDMS")
     hand = math.degrees(5e3 * d.Q_m3 * d.length_m / (4 * d.model().mu0 * d.I_layer_m4))
-    assert loose5["angle_deg"] == pytest.approx(hand, rel=2e-2)   # 1.44 deg: nothing near 90 deg at 5 kPa
+    assert loose5["angle_deg"] == pytest.approx(hand, rel=2e-2)  # 1.44 deg: nothing near 90 deg at 5 kPa
     assert loose5["force_straight_N"] == pytest.approx(5e3 * d.Q_m3 / d.length_m, rel=1e-6)
     at500 = uq[uq.pressure_kPa == 500]
     assert (at500["angle_deg"] > 90).any() and (at500["status"] == "ok").all()
@@ -279,8 +290,12 @@ def test_numpy_scalars_are_lengths_and_strings_are_parameter_errors():
     # numpy scalars (float32, int64) are real numbers: accepted and stored as float
     d = Design(length_m=np.float32(0.17), r_out_m=np.int64(1), r_in_m=0.5, material_model=NH)
     assert type(d.length_m) is float and d.length_m == pytest.approx(0.17) and d.r_out_m == 1.0
-    for kw, name in (({"fiber_turns": "240"}, "fiber_turns"), ({"cap_length_m": "1"}, "cap_length_m"),
-                     ({"length_m": "0.17"}, "length_m"), ({"r_in_m": True}, "r_in_m")):
+    for kw, name in (
+        ({"fiber_turns": "240"}, "fiber_turns"),
+        ({"cap_length_m": "1"}, "cap_length_m"),
+        ({"length_m": "0.17"}, "length_m"),
+        ({"r_in_m": True}, "r_in_m"),
+    ):
         with pytest.raises(ParameterError) as ei:
             Design(**kw)
         assert ei.value.name == name
@@ -290,7 +305,7 @@ def test_theta_y_max_is_the_stationary_point_of_the_tip_height():
     from actuator_design.kinematics import THETA_Y_MAX
 
     t = THETA_Y_MAX
-    assert math.tan(t / 2) == pytest.approx(t, rel=1e-12)          # t sin t = 1 - cos t
+    assert math.tan(t / 2) == pytest.approx(t, rel=1e-12)  # t sin t = 1 - cos t
     assert t * math.sin(t) == pytest.approx(1 - math.cos(t), rel=1e-12)
     assert math.degrees(t) == pytest.approx(133.56, abs=0.01)
 

@@ -9,10 +9,18 @@ import pytest
 
 from actuator_design.elastica import shape
 from actuator_design.geometry import Design
-from actuator_design.meshes import (actuator_meshes, bend, bore_mesh, check_meshes, export, helix_mesh,
-                                    mould_meshes, tube_mesh)
+from actuator_design.meshes import (
+    actuator_meshes,
+    bend,
+    bore_mesh,
+    check_meshes,
+    export,
+    helix_mesh,
+    mould_meshes,
+    tube_mesh,
+)
 from elastomers.hyperelastic import NeoHookean
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 D = Design(material_model=NeoHookean(0.5e6), fiber_turns=40)
 
@@ -31,7 +39,7 @@ def test_tube_volume_is_polygon_exact():
     n = 96
     f = n / 2 * math.sin(2 * math.pi / n) / math.pi
     t = tube_mesh(D, sides=n)
-    exact = f * math.pi * (D.r_out_m ** 2 * (D.length_m + D.cap_length_m) - D.r_in_m ** 2 * D.length_m)
+    exact = f * math.pi * (D.r_out_m**2 * (D.length_m + D.cap_length_m) - D.r_in_m**2 * D.length_m)
     assert t.volume == pytest.approx(exact, rel=1e-9)
     assert bore_mesh(D, sides=n).volume == pytest.approx(f * D.bore_volume_m3, rel=1e-9)
 
@@ -51,8 +59,7 @@ def test_helix_turns_and_mould():
     # the two halves mirror each other and together leave a cylinder of radius r_o over L
     W = D.r_out_m + 0.006
     assert parts["mould_top"].volume == pytest.approx(parts["mould_bottom"].volume, rel=1e-12)
-    assert parts["mould_top"].volume == pytest.approx((2 * W * W - math.pi * D.r_out_m ** 2 / 2) * D.length_m,
-                                                      rel=1e-3)
+    assert parts["mould_top"].volume == pytest.approx((2 * W * W - math.pi * D.r_out_m**2 / 2) * D.length_m, rel=1e-3)
 
 
 def test_bent_tip_follows_kinematics():

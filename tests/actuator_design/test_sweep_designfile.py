@@ -17,7 +17,7 @@ from actuator_design.bending import bending_angle
 from actuator_design.designfile import load_design, write_design
 from actuator_design.geometry import Design
 from hea.cli import main
-from hea.errors import InputError, ValidationError
+from hea_core.errors import InputError, ValidationError
 
 P = np.linspace(0, 6e5, 13)
 
@@ -43,8 +43,10 @@ def test_process_and_dask_executors_give_identical_sweeps(small_tasks, serial_df
     distributed = pytest.importorskip("distributed")
     procs = sweep.run(small_tasks, "processes", workers=2)
     pd.testing.assert_frame_equal(procs, serial_df)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         dask_df = sweep.run(small_tasks, client)
     pd.testing.assert_frame_equal(dask_df, serial_df)
 
@@ -100,8 +102,16 @@ def test_design_json_round_trip(design_json):
     df = load_design(design_json)
     raw = json.loads(design_json.read_text())
     assert raw["schema"] == "hea-design/1"
-    for k in ("material", "length_m", "r_out_m", "r_in_m", "fiber_turns", "fiber_diameter_m",
-              "winding_angle_deg", "cap"):
+    for k in (
+        "material",
+        "length_m",
+        "r_out_m",
+        "r_in_m",
+        "fiber_turns",
+        "fiber_diameter_m",
+        "winding_angle_deg",
+        "cap",
+    ):
         assert k in raw["design"]
     assert df.design == Design(material="PDMS", fiber_turns=240)
     t = df.tables
@@ -111,7 +121,7 @@ def test_design_json_round_trip(design_json):
     assert df.compliance_Pa_per_m3 == pytest.approx(2e5 / df.volume_from_pressure(2e5), rel=0.02)
     pl = df.payload_tables["0.01"]
     assert np.array_equal(pl["pressure_Pa"], t["pressure_Pa"])  # aligned, as control requires
-    assert np.all(pl["tip_y_m"] < t["tip_y_m"])                  # the payload and self-weight lower the tip
+    assert np.all(pl["tip_y_m"] < t["tip_y_m"])  # the payload and self-weight lower the tip
     assert np.all(pl["tip_y_m"] < df.payload_tables["0"]["tip_y_m"])
     assert raw["material_model"]["model"] == "neo-hookean" and "Shore A 37" in raw["material_model"]["source"]
 
@@ -130,34 +140,55 @@ def test_design_json_validation_reports_all_problems(design_json, tmp_path):
 
 
 def test_cli_evaluate_json(capsys):
-    assert main(["design", "evaluate", "--material", "PDMS", "--turns", "240", "--pressure-kPa", "50,100,200",
-                 "--json"]) == 0
+    assert (
+        main(["design", "evaluate", "--material", "PDMS", "--turns", "240", "--pressure-kPa", "50,100,200", "--json"])
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert [p["pressure_kPa"] for p in doc["points"]] == [50, 100, 200]
     pt = doc["points"][2]
-    for k in ("pressure_kPa", "angle_deg", "curvature_1_per_m", "tip_x_mm", "tip_y_mm", "blocked_force_N",
-              "volume_m3"):
+    for k in ("pressure_kPa", "angle_deg", "curvature_1_per_m", "tip_x_mm", "tip_y_mm", "blocked_force_N", "volume_m3"):
         assert pt[k] is not None
     assert pt["blocked_force_N"] == pytest.approx(2e5 * Design().Q_m3 / 0.17, rel=1e-6)
     assert doc["compliance_Pa_per_m3"] > 1e11
 
 
 def test_cli_bad_input_exit_2():
-    r = subprocess.run([sys.executable, "-m", "hea", "design", "evaluate", "--r-in-mm", "9"], capture_output=True,
-                       text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "hea", "design", "evaluate", "--r-in-mm", "9"], capture_output=True, text=True
+    )
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "r_in_m" in r.stderr
 
 
 def test_cli_sweep_choose_mesh(tmp_path, capsys):
     out = tmp_path / "s.csv"
-    assert main(["design", "sweep", "--turns", "200:240:40", "--materials", "PDMS", "--pressure-kPa", "0:600:100",
-                 "--executor", "serial", "--out", str(out), "--json"]) == 0
+    assert (
+        main(
+            [
+                "design",
+                "sweep",
+                "--turns",
+                "200:240:40",
+                "--materials",
+                "PDMS",
+                "--pressure-kPa",
+                "0:600:100",
+                "--executor",
+                "serial",
+                "--out",
+                str(out),
+                "--json",
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["n_points"] == 2 * 7
     dj = tmp_path / "design.json"
-    assert main(["design", "choose", str(out), "--rule", "paper", "--out", str(dj), "--n-pressures", "7",
-                 "--json"]) == 0
+    assert (
+        main(["design", "choose", str(out), "--rule", "paper", "--out", str(dj), "--n-pressures", "7", "--json"]) == 0
+    )
     ch = json.loads(capsys.readouterr().out)["choice"]
     assert ch["fiber_turns"] == 240 and ch["rule"] == "paper"
     assert load_design(dj).design.fiber_turns == 240
@@ -171,8 +202,9 @@ def test_cli_sweep_through_scheduler_address(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     out_d, out_s = tmp_path / "dask.csv", tmp_path / "serial.csv"
     args = ["design", "sweep", "--turns", "20:60:20", "--materials", "NR", "--pressure-kPa", "0:600:150", "--json"]
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         assert main(args + ["--scheduler", cluster.scheduler_address, "--out", str(out_d)]) == 0
     assert json.loads(capsys.readouterr().out)["executor"] == "dask"
     assert main(args + ["--executor", "serial", "--out", str(out_s)]) == 0
@@ -180,9 +212,15 @@ def test_cli_sweep_through_scheduler_address(tmp_path, capsys):
 
 
 @settings(max_examples=60, deadline=None)
-@given(key=st.sampled_from(["pressure_Pa", "volume_m3", "angle_rad", "tip_x_m", "tip_y_m"]),
-       values=st.one_of(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=9),
-                        st.just("text"), st.just(None), st.lists(st.text(max_size=3), max_size=3)))
+@given(
+    key=st.sampled_from(["pressure_Pa", "volume_m3", "angle_rad", "tip_x_m", "tip_y_m"]),
+    values=st.one_of(
+        st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=9),
+        st.just("text"),
+        st.just(None),
+        st.lists(st.text(max_size=3), max_size=3),
+    ),
+)
 def test_design_json_loader_rejects_bad_tables_with_project_errors(design_json, tmp_path_factory, key, values):
     raw = json.loads(design_json.read_text())
     raw["tables"][key] = values
@@ -199,7 +237,7 @@ def test_design_json_loader_rejects_bad_tables_with_project_errors(design_json, 
 
 def test_load_design_missing_or_non_object_file_is_input_error(tmp_path):
     from actuator_design.designfile import load_design
-    from hea.errors import InputError
+    from hea_core.errors import InputError
 
     with pytest.raises(InputError, match="cannot read the design file") as ei:
         load_design(tmp_path / "nope.json")
@@ -240,7 +278,7 @@ def test_design_report_leaves_nothing_half_written(tmp_path, monkeypatch):
 
 def test_load_design_sections_that_are_not_objects_are_named(tmp_path):
     from actuator_design.designfile import load_design
-    from hea.paths import data_path
+    from hea_core.paths import data_path
 
     doc = json.loads(data_path("design", "design.json").read_text())
     doc["design"], doc["material_model"] = [1], "neo-hookean"

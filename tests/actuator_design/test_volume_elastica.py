@@ -13,7 +13,7 @@ from actuator_design.geometry import Design
 from actuator_design.kinematics import tip_from_angle
 from actuator_design.volume import compliance, pv_table, volume_added
 from elastomers.hyperelastic import NeoHookean
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 NH = NeoHookean(0.5e6)
 
@@ -55,14 +55,14 @@ def test_ballooning_adds_volume():
     # the skin assumption changes bending, not ballooning
     assert float(solve(dense, p).lam2) == pytest.approx(lam2, rel=1e-12)
     th = bending_angle(sparse, p)
-    extra = math.pi * 0.005 ** 2 * 0.17 * ((lam2 ** 2 - 1) + th / 0.17 * 0.008 * (lam2 ** 3 - 1))
+    extra = math.pi * 0.005**2 * 0.17 * ((lam2**2 - 1) + th / 0.17 * 0.008 * (lam2**3 - 1))
     assert volume_added(sparse, p) - sparse.Q_m3 * th == pytest.approx(extra, rel=1e-9)
 
 
 def test_compliance_hand_estimate():
     # perfect turns, no skin, linear: C = p / (Q theta) = 4 mu I / (Q^2 L) = 3.15e11 Pa/m^3 at small p
     d = Design(material_model=NH, winding_stiffening=False)
-    hand = 4 * 0.5e6 * d.I_layer_m4 / (d.Q_m3 ** 2 * d.length_m)
+    hand = 4 * 0.5e6 * d.I_layer_m4 / (d.Q_m3**2 * d.length_m)
     assert hand == pytest.approx(3.149e11, rel=1e-3)
     assert compliance(d, 1e3) == pytest.approx(hand, rel=3e-3)
     # neo-Hookean planar tension softens: the secant compliance falls with pressure, tangent below secant
@@ -101,22 +101,22 @@ def test_small_droop_matches_linear_cantilever():
     m = 1e-4
     sh = shape(d, 0.0, m, self_weight=False)
     Bx = 4 * 0.5e6 * d.I_layer_m4
-    assert sh.tip_y_m == pytest.approx(-m * 9.80665 * d.length_m ** 3 / (3 * Bx), rel=2e-3)
+    assert sh.tip_y_m == pytest.approx(-m * 9.80665 * d.length_m**3 / (3 * Bx), rel=2e-3)
 
 
 def test_buckling_payload_worked_value():
     # Timoshenko & Gere tip-load value with the pre-buckling correction, minus self weight and cap
     d = Design(material_model=NH)
     ro, ri, L = 0.008, 0.005, 0.17
-    Ic = math.pi / 4 * (ro ** 4 - ri ** 4)
+    Ic = math.pi / 4 * (ro**4 - ri**4)
     B, C, Bx = 4 * 0.5e6 * Ic, 0.5e6 * 2 * Ic, 4 * 0.5e6 * d.I_layer_m4
     corr = 1 / math.sqrt((1 - B / Bx) * (1 - C / Bx))
-    Pcr = 4.013 * math.sqrt(B * C) / L ** 2 * corr
-    qLcr = 12.85 * math.sqrt(B * C) / L ** 2 * corr
+    Pcr = 4.013 * math.sqrt(B * C) / L**2 * corr
+    qLcr = 12.85 * math.sqrt(B * C) / L**2 * corr
     qL = d.linear_weight_density_kg_per_m * L * 9.80665
     expect = (Pcr * (1 - qL / qLcr) - d.cap_mass_kg * 9.80665) / 9.80665
     assert buckling_payload_kg(d) == pytest.approx(expect, rel=1e-12)
-    assert 0.03 < expect < 0.08   # tens of grams, the paper's order (30 g)
+    assert 0.03 < expect < 0.08  # tens of grams, the paper's order (30 g)
 
 
 def test_vectorised_shapes_equal_single_shapes_and_lift_limit():
@@ -132,7 +132,7 @@ def test_vectorised_shapes_equal_single_shapes_and_lift_limit():
     # the lift limit is where the loaded tip comes back to the base height
     m = lift_payload_kg(d, 1e5)
     assert 0 < m < 0.5
-    assert shape(d, 1e5, m).tip_y_m >= 0 > shape(d, 1e5, m + 0.5 / 16 ** 3 + 1e-6).tip_y_m
+    assert shape(d, 1e5, m).tip_y_m >= 0 > shape(d, 1e5, m + 0.5 / 16**3 + 1e-6).tip_y_m
 
 
 def test_bad_arguments_are_input_errors_not_bare_or_silent():
@@ -147,5 +147,5 @@ def test_bad_arguments_are_input_errors_not_bare_or_silent():
     for n in (0, 1, 2.5):
         with pytest.raises(InputError, match="n must be"):
             pv_table(d, 1e5, n)
-    with pytest.raises(InputError, match="m_max"):   # used to return a negative payload
+    with pytest.raises(InputError, match="m_max"):  # used to return a negative payload
         lift_payload_kg(d, 1e5, m_max=-1.0)

@@ -11,7 +11,7 @@ import pytest
 from bench.fit import fit_group
 from bench.store import Store
 from hea.cli import main
-from hea.paths import data_path
+from hea_core.paths import data_path
 
 TRUE_MU = {"PUR": 3.5e6, "TPE": 1.15e6, "NR": 0.80e6, "PDMS": 0.42e6}  # data/bench/README.md
 
@@ -52,14 +52,17 @@ def test_lvm_direction_inferred_like_the_generator(ref_store):
     assert set(counts.loc[(slice(None), "load")]) == {30} and set(counts.loc[(slice(None), "unload")]) == {27}
 
 
-@pytest.mark.parametrize("test_id,kind,material,tol", [
-    ("PDMS-240-bending", "bending", "PDMS", 0.03),
-    ("NR-240-bending", "bending", "NR", 0.03),
-    ("PUR-240-bending", "bending", "PUR", 0.03),
-    # force: F = (M_p - M_w)/x is a difference of two similar moments, so 2 % repeat scatter moves mu more
-    ("TPE-240-force", "force", "TPE", 0.10),
-    ("PDMS-240-force", "force", "PDMS", 0.15),
-])
+@pytest.mark.parametrize(
+    "test_id,kind,material,tol",
+    [
+        ("PDMS-240-bending", "bending", "PDMS", 0.03),
+        ("NR-240-bending", "bending", "NR", 0.03),
+        ("PUR-240-bending", "bending", "PUR", 0.03),
+        # force: F = (M_p - M_w)/x is a difference of two similar moments, so 2 % repeat scatter moves mu more
+        ("TPE-240-force", "force", "TPE", 0.10),
+        ("PDMS-240-force", "force", "PDMS", 0.15),
+    ],
+)
 def test_fitted_modulus_recovers_the_generating_value(ref_store, test_id, kind, material, tol):
     g = fit_group(ref_store.points(test_id=test_id), kind, TRUE_MU[material])
     assert g.mu_Pa == pytest.approx(TRUE_MU[material], rel=tol)
@@ -118,8 +121,12 @@ def test_fit_results_are_cached_by_fingerprint(tmp_path, monkeypatch):
         again = bf.fit_all(st)
         assert calls == [] and again.equals(first)
         # a new test in another group fits only that group; the cached one is not refitted
-        meta = {"material": "TPE", "fiber_turns": 240, "steps": {"start": 0.5, "stop": 2.0, "step": 0.5, "unit": "bar"},
-                "contact_angle_deg": 10}
+        meta = {
+            "material": "TPE",
+            "fiber_turns": 240,
+            "steps": {"start": 0.5, "stop": 2.0, "step": 0.5, "unit": "bar"},
+            "contact_angle_deg": 10,
+        }
         st.ingest([write_force(tmp_path / "f.csv", "csv", force_frame(), meta=meta)])
         third = bf.fit_all(st)
         assert calls == [1] and len(third) == 2
@@ -133,13 +140,25 @@ def test_group_with_no_point_inside_the_model_gives_no_numbers_not_nan():
     import pandas as pd
 
     from bench.fit import fit_group
-    from hea.output import dumps
+    from hea_core.output import dumps
 
     n = 6
-    pts = pd.DataFrame({"test_id": "t", "repeat": [1, 1, 1, 2, 2, 2], "step": [0, 1, 2] * 2,
-                        "direction": "load", "pressure_Pa": [4e6, 5e6, 6e6] * 2, "angle_rad": [1.0] * n,
-                        "material": "PDMS", "fiber_turns": 0, "length_m": 0.17, "r_out_m": 0.008,
-                        "r_in_m": 0.005, "contact_angle_rad": 0.0})
+    pts = pd.DataFrame(
+        {
+            "test_id": "t",
+            "repeat": [1, 1, 1, 2, 2, 2],
+            "step": [0, 1, 2] * 2,
+            "direction": "load",
+            "pressure_Pa": [4e6, 5e6, 6e6] * 2,
+            "angle_rad": [1.0] * n,
+            "material": "PDMS",
+            "fiber_turns": 0,
+            "length_m": 0.17,
+            "r_out_m": 0.008,
+            "r_in_m": 0.005,
+            "contact_angle_rad": 0.0,
+        }
+    )
     g = fit_group(pts, "bending")
     assert g.n_excluded == n and g.mu_Pa is None and g.rmse is None
     assert json.loads(dumps(g.row()))["rmse"] is None

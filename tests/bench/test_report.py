@@ -11,7 +11,7 @@ from bench.protocol import step_sequence
 from bench.report import write_materials_report
 from bench.store import Store
 from bench.writers import with_units, write_csv
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 STEPS = {"start": 0.5, "stop": 2.0, "step": 0.5, "unit": "bar"}
 
@@ -25,8 +25,9 @@ def _force_file(path, material, gain_N_per_bar, saturate_bar=None, seed=0):
     df["pressure_Pa"] = df["nominal_Pa"]
     df["force_N"] = gain_N_per_bar * eff + rng.normal(0, 0.002, len(df))
     meta = {"material": material, "fiber_turns": 240, "steps": STEPS, "contact_angle_deg": 10}
-    return write_csv(path, with_units(df[["time_s", "pressure_Pa", "force_N", "direction", "repeat"]],
-                                      {"pressure": "bar"}), meta)
+    return write_csv(
+        path, with_units(df[["time_s", "pressure_Pa", "force_N", "direction", "repeat"]], {"pressure": "bar"}), meta
+    )
 
 
 def _text(html):
@@ -38,16 +39,22 @@ def _text(html):
 def test_conclusions_follow_the_data(tmp_path, winner, loser):
     db = tmp_path / "s.db"
     with Store(db) as st:
-        rep = st.ingest([_force_file(tmp_path / "a.csv", winner, 0.6, saturate_bar=1.0),
-                         _force_file(tmp_path / "b.csv", loser, 0.2, seed=1)])
+        rep = st.ingest(
+            [
+                _force_file(tmp_path / "a.csv", winner, 0.6, saturate_bar=1.0),
+                _force_file(tmp_path / "b.csv", loser, 0.2, seed=1),
+            ]
+        )
         assert not rep.rejected, rep.to_dict()
     html = write_materials_report(db, tmp_path / "out")
     text = _text(html.read_text())
     # winner: 0.6 N/bar, flat above 1 bar -> 0.6 N at the top; loser: 0.2 N/bar * 2 bar = 0.4 N
     assert f"Highest force at the top pressure (200 kPa, 240 turns): {winner}" in text
     assert f"lowest: {loser}" in text
-    assert f"Force saturates (loading curve flat within tolerance up to the top step) in: {winner} 240 turns " \
-           "from 100 kPa" in text
+    assert (
+        f"Force saturates (loading curve flat within tolerance up to the top step) in: {winner} 240 turns "
+        "from 100 kPa" in text
+    )
     assert "SYNTHETIC DATA" not in text  # hand-made files not labelled synthetic are not called synthetic
 
 

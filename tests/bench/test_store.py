@@ -59,15 +59,23 @@ def test_wal_and_schema(tmp_path):
 
 def test_same_test_id_from_another_file_is_rejected(tmp_path):
     a = write_force(tmp_path / "a.csv", "csv")
-    b = write_force(tmp_path / "b.csv", "csv", force_frame(seed=9),
-                    meta={"material": "PDMS", "fiber_turns": 240, "steps": STEPS_BAR, "test_id": "a"})
+    b = write_force(
+        tmp_path / "b.csv",
+        "csv",
+        force_frame(seed=9),
+        meta={"material": "PDMS", "fiber_turns": 240, "steps": STEPS_BAR, "test_id": "a"},
+    )
     with Store(tmp_path / "s.db") as st:
         st.ingest([a])
         rep = st.ingest([b])
         assert rep.files[0].status == "rejected"
         assert "test_id 'a' is already in the store from" in rep.files[0].problems[0]
-        c = write_force(tmp_path / "c.csv", "csv", force_frame(seed=10),
-                        meta={"material": "NR", "fiber_turns": 240, "steps": STEPS_BAR, "sample_id": "PDMS-240"})
+        c = write_force(
+            tmp_path / "c.csv",
+            "csv",
+            force_frame(seed=10),
+            meta={"material": "NR", "fiber_turns": 240, "steps": STEPS_BAR, "sample_id": "PDMS-240"},
+        )
         rep = st.ingest([c])
         assert "sample 'PDMS-240' is stored with material='PDMS', this file says 'NR'" in rep.files[0].problems[0]
         assert len(st.tests()) == 1
@@ -76,8 +84,12 @@ def test_same_test_id_from_another_file_is_rejected(tmp_path):
 def test_queries_and_exports_round_trip(tmp_path):
     db = tmp_path / "s.db"
     with Store(db) as st:
-        st.ingest([write_force(tmp_path / f"t{i}.{fmt}", fmt, force_frame(seed=i))
-                   for i, fmt in enumerate(["csv", "lvm", "tdms"])])
+        st.ingest(
+            [
+                write_force(tmp_path / f"t{i}.{fmt}", fmt, force_frame(seed=i))
+                for i, fmt in enumerate(["csv", "lvm", "tdms"])
+            ]
+        )
         tests = st.tests()
         assert list(tests["test_id"]) == ["t0", "t1", "t2"] and set(tests["format"]) == {"csv", "lvm", "tdms"}
         pts = st.points(test_id="t1")
@@ -125,10 +137,22 @@ def test_two_processes_ingest_at_once(tmp_path):
     cmd = [sys.executable, "-m", "hea", "bench", "ingest", "--db", str(db), "--json"]
     # each process takes two distinct files, and both also race for the same shared one
     shared = write_force(tmp_path / "shared.csv", "csv")
-    procs = [subprocess.Popen(cmd + [str(files[0]), str(shared), str(files[1])], stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, env=_env(), cwd=tmp_path),
-             subprocess.Popen(cmd + [str(files[2]), str(shared), str(files[3])], stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, env=_env(), cwd=tmp_path)]
+    procs = [
+        subprocess.Popen(
+            cmd + [str(files[0]), str(shared), str(files[1])],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=_env(),
+            cwd=tmp_path,
+        ),
+        subprocess.Popen(
+            cmd + [str(files[2]), str(shared), str(files[3])],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=_env(),
+            cwd=tmp_path,
+        ),
+    ]
     outs = [p.communicate(timeout=120) for p in procs]
     assert [p.returncode for p in procs] == [0, 0], [o[1] for o in outs]
     reports = [json.loads(o[0]) for o in outs]
@@ -145,8 +169,13 @@ def test_kill_9_mid_ingest_leaves_an_intact_store(tmp_path):
     with Store(db) as st:
         st.ingest([small])
     big = _big_csv(tmp_path / "big.csv", 1200)  # 42,000 points: the insert lasts long enough to interrupt
-    proc = subprocess.Popen([sys.executable, "-m", "hea", "bench", "ingest", "--db", str(db), str(big)],
-                            env=_env(), cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hea", "bench", "ingest", "--db", str(db), str(big)],
+        env=_env(),
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     probe = sqlite3.connect(db, timeout=0, isolation_level=None)
     killed_mid_write = False
     deadline = time.monotonic() + 60

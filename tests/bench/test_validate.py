@@ -11,7 +11,7 @@ from bench.store import Store
 from bench.validate import load_file
 from bench.writers import with_units, write_csv
 from hea.cli import main
-from hea.errors import ValidationError
+from hea_core.errors import ValidationError
 
 from .conftest import STEPS_BAR, force_frame, write_force
 
@@ -40,17 +40,17 @@ def _row(i):
 
 
 def test_nan_inf_and_text(tmp_path):
-    probs = _problems(_csv(tmp_path, force_frame(), text={(3, "force_N"): "nan", (7, "force_N"): "inf",
-                                                          (9, "force_N"): "abc"}))
-    assert [(p.row, p.column) for p in probs] == [(_row(3), "force_N"), (_row(7), "force_N"),
-                                                  (_row(9), "force_N")]
+    probs = _problems(
+        _csv(tmp_path, force_frame(), text={(3, "force_N"): "nan", (7, "force_N"): "inf", (9, "force_N"): "abc"})
+    )
+    assert [(p.row, p.column) for p in probs] == [(_row(3), "force_N"), (_row(7), "force_N"), (_row(9), "force_N")]
     assert "NaN/inf" in probs[0].message and "'abc' is not a number" in probs[2].message
 
 
 def test_pressure_out_of_range_and_off_pattern(tmp_path):
     f = force_frame()
-    f.loc[2, "pressure_Pa"] = 3.0e5          # 3 bar > 2 bar top step (+0.05 tolerance)
-    f.loc[4, "pressure_Pa"] = 1.2e5          # between steps 1.0 and 1.5 bar
+    f.loc[2, "pressure_Pa"] = 3.0e5  # 3 bar > 2 bar top step (+0.05 tolerance)
+    f.loc[4, "pressure_Pa"] = 1.2e5  # between steps 1.0 and 1.5 bar
     probs = _problems(_csv(tmp_path, f))
     msgs = {p.row: p.message for p in probs}
     assert "outside the declared range [0.45, 2.05] bar" in msgs[_row(2)]
@@ -59,7 +59,7 @@ def test_pressure_out_of_range_and_off_pattern(tmp_path):
 
 def test_negative_and_over_range_force(tmp_path):
     f = force_frame()
-    f.loc[0, "force_N"] = -0.02   # -0.02 N is within 3 x 0.01 N noise: accepted
+    f.loc[0, "force_N"] = -0.02  # -0.02 N is within 3 x 0.01 N noise: accepted
     f.loc[1, "force_N"] = -0.5
     f.loc[6, "force_N"] = 10.5
     probs = _problems(_csv(tmp_path, f))
@@ -68,14 +68,14 @@ def test_negative_and_over_range_force(tmp_path):
 
 
 def test_duplicate_and_skipped_steps(tmp_path):
-    f = force_frame(samples=1, repeats=1)   # rows: 0.5 1 1.5 2 | 1.5 1 0.5
+    f = force_frame(samples=1, repeats=1)  # rows: 0.5 1 1.5 2 | 1.5 1 0.5
     g = f.copy()
-    g.loc[2, "pressure_Pa"] = 1.0e5         # load 0.5 1 1 2: skips 1.5 (row 3 -> 2 then 2 after 1)
+    g.loc[2, "pressure_Pa"] = 1.0e5  # load 0.5 1 1 2: skips 1.5 (row 3 -> 2 then 2 after 1)
     probs = _problems(_csv(tmp_path, g))
     assert any(p.row == _row(3) and "step 3 after step 1" in p.message for p in probs)
     h = f.copy()
-    h.loc[5, "pressure_Pa"] = 1.5e5         # unload 1.5 1.5 0.5: ok run, then a jump
-    h.loc[4, "pressure_Pa"] = 1.0e5         # unload 1 1.5 0.5 -> 1.5 revisits? (unload: 1 then up)
+    h.loc[5, "pressure_Pa"] = 1.5e5  # unload 1.5 1.5 0.5: ok run, then a jump
+    h.loc[4, "pressure_Pa"] = 1.0e5  # unload 1 1.5 0.5 -> 1.5 revisits? (unload: 1 then up)
     probs = _problems(_csv(tmp_path, h, name="h.csv"))
     assert all(p.file.endswith("h.csv") for p in probs) and probs
 
@@ -83,10 +83,12 @@ def test_duplicate_and_skipped_steps(tmp_path):
 def test_duplicate_step_named(tmp_path):
     f = force_frame(samples=1, repeats=1)
     f = f.iloc[[0, 1, 2, 3, 4, 5, 6]].copy()
-    f.loc[6, "direction"] = "load"          # a load sample at 0.5 bar after the load run went past it
+    f.loc[6, "direction"] = "load"  # a load sample at 0.5 bar after the load run went past it
     probs = _problems(_csv(tmp_path, f))
-    assert any(p.row == _row(6) and "duplicate step 0 (repeat 1, load): already measured at row "
-               f"{_row(0)}" in p.message for p in probs)
+    assert any(
+        p.row == _row(6) and f"duplicate step 0 (repeat 1, load): already measured at row {_row(0)}" in p.message
+        for p in probs
+    )
 
 
 def test_missing_unknown_columns_and_units(tmp_path):
@@ -145,7 +147,7 @@ def test_unreachable_tip_names_the_row(tmp_path):
     theta = np.linspace(0.2, 1.4, len(f))
     x, y = tip_from_angle(theta, 0.17)
     f["tip_x_m"], f["tip_y_m"] = x, y
-    f.loc[2, "tip_x_m"] = 0.30     # farther than a 170 mm arc can reach
+    f.loc[2, "tip_x_m"] = 0.30  # farther than a 170 mm arc can reach
     probs = _problems(_csv(tmp_path, f))
     (p,) = probs
     assert p.row == _row(2) and "no constant-curvature arc of length 170 mm reaches it" in p.message
@@ -178,6 +180,7 @@ def test_angle_column_in_degrees(tmp_path):
 
 def _bad_files():
     """(name, builder(tmp_path) -> path, row that must be named (0-based data row or 'header'), text)."""
+
     def edit(**cells):
         def build(tmp_path):
             f = force_frame()
@@ -189,6 +192,7 @@ def _bad_files():
                 else:
                     f.loc[int(i[1:]), col] = v
             return _csv(tmp_path, f, text=text or None)
+
         return build
 
     def unknown_column(tmp_path):
@@ -204,16 +208,18 @@ def _bad_files():
         f["fiber_turns"] = 120
         return _csv(tmp_path, f)
 
-    return [("nan", edit(r3__force_N="nan"), 3, "NaN/inf"),
-            ("inf", edit(r3__pressure_bar="inf"), 3, "NaN/inf"),
-            ("range", edit(r5__pressure_Pa=4e5), 5, "outside the declared range"),
-            ("pattern", edit(r5__pressure_Pa=1.25e5), 5, "does not follow the declared steps"),
-            ("negative", edit(r2__force_N=-1.0), 2, "negative force"),
-            ("over-range", edit(r2__force_N=12.0), 2, "over the load cell range"),
-            ("duplicate", edit(r6__pressure_Pa=0.5e5), 6, "duplicate step"),
-            ("unknown column", unknown_column, "header", "unknown column 'rpt'"),
-            ("unknown unit", unknown_unit, "header", "unknown force unit 'kp'"),
-            ("mismatched metadata", mismatched, 0, "mismatched metadata: rows say fiber_turns=120")]
+    return [
+        ("nan", edit(r3__force_N="nan"), 3, "NaN/inf"),
+        ("inf", edit(r3__pressure_bar="inf"), 3, "NaN/inf"),
+        ("range", edit(r5__pressure_Pa=4e5), 5, "outside the declared range"),
+        ("pattern", edit(r5__pressure_Pa=1.25e5), 5, "does not follow the declared steps"),
+        ("negative", edit(r2__force_N=-1.0), 2, "negative force"),
+        ("over-range", edit(r2__force_N=12.0), 2, "over the load cell range"),
+        ("duplicate", edit(r6__pressure_Pa=0.5e5), 6, "duplicate step"),
+        ("unknown column", unknown_column, "header", "unknown column 'rpt'"),
+        ("unknown unit", unknown_unit, "header", "unknown force unit 'kp'"),
+        ("mismatched metadata", mismatched, 0, "mismatched metadata: rows say fiber_turns=120"),
+    ]
 
 
 @pytest.mark.parametrize("name,build,row,text", _bad_files(), ids=[b[0] for b in _bad_files()])
@@ -234,14 +240,17 @@ def test_every_kind_of_bad_file_exits_2_naming_the_row(tmp_path, capsys, name, b
         assert list(st.tests()["test_id"]) == ["good"] and len(st.points()) == 28 and st.integrity() == "ok"
 
 
-@pytest.mark.parametrize("extra,what", [
-    ({"length_mm": -170}, "length_m=-0.17 out of range"),
-    ({"r_in_mm": 9}, "r_in_m=0.009 must be below r_out_m=0.008"),
-    ({"fiber_turns": -5}, "fiber_turns=-5 out of range"),
-    ({"load_cell_noise_N": -0.01}, "load_cell_noise_N=-0.01 out of range"),
-    ({"load_cell_capacity_N": 0}, "load_cell_capacity_N=0.0 out of range"),
-    ({"contact_angle_deg": 400}, "contact_angle_rad"),
-])
+@pytest.mark.parametrize(
+    "extra,what",
+    [
+        ({"length_mm": -170}, "length_m=-0.17 out of range"),
+        ({"r_in_mm": 9}, "r_in_m=0.009 must be below r_out_m=0.008"),
+        ({"fiber_turns": -5}, "fiber_turns=-5 out of range"),
+        ({"load_cell_noise_N": -0.01}, "load_cell_noise_N=-0.01 out of range"),
+        ({"load_cell_capacity_N": 0}, "load_cell_capacity_N=0.0 out of range"),
+        ({"contact_angle_deg": 400}, "contact_angle_rad"),
+    ],
+)
 def test_metadata_outside_the_physical_domain_is_refused_at_ingest(tmp_path, extra, what):
     # before, these were stored and only failed later (a Design error in bench fit) or gave nonsense checks
     probs = _problems(_csv(tmp_path, force_frame(), {**META, **extra}))

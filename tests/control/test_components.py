@@ -6,12 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from control.orifice import kv_from_orifice, orifice_dflow_ddp, orifice_flow
 from control.params import DriveParams, ValveTiming
 from control.valve import V_OP, V_SIZE, pulse_open_integral, valve_init, valve_step
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 
 
 def test_kv_of_the_papers_orifice():
@@ -19,8 +20,15 @@ def test_kv_of_the_papers_orifice():
     assert kv_from_orifice(0.7e-3, 0.65, 998.0) == pytest.approx(1.1198e-8, rel=1e-4)
 
 
-@pytest.mark.parametrize("kw,name", [({"cd": 1.2}, "cd"), ({"cd": 0.0}, "cd"), ({"diameter_m": -1e-3}, "diameter_m"),
-                                     ({"rho_kg_per_m3": 0.0}, "rho_kg_per_m3")])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        ({"cd": 1.2}, "cd"),
+        ({"cd": 0.0}, "cd"),
+        ({"diameter_m": -1e-3}, "diameter_m"),
+        ({"rho_kg_per_m3": 0.0}, "rho_kg_per_m3"),
+    ],
+)
 def test_bad_orifice_parameters(kw, name):
     args = {"diameter_m": 0.7e-3, "cd": 0.65, "rho_kg_per_m3": 998.0, **kw}
     with pytest.raises(ParameterError) as e:
@@ -107,7 +115,7 @@ def test_pulse_integral_matches_the_armature_model(T_ms, stick_ms):
     tim = ValveTiming(1.5e-3, 2e-3, 1e-3, 1.5e-3, stick_ms * 1e-3)
     dt = 1e-5
     cmd = np.zeros(1200)
-    cmd[:int(round(T_ms * 1e-3 / dt))] = 1
+    cmd[: int(round(T_ms * 1e-3 / dt))] = 1
     mean, _ = _run_valve(cmd, dt, tim)
     expected = pulse_open_integral(T_ms * 1e-3, 1.5e-3, 2e-3, 1e-3, 1.5e-3, stick_ms * 1e-3)
     assert mean.sum() * dt == pytest.approx(expected, rel=1e-6, abs=1e-9)
@@ -131,18 +139,24 @@ def test_sticking_time_delays_a_quick_reopening():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.integers(0, 1), min_size=5, max_size=200),
-       st.tuples(*[st.floats(0.0, 5e-3)] * 5))
+@given(st.lists(st.integers(0, 1), min_size=5, max_size=200), st.tuples(*[st.floats(0.0, 5e-3)] * 5))
 def test_opening_stays_in_0_1(cmd, times):
     mean, end = _run_valve(np.array(cmd), 2e-4, ValveTiming(*times))
     assert np.all((mean >= 0) & (mean <= 1)) and np.all((end >= 0) & (end <= 1))
 
 
-@pytest.mark.parametrize("kw,name", [({"line_volume_m3": -1e-6}, "line_volume_m3"), ({"p_tr_Pa": 0.0}, "p_tr_Pa"),
-                                     ({"kv_hp": -1.0}, "kv_hp"), ({"tank_fill_m3": 1.0}, "tank_fill_m3"),
-                                     ({"acc_gas_volume_m3": 0.0}, "acc_gas_volume_m3"),
-                                     ({"valve_hp": ValveTiming(-1e-3)}, "valve_hp.delay_open_s"),
-                                     ({"pump_efficiency": 1.5}, "pump_efficiency")])
+@pytest.mark.parametrize(
+    "kw,name",
+    [
+        ({"line_volume_m3": -1e-6}, "line_volume_m3"),
+        ({"p_tr_Pa": 0.0}, "p_tr_Pa"),
+        ({"kv_hp": -1.0}, "kv_hp"),
+        ({"tank_fill_m3": 1.0}, "tank_fill_m3"),
+        ({"acc_gas_volume_m3": 0.0}, "acc_gas_volume_m3"),
+        ({"valve_hp": ValveTiming(-1e-3)}, "valve_hp.delay_open_s"),
+        ({"pump_efficiency": 1.5}, "pump_efficiency"),
+    ],
+)
 def test_bad_drive_parameters_raise(kw, name):
     with pytest.raises(ParameterError) as e:
         DriveParams(**kw).validate()

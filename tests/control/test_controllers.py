@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pandas as pd
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from control import plant
 from control.designfile import load_actuator
@@ -17,7 +17,7 @@ from control.identify import identify_kv
 from control.mbc import MBCParams
 from control.params import C_A_PAPER, KV_PAPER, DriveParams
 from control.simulator import Drive, log_frame
-from hea.errors import InputError, ParameterError, ValidationError
+from hea_core.errors import InputError, ParameterError, ValidationError
 
 
 def _decide(p_hat, p_ref, tol=10e3):
@@ -37,8 +37,8 @@ def test_mbc_decisions_by_hand():
     assert (u_hp, u_lp) == (1, 0)
     assert p - 150e3 == pytest.approx(C_A_PAPER * KV_PAPER * np.sqrt(425e3) * 5e-3, rel=1e-9)
     assert p - 150e3 == pytest.approx(12.05e3, rel=1e-3)
-    assert _decide(150e3, 158e3)[:2] == (0, 0)          # inside the 10 kPa tolerance: hold
-    assert _decide(150e3, 130e3)[:2] == (0, 1)          # LP
+    assert _decide(150e3, 158e3)[:2] == (0, 0)  # inside the 10 kPa tolerance: hold
+    assert _decide(150e3, 130e3)[:2] == (0, 1)  # LP
     assert _decide(150e3, 162e3, tol=0.0)[:2] == (1, 0)
     assert _decide(150e3, 155e3, tol=0.0)[:2] == (0, 0)  # closer to staying than to a +12 kPa pulse
 
@@ -70,7 +70,7 @@ def _logged_response(factors, seconds=4.0, noise_Pa=0.0, seed=0):
     d = Drive(true, p_A0=100e3)
     rng = np.random.default_rng(seed)
     n = int(seconds * 200)
-    u = rng.choice([-1, 0, 0, 1], n).repeat(5)       # random 5 ms decisions
+    u = rng.choice([-1, 0, 0, 1], n).repeat(5)  # random 5 ms decisions
     cmd = np.zeros((u.size, 2))
     cmd[u > 0, 0] = 1
     cmd[u < 0, 1] = 1
@@ -156,7 +156,8 @@ def test_design_file_loads_and_validates(design_json, tmp_path):
 
 
 def test_bundled_design_loads_with_its_own_payload_grids():
-    from hea.paths import data_path
+    from hea_core.paths import data_path
+
     path = data_path("design", "design.json")
     if not path.is_file():
         pytest.skip("no bundled design.json yet")

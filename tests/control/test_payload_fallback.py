@@ -25,15 +25,15 @@ def test_straight_limit_is_the_cantilever():
     act = paper_actuator()
     m = 0.005
     d = float(act.tip(0.0, 0.0)[0] - act.tip(0.0, m)[0])
-    assert d == pytest.approx(m * G * act.length_m ** 2 / (2 * act.bending_stiffness_Nm2), rel=1e-9)
+    assert d == pytest.approx(m * G * act.length_m**2 / (2 * act.bending_stiffness_Nm2), rel=1e-9)
 
 
 def test_tip_step_matches_a_direct_simulation():
     # paper actuator: p = C_A V, theta = (pi/2) p / 300 kPa; a 5 ms HP pulse from 100 kPa adds about
     # Kv sqrt(dp) * (open time) of volume; the tip step is the arc map's change over that pressure rise
     from control.experiments import tip_step_mm
-    from control.simulator import Drive
     from control.params import DriveParams
+    from control.simulator import Drive
 
     act = paper_actuator()
     y0 = float(act.tip(100e3)[2])

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from control import plant
 from control.params import C_A_PAPER, KV_PAPER, DriveParams, ValveTiming
@@ -70,10 +71,16 @@ def test_volume_is_conserved():
 
 
 def _random_params(r):
-    return DriveParams(kv_hp=KV_PAPER * (0.3 + 1.4 * r[0]), kv_lp=KV_PAPER * (0.3 + 1.4 * r[1]), p_tr_Pa=200 + 5e3 * r[2],
-                       valve_hp=ValveTiming(*(3e-3 * r[3:8])), valve_lp=ValveTiming(*(3e-3 * r[8:13])),
-                       motor_tau_s=0.01 + 0.1 * r[13], acc_gas_volume_m3=0.05e-3 + 0.3e-3 * r[14],
-                       switch_band_Pa=20e3 + 80e3 * r[15])
+    return DriveParams(
+        kv_hp=KV_PAPER * (0.3 + 1.4 * r[0]),
+        kv_lp=KV_PAPER * (0.3 + 1.4 * r[1]),
+        p_tr_Pa=200 + 5e3 * r[2],
+        valve_hp=ValveTiming(*(3e-3 * r[3:8])),
+        valve_lp=ValveTiming(*(3e-3 * r[8:13])),
+        motor_tau_s=0.01 + 0.1 * r[13],
+        acc_gas_volume_m3=0.05e-3 + 0.3e-3 * r[14],
+        switch_band_Pa=20e3 + 80e3 * r[15],
+    )
 
 
 def _check_invariants(params, cmd, p0):
@@ -94,14 +101,11 @@ def _check_invariants(params, cmd, p0):
     if coast < params.switch_band_Pa:
         assert p_max <= params.switch_off_Pa + params.switch_band_Pa
     x = d.x
-    assert x[plant.X_VA] - x0[plant.X_VA] == pytest.approx(x[plant.X_CUM_HP] - x[plant.X_CUM_LP], rel=1e-9,
-                                                           abs=1e-18)
+    assert x[plant.X_VA] - x0[plant.X_VA] == pytest.approx(x[plant.X_CUM_HP] - x[plant.X_CUM_LP], rel=1e-9, abs=1e-18)
     # every node's volume from the flows through its ports, and the fluid in the circuit conserved
     # (the line above alone only checks V_A against the same flows it was integrated from)
-    assert x[plant.X_VS] - x0[plant.X_VS] == pytest.approx(x[plant.X_CUM_P] - x[plant.X_CUM_HP], rel=1e-9,
-                                                           abs=1e-15)
-    assert x[plant.X_VT] - x0[plant.X_VT] == pytest.approx(x[plant.X_CUM_LP] - x[plant.X_CUM_P], rel=1e-9,
-                                                           abs=1e-15)
+    assert x[plant.X_VS] - x0[plant.X_VS] == pytest.approx(x[plant.X_CUM_P] - x[plant.X_CUM_HP], rel=1e-9, abs=1e-15)
+    assert x[plant.X_VT] - x0[plant.X_VT] == pytest.approx(x[plant.X_CUM_LP] - x[plant.X_CUM_P], rel=1e-9, abs=1e-15)
     total0 = x0[plant.X_VA] + x0[plant.X_VS] + x0[plant.X_VT]
     assert x[plant.X_VA] + x[plant.X_VS] + x[plant.X_VT] == pytest.approx(total0, rel=1e-12)
 
@@ -109,15 +113,18 @@ def _check_invariants(params, cmd, p0):
 def test_invariants_over_a_thousand_random_parameter_sets():
     rng = np.random.default_rng(2024)
     cmd = np.zeros((200, 2))
-    cmd[20:80, 0] = 1          # a long HP opening drains the supply and starts the pump
+    cmd[20:80, 0] = 1  # a long HP opening drains the supply and starts the pump
     cmd[120:130, 1] = 1
     for _ in range(1000):
         _check_invariants(_random_params(rng.random(16)), cmd, float(rng.uniform(0, 400e3)))
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(0.0, 1.0), min_size=16, max_size=16),
-       st.lists(st.integers(-1, 1), min_size=10, max_size=60), st.floats(0.0, 500e3))
+@given(
+    st.lists(st.floats(0.0, 1.0), min_size=16, max_size=16),
+    st.lists(st.integers(-1, 1), min_size=10, max_size=60),
+    st.floats(0.0, 500e3),
+)
 def test_invariants_hypothesis(r, decisions, p0):
     u = np.repeat(np.array(decisions), 5)
     cmd = np.zeros((u.size, 2))
@@ -140,6 +147,7 @@ def test_supply_recharges_inside_the_switch_band():
 
 def test_fixed_step_agrees_with_solve_ivp():
     from control.mbc import MBCParams, chirp_reference
+
     m = MBCParams()
     t = (np.arange(1500) + 1) * 1e-3
     ref = chirp_reference(t, duration_s=1.5, f1_Hz=2.0)
@@ -153,6 +161,7 @@ def test_fixed_step_agrees_with_solve_ivp():
 
 def test_nonlinear_design_table_drives_the_plant(design_json):
     from control.designfile import load_actuator
+
     act = load_actuator(design_json)
     d = Drive(DriveParams(**STIFF), act, p_A0=200e3, p_S0=600e3)
     v0 = d.x[plant.X_VA]
@@ -167,19 +176,31 @@ def test_nonlinear_design_table_drives_the_plant(design_json):
 
 
 def test_batch_equals_single_runs():
-    from control.batch import draw_variants
     from control.actuator import paper_actuator
+    from control.batch import draw_variants
     from control.mbc import MBCParams, chirp_reference
+
     variants, c_a = draw_variants(3, seed=5)
     m = MBCParams()
     ref = chirp_reference((np.arange(1000) + 1) * 1e-3, duration_s=1.0)
     C, cV, cP, decim = m.arrays(1e-3)
     drives = [Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=200e3) for v, c in zip(variants, c_a)]
-    out = plant.batch_mbc(np.array([d.prm for d in drives]), np.array([d.x for d in drives]),
-                          np.array([d.aV for d in drives]), np.array([d.aP for d in drives]), C, cV, cP,
-                          m.initial_state(200e3), ref, 10, decim, 0)
+    out = plant.batch_mbc(
+        np.array([d.prm for d in drives]),
+        np.array([d.x for d in drives]),
+        np.array([d.aV for d in drives]),
+        np.array([d.aP for d in drives]),
+        C,
+        cV,
+        cP,
+        m.initial_state(200e3),
+        ref,
+        10,
+        decim,
+        0,
+    )
     for j, d in enumerate(drives):
         log = d.run_mbc((C, cV, cP, decim), m.initial_state(200e3), ref, 1e-3)
         e = ref - log[:, plant.L_PA]
-        assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=1e-12)
+        assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
         assert out[j, 1] == pytest.approx(np.max(np.abs(e)), rel=1e-12)

@@ -13,7 +13,7 @@ import pytest
 from control.experiments import SCENARIOS, run_scenario
 from control.position import Camera, CascadeController, SwitchingController, run_position
 from hea.cli import main
-from hea.errors import InputError, ParameterError
+from hea_core.errors import InputError, ParameterError
 
 
 def test_sensor_hook_timing_and_delay():
@@ -23,8 +23,7 @@ def test_sensor_hook_timing_and_delay():
         calls.append((t, dict(state)))
         return None if len(calls) % 3 == 0 else state["tip_y_m"]  # every third frame: no detection
 
-    r = run_position([(0.0, 0.04)], 1.0, SwitchingController(), sensor=sensor,
-                     camera=Camera(fps=30, latency_s=0.040))
+    r = run_position([(0.0, 0.04)], 1.0, SwitchingController(), sensor=sensor, camera=Camera(fps=30, latency_s=0.040))
     t = np.array([c[0] for c in calls])
     assert len(calls) == 30
     assert np.allclose(np.diff(t), 1 / 30, atol=1.01e-3)  # frame times rounded to the 1 ms tick
@@ -85,8 +84,21 @@ def test_unknown_scenario():
 
 def test_cli_simulate_json(tmp_path, capsys):
     out = tmp_path / "log.csv"
-    rc = main(["control", "simulate", "--scenario", "chirp", "--duration-s", "2", "--json", "--out", str(out),
-               "--plot", str(tmp_path / "c.png")])
+    rc = main(
+        [
+            "control",
+            "simulate",
+            "--scenario",
+            "chirp",
+            "--duration-s",
+            "2",
+            "--json",
+            "--out",
+            str(out),
+            "--plot",
+            str(tmp_path / "c.png"),
+        ]
+    )
     assert rc == 0
     doc = json.loads(capsys.readouterr().out)
     for k in ("rms_error_kPa", "max_error_kPa", "valve_switches", "sim_wall_s", "realtime_factor", "actuator"):
@@ -109,8 +121,11 @@ def test_cli_position_json_has_final_errors(capsys):
 def test_cli_bad_input_exit_2(tmp_path):
     bad = tmp_path / "d.json"
     bad.write_text("{not json")
-    p = subprocess.run([sys.executable, "-m", "hea", "control", "simulate", "--scenario", "chirp", "--design",
-                        str(bad)], capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, "-m", "hea", "control", "simulate", "--scenario", "chirp", "--design", str(bad)],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1 and "d.json" in p.stderr
     csv = tmp_path / "l.csv"
     csv.write_text("time_s,u_hp\n0,1\n")
@@ -130,12 +145,15 @@ def test_loaded_payload_changes_the_initial_condition():
     assert m["initial_tip_y_loaded_mm"] < m["initial_tip_y_unloaded_mm"] - 1.0
 
 
-@pytest.mark.parametrize("call", [
-    lambda: run_position([(0.0, 0.04)], 0.0004),
-    lambda: run_scenario("chirp", duration_s=0.0004),
-    lambda: run_scenario("hysteresis", duration_s=0.005),
-    lambda: run_scenario("hysteresis", hold_s=0.0002),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: run_position([(0.0, 0.04)], 0.0004),
+        lambda: run_scenario("chirp", duration_s=0.0004),
+        lambda: run_scenario("hysteresis", duration_s=0.005),
+        lambda: run_scenario("hysteresis", hold_s=0.0002),
+    ],
+)
 def test_durations_shorter_than_a_tick_are_parameter_errors(call):
     # these used to end in a bare ValueError / IndexError or in NaN metrics
     with pytest.raises(ParameterError) as e:
@@ -159,17 +177,19 @@ def test_cli_simulate_does_not_print_a_nan_metric_as_null(monkeypatch, capsys):
 
     def fake(name, design=None, duration_s=None):
         table = pd.DataFrame({"point": ["Desired Point 3"], "paper_error_mm": [float("nan")]})
-        return ScenarioResult(name, pd.DataFrame({"time_s": [0.0]}), {"rms_error_kPa": float("nan")},
-                              {"errors": table})
+        return ScenarioResult(name, pd.DataFrame({"time_s": [0.0]}), {"rms_error_kPa": float("nan")}, {"errors": table})
 
     monkeypatch.setattr(control.experiments, "run_scenario", fake)
     # the metric used to be cleaned to null with the tables' deliberate NaN: no silent NaN
     assert main(["control", "simulate", "--scenario", "chirp", "--json"]) == 1
     cap = capsys.readouterr()
     assert cap.out == "" and "non-finite" in cap.err
-    monkeypatch.setattr(control.experiments, "run_scenario",
-                        lambda name, design=None, duration_s=None: ScenarioResult(
-                            name, pd.DataFrame(), {"rms_error_kPa": 1.0},
-                            {"errors": pd.DataFrame({"paper_error_mm": [float("nan")]})}))
+    monkeypatch.setattr(
+        control.experiments,
+        "run_scenario",
+        lambda name, design=None, duration_s=None: ScenarioResult(
+            name, pd.DataFrame(), {"rms_error_kPa": 1.0}, {"errors": pd.DataFrame({"paper_error_mm": [float("nan")]})}
+        ),
+    )
     assert main(["control", "simulate", "--scenario", "chirp", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["errors"] == [{"paper_error_mm": None}]

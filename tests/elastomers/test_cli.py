@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from hea.cli import main
-from hea.paths import data_path
+from hea_core.paths import data_path
 
 SYN = str(data_path("elastomers", "synthetic_ogden3.csv"))
 
@@ -43,8 +43,21 @@ def test_modulus_json_shape(capsys):
 
 def test_fit_json_shape(capsys, tmp_path):
     save = tmp_path / "m.json"
-    rc, out, _ = run(capsys, "materials", "fit", SYN, "--model", "ogden", "--terms", "3",
-                     "--modes", "uniaxial,planar", "--json", "--save", str(save))
+    rc, out, _ = run(
+        capsys,
+        "materials",
+        "fit",
+        SYN,
+        "--model",
+        "ogden",
+        "--terms",
+        "3",
+        "--modes",
+        "uniaxial,planar",
+        "--json",
+        "--save",
+        str(save),
+    )
     doc = json.loads(out)
     assert rc == 0
     for k in ("model", "params", "std_errors", "metrics", "stable", "warnings"):
@@ -69,14 +82,17 @@ def test_report_without_srmd_says_so(capsys, tmp_path):
     assert "not found" in text and "Gent" in text and "<img" in text
 
 
-@pytest.mark.parametrize("content,needle", [
-    ("stretch,nominal_stress_Pa\n1.5,1000\n", "column 'mode'"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nsideways,1.6,1100\n", ":3, column 'mode'"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nuniaxial,0,1100\n", ":3, column 'stretch'"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,nan\n", ":2, column 'nominal_stress_Pa'"),
-    ("", "empty file"),
-    ("mode;stretch;nominal_stress_Pa\nuniaxial;1.5;1000\n", "semicolons"),
-])
+@pytest.mark.parametrize(
+    "content,needle",
+    [
+        ("stretch,nominal_stress_Pa\n1.5,1000\n", "column 'mode'"),
+        ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nsideways,1.6,1100\n", ":3, column 'mode'"),
+        ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nuniaxial,0,1100\n", ":3, column 'stretch'"),
+        ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,nan\n", ":2, column 'nominal_stress_Pa'"),
+        ("", "empty file"),
+        ("mode;stretch;nominal_stress_Pa\nuniaxial;1.5;1000\n", "semicolons"),
+    ],
+)
 def test_fit_bad_input_exit_2(capsys, tmp_path, content, needle):
     p = tmp_path / "bad.csv"
     p.write_text(content)
@@ -88,19 +104,24 @@ def test_fit_bad_input_exit_2(capsys, tmp_path, content, needle):
 def test_subprocess_exit_code_and_one_line(tmp_path):
     p = tmp_path / "bad.csv"
     p.write_text("mode,stretch,nominal_stress_kPa\nuniaxial,-3,1\n")
-    cp = subprocess.run([sys.executable, "-m", "hea", "materials", "fit", str(p), "--json"],
-                        capture_output=True, text=True, timeout=120)
+    cp = subprocess.run(
+        [sys.executable, "-m", "hea", "materials", "fit", str(p), "--json"], capture_output=True, text=True, timeout=120
+    )
     assert cp.returncode == 2 and cp.stdout == ""
     lines = cp.stderr.strip().splitlines()
     assert len(lines) == 1 and "bad.csv:2, column 'stretch'" in lines[0]
-    cp = subprocess.run([sys.executable, "-m", "hea", "materials", "modulus", "--shore-a", "120"],
-                        capture_output=True, text=True, timeout=120)
+    cp = subprocess.run(
+        [sys.executable, "-m", "hea", "materials", "modulus", "--shore-a", "120"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert cp.returncode == 2 and "shore_a" in cp.stderr and len(cp.stderr.strip().splitlines()) == 1
 
 
 def test_materials_page_with_real_fits(srmd_dir, tmp_path):
     from elastomers.report import add_srmd_section, hardness_check_table, shore_table
-    from hea.html import Page
+    from hea_core.html import Page
 
     tab = shore_table()
     assert list(tab["material"]) == ["PUR", "TPE", "NR", "PDMS"]

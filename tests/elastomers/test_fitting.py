@@ -6,13 +6,13 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from elastomers import hyperelastic as hy
+from elastomers.fitting import fit
 from elastomers.readers import read_srmd_file, read_tensile
-from hea.errors import InputError
-from hea.paths import data_path
+from hea_core.errors import InputError
+from hea_core.paths import data_path
 
 SYN = data_path("elastomers", "synthetic_ogden3.csv")
 
@@ -21,21 +21,25 @@ def _data(model, modes=hy.MODES, hi=3.0, n=12):
     return {m: (np.geomspace(1.05, hi, n), model.nominal_stress(np.geomspace(1.05, hi, n), m)) for m in modes}
 
 
-@pytest.mark.parametrize("truth,kw", [
-    (hy.NeoHookean(2e5), {"model": "neo-hookean"}),
-    (hy.MooneyRivlin(1.5e5, 3e4), {"model": "mooney-rivlin"}),
-    (hy.Yeoh([1e5, -2e3, 80.0]), {"model": "yeoh", "terms": 3}),
-    (hy.Gent(1e5, 30.0), {"model": "gent"}),
-    (hy.ArrudaBoyce(1e5, 3.0), {"model": "arruda-boyce"}),
-    (hy.Ogden([3e5, -2e3], [1.8, -3.0]), {"model": "ogden", "terms": 2}),
-], ids=lambda v: getattr(v, "name", ""))
+@pytest.mark.parametrize(
+    "truth,kw",
+    [
+        (hy.NeoHookean(2e5), {"model": "neo-hookean"}),
+        (hy.MooneyRivlin(1.5e5, 3e4), {"model": "mooney-rivlin"}),
+        (hy.Yeoh([1e5, -2e3, 80.0]), {"model": "yeoh", "terms": 3}),
+        (hy.Gent(1e5, 30.0), {"model": "gent"}),
+        (hy.ArrudaBoyce(1e5, 3.0), {"model": "arruda-boyce"}),
+        (hy.Ogden([3e5, -2e3], [1.8, -3.0]), {"model": "ogden", "terms": 2}),
+    ],
+    ids=lambda v: getattr(v, "name", ""),
+)
 def test_exact_recovery_from_model_data(truth, kw):
-    r = hy.fit(_data(truth), **kw)
+    r = fit(_data(truth), **kw)
     assert r.model.mu0 == pytest.approx(truth.mu0, rel=1e-5)
     for m in hy.MODES:
         assert r.metrics[m]["mean_rel_error"] < 1e-5
         assert r.metrics[m]["r2"] > 1 - 1e-9
-    if kw["model"] != "ogden":   # Ogden terms may come back in another order
+    if kw["model"] != "ogden":  # Ogden terms may come back in another order
         assert list(r.params.values()) == pytest.approx(list(truth.params.values()), rel=1e-4)
     else:
         order = np.argsort(r.model.alpha)
@@ -45,7 +49,7 @@ def test_exact_recovery_from_model_data(truth, kw):
 def test_ogden3_recovers_parameters_from_noisy_synthetic_data():
     df = read_tensile(SYN)
     assert len(df) == 55 and set(df["mode"]) == set(hy.MODES)
-    r = hy.fit(df, "ogden", terms=3)
+    r = fit(df, "ogden", terms=3)
     o = r.model
     order = np.argsort(o.alpha)
     alpha, mu = o.alpha[order], o.mu[order]
@@ -60,7 +64,7 @@ def test_ogden3_recovers_parameters_from_noisy_synthetic_data():
         assert abs(alpha[k] - a_true) < 4 * se[name]
     assert r.stable and not r.warnings
     for m in hy.MODES:
-        assert 0.005 < r.metrics[m]["mean_rel_error"] < 0.03   # the 2 % noise, not a perfect fit
+        assert 0.005 < r.metrics[m]["mean_rel_error"] < 0.03  # the 2 % noise, not a perfect fit
     assert json.loads(json.dumps(r.to_dict()))["model"] == "ogden"
 
 
@@ -68,7 +72,7 @@ def test_noisy_neo_hookean_std_error_covers_truth():
     rng = np.random.default_rng(7)
     lam = np.linspace(1.1, 3.0, 40)
     P = hy.NeoHookean(3e5).nominal_stress(lam) * (1 + 0.03 * rng.standard_normal(lam.size))
-    r = hy.fit({"uniaxial": (lam, P)}, "neo-hookean")
+    r = fit({"uniaxial": (lam, P)}, "neo-hookean")
     assert abs(r.params["mu"] - 3e5) < 4 * r.std_errors["mu"]
     assert 0 < r.std_errors["mu"] < 0.02 * 3e5
 
@@ -77,31 +81,31 @@ def test_uniaxial_only_mooney_rivlin_is_flagged_unstable():
     # the classic failure: an absolute least-squares MR fit to uniaxial data of a rubber that stiffens
     # to stretch 7 (Treloar-like) gets C10 + C01 < 0; the relative fit of the same data stays stable
     df = read_tensile(SYN)
-    r = hy.fit(df, "mooney-rivlin", modes="uniaxial", residual="absolute")
+    r = fit(df, "mooney-rivlin", modes="uniaxial", residual="absolute")
     assert r.params["C10"] + r.params["C01"] < 0
     assert not r.stable
     assert any("C10 + C01" in w for w in r.warnings) and any("Drucker-unstable" in w for w in r.warnings)
-    assert hy.fit(df, "mooney-rivlin", modes="uniaxial").stable
+    assert fit(df, "mooney-rivlin", modes="uniaxial").stable
 
 
 def test_modes_subset_and_errors():
     df = read_tensile(SYN)
-    r = hy.fit(df, "yeoh", terms=2, modes="uniaxial,planar", residual="absolute")
+    r = fit(df, "yeoh", terms=2, modes="uniaxial,planar", residual="absolute")
     assert set(r.metrics) == {"uniaxial", "planar"} and r.n_points == 40
     with pytest.raises(InputError, match="unknown mode 'torsion'"):
-        hy.fit(df, "yeoh", modes="torsion")
+        fit(df, "yeoh", modes="torsion")
     uni = df[df["mode"] == "uniaxial"]
     with pytest.raises(InputError, match="mode 'planar' requested but the data has only uniaxial"):
-        hy.fit(uni, "yeoh", modes=["planar"])
+        fit(uni, "yeoh", modes=["planar"])
     with pytest.raises(InputError, match="unknown model"):
-        hy.fit(df, "hookean")
+        fit(df, "hookean")
     with pytest.raises(InputError, match="residual"):
-        hy.fit(df, "yeoh", residual="squared")
+        fit(df, "yeoh", residual="squared")
 
 
 def test_dragon_skin_30_yeoh_fit_is_stable(srmd_dir):
     df = read_srmd_file(srmd_dir / "Dragon Skin 30.csv")
-    r = hy.fit(df, "yeoh", terms=3)
+    r = fit(df, "yeoh", terms=3)
     assert r.stable, r.stability.summary()
     assert r.metrics["uniaxial"]["r2"] > 0.98
     # initial shear modulus of the fit (Pa): 2 C10, of the order of the supplier's 100 % modulus / 3
@@ -110,16 +114,16 @@ def test_dragon_skin_30_yeoh_fit_is_stable(srmd_dir):
 
 def test_uniaxial_only_ogden3_of_real_data_is_ill_conditioned(srmd_dir):
     df = read_srmd_file(srmd_dir / "Ecoflex 00-30.csv").iloc[::5]
-    r = hy.fit(df, "ogden", terms=3, starts=2)
+    r = fit(df, "ogden", terms=3, starts=2)
     assert any("ill-conditioned" in w for w in r.warnings)
 
 
 def test_ogden_fit_is_deterministic_and_more_starts_do_not_hurt():
     df = read_tensile(SYN)
-    a = hy.fit(df, "ogden", terms=3, seed=3)
-    b = hy.fit(df, "ogden", terms=3, seed=3)
+    a = fit(df, "ogden", terms=3, seed=3)
+    b = fit(df, "ogden", terms=3, seed=3)
     assert a.params == b.params
-    c = hy.fit(df, "ogden", terms=3, seed=3, starts=8)
+    c = fit(df, "ogden", terms=3, seed=3, starts=8)
     assert c.cost <= a.cost * (1 + 1e-9)
 
 
@@ -127,7 +131,7 @@ def test_ogden_with_fewer_points_than_parameters_is_input_error():
     lam = np.array([1.1, 1.5, 2.0])
     P = hy.NeoHookean(1e5).nominal_stress(lam)
     with pytest.raises(InputError, match="3 data point\\(s\\) cannot determine the 4 parameters") as ei:
-        hy.fit({"uniaxial": (lam, P)}, "ogden", terms=2)
+        fit({"uniaxial": (lam, P)}, "ogden", terms=2)
     assert ei.value.column == "terms"
 
 
@@ -135,7 +139,7 @@ def test_modulus_pinned_at_its_bound_is_warned():
     # stresses of the wrong sign (tension read as compression): the bounded fit returns mu ~ 0; say so
     lam = np.array([1.1, 1.5, 2.0])
     P = hy.NeoHookean(1e5).nominal_stress(lam)
-    r = hy.fit({"uniaxial": (lam, -P)}, "neo-hookean")
+    r = fit({"uniaxial": (lam, -P)}, "neo-hookean")
     assert r.params["mu"] < 1.0
     assert any("lower bound" in w for w in r.warnings)
-    assert not any("lower bound" in w for w in hy.fit({"uniaxial": (lam, P)}, "neo-hookean").warnings)
+    assert not any("lower bound" in w for w in fit({"uniaxial": (lam, P)}, "neo-hookean").warnings)

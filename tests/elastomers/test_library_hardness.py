@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from elastomers import hardness, library
 from elastomers.hyperelastic import NeoHookean
-from hea.errors import InputError, ParameterError, RangeWarning
+from hea_core.errors import InputError, ParameterError, RangeWarning
 
 
 def test_paper_materials_and_geometry():

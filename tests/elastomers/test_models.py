@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from elastomers import hyperelastic as hy
-from hea.errors import InputError, ModelError, ParameterError
+from hea_core.errors import InputError, ModelError, ParameterError
 
 MODELS = [
     hy.NeoHookean(1e5),
@@ -21,17 +22,17 @@ IDS = [m.name for m in MODELS]
 
 # hand-worked nominal stresses at stretch 2 (Pa); formulas in the comments
 HAND = [
-    (hy.NeoHookean(1e5), "uniaxial", 1e5 * (2 - 0.25)),                 # mu (l - l^-2)
-    (hy.NeoHookean(1e5), "equibiaxial", 1e5 * (2 - 1 / 32)),            # mu (l - l^-5)
-    (hy.NeoHookean(1e5), "planar", 1e5 * (2 - 0.125)),                  # mu (l - l^-3)
-    (hy.MooneyRivlin(1e5, 2e4), "uniaxial", 385000.0),                  # 2 (l - l^-2)(C10 + C01/l)
-    (hy.MooneyRivlin(1e5, 2e4), "equibiaxial", 708750.0),               # 2 (l - l^-5)(C10 + C01 l^2)
-    (hy.MooneyRivlin(1e5, 2e4), "planar", 450000.0),                    # 2 (l - l^-3)(C10 + C01)
-    (hy.Yeoh([1e5, -1e3, 50.0]), "uniaxial", 338100.0),                 # 2 (l - l^-2)(C1 + 2 C2 x + 3 C3 x^2), x = 2
-    (hy.Ogden([1e5], [3.0]), "uniaxial", 1e5 * (4 - 2 ** -2.5)),        # mu (l^(a-1) - l^(-a/2-1))
-    (hy.Ogden([1e5], [3.0]), "equibiaxial", 1e5 * (4 - 2 ** -7)),       # mu (l^(a-1) - l^(-2a-1))
-    (hy.Ogden([1e5], [3.0]), "planar", 1e5 * (4 - 2 ** -4)),            # mu (l^(a-1) - l^(-a-1))
-    (hy.Gent(1e5, 10.0), "uniaxial", 218750.0),                         # mu (l - l^-2) / (1 - (I1-3)/Jm), I1 = 5
+    (hy.NeoHookean(1e5), "uniaxial", 1e5 * (2 - 0.25)),  # mu (l - l^-2)
+    (hy.NeoHookean(1e5), "equibiaxial", 1e5 * (2 - 1 / 32)),  # mu (l - l^-5)
+    (hy.NeoHookean(1e5), "planar", 1e5 * (2 - 0.125)),  # mu (l - l^-3)
+    (hy.MooneyRivlin(1e5, 2e4), "uniaxial", 385000.0),  # 2 (l - l^-2)(C10 + C01/l)
+    (hy.MooneyRivlin(1e5, 2e4), "equibiaxial", 708750.0),  # 2 (l - l^-5)(C10 + C01 l^2)
+    (hy.MooneyRivlin(1e5, 2e4), "planar", 450000.0),  # 2 (l - l^-3)(C10 + C01)
+    (hy.Yeoh([1e5, -1e3, 50.0]), "uniaxial", 338100.0),  # 2 (l - l^-2)(C1 + 2 C2 x + 3 C3 x^2), x = 2
+    (hy.Ogden([1e5], [3.0]), "uniaxial", 1e5 * (4 - 2**-2.5)),  # mu (l^(a-1) - l^(-a/2-1))
+    (hy.Ogden([1e5], [3.0]), "equibiaxial", 1e5 * (4 - 2**-7)),  # mu (l^(a-1) - l^(-2a-1))
+    (hy.Ogden([1e5], [3.0]), "planar", 1e5 * (4 - 2**-4)),  # mu (l^(a-1) - l^(-a-1))
+    (hy.Gent(1e5, 10.0), "uniaxial", 218750.0),  # mu (l - l^-2) / (1 - (I1-3)/Jm), I1 = 5
     # Arruda-Boyce, lm = 2, I1 = 5: dW/dI1 / mu = 0.5 + 0.125 + 0.0491071 + 0.0212054 + 0.0094033
     (hy.ArrudaBoyce(1e5, 2.0), "uniaxial", 2 * 1.75 * 1e5 * 0.7047158),
 ]
@@ -69,7 +70,7 @@ def test_stress_is_energy_derivative(model, mode):
     # it is zero in uniaxial, l2 is fixed in planar, and in equibiaxial W(l,l) gives 2 P)
     lam = np.array([0.8, 1.3, 1.9, 2.5])
     h = 1e-6
-    l2 = {"uniaxial": lambda l: l ** -0.5, "equibiaxial": lambda l: l, "planar": lambda l: np.ones_like(l)}[mode]
+    l2 = {"uniaxial": lambda l: l**-0.5, "equibiaxial": lambda l: l, "planar": lambda l: np.ones_like(l)}[mode]
     dW = (model.energy(lam + h, l2(lam + h)) - model.energy(lam - h, l2(lam - h))) / (2 * h)
     factor = 2.0 if mode == "equibiaxial" else 1.0
     np.testing.assert_allclose(dW, factor * model.nominal_stress(lam, mode), rtol=1e-6)
@@ -85,7 +86,7 @@ def test_dict_round_trip(model):
 def test_ogden_abaqus_conversion():
     o = MODELS[3]
     muA, a = o.to_abaqus()
-    assert muA.sum() == pytest.approx(o.mu0)          # Abaqus: mu0 = sum mu_i
+    assert muA.sum() == pytest.approx(o.mu0)  # Abaqus: mu0 = sum mu_i
     back = hy.Ogden.from_abaqus(muA, a)
     np.testing.assert_allclose(back.mu, o.mu)
     d = {"model": "ogden", "convention": "abaqus", "params": {"mu1": 2e5, "alpha1": 2.0}}
@@ -103,7 +104,7 @@ def test_model_from_dict_errors():
 
 def test_gent_beyond_limit_raises():
     with pytest.raises(ModelError, match="extensibility limit"):
-        hy.Gent(1e5, 3.0).nominal_stress(3.0)   # I1 - 3 = 9 + 2/3 - 3 > 3
+        hy.Gent(1e5, 3.0).nominal_stress(3.0)  # I1 - 3 = 9 + 2/3 - 3 > 3
 
 
 def test_bad_mode_and_stretch():
@@ -138,12 +139,18 @@ def test_biaxial_symmetry(l1, l2):
         assert a1 == pytest.approx(b2, rel=1e-9, abs=1e-6) and a2 == pytest.approx(b1, rel=1e-9, abs=1e-6)
 
 
-@pytest.mark.parametrize("make,name", [
-    (lambda: hy.NeoHookean("soft"), "mu"), (lambda: hy.NeoHookean(None), "mu"),
-    (lambda: hy.MooneyRivlin(None, 1.0), "C10"), (lambda: hy.Yeoh(["a", 1.0]), "C"),
-    (lambda: hy.Ogden(["a"], [2.0]), "mu"), (lambda: hy.Gent(1e5, "x"), "Jm"),
-    (lambda: hy.ArrudaBoyce("x", 2.0), "mu"),
-])
+@pytest.mark.parametrize(
+    "make,name",
+    [
+        (lambda: hy.NeoHookean("soft"), "mu"),
+        (lambda: hy.NeoHookean(None), "mu"),
+        (lambda: hy.MooneyRivlin(None, 1.0), "C10"),
+        (lambda: hy.Yeoh(["a", 1.0]), "C"),
+        (lambda: hy.Ogden(["a"], [2.0]), "mu"),
+        (lambda: hy.Gent(1e5, "x"), "Jm"),
+        (lambda: hy.ArrudaBoyce("x", 2.0), "mu"),
+    ],
+)
 def test_non_numeric_parameters_are_parameter_errors(make, name):
     # not a bare TypeError/ValueError from numpy: the project's error, naming the parameter
     with pytest.raises(ParameterError) as ei:

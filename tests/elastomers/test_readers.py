@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from elastomers.readers import as_tidy, read_srmd_file, read_tensile, read_tidy_csv, srmd_path
-from hea.errors import DataFormatError, InputError, ValidationError
+from hea_core.errors import DataFormatError, InputError, ValidationError
 
 
 def test_all_srmd_files_parse(srmd_dir):
@@ -62,23 +63,38 @@ def _write(tmp_path, text, name="t.csv"):
     return p
 
 
-@pytest.mark.parametrize("text,exc,pattern", [
-    ("", DataFormatError, "empty file"),
-    ("mode;stretch;nominal_stress_Pa\nuniaxial;1.5;1000\n", DataFormatError, "semicolons"),
-    ("stretch,nominal_stress_Pa\n1.5,1000\n", InputError, "missing column 'mode'"),
-    ("mode,nominal_stress_Pa\nuniaxial,1000\n", InputError, "missing column 'stretch' or 'strain'"),
-    ("mode,stretch,stress\nuniaxial,1.5,1000\n", InputError, "missing stress column"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\ntorsion,1.6,1100\n", ValidationError,
-     ":3, column 'mode': unknown mode 'torsion'"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nuniaxial,-0.2,1100\n", ValidationError,
-     ":3, column 'stretch': stretch -0.2 <= 0"),
-    ("mode,strain,nominal_stress_kPa\nuniaxial,0.5,1\nuniaxial,-1.5,2\n", ValidationError,
-     ":3, column 'strain': stretch -0.5 <= 0"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,1.5,nan\n", ValidationError,
-     ":2, column 'nominal_stress_Pa': nan is not a finite number"),
-    ("mode,stretch,nominal_stress_Pa\nuniaxial,,1000\n", ValidationError, ":2, column 'stretch': empty"),
-    ("mode,stretch,nominal_stress_Pa\n", DataFormatError, "no data rows"),
-])
+@pytest.mark.parametrize(
+    "text,exc,pattern",
+    [
+        ("", DataFormatError, "empty file"),
+        ("mode;stretch;nominal_stress_Pa\nuniaxial;1.5;1000\n", DataFormatError, "semicolons"),
+        ("stretch,nominal_stress_Pa\n1.5,1000\n", InputError, "missing column 'mode'"),
+        ("mode,nominal_stress_Pa\nuniaxial,1000\n", InputError, "missing column 'stretch' or 'strain'"),
+        ("mode,stretch,stress\nuniaxial,1.5,1000\n", InputError, "missing stress column"),
+        (
+            "mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\ntorsion,1.6,1100\n",
+            ValidationError,
+            ":3, column 'mode': unknown mode 'torsion'",
+        ),
+        (
+            "mode,stretch,nominal_stress_Pa\nuniaxial,1.5,1000\nuniaxial,-0.2,1100\n",
+            ValidationError,
+            ":3, column 'stretch': stretch -0.2 <= 0",
+        ),
+        (
+            "mode,strain,nominal_stress_kPa\nuniaxial,0.5,1\nuniaxial,-1.5,2\n",
+            ValidationError,
+            ":3, column 'strain': stretch -0.5 <= 0",
+        ),
+        (
+            "mode,stretch,nominal_stress_Pa\nuniaxial,1.5,nan\n",
+            ValidationError,
+            ":2, column 'nominal_stress_Pa': nan is not a finite number",
+        ),
+        ("mode,stretch,nominal_stress_Pa\nuniaxial,,1000\n", ValidationError, ":2, column 'stretch': empty"),
+        ("mode,stretch,nominal_stress_Pa\n", DataFormatError, "no data rows"),
+    ],
+)
 def test_tidy_bad_input(tmp_path, text, exc, pattern):
     with pytest.raises(exc, match=pattern):
         read_tensile(_write(tmp_path, text))
@@ -92,9 +108,15 @@ def test_tidy_units_and_aliases(tmp_path):
     np.testing.assert_allclose(df["nominal_stress_Pa"], [2e5, 4e5, 5e4])
 
 
-rows = st.lists(st.tuples(st.sampled_from(["uniaxial", "equibiaxial", "planar"]),
-                          st.floats(0.05, 20.0, allow_nan=False), st.floats(-1e7, 1e7, allow_nan=False)),
-                min_size=1, max_size=30)
+rows = st.lists(
+    st.tuples(
+        st.sampled_from(["uniaxial", "equibiaxial", "planar"]),
+        st.floats(0.05, 20.0, allow_nan=False),
+        st.floats(-1e7, 1e7, allow_nan=False),
+    ),
+    min_size=1,
+    max_size=30,
+)
 
 
 @settings(max_examples=60, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -145,7 +167,7 @@ def test_bundled_synthetic_tensile_file_says_so_and_is_reproducible():
     # generator reproduces it byte for byte
     import importlib.util
 
-    from hea.paths import data_path
+    from hea_core.paths import data_path
 
     path = data_path("elastomers", "synthetic_ogden3.csv")
     text = path.read_text()

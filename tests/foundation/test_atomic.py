@@ -5,8 +5,8 @@ import os
 import pandas as pd
 import pytest
 
-from hea.atomic import atomic_path, write_table, write_text
-from hea.errors import InputError
+from hea_core.atomic import atomic_path, write_table, write_text
+from hea_core.errors import InputError
 
 
 def test_failed_write_keeps_old_file_and_no_temp(tmp_path):
@@ -41,7 +41,7 @@ def test_table_suffix_checked(tmp_path):
 
 def test_pipeline_tables_are_written_atomically(tmp_path):
     # Context.add_table used to call df.to_csv on the destination: a failure mid-write left half a table
-    from hea.pipeline import Context, Section
+    from hea.context import Context, Section
 
     class FailsMidWrite:
         def to_csv(self, path, index=False):
@@ -63,7 +63,7 @@ def test_pipeline_tables_are_written_atomically(tmp_path):
 
 
 def test_figure_save_is_atomic_and_keeps_format(tmp_path, monkeypatch):
-    from hea import plotting
+    from hea_core import plotting
 
     fig, ax = plotting.new_figure()
     ax.plot([0, 1])

@@ -1,15 +1,14 @@
 """The shell: CLI registry, exit codes, errors that name where, units at the edge, bundled data."""
 
-import json
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from hea import units
-from hea.errors import InputError, ParameterError, Problem, ValidationError
-from hea.paths import data_dir
+from hea_core import units
+from hea_core.errors import InputError, ParameterError, Problem, ValidationError
+from hea_core.paths import data_dir
 
 
 def run_hea(*args):
@@ -42,14 +41,17 @@ def test_validation_error_carries_all_problems():
     assert "a.csv:3" in str(e) and "a.csv:9" in str(e)
 
 
-@pytest.mark.parametrize("value,unit,quantity,si", [
-    (5.0, "kPa", "pressure", 5000.0),
-    (1.0, "bar", "pressure", 1e5),
-    (1.0, "psi", "pressure", 6894.757293168361),
-    (100.0, "gf", "force", 0.980665),
-    (170.0, "mm", "length", 0.17),
-    (180.0, "deg", "angle", np.pi),
-])
+@pytest.mark.parametrize(
+    "value,unit,quantity,si",
+    [
+        (5.0, "kPa", "pressure", 5000.0),
+        (1.0, "bar", "pressure", 1e5),
+        (1.0, "psi", "pressure", 6894.757293168361),
+        (100.0, "gf", "force", 0.980665),
+        (170.0, "mm", "length", 0.17),
+        (180.0, "deg", "angle", np.pi),
+    ],
+)
 def test_units_worked(value, unit, quantity, si):
     assert units.to_si(value, unit, quantity) == pytest.approx(si, rel=1e-12)
     assert units.from_si(si, unit, quantity) == pytest.approx(value, rel=1e-12)

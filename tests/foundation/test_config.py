@@ -3,7 +3,7 @@
 import pytest
 
 from hea.config import STAGES, default_config, load_config, merge_config, parse_stages, quick_overrides
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 
 def write(tmp_path, text):
@@ -19,8 +19,10 @@ def test_defaults_without_file():
 
 
 def test_values_merge_and_paths_resolve_relative_to_file(tmp_path):
-    p = write(tmp_path, '[design]\nturns = [0, 300, 60]\n[bench]\ndata = ["tests/*.csv"]\n'
-                        '[camera]\ncalibration = "cam.json"\n')
+    p = write(
+        tmp_path,
+        '[design]\nturns = [0, 300, 60]\n[bench]\ndata = ["tests/*.csv"]\n[camera]\ncalibration = "cam.json"\n',
+    )
     cfg = load_config(p)
     assert cfg["design"]["turns"] == [0, 300, 60]
     assert cfg["design"]["materials"] == ["PUR", "TPE", "NR", "PDMS"]  # untouched default
@@ -28,18 +30,21 @@ def test_values_merge_and_paths_resolve_relative_to_file(tmp_path):
     assert cfg["camera"]["calibration"] == str(tmp_path / "cam.json")
 
 
-@pytest.mark.parametrize("text,needle", [
-    ("[design]\nturnz = [0, 10, 1]\n", "[design].turnz"),
-    ("[desing]\nturns = [0, 10, 1]\n", "[desing]"),
-    ("[loop]\nfps = 'fast'\n", "[loop].fps"),
-    ("[loop]\nenabled = 1\n", "[loop].enabled"),
-    ("[design]\nturns = [10, 0, 1]\n", "[design].turns"),
-    ("[design]\nmax_pressure_kPa = -1\n", "max_pressure_kPa"),
-    ("[control]\nscenarios = ['chirp', 'warp']\n", "warp"),
-    ("[loop]\ntargets_mm = ['far']\n", "targets_mm"),
-    ("[design]\nrule = 'prettiest'\n", "[design].rule"),
-    ("[design\n", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "text,needle",
+    [
+        ("[design]\nturnz = [0, 10, 1]\n", "[design].turnz"),
+        ("[desing]\nturns = [0, 10, 1]\n", "[desing]"),
+        ("[loop]\nfps = 'fast'\n", "[loop].fps"),
+        ("[loop]\nenabled = 1\n", "[loop].enabled"),
+        ("[design]\nturns = [10, 0, 1]\n", "[design].turns"),
+        ("[design]\nmax_pressure_kPa = -1\n", "max_pressure_kPa"),
+        ("[control]\nscenarios = ['chirp', 'warp']\n", "warp"),
+        ("[loop]\ntargets_mm = ['far']\n", "targets_mm"),
+        ("[design]\nrule = 'prettiest'\n", "[design].rule"),
+        ("[design\n", "not valid TOML"),
+    ],
+)
 def test_errors_name_the_key(tmp_path, text, needle):
     p = write(tmp_path, text)
     with pytest.raises(InputError) as e:

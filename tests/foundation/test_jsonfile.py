@@ -2,8 +2,8 @@
 
 import pytest
 
-from hea.errors import DataFormatError
-from hea.jsonfile import read_json_object
+from hea_core.errors import DataFormatError
+from hea_core.jsonfile import read_json_object
 
 
 def test_reads_an_object(tmp_path):
@@ -12,12 +12,15 @@ def test_reads_an_object(tmp_path):
     assert read_json_object(p) == {"x": 1}
 
 
-@pytest.mark.parametrize("content,needle,row", [
-    (None, "design file not found", None),
-    (b"\xff\xfe\x00{", "cannot read the design file", None),
-    (b'{"x": 1,\n "y": }', "not JSON", 2),
-    (b"[1, 2]", "expected a JSON object in the design file, got a list", None),
-])
+@pytest.mark.parametrize(
+    "content,needle,row",
+    [
+        (None, "design file not found", None),
+        (b"\xff\xfe\x00{", "cannot read the design file", None),
+        (b'{"x": 1,\n "y": }', "not JSON", 2),
+        (b"[1, 2]", "expected a JSON object in the design file, got a list", None),
+    ],
+)
 def test_failures_name_the_file(tmp_path, content, needle, row):
     p = tmp_path / "d.json"
     if content is not None:

@@ -8,12 +8,11 @@ import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from hea.paths import data_path
+from hea_core.paths import data_path
 
 
 @pytest.fixture(scope="module")
@@ -31,10 +30,15 @@ def run(tmp_path_factory, srmd_dir):
         f"srmd_dir = {json.dumps(str(srmd))}\n"
         "[design]\nmaterials = ['TPE', 'PDMS']\nturns = [0, 240, 120]\n"
         "[control]\nscenarios = ['chirp', 'position']\nduration_s = 2.0\n"
-        "[loop]\nduration_s = 1.0\ntargets_mm = [30.0]\n")
+        "[loop]\nduration_s = 1.0\ntargets_mm = [30.0]\n"
+    )
     out = tmp / "out"
-    r = subprocess.run([sys.executable, "-m", "hea", "pipeline", "--config", str(cfg), "--out", str(out),
-                        "--json"], capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, "-m", "hea", "pipeline", "--config", str(cfg), "--out", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     return out, json.loads(r.stdout), r.stderr
 
@@ -86,15 +90,25 @@ def test_report_is_self_contained(run):
     html = (out / "index.html").read_text()
     assert "http://" not in html and "https://" not in html  # nothing to fetch: opens offline
     assert html.count("data:image/png;base64,") >= 6
-    for title in ("Bench data", "Material comparison", "Design sweep", "Digital hydraulic drive",
-                  "vision in the loop", "Run parameters and software"):
+    for title in (
+        "Bench data",
+        "Material comparison",
+        "Design sweep",
+        "Digital hydraulic drive",
+        "vision in the loop",
+        "Run parameters and software",
+    ):
         assert title in html
 
 
 def test_stage_alone_reuses_outputs(run):
     out = run[0]
-    r = subprocess.run([sys.executable, "-m", "hea", "pipeline", "--out", str(out), "--stages", "report"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "hea", "pipeline", "--out", str(out), "--stages", "report"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert "design" in summary and "loop" in summary  # earlier stages' figures kept
@@ -103,7 +117,10 @@ def test_stage_alone_reuses_outputs(run):
 def test_bad_config_exits_2(tmp_path):
     p = tmp_path / "bad.toml"
     p.write_text("[design]\nturnz = [0, 1, 1]\n")
-    r = subprocess.run([sys.executable, "-m", "hea", "pipeline", "--config", str(p), "--out", str(tmp_path)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "hea", "pipeline", "--config", str(p), "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2
     assert "[design].turnz" in r.stderr and len(r.stderr.strip().splitlines()) == 1

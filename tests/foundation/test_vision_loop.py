@@ -5,9 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from hea.paths import data_path
-from hea.vision_loop import (ShapeLibrary, VisionSensor, axis_centreline, axis_offset,
-                             layer_tip_y_from_axis)
+from hea.vision_loop import ShapeLibrary, VisionSensor, axis_centreline, axis_offset, layer_tip_y_from_axis
+from hea_core.paths import data_path
 
 L, RO = 0.17, 0.008
 
@@ -69,8 +68,12 @@ def test_sensor_measures_rendered_frames(library):
 
     tab = json.loads(data_path("design", "design.json").read_text())["payload_tables"]["0"]
     for j in (8, 20):
-        state = {"pressure_Pa": tab["pressure_Pa"][j], "angle_rad": tab["angle_rad"][j],
-                 "tip_x_m": tab["tip_x_m"][j], "tip_y_m": tab["tip_y_m"][j]}
+        state = {
+            "pressure_Pa": tab["pressure_Pa"][j],
+            "angle_rad": tab["angle_rad"][j],
+            "tip_x_m": tab["tip_x_m"][j],
+            "tip_y_m": tab["tip_y_m"][j],
+        }
         y = sensor(0.1 * j, state)
         assert y is not None and abs(y - state["tip_y_m"]) < 0.6e-3
     stats = sensor.error_stats()
@@ -79,7 +82,7 @@ def test_sensor_measures_rendered_frames(library):
 
 def test_lost_frame_gives_none(library, monkeypatch):
     import vision.measure
-    from hea.errors import InputError
+    from hea_core.errors import InputError
     from vision.rig import synthetic_rig
 
     def no_tube(*a, **k):

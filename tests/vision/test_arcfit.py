@@ -49,8 +49,13 @@ def test_kasa_bias_on_short_noisy_arc_and_hyper_without():
 
 
 @settings(max_examples=40, deadline=None)
-@given(cx=st.floats(-500, 500), cy=st.floats(-500, 500), R=st.floats(20, 5000), a0=st.floats(0, 6.2),
-       span=st.floats(0.3, 3.1))
+@given(
+    cx=st.floats(-500, 500),
+    cy=st.floats(-500, 500),
+    R=st.floats(20, 5000),
+    a0=st.floats(0, 6.2),
+    span=st.floats(0.3, 3.1),
+)
 def test_geometric_fit_recovers_any_arc(cx, cy, R, a0, span):
     x, y = arc(cx, cy, R, a0, span, 30)
     c = geometric_fit(x, y)

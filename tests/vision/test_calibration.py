@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from hea.errors import DataFormatError, InputError
+from hea_core.errors import DataFormatError, InputError
 from vision.calibration import Calibration, calibrate, find_corners, load_calibration
 
 
@@ -39,13 +39,14 @@ def _views(rig):
     from vision.rig import look_at_pose
 
     imgs = []
-    for k, (ex, ey, ez) in enumerate([(100, 60, -420), (40, 130, -380), (180, 10, -400), (150, 140, -450),
-                                      (-20, 40, -430), (110, 90, -330)]):
+    for k, (ex, ey, ez) in enumerate(
+        [(100, 60, -420), (40, 130, -380), (180, 10, -400), (150, 140, -450), (-20, 40, -430), (110, 90, -330)]
+    ):
         rvec, tvec = look_at_pose((ex, ey, ez), (100 + 8 * k, 62 - 4 * k, 0))
-        cam = Calibration(rig.calib.image_size, rig.calib.camera_matrix, rig.calib.dist_coeffs, (9, 6), 25.0,
-                          rvec, tvec)
-        imgs.append(render_board_view(cam, supersample=1, blur_px=1.0, noise_dn=1.5, jpeg_quality=None,
-                                      seed=k))
+        cam = Calibration(
+            rig.calib.image_size, rig.calib.camera_matrix, rig.calib.dist_coeffs, (9, 6), 25.0, rvec, tvec
+        )
+        imgs.append(render_board_view(cam, supersample=1, blur_px=1.0, noise_dn=1.5, jpeg_quality=None, seed=k))
     return imgs
 
 
@@ -61,8 +62,7 @@ def test_rendered_views_recover_the_intrinsics(rig, tmp_path):
     # round trip through the JSON file
     p = c.save(tmp_path / "cam.json")
     d = json.loads(p.read_text())
-    for key in ("image_size", "camera_matrix", "dist_coeffs", "pattern", "square_mm", "rvec", "tvec_mm",
-                "rms_px"):
+    for key in ("image_size", "camera_matrix", "dist_coeffs", "pattern", "square_mm", "rvec", "tvec_mm", "rms_px"):
         assert key in d
     c2 = load_calibration(p)
     assert np.allclose(c2.camera_matrix, c.camera_matrix) and np.allclose(c2.tvec_mm, c.tvec_mm)

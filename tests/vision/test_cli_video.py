@@ -28,8 +28,7 @@ def _args(calib_file):
 
 def test_measure_image_json_and_overlay(frames_dir, calib_file, tmp_path, capsys):
     ov = tmp_path / "ov.png"
-    rc = main(["vision", "measure", str(frames_dir / "f01.png"), *_args(calib_file), "--json", "--overlay",
-               str(ov)])
+    rc = main(["vision", "measure", str(frames_dir / "f01.png"), *_args(calib_file), "--json", "--overlay", str(ov)])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
     for k in ("tip_x_mm", "tip_y_mm", "angle_deg", "curvature_1_per_m", "arc_length_mm", "ok", "flags"):
@@ -55,8 +54,23 @@ def test_measure_folder_goes_past_a_bad_frame(frames_dir, calib_file, tmp_path, 
 
 def test_render_cli_writes_truth(tmp_path, capsys):
     out, truth, cam = tmp_path / "r.png", tmp_path / "t.json", tmp_path / "cam.json"
-    rc = main(["vision", "render", "--angle-deg", "30", "--out", str(out), "--truth", str(truth),
-               "--write-calib", str(cam), "--supersample", "1", "--json"])
+    rc = main(
+        [
+            "vision",
+            "render",
+            "--angle-deg",
+            "30",
+            "--out",
+            str(out),
+            "--truth",
+            str(truth),
+            "--write-calib",
+            str(cam),
+            "--supersample",
+            "1",
+            "--json",
+        ]
+    )
     assert rc == 0
     t = json.loads(truth.read_text())
     assert t["synthetic"] is True and t["angle_deg"] == pytest.approx(30.0)
@@ -64,17 +78,20 @@ def test_render_cli_writes_truth(tmp_path, capsys):
     assert cv2.imread(str(out)).shape == (600, 800, 3) and cam.exists()
 
 
-@pytest.mark.parametrize("extra, msg", [
-    (["--calib", "missing.json"], "calibration file not found"),
-    (["--color", "bad"], "parameter color"),
-    (["--base-mm", "300,250"], "no tube at the clamp"),
-])
+@pytest.mark.parametrize(
+    "extra, msg",
+    [
+        (["--calib", "missing.json"], "calibration file not found"),
+        (["--color", "bad"], "parameter color"),
+        (["--base-mm", "300,250"], "no tube at the clamp"),
+    ],
+)
 def test_bad_inputs_exit_2(frames_dir, calib_file, capsys, extra, msg):
     args = _args(calib_file)
     for i in range(0, len(extra), 2):
         j = args.index(extra[i]) if extra[i] in args else None
         if j is None:
-            args += extra[i:i + 2]
+            args += extra[i : i + 2]
         else:
             args[j + 1] = extra[i + 1]
     rc = main(["vision", "measure", str(frames_dir / "f00.png"), *args])
@@ -91,8 +108,7 @@ def test_unreadable_image_exits_2(frames_dir, calib_file, capsys):
 def test_calibrate_cli_on_real_images(chessboard_dir, tmp_path, capsys):
     out = tmp_path / "cam.json"
     files = sorted(str(p) for p in chessboard_dir.glob("left*.jpg"))[:6]
-    rc = main(["vision", "calibrate", *files, "--pattern", "9x6", "--square-mm", "25", "--out", str(out),
-               "--json"])
+    rc = main(["vision", "calibrate", *files, "--pattern", "9x6", "--square-mm", "25", "--out", str(out), "--json"])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
     assert d["pattern"] == [9, 6] and d["rms_px"] < 0.5 and json.loads(out.read_text())["square_mm"] == 25
@@ -101,8 +117,20 @@ def test_calibrate_cli_on_real_images(chessboard_dir, tmp_path, capsys):
 @pytest.mark.parametrize("bgr", ["40,110", "a,b,c", "40,110,300"])
 def test_render_cli_bad_colour_is_a_parameter_error(tmp_path, capsys, bgr):
     # used to end in a bare ValueError traceback (or a numpy broadcast error for two values)
-    rc = main(["vision", "render", "--angle-deg", "30", "--out", str(tmp_path / "r.png"), "--color-bgr", bgr,
-               "--supersample", "1"])
+    rc = main(
+        [
+            "vision",
+            "render",
+            "--angle-deg",
+            "30",
+            "--out",
+            str(tmp_path / "r.png"),
+            "--color-bgr",
+            bgr,
+            "--supersample",
+            "1",
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 2 and "--color-bgr" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "r.png").exists()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hea.errors import InputError
+from hea_core.errors import InputError
 from vision.measure import NoTubeError, measure
 from vision.rig import render_angle
 

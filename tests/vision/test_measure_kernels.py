@@ -53,8 +53,9 @@ def test_arc_points_and_their_arc_length(kappa):
         centre = np.array([10.0 - R * t[1], 5.0 + R * t[0]])
         np.testing.assert_allclose(np.hypot(*(P - centre).T), abs(R), rtol=1e-12)
         # the chord from the start subtends the angle kappa s
-        np.testing.assert_allclose(np.linalg.norm(P - [10.0, 5.0], axis=1), np.abs(2 * R * np.sin(kappa * s / 2)),
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            np.linalg.norm(P - [10.0, 5.0], axis=1), np.abs(2 * R * np.sin(kappa * s / 2)), atol=1e-9
+        )
     np.testing.assert_allclose(_arc_param(10.0, 5.0, t[0], t[1], kappa, P), s, atol=1e-9)
 
 
@@ -69,8 +70,12 @@ def _free_curve_numpy(base, Q, tip, A):
     sp = np.hypot(np.polyval(dfx, tt), np.polyval(dfy, tt)) / scale
     phi = np.unwrap(np.arctan2(np.polyval(dfy, tt), np.polyval(dfx, tt)))
     w0 = (phi[0] - A + np.pi) % (2 * np.pi) - np.pi
-    return (np.sum((sp[1:] + sp[:-1]) / 2 * np.diff(tt)) * scale, phi[-1] - phi[0] + w0,
-            np.polyval(dfx, 1.0), np.polyval(dfy, 1.0))
+    return (
+        np.sum((sp[1:] + sp[:-1]) / 2 * np.diff(tt)) * scale,
+        phi[-1] - phi[0] + w0,
+        np.polyval(dfx, 1.0),
+        np.polyval(dfy, 1.0),
+    )
 
 
 @pytest.mark.parametrize("turn_deg", [0.0, 60.0, 200.0, -120.0])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hea.errors import ParameterError
+from hea_core.errors import ParameterError
 from vision import camera
 from vision.rig import base_to_board, render_angle
 
@@ -58,10 +58,12 @@ def test_straight_tube_silhouette_is_the_true_perspective_one(rig, scene):
     K[0, 2] -= x0
     K[1, 2] -= y0
     win = replace(cal, image_size=(200, 120), camera_matrix=K)
-    sc = Scene(win, 4, board_white=0.0, board_black=0.0, wall=0.0,
-               lighting=Lighting(ambient=1.0, diffuse=0.0, specular=0.0))
-    img, _ = render_angle(replace(rig, calib=win), 0.0, sc, noise_dn=0, blur_px=0, jpeg_quality=None,
-                          color_bgr=(0, 0, 255))
+    sc = Scene(
+        win, 4, board_white=0.0, board_black=0.0, wall=0.0, lighting=Lighting(ambient=1.0, diffuse=0.0, specular=0.0)
+    )
+    img, _ = render_angle(
+        replace(rig, calib=win), 0.0, sc, noise_dn=0, blur_px=0, jpeg_quality=None, color_bgr=(0, 0, 255)
+    )
     R = camera.rotation(cal.rvec)
     o = camera.camera_centre(cal)
     a = np.array([0.0, 50.0, -20.0])
@@ -76,8 +78,8 @@ def test_straight_tube_silhouette_is_the_true_perspective_one(rig, scene):
     errs = []
     for x in range(300, 460, 20):
         v0 = camera.project(cal, [[70 + (x - 260) / 1.4, 50, -20]])[0][1]
-        top = brentq(lambda y: dist(x, y), v0 - 20, v0)
-        bot = brentq(lambda y: dist(x, y), v0, v0 + 20)
+        top = brentq(lambda y, x=x: dist(x, y), v0 - 20, v0)
+        bot = brentq(lambda y, x=x: dist(x, y), v0, v0 + 20)
         cov = img[:, x - x0, 2].astype(float) / 255.0
         assert cov[0] == 0 and cov[-1] == 0  # the window holds the whole section
         i0 = y0 + int(np.argmax(cov > 0))
@@ -123,8 +125,7 @@ def test_render_any_centreline_in_the_base_frame(rig, scene):
     L, th = 0.17, 1.2
     s = np.linspace(0, L, 41)
     k = th / L
-    img, tr = render_centreline(rig, np.sin(k * s) / k, (1 - np.cos(k * s)) / k, scene, seed=4,
-                                jpeg_quality=None)
+    img, tr = render_centreline(rig, np.sin(k * s) / k, (1 - np.cos(k * s)) / k, scene, seed=4, jpeg_quality=None)
     assert tr["angle_deg"] == pytest.approx(math.degrees(th), abs=0.01)
     x_tip, y_tip = base_to_board(np.sin(th) / k, (1 - np.cos(th)) / k, rig)
     assert (tr["tip_x_mm"], tr["tip_y_mm"]) == pytest.approx((x_tip, y_tip), abs=1e-9)

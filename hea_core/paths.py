@@ -1,6 +1,6 @@
 """Where the bundled reference data lives.
 
-The repository's ``data/`` folder is installed as the package ``hea.data`` (see pyproject.toml), so the
+The repository's ``data/`` folder is installed as the package ``hea_core.data`` (see pyproject.toml), so the
 same call finds it from an editable install, a wheel, or a plain checkout on ``sys.path``.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 def data_dir() -> Path:
     """Path of the bundled data folder (``data/`` in the repository)."""
     try:
-        p = Path(str(resources.files("hea.data")))
+        p = Path(str(resources.files("hea_core.data")))
         if p.is_dir():
             return p
     except (ModuleNotFoundError, TypeError):

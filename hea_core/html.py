@@ -14,8 +14,9 @@ _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;margin:2em auto;
 padding:0 1em;color:#222;line-height:1.45}
 h1{border-bottom:2px solid #444}h2{border-bottom:1px solid #bbb;margin-top:2em}
-table{border-collapse:collapse;margin:1em 0;font-size:.92em;display:block;overflow-x:auto;max-width:100%}th,td{border:1px solid #ccc;padding:.3em .6em;
-text-align:right}th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}
+table{border-collapse:collapse;margin:1em 0;font-size:.92em;display:block;overflow-x:auto;max-width:100%}
+th,td{border:1px solid #ccc;padding:.3em .6em;text-align:right}th{background:#f0f0f0}
+td:first-child,th:first-child{text-align:left}
 figure{margin:1.2em 0}figcaption{font-size:.9em;color:#555}img{max-width:100%}
 .note{background:#fff8e1;border-left:4px solid #f0b400;padding:.5em 1em}
 .synthetic{background:#fdecea;border-left:4px solid #d33;padding:.5em 1em}
@@ -37,36 +38,37 @@ class Page:
         self.title = title
         self._parts: list[str] = []
 
-    def h(self, text: str, level: int = 2) -> "Page":
+    def h(self, text: str, level: int = 2) -> Page:
         self._parts.append(f"<h{level}>{html.escape(text)}</h{level}>")
         return self
 
-    def p(self, text: str, cls: str | None = None) -> "Page":
+    def p(self, text: str, cls: str | None = None) -> Page:
         c = f' class="{cls}"' if cls else ""
         self._parts.append(f"<p{c}>{html.escape(text)}</p>")
         return self
 
-    def raw(self, fragment: str) -> "Page":
+    def raw(self, fragment: str) -> Page:
         """Append trusted HTML (e.g. a fragment from another report)."""
         self._parts.append(fragment)
         return self
 
-    def table(self, df, caption: str | None = None, float_format: str = "{:.4g}") -> "Page":
+    def table(self, df, caption: str | None = None, float_format: str = "{:.4g}") -> Page:
         """A pandas DataFrame as a table."""
         cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
         body = df.to_html(index=False, border=0, float_format=lambda v: float_format.format(v), escape=True)
         self._parts.append(body.replace("<thead>", cap + "<thead>", 1))
         return self
 
-    def figure(self, fig, caption: str = "", dpi: int = 110) -> "Page":
+    def figure(self, fig, caption: str = "", dpi: int = 110) -> Page:
         """A matplotlib figure, embedded as base64 PNG."""
         data = figure_png_base64(fig, dpi=dpi)
         self._parts.append(
             f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}"/>'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        )
         return self
 
-    def image_file(self, path: str | Path, caption: str = "") -> "Page":
+    def image_file(self, path: str | Path, caption: str = "") -> Page:
         """An image file already written by the run (PNG/JPEG/SVG), embedded inline."""
         path = Path(path)
         if path.suffix.lower() == ".svg":
@@ -74,17 +76,21 @@ class Page:
             return self
         mime = "image/jpeg" if path.suffix.lower() in (".jpg", ".jpeg") else "image/png"
         data = base64.b64encode(path.read_bytes()).decode("ascii")
-        self._parts.append(f'<figure><img alt="{html.escape(caption)}" src="data:{mime};base64,{data}"/>'
-                           f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+        self._parts.append(
+            f'<figure><img alt="{html.escape(caption)}" src="data:{mime};base64,{data}"/>'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        )
         return self
 
     def html(self) -> str:
-        return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-                f"<title>{html.escape(self.title)}</title><style>{_CSS}</style></head><body>"
-                f"<h1>{html.escape(self.title)}</h1>" + "\n".join(self._parts) + "</body></html>")
+        return (
+            "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<title>{html.escape(self.title)}</title><style>{_CSS}</style></head><body>"
+            f"<h1>{html.escape(self.title)}</h1>" + "\n".join(self._parts) + "</body></html>"
+        )
 
     def write(self, path: str | Path) -> Path:
         """Write atomically (temp file then rename), so a failed run leaves no half page."""
-        from hea.atomic import write_text
+        from hea_core.atomic import write_text
 
         return write_text(path, self.html())

@@ -1,7 +1,7 @@
 """Unit conversion at the edges: column and option names carry units, the code works in SI.
 
 ``to_si(values, unit, quantity)`` and ``from_si`` convert; ``split_unit("pressure_kPa")`` parses a
-column name into ``("pressure", "kPa")``. Unknown units raise :class:`hea.errors.InputError` naming the
+column name into ``("pressure", "kPa")``. Unknown units raise :class:`hea_core.errors.InputError` naming the
 unit and the ones accepted.
 """
 
@@ -11,12 +11,11 @@ import math
 
 import numpy as np
 
-from hea.errors import InputError
+from hea_core.errors import InputError
 
 # factor to SI for each quantity; keys are as users write them (case-sensitive where it matters: mm vs Mm)
 FACTORS: dict[str, dict[str, float]] = {
-    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2, "psi": 6894.757293168361,
-                 "atm": 101325.0},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "mbar": 1e2, "psi": 6894.757293168361, "atm": 101325.0},
     "stress": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "psi": 6894.757293168361},
     "force": {"N": 1.0, "mN": 1e-3, "kN": 1e3, "gf": 9.80665e-3, "kgf": 9.80665, "lbf": 4.4482216152605},
     "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "in": 0.0254},

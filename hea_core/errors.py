@@ -106,9 +106,14 @@ class ValidationError(InputError):
         self.problems = list(problems)
         first = str(self.problems[0])
         more = len(self.problems) - 1
-        msg = first + (f" (and {more} more problem{'s' if more > 1 else ''}: " +
-                       "; ".join(str(p) for p in self.problems[1:6]) +
-                       ("; ..." if more > 5 else "") + ")" if more else "")
+        msg = first + (
+            f" (and {more} more problem{'s' if more > 1 else ''}: "
+            + "; ".join(str(p) for p in self.problems[1:6])
+            + ("; ..." if more > 5 else "")
+            + ")"
+            if more
+            else ""
+        )
         HEAError.__init__(self, msg)
         self.file = None if file is None else str(file)
         self.row = self.problems[0].row
@@ -133,7 +138,14 @@ class RangeWarning(HEAWarning):
 
 
 __all__ = [
-    "HEAError", "InputError", "ParameterError", "DataFormatError", "ValidationError", "Problem",
-    "ModelError", "StoreError", "HEAWarning", "RangeWarning",
+    "HEAError",
+    "InputError",
+    "ParameterError",
+    "DataFormatError",
+    "ValidationError",
+    "Problem",
+    "ModelError",
+    "StoreError",
+    "HEAWarning",
+    "RangeWarning",
 ]
-

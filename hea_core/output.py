@@ -14,7 +14,7 @@ def to_jsonable(obj):
     """Convert numpy scalars/arrays, paths and NaN-free floats to plain JSON types.
 
     A NaN or inf is never written silently: it becomes ``null`` only where the caller put it deliberately
-    as ``None``; a float NaN raises :class:`hea.errors.ModelError`, since the project promises no silent NaN.
+    as ``None``; a float NaN raises :class:`hea_core.errors.ModelError`, since the project promises no silent NaN.
     """
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
@@ -29,7 +29,7 @@ def to_jsonable(obj):
     if isinstance(obj, (float, np.floating)):
         f = float(obj)
         if not math.isfinite(f):
-            from hea.errors import ModelError
+            from hea_core.errors import ModelError
 
             raise ModelError(f"non-finite number {f} in JSON output (a model produced no value)")
         return f

@@ -39,7 +39,7 @@ def write_text(path, text: str, encoding: str = "utf-8") -> Path:
 
 def write_table(df, path, index: bool = False, fmt: str | None = None) -> Path:
     """Write a DataFrame as CSV or Parquet atomically; ``fmt`` ("csv"/"parquet") or else the suffix decides."""
-    from hea.errors import InputError
+    from hea_core.errors import InputError
 
     path = Path(path)
     kind = fmt or path.suffix.lower().lstrip(".")

@@ -6,10 +6,18 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-plt.rcParams.update({"figure.dpi": 100, "axes.grid": True, "grid.alpha": 0.3, "font.size": 9,
-                     "axes.titlesize": 10, "legend.fontsize": 8})
+plt.rcParams.update(
+    {
+        "figure.dpi": 100,
+        "axes.grid": True,
+        "grid.alpha": 0.3,
+        "font.size": 9,
+        "axes.titlesize": 10,
+        "legend.fontsize": 8,
+    }
+)
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, size=(6.4, 4.0), **kw):
@@ -21,7 +29,7 @@ def save(fig, path, dpi: int = 120):
     """Save a figure (PNG or SVG by suffix) atomically and close it; returns the path."""
     from pathlib import Path
 
-    from hea.atomic import atomic_path
+    from hea_core.atomic import atomic_path
 
     path = Path(path)
     try:
