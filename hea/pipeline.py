@@ -18,10 +18,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from hea import __version__
-from hea import stages as stage_impl
 from hea.config import STAGES
 from hea.context import Context, write_json
 from hea.report import write_report
+from hea.stages import STAGE_MODULES
 
 
 def _stderr(msg: str) -> None:
@@ -103,7 +103,7 @@ def run_pipeline(
     for i, name in enumerate(todo, 1):
         progress(f"[{i}/{len(todo)}] {name}: running")
         t0 = time.perf_counter()
-        fn = getattr(stage_impl, f"stage_{name}")
+        fn = STAGE_MODULES[name].run
         fn(ctx)
         dt = time.perf_counter() - t0
         ctx.summary["stages"][name] = {"wall_s": round(dt, 3)}

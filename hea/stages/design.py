@@ -1,0 +1,90 @@
+"""Stage 3: sweep fiber turns x materials, choose the design by the stated rule, write design.json."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from hea.context import Section
+from hea_core import paper
+from hea_core.atomic import write_table
+from hea_core.paths import data_path
+
+
+def design_file(ctx) -> Path:
+    """The chosen design of this run if the design stage ran, else the bundled one."""
+    p = ctx.out / "design" / "design.json"
+    return p if p.exists() else data_path("design", "design.json")
+
+
+def run(ctx) -> None:
+    """Sweep fiber turns x materials, pick the chosen design by the stated rule, write design.json."""
+    from actuator_design import sweep
+    from actuator_design.designfile import write_design
+    from actuator_design.geometry import Design
+    from actuator_design.report import write_report
+
+    d = ctx.cfg["design"]
+    out = ctx.stage_dir("design")
+    t0, t1, dt = d["turns"]
+    turns = list(range(t0, t1 + 1, dt))
+    p_max = d["max_pressure_kPa"] * 1e3
+    pressures = np.linspace(0.0, p_max, 31 if ctx.cfg.get("quick") else 61)
+    tasks = sweep.make_tasks(d["materials"], turns, pressures)
+    df = sweep.run(tasks, executor="serial")
+    write_table(df, out / "sweep.parquet")
+    summ = sweep.summarise(
+        df, operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3, payload_kg=d["payload_g"] * 1e-3
+    )
+    write_table(summ, out / "sweep_summary.csv")
+    choice = sweep.choose(summ, rule=d["rule"])
+    paper_row = sweep.choose(summ, rule="paper") if ("PDMS" in d["materials"] and 240 in turns) else None
+    design = Design(material=choice["material"], fiber_turns=int(choice["fiber_turns"]))
+    write_design(
+        out / "design.json",
+        design,
+        p_max_Pa=p_max,
+        operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3,
+        choice=choice,
+    )
+    report = write_report(out)
+    sec = Section("3. Design sweep over fiber turns and the chosen design")
+    sec.paragraphs.append(
+        f"{len(summ)} designs ({', '.join(d['materials'])} x {len(turns)} turn counts "
+        f"{t0}..{t1}) evaluated at {len(pressures)} pressures up to {p_max / 1e3:g} kPa. Rule: "
+        f"{choice['rule_text']}. Chosen: {choice['material']} with {int(choice['fiber_turns'])} "
+        f"turns ({np.degrees(choice['angle_op_rad']):.1f} deg and {choice['force_op_N']:.2f} N "
+        f"at {d['operating_pressure_kPa']:g} kPa)."
+    )
+    if paper_row is not None:
+        sec.paragraphs.append(
+            f"The paper's design (PDMS, 240 turns) in this model: "
+            f"{np.degrees(paper_row['angle_op_rad']):.1f} deg, {paper_row['force_op_N']:.2f} N; "
+            f"feasible={paper_row['feasible']}, on the Pareto front={paper_row['pareto']}."
+        )
+    for name, caption in (("turns_effect.png", "Bending and blocked force vs fiber turns (the paper's Fig. 4 axes)"),):
+        if (out / name).exists():
+            ctx.add_figure(sec, out / name, caption)
+    uq = out / "units_question.csv"
+    if uq.exists():
+        sec.tables.append(
+            {
+                "caption": "The pressure-unit question: bending and blocked force at 5 kPa and at 500 kPa",
+                "csv": str(uq.relative_to(ctx.out)),
+            }
+        )
+    sec.links.append({"text": "design report", "href": str(report.relative_to(ctx.out))})
+    doc = json.loads((out / "design.json").read_text())
+    ctx.summary["design"] = {
+        "n_designs": int(len(summ)),
+        "n_feasible": int(choice["n_feasible"]),
+        "chosen_material": choice["material"],
+        "chosen_turns": int(choice["fiber_turns"]),
+        "angle_at_operating_deg": round(float(np.degrees(choice["angle_op_rad"])), 2),
+        "blocked_force_at_operating_N": round(float(choice["force_op_N"]), 3),
+        "compliance_Pa_per_m3": float(doc.get("compliance_Pa_per_m3", float("nan"))),
+        "paper_compliance_Pa_per_m3": paper.C_A_PA_PER_M3,
+    }
+    ctx.save_section("design", sec)
