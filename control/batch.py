@@ -1,13 +1,24 @@
 """Batch (Monte-Carlo) mode: the model-based pressure controller against many plant variants at once.
 
 Each variant draws its flow factors, actuator compliance and valve timings from independent log-normal
-(factors) or normal (timings, clipped at 0) spreads around the nominal drive; the controller keeps its
-nominal model, so the spread of tracking error is the robustness of the open-loop scheme to parameter
-error. The whole batch runs in one compiled call (:func:`control.plant.batch_mbc`), one core.
+(factors) or normal (timings, clipped at 0) spreads around the nominal drive; a flow factor is capped at
+the largest a real 0.7 mm seat can have (Cd 0.8, :data:`control.components.orifice.CD_MAX`). The
+controller keeps its nominal model, so the spread of tracking error is the robustness of the open-loop
+scheme to parameter error. All variants are drawn first (one seeded generator), then simulated by the
+compiled kernel :func:`control.plant.batch_mbc`:
+
+* ``executor="serial"``: one call, one core;
+* ``executor="local"``: a Dask ``LocalCluster`` on this machine (one worker process per core);
+* ``executor="tcp://host:port"`` (or a ``distributed.Client``): an existing Dask cluster.
+
+The variants are split into chunks of ``chunk`` rows, one task each; every variant is independent and
+deterministic, so the distributed result equals the serial one exactly (tested). Each worker process
+compiles the kernel once (see :mod:`control.warmup`).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 
@@ -16,22 +27,26 @@ import pandas as pd
 
 from control import plant
 from control.actuator import paper_actuator
+from control.components.orifice import CD_MAX, kv_from_orifice
 from control.mbc import MBCParams, chirp_reference
-from control.params import P_SIZE, DriveParams, ValveTiming
+from control.params import P_SIZE, RHO_WATER, DriveParams, ValveTiming
 from control.simulator import Drive, ticks_per
-from hea_core.errors import ParameterError
+from hea_core.errors import InputError, ParameterError
 
 TICK_S = 1e-3
+#: most variants one batch accepts (the arrays stay below about 0.5 GB)
+MAX_VARIANTS = 1_000_000
 
 
 def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2, base: DriveParams | None = None):
     """``n`` plant variants: (list of DriveParams, array of C_A in Pa/m^3). Relative spreads are 1-sigma."""
-    if not (isinstance(n, (int, np.integer)) and n >= 1):
-        raise ParameterError("n", n, "an integer >= 1")
+    if not (isinstance(n, (int, np.integer)) and 1 <= n <= MAX_VARIANTS):
+        raise ParameterError("n", n, f"an integer in [1, {MAX_VARIANTS}]")
     for name, v in (("kv_rel", kv_rel), ("c_a_rel", c_a_rel), ("timing_rel", timing_rel)):
         if not (np.isfinite(v) and 0 <= v < 1):
             raise ParameterError(name, v, "in [0, 1)")
     base = base or DriveParams()
+    kv_max = kv_from_orifice(base.orifice_diameter_m, CD_MAX, RHO_WATER)
     rng = np.random.default_rng(seed)
     out = []
     c_a = paper_actuator().compliance_Pa_per_m3 * np.exp(rng.normal(0, c_a_rel, n))
@@ -39,20 +54,49 @@ def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2
 
         def tim(t: ValveTiming):
             f = np.clip(1 + rng.normal(0, timing_rel, 5), 0.0, None)
-            return ValveTiming(
-                *(np.array([t.delay_open_s, t.move_open_s, t.delay_close_s, t.move_close_s, t.stick_s]) * f).tolist()
-            )
+            return ValveTiming(*(t.as_array() * f).tolist())
 
         out.append(
             replace(
                 base,
-                kv_hp=base.kv_hp * float(np.exp(rng.normal(0, kv_rel))),
-                kv_lp=base.kv_lp * float(np.exp(rng.normal(0, kv_rel))),
+                kv_hp=min(kv_max, base.kv_hp * float(np.exp(rng.normal(0, kv_rel)))),
+                kv_lp=min(kv_max, base.kv_lp * float(np.exp(rng.normal(0, kv_rel)))),
                 valve_hp=tim(base.valve_hp),
                 valve_lp=tim(base.valve_lp),
             )
         )
     return out, c_a
+
+
+def _run_chunk(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim):
+    """One task: the compiled batch over a chunk of variants (module level, so Dask can ship it)."""
+    return plant.batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim, 0)
+
+
+def _client(executor, workers):
+    """(client, cluster or None, owned) for a Dask executor."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:  # pragma: no cover - dask is an optional extra
+        raise InputError(
+            "a Dask executor was asked for but dask[distributed] is not installed (pip install 'hea-toolkit[dask]')",
+            column="dask",
+        ) from exc
+    if not isinstance(executor, str):
+        return executor, None, False
+    if executor == "local":
+        n = workers or min(2, os.cpu_count() or 1)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        return Client(cluster), cluster, True
+    if not executor.startswith(("tcp://", "tls://", "inproc://", "ws://")):
+        raise InputError(
+            f"unknown executor {executor!r}; expected serial, local or a scheduler address tcp://host:port",
+            column="dask",
+        )
+    try:
+        return Client(executor, timeout="10s"), None, True
+    except OSError as exc:
+        raise InputError(f"cannot reach the Dask scheduler {executor}: {exc}", column="dask") from exc
 
 
 def monte_carlo(
@@ -61,13 +105,19 @@ def monte_carlo(
     seed: int = 0,
     mbc: MBCParams | None = None,
     p0_Pa: float = 200e3,
+    executor="serial",
+    chunk: int | None = None,
+    workers: int | None = None,
     **spreads,
 ) -> tuple[pd.DataFrame, dict]:
     """Run the paper's chirp for ``n`` variants; returns (per-variant DataFrame, summary dict).
 
     The DataFrame has the drawn parameters and ``rms_error_kPa``, ``max_error_kPa`` per variant; the
     summary has percentiles, ``sim_wall_s`` and ``realtime_factor`` (simulated s of all variants / wall s).
+    ``executor``: "serial", "local", a scheduler address or a ``distributed.Client`` (module docstring).
     """
+    if not (np.isfinite(duration_s) and 0 < duration_s <= 3600):
+        raise ParameterError("duration_s", duration_s, "in (0, 3600] s per variant")
     variants, c_a = draw_variants(n, seed, **spreads)
     mbc = (mbc or MBCParams()).validate()
     nt = ticks_per(duration_s, TICK_S, "duration_s")
@@ -77,8 +127,7 @@ def monte_carlo(
     aVs = np.empty((n, 2))
     aPs = np.empty((n, 2))
     for j, (v, c) in enumerate(zip(variants, c_a)):
-        act = paper_actuator(C_A_Pa_per_m3=float(c))
-        d = Drive(v, act, p_A0=p0_Pa)
+        d = Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=p0_Pa)
         prms[j] = d.prm
         x0s[j] = d.x
         aVs[j] = d.aV
@@ -86,10 +135,36 @@ def monte_carlo(
     C, cV, cP, decim = mbc.arrays(TICK_S)
     cs0 = mbc.initial_state(p0_Pa)
     spt = ticks_per(TICK_S, variants[0].dt_s, "dt_s")
-    plant.batch_mbc(prms[:1], x0s[:1], aVs[:1], aPs[:1], C, cV, cP, cs0, ref[:2], spt, decim, 0)  # load/compile
-    w0 = time.perf_counter()
-    res = plant.batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim, 0)
-    wall = time.perf_counter() - w0
+    args = (C, cV, cP, cs0, ref, spt, decim)
+    if executor == "serial":
+        _run_chunk(prms[:1], x0s[:1], aVs[:1], aPs[:1], C, cV, cP, cs0, ref[:2], spt, decim)  # compile
+        w0 = time.perf_counter()
+        res = _run_chunk(prms, x0s, aVs, aPs, *args)
+        wall = time.perf_counter() - w0
+        n_workers = 1
+    else:
+        client, cluster, owned = _client(executor, workers)
+        try:
+            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            size = int(chunk or max(1, -(-n // (4 * n_workers))))
+            if size < 1:
+                raise ParameterError("chunk", chunk, ">= 1")
+            # compile on every worker before the clock starts
+            client.run(_run_chunk, prms[:1], x0s[:1], aVs[:1], aPs[:1], C, cV, cP, cs0, ref[:2], spt, decim)
+            w0 = time.perf_counter()
+            shared = client.scatter(args, broadcast=True)
+            futs = [
+                client.submit(_run_chunk, prms[i : i + size], x0s[i : i + size], aVs[i : i + size],
+                              aPs[i : i + size], *shared, pure=False)
+                for i in range(0, n, size)
+            ]  # fmt: skip
+            res = np.vstack(client.gather(futs))
+            wall = time.perf_counter() - w0
+        finally:
+            if owned:
+                client.close()
+            if cluster is not None:
+                cluster.close()
     if not np.all(np.isfinite(res)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(res), axis=1))[0])
         raise ParameterError("variant", bad, "a plant variant that simulates to finite pressures")
@@ -107,6 +182,8 @@ def monte_carlo(
         "n": n,
         "duration_s": duration_s,
         "seed": seed,
+        "executor": executor if isinstance(executor, str) else "client",
+        "workers": n_workers,
         "sim_wall_s": wall,
         "realtime_factor": n * duration_s / wall,
         "rms_error_kPa_p50": float(np.percentile(df.rms_error_kPa, 50)),

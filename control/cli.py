@@ -1,40 +1,106 @@
-"""``hea control``: simulate the paper's scenarios and identify valve flow factors from a log.
+"""``hea control``: simulate the paper's scenarios, identify valve flow factors from a log, run a Monte Carlo.
 
     hea control simulate --scenario chirp|chirp-mismatch|position|loaded|hysteresis|cascade|fusion
                          [--design design.json] [--duration-s S] [--json] [--plot out.png] [--out log.csv]
-    hea control identify LOG.csv [--phase NAME] [--kv-hp KV] [--kv-lp KV] [--design design.json] [--json]
+                         [--repeats N] [--seed N] [--schedule block|spread|pwm] [--duty F] [--dead-band-mm D]
+                         [--noise-mm S] [--fps F] [--latency-ms L]
+    hea control identify LOG.csv [--phase NAME] [--kv-hp KV] [--kv-lp KV] [--design design.json | --c-a C]
+                         [--json]
+    hea control batch --variants N [--duration-s S] [--seed N] [--dask local|tcp://host:port] [--json]
 
 The JSON document carries the scenario's figures (``rms_error_kPa``, ``max_error_kPa``, ``valve_switches``,
-``final_error_mm``, ...), ``sim_wall_s`` and ``realtime_factor`` (simulated seconds per wall second of the
+``final_error_mm``, with ``--repeats`` ``final_error_mm_p50``, ``final_error_mm_p95``,
+``settled_fraction``, ...), ``sim_wall_s`` and ``realtime_factor`` (simulated seconds per wall second of the
 simulation loop), and ``actuator`` (which actuator model was used).
 """
 
 from __future__ import annotations
 
+import argparse
 import math
+from pathlib import Path
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
+PLOT_FORMATS = (".png", ".svg", ".pdf")
+POSITION_SCENARIOS = ("position", "loaded")
+
+SIMULATE_EPILOG = """examples:
+  hea control simulate --scenario chirp --json
+  hea control simulate --scenario chirp-mismatch --design design.json --out log.csv --plot chirp.png
+  hea control simulate --scenario position --repeats 50 --json
+  hea control simulate --scenario position --schedule spread --dead-band-mm 0.3 --noise-mm 0.2 --repeats 50
+"""
+IDENTIFY_EPILOG = """examples:
+  hea control simulate --scenario chirp-mismatch --out log.csv
+  hea control identify log.csv --json
+  hea control identify measured.csv --c-a 3.3e11 --kv-hp 1.12e-8 --kv-lp 1.12e-8 --json
+
+A log written by 'simulate --out' carries its provenance (design, parameters, seeds): identification then
+uses the actuator p(V) the log was made with, and warns when told to use another (--design, --c-a).
+"""
+BATCH_EPILOG = """examples:
+  hea control batch --variants 1000 --json
+  hea control batch --variants 10000 --duration-s 10 --dask local --json
+  hea control batch --variants 10000 --dask tcp://scheduler:8786 --out variants.csv
+"""
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("control", help="digital hydraulic drive simulation and the paper's controllers")
+    p = subparsers.add_parser(
+        "control",
+        help="digital hydraulic drive simulation and the paper's controllers",
+        description="Simulate the digital hydraulic drive and the paper's controllers, identify flow factors.",
+    )
     sub = p.add_subparsers(dest="control_command", metavar="SUBCOMMAND")
-    s = sub.add_parser("simulate", help="run one of the paper's experiments in simulation")
+    fmt = argparse.RawDescriptionHelpFormatter
+    s = sub.add_parser(
+        "simulate", help="run one of the paper's experiments in simulation", epilog=SIMULATE_EPILOG, formatter_class=fmt
+    )
     s.add_argument("--scenario", required=True, choices=SCENARIOS)
     s.add_argument("--design", help="design.json (schema hea-design/1); default the paper's linear C_A")
     s.add_argument("--duration-s", type=float, dest="duration_s", help="simulated time per run (s)")
     s.add_argument("--json", action="store_true", help="print one JSON document on stdout")
-    s.add_argument("--plot", help="write the scenario's figure (PNG or SVG)")
-    s.add_argument("--out", help="write the tidy log as CSV")
+    s.add_argument("--plot", help="write the scenario's figure (.png, .svg or .pdf)")
+    s.add_argument("--out", help="write the tidy log as CSV with its provenance header (.csv)")
+    g = s.add_argument_group("position control (position, loaded)")
+    g.add_argument("--repeats", type=int, help="runs over random targets and seeds (statistics; position only)")
+    g.add_argument("--seed", type=int, default=0, help="seed of the targets and the camera noise (default 0)")
+    g.add_argument("--schedule", choices=("block", "spread", "pwm"), help="valve modulation schedule (default block)")
+    g.add_argument("--duty", type=float, help="commanded fraction of each 100 ms period (default 0.2)")
+    g.add_argument("--dead-band-mm", type=float, dest="dead_band_mm", help="switching dead band (default 0.5)")
+    g.add_argument("--noise-mm", type=float, dest="noise_mm", help="camera noise, RMS at the tip (default 0.1)")
+    g.add_argument("--fps", type=float, help="camera frame rate (default 30)")
+    g.add_argument("--latency-ms", type=float, dest="latency_ms", help="image processing latency (default 40)")
     s.set_defaults(func=_simulate)
-    i = sub.add_parser("identify", help="least-squares Kv_HP / Kv_LP from a logged pressure response")
-    i.add_argument("log", help="CSV with time_s, u_hp, u_lp, pressure_kPa, supply_kPa")
+    i = sub.add_parser(
+        "identify",
+        help="least-squares Kv_HP / Kv_LP from a logged pressure response",
+        epilog=IDENTIFY_EPILOG,
+        formatter_class=fmt,
+    )
+    i.add_argument("log", help="CSV with time_s, u_hp, u_lp and the actuator and supply pressures (kPa)")
     i.add_argument("--phase", help="use only rows whose 'phase' column equals this (default: the first phase)")
     i.add_argument("--kv-hp", type=float, dest="kv_hp", help="presumed HP flow factor, m^3/(s sqrt(Pa))")
     i.add_argument("--kv-lp", type=float, dest="kv_lp", help="presumed LP flow factor, m^3/(s sqrt(Pa))")
-    i.add_argument("--design", help="design.json for the actuator's p(V); default the paper's linear C_A")
+    m = i.add_mutually_exclusive_group()
+    m.add_argument("--design", help="design.json for the actuator's p(V) (default: the log's provenance)")
+    m.add_argument("--c-a", type=float, dest="c_a", help="identify with a linear actuator p = C_A V (Pa/m^3)")
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=_identify)
+    b = sub.add_parser(
+        "batch",
+        help="Monte Carlo of the model-based controller over plant variants (serial or Dask)",
+        epilog=BATCH_EPILOG,
+        formatter_class=fmt,
+    )
+    b.add_argument("--variants", type=int, required=True, help="number of plant variants")
+    b.add_argument("--duration-s", type=float, dest="duration_s", default=10.0, help="chirp per variant (s)")
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--dask", help="'local' for a LocalCluster on this machine, or a scheduler address tcp://host:port")
+    b.add_argument("--workers", type=int, help="worker processes of --dask local (default: 2 or the cores)")
+    b.add_argument("--out", help="write one row per variant as CSV")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=_batch)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
@@ -49,26 +115,59 @@ def _clean(obj):
     return obj
 
 
-def _write_csv_atomic(df, path) -> None:
-    from hea_core.atomic import atomic_path
+def _check_suffix(path, allowed, option):
+    from hea_core.errors import ParameterError
 
-    with atomic_path(path) as tmp:
-        df.to_csv(tmp, index=False)
+    if path is not None and Path(path).suffix.lower() not in allowed:
+        raise ParameterError(option, path, f"a file ending in {', '.join(allowed)}")
+
+
+def _position_options(args) -> dict:
+    from hea_core.errors import ParameterError
+
+    given = {
+        "repeats": args.repeats,
+        "schedule": args.schedule,
+        "duty": args.duty,
+        "threshold_mm": args.dead_band_mm,
+        "noise_mm": args.noise_mm,
+        "fps": args.fps,
+        "latency_ms": args.latency_ms,
+    }
+    given = {k: v for k, v in given.items() if v is not None}
+    if args.scenario not in POSITION_SCENARIOS:
+        if given:
+            names = ", ".join("--" + k.replace("_", "-").replace("threshold-mm", "dead-band-mm") for k in given)
+            raise ParameterError("scenario", args.scenario, f"position or loaded for {names}")
+        return {}
+    if args.repeats is not None and args.scenario != "position":
+        raise ParameterError("repeats", args.repeats, "used with --scenario position only")
+    if args.repeats is not None and args.repeats < 1:
+        raise ParameterError("repeats", args.repeats, ">= 1")
+    given["seed"] = args.seed
+    return given
 
 
 def _simulate(args) -> int:
-    from control.experiments import run_scenario
+    from control.experiments import check_duration, run_scenario
+    from control.logfile import write_log
     from hea_core.output import info, print_json
 
-    res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s)
+    # refuse bad options before minutes of simulation
+    _check_suffix(args.plot, PLOT_FORMATS, "plot")
+    _check_suffix(args.out, (".csv",), "out")
+    options = _position_options(args)
+    check_duration(args.duration_s, options.get("repeats") or 1)
+    res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s, **options)
     doc = {"scenario": res.name, **res.metrics}
     for k, t in res.tables.items():
-        if k != "frames":
+        if k not in ("frames", "runs"):
             # NaN in a table is a deliberate "not applicable" (no paper value for a third point); a NaN
             # metric is a model that produced no value and must not be printed as null
             doc[k] = _clean(t.to_dict(orient="records"))
     if args.out:
-        _write_csv_atomic(res.log, args.out)
+        prov = {**res.provenance, "generator": "hea control simulate (control.experiments.run_scenario)"}
+        write_log(args.out, res.log, prov)
         doc["log"] = str(args.out)
     if args.plot:
         res.plot(args.plot)
@@ -85,30 +184,36 @@ def _simulate(args) -> int:
 
 
 def _identify(args) -> int:
-    from control.designfile import load_actuator
-    from control.identify import identify_kv, read_log
-    from control.params import KV_PAPER, DriveParams
-    from hea_core.errors import InputError
+    from control.identify import identify_log
     from hea_core.output import info, print_json
 
-    df = read_log(args.log)
-    phase = None
-    if "phase" in df.columns:
-        phase = args.phase or str(df["phase"].iloc[0])
-        df = df[df["phase"].astype(str) == phase].reset_index(drop=True)
-        if df.empty:
-            raise InputError(f"no rows with phase {phase!r}", file=args.log, column="phase")
-        info(f"using rows of phase {phase!r}")
-    elif args.phase:
-        raise InputError("the log has no 'phase' column", file=args.log, column="phase")
-    act = load_actuator(args.design) if args.design else None
-    # 0 is a bad value to report, not a request for the default
-    kv0 = (KV_PAPER if args.kv_hp is None else args.kv_hp, KV_PAPER if args.kv_lp is None else args.kv_lp)
-    res = identify_kv(df, DriveParams(), actuator=act, kv0=kv0, file=args.log)
-    doc = {"log": str(args.log), "phase": phase, "kv_hp_presumed": kv0[0], "kv_lp_presumed": kv0[1], **res.to_dict()}
+    doc = identify_log(args.log, phase=args.phase, kv_hp=args.kv_hp, kv_lp=args.kv_lp, design=args.design, c_a=args.c_a)
+    for w in doc["warnings"]:
+        info(f"warning: {w}")
     if args.json:
         print_json(_clean(doc))
     else:
         for k, v in doc.items():
+            if k != "warnings":
+                info(f"{k}: {v}")
+    return 0
+
+
+def _batch(args) -> int:
+    from control.batch import monte_carlo
+    from hea_core.atomic import write_table
+    from hea_core.output import info, print_json
+
+    _check_suffix(args.out, (".csv",), "out")
+    df, summ = monte_carlo(
+        args.variants, args.duration_s, seed=args.seed, executor=args.dask or "serial", workers=args.workers
+    )
+    if args.out:
+        write_table(df, args.out)
+        summ["out"] = str(args.out)
+    if args.json:
+        print_json(summ)
+    else:
+        for k, v in summ.items():
             info(f"{k}: {v}")
     return 0

@@ -3,14 +3,20 @@
 The file is checked by the one schema, :mod:`hea_core.designschema` (the drive's subset: ``design.length_m``,
 ``tables.pressure_Pa``, ``volume_m3``, ``angle_rad``, ``tip_x_m``, ``tip_y_m``, optional ``payload_tables``);
 all problems are reported together as one :class:`hea_core.errors.ValidationError` naming file and field.
+A tip mass without a payload table is solved by the elastica of the design's tube
+(:func:`control.payload.direct_table`) when the file describes the tube completely.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from actuator_design.geometry import design_from_dict
 from control.actuator import Actuator
+from control.payload import direct_table
+from elastomers.hyperelastic import model_from_dict
 from hea_core.designschema import check_design_document
+from hea_core.errors import InputError
 from hea_core.jsonfile import read_json_object
 
 
@@ -18,6 +24,16 @@ def load_actuator(path) -> Actuator:
     """Actuator model from a design file; see the module docstring for what is checked."""
     path = Path(path)
     return actuator_from_dict(read_json_object(path, "design file"), file=path)
+
+
+def _tube(doc: dict, file):
+    """The design's tube for the elastica, or None when the file does not describe it completely."""
+    try:
+        mm = doc.get("material_model")
+        model = model_from_dict({k: v for k, v in mm.items() if k in ("model", "params", "convention")}) if mm else None
+        return design_from_dict(doc["design"], material_model=model)
+    except (InputError, KeyError, TypeError, AttributeError):
+        return None
 
 
 def actuator_from_dict(doc: dict, file=None) -> Actuator:
@@ -28,6 +44,14 @@ def actuator_from_dict(doc: dict, file=None) -> Actuator:
     payload = {
         m: (tab["pressure_Pa"], tab["angle_rad"], tab["tip_x_m"], tab["tip_y_m"]) for m, tab in d.payload_tables.items()
     }
+    tube = _tube(doc, file)
+    gravity = tuple(doc.get("gravity", (0.0, -1.0)))
+    model = None
+    if tube is not None:
+
+        def model(act, mass_kg):
+            return direct_table(tube, act.tip_pressure_Pa, mass_kg, gravity)
+
     # the volume table is added volume dV over V0; the pressure is its function
     return Actuator(
         t["volume_m3"] - t["volume_m3"][0],
@@ -38,5 +62,6 @@ def actuator_from_dict(doc: dict, file=None) -> Actuator:
         t["tip_y_m"],
         d.length_m,
         payload,
+        payload_model=model,
         source=str(file) if file is not None else "design dict",
     )

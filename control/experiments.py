@@ -5,11 +5,18 @@
 * ``chirp``: model-based open-loop pressure control of a 150-250 kPa sine whose frequency rises 0 -> 1 Hz
   (Fig. "Open-loop pressure control response", simulation), controller model equal to the plant's
   flow factors (the armature dynamics are not in the controller's model, as in the paper).
-* ``chirp-mismatch``: the plant's flow factors 8 % (HP) and 58 % (LP) above the controller's presumed
-  ones (Section IV-A); the flow factors are then identified from the logged response
-  (:mod:`control.identify`) and the chirp repeated with the corrected controller: error before/after.
-* ``position``: switching position control (100 ms, modulated valves) to two targets, each from the
-  depressurised state; table of final position errors (paper: 0.30 and 0.36 mm).
+* ``chirp-mismatch``: Section IV-A. The plant is physical (both 0.7 mm valve seats at Cd = 0.65); the
+  controller's presumed flow factors are 1/1.08 (HP) and 1/1.58 (LP) of the plant's, i.e. the paper's
+  +8 % / +58 % correction lives in the *controller's model of the whole valve path* (valve, fittings and
+  hose), which presumed less conductance than the path has (Cd-equivalents 0.60 and 0.41). It cannot live
+  on the orifice: 0.65 x 1.58 = Cd 1.03, which no valve seat has (<= 0.8). The factors are then identified
+  from a realistic log (sensor noise 2 kPa RMS and 12-bit quantisation, initial state unknown, the
+  identifier using the controller's linear p(V), not the design's) with 95 % intervals, and the chirp is
+  repeated with the corrected controller: error before/after.
+* ``position``: switching position control (100 ms, the chosen valve modulated by a named schedule) to
+  two targets, each from the depressurised state; table of final position errors (paper: 0.30 and 0.36
+  mm). With ``repeats=N``: N runs over random targets and seeds (:mod:`control.repeats`), median and 95th
+  percentile of the final error and the settled fraction.
 * ``loaded``: the same with a 10 g tip payload, beside the unloaded run.
 * ``hysteresis``: pressure staircases in different orders through the model-based controller; tip
   against pressure, and the spread of tip positions reached at the same pressure.
@@ -18,14 +25,17 @@
   only (delayed, 30 fps), model only, and fused.
 
 Without ``design`` the actuator is the paper's linear ``C_A`` with the assumed tip map
-(:func:`control.actuator.paper_actuator`); ``metrics["actuator"]`` says which was used.
+(:func:`control.actuator.paper_actuator`); ``metrics["actuator"]`` says which was used. Every result carries
+its ``provenance`` (scenario, options, design file and its p(V), drive and controller parameters, sensor
+and seeds), which :mod:`control.logfile` writes into the log's header.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,36 +43,51 @@ import pandas as pd
 
 from control import plant
 from control.actuator import Actuator, paper_actuator
+from control.components.orifice import cd_from_kv
 from control.designfile import load_actuator
 from control.fusion import BiasKalman
 from control.hysteresis import default_pi
 from control.identify import identify_kv
-from control.mbc import MBCParams, chirp_reference, warm_up
-from control.params import KV_PAPER, DriveParams
+from control.mbc import MBCParams, chirp_reference
+from control.modulation import Modulation
+from control.params import KV_PAPER, RHO_WATER, DriveParams, ValveTiming
 from control.position import Camera, CascadeController, SwitchingController, run_position
+from control.repeats import period_tip_step_mm, position_statistics
+from control.sensors import PressureSensor
 from control.simulator import Drive, count_switches, log_frame
+from hea_core import paper
 from hea_core.errors import InputError, ParameterError
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
-PAPER_POSITION_ERRORS_MM = (0.30, 0.36)
-MISMATCH = (1.08, 1.58)
+PAPER_POSITION_ERRORS_MM = tuple(round(e * 1e3, 9) for e in paper.FINAL_ERRORS_M)
+MISMATCH = (paper.KV_HP_FACTOR, paper.KV_LP_FACTOR)
 TICK_S = 1e-3
+#: longest simulated time of one run: every scenario logs one row per 1 ms tick
+MAX_DURATION_S = 2000.0
+#: bytes of one log row (about 20 float columns)
+LOG_ROW_BYTES = 20 * 8
 
 
 @dataclass
 class ScenarioResult:
-    """A scenario's tidy log (SI or unit-suffixed columns), its figures and a ``plot(path)`` method."""
+    """A scenario's tidy log (SI or unit-suffixed columns), its figures, its provenance and ``plot(path)``."""
 
     name: str
     log: pd.DataFrame
     metrics: dict
     tables: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
 
     def plot(self, path):
-        """Write the scenario's figure (PNG/SVG by suffix) and return the path."""
+        """Write the scenario's figure (PNG, SVG or PDF by suffix) and return the path."""
         from hea_core import plotting
 
         return _PLOTTERS[self.name](self, plotting, Path(path))
+
+
+def warm_up() -> None:
+    """Compile the plant's loop before a timed run (the real-time factor measures the loop alone)."""
+    Drive().run_commands(np.zeros((2, 2)), TICK_S)
 
 
 def _actuator(design) -> Actuator:
@@ -73,16 +98,57 @@ def _actuator(design) -> Actuator:
     return load_actuator(design)
 
 
+def check_duration(duration_s, runs: int = 1) -> None:
+    """Refuse durations whose log could not be held (one row per 1 ms tick), naming the size."""
+    if duration_s is None:
+        return
+    if not (math.isfinite(duration_s) and duration_s >= TICK_S):
+        raise ParameterError("duration_s", duration_s, f">= {TICK_S} s (one control tick)")
+    if duration_s > MAX_DURATION_S:
+        rows = duration_s / TICK_S * runs
+        raise ParameterError(
+            "duration_s",
+            duration_s,
+            f"<= {MAX_DURATION_S:g} s per run: the log has one row per {TICK_S * 1e3:g} ms tick, so {duration_s:g} s "
+            f"would be {rows:.3g} rows (about {rows * LOG_ROW_BYTES / 2**30:.3g} GiB)",
+        )
+
+
 def run_scenario(name: str, design=None, duration_s: float | None = None, **options) -> ScenarioResult:
     """Run one of :data:`SCENARIOS` (see the module docstring); ``options`` go to the scenario function."""
     if name not in SCENARIOS:
         raise InputError(f"unknown scenario {name!r}; expected one of {', '.join(SCENARIOS)}", column="scenario")
-    if duration_s is not None and not (math.isfinite(duration_s) and duration_s >= TICK_S):
-        raise ParameterError("duration_s", duration_s, f">= {TICK_S} s (one control tick)")
+    check_duration(duration_s)
     act = _actuator(design)
     res = _RUNNERS[name](act, duration_s, **options)
     res.metrics["actuator"] = act.source
+    res.provenance = {
+        "generator": "control.experiments.run_scenario",
+        "scenario": name,
+        "duration_s": duration_s,
+        "options": {k: _describe(v) for k, v in options.items()},
+        "actuator": actuator_provenance(act, design),
+        **res.provenance,
+    }
     return res
+
+
+def _describe(v):
+    if callable(v) and not isinstance(v, type):
+        return f"<{type(v).__name__}>"
+    if hasattr(v, "__dataclass_fields__"):
+        return {"type": type(v).__name__, **asdict(v)}
+    return v
+
+
+def actuator_provenance(act: Actuator, design=None) -> dict:
+    """What a log needs to say about the actuator it was made with: source, file hash, p(V) table."""
+    out = {"source": act.source, "volume_m3": act.volume_m3.tolist(), "pressure_Pa": act.pressure_Pa.tolist()}
+    if design is not None and not isinstance(design, Actuator):
+        p = Path(design)
+        out["design_file"] = str(p)
+        out["design_sha256"] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- chirp
@@ -112,7 +178,7 @@ def _min_run_ms(*us) -> float:
     return best if math.isfinite(best) else 0.0
 
 
-def _chirp_run(act, duration, plant_params, mbc, p0=200e3):
+def _chirp_run(act, duration, plant_params, mbc, p0=200e3, sensor: PressureSensor | None = None):
     drive = Drive(plant_params, act, p_A0=p0)
     t = (np.arange(int(round(duration / TICK_S))) + 1) * TICK_S
     ref = chirp_reference(t, duration_s=duration)
@@ -122,7 +188,23 @@ def _chirp_run(act, duration, plant_params, mbc, p0=200e3):
     w0 = time.perf_counter()
     log = drive.run_mbc(arrs, cs, ref, TICK_S)
     wall = time.perf_counter() - w0
-    return log_frame(log), wall
+    df = log_frame(log)
+    if sensor is not None:
+        rng = np.random.default_rng(sensor.seed)
+        df["pressure_sensor_kPa"] = sensor.read(log[:, plant.L_PA], rng) / 1e3
+        df["supply_sensor_kPa"] = sensor.read(log[:, plant.L_PS], rng) / 1e3
+    return df, wall
+
+
+def _drive_provenance(pp: DriveParams, mbc: MBCParams, sensor: PressureSensor | None) -> dict:
+    c = asdict(replace(mbc, actuator=None))
+    c["actuator"] = mbc.actuator.source
+    return {
+        "drive_params": asdict(pp),
+        "controller": c,
+        "sensor": sensor.to_dict() if sensor else None,
+        "tick_s": TICK_S,
+    }
 
 
 def chirp(
@@ -130,16 +212,16 @@ def chirp(
     duration_s=None,
     kv_hp=KV_PAPER,
     kv_lp=KV_PAPER,
-    tol_kPa=10.0,
+    tol_kPa=paper.MBC_TOLERANCE_PA / 1e3,
     ideal_valves=False,
     use_measured_supply=False,
     controller_model="linear",
+    sensor: PressureSensor | None = None,
 ) -> ScenarioResult:
     """``controller_model``: "linear" (the paper's p = C_A V; with a design, its secant at 250 kPa) or
-    "design" (the controller knows the design's nonlinear p(V))."""
+    "design" (the controller knows the design's nonlinear p(V)). ``sensor`` adds the pressure sensors'
+    readings to the log (default 2 kPa RMS, 12 bit, seed 0)."""
     duration = duration_s or 20.0
-    from control.params import ValveTiming
-
     if controller_model not in ("linear", "design"):
         raise ParameterError("controller_model", controller_model, "'linear' or 'design'")
     pp = DriveParams(kv_hp=kv_hp, kv_lp=kv_lp)
@@ -149,10 +231,11 @@ def chirp(
         kv_hp=kv_hp,
         kv_lp=kv_lp,
         tol_Pa=tol_kPa * 1e3,
-        actuator=_linearised(act) if controller_model == "linear" else act,
+        actuator=linearised(act) if controller_model == "linear" else act,
         use_measured_supply=use_measured_supply,
     )
-    df, wall = _chirp_run(act, duration, pp, mbc)
+    sensor = sensor or PressureSensor()
+    df, wall = _chirp_run(act, duration, pp, mbc, sensor=sensor)
     m = _pressure_metrics(df)
     m.update(
         duration_s=duration,
@@ -162,10 +245,10 @@ def chirp(
         controller_model=controller_model,
         ideal_valves=ideal_valves,
     )
-    return ScenarioResult("chirp", df, m)
+    return ScenarioResult("chirp", df, m, provenance=_drive_provenance(pp, mbc, sensor))
 
 
-def _linearised(act: Actuator) -> Actuator:
+def linearised(act: Actuator) -> Actuator:
     """The controller's actuator model: the paper's linear p = C_A V (C_A from the design's secant at
     250 kPa when a design is given, else the paper's 3.3e11)."""
     if act.source.startswith("paper"):
@@ -174,18 +257,36 @@ def _linearised(act: Actuator) -> Actuator:
     return paper_actuator(C_A_Pa_per_m3=250e3 / v, length_m=act.length_m)
 
 
-def chirp_mismatch(act, duration_s=None, factors=MISMATCH) -> ScenarioResult:
+def chirp_mismatch(
+    act,
+    duration_s=None,
+    factors=MISMATCH,
+    sensor: PressureSensor | None = None,
+    identifier_model="linear",
+) -> ScenarioResult:
+    """Section IV-A with the mismatch in the controller's model of the valve path (module docstring).
+
+    ``identifier_model``: "linear" (the controller's linear p(V): the design's nonlinear p(V) is unknown to
+    the identifier, as in a lab) or "true" (the plant's own p(V); a self-consistency check)."""
     duration = duration_s or 20.0
-    true = DriveParams(kv_hp=KV_PAPER * factors[0], kv_lp=KV_PAPER * factors[1])
-    model_act = _linearised(act)
-    before_c = MBCParams(actuator=model_act)
-    df_b, wall_b = _chirp_run(act, duration, true, before_c)
-    # identification from the logged pressure response of the mismatched run (pressure sensor used offline)
-    ident = identify_kv(df_b, DriveParams(), actuator=act)
+    if identifier_model not in ("linear", "true"):
+        raise ParameterError("identifier_model", identifier_model, "'linear' or 'true'")
+    for name, f in zip(("factors[0]", "factors[1]"), factors):
+        if not (math.isfinite(f) and f > 0):
+            raise ParameterError(name, f, "> 0")
+    true = DriveParams()  # the physical plant: 0.7 mm seats, Cd 0.65
+    model_act = linearised(act)
+    presumed = (true.kv_hp / factors[0], true.kv_lp / factors[1])
+    before_c = MBCParams(kv_hp=presumed[0], kv_lp=presumed[1], actuator=model_act)
+    sensor = sensor or PressureSensor()
+    df_b, wall_b = _chirp_run(act, duration, true, before_c, sensor=sensor)
+    # identification from the sensors' log of the mismatched run (pressure sensors used offline)
+    ident = identify_kv(df_b, DriveParams(), actuator=model_act if identifier_model == "linear" else act, kv0=presumed)
     after_c = replace(before_c, kv_hp=ident.kv_hp, kv_lp=ident.kv_lp)
-    df_a, wall_a = _chirp_run(act, duration, true, after_c)
+    df_a, wall_a = _chirp_run(act, duration, true, after_c, sensor=replace(sensor, seed=sensor.seed + 1))
     mb, ma = _pressure_metrics(df_b), _pressure_metrics(df_a)
     df = pd.concat([df_b.assign(phase="presumed"), df_a.assign(phase="corrected")], ignore_index=True)
+    d = true.orifice_diameter_m
     m = {
         "rms_error_kPa": ma["rms_error_kPa"],
         "max_error_kPa": ma["max_error_kPa"],
@@ -199,12 +300,28 @@ def chirp_mismatch(act, duration_s=None, factors=MISMATCH) -> ScenarioResult:
         "true_factor_lp": factors[1],
         "identified_factor_hp": ident.factor_hp,
         "identified_factor_lp": ident.factor_lp,
+        "identified_factor_hp_ci95": list(ident.factor_hp_ci95),
+        "identified_factor_lp_ci95": list(ident.factor_lp_ci95),
+        "identified_p0_kPa": ident.p0_Pa / 1e3,
+        "true_p0_kPa": 200.0,
+        "identifier_model": ident.actuator,
         "identification_rms_residual_kPa": ident.rms_residual_Pa / 1e3,
+        "identification_residual_lag1_autocorrelation": ident.residual_lag1_autocorrelation,
+        "plant_cd_hp": cd_from_kv(true.kv_hp, d, RHO_WATER),
+        "plant_cd_lp": cd_from_kv(true.kv_lp, d, RHO_WATER),
+        "presumed_cd_equivalent_hp": cd_from_kv(presumed[0], d, RHO_WATER),
+        "presumed_cd_equivalent_lp": cd_from_kv(presumed[1], d, RHO_WATER),
+        "cd_if_the_mismatch_were_the_orifice_lp": cd_from_kv(KV_PAPER * factors[1], d, RHO_WATER),
+        "mismatch_lives_in": "the controller's model of the whole valve path (valve, fittings, hose)",
+        "sensor_noise_kPa": sensor.noise_Pa / 1e3,
+        "sensor_quantum_kPa": sensor.quantum_Pa / 1e3,
         "duration_s": duration,
         "sim_wall_s": wall_b + wall_a,
         "realtime_factor": 2 * duration / (wall_b + wall_a),
     }
-    return ScenarioResult("chirp-mismatch", df, m)
+    prov = _drive_provenance(true, before_c, sensor)
+    prov["controller_corrected"] = {"kv_hp": ident.kv_hp, "kv_lp": ident.kv_lp}
+    return ScenarioResult("chirp-mismatch", df, m, provenance=prov)
 
 
 # ------------------------------------------------------------------------------------------- position
@@ -268,29 +385,78 @@ def _position_runs(
     return ScenarioResult(name, df, m, {"errors": table, "frames": pd.concat(frames, ignore_index=True)})
 
 
+def switching_controller(
+    threshold_mm=0.5, schedule="block", duty=0.2, pulse_ms=5.0, pwm_period_ms=25.0, period_s=0.1, min_command_ms=5.0
+) -> SwitchingController:
+    """The switching controller from the options people type (mm, ms)."""
+    mod = Modulation(
+        schedule=schedule,
+        duty=duty,
+        pulse_s=pulse_ms * 1e-3,
+        pwm_period_s=pwm_period_ms * 1e-3,
+        min_command_s=min_command_ms * 1e-3,
+    )
+    return SwitchingController(period_s=period_s, threshold_m=threshold_mm * 1e-3, modulation=mod).validate()
+
+
+def camera_from(noise_mm=0.1, fps=30.0, latency_ms=40.0, can_delay_ms=paper.CAN_DELAY_S * 1e3, seed=0) -> Camera:
+    """The camera from the options people type (mm, ms)."""
+    return Camera(fps, latency_ms * 1e-3, can_delay_ms * 1e-3, noise_mm * 1e-3, seed).validate()
+
+
 def position(
     act,
     duration_s=None,
     targets=None,
     threshold_mm=0.5,
+    schedule="block",
     duty=0.2,
-    pwm_period_s=0.025,
-    period_s=0.1,
+    pulse_ms=5.0,
+    pwm_period_ms=25.0,
+    min_command_ms=5.0,
+    period_s=paper.SWITCHING_PERIOD_S,
     camera=None,
+    noise_mm=0.1,
+    fps=30.0,
+    latency_ms=40.0,
     sensor=None,
     payload_kg=0.0,
     hysteresis=None,
+    repeats=None,
+    seed=0,
+    name="position",
 ) -> ScenarioResult:
-    """Switching control; ``targets`` in m (default :func:`default_targets`); ``duty``/``pwm_period_s``
-    set the valve modulation (default 5 ms of every 25 ms: 17 % of capacity with the armature timings)."""
-    ctl = SwitchingController(period_s=period_s, threshold_m=threshold_mm * 1e-3, duty=duty, pwm_period_s=pwm_period_s)
-    res = _position_runs(
-        act, duration_s or 8.0, ctl, payload_kg, targets, camera, sensor, "position", hysteresis=hysteresis
-    )
+    """Switching control; ``targets`` in m (default :func:`default_targets`); the modulation by name
+    (``schedule``, ``duty``, ``pulse_ms``, ``pwm_period_ms``; :mod:`control.modulation`); the camera by
+    ``noise_mm``, ``fps``, ``latency_ms`` unless ``camera`` is given. ``repeats``: that many runs over
+    random targets and seeds instead (:func:`control.repeats.position_statistics`)."""
+    ctl = switching_controller(threshold_mm, schedule, duty, pulse_ms, pwm_period_ms, period_s, min_command_ms)
+    cam = camera or camera_from(noise_mm, fps, latency_ms, seed=seed)
+    duration = duration_s or 8.0
+    if repeats is not None:
+        if sensor is not None or targets is not None:
+            raise ParameterError("repeats", repeats, "without a sensor or fixed targets (runs draw their own)")
+        check_duration(duration, int(repeats))
+        warm_up()
+        w0 = time.perf_counter()
+        runs, summ, logs = position_statistics(
+            act, ctl, cam, int(repeats), seed, duration, payload_kg=payload_kg, hysteresis=hysteresis
+        )
+        wall = time.perf_counter() - w0
+        summ.update(
+            sim_wall_s=wall,
+            realtime_factor=duration * int(repeats) / wall,
+            paper_final_error_mm=list(PAPER_POSITION_ERRORS_MM),
+            payload_kg=payload_kg,
+        )
+        return ScenarioResult(name, pd.concat(logs, ignore_index=True), summ, {"runs": runs})
+    res = _position_runs(act, duration, ctl, payload_kg, targets, cam, sensor, name, hysteresis=hysteresis)
     res.metrics["threshold_mm"] = threshold_mm
+    res.metrics["schedule"] = schedule
+    res.metrics["modulation"] = ctl.modulation.describe()
     # why the error is what it is: tip motion of one modulated controller period near each target
     res.metrics["tip_step_per_period_mm"] = [
-        tip_step_mm(act, y * 1e-3, ctl.pattern(1), payload_kg) for y in res.metrics["target_mm"]
+        period_tip_step_mm(act, y * 1e-3, ctl, payload_kg) for y in res.metrics["target_mm"]
     ]
     return res
 
@@ -308,7 +474,9 @@ def tip_step_mm(act, tip_y_m: float, commands=None, payload_kg: float = 0.0) -> 
     return float((act.tip(d.pressure_Pa, payload_kg)[2] - act.tip(p0, payload_kg)[2]) * 1e3)
 
 
-def loaded(act, duration_s=None, payload_kg=0.01, **kw) -> ScenarioResult:
+def loaded(act, duration_s=None, payload_kg=paper.LOADED_PAYLOAD_KG, **kw) -> ScenarioResult:
+    if kw.get("repeats") is not None:
+        raise ParameterError("repeats", kw["repeats"], "None for 'loaded' (use 'position' with payload_kg)")
     un = position(act, duration_s, **kw)
     lo = position(act, duration_s, payload_kg=payload_kg, **kw)
     df = pd.concat([un.log.assign(payload_kg=0.0), lo.log.assign(payload_kg=payload_kg)], ignore_index=True)
@@ -349,7 +517,7 @@ def cascade(
         kp_Pa_per_m=kp_Pa_per_mm * 1e3,
         ki_Pa_per_m_s=ki_Pa_per_mm_s * 1e3,
         feedback=feedback,
-        mbc=MBCParams(tol_Pa=3e3, actuator=_linearised(act)),
+        mbc=MBCParams(tol_Pa=3e3, actuator=linearised(act)),
     )
     return _position_runs(
         act,
@@ -426,8 +594,9 @@ def hysteresis(
             hold_s or duration_s,
             f"at least {TICK_S} s per pressure level ({len(levels_kPa)} levels)",
         )
+    check_duration(hold * len(levels_kPa))
     ref = np.repeat(np.asarray(levels_kPa, dtype=float) * 1e3, n_hold)
-    mbc = MBCParams(actuator=_linearised(act), tol_Pa=5e3)
+    mbc = MBCParams(actuator=linearised(act), tol_Pa=5e3)
     drive = Drive(DriveParams(), act, p_A0=ref[0])
     warm_up()
     w0 = time.perf_counter()
@@ -486,25 +655,62 @@ def _plot_pressure(res, plotting, path):
     axes[0].set_title(f"{res.name}: model-based open-loop pressure control (simulation)")
     axes[1].step(g0["time_s"], g0["u_hp"], lw=0.6, label="u_HP")
     axes[1].step(g0["time_s"], -g0["u_lp"], lw=0.6, label="-u_LP")
+    axes[1].set_ylabel("valve command (HP +1, LP -1)")
     axes[1].set_xlabel("time (s)")
     axes[1].legend()
     return plotting.save(fig, path)
 
 
 def _plot_position(res, plotting, path):
+    if "runs" in res.tables:
+        return _plot_repeats(res, plotting, path)
     fig, axes = plotting.new_figure(2, 1, size=(7.0, 5.0), sharex=True)
     groups = res.log.groupby(["payload_kg", "run"]) if "payload_kg" in res.log else res.log.groupby("run")
     for key, g in groups:
-        axes[0].plot(g["time_s"], g["tip_y_mm"], lw=0.8, label=f"run {key}")
+        label = f"{key[0] * 1e3:g} g, point {key[1]}" if isinstance(key, tuple) else f"point {key}"
+        axes[0].plot(g["time_s"], g["tip_y_mm"], lw=0.8, label=label)
         axes[0].plot(g["time_s"], g["target_mm"], "k:", lw=0.6)
         if "tip_y_fused_mm" in g and res.name == "fusion":
-            axes[0].plot(g["time_s"], g["tip_y_fused_mm"], lw=0.6, alpha=0.7, label=f"fused {key}")
+            axes[0].plot(g["time_s"], g["tip_y_fused_mm"], lw=0.6, alpha=0.7, label=f"fused, {label}")
         axes[1].plot(g["time_s"], g["pressure_kPa"], lw=0.8)
     axes[0].set_ylabel("tip y (mm)")
     axes[0].legend(fontsize=7)
-    axes[0].set_title(f"{res.name}: tip position control (simulation)")
+    title = {"position": "switching control", "loaded": "switching control, loaded and unloaded"}.get(
+        res.name, res.name
+    )
+    mod = res.metrics.get("modulation")
+    axes[0].set_title(f"{title}: tip position (simulation)" + (f", {mod}" if mod else ""))
     axes[1].set_ylabel("tube pressure (kPa)")
     axes[1].set_xlabel("time (s)")
+    return plotting.save(fig, path)
+
+
+def _plot_repeats(res, plotting, path):
+    runs = res.tables["runs"]
+    m = res.metrics
+    fig, axes = plotting.new_figure(1, 2, size=(10.0, 3.8))
+    for run, g in res.log.groupby("run"):
+        axes[0].plot(g["time_s"], g["tip_y_mm"] - g["target_mm"], lw=0.8, label=f"run {run}")
+    axes[0].axhspan(-m["threshold_mm"], m["threshold_mm"], color="0.85", label="dead band")
+    axes[0].set_xlabel("time (s)")
+    axes[0].set_ylabel("tip y - target (mm)")
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(f"{m['modulation']}: first runs")
+    err = runs["final_error_mm"].to_numpy()
+    bins = np.linspace(0, max(float(err.max()), m["threshold_mm"]) * 1.05 + 1e-9, 26)
+    axes[1].hist(err[runs["settled"]], bins=bins, color="C0", label="settled")
+    axes[1].hist(err[~runs["settled"]], bins=bins, color="C3", alpha=0.7, label="still switching")
+    axes[1].axvline(m["threshold_mm"], color="k", ls=":", lw=0.8, label="dead band")
+    for e in m.get("paper_final_error_mm", []):
+        axes[1].axvline(e, color="C2", ls="--", lw=0.8)
+    axes[1].set_xlabel("final error, last 0.5 s (mm); dashed: the paper's 0.30, 0.36")
+    axes[1].set_ylabel("runs")
+    axes[1].legend(fontsize=7)
+    axes[1].set_title(
+        f"{m['repeats']} runs: p50 {m['final_error_mm_p50']:.2f} mm, p95 {m['final_error_mm_p95']:.2f} mm, "
+        f"settled {m['settled_fraction']:.0%}",
+        fontsize=9,
+    )
     return plotting.save(fig, path)
 
 

@@ -10,8 +10,8 @@ and the CAN delay. The filter's state is the bias ``b = y - y_m``, modelled as a
 
 A delayed measurement is compared with the model estimate *at its own frame time* (kept in a short
 history), so the delay does not enter the innovation; the fused estimate at any time is
-``y_hat(t) = y_m(t) + b``, i.e. at the model's rate. This is the standard scalar Kalman filter (Kalman
-1960; e.g. Simon 2006, *Optimal State Estimation*) on the bias; comparing a delayed measurement with the
+``y_hat(t) = y_m(t) + b``, i.e. at the model's rate. This is the standard scalar Kalman filter on the bias
+(the law: :func:`control.laws.kalman.kalman_update`); comparing a delayed measurement with the
 model at its own frame time is exact when the bias does not change between frame time and arrival, and
 the random-walk variance grows with the time since the last update.
 """
@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from control.laws.kalman import kalman_update
 from hea_core.errors import ParameterError
 
 
@@ -34,6 +35,7 @@ class BiasKalman:
     P: float = (20e-3) ** 2
     t_last: float = 0.0
     n_updates: int = field(default=0)
+    gain: float = field(default=0.0)  # the last update's Kalman gain
 
     def __post_init__(self):
         for name in ("q_m2_per_s", "r_m2", "P"):
@@ -43,11 +45,10 @@ class BiasKalman:
 
     def update(self, t_now: float, z_m: float, y_model_at_frame_m: float) -> float:
         """Fuse a measurement ``z`` (m) of a frame whose model estimate was ``y_model_at_frame`` (m)."""
-        self.P += self.q_m2_per_s * max(0.0, t_now - self.t_last)
+        self.b, self.P, self.gain = kalman_update(
+            self.b, self.P, z_m, y_model_at_frame_m, self.q_m2_per_s, self.r_m2, t_now - self.t_last
+        )
         self.t_last = t_now
-        K = self.P / (self.P + self.r_m2)
-        self.b += K * (z_m - (y_model_at_frame_m + self.b))
-        self.P *= 1.0 - K
         self.n_updates += 1
         return self.b
 

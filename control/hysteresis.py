@@ -77,6 +77,14 @@ class PIHysteresis:
         """Play-operator outputs of a virgin (never pressurised) tube: all zero."""
         return np.zeros(len(self.r_Pa))
 
+    def advance(self, p_Pa: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """Effective pressure for the next samples ``p_Pa`` (contiguous float array, Pa), updating the play
+        outputs ``state`` in place: :meth:`apply` without its checks and copies, for the control loop."""
+        r = self.thresholds
+        plays = np.empty((p_Pa.shape[0], r.shape[0]))
+        play_run(p_Pa, r, state, plays)
+        return self.w0 * p_Pa + plays @ self.weights
+
     def apply(self, p_Pa, state=None):
         """Effective pressure (Pa) for a pressure sequence (Pa); returns ``(p_eff, final_state)``.
 

@@ -9,7 +9,8 @@ its *own* valve and actuator model and the pressures held over the period::
 (``Q1`` is eq. (1) with Kv = 1), chooses the combination whose prediction is nearest the reference,
 keeps both valves closed while ``|p_ref - p_hat| <= tol`` (10 kPa in the paper) to avoid switching, and
 integrates ``V_hat`` with the chosen ``dV``. Commands are whole periods, so no pulse is shorter than
-``T``. The loop itself is compiled in :func:`control.plant.mbc_decide`.
+``T``. The law is :func:`control.laws.model_based.model_based_step` (compiled), which the plant's loop
+calls every period (:func:`control.plant.mbc_decide`).
 
 The supply pressure the controller assumes is a constant (the middle of the pressure switch's band) unless
 ``use_measured_supply`` is set; the paper does not say whether the supply was measured.
@@ -25,7 +26,7 @@ import numpy as np
 from control import plant
 from control.actuator import Actuator, paper_actuator
 from control.params import KV_PAPER
-from control.simulator import Drive, ticks_per
+from control.simulator import ticks_per
 from hea_core import paper
 from hea_core.errors import ParameterError
 
@@ -112,11 +113,3 @@ def chirp_reference(
     amp = 0.5 * (p_max_Pa - p_min_Pa)
     phase = 2 * np.pi * (f0_Hz * t + (f1_Hz - f0_Hz) * t**2 / (2 * duration_s))
     return mid + amp * np.sin(phase)
-
-
-def warm_up() -> None:
-    """Load (or compile) the compiled loop in both modes, so a timed run measures the loop alone."""
-    d = Drive()
-    d.run_commands(np.zeros((2, 2)), 1e-3)
-    m = MBCParams()
-    d.run_mbc(m.arrays(1e-3), m.initial_state(0.0), np.zeros(2), 1e-3)

@@ -17,12 +17,16 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from control.orifice import kv_from_orifice
+from control.components.orifice import CD_MAX, cd_from_kv, kv_from_orifice
 from hea_core import paper
 from hea_core.errors import ParameterError
 
+#: discharge coefficient assumed for the valves' seats (a sharp-edged orifice has about 0.61)
+CD_VALVE = 0.65
+#: density of water at 20 C (kg/m^3)
+RHO_WATER = 998.0
 #: Kv of the paper's 0.7 mm orifice with Cd = 0.65 (assumed) and water: 1.12e-8 m^3/(s sqrt(Pa))
-KV_PAPER = kv_from_orifice(paper.ORIFICE_DIAMETER_M, 0.65, 998.0)
+KV_PAPER = kv_from_orifice(paper.ORIFICE_DIAMETER_M, CD_VALVE, RHO_WATER)
 #: the paper's linear actuator compliance inverse, Pa/m^3
 C_A_PAPER = paper.C_A_PA_PER_M3
 P_ATM = 101325.0
@@ -61,7 +65,10 @@ class DriveParams:
     ----------
     dt_s : simulation step (s); default 0.1 ms resolves the fastest plant time constant (~5.7 ms for the
         laminar orifice region at p_tr = 1 kPa and the paper's C_A, see :mod:`control.orifice`) with margin.
-    kv_hp, kv_lp : flow factors of the HP (supply -> actuator) and LP (actuator -> tank) valves.
+    kv_hp, kv_lp : flow factors of the HP (supply -> actuator) and LP (actuator -> tank) valves; each must
+        be one a real seat of ``orifice_diameter_m`` can have (discharge coefficient <= 0.8,
+        :data:`control.components.orifice.CD_MAX`).
+    orifice_diameter_m : the valves' orifice diameter, "around 0.7 mm" (paper).
     p_tr_Pa : laminar-turbulent transition pressure of eq. (1) (numerical setting).
     valve_hp, valve_lp : armature timings.
     pump_q_max_m3_per_s : free-flow pump delivery, 3.6 l/min (paper).
@@ -82,6 +89,7 @@ class DriveParams:
     dt_s: float = 1e-4
     kv_hp: float = KV_PAPER
     kv_lp: float = KV_PAPER
+    orifice_diameter_m: float = paper.ORIFICE_DIAMETER_M
     p_tr_Pa: float = 1000.0
     valve_hp: ValveTiming = field(default_factory=ValveTiming)
     valve_lp: ValveTiming = field(default_factory=ValveTiming)
@@ -115,6 +123,17 @@ class DriveParams:
         pos("dt_s", 1e-3)
         pos("kv_hp")
         pos("kv_lp")
+        pos("orifice_diameter_m", 5e-3)
+        for name in ("kv_hp", "kv_lp"):
+            cd = cd_from_kv(getattr(self, name), self.orifice_diameter_m, RHO_WATER)
+            if cd > CD_MAX * (1 + 1e-9):
+                kv_max = kv_from_orifice(self.orifice_diameter_m, CD_MAX, RHO_WATER)
+                raise ParameterError(
+                    name,
+                    getattr(self, name),
+                    f"<= {kv_max:.4g} m^3/(s sqrt(Pa)): a {self.orifice_diameter_m * 1e3:g} mm orifice with "
+                    f"Kv {getattr(self, name):.4g} would need a discharge coefficient of {cd:.2f} > {CD_MAX}",
+                )
         pos("p_tr_Pa", 50e3)
         for name in (
             "pump_q_max_m3_per_s",

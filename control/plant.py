@@ -1,36 +1,34 @@
-"""The drive's equations and the compiled fixed-step loop.
+"""The drive assembled from its components: the compiled fixed-step loop.
 
 Nodes (pressures gauge, Pa; volumes m^3)::
 
     tank --pump--> supply node (accumulator + line) --HP valve--> actuator --LP valve--> tank
 
 States are the stored *volumes* (actuator added volume ``V_A``, supply-node fluid ``V_S``, tank fluid
-``V_T``); pressures are algebraic functions of them, so volume is conserved to rounding:
+``V_T``); pressures are algebraic functions of them, so volume is conserved to rounding. Each law is one
+component (:mod:`control.components`), each step runs them in this order:
 
-    dV_A/dt = Q_HP - Q_LP,   dV_S/dt = Q_P - Q_HP,   dV_T/dt = Q_LP - Q_P
+1. valve armatures (:mod:`~control.components.valve`): the exact mean opening over the step;
+2. orifice flows, eq. (1) (:mod:`~control.components.orifice`): ``Q_HP = op_HP Q(Kv_HP; p_S, p_A)``,
+   ``Q_LP = op_LP Q(Kv_LP; p_A, p_T)``, pressures at the step start;
+3. pump delivery (:mod:`~control.components.pump`), nothing from an empty tank
+   (:mod:`~control.components.tank`);
+4. node updates (explicit Euler): actuator ``dV_A/dt = Q_HP - Q_LP``, ``p_A = f(V_A)``
+   (:mod:`~control.components.actuator`); supply ``dV_S/dt = Q_P - Q_HP`` with the accumulator's inverse
+   (:mod:`~control.components.accumulator`); tank ``dV_T/dt = Q_LP - Q_P``;
+5. pressure switch on the new supply pressure (:mod:`~control.components.pressure_switch`) and the motor's
+   speed lag toward it.
 
-* ``Q_HP = op_HP Q(Kv_HP; p_S, p_A)``, ``Q_LP = op_LP Q(Kv_LP; p_A, p_T)``: the paper's eq. (1)
-  (:mod:`control.orifice`), with the step's exact mean opening from the armature model
-  (:mod:`control.valve`).
-* Actuator ``p_A = f(V_A)``: table with linear extrapolation (the paper's ``C_A V_A`` is a 2-point table).
-* Supply node: line compliance plus a gas-charged accumulator (polytropic, ``p V^n = const``, absolute
-  pressures; fluid enters only above the precharge)::
-
-      V_S(p) = V_line p / beta + V_gas0 (1 - ((p0 + p_atm) / (p + p_atm))^(1/n))   (second term if p > p0)
-
-  inverted by Newton from the previous step's pressure.
-* Pump: DC motor with first-order speed ``s`` (``ds/dt = (sw - s) / tau``, exact discretisation) and
-  delivery ``Q_P = s min(Q_max (1 - p_S / p_stall), eta P / p_S)`` (a diaphragm pump's falling line, capped
-  by the motor's 36 W); no delivery from an empty tank.
-* Pressure switch: motor off when ``p_S >= p_off``, on again when ``p_S <= p_off - band`` (hysteresis).
-
-Integration: explicit Euler on the volumes with step ``dt`` (default 0.1 ms); the valve openings are
-integrated exactly within each step, the pressures are taken at the step start. Compared with solve_ivp
-(:mod:`control.reference`) the largest pressure deviation over the paper's chirp is reported in perf.
+Compared with the independent solve_ivp reference (:mod:`control.reference`) the largest pressure
+deviation over the paper's chirp is reported in perf.
 
 The loop advances in *ticks* of ``steps_per_tick`` steps with the valve commands held; one log row per
-tick. Modes: 0 = commands given per tick; 1 = the model-based pressure controller of Section III-C
-(:mod:`control.mbc`) decides every ``decim`` ticks.
+tick. Modes: 0 = commands given per tick; 1 = the model-based pressure controller
+(:func:`control.laws.model_based.model_based_step`) decides every ``decim`` ticks.
+
+Compiled once per process, not cached: these kernels inline the components' laws from other modules,
+and numba's on-disk cache is keyed on the defining file only (it would not see a change to a component).
+The components themselves are cached in their modules; :func:`control.warmup.warm_up` compiles all of it.
 """
 
 from __future__ import annotations
@@ -40,7 +38,14 @@ import math
 import numpy as np
 from numba import njit
 
-from control.orifice import orifice_flow_scalar
+from control.components.accumulator import supply_node, supply_volume
+from control.components.actuator import actuator_node, actuator_pressure
+from control.components.orifice import orifice_q
+from control.components.pressure_switch import switch_state
+from control.components.pump import motor_speed, pump_flow
+from control.components.tank import tank_step, tank_supplies
+from control.components.valve import V_OP, V_SIZE, valve_at_rest, valve_init, valve_step
+from control.laws.model_based import model_based_step
 from control.params import (
     P_CLINE,
     P_DT,
@@ -61,7 +66,6 @@ from control.params import (
     P_VHP,
     P_VLP,
 )
-from control.valve import V_OP, V_PENDING, V_SIZE, V_TARGET, V_ULAST, valve_init, valve_step
 
 # state vector offsets
 (X_T0, X_STEP, X_VA, X_VS, X_VT, X_PA, X_PS, X_SW, X_SPEED, X_AIDX) = range(10)
@@ -97,63 +101,17 @@ C_SIZE = 8
 CS_SIZE = 5
 
 
-@njit(cache=True, inline="always")
-def table_eval(x, xp, fp, hint):
-    """Piecewise-linear table with linear extrapolation; ``hint`` is the last segment index (warm start)."""
-    n = xp.shape[0]
-    i = int(hint)
-    if i < 0:
-        i = 0
-    if i > n - 2:
-        i = n - 2
-    while i > 0 and x < xp[i]:
-        i -= 1
-    while i < n - 2 and x > xp[i + 1]:
-        i += 1
-    s = (fp[i + 1] - fp[i]) / (xp[i + 1] - xp[i])
-    return fp[i] + s * (x - xp[i]), i
-
-
-@njit(cache=True, inline="always")
-def supply_volume(p, prm):
-    """Fluid stored in the supply node at gauge pressure ``p`` (m^3) and its derivative dV/dp."""
-    v = prm[P_CLINE] * p
-    dv = prm[P_CLINE]
-    pa = p + prm[P_PATM]
-    if pa > prm[P_PRE_ABS]:
-        inv_n = 1.0 / prm[P_NPOLY]
-        ratio = (prm[P_PRE_ABS] / pa) ** inv_n
-        v += prm[P_VGAS] * (1.0 - ratio)
-        dv += prm[P_VGAS] * inv_n * ratio / pa
-    return v, dv
-
-
-@njit(cache=True, inline="always")
-def supply_pressure(vs, p_guess, prm):
-    """Invert :func:`supply_volume` by Newton from ``p_guess``. From the previous step's pressure one
-    iteration leaves an error of about 1.2e-6 dp^2 / Pa (< 0.05 Pa for dp < 200 Pa), which the next step's
-    iteration removes (the volume, not the pressure, is the state), so it stops there."""
-    p = p_guess
-    for _ in range(12):
-        v, dv = supply_volume(p, prm)
-        dp = (vs - v) / dv
-        p += dp
-        if abs(dp) < 200.0:
-            break
-    return p
-
-
-@njit(cache=True)
+@njit
 def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
     """Rest state: valves closed, actuator at ``p_A0``, supply at ``p_S0`` with the motor on if below
     the switch's upper limit. The tank fill ``x[X_VT]`` is left as the caller set it."""
     x[X_T0] = t0
     x[X_STEP] = 0.0
     # the table is monotone, so the swapped table is its inverse
-    va, i = table_eval(p_A0, aP, aV, 0.0)
+    va, i = actuator_pressure(p_A0, aP, aV, 0.0)
     x[X_VA] = va
-    x[X_PA], x[X_AIDX] = table_eval(va, aV, aP, i)
-    vs, _ = supply_volume(p_S0, prm)
+    x[X_PA], x[X_AIDX] = actuator_pressure(va, aV, aP, i)
+    vs, _ = supply_volume(p_S0, prm[P_CLINE], prm[P_VGAS], prm[P_PRE_ABS], prm[P_NPOLY], prm[P_PATM])
     x[X_VS] = vs
     x[X_PS] = p_S0
     x[X_SW] = 1.0 if p_S0 < prm[P_SWOFF] else 0.0
@@ -165,12 +123,7 @@ def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
     x[X_CUM_P] = 0.0
 
 
-@njit(cache=True, inline="always")
-def _at_rest(x, o, u):
-    return x[o + V_ULAST] == u and x[o + V_PENDING] < 0.0 and x[o + V_OP] == x[o + V_TARGET] and x[o + V_OP] == u
-
-
-@njit(cache=True)
+@njit
 def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     """``n`` Euler steps with commands held; returns (mean op_hp, mean op_lp, mean pump flow)."""
     dt = prm[P_DT]
@@ -183,6 +136,11 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     phyd = prm[P_PHYD]
     sw_off = prm[P_SWOFF]
     sw_on = prm[P_SWON]
+    c_line = prm[P_CLINE]
+    v_gas = prm[P_VGAS]
+    p_pre = prm[P_PRE_ABS]
+    n_poly = prm[P_NPOLY]
+    p_atm = prm[P_PATM]
     h0, h1, h2, h3, h4 = prm[P_VHP], prm[P_VHP + 1], prm[P_VHP + 2], prm[P_VHP + 3], prm[P_VHP + 4]
     l0, l1, l2, l3, l4 = prm[P_VLP], prm[P_VLP + 1], prm[P_VLP + 2], prm[P_VLP + 3], prm[P_VLP + 4]
     # locals, not array slots, in the hot loop (the valve blocks stay in x)
@@ -202,54 +160,41 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     s_hp = 0.0
     s_lp = 0.0
     s_qp = 0.0
-    # commands are held for the whole call, so a valve that is at rest at its command stays there:
-    # skip its armature model from then on (most steps)
+    # commands are held for the whole call, so a valve that has come to rest at its command stays there,
+    # fully at that end stop for every later step: skip its armature model from then on (most steps)
     rest_hp = False
     rest_lp = False
-    op_hp = x[X_VHP + V_OP]
-    op_lp = x[X_VLP + V_OP]
+    op_hp = 0.0
+    op_lp = 0.0
     for _ in range(n):
         t = t0 + step * dt
-        if not rest_hp:
+        if rest_hp:
+            op_hp = u_hp
+        else:
             op_hp = valve_step(x, X_VHP, u_hp, t, dt, h0, h1, h2, h3, h4)
-            rest_hp = _at_rest(x, X_VHP, u_hp)
-        if not rest_lp:
+            rest_hp = valve_at_rest(x, X_VHP, u_hp)
+        if rest_lp:
+            op_lp = u_lp
+        else:
             op_lp = valve_step(x, X_VLP, u_lp, t, dt, l0, l1, l2, l3, l4)
-            rest_lp = _at_rest(x, X_VLP, u_lp)
+            rest_lp = valve_at_rest(x, X_VLP, u_lp)
         q_hp = 0.0
         if op_hp > 0.0:
-            q_hp = op_hp * orifice_flow_scalar(kv_hp, ps, pa, ptr)
+            q_hp = op_hp * orifice_q(kv_hp, ps, pa, ptr)
         q_lp = 0.0
         if op_lp > 0.0:
-            q_lp = op_lp * orifice_flow_scalar(kv_lp, pa, p_tank, ptr)
+            q_lp = op_lp * orifice_q(kv_lp, pa, p_tank, ptr)
         q_p = 0.0
-        if speed > 0.0 and vt > 0.0:
-            q1 = qmax * (1.0 - ps / pstall)
-            q2 = phyd / max(ps, 1.0)
-            q_p = speed * max(0.0, min(q1, q2))
-        dva = (q_hp - q_lp) * dt
-        va += dva
-        vs += (q_p - q_hp) * dt
-        vt += (q_lp - q_p) * dt
+        if speed > 0.0 and tank_supplies(vt):
+            q_p = pump_flow(speed, ps, qmax, pstall, phyd)
+        va, pa, aidx = actuator_node(va, pa, aidx, q_hp, q_lp, dt, aV, aP)
+        vs, ps = supply_node(vs, ps, q_p, q_hp, dt, c_line, v_gas, p_pre, n_poly, p_atm)
+        vt = tank_step(vt, q_lp, q_p, dt)
         c_hp += q_hp * dt
         c_lp += q_lp * dt
         c_p += q_p * dt
-        if dva != 0.0:
-            pa, aidx = table_eval(va, aV, aP, aidx)
-        if q_hp != 0.0 or q_p != 0.0:
-            ps = supply_pressure(vs, ps, prm)
-        # switch hysteresis on the new supply pressure; motor speed relaxes toward the switch state
-        if sw > 0.5:
-            if ps >= sw_off:
-                sw = 0.0
-        elif ps <= sw_on:
-            sw = 1.0
-        if speed != sw:
-            # within 1e-4 of its end speed the motor is taken as there (a coasting pump at 0.01 %
-            # of full delivery moves < 0.1 kPa in the accumulator), which ends the supply updates sooner
-            speed = sw + (speed - sw) * alpha
-            if abs(speed - sw) < 1e-4:
-                speed = sw
+        sw = switch_state(sw, ps, sw_off, sw_on)
+        speed = motor_speed(speed, sw, alpha)
         step += 1.0
         s_hp += op_hp
         s_lp += op_lp
@@ -270,38 +215,21 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     return min(1.0, s_hp / n), min(1.0, s_lp / n), s_qp / n
 
 
-@njit(cache=True)
+@njit
 def mbc_decide(x, C, cV, cP, cs, p_ref):
-    """Section III-C: predict the pressure after each feasible combination over one controller period
-    with the controller's own model (pressures held over the period), choose the nearest to the
-    reference, hold both valves closed inside the tolerance; update the estimated volume and pressure."""
-    T = C[C_T]
+    """Schedule one decision of the model-based controller (the law is
+    :func:`control.laws.model_based.model_based_step`) and store it in the controller state ``cs``."""
     ps = x[X_PS] if C[C_USE_PS] > 0.5 else C[C_PS]
-    v_hat = cs[CS_VHAT]
-    p_hat = cs[CS_PHAT]
-    dv_hp = C[C_KV_HP] * orifice_flow_scalar(1.0, ps, p_hat, C[C_PTR]) * T
-    dv_lp = -C[C_KV_LP] * orifice_flow_scalar(1.0, p_hat, C[C_PT], C[C_PTR]) * T
-    choice = 0
-    if abs(p_ref - p_hat) > C[C_TOL]:
-        best = abs(p_ref - p_hat)
-        p1, _ = table_eval(v_hat + dv_hp, cV, cP, 0.0)
-        if abs(p_ref - p1) < best:
-            best = abs(p_ref - p1)
-            choice = 1
-        p2, _ = table_eval(v_hat + dv_lp, cV, cP, 0.0)
-        if abs(p_ref - p2) < best:
-            choice = 2
-    if choice == 1:
-        v_hat += dv_hp
-    elif choice == 2:
-        v_hat += dv_lp
+    choice, v_hat, p_hat = model_based_step(
+        p_ref, cs[CS_VHAT], cs[CS_PHAT], ps, C[C_PT], C[C_KV_HP], C[C_KV_LP], C[C_PTR], C[C_T], C[C_TOL], cV, cP
+    )
     cs[CS_VHAT] = v_hat
-    cs[CS_PHAT], _ = table_eval(v_hat, cV, cP, 0.0)
+    cs[CS_PHAT] = p_hat
     cs[CS_UHP] = 1.0 if choice == 1 else 0.0
     cs[CS_ULP] = 1.0 if choice == 2 else 0.0
 
 
-@njit(cache=True)
+@njit
 def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, decim, log):
     """Advance ``log.shape[0]`` ticks. ``mode`` 0: ``cmd[k] = (u_hp, u_lp)``; 1: model-based control
     toward ``ref[k]`` deciding when ``cs[CS_TICK] % decim == 0``. Fills ``log`` (see LOG_COLUMNS)."""
@@ -332,7 +260,7 @@ def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, dec
         log[k, L_QP] = qp
 
 
-@njit(cache=True)
+@njit
 def batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, steps_per_tick, decim, skip):
     """Monte-Carlo: run the model-based controller over ``ref`` for each plant variant (row of
     ``prms``/``x0s``/``aVs``/``aPs``); returns (rms error, max |error|, final V_A) per variant, errors (Pa)
@@ -378,8 +306,6 @@ __all__ = [
     "plant_steps",
     "run_ticks",
     "batch_mbc",
-    "table_eval",
-    "supply_volume",
-    "supply_pressure",
+    "mbc_decide",
     "V_OP",
 ]

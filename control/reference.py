@@ -1,53 +1,165 @@
-"""Reference solution of the same drive equations with ``scipy.integrate.solve_ivp``.
+"""An independent reference solution of the drive with ``scipy.integrate.solve_ivp``.
 
-Used to verify the fixed-step loop (:mod:`control.plant`): the valve commands of a fixed-step run (the
-model-based controller is open loop, so its commands do not depend on the plant) are replayed here. The
-valve openings are piecewise linear in time (:mod:`control.valve`); they are traced on a fine grid
-(``trace_dt``, default 10 us, on which the default timings' breakpoints fall exactly) and the integration
-is split at every breakpoint so the adaptive integrator (RK45, tight tolerances) never steps over a kink.
-The pressure switch is handled by terminal events. States: ``V_A, V_S, V_T, motor speed``.
+It shares no code with the compiled plant (:mod:`control.plant`, :mod:`control.components`): every law is
+written again here, from the equations, in plain Python, so that agreement between the two means the
+fixed-step loop solves the equations (not that one implementation agrees with itself):
+
+* orifice, eq. (1): :func:`orifice`;
+* valve armature (delay, movement at constant speed, sticking at the end stops): the opening is traced
+  *event by event* from the command edges (:func:`armature_knots`), not stepped in time as the plant does;
+* pump with DC-motor lag: ``Q_P = s max(0, min(Q_max (1 - p_S/p_stall), eta P / p_S))``,
+  ``ds/dt = (sw - s)/tau`` integrated by the ODE solver (the plant discretises it exactly);
+* pressure switch: terminal events at ``p_off`` (while on) and ``p_off - band`` (while off);
+* accumulator and line: ``V_S(p) = V_line p / beta + V_gas0 (1 - (p0_abs / p_abs)^(1/n))``, inverted by a
+  bracketing root finder (:func:`supply_pressure`; the plant uses Newton steps from the last pressure);
+* actuator ``p_A = f(V_A)`` by its table with linear extrapolation (:func:`actuator_pressure`);
+* nodes ``dV_A/dt = Q_HP - Q_LP``, ``dV_S/dt = Q_P - Q_HP``, ``dV_T/dt = Q_LP - Q_P``.
+
+The valve commands of a fixed-step run are replayed (the model-based controller is open loop, so its
+commands do not depend on the plant). The openings are piecewise linear in time; the integration (RK45,
+tight tolerances) is split at every breakpoint, so the adaptive step never crosses a kink.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from numba import njit
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
-from control import plant
-from control.actuator import Actuator, interp_extrap, paper_actuator
-from control.orifice import orifice_flow_scalar
-from control.params import DriveParams
-from control.valve import V_OP, V_SIZE, valve_init, valve_step
-from hea_core.errors import ModelError, ParameterError
+from control.actuator import Actuator, paper_actuator
+from control.params import P_ATM, DriveParams, ValveTiming
+from hea_core.errors import ModelError
 
 
-@njit(cache=True)
-def _trace(cmd, n_sub, dt, tim):
-    vs = np.zeros(V_SIZE)
-    valve_init(vs, 0, 0.0)
-    n = cmd.shape[0] * n_sub
-    op = np.empty(n + 1)
-    op[0] = 0.0
-    k = 0
-    for i in range(cmd.shape[0]):
-        for _ in range(n_sub):
-            valve_step(vs, 0, cmd[i], k * dt, dt, tim[0], tim[1], tim[2], tim[3], tim[4])
-            k += 1
-            op[k] = vs[V_OP]
-    return op
+def orifice(kv: float, p1: float, p2: float, p_tr: float) -> float:
+    """Eq. (1) with op = 1 (m^3/s), written out again."""
+    dp = p1 - p2
+    if abs(dp) > p_tr:
+        return math.copysign(kv * math.sqrt(abs(dp)), dp)
+    return kv * dp / (2.0 * math.sqrt(p_tr)) * (3.0 - abs(dp) / p_tr)
 
 
-def valve_knots(cmd, tick_s, timing, trace_dt=1e-5):
-    """Breakpoints ``(t, op)`` of the opening for per-tick commands ``cmd`` (0/1) from t = 0."""
-    n_sub = int(round(tick_s / trace_dt))
-    if n_sub < 1 or abs(n_sub * trace_dt - tick_s) > 1e-12:
-        raise ParameterError("trace_dt", trace_dt, f"a divisor of the tick {tick_s} s")
-    op = _trace(np.ascontiguousarray(cmd, dtype=float), n_sub, trace_dt, timing.as_array())
-    t = np.arange(op.size) * trace_dt
-    d2 = np.abs(np.diff(op, 2))
-    keep = np.concatenate([[True], d2 > 1e-12, [True]])
-    return t[keep], op[keep]
+def armature_knots(commands, tick_s: float, timing: ValveTiming):
+    """Breakpoints ``(t, op)`` of one valve's opening for per-tick 0/1 ``commands`` from rest (closed).
+
+    Rules (the armature model of the paper's reference, as :mod:`control.components.valve` states them):
+    a command edge at ``t_e`` schedules a movement toward the new command at ``t_e + delay`` (opening or
+    closing delay), replacing any movement still pending; the armature moves at constant speed, a full
+    stroke in the opening or closing movement time, and may reverse in mid-stroke; after reaching an end
+    stop (op = 0 or 1) it stays at least the sticking time. Discontinuities (zero movement time) appear as
+    two knots at the same time.
+    """
+    d_open, m_open, d_close, m_close, stick = (
+        timing.delay_open_s,
+        timing.move_open_s,
+        timing.delay_close_s,
+        timing.move_close_s,
+        timing.stick_s,
+    )
+    edges = []
+    last = 0
+    for k, u in enumerate(np.asarray(commands, dtype=int).tolist()):
+        if u != last:
+            edges.append((k * tick_s, u))
+            last = u
+    t, op, target, arrive = 0.0, 0.0, 0.0, -math.inf
+    pending = None  # (target, earliest start)
+    knots = [(0.0, 0.0)]
+    ei = 0
+    inf = math.inf
+    for _ in range(20 * (len(edges) + 2)):
+        t_edge = edges[ei][0] if ei < len(edges) else inf
+        t_arrive = inf
+        if op != target:
+            tm = m_open if target > op else m_close
+            t_arrive = t + abs(target - op) * tm
+        t_start = inf
+        if pending is not None:
+            ts = pending[1]
+            if op in (0.0, 1.0):
+                ts = max(ts, arrive + stick)
+            t_start = max(ts, t)
+        tn = min(t_edge, t_arrive, t_start)
+        if tn == inf:
+            break
+        if op != target:
+            tm = m_open if target > op else m_close
+            step = (tn - t) / tm
+            op = min(target, op + step) if target > op else max(target, op - step)
+        t = tn
+        if tn == t_arrive:
+            op = target
+            arrive = t
+            knots.append((t, op))
+        elif tn == t_edge:
+            u = edges[ei][1]
+            pending = (float(u), t + (d_open if u else d_close))
+            ei += 1
+        else:
+            target = pending[0]
+            pending = None
+            knots.append((t, op))
+            if op != target and (m_open if target > op else m_close) == 0.0:
+                op = target
+                arrive = t
+                knots.append((t, op))
+    else:  # pragma: no cover - the loop has far more iterations than events
+        raise ModelError("armature trace did not finish")
+    t_k = np.array([k[0] for k in knots])
+    op_k = np.array([k[1] for k in knots])
+    return t_k, op_k
+
+
+def _right(t_k, op_k, a):
+    """Opening just after time ``a`` on the piecewise-linear trace."""
+    j = int(np.searchsorted(t_k, a, side="right")) - 1
+    if j >= t_k.size - 1:
+        return float(op_k[-1])
+    return float(op_k[j] + (op_k[j + 1] - op_k[j]) * (a - t_k[j]) / (t_k[j + 1] - t_k[j]))
+
+
+def _left(t_k, op_k, b):
+    """Opening just before time ``b``."""
+    j = int(np.searchsorted(t_k, b, side="left"))
+    if j >= t_k.size:
+        return float(op_k[-1])
+    if j == 0:
+        return float(op_k[0])
+    return float(op_k[j - 1] + (op_k[j] - op_k[j - 1]) * (b - t_k[j - 1]) / (t_k[j] - t_k[j - 1]))
+
+
+def supply_volume(p: float, params: DriveParams) -> float:
+    """Fluid stored in the supply node at gauge pressure ``p`` (m^3): line plus polytropic accumulator."""
+    v = params.line_volume_m3 / params.line_bulk_modulus_Pa * p
+    p_abs, p0_abs = p + P_ATM, params.acc_precharge_Pa + P_ATM
+    if p_abs > p0_abs:
+        v += params.acc_gas_volume_m3 * (1.0 - (p0_abs / p_abs) ** (1.0 / params.acc_polytropic_n))
+    return v
+
+
+def supply_pressure(v: float, params: DriveParams) -> float:
+    """Gauge pressure at which the node stores ``v`` (m^3), by Brent's method on a bracket."""
+    lo, hi = -P_ATM * 0.99, 10e6
+    f = lambda p: supply_volume(p, params) - v  # noqa: E731
+    if f(lo) > 0:
+        return lo
+    return brentq(f, lo, hi, xtol=1e-6, rtol=1e-14)
+
+
+def actuator_pressure(v, act: Actuator):
+    """``p_A = f(V_A)`` from the actuator's table with linear extrapolation (Pa)."""
+    V, P = act.volume_m3, act.pressure_Pa
+    v = np.asarray(v, dtype=float)
+    p = np.interp(v, V, P)
+    p = np.where(v < V[0], P[0] + (P[1] - P[0]) / (V[1] - V[0]) * (v - V[0]), p)
+    p = np.where(v > V[-1], P[-1] + (P[-1] - P[-2]) / (V[-1] - V[-2]) * (v - V[-1]), p)
+    return p
+
+
+def _actuator_volume(p: float, act: Actuator) -> float:
+    return brentq(lambda v: float(actuator_pressure(v, act)) - p, -1e-3, 1e-3, xtol=1e-18, rtol=1e-14)
 
 
 def simulate_reference(
@@ -67,53 +179,40 @@ def simulate_reference(
     """
     params = (params or DriveParams()).validate()
     act = actuator or paper_actuator()
-    prm = params.pack()
     cmd = np.asarray(commands, dtype=float)
     n = cmd.shape[0]
+    th, oh = armature_knots(cmd[:, 0], tick_s, params.valve_hp)
+    tl, ol = armature_knots(cmd[:, 1], tick_s, params.valve_lp)
     T = n * tick_s
-    th, oh = valve_knots(cmd[:, 0], tick_s, params.valve_hp)
-    tl, ol = valve_knots(cmd[:, 1], tick_s, params.valve_lp)
-    knots = np.union1d(th, tl)
+    knots = np.union1d(np.union1d(th, tl), [0.0, T])
+    knots = knots[knots <= T]
     if p_S0 is None:
         p_S0 = params.switch_off_Pa - 0.5 * params.switch_band_Pa
-    vs0, _ = plant.supply_volume(float(p_S0), prm)
-    y = np.array([float(act.volume(p_A0)), vs0, params.tank_fill_m3, 1.0 if p_S0 < params.switch_off_Pa else 0.0])
-    sw = y[3]
-    ps_guess = [float(p_S0)]
-    ptr, kvh, kvl = params.p_tr_Pa, params.kv_hp, params.kv_lp
-    qmax, pstall, phyd = (
-        params.pump_q_max_m3_per_s,
-        params.pump_p_stall_Pa,
-        params.motor_power_W * params.pump_efficiency,
-    )
-    tau = params.motor_tau_s
+    y = np.array([_actuator_volume(float(p_A0), act), supply_volume(float(p_S0), params), params.tank_fill_m3, 0.0])
+    sw = 1.0 if p_S0 < params.switch_off_Pa else 0.0
+    y[3] = sw
     p_on = params.switch_off_Pa - params.switch_band_Pa
-
-    def supply_p(vs):
-        p = plant.supply_pressure(vs, ps_guess[0], prm)
-        p = plant.supply_pressure(vs, p, prm)  # polish to well below the fixed-step loop's accuracy
-        ps_guess[0] = p
-        return p
+    hyd = params.motor_power_W * params.pump_efficiency
 
     def rhs(t, yy, swv, seg):
-        t0, t1, h0, h1, l0, l1 = seg
-        f = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+        a, b, h0, h1, l0, l1 = seg
+        f = (t - a) / (b - a)
         op_h = h0 + (h1 - h0) * f
         op_l = l0 + (l1 - l0) * f
-        pa = float(interp_extrap(yy[0], act.volume_m3, act.pressure_Pa))
-        ps = supply_p(yy[1])
-        qh = op_h * orifice_flow_scalar(kvh, ps, pa, ptr)
-        ql = op_l * orifice_flow_scalar(kvl, pa, params.p_tank_Pa, ptr)
+        pa = float(actuator_pressure(yy[0], act))
+        ps = supply_pressure(yy[1], params)
+        qh = op_h * orifice(params.kv_hp, ps, pa, params.p_tr_Pa)
+        ql = op_l * orifice(params.kv_lp, pa, params.p_tank_Pa, params.p_tr_Pa)
         qp = 0.0
         if yy[3] > 0 and yy[2] > 0:
-            qp = yy[3] * max(0.0, min(qmax * (1 - ps / pstall), phyd / max(ps, 1.0)))
-        return [qh - ql, qp - qh, ql - qp, (swv - yy[3]) / tau]
+            qp = yy[3] * max(0.0, min(params.pump_q_max_m3_per_s * (1 - ps / params.pump_p_stall_Pa), hyd / ps))
+        return [qh - ql, qp - qh, ql - qp, (swv - yy[3]) / params.motor_tau_s]
 
     def ev_off(t, yy, swv, seg):
-        return supply_p(yy[1]) - params.switch_off_Pa if swv > 0.5 else 1.0
+        return supply_pressure(yy[1], params) - params.switch_off_Pa if swv > 0.5 else 1.0
 
     def ev_on(t, yy, swv, seg):
-        return supply_p(yy[1]) - p_on if swv < 0.5 else 1.0
+        return supply_pressure(yy[1], params) - p_on if swv < 0.5 else 1.0
 
     ev_off.terminal = True
     ev_off.direction = 1
@@ -122,16 +221,10 @@ def simulate_reference(
 
     dense = []
     nfev = 0
-    for i in range(knots.size - 1):
-        a, b = knots[i], knots[i + 1]
-        seg = (
-            a,
-            b,
-            float(np.interp(a, th, oh)),
-            float(np.interp(b, th, oh)),
-            float(np.interp(a, tl, ol)),
-            float(np.interp(b, tl, ol)),
-        )
+    for a, b in zip(knots[:-1], knots[1:]):
+        if b - a < 1e-15:
+            continue
+        seg = (a, b, _right(th, oh, a), _left(th, oh, b), _right(tl, ol, a), _left(tl, ol, b))
         ta = a
         while ta < b - 1e-15:
             sol = solve_ivp(
@@ -164,8 +257,8 @@ def simulate_reference(
         while j < len(dense) - 1 and t > dense[j][1]:
             j += 1
         Y[k] = dense[j][2](min(max(t, dense[j][0]), dense[j][1]))
-    pa = interp_extrap(Y[:, 0], act.volume_m3, act.pressure_Pa)
-    ps = np.array([plant.supply_pressure(v, params.switch_off_Pa, prm) for v in Y[:, 1]])
+    pa = actuator_pressure(Y[:, 0], act)
+    ps = np.array([supply_pressure(v, params) for v in Y[:, 1]])
     if not np.all(np.isfinite(pa)):
         raise ModelError("reference solution produced non-finite pressures")
     return {

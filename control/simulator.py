@@ -55,6 +55,10 @@ class Drive:
         plant.init_state(self.x, self.prm, self.aV, self.aP, float(p_A0), float(p_S0), float(t0))
         self._empty_c = np.zeros(plant.C_SIZE)
         self._empty_cs = np.zeros(plant.CS_SIZE)
+        self._no_cmd = np.zeros((1, 2))
+        self._zero = np.zeros(128)
+        self._tick_s = None
+        self._steps = 0
 
     @property
     def t(self) -> float:
@@ -69,18 +73,26 @@ class Drive:
         return float(self.x[plant.X_PS])
 
     def steps_per_tick(self, tick_s: float) -> int:
-        return ticks_per(tick_s, self.params.dt_s, "tick_s")
+        if tick_s != self._tick_s:
+            self._steps = ticks_per(tick_s, self.params.dt_s, "tick_s")
+            self._tick_s = tick_s
+        return self._steps
 
-    def run_commands(self, cmd, tick_s: float) -> np.ndarray:
-        """Apply per-tick valve commands ``cmd`` (n x 2 of 0/1: HP, LP); returns the n-row log."""
+    def run_commands(self, cmd, tick_s: float, out: np.ndarray | None = None, check: bool = True) -> np.ndarray:
+        """Apply per-tick valve commands ``cmd`` (n x 2 of 0/1: HP, LP); returns the n-row log (written into
+        ``out``, a C-contiguous (n, L_SIZE) array, when given). ``check=False`` skips the command checks (for
+        loops that build their commands from a validated schedule)."""
         cmd = np.ascontiguousarray(cmd, dtype=float)
-        if cmd.ndim != 2 or cmd.shape[1] != 2 or np.any((cmd != 0) & (cmd != 1)):
-            raise ParameterError("cmd", cmd.shape, "an (n, 2) array of 0/1 valve commands")
-        if np.any((cmd[:, 0] == 1) & (cmd[:, 1] == 1)):
-            raise ParameterError(
-                "cmd", "HP and LP open together", "at most one valve open (the paper's three feasible combinations)"
-            )
-        log = np.empty((cmd.shape[0], plant.L_SIZE))
+        if check:
+            if cmd.ndim != 2 or cmd.shape[1] != 2 or np.any((cmd != 0) & (cmd != 1)):
+                raise ParameterError("cmd", cmd.shape, "an (n, 2) array of 0/1 valve commands")
+            if np.any((cmd[:, 0] == 1) & (cmd[:, 1] == 1)):
+                raise ParameterError(
+                    "cmd",
+                    "HP and LP open together",
+                    "at most one valve open (the paper's three feasible combinations)",
+                )
+        log = np.empty((cmd.shape[0], plant.L_SIZE)) if out is None else out
         plant.run_ticks(
             self.x,
             self.prm,
@@ -92,27 +104,27 @@ class Drive:
             self.aV,
             self.aP,
             self._empty_cs,
-            np.zeros(cmd.shape[0]),
+            self._zeros(cmd.shape[0]),
             self.steps_per_tick(tick_s),
             1,
             log,
         )
         return log
 
-    def run_mbc(self, mbc_arrays, cs, ref, tick_s: float) -> np.ndarray:
+    def run_mbc(self, mbc_arrays, cs, ref, tick_s: float, out: np.ndarray | None = None) -> np.ndarray:
         """Run the compiled model-based controller over per-tick references ``ref`` (Pa)."""
         C, cV, cP, decim = mbc_arrays
         ref = np.ascontiguousarray(ref, dtype=float)
         if ref.ndim != 1 or not np.all(np.isfinite(ref)):
             raise ParameterError("ref", "non-finite", "finite pressure references (Pa)")
-        log = np.empty((ref.shape[0], plant.L_SIZE))
+        log = np.empty((ref.shape[0], plant.L_SIZE)) if out is None else out
         plant.run_ticks(
             self.x,
             self.prm,
             self.aV,
             self.aP,
             1,
-            np.zeros((1, 2)),
+            self._no_cmd,
             C,
             cV,
             cP,
@@ -123,6 +135,11 @@ class Drive:
             log,
         )
         return log
+
+    def _zeros(self, n: int) -> np.ndarray:
+        if self._zero.shape[0] < n:
+            self._zero = np.zeros(max(n, 2 * self._zero.shape[0]))
+        return self._zero[:n]
 
 
 def log_frame(log: np.ndarray) -> pd.DataFrame:

@@ -4,21 +4,24 @@ from __future__ import annotations
 
 from hea.context import Section
 from hea.stages.design import design_file
-from hea_core.atomic import write_table
+from hea_core.atomic import write_table, write_text
+from hea_core.output import dumps
 
 SCENARIO_CAPTIONS = {
     "chirp": "Model-based open-loop pressure control of a 150-250 kPa chirp 0 -> 1 Hz (no pressure feedback; "
     "paper Fig. 'Open-loop pressure control response', simulation)",
-    "chirp-mismatch": "The same with the plant's flow factors +8 % (HP) and +58 % (LP) above the controller's, "
-    "before and after identifying them from the logged response",
-    "position": "Switching position control (100 ms, valves modulated to 15-22 % of capacity) to two targets "
-    "from the depressurised state",
+    "chirp-mismatch": "The controller presuming the valve paths' flow factors 8 % (HP) and 58 % (LP) below the "
+    "plant's, before and after identifying them from a noisy logged response",
+    "position": "Switching position control (100 ms, the chosen valve opened for 20 % of each period in one "
+    "block) to two targets from the depressurised state",
     "loaded": "Position control with a 10 g tip payload beside the unloaded run",
     "hysteresis": "Tip position vs tube pressure over pressure staircases in different orders (paper Fig. "
     "'System Hysteresis')",
     "cascade": "PI position loop over the model-based pressure loop (no pressure sensor), vision feedback",
     "fusion": "Cascade on the Kalman-fused estimate: vision (30 fps, delayed) fused with the pressure model",
 }
+#: runs per setting of the position statistics (quick mode: a smoke test, not findings)
+REPEATS, REPEATS_QUICK = 50, 10
 
 
 def _scalars(metrics: dict) -> dict:
@@ -34,8 +37,31 @@ def _scalars(metrics: dict) -> dict:
     return out
 
 
+def _position_statistics(ctx, sec, out, act, summary) -> None:
+    from control.findings import plot_findings, position_findings
+
+    quick = bool(ctx.cfg.get("quick"))
+    repeats = REPEATS_QUICK if quick else REPEATS
+    ctx.progress(f"      control: position statistics ({repeats} runs per setting)")
+    table, stats, sentences, runs = position_findings(act, repeats=repeats, duration_s=4.0 if quick else 8.0)
+    ctx.add_figure(
+        sec,
+        plot_findings(runs, stats, out / "position_statistics.png"),
+        f"Final position errors of {repeats} runs per setting (random targets in 100-250 kPa, camera noise "
+        "seeds), settled runs and runs still switching, with each setting's dead band and the paper's errors",
+    )
+    ctx.add_table(sec, "control", "position_statistics", table, "Switching position control: statistics per setting")
+    write_table(runs, out / "position_statistics_runs.csv")
+    if quick:
+        sentences = [f"Quick run: {repeats} runs per setting, too few for findings."] + sentences
+    sec.paragraphs.extend(sentences)
+    summary["position_statistics"] = {k: _scalars(v) for k, v in stats.items()}
+    summary["conclusions"] = sentences
+
+
 def run(ctx) -> None:
     """The drive simulation of the chosen design: the paper's experiments."""
+    from control.designfile import load_actuator
     from control.experiments import run_scenario
 
     c = ctx.cfg["control"]
@@ -45,8 +71,9 @@ def run(ctx) -> None:
     sec.paragraphs.append(
         f"Design: {dfile.relative_to(ctx.out) if dfile.is_relative_to(ctx.out) else dfile.name}"
         " (its nonlinear p(V) and tip map). Water supply from a diaphragm pump on a 12 V motor, "
-        "pressure switch at about 600 kPa, accumulator, 0.7 mm on/off valves with delay, movement "
-        "and sticking times; controller period 5 ms, error tolerance 10 kPa."
+        "pressure switch at about 600 kPa, accumulator, 0.7 mm on/off valves (Cd 0.65) with delay, movement "
+        "and sticking times; controller period 5 ms, error tolerance 10 kPa. Pressure sensors (for the "
+        "identification only): 2 kPa RMS noise, 12-bit quantisation (assumed)."
     )
     summary = {}
     for name in c["scenarios"]:
@@ -58,6 +85,7 @@ def run(ctx) -> None:
         png = res.plot(out / f"{name}.png")
         ctx.add_figure(sec, png, SCENARIO_CAPTIONS.get(name, name))
         write_table(res.log, out / f"{name}_log.parquet")
+        write_text(out / f"{name}_log.provenance.json", dumps(res.provenance) + "\n")
         for tname, table in res.tables.items():
             if tname == "errors":
                 ctx.add_table(
@@ -65,38 +93,37 @@ def run(ctx) -> None:
                     "control",
                     f"{name}_errors",
                     table,
-                    f"{name}: final position errors (paper Table: 0.30 mm and 0.36 mm)",
+                    f"{name}: final position errors of two runs (paper Table: 0.30 mm and 0.36 mm)",
                 )
         summary[name] = _scalars(res.metrics)
         summary[name]["actuator"] = dfile.name
-        if name == "position":
-            # The paper's 15-22 % modulation moves the tip several mm per 100 ms period (see
-            # tip_step_per_period_mm), far above its 0.3 mm errors; one 5 ms pulse per period (4 %) is the
-            # setting under which the switching loop resolves sub-millimetre targets.
-            low = run_scenario("position", design=dfile, duty=0.05, pwm_period_s=0.1, **kw)
-            ctx.add_figure(
-                sec,
-                low.plot(out / "position_low_duty.png"),
-                "Switching position control with one 5 ms pulse per 100 ms period (4 % of capacity)",
+        if name == "chirp-mismatch":
+            m = res.metrics
+            sec.paragraphs.append(
+                f"Flow-factor mismatch made physical: the plant's seats discharge at Cd {m['plant_cd_lp']:.2f}; the "
+                f"paper's +8 % / +58 % correction lives in the controller's model of the whole valve path (valve, "
+                f"fittings, hose), which presumed Cd-equivalents of {m['presumed_cd_equivalent_hp']:.2f} (HP) and "
+                f"{m['presumed_cd_equivalent_lp']:.2f} (LP). On the orifice itself it would need Cd "
+                f"{m['cd_if_the_mismatch_were_the_orifice_lp']:.2f}, which no valve seat has (<= 0.8). Identified "
+                f"from the noisy log with the controller's linear p(V) (the design's p(V) unknown to the "
+                f"identifier) and the initial state unknown: HP x{m['identified_factor_hp']:.3f} "
+                f"(95 % {m['identified_factor_hp_ci95'][0]:.3f}-{m['identified_factor_hp_ci95'][1]:.3f}), LP "
+                f"x{m['identified_factor_lp']:.3f} ({m['identified_factor_lp_ci95'][0]:.3f}-"
+                f"{m['identified_factor_lp_ci95'][1]:.3f}); effective factors of the linear model, which is what "
+                f"the controller uses. Chirp RMS error {m['rms_error_before_kPa']:.1f} kPa before, "
+                f"{m['rms_error_after_kPa']:.1f} kPa after."
             )
+        if name == "position":
+            # the two-run table beside one 5 ms pulse per period, then the statistics that findings need
+            low = run_scenario("position", design=dfile, duty=0.05, **kw)
             ctx.add_table(
                 sec,
                 "control",
                 "position_low_duty_errors",
                 low.tables["errors"],
-                "position at 4 % valve capacity: final position errors (paper: 0.30 mm and 0.36 mm)",
+                "position with one 5 ms pulse per period (4 % of capacity): final errors of two runs",
             )
             summary["position_low_duty"] = {**_scalars(low.metrics), "actuator": dfile.name}
-            sec.paragraphs.append(
-                "Switching position control at the paper's stated 15-22 % valve modulation moves the tip "
-                + ", ".join(f"{v:.1f}" for v in res.metrics.get("tip_step_per_period_mm", []))
-                + " mm per 100 ms controller period near the targets, so with a camera reading ~44 ms old it "
-                "limit-cycles with final errors of "
-                + ", ".join(f"{v:.2f}" for v in res.metrics["final_error_mm"])
-                + " mm, not the paper's 0.30 and 0.36 mm. With one 5 ms pulse per period (4 %) the errors are "
-                + ", ".join(f"{v:.2f}" for v in low.metrics["final_error_mm"])
-                + " mm, close to the paper's: the paper's valves were likely modulated more than its text says, "
-                "or its tube was softer than C_A = 3.3e11 Pa/m^3 implies."
-            )
+            _position_statistics(ctx, sec, out, load_actuator(dfile), summary)
     ctx.summary["control"] = summary
     ctx.save_section("control", sec)

@@ -1,31 +1,62 @@
-"""The paper actuator's payload fallback: tip rotation of an arc under a vertical tip load."""
+"""Tip payload without a design table: the elastica of actuator_design (about the layer, with self-weight)."""
+
+import math
 
 import numpy as np
 import pytest
 
-from control.actuator import G, paper_actuator
+from actuator_design.geometry import Design
+from control.actuator import paper_actuator
+from hea_core import paper
+
+# hand values for the paper's tube (r_o 8 mm, r_i 5 mm, L 170 mm) in PDMS (Shore A 37)
+SHORE = 37.0
+E_GENT = 0.0981 * (56 + 7.62336 * SHORE) / (0.137505 * (254 - 2.54 * SHORE)) * 1e6  # Gent 1958: 1.507 MPa
+MU0 = E_GENT / 3.0  # 0.5024 MPa
+RO, RI, L = 0.008, 0.005, 0.17
+I_CENTROID = math.pi / 4 * (RO**4 - RI**4)  # 2.726e-9 m^4
+I_LAYER = I_CENTROID + math.pi * (RO**2 - RI**2) * RO**2  # parallel axes to the layer: 1.0568e-8 m^4
+F = 0.010 * paper.G_STANDARD
 
 
-@pytest.mark.parametrize("p_Pa", [1.0, 100e3, 300e3])
-def test_rotation_matches_integrated_moment(p_Pa):
+def test_hand_values():
+    assert MU0 == pytest.approx(0.50241e6, rel=1e-4)
+    assert I_LAYER == pytest.approx(1.05675e-8, rel=1e-4)
+    assert I_LAYER / I_CENTROID == pytest.approx(3.876, rel=1e-3)  # the layer, not the centroid
+
+
+def test_ten_grams_on_the_unpressurised_tube_match_the_cantilever_about_the_layer():
+    # small-deflection cantilever with the wall in plane strain (hoop turns, no winding stiffening):
+    # B = 4 mu0 I_layer, tip drop F L^3 / (3 B) = 7.56 mm; bending about the centroid would give 29 mm
+    hand = F * L**3 / (3 * 4 * MU0 * I_LAYER)
+    assert hand == pytest.approx(7.562e-3, rel=1e-3)
+    act = paper_actuator(tube=Design(winding_stiffening=False))
+    drop = float(act.tip(0.0, 0.0)[2] - act.tip(0.0, 0.01)[2])
+    # the elastica carries the tube's own weight too (37 g), which stiffens the geometry a little
+    assert drop == pytest.approx(hand, rel=0.05)
+
+
+def test_default_tube_with_winding_stiffening_is_stiffer_and_self_weight_matters():
+    stiff = paper_actuator()
+    soft = paper_actuator(tube=Design(winding_stiffening=False))
+    d_stiff = float(stiff.tip(0.0, 0.0)[2] - stiff.tip(0.0, 0.01)[2])
+    d_soft = float(soft.tip(0.0, 0.0)[2] - soft.tip(0.0, 0.01)[2])
+    assert 0.3 * d_soft < d_stiff < d_soft
+    # the unloaded map stays the assumed one (payload 0 is the map itself)
+    ang, _, _ = stiff.tip(150e3, 0.0)
+    assert float(ang) == pytest.approx(math.pi / 2 * 150e3 / 300e3)
+    # the payload lowers the tip at every pressure, less where the tube is stiffened by bending
+    p = np.array([0.0, 100e3, 200e3])
+    assert np.all(stiff.tip(p, 0.01)[2] < stiff.tip(p, 0.0)[2])
+
+
+def test_payload_tables_are_computed_once_per_mass():
     act = paper_actuator()
-    m = 0.01
-    theta0 = float(act.tip(p_Pa, 0.0)[0])
-    theta1 = float(act.tip(p_Pa, m)[0])
-    # integrate M/EI numerically: M(s) = m g (x_tip - x(s)) on the unloaded arc
-    L, EI = act.length_m, act.bending_stiffness_Nm2
-    s = np.linspace(0.0, L, 20001)
-    k = theta0 / L
-    x = s if k == 0 else np.sin(k * s) / k
-    dtheta = m * G * np.trapezoid(x[-1] - x, s) / EI
-    assert theta0 - theta1 == pytest.approx(dtheta, rel=1e-6)
-
-
-def test_straight_limit_is_the_cantilever():
-    act = paper_actuator()
-    m = 0.005
-    d = float(act.tip(0.0, 0.0)[0] - act.tip(0.0, m)[0])
-    assert d == pytest.approx(m * G * act.length_m**2 / (2 * act.bending_stiffness_Nm2), rel=1e-9)
+    act.tip(0.0, 0.02)
+    assert 0.02 in act.payload_tables
+    table = act.payload_tables[0.02]
+    act.tip(100e3, 0.02)
+    assert act.payload_tables[0.02] is table
 
 
 def test_tip_step_matches_a_direct_simulation():
@@ -42,4 +73,4 @@ def test_tip_step_matches_a_direct_simulation():
     d.run_commands(np.zeros((20, 2)), 1e-3)
     expected = (float(act.tip(d.pressure_Pa)[2]) - y0) * 1e3
     assert tip_step_mm(act, y0) == pytest.approx(expected, abs=1e-4)  # pressure_for_tip_y inverts a grid
-    assert 1.0 < expected < 20.0  # several mm per pulse: why a 5 ms valve cannot settle to 0.3 mm alone
+    assert 1.0 < expected < 20.0  # several mm per pulse

@@ -1,4 +1,5 @@
-"""The drive simulator: hand-calculated pulses, volume conservation and invariants, solve_ivp reference."""
+"""The assembled drive: hand-calculated pulses, volume conservation and invariants, the independent
+solve_ivp reference."""
 
 from __future__ import annotations
 
@@ -10,10 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from control import plant
+from control.components.accumulator import supply_volume
 from control.params import C_A_PAPER, KV_PAPER, DriveParams, ValveTiming
 from control.reference import simulate_reference
 from control.simulator import Drive
-from control.valve import pulse_open_integral
+from control.components.valve import pulse_open_integral
 
 # a stiff supply (10 l of gas) holds 600 kPa during a pulse; at 600 kPa the switch keeps the motor off
 STIFF = dict(acc_gas_volume_m3=1e-2)
@@ -37,7 +39,8 @@ def test_single_ideal_pulse_matches_eq1():
     rise, d = _pulse(DriveParams(valve_hp=ValveTiming.ideal(), valve_lp=ValveTiming.ideal(), **STIFF))
     # sqrt(450e3) - 3.3e11 * 1.1198e-8 / 2 * 0.005 = 670.820 - 9.2385 -> rise 12.31 kPa
     assert _rise(5e-3) == pytest.approx(12.31e3, rel=1e-3)
-    assert rise == pytest.approx(_rise(5e-3), abs=20.0)
+    # Euler at 0.1 ms and the 10 l accumulator's small sag: within 3 Pa of the hand value
+    assert rise == pytest.approx(_rise(5e-3), abs=3.0)
     assert d.supply_Pa == pytest.approx(600e3, abs=100.0)
 
 
@@ -48,8 +51,10 @@ def test_pulse_with_valve_dynamics_gives_less_by_the_timing_integral():
     eff = pulse_open_integral(5e-3, t.delay_open_s, t.move_open_s, t.delay_close_s, t.move_close_s)
     assert eff == pytest.approx(4.25e-3)
     assert dyn < ideal
-    assert dyn == pytest.approx(_rise(eff), abs=20.0)
-    assert ideal - dyn == pytest.approx(_rise(5e-3) - _rise(eff), abs=30.0)  # about 1.8 kPa
+    # the armature passes the volume of an ideal 4.25 ms pulse: 10.47 kPa
+    assert dyn == pytest.approx(_rise(eff), abs=3.0)
+    assert _rise(eff) == pytest.approx(10.474e3, rel=1e-3)
+    assert ideal - dyn == pytest.approx(_rise(5e-3) - _rise(eff), abs=5.0)  # about 1.84 kPa
 
 
 def test_volume_is_conserved():
@@ -71,15 +76,26 @@ def test_volume_is_conserved():
 
 
 def _random_params(r):
+    # flow factors up to Cd 0.8 (1.23 x the Cd 0.65 default): the largest a real seat has
     return DriveParams(
-        kv_hp=KV_PAPER * (0.3 + 1.4 * r[0]),
-        kv_lp=KV_PAPER * (0.3 + 1.4 * r[1]),
+        kv_hp=KV_PAPER * (0.3 + 0.93 * r[0]),
+        kv_lp=KV_PAPER * (0.3 + 0.93 * r[1]),
         p_tr_Pa=200 + 5e3 * r[2],
         valve_hp=ValveTiming(*(3e-3 * r[3:8])),
         valve_lp=ValveTiming(*(3e-3 * r[8:13])),
         motor_tau_s=0.01 + 0.1 * r[13],
         acc_gas_volume_m3=0.05e-3 + 0.3e-3 * r[14],
         switch_band_Pa=20e3 + 80e3 * r[15],
+    )
+
+
+def _acc(params):
+    return (
+        params.line_volume_m3 / params.line_bulk_modulus_Pa,
+        params.acc_gas_volume_m3,
+        params.acc_precharge_Pa + 101325.0,
+        params.acc_polytropic_n,
+        101325.0,
     )
 
 
@@ -94,7 +110,7 @@ def _check_invariants(params, cmd, p0):
     # The switch stops the motor at p_off but the motor coasts (time constant tau), pushing about
     # Q_max tau more into the accumulator: overshoot <= Q_max tau / C_acc(p_off). When that fits inside
     # the band (the default drive: 3.6e-3 m^3 / 0.05 s -> 20 kPa < 50 kPa) the supply stays below p_off + band.
-    _, c_acc = plant.supply_volume(params.switch_off_Pa, d.prm)
+    _, c_acc = supply_volume(params.switch_off_Pa, *_acc(params))
     coast = params.pump_q_max_m3_per_s * params.motor_tau_s / c_acc
     p_max = log[:, plant.L_PS].max()
     assert p_max <= params.switch_off_Pa + coast + 100.0
@@ -155,8 +171,10 @@ def test_fixed_step_agrees_with_solve_ivp():
     log = d.run_mbc(m.arrays(1e-3), m.initial_state(200e3), ref, 1e-3)
     assert log[:, plant.L_UHP].sum() > 10 and log[:, plant.L_ULP].sum() > 10
     r = simulate_reference(log[:, [plant.L_UHP, plant.L_ULP]], 1e-3, DriveParams(), p_A0=200e3)
+    # the reference shares no code with the plant (its own orifice, armature, pump, switch, accumulator)
     assert np.max(np.abs(r["pressure_Pa"] - log[:, plant.L_PA])) < 500.0
     assert np.max(np.abs(r["supply_Pa"] - log[:, plant.L_PS])) < 500.0
+    assert log[:, plant.L_SW].min() == 0 or log[:, plant.L_PS].min() < DriveParams().switch_off_Pa
 
 
 def test_nonlinear_design_table_drives_the_plant(design_json):

@@ -75,7 +75,10 @@ def test_control_headlines(run):
     c = run[1]["control"]
     assert 0 < c["chirp"]["rms_error_kPa"] < 50 and c["chirp"]["min_command_ms"] >= 5.0
     assert len(c["position"]["final_error_mm"]) == 2 and all(np.isfinite(c["position"]["final_error_mm"]))
-    assert max(c["position_low_duty"]["final_error_mm"]) < max(c["position"]["final_error_mm"])
+    # findings from statistics: 50 runs per setting; the block schedule settles where spread pulses do not
+    st = c["position_statistics"]
+    assert st["block"]["repeats"] >= 50 and st["block"]["settled_fraction"] > st["spread"]["settled_fraction"]
+    assert any("0.30" in s for s in c["conclusions"])
 
 
 def test_loop_headlines(run):

@@ -25,6 +25,12 @@ that a 5 ms pulse (the paper's shortest accepted command) opens fully: opening d
 movement 2.0 ms, closing delay 1.0 ms, closing movement 1.5 ms, sticking 0.5 ms; a 5 ms pulse then passes
 the volume of an ideal 4.25 ms pulse.
 
+Partial opening. The armature reaches full stroke ``t_d,open + t_m,open`` (3.5 ms by default) after an
+opening edge and is closed again ``t_d,close + t_m,close`` (2.5 ms) after a closing edge, so a command
+pulse of at least 5 ms (the paper's shortest) always opens it fully. Only a carrier faster than the
+armature (on and off times below about 3.5 ms) keeps it turning in mid-stroke, i.e. partly open; the
+model supports that (a reversal starts from the current opening), the paper's 5 ms limit excludes it.
+
 State vector of one valve (6 floats, see ``V_*`` offsets): opening, active target, pending target
 (-1 for none), pending start time, time of arrival at the last end stop, last command.
 """
@@ -78,6 +84,12 @@ def valve_init(vs, o, op):
 
 
 @njit(cache=True, inline="always")
+def valve_at_rest(vs, o, u):
+    """True when the valve sits at the end stop of its held command ``u`` with nothing pending."""
+    return vs[o + V_ULAST] == u and vs[o + V_PENDING] < 0.0 and vs[o + V_OP] == vs[o + V_TARGET] and vs[o + V_OP] == u
+
+
+@njit(cache=True)
 def valve_step(vs, o, u, t, dt, d_open, m_open, d_close, m_close, stick):
     """Advance one valve over ``[t, t + dt]`` with command ``u`` (0 or 1) held during the step.
 

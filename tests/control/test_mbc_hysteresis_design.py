@@ -1,4 +1,4 @@
-"""Model-based pressure control, identification of Kv, hysteresis, design file."""
+"""Model-based chirp commands, the Prandtl-Ishlinskii hysteresis and the design file as the drive reads it."""
 
 from __future__ import annotations
 
@@ -9,38 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from control import plant
 from control.designfile import load_actuator
 from control.experiments import run_scenario
 from control.hysteresis import PIHysteresis, default_pi, fit_pi
-from control.identify import identify_kv
-from control.mbc import MBCParams
-from control.params import C_A_PAPER, KV_PAPER, DriveParams
-from control.simulator import Drive, log_frame
-from hea_core.errors import InputError, ParameterError, ValidationError
-
-
-def _decide(p_hat, p_ref, tol=10e3):
-    m = MBCParams(tol_Pa=tol)
-    C, cV, cP, _ = m.arrays(1e-3)
-    cs = m.initial_state(p_hat)
-    x = np.zeros(plant.X_SIZE)
-    plant.mbc_decide(x, C, cV, cP, cs, p_ref)
-    return int(cs[plant.CS_UHP]), int(cs[plant.CS_ULP]), cs[plant.CS_PHAT]
-
-
-def test_mbc_decisions_by_hand():
-    # from 150 kPa at the assumed 575 kPa supply, pressures held over the period (the paper's
-    # assumption), a 5 ms HP pulse predicts C_A Kv sqrt(425 kPa) T = 3.3e11 * 1.1198e-8 * 651.9 * 0.005
-    # = 12.05 kPa (the exact sqrt law would give 11.95 kPa)
-    u_hp, u_lp, p = _decide(150e3, 170e3)
-    assert (u_hp, u_lp) == (1, 0)
-    assert p - 150e3 == pytest.approx(C_A_PAPER * KV_PAPER * np.sqrt(425e3) * 5e-3, rel=1e-9)
-    assert p - 150e3 == pytest.approx(12.05e3, rel=1e-3)
-    assert _decide(150e3, 158e3)[:2] == (0, 0)  # inside the 10 kPa tolerance: hold
-    assert _decide(150e3, 130e3)[:2] == (0, 1)  # LP
-    assert _decide(150e3, 162e3, tol=0.0)[:2] == (1, 0)
-    assert _decide(150e3, 155e3, tol=0.0)[:2] == (0, 0)  # closer to staying than to a +12 kPa pulse
+from hea_core.errors import ValidationError
 
 
 def test_chirp_commands_are_never_shorter_than_5_ms():
@@ -53,52 +25,6 @@ def test_chirp_commands_are_never_shorter_than_5_ms():
         assert runs.min() >= 5
     assert res.metrics["valve_switches"] > 10
     assert res.metrics["rms_error_kPa"] < 15.0
-
-
-def test_mismatch_raises_error_and_identification_corrects_it():
-    res = run_scenario("chirp-mismatch", duration_s=6.0)
-    m = res.metrics
-    assert m["identified_factor_hp"] == pytest.approx(1.08, rel=0.02)
-    assert m["identified_factor_lp"] == pytest.approx(1.58, rel=0.02)
-    matched = run_scenario("chirp", duration_s=6.0).metrics["rms_error_kPa"]
-    assert m["rms_error_before_kPa"] > 1.5 * matched
-    assert m["rms_error_after_kPa"] < 0.6 * m["rms_error_before_kPa"]
-
-
-def _logged_response(factors, seconds=4.0, noise_Pa=0.0, seed=0):
-    true = DriveParams(kv_hp=KV_PAPER * factors[0], kv_lp=KV_PAPER * factors[1])
-    d = Drive(true, p_A0=100e3)
-    rng = np.random.default_rng(seed)
-    n = int(seconds * 200)
-    u = rng.choice([-1, 0, 0, 1], n).repeat(5)  # random 5 ms decisions
-    cmd = np.zeros((u.size, 2))
-    cmd[u > 0, 0] = 1
-    cmd[u < 0, 1] = 1
-    cmd[0] = 0
-    df = log_frame(d.run_commands(cmd, 1e-3))
-    df["pressure_kPa"] += rng.normal(0, noise_Pa / 1e3, len(df))
-    return df
-
-
-@pytest.mark.parametrize("factors", [(1.08, 1.58), (0.9, 1.2)])
-def test_identification_recovers_known_factors(factors):
-    res = identify_kv(_logged_response(factors, noise_Pa=200.0))
-    assert res.factor_hp == pytest.approx(factors[0], rel=0.02)
-    assert res.factor_lp == pytest.approx(factors[1], rel=0.02)
-    assert res.rms_residual_Pa < 400.0
-
-
-def test_identification_input_errors():
-    df = _logged_response((1.0, 1.0), seconds=0.5)
-    with pytest.raises(InputError, match="missing column"):
-        identify_kv(df.drop(columns=["supply_kPa"]))
-    bad = df.astype({"u_hp": float})
-    bad.loc[7, "u_hp"] = 0.5
-    with pytest.raises(InputError) as e:
-        identify_kv(bad, file="log.csv")
-    assert e.value.row == 9 and e.value.column == "u_hp"
-    with pytest.raises(ParameterError):
-        identify_kv(df, kv0=(-1.0, KV_PAPER))
 
 
 def test_play_operator_by_hand():

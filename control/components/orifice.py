@@ -1,4 +1,4 @@
-"""Orifice flow of the on/off valves: the paper's eq. (1), turbulent with a laminar patch.
+"""Orifice of an on/off valve: the paper's eq. (1), turbulent with a laminar patch.
 
 Equation (Momeni Kelageri et al., "Design, Fabrication and Control of an Hydraulic Elastomer Actuator",
 eq. 1, after the paper's reference Ellman 1999)::
@@ -19,7 +19,13 @@ Systems*, ch. 3)::
 
     Kv = Cd A sqrt(2 / rho),   A = pi d^2 / 4
 
-For the paper's 0.7 mm orifices with Cd = 0.65 and water (rho = 998 kg/m^3): Kv = 1.12e-8.
+For the paper's 0.7 mm orifices with Cd = 0.65 and water (rho = 998 kg/m^3): Kv = 1.12e-8. A sharp-edged
+orifice has Cd of about 0.61; a short rounded valve seat reaches about 0.8 at high Reynolds number
+(Merritt 1967, Fig. 3-2; Idelchik 1986, *Handbook of Hydraulic Resistance*, diagram 4-12). Larger values
+describe no real valve seat, so :func:`kv_from_orifice` refuses Cd above :data:`CD_MAX`.
+
+Compiled law: :func:`orifice_q` (one pair of pressures, ``op = 1``), which the plant, the model-based
+controller and the identifier inline; :func:`orifice_flow` is its vectorised front end for people.
 """
 
 from __future__ import annotations
@@ -31,6 +37,9 @@ from numba import njit
 
 from hea_core.errors import ParameterError
 
+#: largest discharge coefficient of a real valve seat (a rounded short orifice at high Reynolds number)
+CD_MAX = 0.8
+
 
 def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 998.0) -> float:
     """Flow factor ``Kv = Cd (pi d^2 / 4) sqrt(2 / rho)`` in m^3 / (s sqrt(Pa)).
@@ -40,22 +49,31 @@ def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 
     diameter_m : float
         Orifice diameter (m), > 0.
     cd : float
-        Discharge coefficient, in (0, 1].
+        Discharge coefficient, in (0, 0.8] (:data:`CD_MAX`; see the module docstring).
     rho_kg_per_m3 : float
         Fluid density (kg/m^3), > 0.
     """
     if not (math.isfinite(diameter_m) and diameter_m > 0):
         raise ParameterError("diameter_m", diameter_m, "> 0")
-    if not (math.isfinite(cd) and 0 < cd <= 1):
-        raise ParameterError("cd", cd, "in (0, 1]")
+    if not (math.isfinite(cd) and 0 < cd <= CD_MAX):
+        raise ParameterError("cd", cd, f"in (0, {CD_MAX}] (no real valve seat discharges more)")
     if not (math.isfinite(rho_kg_per_m3) and rho_kg_per_m3 > 0):
         raise ParameterError("rho_kg_per_m3", rho_kg_per_m3, "> 0")
     return cd * math.pi * diameter_m**2 / 4.0 * math.sqrt(2.0 / rho_kg_per_m3)
 
 
+def cd_from_kv(kv: float, diameter_m: float, rho_kg_per_m3: float = 998.0) -> float:
+    """The discharge coefficient a flow factor implies for an orifice of ``diameter_m`` (inverse of
+    :func:`kv_from_orifice`, without its range check: used to say whether a fitted Kv is physical)."""
+    return kv / (math.pi * diameter_m**2 / 4.0 * math.sqrt(2.0 / rho_kg_per_m3))
+
+
 @njit(cache=True, inline="always")
-def orifice_flow_scalar(kv, p1, p2, p_tr):
-    """Eq. (1) with op = 1 for one pair of pressures (compiled; no argument checks)."""
+def orifice_q(kv, p1, p2, p_tr):
+    """Eq. (1) with ``op = 1``: volume flow (m^3/s) from port 1 to port 2 (compiled; no argument checks).
+
+    ``Q = Kv sgn(dp) sqrt(|dp|)`` for ``|dp| > p_tr``, else ``Q = Kv dp (3 - |dp|/p_tr) / (2 sqrt(p_tr))``.
+    """
     dp = p1 - p2
     adp = abs(dp)
     if adp > p_tr:
@@ -64,8 +82,16 @@ def orifice_flow_scalar(kv, p1, p2, p_tr):
     return kv * dp / (2.0 * math.sqrt(p_tr)) * (3.0 - adp / p_tr)
 
 
+@njit(cache=True)
+def _orifice_many(kv, p1, p2, p_tr, op, out):
+    for i in range(out.shape[0]):
+        out[i] = op[i] * orifice_q(kv[i], p1[i], p2[i], p_tr)
+
+
 def orifice_flow(kv, p1, p2, p_tr, op=1.0):
-    """Volume flow (m^3/s) from port 1 to port 2 by the paper's eq. (1); vectorised.
+    """Volume flow (m^3/s) from port 1 to port 2 by the paper's eq. (1); vectorised over the arguments.
+
+    Evaluates the compiled :func:`orifice_q` (the plant's own law) element by element.
 
     Parameters
     ----------
@@ -86,12 +112,12 @@ def orifice_flow(kv, p1, p2, p_tr, op=1.0):
     op = np.asarray(op, dtype=float)
     if np.any((op < 0) | (op > 1)) or not np.all(np.isfinite(op)):
         raise ParameterError("op", op.tolist() if op.ndim else float(op), "in [0, 1]")
-    dp = np.asarray(p1, dtype=float) - np.asarray(p2, dtype=float)
-    adp = np.abs(dp)
-    turb = np.sign(dp) * np.sqrt(adp)
-    lam = dp / (2.0 * np.sqrt(p_tr)) * (3.0 - adp / p_tr)
-    q = op * kv * np.where(adp > p_tr, turb, lam)
-    return float(q) if np.ndim(q) == 0 else q
+    b = np.broadcast_arrays(kv, np.asarray(p1, dtype=float), np.asarray(p2, dtype=float), op)
+    shape = b[0].shape
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in b]
+    out = np.empty(flat[0].size)
+    _orifice_many(flat[0], flat[1], flat[2], float(p_tr), flat[3], out)
+    return float(out[0]) if not shape else out.reshape(shape)
 
 
 def orifice_dflow_ddp(kv, dp, p_tr):

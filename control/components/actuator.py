@@ -1,0 +1,56 @@
+"""The actuator port (8 of the paper's Fig. 1b): the tube's pressure from its fluid volume, and its node.
+
+Paper (Section III-A): "The volume flow for the actuator is calculated as a sum of flows: Q_A = Q_HP +
+Q_LP. This volume flow is further integrated over time to achieve the fluid volume inside the actuator.
+The used actuator model is a linear function: p_A = C_A V_A" with C_A = 3.3e11 Pa/m^3. With a design, the
+tube's own p(V) (``design.json`` ``tables.volume_m3`` against ``pressure_Pa``, nonlinear) replaces it::
+
+    dV_A/dt = Q_HP - Q_LP                                  (node; Q_LP counted positive out to the tank)
+    p_A = C_A V_A                                          (paper)
+    p_A = f(V_A), piecewise linear in a table, extrapolated with the end segments' slopes   (design)
+
+The paper's law *is* the two-point table ``V = [0, p_max / C_A]``, ``p = [0, p_max]``: with linear
+extrapolation it gives ``C_A V_A`` exactly for every ``V_A`` (:func:`linear_table`), so one compiled law
+(:func:`actuator_pressure`) serves both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def actuator_pressure(v, v_tab, p_tab, hint):
+    """``p_A = f(V_A)`` (Pa) at added volume ``v`` (m^3): piecewise linear in ``(v_tab, p_tab)`` with linear
+    extrapolation; ``hint`` is the last segment index (warm start). Returns ``(p, segment)``."""
+    n = v_tab.shape[0]
+    i = int(hint)
+    if i < 0:
+        i = 0
+    if i > n - 2:
+        i = n - 2
+    while i > 0 and v < v_tab[i]:
+        i -= 1
+    while i < n - 2 and v > v_tab[i + 1]:
+        i += 1
+    s = (p_tab[i + 1] - p_tab[i]) / (v_tab[i + 1] - v_tab[i])
+    return p_tab[i] + s * (v - v_tab[i]), i
+
+
+@njit(cache=True, inline="always")
+def actuator_node(v_a, p_a, hint, q_hp, q_lp, dt, v_tab, p_tab):
+    """One Euler step of ``dV_A/dt = Q_HP - Q_LP`` and the pressure ``p_A = f(V_A)``; returns
+    ``(V_A, p_A, segment)``. No net flow, no change (the pressure is not recomputed)."""
+    dv = (q_hp - q_lp) * dt
+    if dv == 0.0:
+        return v_a, p_a, hint
+    v_a += dv
+    p_a, hint = actuator_pressure(v_a, v_tab, p_tab, hint)
+    return v_a, p_a, hint
+
+
+def linear_table(c_a_Pa_per_m3: float, p_max_Pa: float = 700e3):
+    """The paper's ``p_A = C_A V_A`` as the two-point table ``(volume_m3, pressure_Pa)`` (exact everywhere
+    with the table's linear extrapolation)."""
+    return np.array([0.0, p_max_Pa / c_a_Pa_per_m3]), np.array([0.0, p_max_Pa])

@@ -1,0 +1,30 @@
+"""Pressure switch (4 of the paper's Fig. 1b): limits the supply to about 600 kPa by stopping the motor.
+
+Paper (Section II-B): "the maximum system pressure is limited to about 600 kPa by the pressure switch".
+A mechanical pressure switch has a hysteresis band (assumed 50 kPa): it opens the motor circuit when the
+supply reaches the upper limit and closes it again only once the supply has fallen to the lower limit::
+
+    sw <- 0   if sw = 1 and p_S >= p_off
+    sw <- 1   if sw = 0 and p_S <= p_on = p_off - band
+    sw        unchanged otherwise (inside the band the switch remembers its state)
+
+(The paper's only other numbered equation, eq. 2, is the switching *position* law,
+:mod:`control.laws.switching`; the pressure switch has no equation in the paper.)
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def switch_state(sw, p_s, p_off, p_on):
+    """Switch state (1.0 motor on, 0.0 off) after seeing supply pressure ``p_s`` (Pa); hysteresis band
+    ``[p_on, p_off]`` (module docstring)."""
+    if sw > 0.5:
+        if p_s >= p_off:
+            return 0.0
+        return 1.0
+    if p_s <= p_on:
+        return 1.0
+    return 0.0

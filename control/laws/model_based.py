@@ -1,0 +1,52 @@
+"""Model-based open-loop pressure control (paper, Section III-C): the choice among three valve combinations.
+
+Paper: "The anticipated fluid volume passed through the valves is calculated for each time step (sampling
+period). The assumption is that each the supply pressure, tank pressure, and the pressure inside the tube
+remain constant during the sampling period. [...] the estimated error in the pressure is calculated for
+every feasible control combination: 1) HP-valve OFF and LP-valve OFF, 2) HP-valve ON and LP-valve OFF, and
+3) HP-valve OFF and LP-valve ON. The control combination which minimizes the error between the desired and
+estimated pressure is then fed to the system. In addition, a tolerance value for the pressure error can be
+used to avoid excessive valve switchings. Finally, the new values for the actuator pressure and fluid
+volume are estimated in order to be used during the next time step." With the controller's own model
+(flow factors, the actuator's p(V), assumed supply and tank pressures) and period ``T``::
+
+    dV_HP = Kv_HP Q1(p_S, p_hat) T,   dV_LP = Kv_LP Q1(p_hat, p_T) T         (eq. 1 with Kv = 1: Q1)
+    p_pred(c) = f(V_hat + dV_c),   c in {closed: 0, HP: +dV_HP, LP: -dV_LP}
+    c* = 0 if |p_ref - p_hat| <= tol, else argmin_c |p_ref - p_pred(c)| (ties keep the earlier: closed first)
+    V_hat <- V_hat + dV_c*,   p_hat <- f(V_hat)
+
+The controller never measures the pressure; ``p_hat`` is its estimate.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from control.components.actuator import actuator_node, actuator_pressure
+from control.components.orifice import orifice_q
+
+
+@njit
+def model_based_step(p_ref, v_hat, p_hat, p_s, p_t, kv_hp, kv_lp, p_tr, T, tol, v_tab, p_tab):
+    """One decision (module docstring): returns ``(choice, V_hat, p_hat)``, choice 0 closed, 1 HP, 2 LP.
+
+    Compiled, not cached: it inlines the orifice and actuator laws of other modules (numba's cache would not
+    see their changes); it is compiled once per process with the plant.
+    """
+    q_hp = kv_hp * orifice_q(1.0, p_s, p_hat, p_tr)
+    q_lp = kv_lp * orifice_q(1.0, p_hat, p_t, p_tr)
+    choice = 0
+    err = abs(p_ref - p_hat)
+    if err > tol:
+        best = err
+        p1, _ = actuator_pressure(v_hat + q_hp * T, v_tab, p_tab, 0.0)
+        if abs(p_ref - p1) < best:
+            best = abs(p_ref - p1)
+            choice = 1
+        p2, _ = actuator_pressure(v_hat - q_lp * T, v_tab, p_tab, 0.0)
+        if abs(p_ref - p2) < best:
+            choice = 2
+    q_in = q_hp if choice == 1 else 0.0
+    q_out = q_lp if choice == 2 else 0.0
+    v_hat, p_hat, _ = actuator_node(v_hat, p_hat, 0.0, q_in, q_out, T, v_tab, p_tab)
+    return choice, v_hat, p_hat

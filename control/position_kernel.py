@@ -1,0 +1,124 @@
+"""The switching position loop with the ideal camera, compiled: the statistics' workhorse.
+
+:func:`control.position.run_position` schedules the loop from Python so that any ``sensor(t, state)`` (the
+vision pipeline itself) can be called at frame times. With the ideal sensor (true tip plus Gaussian noise,
+drawn beforehand in frame order from the run's seeded generator) nothing needs Python between events, so
+:func:`switching_loop` runs the same schedule tick by tick in one compiled call, about ten times faster:
+
+* a camera frame at each tick of ``frames``: the tip y of the effective pressure through the tip map plus
+  that frame's noise, delivered ``delay`` ticks later;
+* every ``period`` ticks: the measurements that have arrived are delivered, the switching law (eq. 2 with
+  dead band, :func:`control.laws.switching.switching_law`) picks -1, 0 or 1 on the latest one, and the
+  modulation pattern of that decision is played over the period;
+* every tick: the plant (:func:`control.plant.plant_steps`) and the Prandtl-Ishlinskii hysteresis
+  (:mod:`control.hysteresis`) on the tick's end pressure.
+
+A test runs both loops on the same seeds and requires the same logs. Compiled once per process (it
+assembles kernels of other modules; see :mod:`control.warmup`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from control.laws.switching import switching_law
+from control.params import P_DT, P_MTAU
+from control.plant import (
+    L_OPHP,
+    L_OPLP,
+    L_PA,
+    L_PHAT,
+    L_PREF,
+    L_PS,
+    L_QP,
+    L_SIZE,
+    L_SW,
+    L_T,
+    L_UHP,
+    L_ULP,
+    L_VA,
+    X_PA,
+    X_PS,
+    X_STEP,
+    X_SW,
+    X_T0,
+    X_VA,
+    plant_steps,
+)
+
+
+@njit
+def switching_loop(
+    x, prm, aV, aP, steps_per_tick, n_ticks, period, patterns, threshold, target, frames, noise, delay,
+    tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,
+):  # fmt: skip
+    """Run ``n_ticks`` ticks of switching control (module docstring); fills ``log`` (plant log columns),
+    ``p_eff_out`` and ``decision_out``; ``play`` (hysteresis state) and ``x`` (plant state) are updated."""
+    alpha = math.exp(-prm[P_DT] / prm[P_MTAU])
+    nf = frames.shape[0]
+    q_arrival = np.empty(nf, dtype=np.int64)
+    q_z = np.empty(nf)
+    q_head = 0
+    q_tail = 0
+    fi = 0
+    latest = 0.0
+    have = False
+    u = 0
+    start = 0
+    pa = x[X_PA]
+    p_eff = w0 * pa
+    for i in range(r.shape[0]):
+        y = play[i]
+        if y < pa - r[i]:
+            y = pa - r[i]
+        elif y > pa + r[i]:
+            y = pa + r[i]
+        play[i] = y
+        p_eff += w[i] * y
+    for k in range(n_ticks):
+        if fi < nf and frames[fi] == k:
+            q_arrival[q_tail] = k + delay
+            q_z[q_tail] = np.interp(p_eff, tip_p, tip_y) + noise[fi]
+            q_tail += 1
+            fi += 1
+        if k % period == 0:
+            while q_head < q_tail and q_arrival[q_head] <= k:
+                latest = q_z[q_head]
+                have = True
+                q_head += 1
+            u = switching_law(target - latest, threshold) if have else 0
+            start = k
+        j = k - start
+        u_hp = patterns[u + 1, j, 0]
+        u_lp = patterns[u + 1, j, 1]
+        ohp, olp, qp = plant_steps(x, prm, aV, aP, u_hp, u_lp, steps_per_tick, alpha)
+        log[k, L_T] = x[X_T0] + x[X_STEP] * prm[P_DT]
+        log[k, L_PA] = x[X_PA]
+        log[k, L_PS] = x[X_PS]
+        log[k, L_VA] = x[X_VA]
+        log[k, L_OPHP] = ohp
+        log[k, L_OPLP] = olp
+        log[k, L_UHP] = u_hp
+        log[k, L_ULP] = u_lp
+        log[k, L_PREF] = math.nan
+        log[k, L_PHAT] = math.nan
+        log[k, L_SW] = x[X_SW]
+        log[k, L_QP] = qp
+        pa = x[X_PA]
+        p_eff = w0 * pa
+        for i in range(r.shape[0]):
+            y = play[i]
+            if y < pa - r[i]:
+                y = pa - r[i]
+            elif y > pa + r[i]:
+                y = pa + r[i]
+            play[i] = y
+            p_eff += w[i] * y
+        p_eff_out[k] = p_eff
+        decision_out[k] = u
+
+
+__all__ = ["switching_loop", "L_SIZE"]

@@ -1,0 +1,136 @@
+"""Statistics of switching position control over many runs: what a finding needs, not two lucky runs.
+
+For one setting (controller, modulation schedule, dead band, camera noise, frame interval and latency)
+:func:`position_statistics` runs the loop ``repeats`` times, each from the depressurised tube toward a
+random target and with its own camera-noise seed:
+
+* target: the static tip y at a pressure drawn uniformly from ``pressure_range_Pa`` (default 100-250 kPa,
+  the paper's operating range: its chirp spans 150-250 kPa and its position experiments start from 0);
+* camera noise: Gaussian, ``camera.noise_m`` RMS on the tip (stated assumption, default 0.1 mm), seed
+  ``seed + i`` for run i; targets drawn from ``numpy.random.default_rng(seed)``.
+
+Per run: the final error (mean |target - tip| over the last 0.5 s), whether it settled (no valve switch in
+that window) and whether the tip ended inside the dead band. Summary: median and 95th percentile of the
+final error (all runs, and settled runs), the settled fraction, and the tip step one controller period
+moves the tip near the targets. When that step is more than twice the dead band the loop can only stop
+by landing in the band by chance: a small final error is then luck, and the summary says so
+(``settling_by_luck``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from control.actuator import Actuator
+from control.hysteresis import PIHysteresis
+from control.params import DriveParams
+from control.position import Camera, SwitchingController, run_switching_ideal
+from control.simulator import Drive
+from hea_core.errors import ParameterError
+
+PRESSURE_RANGE_PA = (100e3, 250e3)
+MIN_REPEATS_FOR_FINDINGS = 50
+
+
+def draw_targets(act: Actuator, repeats: int, seed: int, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=0.0):
+    """(pressures Pa, target tip y m) of ``repeats`` runs, pressures uniform in the range."""
+    lo, hi = pressure_range_Pa
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise ParameterError("pressure_range_Pa", pressure_range_Pa, "0 <= low < high (Pa)")
+    p = np.random.default_rng(seed).uniform(lo, hi, int(repeats))
+    return p, np.asarray(act.tip(p, payload_kg)[2], dtype=float)
+
+
+def period_tip_step_mm(act: Actuator, tip_y_m: float, controller: SwitchingController, payload_kg=0.0) -> float:
+    """Tip-y change (mm) of one controller period's HP command pattern from rest at the pressure that puts
+    the tip at ``tip_y_m``, after the armature has closed and 20 ms have passed (hysteresis left out)."""
+    p0 = float(act.pressure_for_tip_y(tip_y_m, payload_kg))
+    d = Drive(DriveParams(), act, p_A0=p0)
+    d.run_commands(controller.pattern(1), 1e-3)
+    d.run_commands(np.zeros((20, 2)), 1e-3)
+    return float((act.tip(d.pressure_Pa, payload_kg)[2] - act.tip(p0, payload_kg)[2]) * 1e3)
+
+
+def position_statistics(
+    act: Actuator,
+    controller: SwitchingController | None = None,
+    camera: Camera | None = None,
+    repeats: int = MIN_REPEATS_FOR_FINDINGS,
+    seed: int = 0,
+    duration_s: float = 8.0,
+    pressure_range_Pa=PRESSURE_RANGE_PA,
+    payload_kg: float = 0.0,
+    hysteresis: PIHysteresis | None = None,
+    keep_logs: int = 2,
+):
+    """Run the setting ``repeats`` times (module docstring); returns ``(runs, summary, logs)``: one row per
+    run, the summary dict, and the logs of the first ``keep_logs`` runs (for figures)."""
+    if not (isinstance(repeats, (int, np.integer)) and repeats >= 1):
+        raise ParameterError("repeats", repeats, "an integer >= 1")
+    controller = (controller or SwitchingController()).validate()
+    camera = (camera or Camera()).validate()
+    pressures, targets = draw_targets(act, repeats, seed, pressure_range_Pa, payload_kg)
+    rows, logs = [], []
+    for i, (p_t, y) in enumerate(zip(pressures, targets)):
+        cam = Camera(camera.fps, camera.latency_s, camera.can_delay_s, camera.noise_m, seed + i)
+        r = run_switching_ideal(
+            float(y),
+            duration_s,
+            controller,
+            actuator=act,
+            payload_kg=payload_kg,
+            camera=cam,
+            hysteresis=hysteresis,
+            with_log=i < keep_logs,
+        )
+        err = r.metrics["final_error_mm"][0]
+        final = float(abs(y * 1e3 - r.metrics["final_tip_y_mm"][0]))
+        rows.append(
+            {
+                "run": i,
+                "seed": seed + i,
+                "target_pressure_kPa": p_t / 1e3,
+                "target_mm": y * 1e3,
+                "final_error_mm": err,
+                "end_error_mm": final,
+                "settled": bool(r.metrics["settled"][0]),
+                "in_dead_band": bool(final <= controller.threshold_m * 1e3),
+                "switches_last_0_5_s": r.metrics["switches_last_window"][0],
+            }
+        )
+        if i < keep_logs:
+            logs.append(r.log.assign(run=i + 1))
+    runs = pd.DataFrame(rows)
+    steps = [period_tip_step_mm(act, float(y), controller, payload_kg) for y in np.quantile(targets, [0.0, 0.5, 1.0])]
+    thr_mm = controller.threshold_m * 1e3
+    settled = runs[runs["settled"]]
+    step_med = float(np.median(steps))
+    summary = {
+        "repeats": int(repeats),
+        "seed": int(seed),
+        "schedule": controller.modulation.schedule,
+        "duty": controller.modulation.duty,
+        "modulation": controller.modulation.describe(),
+        "threshold_mm": thr_mm,
+        "camera_noise_mm": camera.noise_m * 1e3,
+        "fps": camera.fps,
+        "latency_ms": camera.latency_s * 1e3,
+        "can_delay_ms": camera.can_delay_s * 1e3,
+        "duration_s": duration_s,
+        "target_pressure_range_kPa": [pressure_range_Pa[0] / 1e3, pressure_range_Pa[1] / 1e3],
+        "final_error_mm_p50": float(np.percentile(runs["final_error_mm"], 50)),
+        "final_error_mm_p95": float(np.percentile(runs["final_error_mm"], 95)),
+        "final_error_mm_mean": float(runs["final_error_mm"].mean()),
+        "settled_fraction": float(runs["settled"].mean()),
+        "in_dead_band_fraction": float(runs["in_dead_band"].mean()),
+        "settled_final_error_mm_p50": float(np.percentile(settled["final_error_mm"], 50)) if len(settled) else None,
+        "settled_final_error_mm_p95": float(np.percentile(settled["final_error_mm"], 95)) if len(settled) else None,
+        "tip_step_per_period_mm": steps,
+        # the loop cannot step over a band wider than its step: below that ratio it stops only by chance
+        "settling_by_luck": bool(step_med > 2.0 * thr_mm),
+        "enough_runs_for_findings": bool(repeats >= MIN_REPEATS_FOR_FINDINGS),
+    }
+    return runs, summary, logs
