@@ -15,8 +15,9 @@ from control.simulator import Drive, log_frame
 from hea_core.errors import InputError, ParameterError
 
 
-def _logged_response(factors, seconds=4.0, p0=100e3, sensor=PressureSensor(), seed=0):
+def _logged_response(factors, seconds=4.0, p0=100e3, sensor=None, seed=0):
     """Random 5 ms decisions on a plant whose flow factors are ``factors`` x presumed (presumed = Cd 0.5)."""
+    sensor = sensor or PressureSensor()
     presumed = KV_PAPER * 0.5 / 0.65
     true = DriveParams(kv_hp=presumed * factors[0], kv_lp=presumed * factors[1])
     d = Drive(true, p_A0=p0)

@@ -12,10 +12,10 @@ from hypothesis import strategies as st
 
 from control import plant
 from control.components.accumulator import supply_volume
+from control.components.valve import pulse_open_integral
 from control.params import C_A_PAPER, KV_PAPER, DriveParams, ValveTiming
 from control.reference import simulate_reference
 from control.simulator import Drive
-from control.components.valve import pulse_open_integral
 
 # a stiff supply (10 l of gas) holds 600 kPa during a pulse; at 600 kPa the switch keeps the motor off
 STIFF = dict(acc_gas_volume_m3=1e-2)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from control.actuator import paper_actuator
 from control.experiments import SCENARIOS, run_scenario, switching_controller
 from control.modulation import Modulation, capacity_fraction
 from control.position import Camera, CascadeController, SwitchingController, run_position, run_switching_ideal
 from control.repeats import position_statistics
-from control.actuator import paper_actuator
 from hea_core.errors import InputError, ParameterError
 
 
