@@ -29,22 +29,45 @@ from scipy.optimize import nnls
 from hea_core.errors import InputError, ParameterError
 
 
+@njit(cache=True, inline="always")
+def play_step(p, r, state):
+    """The play operators after input ``p`` (Pa): ``state[i] <- max(p - r_i, min(p + r_i, state[i]))``."""
+    for i in range(r.shape[0]):
+        y = state[i]
+        lo = p - r[i]
+        hi = p + r[i]
+        if y < lo:
+            y = lo
+        elif y > hi:
+            y = hi
+        state[i] = y
+
+
+@njit(cache=True, inline="always")
+def effective_pressure(p, w0, r, w, state):
+    """``p_eff = w0 p + sum_i w_i F_ri[p]`` after input ``p`` (Pa); updates the play outputs ``state``."""
+    play_step(p, r, state)
+    out = w0 * p
+    for i in range(r.shape[0]):
+        out += w[i] * state[i]
+    return out
+
+
+@njit(cache=True)
+def effective_run(p, w0, r, w, state, out):
+    """:func:`effective_pressure` over the sequence ``p`` into ``out``."""
+    for k in range(p.shape[0]):
+        out[k] = effective_pressure(p[k], w0, r, w, state)
+
+
 @njit(cache=True)
 def play_run(p, r, state, out):
     """Play operators of thresholds ``r`` over the sequence ``p``; ``state`` is updated in place and
     ``out[k, i]`` receives operator i's output after sample k."""
     for k in range(p.shape[0]):
-        pk = p[k]
+        play_step(p[k], r, state)
         for i in range(r.shape[0]):
-            y = state[i]
-            lo = pk - r[i]
-            hi = pk + r[i]
-            if y < lo:
-                y = lo
-            elif y > hi:
-                y = hi
-            state[i] = y
-            out[k, i] = y
+            out[k, i] = state[i]
 
 
 @dataclass(frozen=True)
@@ -64,6 +87,8 @@ class PIHysteresis:
             raise ParameterError("r_Pa", r.tolist(), "finite and > 0")
         if np.any(~np.isfinite(w)) or np.any(w < 0) or not (np.isfinite(self.w0) and self.w0 >= 0):
             raise ParameterError("w", [self.w0] + w.tolist(), "finite and >= 0")
+        object.__setattr__(self, "_r", np.ascontiguousarray(r))
+        object.__setattr__(self, "_w", np.ascontiguousarray(w))
 
     @property
     def thresholds(self) -> np.ndarray:
@@ -80,10 +105,9 @@ class PIHysteresis:
     def advance(self, p_Pa: np.ndarray, state: np.ndarray) -> np.ndarray:
         """Effective pressure for the next samples ``p_Pa`` (contiguous float array, Pa), updating the play
         outputs ``state`` in place: :meth:`apply` without its checks and copies, for the control loop."""
-        r = self.thresholds
-        plays = np.empty((p_Pa.shape[0], r.shape[0]))
-        play_run(p_Pa, r, state, plays)
-        return self.w0 * p_Pa + plays @ self.weights
+        out = np.empty(p_Pa.shape[0])
+        effective_run(p_Pa, float(self.w0), self._r, self._w, state, out)
+        return out
 
     def apply(self, p_Pa, state=None):
         """Effective pressure (Pa) for a pressure sequence (Pa); returns ``(p_eff, final_state)``.
@@ -92,9 +116,7 @@ class PIHysteresis:
         """
         p = _as_sequence(p_Pa)
         st = self.initial_state() if state is None else np.array(state, dtype=float)
-        plays = np.empty((p.shape[0], st.shape[0]))
-        play_run(p, self.thresholds, st, plays)
-        return self.w0 * p + plays @ self.weights, st
+        return self.advance(p, st), st
 
     def to_dict(self) -> dict:
         return {"model": "prandtl-ishlinskii", "w0": self.w0, "r_Pa": list(self.r_Pa), "w": list(self.w)}

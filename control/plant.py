@@ -101,10 +101,10 @@ C_SIZE = 8
 CS_SIZE = 5
 
 
-@njit
 def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
     """Rest state: valves closed, actuator at ``p_A0``, supply at ``p_S0`` with the motor on if below
-    the switch's upper limit. The tank fill ``x[X_VT]`` is left as the caller set it."""
+    the switch's upper limit. The tank fill ``x[X_VT]`` is left as the caller set it. (Plain Python over the
+    components' compiled laws: it runs once per drive, so it need not be compiled with the loop.)"""
     x[X_T0] = t0
     x[X_STEP] = 0.0
     # the table is monotone, so the swapped table is its inverse

@@ -11,7 +11,7 @@ drawn beforehand in frame order from the run's seeded generator) nothing needs P
   dead band, :func:`control.laws.switching.switching_law`) picks -1, 0 or 1 on the latest one, and the
   modulation pattern of that decision is played over the period;
 * every tick: the plant (:func:`control.plant.plant_steps`) and the Prandtl-Ishlinskii hysteresis
-  (:mod:`control.hysteresis`) on the tick's end pressure.
+  (:func:`control.hysteresis.effective_pressure`) on the tick's end pressure.
 
 A test runs both loops on the same seeds and requires the same logs. Compiled once per process (it
 assembles kernels of other modules; see :mod:`control.warmup`).
@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
+from control.hysteresis import effective_pressure
 from control.laws.switching import switching_law
 from control.params import P_DT, P_MTAU
 from control.plant import (
@@ -68,16 +69,7 @@ def switching_loop(
     have = False
     u = 0
     start = 0
-    pa = x[X_PA]
-    p_eff = w0 * pa
-    for i in range(r.shape[0]):
-        y = play[i]
-        if y < pa - r[i]:
-            y = pa - r[i]
-        elif y > pa + r[i]:
-            y = pa + r[i]
-        play[i] = y
-        p_eff += w[i] * y
+    p_eff = effective_pressure(x[X_PA], w0, r, w, play)
     for k in range(n_ticks):
         if fi < nf and frames[fi] == k:
             q_arrival[q_tail] = k + delay
@@ -107,16 +99,7 @@ def switching_loop(
         log[k, L_PHAT] = math.nan
         log[k, L_SW] = x[X_SW]
         log[k, L_QP] = qp
-        pa = x[X_PA]
-        p_eff = w0 * pa
-        for i in range(r.shape[0]):
-            y = play[i]
-            if y < pa - r[i]:
-                y = pa - r[i]
-            elif y > pa + r[i]:
-                y = pa + r[i]
-            play[i] = y
-            p_eff += w[i] * y
+        p_eff = effective_pressure(x[X_PA], w0, r, w, play)
         p_eff_out[k] = p_eff
         decision_out[k] = u
 

@@ -1,12 +1,16 @@
-"""Speed of the drive simulator (issue 5 targets).
+"""Speed of the drive simulator.
 
 1. Full plant + model-based controller, the paper's chirp, default step 0.1 ms: real-time factor
    (target >= 2000x on one core).
 2. The same loop interpreted (NUMBA_DISABLE_JIT=1, a subprocess, shorter run): what numba buys.
-3. solve_ivp reference on the same commands: wall-time ratio (target >= 200x) and the largest pressure
-   deviation of the fixed-step loop from the reference and from a fine-step (10 us) fixed-step run
-   (target <= 0.5 kPa).
-4. Batch Monte Carlo: 1000 variants x 10 s (target <= 10 s on one core).
+3. The independent solve_ivp reference (:mod:`control.reference`, no code shared with the plant) on the same
+   commands: wall-time ratio (target >= 200x) and the largest pressure deviation of the fixed-step loop from
+   the reference and from a fine-step (10 us) fixed-step run (target <= 0.5 kPa).
+4. Batch Monte Carlo: 1000 variants x 10 s serial; 10 000 variants x 10 s serial and on a Dask LocalCluster
+   (``--dask local``, 2 worker processes), with the results compared.
+5. Position statistics: 50 switching runs of 8 s, compiled loop and Python event loop.
+6. What the numba rule costs: ``control.warmup.warm_up()`` in a fresh process with an empty numba cache
+   (everything compiles) and with the cache filled (only the uncached assembled kernels compile).
 
 Run: ``.venv/bin/python perf/bench_control.py`` (add ``--quick`` for a shorter smoke run).
 """
@@ -17,6 +21,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -45,8 +50,26 @@ def interpreted_child():
     print(json.dumps({"wall": wall, "duration": duration}))
 
 
+def warmup_child():
+    t0 = time.perf_counter()
+    import control.warmup
+
+    t1 = time.perf_counter()
+    control.warmup.warm_up()
+    t2 = time.perf_counter()
+    print(json.dumps({"import_s": t1 - t0, "warm_up_s": t2 - t1}))
+
+
+def _warmup_cost(cache_dir):
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    p = subprocess.run([sys.executable, __file__, "--warmup-child"], capture_output=True, text=True, env=env)
+    if p.returncode:
+        return None
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
 def main():
-    from control.mbc import warm_up
+    from control.warmup import warm_up
 
     warm_up()
     out = {}
@@ -88,14 +111,17 @@ def main():
     wr = time.perf_counter() - w0
     _, logfine, _ = chirp_run(dref, dt=1e-5)
     dev_ref = float(np.max(np.abs(r["pressure_Pa"] - logf[:, plant.L_PA])))
+    dev_ref_s = float(np.max(np.abs(r["supply_Pa"] - logf[:, plant.L_PS])))
     dev_fine = float(np.max(np.abs(logfine[:, plant.L_PA] - logf[:, plant.L_PA])))
     same_cmd = bool(np.array_equal(logfine[:, [plant.L_UHP, plant.L_ULP]], cmd))
-    out.update(ref_ratio=wr / wf, dev_ref_kPa=dev_ref / 1e3, dev_fine_kPa=dev_fine / 1e3)
+    out.update(
+        ref_ratio=wr / wf, dev_ref_kPa=dev_ref / 1e3, dev_ref_supply_kPa=dev_ref_s / 1e3, dev_fine_kPa=dev_fine / 1e3
+    )
     print(
-        f"3. chirp {dref:.0f} s: fixed step {wf * 1e3:.1f} ms, solve_ivp (RK45, rtol 1e-9, split at valve "
-        f"breakpoints) {wr:.2f} s -> {wr / wf:.0f}x (target >= 200x); largest |dp| vs solve_ivp "
-        f"{dev_ref / 1e3:.4f} kPa, vs 10 us fixed step {dev_fine / 1e3:.4f} kPa (same commands: {same_cmd}; "
-        f"target <= 0.5 kPa)"
+        f"3. chirp {dref:.0f} s: fixed step {wf * 1e3:.1f} ms, independent solve_ivp reference (RK45, rtol 1e-9, "
+        f"split at armature breakpoints, {r['nfev']} evaluations) {wr:.2f} s -> {wr / wf:.0f}x (target >= 200x); "
+        f"largest |dp_A| vs the reference {dev_ref / 1e3:.4f} kPa (supply {dev_ref_s / 1e3:.4f} kPa), vs 10 us "
+        f"fixed step {dev_fine / 1e3:.4f} kPa (same commands: {same_cmd}; target <= 0.5 kPa)"
     )
     # 4. batch
     from control.batch import monte_carlo
@@ -104,15 +130,64 @@ def main():
     df, s = monte_carlo(n, dur, seed=0)
     out["batch_wall_s"] = s["sim_wall_s"]
     print(
-        f"4. Monte Carlo {n} variants x {dur:.0f} s (Kv +-10 %, C_A +-10 %, timings +-20 %, 1 sigma): "
-        f"{s['sim_wall_s']:.2f} s wall (target <= 10 s), {s['realtime_factor']:.0f}x real time; "
-        f"rms error p50 {s['rms_error_kPa_p50']:.1f} kPa, p95 {s['rms_error_kPa_p95']:.1f} kPa"
+        f"4a. Monte Carlo {n} variants x {dur:.0f} s serial (Kv +-10 %, C_A +-10 %, timings +-20 %, 1 sigma): "
+        f"{s['sim_wall_s']:.2f} s wall, {s['realtime_factor']:.0f}x real time; rms error p50 "
+        f"{s['rms_error_kPa_p50']:.1f} kPa, p95 {s['rms_error_kPa_p95']:.1f} kPa"
     )
+    n = 10_000 if not QUICK else 200
+    w0 = time.perf_counter()
+    df_s, s_s = monte_carlo(n, dur, seed=1)
+    tot_s = time.perf_counter() - w0
+    w0 = time.perf_counter()
+    df_d, s_d = monte_carlo(n, dur, seed=1, executor="local", workers=2)
+    tot_d = time.perf_counter() - w0
+    same = bool(df_s.equals(df_d))
+    out.update(batch10k_serial_s=s_s["sim_wall_s"], batch10k_dask_s=s_d["sim_wall_s"], batch10k_same=same)
+    print(
+        f"4b. Monte Carlo {n} variants x {dur:.0f} s: serial {s_s['sim_wall_s']:.1f} s simulation "
+        f"({tot_s:.1f} s with drawing the variants), {s_s['realtime_factor']:.0f}x real time; Dask LocalCluster "
+        f"2 workers {s_d['sim_wall_s']:.1f} s ({tot_d:.1f} s with cluster start and compiling on each worker), "
+        f"{s_d['realtime_factor']:.0f}x; identical results: {same}"
+    )
+    # 5. position statistics
+    from control.actuator import paper_actuator
+    from control.experiments import switching_controller
+    from control.position import Camera, run_position
+    from control.repeats import position_statistics
+
+    act = paper_actuator()
+    ctl = switching_controller()
+    reps = 50 if not QUICK else 5
+    w0 = time.perf_counter()
+    position_statistics(act, ctl, Camera(), reps, 0, 8.0, keep_logs=0)
+    wk = time.perf_counter() - w0
+    w0 = time.perf_counter()
+    for i in range(5):
+        run_position([(0.0, 0.05)], 8.0, ctl, actuator=act, camera=Camera(seed=i))
+    wp = (time.perf_counter() - w0) / 5
+    out.update(position_stats_wall_s=wk, position_python_rt=8.0 / wp)
+    print(
+        f"5. position statistics, {reps} runs x 8 s (compiled switching loop): {wk:.2f} s wall, "
+        f"{reps * 8.0 / wk:.0f}x real time; Python event loop (the vision-sensor path): {8.0 / wp:.0f}x real time"
+    )
+    # 6. compile costs of the numba rule
+    with tempfile.TemporaryDirectory() as cache:
+        cold = _warmup_cost(cache)
+        warm = _warmup_cost(cache)
+    if cold and warm:
+        out.update(warm_up_cold_s=cold["warm_up_s"], warm_up_cached_s=warm["warm_up_s"])
+        print(
+            f"6. control.warmup.warm_up() in a fresh process: empty numba cache {cold['warm_up_s']:.1f} s (every "
+            f"kernel compiles), cache filled {warm['warm_up_s']:.1f} s (the uncached assembled kernels: plant loop, "
+            f"batch, identifier replay, switching loop); import control {warm['import_s']:.1f} s"
+        )
     print(json.dumps(out))
 
 
 if __name__ == "__main__":
     if "--child" in sys.argv:
         interpreted_child()
+    elif "--warmup-child" in sys.argv:
+        warmup_child()
     else:
         main()

@@ -43,7 +43,10 @@ def run(ctx) -> None:
     targets = [v * 1e-3 for v in lp["targets_mm"]] or default_targets(act)
     if ctx.cfg.get("quick"):
         targets = targets[:1]
-    camera = Camera(fps=lp["fps"], latency_s=lp["latency_ms"] * 1e-3, can_delay_s=lp["can_delay_ms"] * 1e-3)
+    # the ideal sensor is noise-free here (the Camera default adds 0.1 mm RMS); vision brings its own errors
+    camera = Camera(
+        fps=lp["fps"], latency_s=lp["latency_ms"] * 1e-3, can_delay_s=lp["can_delay_ms"] * 1e-3, noise_m=0.0
+    )
     from hea.vision_loop import ShapeLibrary
 
     sensor = VisionSensor(

@@ -70,6 +70,9 @@ def test_transition_is_c1(p_tr):
         s_out = orifice_dflow_ddp(kv, sign * (p_tr + eps), p_tr)
         assert s_in == pytest.approx(s_out, rel=1e-6)
         assert s_out == pytest.approx(kv / (2 * math.sqrt(p_tr)), rel=1e-6)
+    # the branches switch exactly at p_tr: 2 % either side each branch's own formula, by hand
+    assert orifice_q(kv, 1.02 * p_tr, 0.0, p_tr) == pytest.approx(kv * math.sqrt(1.02 * p_tr), rel=1e-12)
+    assert orifice_q(kv, 0.98 * p_tr, 0.0, p_tr) == pytest.approx(kv * math.sqrt(p_tr) * 0.98 * 2.02 / 2, rel=1e-12)
     # the compiled law's own slopes either side of p_tr: Kv / (2 sqrt(p_tr))
     h = p_tr * 1e-4
     for c in (p_tr - 2 * h, p_tr + 2 * h):

@@ -39,6 +39,8 @@ def test_model_based_choice_by_hand():
     assert choice == 2
     assert 150e3 - p == pytest.approx(7.156e3, rel=1e-3)
     assert _decide(150e3, 158e3)[0] == 0  # inside the 10 kPa tolerance: hold
+    assert _decide(150e3, 159.9e3)[0] == 0  # just inside
+    assert _decide(150e3, 160.2e3)[0] == 1  # just outside: |160.2 - 162.05| < 10.2
     assert _decide(150e3, 162e3, tol=0.0)[0] == 1  # |162 - 162.05| < |162 - 150|
     assert _decide(150e3, 155e3, tol=0.0)[0] == 0  # closer to staying than to a +12 kPa pulse
     assert _decide(150e3, 146e3, tol=0.0)[0] == 2  # |146 - 142.8| < |146 - 150|
@@ -62,6 +64,7 @@ def test_plant_schedules_the_law_every_period():
 def test_switching_law_with_dead_band():
     thr = 0.5e-3
     assert switching_law(0.6e-3, thr) == 1
+    assert switching_law(0.51e-3, thr) == 1  # just outside the band
     assert switching_law(0.5e-3, thr) == 0  # on the band's edge: inside
     assert switching_law(0.0, thr) == 0
     assert switching_law(-0.5e-3, thr) == 0

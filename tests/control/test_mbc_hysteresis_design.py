@@ -36,6 +36,13 @@ def test_play_operator_by_hand():
     assert y2.tolist() == [0, 20, 10]
 
 
+def test_effective_pressure_by_hand():
+    # p_eff = w0 p + w1 F_10[p]: [0, 30, 0] -> play [0, 20, 10] -> 0.5 p + 0.5 play = [0, 25, 5]
+    h = PIHysteresis(0.5, (10.0,), (0.5,))
+    y, st = h.apply([0.0, 30.0, 0.0])
+    assert y.tolist() == [0.0, 25.0, 5.0] and st.tolist() == [10.0]
+
+
 def test_pi_loop_is_path_dependent_and_identifiable():
     h = default_pi()
     up = np.linspace(0, 300e3, 61)
