@@ -71,6 +71,14 @@ def register(subparsers) -> None:
     g.add_argument("--noise-mm", type=float, dest="noise_mm", help="camera noise, RMS at the tip (default 0.1)")
     g.add_argument("--fps", type=float, help="camera frame rate (default 30)")
     g.add_argument("--latency-ms", type=float, dest="latency_ms", help="image processing latency (default 40)")
+    g.add_argument(
+        "--targets-mm", dest="targets_mm", help="fixed tip-y targets, one run each, e.g. 30,60 (default: 100, 200 kPa)"
+    )
+    g.add_argument(
+        "--target-range-kPa",
+        dest="target_range_kPa",
+        help="with --repeats: target pressures drawn uniformly from LOW,HIGH (default 100,250)",
+    )
     s.set_defaults(func=_simulate)
     i = sub.add_parser(
         "identify",
@@ -122,6 +130,21 @@ def _check_suffix(path, allowed, option):
         raise ParameterError(option, path, f"a file ending in {', '.join(allowed)}")
 
 
+def _numbers(text, name, scale, n=None):
+    """``"30,60"`` -> [0.03, 0.06] with ``scale``; None stays None."""
+    from hea_core.errors import ParameterError
+
+    if text is None:
+        return None
+    try:
+        vals = [float(v) * scale for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(name, text, "comma-separated numbers") from None
+    if not vals or (n is not None and len(vals) != n) or not all(math.isfinite(v) for v in vals):
+        raise ParameterError(name, text, f"{n or 'one or more'} comma-separated finite numbers")
+    return vals
+
+
 def _position_options(args) -> dict:
     from hea_core.errors import ParameterError
 
@@ -133,17 +156,24 @@ def _position_options(args) -> dict:
         "noise_mm": args.noise_mm,
         "fps": args.fps,
         "latency_ms": args.latency_ms,
+        "targets": _numbers(args.targets_mm, "targets_mm", 1e-3),
+        "target_range_kPa": _numbers(args.target_range_kPa, "target_range_kPa", 1.0, n=2),
     }
     given = {k: v for k, v in given.items() if v is not None}
     if args.scenario not in POSITION_SCENARIOS:
         if given:
-            names = ", ".join("--" + k.replace("_", "-").replace("threshold-mm", "dead-band-mm") for k in given)
+            flag = {"threshold_mm": "dead-band-mm", "targets": "targets-mm", "target_range_kPa": "target-range-kPa"}
+            names = ", ".join("--" + flag.get(k, k.replace("_", "-")) for k in given)
             raise ParameterError("scenario", args.scenario, f"position or loaded for {names}")
         return {}
     if args.repeats is not None and args.scenario != "position":
         raise ParameterError("repeats", args.repeats, "used with --scenario position only")
     if args.repeats is not None and args.repeats < 1:
         raise ParameterError("repeats", args.repeats, ">= 1")
+    if "targets" in given and args.repeats is not None:
+        raise ParameterError("targets_mm", args.targets_mm, "fixed targets without --repeats (repeats draw their own)")
+    if "target_range_kPa" in given and args.repeats is None:
+        raise ParameterError("target_range_kPa", args.target_range_kPa, "used with --repeats")
     given["seed"] = args.seed
     return given
 

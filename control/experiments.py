@@ -253,8 +253,8 @@ def linearised(act: Actuator) -> Actuator:
     250 kPa when a design is given, else the paper's 3.3e11)."""
     if act.source.startswith("paper"):
         return act
-    v = float(act.volume(250e3))
-    return paper_actuator(C_A_Pa_per_m3=250e3 / v, length_m=act.length_m)
+    v = float(act.volume(paper.CHIRP_MAX_PA))
+    return paper_actuator(C_A_Pa_per_m3=paper.CHIRP_MAX_PA / v, length_m=act.length_m)
 
 
 def chirp_mismatch(
@@ -386,7 +386,13 @@ def _position_runs(
 
 
 def switching_controller(
-    threshold_mm=0.5, schedule="block", duty=0.2, pulse_ms=5.0, pwm_period_ms=25.0, period_s=0.1, min_command_ms=5.0
+    threshold_mm=0.5,
+    schedule="block",
+    duty=0.2,
+    pulse_ms=paper.MIN_VALVE_COMMAND_S * 1e3,
+    pwm_period_ms=25.0,
+    period_s=paper.SWITCHING_PERIOD_S,
+    min_command_ms=paper.MIN_VALVE_COMMAND_S * 1e3,
 ) -> SwitchingController:
     """The switching controller from the options people type (mm, ms)."""
     mod = Modulation(
@@ -424,12 +430,14 @@ def position(
     hysteresis=None,
     repeats=None,
     seed=0,
+    target_range_kPa=(100.0, paper.CHIRP_MAX_PA / 1e3),
     name="position",
 ) -> ScenarioResult:
     """Switching control; ``targets`` in m (default :func:`default_targets`); the modulation by name
     (``schedule``, ``duty``, ``pulse_ms``, ``pwm_period_ms``; :mod:`control.modulation`); the camera by
     ``noise_mm``, ``fps``, ``latency_ms`` unless ``camera`` is given. ``repeats``: that many runs over
-    random targets and seeds instead (:func:`control.repeats.position_statistics`)."""
+    random targets (static tip at pressures uniform in ``target_range_kPa``) and seeds instead
+    (:func:`control.repeats.position_statistics`)."""
     ctl = switching_controller(threshold_mm, schedule, duty, pulse_ms, pwm_period_ms, period_s, min_command_ms)
     cam = camera or camera_from(noise_mm, fps, latency_ms, seed=seed)
     duration = duration_s or 8.0
@@ -439,8 +447,9 @@ def position(
         check_duration(duration, int(repeats))
         warm_up()
         w0 = time.perf_counter()
+        lo, hi = target_range_kPa
         runs, summ, logs = position_statistics(
-            act, ctl, cam, int(repeats), seed, duration, payload_kg=payload_kg, hysteresis=hysteresis
+            act, ctl, cam, int(repeats), seed, duration, (lo * 1e3, hi * 1e3), payload_kg, hysteresis
         )
         wall = time.perf_counter() - w0
         summ.update(

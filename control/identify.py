@@ -46,6 +46,7 @@ from control.components.valve import V_SIZE, valve_init, valve_step
 from control.designfile import load_actuator
 from control.logfile import read_log
 from control.params import KV_PAPER, DriveParams, ValveTiming
+from hea_core import paper
 from hea_core.errors import InputError, ModelError, ParameterError
 
 COMMAND_COLUMNS = ("time_s", "u_hp", "u_lp")
@@ -302,7 +303,7 @@ def identify_log(path, phase=None, kv_hp=None, kv_lp=None, design=None, c_a=None
             raise InputError("provenance has no usable actuator p(V) table", file=path, column="provenance") from None
         if v.ndim != 1 or v.size < 2 or v.shape != p.shape or np.any(np.diff(v) <= 0) or np.any(np.diff(p) <= 0):
             raise InputError("provenance p(V) table is not increasing", file=path, column="provenance")
-        act = Actuator(v, p, p, np.zeros_like(p), np.zeros_like(p), np.zeros_like(p), 0.17,
+        act = Actuator(v, p, p, np.zeros_like(p), np.zeros_like(p), np.zeros_like(p), paper.LENGTH_M,
                        source=f"the log's provenance: {logged.get('source')}")  # fmt: skip
     else:
         act = paper_actuator()

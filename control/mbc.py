@@ -51,7 +51,7 @@ class MBCParams:
     supply_Pa: float = 575e3
     tank_Pa: float = 0.0
     tol_Pa: float = paper.MBC_TOLERANCE_PA
-    period_s: float = 5e-3
+    period_s: float = paper.MIN_VALVE_COMMAND_S
     p_tr_Pa: float = 1000.0
     use_measured_supply: bool = False
     actuator: Actuator = field(default_factory=paper_actuator)
@@ -63,7 +63,7 @@ class MBCParams:
                 raise ParameterError(name, v, "> 0")
         if not (math.isfinite(self.tol_Pa) and self.tol_Pa >= 0):
             raise ParameterError("tol_Pa", self.tol_Pa, ">= 0")
-        if self.period_s < 5e-3 - 1e-12:
+        if self.period_s < paper.MIN_VALVE_COMMAND_S - 1e-12:
             raise ParameterError("period_s", self.period_s, ">= 0.005 s (the shortest accepted valve command)")
         return self
 

@@ -29,9 +29,11 @@ from control.hysteresis import PIHysteresis
 from control.params import DriveParams
 from control.position import Camera, SwitchingController, run_switching_ideal
 from control.simulator import Drive
+from hea_core import paper
 from hea_core.errors import ParameterError
 
-PRESSURE_RANGE_PA = (100e3, 250e3)
+#: target pressures: from 100 kPa (assumed) to the top of the paper's chirp
+PRESSURE_RANGE_PA = (100e3, paper.CHIRP_MAX_PA)
 MIN_REPEATS_FOR_FINDINGS = 50
 
 

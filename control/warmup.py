@@ -15,7 +15,7 @@ from control import identify, plant
 from control.components import accumulator, actuator, orifice, pressure_switch, pump, tank, valve
 from control.hysteresis import default_pi
 from control.mbc import MBCParams
-from control.params import DriveParams
+from control.params import C_A_PAPER, DriveParams
 from control.simulator import Drive
 
 _DONE = False
@@ -39,7 +39,7 @@ def warm_up() -> None:
     accumulator.supply_volume(5e5, 6e-14, 1.6e-4, 3.5e5, 1.4, 101325.0)
     accumulator.supply_pressure(1e-5, 5e5, 6e-14, 1.6e-4, 3.5e5, 1.4, 101325.0)
     accumulator.supply_node(1e-5, 5e5, 1e-5, 0.0, 1e-4, 6e-14, 1.6e-4, 3.5e5, 1.4, 101325.0)
-    tab_v, tab_p = actuator.linear_table(3.3e11)
+    tab_v, tab_p = actuator.linear_table(C_A_PAPER)
     actuator.actuator_pressure(1e-7, tab_v, tab_p, 0.0)
     actuator.actuator_node(1e-7, 3.3e4, 0.0, 1e-6, 0.0, 1e-4, tab_v, tab_p)
     tank.tank_step(1e-4, 0.0, 1e-6, 1e-4)

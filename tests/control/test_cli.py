@@ -76,6 +76,23 @@ def test_position_repeats_json(capsys):
 def test_position_options_go_to_position_only(capsys):
     assert main(["control", "simulate", "--scenario", "chirp", "--schedule", "spread"]) == 2
     assert "--schedule" in capsys.readouterr().err
+    assert main(["control", "simulate", "--scenario", "position", "--repeats", "3", "--targets-mm", "30"]) == 2
+    assert "targets_mm" in capsys.readouterr().err
+    assert main(["control", "simulate", "--scenario", "position", "--target-range-kPa", "100"]) == 2
+    assert "target_range_kPa" in capsys.readouterr().err
+
+
+def test_position_camera_dead_band_and_targets_are_parameters(capsys):
+    argv = ["control", "simulate", "--scenario", "position", "--duration-s", "2", "--json", "--targets-mm", "30,60"]
+    argv += ["--dead-band-mm", "1.0", "--noise-mm", "0", "--fps", "15", "--latency-ms", "60", "--schedule", "spread"]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["target_mm"] == pytest.approx([30.0, 60.0]) and doc["threshold_mm"] == 1.0
+    assert doc["schedule"] == "spread"
+    argv = ["control", "simulate", "--scenario", "position", "--repeats", "3", "--duration-s", "2", "--json"]
+    assert main([*argv, "--target-range-kPa", "150,160", "--duty", "0.1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["target_pressure_range_kPa"] == [150.0, 160.0] and doc["duty"] == 0.1
 
 
 def test_cli_position_json_has_final_errors(capsys):
