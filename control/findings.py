@@ -8,6 +8,7 @@ those runs, so they follow the design they were computed for.
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from control.actuator import Actuator
@@ -124,17 +125,6 @@ def _sentences(s: dict) -> list[str]:
             f"One period of the block moves the tip {lo:.1f}-{hi:.1f} mm near the targets, less than twice the "
             "dead band, so the loop cannot step over the band: it settles by construction."
         )
-    parts = []
-    for key, v in s.items():
-        if key in ("block", "spread"):
-            continue
-        parts.append(
-            f"{v['label']}: median {_mm(v['final_error_mm_p50'])}, 95th percentile "
-            f"{_mm(v['final_error_mm_p95'])}, {_pct(v['settled_fraction'])} settle, settled median "
-            f"{_mm(v['settled_final_error_mm_p50'])}"
-        )
-    if parts:
-        out.append("Other settings (" + str(n) + " runs each): " + "; ".join(parts) + ".")
     yes = [v["label"] for v in s.values() if v["reproduces_paper"]]
     no = [v["label"] for v in s.values() if not v["reproduces_paper"]]
     lo, hi = TYPICAL_PERCENTILES
@@ -151,35 +141,32 @@ def _sentences(s: dict) -> list[str]:
 def plot_findings(runs: pd.DataFrame, summaries: dict, path):
     """Final errors of every run, one column per setting, settled and still switching apart, with each
     setting's dead band and the paper's two errors; returns the path (PNG/SVG/PDF by suffix)."""
-    import numpy as np
+    from matplotlib.ticker import FuncFormatter
 
     from hea_core import plotting
 
     keys = list(summaries)
-    fig, ax = plotting.new_figure(1, 1, size=(10.0, 4.6))
+    fig, ax = plotting.new_figure(1, 1, size=(11.0, 4.8))
     rng = np.random.default_rng(0)  # horizontal jitter of the dots only
+    floor = 0.005  # errors below 5 um are drawn at the axis floor
     for i, key in enumerate(keys):
         g = runs[runs["setting"] == key]
         x = i + rng.uniform(-0.18, 0.18, len(g))
         st = g["settled"].to_numpy()
-        ax.plot(x[st], g["final_error_mm"].to_numpy()[st], "o", ms=3, color="C0", label="settled" if i == 0 else None)
-        ax.plot(
-            x[~st],
-            g["final_error_mm"].to_numpy()[~st],
-            "x",
-            ms=4,
-            color="C3",
-            label="still switching" if i == 0 else None,
-        )
+        e = np.maximum(g["final_error_mm"].to_numpy(), floor)
+        ax.plot(x[st], e[st], "o", ms=3, color="C0", label="settled" if i == 0 else None)
+        ax.plot(x[~st], e[~st], "x", ms=4, color="C3", label="still switching" if i == 0 else None)
         band = summaries[key]["threshold_mm"]
-        ax.plot([i - 0.3, i + 0.3], [band, band], "k-", lw=0.8, label="dead band" if i == 0 else None)
+        ax.plot([i - 0.3, i + 0.3], [band, band], "k-", lw=1.0, label="dead band" if i == 0 else None)
     for j, e in enumerate(PAPER_ERRORS_MM):
         ax.axhline(e, color="C2", ls="--", lw=0.8, label="paper: 0.30 and 0.36 mm" if j == 0 else None)
-    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_yscale("log")
+    ax.set_ylim(floor * 0.8, 30.0)
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.set_xticks(range(len(keys)))
     ax.set_xticklabels([summaries[k]["label"] for k in keys], rotation=25, ha="right", fontsize=7)
-    ax.set_ylabel("final error, mean |tip - target| over the last 0.5 s (mm)")
+    ax.set_ylabel("final error (mm), mean |tip - target|\nover the last 0.5 s")
     n = max(s["repeats"] for s in summaries.values())
     ax.set_title(f"Switching position control, {n} runs per setting (random targets and camera-noise seeds)")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return plotting.save(fig, path)
