@@ -57,10 +57,11 @@ def _design_from_args(args):
     )
 
 
-def _floats(text, name):
-    from actuator_design.sweep import parse_range
+def _floats(text, flag, unit=None, **limits):
+    """A list-valued option (``a,b,c`` or ``start:stop:step``); errors name the flag and its unit."""
+    from hea_core.cliargs import number_list
 
-    return parse_range(text, name)
+    return number_list(text, flag, unit, **limits)
 
 
 def register(subparsers) -> None:
@@ -131,14 +132,12 @@ def cmd_evaluate(args) -> int:
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.kinematics import tip_from_angle
     from actuator_design.volume import compliance
-    from hea_core.errors import InputError, ModelError
+    from hea_core.errors import ModelError
     from hea_core.output import info, print_json
 
     d = _design_from_args(args)
     model = d.model()
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
-    if p.size == 0:
-        raise InputError("no pressures given", column="pressure-kPa")
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     sol = solve(d, p, model=model)
     points = []
     for i, pi in enumerate(p):
@@ -265,15 +264,15 @@ def cmd_sweep(args) -> int:
 
     for m in materials:
         get_material(m)  # unknown names fail here, before any work
-    turns = [int(round(t)) for t in _floats(args.turns, "turns")]
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
+    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     tasks = sweep.make_tasks(
         materials,
         turns,
         p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
+        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
+        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
+        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
         winding_stiffening=not args.no_winding_stiffening,
     )
     executor = args.scheduler or args.executor

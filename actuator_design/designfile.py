@@ -134,13 +134,14 @@ def design_document(
 
 
 def write_design(path, design, **kw) -> dict:
-    """Compute and write ``design.json`` atomically (temp file + rename); returns the document."""
+    """Compute and write ``design.json`` atomically (temp file + rename, flushed to disk before the rename:
+    the chosen design is what control and the loop build on); returns the document."""
     from hea_core.output import dumps
 
     doc = design_document(design, **kw)
     from hea_core.atomic import write_text
 
-    write_text(Path(path), dumps(doc) + "\n")
+    write_text(Path(path), dumps(doc) + "\n", durable=True)
     return doc
 
 

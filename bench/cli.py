@@ -15,31 +15,73 @@ def register(subparsers) -> None:
         if json_:
             sp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
 
-    sp = sub.add_parser("ingest", help="validate bench files (.csv, .lvm, .tdms, SRMD tensile .csv) and store them")
-    sp.add_argument("files", nargs="+", help="data files; metadata from the file header or a sidecar <stem>.yaml/.json")
+    def command(name, help_, examples):
+        return sub.add_parser(
+            name,
+            help=help_,
+            description=help_[0].upper() + help_[1:] + ".",
+            epilog="examples:\n" + "\n".join(f"  {e}" for e in examples),
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+
+    sp = command(
+        "ingest", "validate bench files (.csv, .lvm, .tdms, SRMD tensile .csv) and store them", EXAMPLES["ingest"]
+    )
+    sp.add_argument(
+        "files", nargs="+", help="data files or folders; metadata from the file header or a sidecar <stem>.yaml/.json"
+    )
     common(sp)
     sp.set_defaults(func=_ingest)
 
-    sp = sub.add_parser("list", help="list the stored tests")
+    sp = command(
+        "inspect",
+        "channels, units, sample counts and header metadata of any CSV, LVM or TDMS file",
+        EXAMPLES["inspect"],
+    )
+    sp.add_argument("file", help="a .csv, .lvm or .tdms file (need not be a bench test)")
+    sp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    sp.set_defaults(func=_inspect)
+
+    sp = command("list", "list the stored tests", EXAMPLES["list"])
     common(sp)
     sp.add_argument("--kind", choices=["force", "bending", "tensile"], help="only tests of this kind")
     sp.set_defaults(func=_list)
 
-    sp = sub.add_parser("show", help="one test: metadata and per-step statistics")
+    sp = command("show", "one test: metadata and per-step statistics", EXAMPLES["show"])
     sp.add_argument("test_id")
     common(sp)
     sp.set_defaults(func=_show)
 
-    sp = sub.add_parser("export", help="write all actuator points to CSV or Parquet")
+    sp = command("export", "write all actuator points to CSV or Parquet", EXAMPLES["export"])
     sp.add_argument("--format", choices=["csv", "parquet"], default="csv")
     sp.add_argument("--out", required=True, help="output file")
     common(sp)
     sp.set_defaults(func=_export)
 
-    sp = sub.add_parser("fit", help="fit the actuator model's shear modulus per material and turns")
-    sp.add_argument("--material", help="only this material")
+    sp = command("fit", "fit the actuator model's shear modulus per material and turns", EXAMPLES["fit"])
+    sp.add_argument("--material", help="only this material (one with actuator tests in the store)")
     common(sp)
     sp.set_defaults(func=_fit)
+
+
+#: examples shown under each command's --help (tests/bench/test_cli.py parses every one)
+EXAMPLES = {
+    "ingest": [
+        "hea bench ingest data/bench/ --db hea.db",
+        "hea bench ingest run1.lvm run2.tdms --db hea.db --json",
+    ],
+    "inspect": [
+        "hea bench inspect ../shared/data/labview-lvm/with_comments.lvm",
+        "hea bench inspect data/bench/force_PDMS_turns.tdms --json",
+    ],
+    "list": ["hea bench list --db hea.db", "hea bench list --db hea.db --kind force --json"],
+    "show": ["hea bench show PDMS-240-force --db hea.db", "hea bench show NR-240-bending --db hea.db --json"],
+    "export": [
+        "hea bench export --db hea.db --out points.csv",
+        "hea bench export --db hea.db --format parquet --out points.parquet",
+    ],
+    "fit": ["hea bench fit --db hea.db", "hea bench fit --db hea.db --material TPE --json"],
+}
 
 
 def _help(p: argparse.ArgumentParser) -> int:
@@ -56,17 +98,20 @@ def _ingest(args) -> int:
 
     with Store(args.db) as st:
         rep = st.ingest(args.files)
+        created = st.exists
     for f in rep.files:
-        info(
-            f"{f.status:9s} {f.path}"
-            + (
-                f" ({len(f.test_ids)} tests, {f.n_points} points)"
-                if f.status == "ingested"
-                else f": {f.problems[0]}"
-                if f.problems
-                else ""
-            )
-        )
+        line = f.path
+        if f.status == "ingested":
+            line += f" ({len(f.test_ids)} tests, {f.n_points} points)"
+        elif f.problems:
+            # a problem names its file (and row) already
+            first = f.problems[0]
+            line = first if first.startswith(f.path) else f"{f.path}: {first}"
+        info(f"{f.status:9s} {line}")
+        for w in f.warnings:
+            info(f"  warning: {w}")
+    if not created:
+        info(f"no file stored: {args.db} was not created")
     if args.json:
         print_json(rep.to_dict())
     if rep.rejected:
@@ -83,7 +128,7 @@ def _list(args) -> int:
     from bench.store import Store
     from hea_core.output import print_json
 
-    with Store(args.db) as st:
+    with Store(args.db, create=False) as st:
         df = st.tests(kind=args.kind)
     cols = ["test_id", "kind", "material", "fiber_turns", "n_points", "synthetic", "source"]
     if args.json:
@@ -114,7 +159,7 @@ def _show(args) -> int:
     from bench.store import Store
     from hea_core.output import print_json
 
-    with Store(args.db) as st:
+    with Store(args.db, create=False) as st:
         rec = st.test(args.test_id)
         if rec["kind"] == "tensile":
             pts = st.material_points(args.test_id)
@@ -163,7 +208,7 @@ def _export(args) -> int:
     from bench.store import Store
     from hea_core.output import info, print_json
 
-    with Store(args.db) as st:
+    with Store(args.db, create=False) as st:
         out = st.export(args.out, args.format)
         n = len(st.points())
     info(f"wrote {n} points to {out}")
@@ -177,10 +222,66 @@ def _fit(args) -> int:
     from bench.store import Store
     from hea_core.output import print_json
 
-    with Store(args.db) as st:
+    with Store(args.db, create=False) as st:
         df = fit_all(st, material=args.material)
     if args.json:
         print_json({"fits": _records(df)})
     else:
         print(df.to_string(index=False) if len(df) else "(no actuator tests to fit)")
     return 0
+
+
+def _inspect(args) -> int:
+    from bench.fileinfo import inspect_file
+    from hea_core.output import print_json
+
+    info = inspect_file(args.file)
+    if args.json:
+        print_json(info.to_dict())
+        return 0
+    print(_inspect_text(info))
+    return 0
+
+
+def _inspect_text(info) -> str:
+    """The inspect report as a person reads it: header, a channel table, comments, notes, bench verdict."""
+    import pandas as pd
+
+    lines = [f"{info.path}: {info.format.upper()}" + (f", {info.encoding} text" if info.encoding else "")]
+    if info.sidecar:
+        lines.append(f"sidecar: {info.sidecar}")
+    if info.header:
+        lines.append("header:")
+        lines += [f"  {k}: {v}" for k, v in info.header.items()]
+    for seg in info.segments:
+        extra = {k: v for k, v in seg.items() if k not in ("Channels",)}
+        if extra:
+            lines.append("  " + "  ".join(f"{k}={v}" for k, v in extra.items()))
+    rows = []
+    for c in info.channels:
+        st = c.stats()
+        rows.append(
+            {
+                "channel": c.name,
+                **({"group": c.group} if any(x.group for x in info.channels) else {}),
+                "unit": c.unit or "-",
+                "kind": c.kind,
+                "samples": c.samples,
+                "declared": "-" if c.declared_samples is None else c.declared_samples,
+                "min": f"{st['min']:.6g}" if "min" in st else "-",
+                "max": f"{st['max']:.6g}" if "max" in st else "-",
+            }
+        )
+    lines.append(pd.DataFrame(rows).to_string(index=False) if rows else "(no channels)")
+    if info.comments:
+        vals = ", ".join(f"{k!r} x{v}" for k, v in info.comments["values"].items())
+        lines.append(f"comments: {info.comments['rows_with_comment']} of {info.comments['rows']} rows: {vals}")
+    lines += [f"note: {n}" for n in info.notes]
+    b = info.bench or {}
+    if b.get("ingestible"):
+        what = b.get("as") or ", ".join(f"{t['test_id']} ({t['kind']}, {t['n_points']} points)" for t in b["tests"])
+        lines.append(f"as a bench test: ingestible: {what}")
+        lines += [f"  warning: {w}" for w in b.get("warnings", [])]
+    elif b:
+        lines.append(f"as a bench test: not ingestible ({b['n_problems']} problem(s)); first: {b['problems'][0]}")
+    return "\n".join(lines)

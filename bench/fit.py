@@ -265,17 +265,44 @@ def _from_json(d: dict) -> GroupFit:
     return GroupFit(**d)
 
 
+def known_material(tests: pd.DataFrame, material: str, where="the store") -> str:
+    """``material`` as stored (library spelling, so ``pdms`` finds ``PDMS``); an :class:`InputError`
+    listing the materials with actuator tests when ``tests`` has none of it."""
+    from elastomers.library import get_material
+    from hea_core.errors import InputError
+
+    stored = sorted(tests["material"].unique())
+    name = material
+    if material not in stored:
+        try:
+            name = get_material(material).name
+        except InputError:
+            name = material
+    if name not in stored:
+        lib = ""
+        try:
+            get_material(material)
+        except InputError:
+            lib = " (nor is it a library material: hea materials list)"
+        raise InputError(
+            f"no actuator tests of material {material!r} in {where}{lib}; materials with actuator tests: "
+            + (", ".join(stored) if stored else "none (hea bench ingest FILES first)")
+        )
+    return name
+
+
 def fit_groups(store, material: str | None = None, use_cache: bool = True) -> list[GroupFit]:
     """Fits of every (material, fiber_turns, kind) group of actuator tests in the store.
 
-    Results are kept in the store's ``fit_cache`` under a fingerprint of the group's test ids, their
+    An unknown ``material`` (none of its actuator tests in the store) is an :class:`InputError` listing
+    the stored ones. Results are kept in the store's ``fit_cache`` under a fingerprint of the group's test ids, their
     source files' sha256 and :data:`FIT_VERSION`, so ``hea bench fit`` and the report fit once; any new
     or different test in a group changes the fingerprint and refits it.
     """
     tests = store.tests()
     tests = tests[tests["kind"].isin(["force", "bending"])]
     if material is not None:
-        tests = tests[tests["material"] == material]
+        tests = tests[tests["material"] == known_material(tests, material, store.path)]
     out = []
     for (mat, turns, kind), g in tests.groupby(["material", "fiber_turns", "kind"], sort=True):
         key, fp = f"{mat}|{int(turns)}|{kind}", _fingerprint(g)

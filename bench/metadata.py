@@ -63,10 +63,10 @@ _SI_UNIT = {"length": "m", "force": "N", "stress": "Pa", "pressure": "Pa", "angl
 
 #: the paper's tube (Appendix: length 170 mm, outer radius 8 mm, inner radius 5 mm) and its 10 N cell
 DEFAULTS = {
-    "length_m": 0.170,
+    "length_m": paper.LENGTH_M,
     "r_out_m": paper.R_OUT_M,
     "r_in_m": paper.R_IN_M,
-    "load_cell_capacity_N": 10.0,
+    "load_cell_capacity_N": paper.LOAD_CELL_CAPACITY_N,
     "contact_angle_rad": 0.0,
     # assumed noise of a 10 N strain-gauge cell with a LabVIEW DAQ (about 0.1 % of range)
     "load_cell_noise_N": 0.01,
@@ -83,8 +83,12 @@ def sidecar_path(path: Path) -> Path | None:
 
 
 def read_sidecar(path: Path) -> dict:
-    """Raw key/value pairs of a sidecar file (YAML or JSON)."""
-    text = path.read_text(encoding="utf-8")
+    """Raw key/value pairs of a sidecar file (YAML or JSON; UTF-8, else Windows-1252 text)."""
+    data = path.read_bytes()
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = data.decode("cp1252", errors="replace")
     try:
         data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
@@ -94,6 +98,38 @@ def read_sidecar(path: Path) -> dict:
     if not isinstance(data, dict):
         raise DataFormatError("metadata must be a mapping of key: value", file=path)
     return data
+
+
+def yaml_key_rows(lines: list[str], rows) -> dict[str, int]:
+    """Top-level key -> 1-based file line of a YAML (or JSON) mapping given as ``lines``.
+
+    ``rows`` is the file line of each of ``lines`` (a list), or the line of the first (an int). Returns
+    ``{}`` for text that is not a mapping (the parser reports that itself).
+    """
+    if not lines:
+        return {}
+    try:
+        node = yaml.compose("\n".join(lines))
+    except yaml.YAMLError:
+        return {}
+    if not isinstance(node, yaml.MappingNode):
+        return {}
+    out = {}
+    for key, _ in node.value:
+        i = key.start_mark.line
+        out[str(key.value)] = (
+            rows[i] if isinstance(rows, list) and i < len(rows) else (rows + i if isinstance(rows, int) else None)
+        )
+    return out
+
+
+def sidecar_key_rows(path: Path) -> dict[str, int]:
+    """Top-level key -> 1-based line in a sidecar file (for problems naming where a value was given)."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return {}
+    return yaml_key_rows(text.splitlines(), 1)
 
 
 def parse_header_yaml(lines: list[str], file: Path, first_line: int) -> dict:

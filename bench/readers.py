@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.metadata import parse_header_yaml
+from bench.metadata import parse_header_yaml, yaml_key_rows
 from hea_core.errors import DataFormatError
 
 FORMATS = {".csv": "csv", ".lvm": "lvm", ".tdms": "tdms"}
@@ -46,9 +46,17 @@ class RawFile:
     columns: dict[str, list]
     rows: list[int]
     header: dict = field(default_factory=dict)
+    #: the source key the store de-duplicates on: the data file's sha256, or, with a sidecar, the sha256
+    #: of both (see :func:`bench.validate.load_file`)
     sha256: str = ""
     #: line of the header row (CSV) or X_Value row (LVM); None for TDMS
     header_row: int | None = None
+    #: text encoding the file was read in (``utf-8``, ``cp1252``, ``latin-1``); None for TDMS
+    encoding: str | None = None
+    #: header metadata key -> 1-based line it is written on (where known)
+    header_rows: dict = field(default_factory=dict)
+    #: sha256 of the data file's bytes alone
+    data_sha256: str = ""
 
 
 def sha256_of(path: Path) -> str:
@@ -62,26 +70,26 @@ def sha256_of(path: Path) -> str:
 def read_raw(path, tdms_group: str | None = None) -> RawFile:
     """Read ``path`` by its suffix (.csv, .lvm, .tdms)."""
     path = Path(path)
+    if not path.exists():
+        raise DataFormatError("the path does not exist (no such file or folder)", file=path)
+    if path.is_dir():
+        raise DataFormatError("is a folder; give a bench file (.csv, .lvm, .tdms) or ingest the folder", file=path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
         raise DataFormatError(
             f"unknown bench file type {path.suffix!r}; expected one of {', '.join(FORMATS)}", file=path
         )
-    if not path.is_file():
-        raise DataFormatError("no such file", file=path)
     raw = {"csv": read_csv_raw, "lvm": read_lvm_raw, "tdms": lambda p: read_tdms_raw(p, tdms_group)}[fmt](path)
-    raw.sha256 = sha256_of(path)
+    raw.data_sha256 = raw.sha256 = sha256_of(path)
     return raw
 
 
 def read_csv_raw(path: Path) -> RawFile:
     """Tidy CSV with an optional ``#`` YAML metadata header."""
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise DataFormatError(f"not UTF-8 text ({exc.reason})", file=path) from None
+    text, enc = decode_text(path)
     lines = text.splitlines()
     meta_lines: list[str] = []
+    meta_rows: list[int] = []
     first_meta = None
     i = 0
     while i < len(lines) and (lines[i].startswith("#") or not lines[i].strip()):
@@ -89,10 +97,12 @@ def read_csv_raw(path: Path) -> RawFile:
             if first_meta is None:
                 first_meta = i + 1
             meta_lines.append(lines[i][1:].removeprefix(" "))
+            meta_rows.append(i + 1)
         i += 1
     if i == len(lines):
         raise DataFormatError("no header row", file=path)
     header = parse_header_yaml(meta_lines, path, first_meta or 1)
+    header_rows = yaml_key_rows(meta_lines, meta_rows)
     names = next(csv.reader([lines[i]]))
     names = [n.strip() for n in names]
     if len(set(names)) != len(names):
@@ -103,7 +113,7 @@ def read_csv_raw(path: Path) -> RawFile:
         fast = _csv_fast(path, "\n".join(body), names, i + 2)
         if fast is not None:
             columns, rows = fast
-            return RawFile(path, "csv", columns, rows, header, header_row=i + 1)
+            return RawFile(path, "csv", columns, rows, header, header_row=i + 1, encoding=enc, header_rows=header_rows)
     columns: dict[str, list] = {n: [] for n in names}
     rows: list[int] = []
     reader = csv.reader(io.StringIO("\n".join(body)))
@@ -120,7 +130,7 @@ def read_csv_raw(path: Path) -> RawFile:
         rows.append(lineno)
     if not rows:
         raise DataFormatError("header but no data rows", file=path)
-    return RawFile(path, "csv", columns, rows, header, header_row=i + 1)
+    return RawFile(path, "csv", columns, rows, header, header_row=i + 1, encoding=enc, header_rows=header_rows)
 
 
 def _csv_fast(path, text, names, first_line):
@@ -137,14 +147,80 @@ def _csv_fast(path, text, names, first_line):
     return columns, list(range(first_line, first_line + len(body)))
 
 
-def read_lvm_raw(path: Path) -> RawFile:
-    """LabVIEW Measurement File via ``lvm_read.read_lines`` (no pickle cache is written)."""
+@dataclass
+class LvmFile:
+    """An LVM file parsed by ``lvm_read``: its dict (``lvm[s]`` the segments), the decoded lines, the
+    encoding they were read in, the separator, the file header as written, and the 1-based line of each
+    segment's ``X_Value`` row."""
+
+    path: Path
+    lvm: dict
+    lines: list[str]
+    encoding: str
+    separator: str
+    header: dict
+    starts: list[int]
+
+    @property
+    def x_columns(self) -> str:
+        """``One`` (one time column first), ``Multi`` (one before each channel) or ``No``."""
+        return str(self.header.get("X_Columns", "One")).strip() or "One"
+
+    def columns(self, s: int) -> list[dict]:
+        """Data columns of segment ``s`` in file order: ``name``, ``index`` (data column), ``is_x``,
+        ``channel`` (0-based Y channel it belongs to), ``header`` (its channel-header entries)."""
+        seg = self.lvm[s]
+        names = [str(n).strip() for n in seg["Channel names"]]
+        if names and names[-1] == "Comment":
+            names = names[:-1]
+        multi = self.x_columns == "Multi"
+        per_channel = {k: v for k, v in seg.items() if isinstance(v, list) and k not in ("Channel names", "comments")}
+        out = []
+        k = 0
+        for j, name in enumerate(names):
+            is_x = self.x_columns != "No" and (name == "X_Value" or (j == 0 and name == ""))
+            ch = k if (multi or not is_x) else None
+            hidx = None if ch is None else (2 * ch if multi else ch)
+            head = {}
+            if hidx is not None:
+                for key, vals in per_channel.items():
+                    if hidx < len(vals):
+                        v = vals[hidx]
+                        head[key] = None if (isinstance(v, float) and v != v) or v == "" else v
+            out.append({"name": "X_Value" if is_x else name, "index": j, "is_x": is_x, "channel": ch, "header": head})
+            if not is_x:
+                k += 1
+        return out
+
+
+def decode_text(path: Path) -> tuple[str, str]:
+    """A text file's content and the encoding it was read in.
+
+    UTF-8 (with or without a byte-order mark) when the bytes are valid UTF-8; else Windows-1252, the code
+    page LabVIEW writes in on a Western-European Windows system (degree sign, accented channel names);
+    else Latin-1, which decodes any byte. A file with NUL bytes is not text (binary, or UTF-16).
+    """
+    data = path.read_bytes()
+    if b"\x00" in data[:65536]:
+        raise DataFormatError("not a text file (it holds NUL bytes: binary, or UTF-16 text)", file=path)
+    for enc in ("utf-8-sig", "cp1252", "latin-1"):
+        try:
+            return data.decode(enc), ("utf-8" if enc == "utf-8-sig" else enc)
+        except UnicodeDecodeError:
+            continue
+    raise AssertionError("latin-1 decodes every byte")  # pragma: no cover
+
+
+def parse_lvm(path: Path) -> LvmFile:
+    """Parse an LVM file with ``lvm_read.read_lines`` (no pickle cache is written).
+
+    Raises :class:`DataFormatError` for a file that is not LVM, and for one with a header and no data
+    (``lvm_read`` itself raises ``KeyError: 'data'`` there).
+    """
     import lvm_read
 
-    try:
-        text = path.read_text(encoding="utf-8", errors="strict")
-    except UnicodeDecodeError as exc:
-        raise DataFormatError(f"not a text LVM file ({exc.reason})", file=path) from None
+    path = Path(path)
+    text, enc = decode_text(path)
     lines = text.splitlines(keepends=True)
     if not lines or not lines[0].startswith("LabVIEW Measurement"):
         raise DataFormatError("not an LVM file: first line must be 'LabVIEW Measurement'", file=path, row=1)
@@ -154,21 +230,67 @@ def read_lvm_raw(path: Path) -> RawFile:
             # the character after the word "Separator" is the separator itself (NI tutorial 4139)
             sep = ln[9] if len(ln) > 9 else "\t"
             break
+    header: dict = {}
+    for ln in lines[1:]:
+        parts = ln.rstrip("\r\n").split(sep)
+        if parts[0] == "***End_of_Header***":
+            break
+        if parts[0]:
+            header[parts[0]] = sep.join(p for p in parts[1:]).strip(sep).strip()
+    starts = [k + 1 for k, ln in enumerate(lines) if ln.rstrip("\r\n").split(sep)[0] == "X_Value"]
+    if not starts:
+        raise DataFormatError(
+            "LVM header but no data: no channel header with an X_Value row follows the file header",
+            file=path,
+            row=len(lines),
+        )
     try:
         lvm = lvm_read.read_lines(lines, separator=sep)
-    except (ValueError, SyntaxError) as exc:
+    except KeyError:
+        # lvm_read: a segment opened (blank line, channel header) without an X_Value row and data
+        raise DataFormatError(
+            "LVM header but no data: a segment has a channel header and no X_Value row", file=path
+        ) from None
+    except (ValueError, SyntaxError, IndexError, TypeError) as exc:
         raise DataFormatError(f"cannot read LVM: {exc}", file=path) from None
-    # data rows follow each X_Value header line up to the next blank line: their line numbers
-    starts = [k + 1 for k, ln in enumerate(lines) if ln.split(sep)[0] == "X_Value"]
+    for s in range(lvm["Segments"]):
+        if np.asarray(lvm[s]["data"]).size == 0:
+            row = starts[s] if s < len(starts) else None
+            raise DataFormatError(f"LVM header but no data: segment {s + 1} has no data rows", file=path, row=row)
+    return LvmFile(path, lvm, lines, enc, sep, header, starts)
+
+
+def read_lvm_raw(path: Path) -> RawFile:
+    """LabVIEW Measurement File as a bench file: the X column is ``X_Value`` (read as ``time_s``).
+
+    With ``X_Columns Multi`` (one time column per channel) the channels must share one time axis: the
+    further X columns are dropped when they equal the first, and are an error otherwise. The Comment
+    column is not a channel.
+    """
+    lf = parse_lvm(path)
+    lvm, starts = lf.lvm, lf.starts
     columns: dict[str, list] = {}
     rows: list[int] = []
     names = None
     for s, start in zip(range(lvm["Segments"]), starts):
-        seg = lvm[s]
-        seg_names = [n.strip() for n in seg["Channel names"] if n.strip() != "Comment"]
-        if lvm.get("X_Columns", "One") != "No" and seg_names and seg_names[0] == "":
-            seg_names[0] = "X_Value"
-        data = np.asarray(seg["data"], dtype=float)
+        data = np.asarray(lvm[s]["data"], dtype=float)
+        if data.ndim == 1:
+            data = data[None, :]
+        cols = lf.columns(s)
+        seg: dict[str, np.ndarray] = {}
+        for c in cols:
+            values = data[:, c["index"]] if c["index"] < data.shape[1] else np.full(data.shape[0], np.nan)
+            if c["name"] in seg:
+                if c["is_x"] and np.array_equal(values, seg[c["name"]], equal_nan=True):
+                    continue  # X_Columns Multi: the same time axis again
+                what = "time columns (X_Columns Multi) differ" if c["is_x"] else f"channel name {c['name']!r} repeats"
+                raise DataFormatError(
+                    f"segment {s + 1}: {what}; a bench test needs one time axis and distinct channel names",
+                    file=path,
+                    row=start,
+                )
+            seg[c["name"]] = values
+        seg_names = list(seg)
         if names is None:
             names = seg_names
             columns = {n: [] for n in names}
@@ -176,25 +298,38 @@ def read_lvm_raw(path: Path) -> RawFile:
             raise DataFormatError(
                 f"segment {s + 1} has channels {seg_names}, the first had {names}", file=path, row=start
             )
-        if data.ndim != 2 or data.shape[1] < len(names):
-            raise DataFormatError(
-                f"segment {s + 1}: {data.shape} values for {len(names)} channels", file=path, row=start
-            )
-        for j, n in enumerate(names):
-            columns[n].extend(data[:, j].tolist())
+        for n in names:
+            columns[n].extend(seg[n].tolist())
         rows.extend(range(start + 1, start + 1 + data.shape[0]))
-    if not rows:
-        raise DataFormatError("no data rows", file=path)
     header = {}
+    header_rows = {}
+    line_of = {}
+    for k, ln in enumerate(lf.lines):
+        key = ln.split(lf.separator)[0]
+        if key == "***End_of_Header***":
+            break
+        line_of.setdefault(key, k + 1)
     for key in ("Operator", "Date", "Project"):
-        if lvm.get(key, "").strip():
-            header[{"Project": "test_id"}.get(key, key.lower())] = lvm[key].strip()
-    desc = lvm.get("Description", "").strip().strip('"')
+        if str(lf.header.get(key, "")).strip():
+            name = {"Project": "test_id"}.get(key, key.lower())
+            header[name] = lf.header[key].strip()
+            header_rows[name] = line_of.get(key)
+    desc = str(lf.header.get("Description", "")).strip().strip('"')
     for item in desc.split(";"):
         if "=" in item:
             k, v = item.split("=", 1)
             header[k.strip()] = _scalar(v.strip())
-    return RawFile(path, "lvm", columns, rows, header, header_row=starts[0] if starts else None)
+            header_rows[k.strip()] = line_of.get("Description")
+    return RawFile(
+        path,
+        "lvm",
+        columns,
+        rows,
+        header,
+        header_row=starts[0] if starts else None,
+        encoding=lf.encoding,
+        header_rows=header_rows,
+    )
 
 
 def _scalar(text: str):

@@ -5,9 +5,12 @@ Guarantees, each tested:
 - one transaction per ingested file (``BEGIN IMMEDIATE`` ... ``COMMIT``): a file with any problem, or
   a process killed mid-ingest, changes nothing; ``PRAGMA integrity_check`` stays ``ok`` (SQLite's
   rollback of an uncommitted WAL transaction on the next open);
-- the source file's sha256 is kept (unique), so ingesting the same bytes again changes nothing and
-  says so, also when two processes race to ingest the same file (the check runs inside the write
-  transaction);
+- the source's sha256 is kept (unique): of the data file, or of the data file and its sidecar together
+  (``bench.validate.source_key``), so ingesting the same bytes with the same metadata again changes nothing
+  and says so, also when two processes race to ingest the same file (the check runs inside the write
+  transaction), while the same data with another sidecar (another material or test id) is a new source;
+- a new store's file is created with the first file stored: an ingest whose every file is rejected leaves
+  no database behind, and the read-only commands (``Store(path, create=False)``) never create one;
 - WAL journal and a busy timeout, so two processes ingesting at once both succeed (writers queue).
 
 Schema (SI units in the column names)::
@@ -28,6 +31,7 @@ from __future__ import annotations
 import json
 import sqlite3
 import time
+import warnings
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -35,7 +39,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hea_core.errors import InputError, Problem, StoreError, ValidationError
+from hea_core.errors import HEAWarning, InputError, Problem, StoreError, ValidationError
 
 SCHEMA_VERSION = 1
 BUSY_TIMEOUT_S = 60.0
@@ -94,6 +98,8 @@ class FileResult:
     test_ids: list[str] = field(default_factory=list)
     n_points: int = 0
     problems: list[str] = field(default_factory=list)
+    #: what was assumed rather than read (defaults, an inferred step pattern)
+    warnings: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return dict(
@@ -103,6 +109,7 @@ class FileResult:
             test_ids=self.test_ids,
             n_points=self.n_points,
             problems=self.problems,
+            warnings=self.warnings,
         )
 
 
@@ -140,12 +147,37 @@ def _json_default(o):
 
 
 class Store:
-    """The bench database at ``path`` (created with its schema on first use)."""
+    """The bench database at ``path``.
 
-    def __init__(self, path="hea.db"):
+    ``create=True`` (default): a new file is created with its schema on first use, which for an ingest
+    is its first stored file, so an ingest whose every file is rejected leaves no database behind.
+    ``create=False`` (the read-only commands): the store must exist; a missing file (``--db typo.db``) is an
+    :class:`InputError` naming it, and nothing is created.
+    """
+
+    def __init__(self, path="hea.db", create: bool = True):
         self.path = Path(path)
+        self._conn: sqlite3.Connection | None = None
         if self.path.exists() and self.path.is_dir():
             raise InputError("the store path is a folder, expected a database file", file=self.path)
+        if not create and not self.path.is_file():
+            raise InputError(
+                "no bench store here (the file does not exist); check --db, or create one with "
+                f"`hea bench ingest FILES --db {self.path}`",
+                file=self.path,
+            )
+        self._create = create
+        if self.path.exists():
+            self._connect()
+
+    @property
+    def _con(self) -> sqlite3.Connection:
+        # a new store's file appears when it is first used, not when the object is made
+        if self._conn is None:
+            self._connect()
+        return self._conn
+
+    def _connect(self) -> None:
         deadline = time.monotonic() + BUSY_TIMEOUT_S
         while True:
             try:
@@ -155,40 +187,67 @@ class Store:
                 # two processes creating the same new file race for the WAL switch and the schema; SQLite
                 # may answer "locked" at once there instead of waiting, so wait here
                 if ("locked" in str(exc) or "busy" in str(exc)) and time.monotonic() < deadline:
-                    if getattr(self, "_con", None) is not None:
-                        self._con.close()
+                    if self._conn is not None:
+                        self._conn.close()
+                        self._conn = None
                     time.sleep(0.05)
                     continue
+                self._drop()
                 raise StoreError(f"{self.path}: cannot open the bench store: {exc}") from None
             except sqlite3.DatabaseError as exc:
+                self._drop()
                 raise StoreError(f"{self.path}: cannot open the bench store: {exc}") from None
         if mode.lower() != "wal":
+            self._drop()
             raise StoreError(f"{self.path}: SQLite refused WAL mode (got {mode})")
 
+    def _drop(self) -> None:
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+
     def _open(self) -> str:
-        self._con = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
-        self._con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
-        mode = self._con.execute("PRAGMA journal_mode = WAL").fetchone()[0]
-        self._con.execute("PRAGMA foreign_keys = ON")
-        self._con.execute("PRAGMA synchronous = NORMAL")
-        have = {r[0] for r in self._con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if self._create:
+            con = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+        else:
+            # mode=rw: never create the file (it may have gone since __init__ looked)
+            uri = self.path.absolute().as_uri() + "?mode=rw"
+            con = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+        self._conn = con
+        con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+        have = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not self._create and not {"sources", "tests"} <= have:
+            con.close()
+            self._conn = None
+            raise InputError(
+                "not a bench store (no sources/tests tables); give the --db that `hea bench ingest` wrote",
+                file=self.path,
+            )
+        mode = con.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+        con.execute("PRAGMA foreign_keys = ON")
+        con.execute("PRAGMA synchronous = NORMAL")
         if not {"meta", "sources", "samples", "tests", "points", "material_points", "fit_cache"} <= have:
             # a new file, or one from before a table was added: CREATE ... IF NOT EXISTS adds what lacks
-            self._con.execute("BEGIN IMMEDIATE")
+            con.execute("BEGIN IMMEDIATE")
             try:
                 # statement by statement: executescript would commit outside this transaction
                 for stmt in _SCHEMA.split(";"):
                     if stmt.strip():
-                        self._con.execute(stmt)
-                self._con.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
-                self._con.execute("COMMIT")
+                        con.execute(stmt)
+                con.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                con.execute("COMMIT")
             except BaseException:
-                self._con.execute("ROLLBACK")
+                con.execute("ROLLBACK")
                 raise
         return mode
 
+    @property
+    def exists(self) -> bool:
+        """Whether the store's file exists (a new store's file appears with its first stored file)."""
+        return self._conn is not None or self.path.is_file()
+
     def close(self) -> None:
-        self._con.close()
+        self._drop()
 
     def __enter__(self):
         return self
@@ -208,6 +267,8 @@ class Store:
         results = []
         for p in expand_paths(paths):
             if isinstance(p, FileResult):
+                if raise_on_error and p.status == "rejected":
+                    raise InputError(p.problems[0])
                 results.append(p)
                 continue
             try:
@@ -217,9 +278,13 @@ class Store:
                     raw_sha, tests, mtests = load_srmd(p)
                     fmt = "srmd-csv"
                 else:
-                    raw, tests = load_file(p)
+                    with warnings.catch_warnings():
+                        # kept in the report instead (FileResult.warnings)
+                        warnings.simplefilter("ignore", HEAWarning)
+                        raw, tests = load_file(p)
                     raw_sha, fmt, mtests = raw.sha256, raw.format, []
                 res = self._write(p, raw_sha, fmt, tests, mtests)
+                res.warnings = list(dict.fromkeys(w for t in tests for w in getattr(t, "warnings", [])))
             except InputError as exc:
                 if raise_on_error:
                     raise
@@ -242,7 +307,10 @@ class Store:
                     str(path),
                     "duplicate",
                     sha,
-                    problems=[f"same sha256 as {dup[0]}, already in the store: nothing changed"],
+                    problems=[
+                        f"same data and metadata (sha256 of the file and its sidecar) as {dup[0]}, "
+                        "already in the store: nothing changed"
+                    ],
                 )
             problems = self._conflicts(path, tests, mtests)
             if problems:
@@ -461,7 +529,8 @@ class Store:
             raise InputError(f"export format {fmt!r}: expected csv or parquet")
         from hea_core.atomic import write_table
 
-        return write_table(self.points(), out, fmt=fmt)
+        # durable: an export is what a user keeps; it must survive a power cut whole
+        return write_table(self.points(), out, fmt=fmt, durable=True)
 
 
 DATA_SUFFIXES = (".csv", ".lvm", ".tdms")
@@ -473,7 +542,11 @@ def expand_paths(paths) -> list:
     given beside its data file becomes a ``skipped`` result (it is read with the data file)."""
     out: list = []
     for p in map(Path, paths):
-        if p.is_dir():
+        if not p.exists():
+            out.append(
+                FileResult(str(p), "rejected", problems=[f"{p}: the path does not exist (no such file or folder)"])
+            )
+        elif p.is_dir():
             out += sorted(q for q in p.iterdir() if q.suffix.lower() in DATA_SUFFIXES and q.is_file())
         elif p.suffix.lower() in SIDECAR_SUFFIXES and any(p.with_suffix(s).is_file() for s in DATA_SUFFIXES):
             data = next(p.with_suffix(s) for s in DATA_SUFFIXES if p.with_suffix(s).is_file())

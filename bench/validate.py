@@ -20,7 +20,10 @@ the next repeat.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import json
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +32,10 @@ import pandas as pd
 from actuator_design.kinematics import UnreachableTip, angle_from_tip
 from bench import metadata as md
 from bench.columns import PLAIN, ColumnSpec, parse_column
+from bench.protocol import infer_step_pattern
 from bench.readers import RawFile, read_raw
-from hea_core.errors import Problem, ValidationError
+from elastomers.library import get_material, material_names
+from hea_core.errors import HEAWarning, InputError, Problem, ValidationError
 from hea_core.units import FACTORS
 
 #: force below -NOISE_SIGMAS * noise is not noise (a load cell mounted or zeroed wrongly)
@@ -52,19 +57,37 @@ class TestData:
     ``points`` columns: ``row`` (1-based location in the file), ``seq`` (order), ``pressure_Pa``,
     ``step`` (0-based index in the declared pattern), ``nominal_Pa``, ``direction`` (load/unload),
     ``repeat`` (int), and the measured ``force_N`` or ``angle_rad`` (bending tests also keep
-    ``tip_x_m``, ``tip_y_m`` when the tip was measured), ``time_s`` when logged.
+    ``tip_x_m``, ``tip_y_m`` when the tip was measured), ``time_s`` when logged. ``warnings``: what was
+    assumed rather than read (defaults, an inferred step pattern), in words.
     """
 
     test_id: str
     kind: str  # "force" or "bending"
     meta: dict
     points: pd.DataFrame
+    warnings: list[str] = field(default_factory=list)
+
+
+#: version of the source key (bump if what it covers changes)
+SOURCE_KEY = b"hea-bench-source/2 data+sidecar"
+
+
+def source_key(data_sha256: str, sidecar_bytes: bytes | None) -> str:
+    """What the store de-duplicates on: the data file's sha256 alone when its metadata is in the file
+    (its header), else the sha256 of the data file's and the sidecar's sha256 together, so the same data
+    with other metadata (another material, another test id) is another source, not a duplicate."""
+    if sidecar_bytes is None:
+        return data_sha256
+    side = hashlib.sha256(sidecar_bytes).hexdigest()
+    return hashlib.sha256(SOURCE_KEY + b"\n" + data_sha256.encode() + b"\n" + side.encode()).hexdigest()
 
 
 def load_file(path, sidecar: dict | None = None) -> tuple[RawFile, list[TestData]]:
     """Read, validate and convert one bench file; raise :class:`ValidationError` with all problems.
 
-    ``sidecar`` overrides the sidecar file lookup (raw key/value metadata).
+    ``sidecar`` overrides the sidecar file lookup (raw key/value metadata). What was assumed (defaults,
+    an inferred step pattern) is issued as :class:`hea_core.errors.HEAWarning` and kept in each test's
+    ``warnings``. ``raw.sha256`` is the source key of :func:`source_key`.
     """
     path = Path(path)
     problems: list[Problem] = []
@@ -77,18 +100,36 @@ def load_file(path, sidecar: dict | None = None) -> tuple[RawFile, list[TestData
     problems += p
     meta, p = md.merge(head_meta, side_meta, path, side_path or "sidecar")
     problems += p
+    if sidecar is not None:
+        side_bytes = json.dumps(sidecar, sort_keys=True, default=str).encode()
+    else:
+        side_bytes = side_path.read_bytes() if side_path else None
+    raw.sha256 = source_key(raw.data_sha256, side_bytes)
+    meta["data_sha256"] = raw.data_sha256
+    if side_path is not None and sidecar is None:
+        meta["sidecar"] = side_path.name
+        meta["sidecar_sha256"] = hashlib.sha256(side_bytes).hexdigest()
+    # where each metadata key was given (file, line), for problems about a value
+    origins = {k: (path, raw.header_rows.get(k)) for k in raw.header}
+    if sidecar is None and side_path is not None:
+        rows = md.sidecar_key_rows(side_path)
+        origins.update({k: (side_path, rows.get(k)) for k in side_raw})
+    elif sidecar is not None:
+        origins.update(dict.fromkeys(sidecar, (path, None)))
     meta = md.with_defaults(meta)
     problems += md.check_ranges(meta, path)
-    tests = _to_tests(raw, meta, problems)
+    tests = _to_tests(raw, meta, problems, origins)
     if problems:
         for q in problems:
             q.file = None if q.file is None else str(q.file)
         problems.sort(key=lambda q: -1 if q.row is None else q.row)
         raise ValidationError(problems, file=path)
+    for w in dict.fromkeys(w for t in tests for w in t.warnings):
+        warnings.warn(f"{path}: {w}", HEAWarning, stacklevel=2)
     return raw, tests
 
 
-def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestData]:
+def _to_tests(raw: RawFile, meta: dict, problems: list[Problem], origins: dict | None = None) -> list[TestData]:
     file = raw.path
     hrow = raw.header_row
     cmap = meta.get("column_map") or {}
@@ -141,8 +182,6 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
                 hrow,
             )
         )
-    if "step_Pa" not in meta:
-        problems.append(Problem("metadata has no declared step pattern (steps: {start, stop, step, unit})", file))
     if problems and ("pressure" not in specs or not groups or len(groups) > 1):
         return []
 
@@ -185,7 +224,7 @@ def _to_tests(raw: RawFile, meta: dict, problems: list[Problem]) -> list[TestDat
     tests = []
     for tid in dict.fromkeys(test_ids):
         idx = np.flatnonzero(test_ids == tid)
-        t = _one_test(str(tid), idx, raw, meta, specs, values, problems)
+        t = _one_test(str(tid), idx, raw, meta, specs, values, problems, origins or {})
         if t is not None:
             tests.append(t)
     return tests
@@ -255,11 +294,54 @@ def _unique_or_meta(key, idx, values, meta, file, rows, problems, cast=str):
     return meta.get(key)
 
 
-def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData | None:
+def _check_material(tmeta, idx, raw: RawFile, specs, values, origins, problems) -> None:
+    """The test's material must be a library material (its properties and Shore A feed the fits);
+    a known name is stored in the library's spelling (``pdms`` -> ``PDMS``)."""
+    name = tmeta["material"]
+    try:
+        tmeta["material"] = get_material(name).name
+        return
+    except InputError:
+        pass
+    known = ", ".join(material_names())
+    if "material" in values:
+        i = next((j for j in idx if str(values["material"][j]) == str(name)), idx[0])
+        where = dict(file=raw.path, row=int(raw.rows[i]), column=specs["material"].source)
+        what = f"material {name!r}"
+    else:
+        f, row = origins.get("material", (raw.path, None))
+        where = dict(file=f, row=row)
+        what = f"metadata field material={name!r}"
+    problems.append(
+        Problem(f"{what} is not a library material (known: {known}); fix the name or add it to the library", **where)
+    )
+
+
+def _defaults_note(tmeta: dict, kind: str) -> str | None:
+    """Words for the defaults a test took: the paper's tube geometry, and for force tests the load cell
+    and the contact angle."""
+    d = set(tmeta.get("defaulted", ()))
+    parts = []
+    geom = [f"{k[:-2]}_mm={tmeta[k] * 1e3:g}" for k in ("length_m", "r_out_m", "r_in_m") if k in d]
+    if geom:
+        parts.append("the paper's tube (hea_core.paper) " + ", ".join(geom))
+    if kind == "force":
+        cell = [f"{k}={tmeta[k]:g}" for k in ("load_cell_capacity_N", "load_cell_noise_N") if k in d]
+        if cell:
+            parts.append("the paper's load cell " + ", ".join(cell))
+        if "contact_angle_rad" in d:
+            parts.append(f"contact_angle_deg={np.degrees(tmeta['contact_angle_rad']):g} (tube held straight)")
+    if not parts:
+        return None
+    return f"test {tmeta['test_id']!r}: not in the metadata, defaults used: " + "; ".join(parts)
+
+
+def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems, origins) -> TestData | None:
     file = raw.path
     rows = np.asarray(raw.rows)[idx]
     tmeta = {k: v for k, v in meta.items()}
     tmeta["test_id"] = tid
+    notes: list[str] = []
     tmeta["material"] = _unique_or_meta("material", idx, values, meta, file, np.asarray(raw.rows), problems)
     turns = _unique_or_meta(
         "fiber_turns", idx, values, meta, file, np.asarray(raw.rows), problems, cast=lambda v: int(v)
@@ -268,15 +350,40 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
     tmeta["sample_id"] = _unique_or_meta("sample_id", idx, values, meta, file, np.asarray(raw.rows), problems)
     if not tmeta["material"]:
         problems.append(Problem(f"test {tid!r}: no material (column material or metadata material)", file))
+    else:
+        _check_material(tmeta, idx, raw, specs, values, origins, problems)
     if tmeta["fiber_turns"] is None:
         problems.append(Problem(f"test {tid!r}: no fiber_turns (column or metadata)", file))
     if tmeta["sample_id"] is None and tmeta["material"] and tmeta["fiber_turns"] is not None:
         tmeta["sample_id"] = f"{tmeta['material']}-{tmeta['fiber_turns']}"
         tmeta["defaulted"] = list(tmeta["defaulted"]) + ["sample_id"]
-    if "step_Pa" not in meta:
-        return None
-
     p = values["pressure"][idx]
+    pcol = specs["pressure"].source
+    if "step_Pa" not in meta:
+        # not declared: inferred from this test's plateaus, then checked like a declared pattern
+        try:
+            pat = infer_step_pattern(p, specs["pressure"].unit)
+        except InputError as exc:
+            problems.append(
+                Problem(f"test {tid!r}: no step pattern declared, and none found: {exc.message}", file, None, pcol)
+            )
+            return None
+        meta = dict(meta)
+        meta.update(step_start_Pa=pat.start_Pa, step_stop_Pa=pat.stop_Pa, step_Pa=pat.step_Pa, step_unit=pat.unit)
+        meta["step_tolerance_Pa"] = 0.1 * pat.step_Pa
+        if "pressure_min_Pa" not in meta:
+            meta["pressure_min_Pa"] = pat.start_Pa - meta["step_tolerance_Pa"]
+            meta["pressure_max_Pa"] = pat.stop_Pa + meta["step_tolerance_Pa"]
+        for k in ("step_start_Pa", "step_stop_Pa", "step_Pa", "step_unit", "step_tolerance_Pa"):
+            tmeta[k] = meta[k]
+        tmeta["pressure_min_Pa"], tmeta["pressure_max_Pa"] = meta["pressure_min_Pa"], meta["pressure_max_Pa"]
+        tmeta["steps_inferred"] = True
+        tmeta["defaulted"] = list(tmeta["defaulted"]) + ["steps"]
+        notes.append(
+            f"test {tid!r}: no step pattern declared; inferred from the pressure plateaus of column "
+            f"{pcol!r} as {pat.describe()} ({pat.n_steps + 1} levels), tolerance 10 % of a step; "
+            "declare steps: {start, stop, step, unit} to have the protocol checked"
+        )
     unit = meta.get("step_unit", "Pa")
     f = FACTORS["pressure"][unit]
     start, stop, step, tol = meta["step_start_Pa"], meta["step_stop_Pa"], meta["step_Pa"], meta["step_tolerance_Pa"]
@@ -285,7 +392,6 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
     ok_p = np.isfinite(p)
     k = np.round((np.where(ok_p, p, start) - start) / step)  # non-finite pressures are reported already
     nominal = start + k * step
-    pcol = specs["pressure"].source
     for i in np.flatnonzero(ok_p & ((p < lo) | (p > hi))):
         problems.append(
             Problem(
@@ -359,7 +465,8 @@ def _one_test(tid, idx, raw: RawFile, meta, specs, values, problems) -> TestData
                 col = specs["tip_dx"].source
             pts["tip_x_m"], pts["tip_y_m"] = x, y
             pts["angle_rad"] = _angles(x, y, L, rows, file, col, problems)
-    return TestData(tid, kind, tmeta, pd.DataFrame(pts))
+    note = _defaults_note(tmeta, kind)
+    return TestData(tid, kind, tmeta, pd.DataFrame(pts), ([note] if note else []) + notes)
 
 
 def _infer_sequence(k, direction, repeat):

@@ -62,6 +62,33 @@ def register(subparsers) -> None:
     q.set_defaults(func=_report)
 
     p.set_defaults(func=lambda args: _help(p))
+    _add_examples(sub)
+
+
+#: examples shown under each command's --help (tests/elastomers/test_cli.py parses every one)
+EXAMPLES = {
+    "list": ["hea materials list", "hea materials list --json"],
+    "modulus": ["hea materials modulus --shore-a 45", "hea materials modulus --material PDMS --method gent --json"],
+    "fit": [
+        "hea materials fit data/elastomers/synthetic_ogden3.csv --model ogden --terms 3",
+        "hea materials fit data/elastomers/synthetic_ogden3.csv --model yeoh --terms 2 --modes uniaxial "
+        "--json --save yeoh.json",
+    ],
+    "plot": ["hea materials plot data/elastomers/synthetic_ogden3.csv --model ogden --terms 3 --out ogden3.png"],
+    "report": [
+        "hea materials report --out out/materials",
+        "hea materials report --srmd-dir ../shared/data/soft-robotics-materials-database --json",
+    ],
+}
+
+
+def _add_examples(sub) -> None:
+    import argparse
+
+    for name, q in sub.choices.items():
+        if name in EXAMPLES:
+            q.epilog = "examples:\n" + "\n".join(f"  {e}" for e in EXAMPLES[name])
+            q.formatter_class = argparse.RawDescriptionHelpFormatter
 
 
 def _help(parser) -> int:
@@ -119,18 +146,28 @@ def _modulus(args) -> int:
     return 0
 
 
+#: fit() parameters that are command-line flags here: a message about one names the flag
+_FLAGS = {"terms": "--terms", "modes": "--modes", "model": "--model", "residual": "--residual"}
+
+
 def _do_fit(args):
     from elastomers.fitting import fit
+    from hea_core.errors import InputError
 
-    return fit(
-        args.data,
-        model=args.model,
-        terms=args.terms,
-        modes=args.modes,
-        residual=args.residual,
-        starts=args.starts,
-        seed=args.seed,
-    )
+    try:
+        return fit(
+            args.data,
+            model=args.model,
+            terms=args.terms,
+            modes=args.modes,
+            residual=args.residual,
+            starts=args.starts,
+            seed=args.seed,
+        )
+    except InputError as exc:
+        if exc.column in _FLAGS and exc.file is None:
+            raise InputError(f"{_FLAGS[exc.column]} {getattr(args, exc.column)}: {exc.message}") from None
+        raise
 
 
 def _fit(args) -> int:

@@ -167,6 +167,18 @@ def _fd_jac(cls, x, l1, l2, P0):
     return J
 
 
+def n_parameters(cls, terms: int) -> int:
+    """Number of fitted parameters: 1 (neo-Hookean), 2 (Mooney-Rivlin, Gent, Arruda-Boyce), N (Yeoh),
+    2N (Ogden)."""
+    if cls is hy.NeoHookean:
+        return 1
+    if cls is hy.Yeoh:
+        return terms
+    if cls is hy.Ogden:
+        return 2 * terms
+    return 2
+
+
 def fit(
     data,
     model: str = "ogden",
@@ -224,6 +236,18 @@ def fit(
     n = P.size
     warns: list[str] = []
     I1max = float(np.max(l1**2 + l2**2 + l3**2)) - 3.0
+    n_par = n_parameters(cls, terms)
+    # points at the same stretch of the same load case carry one equation between them
+    n_distinct = len(set(zip(mode.tolist(), l1.tolist())))
+    if n_distinct < n_par:
+        nterms = f"{terms}-term " if cls in (hy.Yeoh, hy.Ogden) else ""
+        same = f" ({n_distinct} distinct stretch/load-case pair(s))" if n_distinct < n else ""
+        fewer = "fewer terms" if nterms else "a model with fewer parameters"
+        raise InputError(
+            f"{n} data point(s){same} cannot determine the {n_par} parameters of the {nterms}{cls.name} "
+            f"model; give more points or {fewer}",
+            column="terms" if nterms else "model",
+        )
 
     if cls in (hy.NeoHookean, hy.MooneyRivlin, hy.Yeoh):
         p = 1 if cls is hy.NeoHookean else (2 if cls is hy.MooneyRivlin else terms)
@@ -249,13 +273,6 @@ def fit(
             )
     elif cls is hy.Ogden:
         p = 2 * terms
-        if n < p:
-            # Levenberg-Marquardt needs at least as many residuals as unknowns
-            raise InputError(
-                f"{n} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
-                "model; give more points or fewer terms",
-                column="terms",
-            )
         x, J, r, ok_conv = _fit_ogden(terms, l1, l3, P, w, S, starts, seed)
         if not ok_conv:
             warns.append("optimiser stopped without converging (function evaluation limit)")

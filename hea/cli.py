@@ -16,6 +16,7 @@ import sys
 import warnings
 
 from hea import __version__
+from hea_core.cliargs import NEGATIVE_VALUE
 from hea_core.errors import HEAError, InputError
 
 #: command -> (module providing register(), one-line help)
@@ -45,6 +46,14 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    def _parse_optional(self, arg_string):
+        # argparse before Python 3.13 takes "-50,100" (anything but a plain negative number) for an
+        # option, so "--pressure-kPa -50,100" failed with "expected one argument"; no option of ours
+        # starts with "-<digit>", so such a token is always a value (hea_core.cliargs then checks it)
+        if NEGATIVE_VALUE.match(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -85,6 +85,7 @@ def test_report_files_and_self_contained(tmp_path):
 def test_report_needs_a_store_with_tests(tmp_path):
     with pytest.raises(InputError, match="not found"):
         write_materials_report(tmp_path / "none.db", tmp_path / "o")
-    Store(tmp_path / "empty.db").close()
+    with Store(tmp_path / "empty.db") as st:
+        st.tests()  # a new store's file appears on first use
     with pytest.raises(InputError, match="no force or bending tests"):
         write_materials_report(tmp_path / "empty.db", tmp_path / "o")

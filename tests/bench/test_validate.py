@@ -104,8 +104,6 @@ def test_missing_unknown_columns_and_units(tmp_path):
 
 
 def test_metadata_problems(tmp_path):
-    probs = _problems(_csv(tmp_path, force_frame(), {"material": "PDMS", "fiber_turns": 240}))
-    assert any("no declared step pattern" in p.message for p in probs)
     f = force_frame()
     f["material"] = "NR"
     probs = _problems(_csv(tmp_path, f, name="m.csv"))

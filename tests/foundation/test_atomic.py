@@ -78,3 +78,118 @@ def test_figure_save_is_atomic_and_keeps_format(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError):
         plotting.save(fig, tmp_path / "g.png")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.svg"]
+
+
+# --- left-over temporary files and durability ----------------------------------------------------------------
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+WRITER = """
+import sys, time
+from pathlib import Path
+from hea_core.atomic import atomic_path
+with atomic_path(Path(sys.argv[1])) as tmp:
+    tmp.write_bytes(b"half" * 1000)
+    print(tmp, flush=True)
+    time.sleep(120)
+"""
+NEXT_RUN = "import sys; from hea_core.atomic import write_text; write_text(sys.argv[1], 'new')"
+
+
+def _python(code, *args, **kw):
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    return subprocess.Popen([sys.executable, "-c", code, *map(str, args)], env=env, **kw)
+
+
+def _killed_writer(dest):
+    """A writer killed with SIGKILL inside the atomic block: returns its left-over temporary file."""
+    import signal
+    import subprocess
+
+    proc = _python(WRITER, dest, stdout=subprocess.PIPE, text=True)
+    tmp = proc.stdout.readline().strip()
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    proc.stdout.close()
+    assert proc.returncode == -signal.SIGKILL
+    return tmp
+
+
+def test_kill_9_mid_write_leaves_a_temp_file_that_the_next_run_removes(tmp_path):
+    dest = tmp_path / "summary.json"
+    tmp = _killed_writer(dest)
+    # what the kill leaves: a hidden temporary file, and no destination
+    assert os.path.basename(tmp).startswith(".summary.json.") and tmp.endswith(".tmp")
+    assert sorted(os.listdir(tmp_path)) == [os.path.basename(tmp)]
+    # the next run (a new process writing anything into that folder) cleans it up
+    assert _python(NEXT_RUN, tmp_path / "other.txt").wait(timeout=60) == 0
+    assert sorted(os.listdir(tmp_path)) == ["other.txt"]
+
+
+def test_a_live_writers_temp_file_is_not_touched(tmp_path):
+    import signal
+    import subprocess
+
+    from hea_core.atomic import clean_stale
+
+    proc = _python(WRITER, tmp_path / "a.csv", stdout=subprocess.PIPE, text=True)
+    try:
+        tmp = proc.stdout.readline().strip()
+        assert _python(NEXT_RUN, tmp_path / "b.txt").wait(timeout=60) == 0
+        assert clean_stale(tmp_path) == []
+        assert os.path.exists(tmp)  # its writer still runs: kept
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        proc.stdout.close()
+    assert [str(p) for p in clean_stale(tmp_path)] == [tmp]
+    assert sorted(os.listdir(tmp_path)) == ["b.txt"]
+
+
+def test_stale_bound_and_foreign_names(tmp_path):
+    from hea_core import atomic
+
+    live = tmp_path / f".a.txt.{atomic._HOST}-{os.getpid()}.abcdefgh.tmp"  # this process: alive
+    other_host = tmp_path / f".a.txt.000000-{os.getpid()}.abcdefgh.tmp"  # pid unknowable: age only
+    old_style = tmp_path / ".a.txt.k2j4h5g6.tmp"  # mkstemp's name before pids: ours beside a.txt
+    orphan_style = tmp_path / ".b.txt.k2j4h5g6.tmp"  # no b.txt: not ours to judge
+    foreign = [tmp_path / ".cache.tmp", tmp_path / "notes.tmp", tmp_path / ".a.txt.swp"]
+    for p in [live, other_host, old_style, orphan_style, tmp_path / "a.txt", *foreign]:
+        p.write_text("x")
+    now = os.path.getmtime(live)
+    assert atomic.clean_stale(tmp_path, now=now + 10) == []
+    later = now + atomic.STALE_AFTER_S + 1
+    assert sorted(p.name for p in atomic.clean_stale(tmp_path, now=later)) == sorted(
+        p.name for p in (live, other_host, old_style)
+    )
+    assert sorted(os.listdir(tmp_path)) == sorted(["a.txt", orphan_style.name] + [p.name for p in foreign])
+
+
+def test_durable_writes_fsync_file_and_folder(tmp_path, monkeypatch):
+    calls = []
+    real = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: calls.append(fd) or real(fd))
+    write_text(tmp_path / "plain.txt", "a")
+    assert calls == []
+    write_text(tmp_path / "kept.txt", "b", durable=True)
+    assert len(calls) == 2 and (tmp_path / "kept.txt").read_text() == "b"
+
+
+def test_store_export_and_design_json_are_durable(tmp_path, monkeypatch):
+    from actuator_design.designfile import write_design
+    from actuator_design.geometry import Design
+    from bench.store import Store
+
+    calls = []
+    real = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: calls.append(fd) or real(fd))
+    with Store(tmp_path / "s.db") as st:
+        st.tests()
+        calls.clear()
+        st.export(tmp_path / "points.csv")
+    assert len(calls) == 2
+    calls.clear()
+    write_design(tmp_path / "design.json", Design(), n_pressures=3)
+    assert len(calls) == 2 and (tmp_path / "design.json").stat().st_size > 0

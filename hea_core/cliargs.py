@@ -1,0 +1,96 @@
+"""Command-line values at the edge: number lists for options such as ``--pressure-kPa 0,50,100``.
+
+One parser for every list-valued numeric option, so each reads the same forms and its errors name the
+option as the user typed it, with its unit (``--pressure-kPa``, kPa), never the SI column it becomes
+inside (``pressure_Pa``).
+
+Forms: a comma list ``50,100,200`` or an inclusive range ``start:stop:step`` (``0:600:10`` is 0, 10, ...,
+600). A value may be negative (``-50,100``); :data:`NEGATIVE_VALUE` tells a command-line parser that such a
+token is a value, not an option (argparse before Python 3.13 reads ``-50,100`` as an unknown option).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from hea_core.errors import InputError
+
+#: a token that starts like a negative number: ``-50``, ``-.5``, ``-50,100``, ``-1e3:0:100``
+NEGATIVE_VALUE = re.compile(r"^-\.?\d[0-9eE.+\-,:]*$")
+
+#: largest number of values a range may expand to (a typo such as 0:600:0.0001 would expand to 6 million)
+MAX_VALUES = 100_000
+
+
+def number_list(
+    text,
+    flag: str,
+    unit: str | None = None,
+    *,
+    minimum: float | None = None,
+    above: float | None = None,
+    maximum: float | None = None,
+    integer: bool = False,
+    allow_empty: bool = False,
+) -> list[float]:
+    """Numbers given to ``flag`` as ``a,b,c`` or ``start:stop:step``; errors name the flag and its unit.
+
+    Parameters
+    ----------
+    text : str
+        As typed.
+    flag : str
+        The option as the user types it, e.g. ``"--pressure-kPa"``.
+    unit : str, optional
+        The unit the values are in (named in messages), e.g. ``"kPa"``.
+    minimum, above, maximum : float, optional
+        ``value >= minimum``, ``value > above``, ``value <= maximum``.
+    integer : bool
+        Whole numbers only (returned as ``int``).
+    allow_empty : bool
+        Whether no value at all is accepted.
+
+    Raises
+    ------
+    InputError
+        Naming ``flag``, the value and what was expected.
+    """
+    u = f" {unit}" if unit else ""
+    where = f"{flag} {text!r}"
+    s = str(text).strip()
+    forms = "a comma list (e.g. 0,50,100) or start:stop:step (e.g. 0:600:10)"
+    try:
+        if ":" in s:
+            parts = [float(x) for x in s.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            a, b, step = parts
+            if not all(math.isfinite(v) for v in parts):
+                raise InputError(f"{where}: every part of start:stop:step must be a finite number")
+            if step <= 0:
+                raise InputError(f"{where}: the step of start:stop:step must be > 0{u}")
+            if b < a:
+                raise InputError(f"{where}: stop {b:g}{u} is below start {a:g}{u}")
+            n = int(math.floor((b - a) / step + 1e-9)) + 1
+            if n > MAX_VALUES:
+                raise InputError(f"{where}: expands to {n} values (at most {MAX_VALUES}); use a larger step")
+            values = [a + i * step for i in range(n)]
+        else:
+            values = [float(x) for x in s.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"{where}: not numbers; expected {forms}") from None
+    if not values and not allow_empty:
+        raise InputError(f"{where}: no value given; expected {forms}")
+    for v in values:
+        if not math.isfinite(v):
+            raise InputError(f"{where}: {v}{u} is not a finite number")
+        if minimum is not None and v < minimum:
+            raise InputError(f"{where}: {v:g}{u} is below the smallest allowed, {minimum:g}{u}")
+        if above is not None and v <= above:
+            raise InputError(f"{where}: {v:g}{u} must be above {above:g}{u}")
+        if maximum is not None and v > maximum:
+            raise InputError(f"{where}: {v:g}{u} is above the largest allowed, {maximum:g}{u}")
+        if integer and v != round(v):
+            raise InputError(f"{where}: {v:g} is not a whole number")
+    return [int(round(v)) for v in values] if integer else values
