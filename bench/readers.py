@@ -8,13 +8,20 @@ does that, so every problem in a file can be reported at once.
 Formats
 -------
 CSV
-    ``#`` comment lines before the header hold metadata as YAML ``key: value`` lines; then a header row
-    and one row per sample (comma-separated; blank lines ignored).
+    ``#`` comment lines before the header hold metadata as YAML ``key: value`` lines (optional: a plain
+    tidy table is a CSV too); then a header row and one row per sample (comma-separated; blank lines
+    ignored).
 LVM
-    LabVIEW Measurement File text (NI, "The LabVIEW Measurement File Format", tutorial 4139); channel
-    names are the headers of the ``X_Value`` row, the X column is read as ``time_s``. Header fields
+    LabVIEW Measurement File text (NI, "The LabVIEW Measurement File Format", tutorial 4139), in the
+    variants LabVIEW writes: a decimal comma, multi headings, a Comment column, empty fields, one X column
+    per channel (``X_Columns Multi``, equal axes merged), Writer_Version 0.92 headers. Channel names are
+    the headers of the ``X_Value`` row, the X column is read as ``time_s``. Header fields
     ``Operator``/``Date``/``Project`` become metadata, and ``Description`` may hold ``key=value; ...``.
-    Direction, if logged, is a numeric channel (+1 load, -1 unload).
+    Direction, if logged, is a numeric channel (+1 load, -1 unload). A header without data is a
+    :class:`DataFormatError` (``lvm_read`` raises ``KeyError: 'data'`` there).
+Text encoding
+    UTF-8 when the bytes are UTF-8, else Windows-1252 (LabVIEW writes in the system code page), else
+    Latin-1 (:func:`decode_text`); the encoding read is kept in ``RawFile.encoding``.
 TDMS
     One group (``tdms_group`` metadata, else the first group); each channel is a column named
     ``<channel>_<unit_string>`` when the channel has NI's ``unit_string`` property. File and group

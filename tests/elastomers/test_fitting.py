@@ -143,3 +143,46 @@ def test_modulus_pinned_at_its_bound_is_warned():
     assert r.params["mu"] < 1.0
     assert any("lower bound" in w for w in r.warnings)
     assert not any("lower bound" in w for w in fit({"uniaxial": (lam, P)}, "neo-hookean").warnings)
+
+
+@pytest.mark.parametrize(
+    "model,terms,n_par",
+    [
+        ("mooney-rivlin", 3, 2),
+        ("yeoh", 3, 3),
+        ("yeoh", 2, 2),
+        ("ogden", 3, 6),
+        ("gent", 3, 2),
+        ("arruda-boyce", 3, 2),
+    ],
+)
+def test_fewer_points_than_parameters_is_an_error_for_every_model(model, terms, n_par):
+    # before: a 3-term Yeoh through one point wrote three parameters with exit 0 (only Ogden refused)
+    one = {"uniaxial": (np.array([1.5]), np.array([1e5]))}
+    with pytest.raises(InputError, match=f"1 data point\\(s\\) cannot determine the {n_par} parameters") as ei:
+        fit(one, model, terms=terms)
+    assert ei.value.column == ("terms" if model in ("yeoh", "ogden") else "model")
+    # repeated points at one stretch are one equation
+    same = {"uniaxial": (np.full(4, 1.5), np.full(4, 1e5))}
+    with pytest.raises(InputError, match="4 data point\\(s\\) \\(1 distinct stretch/load-case pair\\(s\\)\\)"):
+        fit(same, model, terms=terms)
+
+
+def test_as_many_points_as_parameters_still_fits():
+    lam = np.array([1.2, 1.8])
+    P = hy.MooneyRivlin(1.5e5, 3e4).nominal_stress(lam)
+    res = fit({"uniaxial": (lam, P)}, "mooney-rivlin")
+    assert res.params["C10"] == pytest.approx(1.5e5, rel=1e-6) and "no standard errors" in " ".join(res.warnings)
+    assert fit({"uniaxial": (lam[:1], P[:1])}, "neo-hookean").n_points == 1
+
+
+def test_cli_fit_of_one_point_names_the_flag(tmp_path, capsys):
+    from hea.cli import main
+
+    p = tmp_path / "one.csv"
+    p.write_text("mode,stretch,nominal_stress_kPa\nuniaxial,1.5,100\n")
+    assert main(["materials", "fit", str(p), "--model", "yeoh", "--terms", "3", "--json"]) == 2
+    cap = capsys.readouterr()
+    assert (
+        cap.out == "" and "--terms 3: 1 data point(s) cannot determine the 3 parameters of the 3-term yeoh" in cap.err
+    )
