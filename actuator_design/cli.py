@@ -33,7 +33,16 @@ def _design_from_args(args):
     from pathlib import Path
 
     from actuator_design.geometry import FIBER_DIAMETER_M, Design
+    from hea_core.cliargs import check_number
+    from hea_core.errors import InputError
 
+    # checked here so a message names the flag and its unit, not the SI field it becomes (length_m)
+    for flag, v in (("--length-mm", args.length_mm), ("--r-out-mm", args.r_out_mm), ("--r-in-mm", args.r_in_mm)):
+        check_number(v, flag, "mm", above=0.0)
+    check_number(args.fiber_diameter_mm, "--fiber-diameter-mm", "mm", above=0.0)
+    check_number(getattr(args, "turns", 0), "--turns", None, minimum=0)
+    if args.r_in_mm >= args.r_out_mm:
+        raise InputError(f"--r-in-mm {args.r_in_mm:g}: the inner radius must be below --r-out-mm {args.r_out_mm:g} mm")
     model = None
     if args.model_json:
         from elastomers.hyperelastic import model_from_dict
@@ -132,12 +141,15 @@ def cmd_evaluate(args) -> int:
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.kinematics import tip_from_angle
     from actuator_design.volume import compliance
+    from hea_core.cliargs import check_number
     from hea_core.errors import ModelError
     from hea_core.output import info, print_json
 
     d = _design_from_args(args)
     model = d.model()
     p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     sol = solve(d, p, model=model)
     points = []
     for i, pi in enumerate(p):
@@ -310,8 +322,11 @@ def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
     from actuator_design.geometry import Design
+    from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     df = _read_table(args.sweep)
     missing = [c for c in sweep.COLUMNS if c not in df.columns]
     if missing:
@@ -385,6 +400,10 @@ def cmd_mesh(args) -> int:
         d = load_design(args.design).design
     else:
         d = _design_from_args(args)
+    from hea_core.cliargs import check_number
+
+    check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     theta = shape = None
     if args.pressure_kPa is not None:
         if args.payload_g is not None:

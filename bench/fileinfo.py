@@ -37,7 +37,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bench.metadata import parse_header_yaml, sidecar_path
 from bench.readers import FORMATS, decode_text, parse_lvm
+from bench.validate import load_file
+from elastomers.readers import is_srmd, read_srmd_file
 from hea_core.errors import DataFormatError, HEAWarning, InputError
 from hea_core.units import FACTORS, split_unit
 
@@ -142,11 +145,7 @@ def inspect_file(path, bench_check: bool = True) -> FileInfo:
     elif fmt == "tdms":
         info = _inspect_tdms(path)
     else:
-        from elastomers.readers import is_srmd
-
         info = _inspect_srmd(path) if is_srmd(path) else _inspect_csv(path)
-    from bench.metadata import sidecar_path
-
     side = sidecar_path(path)
     info.sidecar = None if side is None else str(side)
     if bench_check:
@@ -252,8 +251,6 @@ def _inspect_tdms(path: Path) -> FileInfo:
 
 # --- CSV ---------------------------------------------------------------------------------------------------
 def _inspect_csv(path: Path) -> FileInfo:
-    from bench.metadata import parse_header_yaml
-
     text, enc = decode_text(path)
     lines = text.splitlines()
     meta, i = [], 0
@@ -296,8 +293,6 @@ def _inspect_csv(path: Path) -> FileInfo:
 
 
 def _inspect_srmd(path: Path) -> FileInfo:
-    from elastomers.readers import read_srmd_file
-
     df = read_srmd_file(path)
     channels = []
     for c in df.columns:
@@ -315,8 +310,6 @@ def _bench_check(path: Path, fmt: str) -> dict:
     """Whether ``hea bench ingest`` would take the file, and if not, why (first problems)."""
     if fmt == "srmd-csv":
         return {"ingestible": True, "as": "tensile material test"}
-    from bench.validate import load_file
-
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", HEAWarning)

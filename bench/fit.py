@@ -43,7 +43,8 @@ from actuator_design.force import blocked_force
 from actuator_design.geometry import Design
 from elastomers.hardness import default_model
 from elastomers.hyperelastic import NeoHookean
-from hea_core.errors import HEAWarning, ModelError
+from elastomers.library import get_material
+from hea_core.errors import HEAWarning, InputError, ModelError
 
 #: search range of mu around the starting estimate (factor either side)
 SEARCH_FACTOR = 10.0
@@ -268,8 +269,6 @@ def _from_json(d: dict) -> GroupFit:
 def known_material(tests: pd.DataFrame, material: str, where="the store") -> str:
     """``material`` as stored (library spelling, so ``pdms`` finds ``PDMS``); an :class:`InputError`
     listing the materials with actuator tests when ``tests`` has none of it."""
-    from elastomers.library import get_material
-    from hea_core.errors import InputError
 
     stored = sorted(tests["material"].unique())
     name = material

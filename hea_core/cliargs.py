@@ -94,3 +94,29 @@ def number_list(
         if integer and v != round(v):
             raise InputError(f"{where}: {v:g} is not a whole number")
     return [int(round(v)) for v in values] if integer else values
+
+
+def check_number(
+    value,
+    flag: str,
+    unit: str | None = None,
+    *,
+    minimum: float | None = None,
+    above: float | None = None,
+    maximum: float | None = None,
+):
+    """A scalar option's value, checked at the edge so the message names ``flag`` and ``unit`` (a library
+    check further in would name the SI parameter it became, ``length_m``). ``None`` passes (not given)."""
+    if value is None:
+        return None
+    u = f" {unit}" if unit else ""
+    where = f"{flag} {value:g}"
+    if not math.isfinite(value):
+        raise InputError(f"{where}: not a finite number")
+    if minimum is not None and value < minimum:
+        raise InputError(f"{where}: {value:g}{u} is below the smallest allowed, {minimum:g}{u}")
+    if above is not None and value <= above:
+        raise InputError(f"{where}: {value:g}{u} must be above {above:g}{u}")
+    if maximum is not None and value > maximum:
+        raise InputError(f"{where}: {value:g}{u} is above the largest allowed, {maximum:g}{u}")
+    return value

@@ -158,7 +158,7 @@ def test_cli_bad_input_exit_2():
         [sys.executable, "-m", "hea", "design", "evaluate", "--r-in-mm", "9"], capture_output=True, text=True
     )
     assert r.returncode == 2
-    assert r.stderr.count("\n") == 1 and "r_in_m" in r.stderr
+    assert r.stderr.count("\n") == 1 and "--r-in-mm 9" in r.stderr  # the flag, not the SI field r_in_m
 
 
 def test_cli_sweep_choose_mesh(tmp_path, capsys):

@@ -125,6 +125,13 @@ def test_list_options_take_negative_values(argv, dest):
         (["design", "sweep", "--r-in-mm", "0", "--out", "s.csv"], "--r-in-mm '0': 0 mm must be above 0 mm"),
         (["design", "sweep", "--wall-mm", "-3", "--out", "s.csv"], "--wall-mm '-3': -3 mm must be above 0 mm"),
         (["design", "sweep", "--length-mm", "170,-1", "--out", "s.csv"], "--length-mm '170,-1'"),
+        # scalar flags too: before, "parameter length_m=-0.005: expected a finite length > 0 m"
+        (["design", "evaluate", "--length-mm", "-5"], "--length-mm -5: -5 mm must be above 0 mm"),
+        (["design", "evaluate", "--r-in-mm", "9"], "--r-in-mm 9: the inner radius must be below --r-out-mm 8 mm"),
+        (["design", "evaluate", "--turns", "-3"], "--turns -3: -3 is below the smallest allowed, 0"),
+        (["design", "evaluate", "--payload-g", "-5"], "--payload-g -5: -5 g is below the smallest allowed, 0 g"),
+        (["design", "evaluate", "--operating-pressure-kPa", "-5"], "--operating-pressure-kPa -5: -5 kPa must be above"),
+        (["design", "mesh", "--pressure-kPa", "-50", "--out", "a.stl"], "--pressure-kPa -50: -50 kPa is below"),
     ],
 )
 def test_flag_errors_name_the_flag_and_unit(capsys, argv, want):
