@@ -196,6 +196,11 @@ class Store:
                 raise StoreError(f"{self.path}: cannot open the bench store: {exc}") from None
             except sqlite3.DatabaseError as exc:
                 self._drop()
+                if "not a database" in str(exc):
+                    # a user's --db naming some other file: bad input, said as such
+                    raise InputError(
+                        f"not a bench store ({exc}); give the --db that `hea bench ingest` wrote", file=self.path
+                    ) from None
                 raise StoreError(f"{self.path}: cannot open the bench store: {exc}") from None
         if mode.lower() != "wal":
             self._drop()

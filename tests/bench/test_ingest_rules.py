@@ -213,6 +213,12 @@ def test_a_file_that_is_not_a_store_is_refused_by_read_only_commands(tmp_path, c
     assert main(["bench", "list", "--db", str(tmp_path / "empty.db")]) == 2
     assert "not a bench store" in capsys.readouterr().err
     assert (tmp_path / "empty.db").read_bytes() == b""
+    csv = write_force(tmp_path / "a.csv", "csv")
+    before = csv.read_bytes()
+    for argv in (["list"], ["ingest", str(csv)]):
+        assert main(["bench", *argv, "--db", str(csv)]) == 2
+        assert f"{csv}: not a bench store (file is not a database)" in capsys.readouterr().err
+    assert csv.read_bytes() == before
 
 
 def test_all_rejected_ingest_into_a_new_db_leaves_no_database(tmp_path, capsys):

@@ -50,9 +50,12 @@ def test_every_shared_lvm_file_is_listed(lvm_dir):
 
 
 @pytest.mark.parametrize("name", LVM_FILES)
-def test_inspect_matches_lvm_reads_own_reading(lvm_dir, name):
+def test_inspect_matches_lvm_reads_own_reading(lvm_dir, name, capsys):
     path = lvm_dir / name
     info = inspect_file(path)
+    assert main(["bench", "inspect", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [(c["name"], c["samples"]) for c in doc["channels"]] == [(c.name, c.samples) for c in info.channels]
     theirs = lvm_read.read(str(path), read_from_pickle=False, dump_file=False)
     assert info.format == "lvm" and len(info.segments) == theirs["Segments"]
     for s in range(theirs["Segments"]):
@@ -238,3 +241,33 @@ def test_inspect_reads_every_nptdms_test_file_as_nptdms_does():
         json.loads(json.dumps(info.to_dict(), allow_nan=False))
     raw1 = inspect_file(NPTDMS_DATA / "raw1.tdms")
     assert [c.unit for c in raw1.channels] == ["Volts"] * 7 and {c.samples for c in raw1.channels} == {2000}
+
+
+def test_inspect_csv_files(tmp_path, srmd_dir):
+    tidy = write_force(tmp_path / "t.csv", "csv")
+    info = inspect_file(tidy)
+    assert [(c.name, c.unit, c.kind) for c in info.channels] == [
+        ("time_s", "s", "numeric"),
+        ("pressure_kPa", "kPa", "numeric"),
+        ("force_N", "N", "numeric"),
+        ("direction", None, "text"),
+        ("repeat", None, "numeric"),
+    ]
+    assert info.header["material"] == "PDMS" and info.channels[1].samples == 28 and info.bench["ingestible"]
+    assert info.channels[3].properties["distinct"] == ["load", "unload"]
+    # a European export: ';' between fields, a decimal comma, an empty cell
+    eu = tmp_path / "eu.csv"
+    eu.write_text("Zeit (s);Druck (bar);Kraft (N)\n0;0,5;0,21\n1;1,0;\n", encoding="cp1252")
+    info = inspect_file(eu)
+    assert [(c.name, c.unit, c.samples) for c in info.channels] == [
+        ("Zeit (s)", "s", 2),
+        ("Druck (bar)", "bar", 2),
+        ("Kraft (N)", "N", 1),
+    ]
+    assert info.channels[1].values.tolist() == [0.5, 1.0] and any("delimiter ';'" in n for n in info.notes)
+    # a real SRMD tensile file: its metadata block is the header
+    real = sorted(srmd_dir.glob("*.csv"))[0]
+    info = inspect_file(real)
+    assert info.format == "srmd-csv" and info.bench["as"] == "tensile material test"
+    stress = info.channel("nominal_stress_Pa")
+    assert stress.unit == "Pa" and stress.samples > 10
