@@ -5,13 +5,20 @@ Checks (each problem names the file and the 1-based row, and the column where th
 - missing or unknown columns, unknown units, a column map naming a column the file lacks;
 - values that are not numbers, NaN or inf;
 - pressure outside the declared range; a pressure not within the tolerance of a step of the declared
-  pattern (``steps: {start, stop, step, unit}``); within one repeat and direction, steps must rise (load)
-  or fall (unload) one step at a time, and a step that reappears after another is a duplicate step;
+  pattern (``steps: {start, stop, step, unit}``; when none is declared, the pattern found in the test's
+  plateaus by :func:`bench.protocol.infer_step_pattern`, said in a warning); within one repeat and
+  direction, steps must rise (load) or fall (unload) one step at a time, and a step that reappears after
+  another is a duplicate step;
 - negative force beyond the load cell's noise (``force < -3 * load_cell_noise_N``), over-range force
   (``|force| > load_cell_capacity_N``, the paper's 10 N cell);
 - a tip transition no constant-curvature arc of the actuator's length can reach (via
   ``actuator_design.kinematics.angle_from_tip``);
-- mismatched metadata (header vs sidecar, or a per-row material/fiber_turns/sample_id vs the metadata).
+- mismatched metadata (header vs sidecar, or a per-row material/fiber_turns/sample_id vs the metadata);
+- a material that is not in the materials library (``elastomers.library``), named where it was given:
+  the row and column, or the header or sidecar line.
+
+Defaults (the paper's tube geometry, load cell and a straight tube for force tests; see
+:data:`bench.metadata.DEFAULTS`) are stated in each test's ``warnings`` with their values, never silent.
 
 Direction and repeat, when the file has no such columns (LabVIEW logs only channels), are inferred from
 the step sequence: a rise in step is loading, a fall is unloading, and each new rise after a fall starts
