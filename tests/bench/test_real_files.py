@@ -271,3 +271,20 @@ def test_inspect_csv_files(tmp_path, srmd_dir):
     assert info.format == "srmd-csv" and info.bench["as"] == "tensile material test"
     stress = info.channel("nominal_stress_Pa")
     assert stress.unit == "Pa" and stress.samples > 10
+
+
+def test_decimal_comma_lvm_ingests_with_the_same_values(tmp_path):
+    """LabVIEW on a German or Slovenian Windows writes "0,914018" (Decimal_Separator ','), as short.lvm."""
+    frame = force_frame(seed=11)
+    path = write_force(tmp_path / "t.lvm", "lvm", frame)
+    lines = path.read_text().splitlines()
+    x = lines.index(next(ln for ln in lines if ln.startswith("X_Value")))
+    lines = [
+        "Decimal_Separator\t," if ln.startswith("Decimal_Separator") else ln.replace(".", ",") if i > x else ln
+        for i, ln in enumerate(lines)
+    ]
+    path.write_text("\n".join(lines) + "\n")
+    assert "," in lines[x + 1] and "." not in lines[x + 1]
+    _, (t,) = load_file(path)
+    np.testing.assert_allclose(t.points["pressure_Pa"], frame["pressure_Pa"], rtol=1e-5)
+    np.testing.assert_allclose(t.points["force_N"], frame["force_N"], rtol=1e-5, atol=1e-9)
