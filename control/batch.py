@@ -86,7 +86,7 @@ def _client(executor, workers):
         return executor, None, False
     if executor == "local":
         n = workers or min(2, os.cpu_count() or 1)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
         return Client(cluster), cluster, True
     if not executor.startswith(("tcp://", "tls://", "inproc://", "ws://")):
         raise InputError(

@@ -52,7 +52,7 @@ def test_variants_stay_physical():
 def test_dask_gives_the_serial_result_exactly():
     distributed = pytest.importorskip("distributed")
     serial, s = monte_carlo(24, 0.5, seed=3)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as lc:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as lc:
         with distributed.Client(lc) as client:
             dist, d = monte_carlo(24, 0.5, seed=3, executor=client, chunk=5)
     assert d["workers"] == 2
