@@ -51,7 +51,7 @@ from control.identify import identify_kv
 from control.mbc import MBCParams, chirp_reference
 from control.modulation import Modulation
 from control.params import KV_PAPER, RHO_WATER, DriveParams, ValveTiming
-from control.position import Camera, CascadeController, SwitchingController, run_position
+from control.position import Camera, CascadeController, SwitchingController, run_position, run_switching_ideal
 from control.repeats import period_tip_step_mm, position_statistics
 from control.sensors import PressureSensor
 from control.simulator import Drive, count_switches, log_frame
@@ -445,7 +445,7 @@ def position(
         if sensor is not None or targets is not None:
             raise ParameterError("repeats", repeats, "without a sensor or fixed targets (runs draw their own)")
         check_duration(duration, int(repeats))
-        warm_up()
+        run_switching_ideal(0.01, 0.2)  # compile the loop before the clock starts
         w0 = time.perf_counter()
         lo, hi = target_range_kPa
         runs, summ, logs = position_statistics(
