@@ -10,11 +10,16 @@ OUT    ?= out
 venv: $(STAMP)
 
 # Reinstalls only when pyproject.toml changes; the package is editable, so code edits need nothing.
+# pip shows its own progress (one line per package, a bar per download); the first install takes minutes.
 $(STAMP): pyproject.toml
+	@echo "[install 1/3] creating $(VENV) with $(PYTHON)"
 	$(PYTHON) -m venv $(VENV)
+	@echo "[install 2/3] upgrading pip"
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	@echo "[install 3/3] installing hea-toolkit and its dependencies (pip lists each package)"
+	$(PY) -m pip install --progress-bar on -e '.[test]'
 	@touch $(STAMP)
+	@echo "[install] done: $(VENV)"
 
 demo: $(STAMP)
 	$(VENV)/bin/hea pipeline --out $(OUT)
