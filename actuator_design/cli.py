@@ -279,7 +279,7 @@ def cmd_sweep(args) -> int:
     executor = args.scheduler or args.executor
     info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
     t0 = time.perf_counter()
-    df = sweep.run(tasks, executor)
+    df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0
     _write_table(df, args.out)
     counts = df["status"].value_counts().to_dict()

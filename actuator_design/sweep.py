@@ -25,7 +25,6 @@ its feasibility and whether it is on the Pareto front. No rule is tuned to retur
 from __future__ import annotations
 
 import math
-import sys
 
 import numpy as np
 
@@ -180,22 +179,33 @@ def make_tasks(
     return tasks
 
 
-def _progress(n, label):
-    from tqdm import tqdm
-
-    return tqdm(total=n, desc=label, file=sys.stderr, disable=n < 4 or not sys.stderr.isatty(), leave=False)
-
-
-def run(tasks, executor="processes", workers=None):
+def run(tasks, executor="processes", workers=None, progress=None):
     """Evaluate ``tasks``; returns a DataFrame with :data:`COLUMNS`, rows in task order.
 
     ``executor``: ``"serial"``, ``"processes"`` (local ``ProcessPoolExecutor``), a Dask scheduler address
-    (``"tcp://..."``) or a ``distributed.Client``.
+    (``"tcp://..."``) or a ``distributed.Client``. ``progress``: a bar with ``update(n)`` advanced once per
+    finished task (default: a tqdm bar on stderr when it is a terminal, :mod:`hea_core.progress`);
+    ``False`` for none.
     """
     import pandas as pd
 
+    from hea_core.progress import bar as progress_bar
+
+    own = progress is None or progress is False
+    bar = (
+        progress_bar(len(tasks), "sweep", unit="task", enabled=None if progress is None else False) if own else progress
+    )
+    try:
+        results = _evaluate(tasks, executor, workers, bar)
+    finally:
+        if own:
+            bar.close()
+    frames = [pd.DataFrame(r, columns=COLUMNS) for r in results]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS)
+
+
+def _evaluate(tasks, executor, workers, bar) -> list:
     results = [None] * len(tasks)
-    bar = _progress(len(tasks), "sweep")
     if executor == "serial" or (executor == "processes" and len(tasks) == 1):
         for i, t in enumerate(tasks):
             results[i] = evaluate_task(t)
@@ -212,9 +222,7 @@ def run(tasks, executor="processes", workers=None):
                 bar.update(1)
     else:
         results = _run_dask(tasks, executor, bar)
-    bar.close()
-    frames = [pd.DataFrame(r, columns=COLUMNS) for r in results]
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS)
+    return results
 
 
 def _run_dask(tasks, executor, bar):

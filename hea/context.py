@@ -48,7 +48,12 @@ class Section:
 
 @dataclass
 class Context:
-    """State handed from stage to stage (no globals)."""
+    """State handed from stage to stage (no globals).
+
+    ``progress`` receives one status line per event; ``bar(total, desc, unit)`` is the one way a stage shows
+    a progress bar for its long loops (tqdm on stderr, :mod:`hea_core.progress`), quiet when ``bars`` is
+    False (``hea pipeline --json``) and shown on a terminal when it is None.
+    """
 
     cfg: dict
     out: Path
@@ -57,6 +62,13 @@ class Context:
     summary: dict = field(default_factory=dict)
     sections: dict[str, Section] = field(default_factory=dict)
     artefacts: dict[str, Path] = field(default_factory=dict)
+    bars: bool | None = None
+
+    def bar(self, total: int | None, desc: str, unit: str = "it"):
+        """A progress bar for one of the stage's loops (a context manager with ``update(n=1)``)."""
+        from hea_core.progress import bar
+
+        return bar(total=total, desc=desc, unit=unit, enabled=self.bars)
 
     def stage_dir(self, name: str) -> Path:
         d = self.out / name

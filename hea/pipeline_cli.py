@@ -33,7 +33,7 @@ def _run(args) -> int:
     if args.quick:
         cfg = quick_overrides(cfg)
     stages = parse_stages(args.stages)
-    summary = run_pipeline(cfg, args.out, db=args.db, stages=stages)
+    summary = run_pipeline(cfg, args.out, db=args.db, stages=stages, bars=False if args.json else None)
     if args.json:
         print_json(summary)
     else:

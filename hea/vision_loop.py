@@ -132,6 +132,7 @@ class VisionSensor:
     jpeg_quality: int = 90
     seed: int = 20261213
     keep_every: int = 60
+    on_frame: object = None  # called with no argument after each frame (a progress bar's update)
     records: list = field(default_factory=list)
     kept: list = field(default_factory=list)
     _scene: object = field(default=None, repr=False)
@@ -206,6 +207,8 @@ class VisionSensor:
         self.records.append(rec)
         if self.keep_every and i % self.keep_every == 0:
             self.kept.append((i, img, m))
+        if self.on_frame is not None:
+            self.on_frame()
         return value
 
     def frame_table(self):

@@ -157,7 +157,16 @@ def _measure(args) -> int:
             )
         return 0
     df, ms, stats = track(
-        src, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm, args.radius_mm, fps=args.fps, **kw
+        src,
+        calib,
+        base,
+        args.axis_deg,
+        args.plane_offset_mm,
+        args.length_mm,
+        args.radius_mm,
+        fps=args.fps,
+        progress=not args.json,
+        **kw,
     )
     if args.out:
         write_track(df, args.out)

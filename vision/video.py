@@ -9,7 +9,6 @@ cannot be measured is kept in the track with ``ok = False`` and its flag; the tr
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -131,18 +130,19 @@ def track(
 
     ``stats`` holds ``frames``, ``ok_frames``, ``seconds`` (measurement time only), ``first_frame_s`` and
     ``fps`` (frames per second of measurement after the first frame, which also loads the compiled
-    kernels and learns the tube's colour).
+    kernels and learns the tube's colour). ``progress``: a bar on stderr when it is a terminal (or with
+    ``HEA_PROGRESS=1``); False keeps it quiet (``--json``).
     """
     import pandas as pd
-    from tqdm import tqdm
 
+    from hea_core.progress import bar as progress_bar
     from vision.measure import failed, make_model, measure
 
     rows, ms, busy = [], [], []
     model = None
     roi = None
     total = count_frames(source)
-    bar = tqdm(total=total, file=sys.stderr, unit="frame", disable=not progress, leave=False)
+    bar = progress_bar(total, "measure", unit="frame", enabled=None if progress else False)
     try:
         for i, t, img, name in frames(source, fps):
             t0 = time.perf_counter()

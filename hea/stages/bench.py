@@ -6,6 +6,7 @@ import glob
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from hea.context import Section
 from hea_core.errors import InputError
@@ -55,7 +56,14 @@ def run(ctx) -> None:
             first = rep.rejected[0]
             raise InputError(f"{len(rep.rejected)} bench file(s) rejected; first: {first.problems[0]}", file=first.path)
         tests = st.tests()
-        fits = fit_all(st)
+        # one fit call per material, so the bar moves (the fits are most of this stage's time)
+        mats = sorted(tests.loc[tests["kind"].isin(["force", "bending"]), "material"].unique())
+        parts = []
+        with ctx.bar(len(mats), "bench: model fits", unit="material") as bar:
+            for m in mats:
+                parts.append(fit_all(st, material=m))
+                bar.update()
+        fits = pd.concat(parts, ignore_index=True) if parts else fit_all(st)
     sec = Section("1. Bench data: ingest and actuator-model fits")
     synthetic = not ctx.cfg["bench"]["data"]
     if synthetic:
@@ -143,5 +151,6 @@ def _fit_figure(fits, path: Path):
     ax.set_xticks(x, labels)
     ax.set_ylabel("initial shear modulus (MPa)")
     ax.set_yscale("log")
-    ax.legend()
+    plotting.plain_log_ticks(ax)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return plotting.save(fig, path)

@@ -49,8 +49,11 @@ def run(ctx) -> None:
         "and sticking times; controller period 5 ms, error tolerance 10 kPa."
     )
     summary = {}
+    n_runs = len(c["scenarios"]) + ("position" in c["scenarios"])  # position also runs at 4 % modulation
+    bar = ctx.bar(n_runs, "control", unit="scenario")
     for name in c["scenarios"]:
         ctx.progress(f"      control: {name}")
+        bar.set_description(f"control: {name}")
         kw = {"duration_s": c["duration_s"]} if name in ("chirp", "chirp-mismatch") else {}
         if ctx.cfg.get("quick") and name not in ("chirp", "chirp-mismatch"):
             kw["duration_s"] = 4.0
@@ -69,7 +72,9 @@ def run(ctx) -> None:
                 )
         summary[name] = _scalars(res.metrics)
         summary[name]["actuator"] = dfile.name
+        bar.update()
         if name == "position":
+            bar.set_description("control: position at 4 % modulation")
             # The paper's 15-22 % modulation moves the tip several mm per 100 ms period (see
             # tip_step_per_period_mm), far above its 0.3 mm errors; one 5 ms pulse per period (4 %) is the
             # setting under which the switching loop resolves sub-millimetre targets.
@@ -87,6 +92,7 @@ def run(ctx) -> None:
                 "position at 4 % valve capacity: final position errors (paper: 0.30 mm and 0.36 mm)",
             )
             summary["position_low_duty"] = {**_scalars(low.metrics), "actuator": dfile.name}
+            bar.update()
             sec.paragraphs.append(
                 "Switching position control at the paper's stated 15-22 % valve modulation moves the tip "
                 + ", ".join(f"{v:.1f}" for v in res.metrics.get("tip_step_per_period_mm", []))
@@ -98,5 +104,6 @@ def run(ctx) -> None:
                 + " mm, close to the paper's: the paper's valves were likely modulated more than its text says, "
                 "or its tube was softer than C_A = 3.3e11 Pa/m^3 implies."
             )
+    bar.close()
     ctx.summary["control"] = summary
     ctx.save_section("control", sec)

@@ -33,7 +33,8 @@ def run(ctx) -> None:
     p_max = d["max_pressure_kPa"] * 1e3
     pressures = np.linspace(0.0, p_max, 31 if ctx.cfg.get("quick") else 61)
     tasks = sweep.make_tasks(d["materials"], turns, pressures)
-    df = sweep.run(tasks, executor="serial")
+    with ctx.bar(len(tasks), "design: sweep", unit="task") as bar:
+        df = sweep.run(tasks, executor="serial", progress=bar)
     write_table(df, out / "sweep.parquet")
     summ = sweep.summarise(
         df, operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3, payload_kg=d["payload_g"] * 1e-3

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hea.context import Section
@@ -58,9 +60,12 @@ def run(ctx) -> None:
         "fusion", design=dfile, duration_s=lp["duration_s"], targets=targets, camera=camera, noise_mm=0.0
     )
     ctx.progress(f"      loop: vision in the loop ({lp['fps']:g} fps x {lp['duration_s']:g} s x {len(targets)})")
-    vis = run_scenario(
-        "fusion", design=dfile, duration_s=lp["duration_s"], targets=targets, camera=camera, sensor=sensor
-    )
+    n_frames = int(math.ceil(lp["fps"] * lp["duration_s"])) * len(targets)
+    with ctx.bar(n_frames, "loop: vision in the loop", unit="frame") as bar:
+        sensor.on_frame = bar.update
+        vis = run_scenario(
+            "fusion", design=dfile, duration_s=lp["duration_s"], targets=targets, camera=camera, sensor=sensor
+        )
     frames = sensor.frame_table()
     write_table(frames, out / "vision_frames.csv")
     vstats = sensor.error_stats()
