@@ -5,10 +5,17 @@ closed loop with vision in the loop -> one self-contained report.
 collects each stage's headline figures into ``out/summary.json`` and its figures and tables into
 ``out/index.html``. A stage run alone (``stages=("control",)``) reuses what earlier runs left in ``out/``
 (e.g. ``out/design/design.json``) and otherwise falls back to the bundled reference files.
+
+Partial runs stay honest: each stage's record in ``summary.json["stages"]`` holds a token of its output
+(the sha256 of ``design.json`` for the design stage, a unique run token for the others) and the tokens of
+the stages it read (:data:`hea.config.DEPENDS_ON`). A stage whose inputs changed since it ran is listed in
+``summary.json["stale"]`` with the reason, and its section of the page says so, until it is run again.
+The page is rebuilt after every run.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import platform
 import subprocess
@@ -18,14 +25,16 @@ from collections.abc import Callable
 from pathlib import Path
 
 from hea import __version__
-from hea.config import STAGES
+from hea.config import DEPENDS_ON, STAGES
 from hea.context import Context, write_json
 from hea.report import write_report
 from hea.stages import STAGE_MODULES
 
 
 def _stderr(msg: str) -> None:
-    sys.stderr.write(msg + "\n")
+    from tqdm import tqdm
+
+    tqdm.write(msg, file=sys.stderr)  # above any progress bar on the terminal, not through it
     sys.stderr.flush()
 
 
@@ -71,6 +80,7 @@ def run_pipeline(
     db: str | Path | None = None,
     stages: tuple[str, ...] = STAGES,
     progress: Callable[[str], None] = _stderr,
+    bars: bool | None = None,
 ) -> dict:
     """Run ``stages`` and write ``out/summary.json`` and ``out/index.html``; returns the summary.
 
@@ -86,10 +96,13 @@ def run_pipeline(
         Stages to run, in pipeline order.
     progress : callable
         Receives one status line per event (stderr by default).
+    bars : bool, optional
+        Progress bars of the long stages on stderr: False never (``--json``), None on a terminal or with
+        ``HEA_PROGRESS=1`` (:mod:`hea_core.progress`), True always.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(cfg=cfg, out=out, db=Path(db) if db else out / "hea.db", progress=progress)
+    ctx = Context(cfg=cfg, out=out, db=Path(db) if db else out / "hea.db", progress=progress, bars=bars)
     previous = out / "summary.json"
     if previous.exists() and set(stages) != set(STAGES):
         # stages run alone keep the other stages' figures from the earlier run
@@ -97,17 +110,27 @@ def run_pipeline(
             ctx.summary = json.loads(previous.read_text())
         except (OSError, json.JSONDecodeError):
             ctx.summary = {}
-    ctx.summary.setdefault("stages", {})
+    records = ctx.summary.setdefault("stages", {})
     t_all = time.perf_counter()
     todo = [s for s in stages if s != "report"]
     for i, name in enumerate(todo, 1):
         progress(f"[{i}/{len(todo)}] {name}: running")
         t0 = time.perf_counter()
+        inputs = {d: records.get(d, {}).get("output") for d in DEPENDS_ON[name]}
         fn = STAGE_MODULES[name].run
         fn(ctx)
         dt = time.perf_counter() - t0
-        ctx.summary["stages"][name] = {"wall_s": round(dt, 3)}
+        records[name] = {
+            "wall_s": round(dt, 3),
+            "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
+            "output": _output_token(ctx, name),
+            "inputs": inputs,
+            **({"design_used": _design_label(ctx)} if "design" in DEPENDS_ON[name] else {}),
+        }
         progress(f"[{i}/{len(todo)}] {name}: done in {dt:.1f} s")
+    ctx.summary["stale"] = stale_stages(records, _design_label(ctx) if "design" in records else None)
+    for name, why in ctx.summary["stale"].items():
+        progress(f"{name}: STALE ({why})")
     ctx.summary["run"] = {
         "config": cfg,
         "software": software_versions(),
@@ -115,7 +138,58 @@ def run_pipeline(
         "total_wall_s": round(time.perf_counter() - t_all, 3),
     }
     write_json(out / "summary.json", ctx.summary)
-    if "report" in stages:
+    if "report" in stages or todo:  # the page is rebuilt after every run, so it never lags summary.json
         path = write_report(ctx)
         progress(f"report: {path}")
     return ctx.summary
+
+
+def _output_token(ctx, name: str) -> str:
+    """What a stage's dependants record having read: the design file's sha256 (an identical re-run keeps
+    them current), else a token unique to this run (they are stale until run again)."""
+    if name == "design":
+        p = ctx.out / "design" / "design.json"
+        if p.exists():
+            return "sha256:" + hashlib.sha256(p.read_bytes()).hexdigest()
+    return f"run:{time.time_ns()}"
+
+
+def _design_label(ctx) -> str | None:
+    """ "PDMS, 40 turns (design/design.json)": the design the stages read now."""
+    from hea.stages.design import design_file
+
+    p = design_file(ctx)
+    try:
+        d = json.loads(p.read_text())["design"]
+        where = p.relative_to(ctx.out) if p.is_relative_to(ctx.out) else p.name
+        return f"{d['material']}, {int(d['fiber_turns'])} turns ({where})"
+    except (OSError, KeyError, TypeError, ValueError):
+        return None
+
+
+def stale_stages(records: dict, design_now: str | None = None) -> dict[str, str]:
+    """Stages whose inputs changed since they ran: ``{stage: reason}`` (see :data:`hea.config.DEPENDS_ON`).
+
+    ``records`` is ``summary.json["stages"]``; a stage is stale when a stage it depends on has run since
+    (its output token differs from the one recorded) or is stale itself.
+    """
+    stale: dict[str, str] = {}
+    for s in STAGES:
+        rec = records.get(s)
+        if s == "report" or rec is None:
+            continue
+        for d in DEPENDS_ON[s]:
+            if d in stale:
+                stale[s] = f"it depends on {d}, which is stale"
+                break
+            drec = records.get(d)
+            if drec is not None and rec.get("inputs", {}).get(d) != drec.get("output"):
+                why = (
+                    f"{d} was re-run ({drec.get('finished', 'later')}) after {s} ran ({rec.get('finished', 'earlier')})"
+                )
+                used = rec.get("design_used")
+                if d == "design" and used and design_now and used != design_now:
+                    why += f"; {s} describes {used}, the design is now {design_now}"
+                stale[s] = why + f"; run `hea pipeline --stages {s}` to refresh it"
+                break
+    return stale
