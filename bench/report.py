@@ -65,8 +65,11 @@ def _top(stats, tests, kind):
     return pd.DataFrame(rows)
 
 
-def write_materials_report(db_path, out_dir) -> Path:
+def write_materials_report(db_path, out_dir, *, generator: str = "hea report materials") -> Path:
     """Write the material comparison page and its figures; returns the HTML path.
+
+    ``generator`` (the command that wrote it) and the store are recorded in the page's ``hea:`` meta
+    entries (:func:`hea_core.html.read_meta`), so a later command can tell whose page it would replace.
 
     Raises
     ------
@@ -96,7 +99,10 @@ def write_materials_report(db_path, out_dir) -> Path:
         analysis, stats = test_table(store, with_stats=True)
         force_top = _top(stats, act, "force")
         bend_top = _top(stats, act, "bending")
-        page = Page("Elastomer comparison: force, bending, fiber turns and moduli")
+        page = Page(
+            "Elastomer comparison: force, bending, fiber turns and moduli",
+            meta={"page": "materials", "generator": generator, "source": f"bench store {db_path}"},
+        )
         n_syn = int(act["synthetic"].sum())
         if n_syn:
             gens = ", ".join(
@@ -342,7 +348,7 @@ def _fig_residuals(fits, out):
         ax.set_xlabel("pressure (kPa)")
         ax.set_ylabel(f"residual ({unit})")
         ax.set_title(f"{kind} fits")
-        ax.legend(fontsize=6, ncol=2)
+        ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.16))  # below: no point hidden
     return _save(fig, out, "residuals")
 
 

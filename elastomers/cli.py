@@ -4,13 +4,17 @@
     hea materials modulus --shore-a 45 [--method gent|loglinear|bs903|all] [--json]
     hea materials fit DATA --model ogden --terms 3 [--modes uniaxial,planar] [--residual relative] [--json]
     hea materials plot DATA --model ogden --terms 3 [--modes ...] --out fig.png
-    hea materials report --out out/materials/ [--srmd-dir DIR]
+
+The material pages are written by one command, ``hea report materials`` (``--db`` for a bench store's
+comparison page, without it the library page); ``hea materials report`` only points there.
 
 DATA is a tidy CSV (``mode``, ``stretch`` or ``strain``, ``nominal_stress_Pa|kPa|MPa``) or an SRMD
 semicolon file. Heavy imports happen inside the commands so ``hea --help`` stays fast.
 """
 
 from __future__ import annotations
+
+import argparse
 
 MODEL_NAMES = ("neo-hookean", "mooney-rivlin", "yeoh", "ogden", "gent", "arruda-boyce")
 
@@ -55,10 +59,10 @@ def register(subparsers) -> None:
             q.add_argument("--out", required=True, help="figure file (.png or .svg)")
             q.set_defaults(func=_plot)
 
-    q = sub.add_parser("report", help="material comparison page (Shore A table, real SRMD fits)")
-    q.add_argument("--out", default="out/materials", help="output folder (default out/materials)")
-    q.add_argument("--srmd-dir", help="folder of SRMD files (default ../shared/data/soft-robotics-materials-database)")
-    q.add_argument("--json", action="store_true", help="print one JSON document")
+    q = sub.add_parser("report", help="moved: the material pages are `hea report materials`")
+    for opt in ("--out", "--srmd-dir", "--db"):  # the old options, so the pointer is shown instead of a usage error
+        q.add_argument(opt, help=argparse.SUPPRESS)
+    q.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
     q.set_defaults(func=_report)
 
     p.set_defaults(func=lambda args: _help(p))
@@ -172,12 +176,9 @@ def _plot(args) -> int:
 
 
 def _report(args) -> int:
-    from elastomers.report import write_materials_page
-    from hea_core.output import info, print_json
+    from hea_core.errors import InputError
 
-    path = write_materials_page(args.out, srmd_dir=args.srmd_dir)
-    if args.json:
-        print_json({"page": str(path)})
-    else:
-        info(f"wrote {path}")
-    return 0
+    raise InputError(
+        "the material pages are one command: `hea report materials --out DIR` (the library page) or "
+        "`hea report materials --db hea.db --out DIR` (a bench store's comparison page)"
+    )

@@ -3,7 +3,7 @@
 - :func:`shore_table` -- the paper's Shore A table with each conversion's modulus.
 - :func:`plot_fit` -- data and fitted curves per load case.
 - :func:`add_srmd_section` -- fits of real SRMD tensile curves, added to a :class:`hea_core.html.Page`.
-- :func:`write_materials_page` -- the whole page (``hea materials report``, ``make demo``).
+- :func:`write_materials_page` -- the library page (``hea report materials`` without ``--db``).
 """
 
 from __future__ import annotations
@@ -220,11 +220,12 @@ def hardness_check_table(results):
     return pd.DataFrame(rows)
 
 
-def write_materials_page(out_dir, srmd_dir=None) -> Path:
-    """Write ``out_dir/index.html``: library, Shore A conversions, SRMD fits. Returns its path.
+def write_materials_page(out_dir, srmd_dir=None, *, generator: str = "hea report materials") -> Path:
+    """Write ``out_dir/materials.html``: library, Shore A conversions, SRMD fits. Returns its path.
 
     ``srmd_dir`` defaults to ``hea_core.paths.shared_dir()/data/soft-robotics-materials-database``; when that
-    does not exist the page says so instead of the fits.
+    does not exist the page says so instead of the fits. ``generator`` is recorded in the page's ``hea:``
+    meta entries (:func:`hea_core.html.read_meta`).
     """
     from hea_core import plotting
     from hea_core.html import Page
@@ -235,7 +236,14 @@ def write_materials_page(out_dir, srmd_dir=None) -> Path:
         s = shared_dir()
         cand = None if s is None else s / "data" / "soft-robotics-materials-database"
         srmd_dir = cand if cand is not None and cand.is_dir() else None
-    page = Page("Elastomers for the hydraulic actuator: hardness, modulus and hyperelastic fits")
+    page = Page(
+        "Elastomers for the hydraulic actuator: hardness, modulus and hyperelastic fits",
+        meta={
+            "page": "materials",
+            "generator": generator,
+            "source": f"library and tensile files {Path(srmd_dir)}" if srmd_dir else "library",
+        },
+    )
     page.p(
         "The paper (Kelageri et al., Appendix) compares four tube elastomers by Shore A hardness only. "
         "This page converts those hardnesses to moduli with three published correlations, each with "
@@ -288,4 +296,4 @@ def write_materials_page(out_dir, srmd_dir=None) -> Path:
                 "elongation at break in Smooth-On's bulletin), so the fitted moduli are low estimates.",
                 cls="note",
             )
-    return page.write(out_dir / "index.html")
+    return page.write(out_dir / "materials.html")

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from hea.context import Section
 from hea_core.errors import InputError
+from hea_core.html import read_meta
 
 
 def run(ctx) -> None:
@@ -16,7 +17,10 @@ def run(ctx) -> None:
     if not ctx.db.exists():
         raise InputError("bench database not found: run the bench stage first", file=ctx.db)
     out = ctx.stage_dir("materials")
-    page = write_materials_report(ctx.db, out)
+    other = read_meta(out / "materials.html").get("generator")
+    if other and other != "hea pipeline":
+        ctx.progress(f"      materials: replacing {out / 'materials.html'} (written by `{other}`) with this run's page")
+    page = write_materials_report(ctx.db, out, generator="hea pipeline")
     sec = Section("2. Material comparison")
     conclusions = _read_json(out / "conclusions.json")
     if conclusions:
