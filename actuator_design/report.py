@@ -112,13 +112,14 @@ def turns_figure(df, path):
     """The paper's Fig. 4 axes: bending angle and blocked force vs turns (one line per pressure)."""
     from hea_core import plotting
 
-    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.0, 3.6))
+    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.0, 4.2), layout="constrained")
+    colour = {p: f"C{i}" for i, p in enumerate(sorted(df["pressure_kPa"].unique()))}  # one colour a pressure
     for (stiff, p), g in df.groupby(["winding_stiffening", "pressure_kPa"]):
         ok = g["status"].isin(["ok", "no-bending"])
         ls = "-" if stiff else "--"
         lab = f"{p:g} kPa, {'stiff skin' if stiff else 'loose turns'}"
-        ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], ls, label=lab)
-        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], ls, label=lab)
+        ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], ls, color=colour[p], label=lab)
+        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], ls, color=colour[p], label=lab)
     for ax in (ax1, ax2):
         ax.axvline(240, color="0.5", lw=0.8)
         ax.set_xlabel("fiber turns N per 170 mm")
@@ -126,7 +127,10 @@ def turns_figure(df, path):
     ax2.set_ylabel("blocked force, held straight (N)")
     ax1.set_yscale("log")
     ax2.set_yscale("log")
-    ax1.legend(loc="lower right")
+    for ax in (ax1, ax2):
+        plotting.plain_log_ticks(ax)
+    handles, labels = ax1.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3)  # below the axes: no curve hidden
     fig.suptitle(f"{df['material'].iloc[0]}: effect of fiber turns (model; grey line: the paper's 240)")
     return plotting.save(fig, path)
 

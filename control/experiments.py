@@ -482,12 +482,13 @@ def _plot_pressure(res, plotting, path):
     g0 = res.log[res.log.get("phase", "") == "presumed"] if "phase" in res.log else res.log
     axes[0].plot(g0["time_s"], g0["p_ref_kPa"], "k--", lw=0.8, label="reference")
     axes[0].set_ylabel("pressure (kPa)")
-    axes[0].legend()
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     axes[0].set_title(f"{res.name}: model-based open-loop pressure control (simulation)")
-    axes[1].step(g0["time_s"], g0["u_hp"], lw=0.6, label="u_HP")
-    axes[1].step(g0["time_s"], -g0["u_lp"], lw=0.6, label="-u_LP")
+    axes[1].step(g0["time_s"], g0["u_hp"], lw=0.6, label="HP valve (fill)")
+    axes[1].step(g0["time_s"], -g0["u_lp"], lw=0.6, label="LP valve (drain), shown negative")
+    axes[1].set_ylabel("valve command\n(1 = open)")
     axes[1].set_xlabel("time (s)")
-    axes[1].legend()
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return plotting.save(fig, path)
 
 
@@ -495,14 +496,18 @@ def _plot_position(res, plotting, path):
     fig, axes = plotting.new_figure(2, 1, size=(7.0, 5.0), sharex=True)
     groups = res.log.groupby(["payload_kg", "run"]) if "payload_kg" in res.log else res.log.groupby("run")
     for key, g in groups:
-        axes[0].plot(g["time_s"], g["tip_y_mm"], lw=0.8, label=f"run {key}")
+        # key: the target's number, or (payload kg, target number) for the loaded scenario
+        lab = f"target {key[1]}, {key[0] * 1e3:g} g payload" if isinstance(key, tuple) else f"target {key}"
+        axes[0].plot(g["time_s"], g["tip_y_mm"], lw=0.8, label=lab)
         axes[0].plot(g["time_s"], g["target_mm"], "k:", lw=0.6)
         if "tip_y_fused_mm" in g and res.name == "fusion":
-            axes[0].plot(g["time_s"], g["tip_y_fused_mm"], lw=0.6, alpha=0.7, label=f"fused {key}")
+            axes[0].plot(g["time_s"], g["tip_y_fused_mm"], lw=0.6, alpha=0.7, label=f"{lab}, fused estimate")
         axes[1].plot(g["time_s"], g["pressure_kPa"], lw=0.8)
     axes[0].set_ylabel("tip y (mm)")
-    axes[0].legend(fontsize=7)
-    axes[0].set_title(f"{res.name}: tip position control (simulation)")
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    frac = res.metrics.get("valve_capacity_fraction")
+    how = f", valves at {100 * frac:.0f} % of capacity" if isinstance(frac, float) and frac == frac else ""
+    axes[0].set_title(f"{res.name}: tip position control{how} (simulation)")
     axes[1].set_ylabel("tube pressure (kPa)")
     axes[1].set_xlabel("time (s)")
     return plotting.save(fig, path)
