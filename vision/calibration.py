@@ -15,7 +15,13 @@ intrinsics.
 
 The JSON file (schema ``hea-camera/1``) holds ``image_size`` [w, h] px, ``camera_matrix`` 3x3 px,
 ``dist_coeffs`` [k1, k2, p1, p2, k3], ``pattern`` [cols, rows] inner corners, ``square_mm``, ``rvec``
-(Rodrigues, rad), ``tvec_mm``, ``rms_px`` and ``views`` (per-image RMS and whether it was used).
+(Rodrigues, rad), ``tvec_mm``, ``rms_px``, ``views`` (per-image RMS and whether it was used) and
+``problems`` (the failed checks of :func:`calibration_problems`; empty for a sound calibration).
+
+A calibration is suspect (a wrong ``pattern`` finds a sub-grid of the board and fits garbage) when its RMS
+reprojection error exceeds :data:`MAX_RMS_PX` (a sound chessboard calibration reaches 0.1-0.5 px), when
+fx / fy is further than :data:`MAX_ASPECT_ERROR` from 1 (pixels are square to well under 1 % on any
+camera the lab would use), or when the principal point lies outside the image.
 """
 
 from __future__ import annotations
@@ -29,6 +35,8 @@ import numpy as np
 from hea_core.errors import DataFormatError, InputError, ParameterError
 
 SCHEMA = "hea-camera/1"
+MAX_RMS_PX = 1.0  # px
+MAX_ASPECT_ERROR = 0.1  # |fx / fy - 1|
 
 
 @dataclass
@@ -69,6 +77,7 @@ class Calibration:
     views: list = field(default_factory=list)
     reference: str | None = None
     source: str = ""
+    problems: list = field(default_factory=list)
 
     def __post_init__(self):
         self.image_size = (int(self.image_size[0]), int(self.image_size[1]))
@@ -107,6 +116,7 @@ class Calibration:
             "rvec": self.rvec.tolist(),
             "tvec_mm": self.tvec_mm.tolist(),
             "rms_px": float(self.rms_px),
+            "problems": list(self.problems),
             "views": list(self.views),
             "reference": self.reference,
             "source": self.source,
@@ -144,9 +154,18 @@ def load_calibration(path) -> Calibration:
             list(d.get("views", [])),
             d.get("reference"),
             str(d.get("source", "")),
+            [str(q) for q in d.get("problems", [])] if isinstance(d.get("problems", []), list) else [],
         )
     except (TypeError, ValueError) as exc:
         raise DataFormatError(f"malformed field ({exc})", file=path) from None
+    if c.problems:
+        import warnings
+
+        warnings.warn(
+            f"{path}: this calibration fails its checks ({'; '.join(c.problems)}); it was written with --force",
+            UserWarning,
+            stacklevel=2,
+        )
     K = c.camera_matrix
     bad = [
         name
@@ -163,6 +182,32 @@ def load_calibration(path) -> Calibration:
     if bad:
         raise DataFormatError(f"unusable calibration: bad {', '.join(bad)}", file=path)
     return c
+
+
+def calibration_problems(
+    calib: Calibration, max_rms_px: float = MAX_RMS_PX, max_aspect_error: float = MAX_ASPECT_ERROR
+) -> list[str]:
+    """The checks a calibration fails, each a sentence with its numbers (``[]`` when sound).
+
+    RMS reprojection error above ``max_rms_px``; ``|fx / fy - 1|`` above ``max_aspect_error``; principal
+    point outside the image; non-finite intrinsics.
+    """
+    out = []
+    w, h = calib.image_size
+    fx, fy = calib.fx, calib.fy
+    cx, cy = calib.principal_point
+    if not all(np.isfinite([fx, fy, cx, cy])) or fx <= 0 or fy <= 0:
+        return [f"intrinsics are not finite and positive (fx {fx}, fy {fy}, cx {cx}, cy {cy})"]
+    if calib.rms_px > max_rms_px:
+        out.append(f"RMS reprojection error {calib.rms_px:.3g} px exceeds {max_rms_px:g} px")
+    if abs(fx / fy - 1.0) > max_aspect_error:
+        out.append(
+            f"fx / fy = {fx:.1f} / {fy:.1f} = {fx / fy:.3g}, not within {100 * max_aspect_error:g} % of 1 "
+            "(square pixels)"
+        )
+    if not (0.0 <= cx <= w and 0.0 <= cy <= h):
+        out.append(f"principal point ({cx:.1f}, {cy:.1f}) px lies outside the {w}x{h} image")
+    return out
 
 
 def object_points(pattern, square_mm: float) -> np.ndarray:
@@ -256,6 +301,8 @@ def calibrate(
     Returns
     -------
     Calibration
+        With ``problems`` filled by :func:`calibration_problems` (``hea vision calibrate`` refuses to write
+        a calibration that has any, unless ``--force``).
     """
     import cv2
 
@@ -338,7 +385,7 @@ def calibrate(
         ok, rvec, tvec = cv2.solvePnP(obj, c.reshape(-1, 1, 2), K, dist, flags=cv2.SOLVEPNP_ITERATIVE)
         if not ok:
             raise InputError("board pose could not be solved in the reference view", file=ref_name)
-    return Calibration(
+    calib = Calibration(
         size,
         K,
         dist,
@@ -351,3 +398,5 @@ def calibrate(
         ref_name,
         f"opencv {cv2.__version__} calibrateCamera, {len(used)} of {len(images)} views used, flags={flags}",
     )
+    calib.problems = calibration_problems(calib)
+    return calib

@@ -16,6 +16,23 @@ def _pair(text: str, name: str, typ=float):
     return a, b
 
 
+IMAGE_OUT = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
+TABLE_OUT = (".csv", ".parquet")
+JSON_OUT = (".json",)
+
+
+def _check_suffix(path, allowed, option: str) -> None:
+    """Refuse an output whose suffix no writer here supports, before any work is done."""
+    if path is None:
+        return
+    suffix = Path(path).suffix
+    if suffix.lower() not in allowed:
+        raise InputError(
+            f"{option}: unsupported format {suffix or '(no suffix)'!r}; expected one of {', '.join(allowed)}",
+            file=path,
+        )
+
+
 def _bgr(text: str) -> tuple:
     try:
         bgr = tuple(int(v) for v in text.split(","))
@@ -43,6 +60,12 @@ def register(subparsers) -> None:
         help="drop views whose RMS reprojection error exceeds max(this, 3 x median) px",
     )
     c.add_argument("--fix-aspect", action="store_true", help="fx = fy (cv2.CALIB_FIX_ASPECT_RATIO)")
+    c.add_argument(
+        "--force",
+        action="store_true",
+        help="write a calibration that fails its checks (RMS > 1 px, fx/fy off 1 by > 10 %%, principal point "
+        "outside the image), marked with its problems",
+    )
     c.add_argument("--json", action="store_true", help="print the result as one JSON document")
     c.set_defaults(func=_calibrate)
 
@@ -101,11 +124,21 @@ def _calibrate(args) -> int:
     from hea_core.output import info, print_json
     from vision.calibration import calibrate
 
+    _check_suffix(args.out, JSON_OUT, "--out")
     pattern = _pair(args.pattern, "--pattern", int)
     flags = cv2.CALIB_FIX_ASPECT_RATIO if args.fix_aspect else 0
     calib = calibrate(args.images, pattern, args.square_mm, args.reference, reject_px=args.reject_px, flags=flags)
-    calib.save(args.out)
     used = sum(1 for v in calib.views if v["used"])
+    if calib.problems:
+        what = (
+            f"calibration with pattern {pattern[0]}x{pattern[1]} ({used} of {len(calib.views)} views used) fails "
+            f"its checks: {'; '.join(calib.problems)}. A wrong --pattern (it counts inner corners, e.g. 9x6) "
+            "fits a sub-grid of the board"
+        )
+        if not args.force:
+            raise InputError(what + "; nothing written (--force writes it anyway)")
+        info(f"WARNING: {what}; written to {args.out} anyway (--force), with its problems recorded in the file")
+    calib.save(args.out)
     if args.json:
         print_json({**calib.to_dict(), "out": str(args.out)})
     else:
@@ -124,6 +157,8 @@ def _measure(args) -> int:
     from vision.measure import draw_overlay, measure
     from vision.video import is_image_path, read_image, track, write_track
 
+    _check_suffix(args.overlay, IMAGE_OUT, "--overlay")
+    _check_suffix(args.out, TABLE_OUT, "--out")
     calib = load_calibration(args.calib)
     base = _pair(args.base_mm, "--base-mm")
     bg = read_image(args.background) if args.background else None
@@ -213,8 +248,18 @@ def _render(args) -> int:
     from hea_core.output import dumps, print_json
     from vision.calibration import load_calibration
     from vision.render import Scene
-    from vision.rig import Rig, synthetic_rig
+    from vision.rig import Rig, check_bend_angle, synthetic_rig
 
+    _check_suffix(args.out, IMAGE_OUT, "--out")
+    _check_suffix(args.truth, JSON_OUT, "--truth")
+    _check_suffix(args.write_calib, JSON_OUT, "--write-calib")
+    for name, v in (("--length-mm", args.length_mm), ("--radius-mm", args.radius_mm)):
+        if not (np.isfinite(v) and v > 0):
+            raise ParameterError(name, v, "> 0")
+    if not args.radius_mm < args.length_mm:
+        raise ParameterError("--radius-mm", args.radius_mm, f"< --length-mm = {args.length_mm:g}")
+    if args.angle_deg is not None:
+        check_bend_angle(np.radians(args.angle_deg), args.length_mm, args.radius_mm, name="--angle-deg")
     rig0 = synthetic_rig()
     calib = load_calibration(args.calib) if args.calib else rig0.calib
     base = _pair(args.base_mm, "--base-mm") if args.base_mm else rig0.base_mm

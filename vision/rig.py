@@ -59,8 +59,10 @@ class Rig:
     def arc_centreline(self, angle_rad: float, n: int = 121) -> tuple[np.ndarray, np.ndarray]:
         """Constant-curvature centreline of bending angle ``angle_rad`` and its tangents, board mm.
 
-        ``x = sin(k s)/k, y = (1 - cos(k s))/k`` with ``k = angle / L`` (straight when angle = 0).
+        ``x = sin(k s)/k, y = (1 - cos(k s))/k`` with ``k = angle / L`` (straight when angle = 0). An angle
+        outside :func:`max_bend_angle_rad` is a :class:`ParameterError`.
         """
+        check_bend_angle(angle_rad, self.length_mm, self.radius_mm)
         L = self.length_mm * 1e-3
         k = float(angle_rad) / L
         s = np.linspace(0.0, L, int(n))
@@ -70,6 +72,34 @@ class Rig:
         phi = math.radians(self.axis_deg) + k * s
         T = np.column_stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)])
         return P, T
+
+
+def max_bend_angle_rad(length_mm: float, radius_mm: float) -> float:
+    """Largest constant-curvature bending angle a tube of this length and radius can take, rad.
+
+    Two geometric limits: at 2 pi the arc closes into a full circle, so beyond it the tip passes through the
+    base; and the centreline's radius L / theta must exceed the tube's radius r, else the inside of the bend
+    folds through the centre of curvature (theta < L / r). For the paper's tube (170 mm, r = 8 mm) the
+    circle decides: 360 deg, against about 90 deg reported and 220 deg in the model at 500 kPa.
+    """
+    return min(2.0 * math.pi, float(length_mm) / float(radius_mm))
+
+
+def check_bend_angle(angle_rad: float, length_mm: float, radius_mm: float, name: str = "angle") -> None:
+    """:class:`ParameterError` unless ``|angle_rad| < max_bend_angle_rad(length_mm, radius_mm)``."""
+    lim = max_bend_angle_rad(length_mm, radius_mm)
+    a = float(angle_rad)
+    if not (math.isfinite(a) and abs(a) < lim):
+        raise ParameterError(
+            name,
+            round(math.degrees(a), 6) if math.isfinite(a) else a,
+            f"|angle| < {math.degrees(lim):.4g} deg for a {length_mm:g} mm tube of radius {radius_mm:g} mm "
+            + (
+                "(a full circle; beyond it the tube passes through itself)"
+                if lim == 2.0 * math.pi
+                else "(beyond it the bend's radius is smaller than the tube's)"
+            ),
+        )
 
 
 def base_to_board(x_m, y_m, rig: Rig):

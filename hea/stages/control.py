@@ -53,7 +53,7 @@ def run(ctx) -> None:
     bar = ctx.bar(n_runs, "control", unit="scenario")
     for name in c["scenarios"]:
         ctx.progress(f"      control: {name}")
-        bar.set_description(f"control: {name}")
+        bar.set_description(f"control: {name}", refresh=False)
         kw = {"duration_s": c["duration_s"]} if name in ("chirp", "chirp-mismatch") else {}
         if ctx.cfg.get("quick") and name not in ("chirp", "chirp-mismatch"):
             kw["duration_s"] = 4.0
@@ -74,7 +74,7 @@ def run(ctx) -> None:
         summary[name]["actuator"] = dfile.name
         bar.update()
         if name == "position":
-            bar.set_description("control: position at 4 % modulation")
+            bar.set_description("control: position at 4 % modulation", refresh=False)
             # The paper's 15-22 % modulation moves the tip several mm per 100 ms period (see
             # tip_step_per_period_mm), far above its 0.3 mm errors; one 5 ms pulse per period (4 %) is the
             # setting under which the switching loop resolves sub-millimetre targets.
