@@ -238,6 +238,19 @@ def _read_table(path):
     raise InputError("expected a .parquet or .csv sweep table", file=path)
 
 
+def _check_suffix(path, allowed, option) -> None:
+    from pathlib import Path
+
+    from hea_core.errors import InputError
+
+    suffix = Path(path).suffix if path is not None else None
+    if suffix is not None and suffix.lower() not in allowed:
+        raise InputError(
+            f"{option}: unsupported format {suffix or '(no suffix)'!r}; expected one of {', '.join(allowed)}",
+            file=path,
+        )
+
+
 def _write_table(df, path):
     from pathlib import Path
 
@@ -260,6 +273,8 @@ def cmd_sweep(args) -> int:
     from actuator_design import sweep
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
+    _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
     materials = [m.strip() for m in args.materials.split(",") if m.strip()]
     from elastomers.library import get_material
 
@@ -313,6 +328,7 @@ def cmd_choose(args) -> int:
     from actuator_design.geometry import Design
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".json",), "--out")
     df = _read_table(args.sweep)
     missing = [c for c in sweep.COLUMNS if c not in df.columns]
     if missing:
@@ -403,6 +419,10 @@ def cmd_mesh(args) -> int:
     if args.mould:
         for name, m in meshes.mould_meshes(d).items():
             written += meshes.export({name: m}, out.with_name(f"{out.stem}_{name}{out.suffix}"))
+    # what a slicer or a mesher will see: every file read back from disk
+    checks["files"] = meshes.reload_checks(written)
+    checks["files_watertight"] = all(f["watertight"] for f in checks["files"].values())
+    checks["ok"] = bool(checks["ok"] and checks["files_watertight"])
     doc = {
         "written": [str(w) for w in written],
         "checks": checks,
@@ -411,8 +431,16 @@ def cmd_mesh(args) -> int:
     if args.json:
         print_json(doc)
     else:
-        info("wrote " + ", ".join(str(w) for w in written) + f"; checks ok: {checks['ok']}")
+        info(
+            "wrote "
+            + ", ".join(f"{w} ({_bodies(checks['files'][str(w)]['bodies'])})" for w in written)
+            + f"; every file read back watertight: {checks['files_watertight']}; checks ok: {checks['ok']}"
+        )
     return 0 if checks["ok"] else 1
+
+
+def _bodies(n: int) -> str:
+    return f"{n} body" if n == 1 else f"{n} bodies"
 
 
 def cmd_report(args) -> int:

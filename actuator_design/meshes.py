@@ -317,10 +317,18 @@ EXPORT_TYPES = ("stl", "obj", "ply", "glb")
 
 
 def export(parts: dict, path) -> list[Path]:
-    """Write ``parts`` (name -> mesh) to ``path``: one combined mesh for STL/OBJ/PLY, a named scene for GLB.
-    Written to a temporary file and renamed (nothing half-written)."""
+    """Write ``parts`` (name -> closed mesh); returns the files written, ``path`` first.
 
+    GLB: one scene, each part a separate named node. STL, OBJ, PLY hold one body a file, so each file is
+    one watertight solid: the first part (the tube) goes to ``path``, every other part to
+    ``<stem>_<name><suffix>`` beside it. (Concatenated into one file, the bodies touch, and a reader that
+    merges coincident vertices finds edges shared by four faces; a boolean union is no better here, since
+    the fibres lie tangent to the wall and the union's sliver edges collapse in 32-bit STL.) Each file is
+    written to a temporary file and renamed (nothing half-written).
+    """
     import trimesh
+
+    from hea_core.atomic import write_bytes
 
     path = Path(path)
     ext = path.suffix.lower().lstrip(".")
@@ -330,12 +338,27 @@ def export(parts: dict, path) -> list[Path]:
         scene = trimesh.Scene()
         for name, m in parts.items():
             scene.add_geometry(m, node_name=name, geom_name=name)
-        data = scene.export(file_type="glb")
-    else:
-        data = trimesh.util.concatenate(list(parts.values())).export(file_type=ext)
-    if isinstance(data, str):
-        data = data.encode()
-    from hea_core.atomic import write_bytes
+        return [write_bytes(path, scene.export(file_type="glb"))]
+    written = []
+    for i, (name, m) in enumerate(parts.items()):
+        target = path if i == 0 else path.with_name(f"{path.stem}_{name}{path.suffix}")
+        data = m.export(file_type=ext)
+        written.append(write_bytes(target, data.encode() if isinstance(data, str) else data))
+    return written
 
-    write_bytes(path, data)
-    return [path]
+
+def reload_checks(paths) -> dict:
+    """Read back each written mesh file and report whether what is on disk is watertight:
+    ``{file: {"bodies": n, "watertight": bool, "volume_m3": float}}`` (a GLB: every node of its scene)."""
+    import trimesh
+
+    out = {}
+    for p in map(Path, paths):
+        loaded = trimesh.load(p, force=None)
+        geoms = list(loaded.geometry.values()) if isinstance(loaded, trimesh.Scene) else [loaded]
+        out[str(p)] = {
+            "bodies": len(geoms),
+            "watertight": bool(geoms) and all(g.is_watertight and g.is_winding_consistent for g in geoms),
+            "volume_m3": float(sum(g.volume for g in geoms)),
+        }
+    return out
