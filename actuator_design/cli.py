@@ -99,7 +99,13 @@ def register(subparsers) -> None:
 
     c = sub.add_parser("choose", help="pick a design from a sweep by a stated rule and write design.json")
     c.add_argument("sweep", help="sweep table from `hea design sweep` (.parquet or .csv)")
-    c.add_argument("--rule", default="max-angle", help="max-angle (default), max-force or paper")
+    c.add_argument(
+        "--rule",
+        default="max-angle",
+        choices=("max-angle", "max-force", "paper"),  # actuator_design.sweep.RULES (not imported for a fast --help)
+        help="max-angle (default): largest bending at the operating pressure among feasible designs; max-force: "
+        "largest blocked force; paper: PDMS with 240 turns",
+    )
     c.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="objectives taken here (kPa)")
     c.add_argument("--payload-g", type=float, default=30.0, help="required buckling payload (g, paper: 30)")
     c.add_argument("--n-pressures", type=int, default=61, help="table pressures 0..600 kPa (default 61: 10 kPa)")

@@ -51,6 +51,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="hea",
         description="Hydraulic elastomer actuator toolkit (materials, design, bench, control, vision).",
+        epilog="examples:\n"
+        "  hea pipeline --out out/          the main job (what `make demo` runs): out/index.html\n"
+        "  hea design evaluate --json       one design's bending, force and tip at 50-200 kPa\n"
+        "  hea COMMAND --help               a command's subcommands; each has examples in its --help\n"
+        "The README's tour runs every command in order.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"hea-toolkit {__version__}")
     parser.add_argument("--traceback", action="store_true", help="show Python tracebacks on errors")
@@ -63,6 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
             _not_yet(name, help_, sub)
             continue
         register(sub)
+        group = sub.choices.get(name)
+        if group is not None and not group.description:
+            # `hea GROUP --help` opens with the line `hea --help` shows for it
+            group.description = help_[0].upper() + help_[1:] + "."
     return parser
 
 

@@ -2,13 +2,26 @@
 
 from __future__ import annotations
 
+EPILOG = """examples:
+  hea pipeline --out out/                                   everything (what `make demo` runs)
+  hea pipeline --config examples/pipeline.toml --out out/   every key of the file is its default
+  hea pipeline --out out/ --stages design,control           re-run two stages; the page marks stale ones
+  hea pipeline --quick --out /tmp/smoke --json              a short smoke run, summary.json on stdout
+Stages: bench -> materials; design -> control, loop; the report is rebuilt after every run. A stage whose
+inputs were re-run after it is listed in summary.json["stale"] and flagged in out/index.html until it runs.
+"""
+
 
 def register(sub) -> None:
+    import argparse
+
     p = sub.add_parser(
         "pipeline",
         help="the main job: bench data -> design -> drive -> vision loop -> report",
         description="Run the whole flow on the bundled data (or the data a config names) and "
         "write out/index.html and out/summary.json.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--config", help="pipeline TOML file (every key optional; unknown keys are an error)")
     p.add_argument("--db", help="bench database (default OUT/hea.db)")

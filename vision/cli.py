@@ -43,11 +43,43 @@ def _bgr(text: str) -> tuple:
     return bgr
 
 
+CALIBRATE_EXAMPLES = """examples:
+  hea vision calibrate ../shared/data/opencv-chessboard/left*.jpg --pattern 9x6 --square-mm 25 --out cam.json
+  hea vision calibrate board*.png --pattern 9x6 --square-mm 20 --reference clamp_view.png --out cam.json --json
+A calibration whose RMS error exceeds 1 px, whose fx/fy is off 1 by more than 10 % or whose principal point
+lies outside the image is refused (exit 2; --force writes it, marked): usually a wrong --pattern.
+"""
+MEASURE_EXAMPLES = """examples:
+  hea vision measure frame.png --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 --json
+  hea vision measure run.mp4 --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 --out track.csv
+  hea vision measure frames/ --fps 60 --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 \\
+      --overlay first.png --out track.parquet
+"""
+RENDER_EXAMPLES = """examples:
+  hea vision render --angle-deg 60 --out frame.png --truth truth.json --write-calib cam.json
+  hea vision render --calib cam.json --angle-deg 90 --noise-dn 0 --jpeg-quality 0 --out clean.png --json
+  hea vision render --centreline shape.csv --out bent.png      (x_m,y_m base frame or x_mm,y_mm board frame)
+Images are synthetic (ray-cast) and say so in their ground truth; |angle| must stay below 360 deg.
+"""
+
+
 def register(subparsers) -> None:
-    p = subparsers.add_parser("vision", help="camera calibration, tube measurement, ground-truth renderer")
+    import argparse
+
+    raw = argparse.RawDescriptionHelpFormatter
+    p = subparsers.add_parser(
+        "vision",
+        help="camera calibration, tube measurement, ground-truth renderer",
+        description="Camera calibration, tube measurement, ground-truth renderer.",
+    )
     sub = p.add_subparsers(dest="vision_command", metavar="SUBCOMMAND")
 
-    c = sub.add_parser("calibrate", help="calibrate the camera on chessboard images; write cam.json")
+    c = sub.add_parser(
+        "calibrate",
+        help="calibrate the camera on chessboard images; write cam.json",
+        epilog=CALIBRATE_EXAMPLES,
+        formatter_class=raw,
+    )
     c.add_argument("images", nargs="+", help="chessboard images")
     c.add_argument("--pattern", default="9x6", help="inner corners COLSxROWS (default 9x6)")
     c.add_argument("--square-mm", type=float, default=25.0, help="square side, mm (default 25)")
@@ -69,7 +101,12 @@ def register(subparsers) -> None:
     c.add_argument("--json", action="store_true", help="print the result as one JSON document")
     c.set_defaults(func=_calibrate)
 
-    m = sub.add_parser("measure", help="tip, bending angle and curvature from an image, a video or a folder")
+    m = sub.add_parser(
+        "measure",
+        help="tip, bending angle and curvature from an image, a video or a folder",
+        epilog=MEASURE_EXAMPLES,
+        formatter_class=raw,
+    )
     m.add_argument("source", help="image, video file or folder of images")
     m.add_argument("--calib", required=True, help="calibration JSON (hea vision calibrate)")
     m.add_argument("--base-mm", required=True, help="clamp position X,Y in board mm")
@@ -93,7 +130,12 @@ def register(subparsers) -> None:
     m.add_argument("--json", action="store_true", help="print one JSON document (object or list)")
     m.set_defaults(func=_measure)
 
-    r = sub.add_parser("render", help="render a synthetic frame of the tube with its ground truth")
+    r = sub.add_parser(
+        "render",
+        help="render a synthetic frame of the tube with its ground truth",
+        epilog=RENDER_EXAMPLES,
+        formatter_class=raw,
+    )
     r.add_argument("--calib", help="calibration JSON; default: the synthetic rig's camera (vision.rig)")
     r.add_argument("--angle-deg", type=float, help="constant-curvature bending angle, deg")
     r.add_argument(

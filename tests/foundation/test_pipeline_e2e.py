@@ -5,6 +5,7 @@ turn counts, a short chirp and one position run, a one-second vision-in-the-loop
 """
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -38,6 +39,7 @@ def run(tmp_path_factory, srmd_dir):
         capture_output=True,
         text=True,
         timeout=600,
+        env={**os.environ, "HEA_PROGRESS": "1"},  # bars forced on, yet --json keeps them quiet
     )
     assert r.returncode == 0, r.stderr[-3000:]
     return out, json.loads(r.stdout), r.stderr
@@ -124,3 +126,40 @@ def test_bad_config_exits_2(tmp_path):
     )
     assert r.returncode == 2
     assert "[design].turnz" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_json_run_shows_no_progress_bars(run):
+    _, _, err = run
+    assert "%|" not in err and "frame/s" not in err
+
+
+def _pipeline(out, *args, json_out=False):
+    cmd = [sys.executable, "-m", "hea", "pipeline", "--out", str(out), *args] + (["--json"] if json_out else [])
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env={**os.environ, "HEA_PROGRESS": "1"})
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r.stderr
+
+
+def test_partial_run_marks_dependants_stale_and_bars_show(run, tmp_path):
+    """--stages design with another operating pressure: control and loop describe the old design.json
+    until they run again; index.html and summary.json say so together. Bars on every long stage."""
+    src = run[0]
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    base = (src.parent / "pipeline.toml").read_text()
+    cfg = tmp_path / "changed.toml"
+    cfg.write_text(base.replace("[design]\n", "[design]\noperating_pressure_kPa = 150.0\n", 1))
+    err = _pipeline(out, "--config", str(cfg), "--stages", "design")
+    assert "design: sweep" in err and "STALE" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s["stale"]) == {"control", "loop"}
+    assert all("design was re-run" in why for why in s["stale"].values())
+    page = (out / "index.html").read_text()
+    assert page.count('class="stale"') == 3  # the banner and the two sections
+    assert "control (stale)" in page and "loop (stale)" in page and "bench (stale)" not in page
+    err = _pipeline(out, "--config", str(cfg), "--stages", "control,loop")
+    assert "control: " in err and "scenario" in err and "loop: vision in the loop" in err and "frame" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["stale"] == {}
+    assert 'class="stale"' not in (out / "index.html").read_text()
+    assert s["stages"]["loop"]["inputs"]["design"] == s["stages"]["design"]["output"]

@@ -11,17 +11,66 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def wheel(tmp_path_factory):
+def wheel_build(tmp_path_factory):
     out = tmp_path_factory.mktemp("wheel")
     r = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-w", str(out), str(ROOT)],
         capture_output=True,
         text=True,
         timeout=300,
     )
     if r.returncode != 0:
         pytest.skip(f"wheel build unavailable here: {r.stderr[-300:]}")
-    return next(out.glob("hea_toolkit-*.whl"))
+    return out, r.stdout + r.stderr
+
+
+@pytest.fixture(scope="module")
+def wheel(wheel_build):
+    return next(wheel_build[0].glob("hea_toolkit-*.whl"))
+
+
+def packaging_warnings(output: str) -> list[str]:
+    """setuptools' warnings in pip's output (its ``!!`` banners and ``...Warning:`` lines); pip's own notes
+    about this machine's index configuration ("WARNING: Location ... is ignored") are not packaging's."""
+    return [
+        line.strip()
+        for line in output.splitlines()
+        if ("Warning:" in line or line.strip() == "!!" or "SetuptoolsDeprecation" in line)
+        and "Location 'file:" not in line
+    ]
+
+
+def test_wheel_build_prints_no_setuptools_warnings(wheel_build):
+    assert packaging_warnings(wheel_build[1]) == []
+
+
+@pytest.mark.slow
+def test_editable_install_prints_no_setuptools_warnings(tmp_path):
+    """`pip install -e .` (what `make venv` runs) into an empty venv: no license-table, package-data or
+    editable-layout warnings (the flat layout with hea_core/data a link to data/ keeps it one .pth)."""
+    venv = tmp_path / "v"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(venv / "bin" / "python"),
+            "install",
+            "--no-deps",
+            "-e",
+            str(ROOT),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    if r.returncode != 0:
+        pytest.skip(f"editable install unavailable here: {r.stderr[-300:]}")
+    assert packaging_warnings(r.stdout + r.stderr) == []
+    code = "from hea_core.paths import data_path; assert data_path('bench', 'force_PDMS.csv').is_file()"
+    subprocess.run([str(venv / "bin" / "python"), "-c", code], check=True, cwd=tmp_path, timeout=60)
 
 
 def test_wheel_carries_the_bundled_data(wheel):
