@@ -65,11 +65,12 @@ def _top(stats, tests, kind):
     return pd.DataFrame(rows)
 
 
-def write_materials_report(db_path, out_dir, *, generator: str = "hea report materials") -> Path:
+def write_materials_report(db_path, out_dir, *, generator: str = "hea report materials", progress=None) -> Path:
     """Write the material comparison page and its figures; returns the HTML path.
 
     ``generator`` (the command that wrote it) and the store are recorded in the page's ``hea:`` meta
     entries (:func:`hea_core.html.read_meta`), so a later command can tell whose page it would replace.
+    ``progress`` (a bar with ``update()``) advances once per real tensile curve fitted, most of the time.
 
     Raises
     ------
@@ -205,7 +206,7 @@ def write_materials_report(db_path, out_dir, *, generator: str = "hea report mat
             "between plateaus must be trimmed to its plateaus first; direction and repeat not logged are "
             "inferred from the step sequence, assuming equal dwell on each plateau."
         )
-        _srmd(page, store, tests)
+        _srmd(page, store, tests, progress)
         html = page.write(out / "materials.html")
     return html
 
@@ -486,11 +487,11 @@ def _conclusions(force_top, bend_top, fit_df, analysis) -> list[str]:
     return out
 
 
-def _srmd(page, store, tests):
+def _srmd(page, store, tests, progress=None):
     t = tests[tests["kind"] == "tensile"]
     if t.empty:
         return
 
     dirs = sorted({str(Path(s).parent) for s in t["source"]})
     materials = [Path(s).stem for s in t["source"] if Path(s).parent == Path(dirs[0])]
-    add_srmd_section(page, dirs[0], materials=materials)
+    add_srmd_section(page, dirs[0], materials=materials, progress=progress)

@@ -134,7 +134,7 @@ def _fit_table(results: dict):
 
 
 def add_srmd_section(
-    page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh", terms: int = 3, level: int = 2
+    page, srmd_dir, materials=DEFAULT_SRMD, model: str = "yeoh", terms: int = 3, level: int = 2, progress=None
 ) -> list:
     """Fit real SRMD uniaxial curves and add figures and a parameter table to ``page``.
 
@@ -147,6 +147,8 @@ def add_srmd_section(
         Material names as the files are named.
     model, terms : str, int
         Model fitted to each (default three-term Yeoh).
+    progress : object with ``update()``, optional
+        A progress bar advanced once per material (:mod:`hea_core.progress`).
 
     Returns
     -------
@@ -186,6 +188,8 @@ def add_srmd_section(
         plotting.close(fig)
         for w in r.warnings:
             page.p(f"{name}: {w}", cls="note")
+        if progress is not None:
+            progress.update()
     if fitted:
         page.table(_fit_table(fitted), caption=f"{model} parameters (Pa) with standard errors from the Jacobian")
     return results

@@ -72,6 +72,12 @@ def main(argv: list[str]) -> int:
     if START not in text or END not in text:
         sys.stderr.write("README.md has no generated block markers\n")
         return 2
+    stale = json.loads((out / "summary.json").read_text()).get("stale") or {}
+    if stale:
+        sys.stderr.write(
+            f"{out / 'summary.json'} has stale stages ({', '.join(stale)}): run the whole pipeline (make demo) first\n"
+        )
+        return 2
     pre, rest = text.split(START, 1)
     _, post = rest.split(END, 1)
     readme.write_text(pre + block(out) + post)

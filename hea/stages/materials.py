@@ -20,7 +20,9 @@ def run(ctx) -> None:
     other = read_meta(out / "materials.html").get("generator")
     if other and other != "hea pipeline":
         ctx.progress(f"      materials: replacing {out / 'materials.html'} (written by `{other}`) with this run's page")
-    page = write_materials_report(ctx.db, out, generator="hea pipeline")
+    n_tensile = ctx.summary.get("bench", {}).get("material_tests")
+    with ctx.bar(n_tensile or None, "materials: tensile fits", unit="fit") as bar:
+        page = write_materials_report(ctx.db, out, generator="hea pipeline", progress=bar)
     sec = Section("2. Material comparison")
     conclusions = _read_json(out / "conclusions.json")
     if conclusions:
