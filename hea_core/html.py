@@ -57,7 +57,12 @@ def _cell(v, float_format: str) -> tuple[str, str]:
     if isinstance(v, numbers.Real):
         f = float(v)
         return (float_format.format(f) if math.isfinite(f) else str(f)), "n"
-    return html.escape(str(v)), "t"
+    s = str(v)
+    # a number already formatted as text (e.g. "2.12e+03") still lines up with the numbers
+    return html.escape(s), "n" if _NUMBER.fullmatch(s.strip()) else "t"
+
+
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
 
 def _header(name) -> str:
@@ -159,7 +164,11 @@ def table_html(df, caption: str | None = None, float_format: str = "{:.4g}") -> 
         kinds.append("n" if seen and seen.count("n") >= len(seen) / 2 else "t")
     cap = f"<caption>{inline(caption)}</caption>" if caption else ""
     head = "".join(f'<th class="{k}">{_header(c)}</th>' for c, k in zip(cols, kinds))
-    body = "".join("<tr>" + "".join(f'<td class="{c}">{t}</td>' for t, c in r) + "</tr>" for r in rows)
+    # one alignment a column (its majority kind), so a column never zigzags; missing values stay marked
+    body = "".join(
+        "<tr>" + "".join(f'<td class="{"na" if c == "na" else k}">{t}</td>' for (t, c), k in zip(r, kinds)) + "</tr>"
+        for r in rows
+    )
     return f'<div class="tw"><table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
 
 
