@@ -54,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="examples:\n"
         "  hea pipeline --out out/          the main job (what `make demo` runs): out/index.html\n"
         "  hea design evaluate --json       one design's bending, force and tip at 50-200 kPa\n"
-        "  hea COMMAND --help               a command's subcommands; each has examples in its --help\n"
+        "  hea COMMAND --help               a command's subcommands; add SUBCOMMAND for its options\n"
         "The README's tour runs every command in order.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
