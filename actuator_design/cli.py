@@ -33,7 +33,16 @@ def _design_from_args(args):
     from pathlib import Path
 
     from actuator_design.geometry import FIBER_DIAMETER_M, Design
+    from hea_core.cliargs import check_number
+    from hea_core.errors import InputError
 
+    # checked here so a message names the flag and its unit, not the SI field it becomes (length_m)
+    for flag, v in (("--length-mm", args.length_mm), ("--r-out-mm", args.r_out_mm), ("--r-in-mm", args.r_in_mm)):
+        check_number(v, flag, "mm", above=0.0)
+    check_number(args.fiber_diameter_mm, "--fiber-diameter-mm", "mm", above=0.0)
+    check_number(getattr(args, "turns", 0), "--turns", None, minimum=0)
+    if args.r_in_mm >= args.r_out_mm:
+        raise InputError(f"--r-in-mm {args.r_in_mm:g}: the inner radius must be below --r-out-mm {args.r_out_mm:g} mm")
     model = None
     if args.model_json:
         from elastomers.hyperelastic import model_from_dict
@@ -57,10 +66,11 @@ def _design_from_args(args):
     )
 
 
-def _floats(text, name):
-    from actuator_design.sweep import parse_range
+def _floats(text, flag, unit=None, **limits):
+    """A list-valued option (``a,b,c`` or ``start:stop:step``); errors name the flag and its unit."""
+    from hea_core.cliargs import number_list
 
-    return parse_range(text, name)
+    return number_list(text, flag, unit, **limits)
 
 
 def register(subparsers) -> None:
@@ -137,14 +147,15 @@ def cmd_evaluate(args) -> int:
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.kinematics import tip_from_angle
     from actuator_design.volume import compliance
-    from hea_core.errors import InputError, ModelError
+    from hea_core.cliargs import check_number
+    from hea_core.errors import ModelError
     from hea_core.output import info, print_json
 
     d = _design_from_args(args)
     model = d.model()
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
-    if p.size == 0:
-        raise InputError("no pressures given", column="pressure-kPa")
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     sol = solve(d, p, model=model)
     points = []
     for i, pi in enumerate(p):
@@ -286,15 +297,15 @@ def cmd_sweep(args) -> int:
 
     for m in materials:
         get_material(m)  # unknown names fail here, before any work
-    turns = [int(round(t)) for t in _floats(args.turns, "turns")]
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
+    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     tasks = sweep.make_tasks(
         materials,
         turns,
         p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
+        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
+        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
+        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
         winding_stiffening=not args.no_winding_stiffening,
     )
     executor = args.scheduler or args.executor
@@ -332,9 +343,12 @@ def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
     from actuator_design.geometry import Design
+    from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
     _check_suffix(args.out, (".json",), "--out")
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     df = _read_table(args.sweep)
     missing = [c for c in sweep.COLUMNS if c not in df.columns]
     if missing:
@@ -408,6 +422,10 @@ def cmd_mesh(args) -> int:
         d = load_design(args.design).design
     else:
         d = _design_from_args(args)
+    from hea_core.cliargs import check_number
+
+    check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     theta = shape = None
     if args.pressure_kPa is not None:
         if args.payload_g is not None:
