@@ -41,7 +41,7 @@ def bar(total: int | None = None, desc: str = "", unit: str = "it", enabled: boo
     from tqdm import tqdm
 
     on = bars_wanted() if enabled is None else bool(enabled)
-    tty = on and _isatty()
+    tty = on and _isatty() and _columns() >= 20  # a terminal that reports no width gets the fixed layout
     return tqdm(
         total=total,
         desc=desc,
@@ -51,6 +51,7 @@ def bar(total: int | None = None, desc: str = "", unit: str = "it", enabled: boo
         leave=False,
         dynamic_ncols=tty,
         ncols=None if tty else 100,
+        nrows=None if tty else 50,  # tqdm hides every bar on a terminal that reports 0 rows
         # a log file gets a line every few seconds, not a redraw every tenth of a second
         mininterval=0.2 if tty else 3.0,
     )
@@ -61,3 +62,10 @@ def _isatty() -> bool:
         return sys.stderr.isatty()
     except (AttributeError, ValueError):
         return False
+
+
+def _columns() -> int:
+    try:
+        return os.get_terminal_size(sys.stderr.fileno()).columns
+    except (AttributeError, ValueError, OSError):
+        return 0
