@@ -33,12 +33,16 @@ def run(ctx) -> None:
     p_max = d["max_pressure_kPa"] * 1e3
     pressures = np.linspace(0.0, p_max, 31 if ctx.cfg.get("quick") else 61)
     tasks = sweep.make_tasks(d["materials"], turns, pressures)
-    with ctx.bar(len(tasks), "design: sweep", unit="task") as bar:
-        df = sweep.run(tasks, executor="serial", progress=bar)
+    # one bar over the stage: a step per sweep task, then the summary, design.json and the design report
+    bar = ctx.bar(len(tasks) + 3, "design: sweep", unit="step")
+    df = sweep.run(tasks, executor="serial", progress=bar)
     write_table(df, out / "sweep.parquet")
+    bar.set_description("design: objectives and payload per design", refresh=False)
     summ = sweep.summarise(
         df, operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3, payload_kg=d["payload_g"] * 1e-3
     )
+    bar.update()
+    bar.set_description("design: design.json tables", refresh=False)
     write_table(summ, out / "sweep_summary.csv")
     choice = sweep.choose(summ, rule=d["rule"])
     paper_row = sweep.choose(summ, rule="paper") if ("PDMS" in d["materials"] and 240 in turns) else None
@@ -50,7 +54,11 @@ def run(ctx) -> None:
         operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3,
         choice=choice,
     )
+    bar.update()
+    bar.set_description("design: design report", refresh=False)
     report = write_report(out)
+    bar.update()
+    bar.close()
     sec = Section("3. Design sweep over fiber turns and the chosen design")
     sec.paragraphs.append(
         f"{len(summ)} designs ({', '.join(d['materials'])} x {len(turns)} turn counts "
