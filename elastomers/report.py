@@ -67,6 +67,7 @@ def _shore_figure():
     ax.set_xlabel("Shore A hardness")
     ax.set_ylabel("Young's modulus E (MPa)")
     ax.set_ylim(0.1, 100)
+    plotting.plain_log_ticks(ax)
     ax.legend(loc="upper left")
     ax.set_title("Shore A -> E (thin lines: outside the method's range)")
     return fig
