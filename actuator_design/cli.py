@@ -109,7 +109,13 @@ def register(subparsers) -> None:
 
     c = sub.add_parser("choose", help="pick a design from a sweep by a stated rule and write design.json")
     c.add_argument("sweep", help="sweep table from `hea design sweep` (.parquet or .csv)")
-    c.add_argument("--rule", default="max-angle", help="max-angle (default), max-force or paper")
+    c.add_argument(
+        "--rule",
+        default="max-angle",
+        choices=("max-angle", "max-force", "paper"),  # actuator_design.sweep.RULES (not imported for a fast --help)
+        help="max-angle (default): largest bending at the operating pressure among feasible designs; max-force: "
+        "largest blocked force; paper: PDMS with 240 turns",
+    )
     c.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="objectives taken here (kPa)")
     c.add_argument("--payload-g", type=float, default=30.0, help="required buckling payload (g, paper: 30)")
     c.add_argument("--n-pressures", type=int, default=61, help="table pressures 0..600 kPa (default 61: 10 kPa)")
@@ -249,6 +255,19 @@ def _read_table(path):
     raise InputError("expected a .parquet or .csv sweep table", file=path)
 
 
+def _check_suffix(path, allowed, option) -> None:
+    from pathlib import Path
+
+    from hea_core.errors import InputError
+
+    suffix = Path(path).suffix if path is not None else None
+    if suffix is not None and suffix.lower() not in allowed:
+        raise InputError(
+            f"{option}: unsupported format {suffix or '(no suffix)'!r}; expected one of {', '.join(allowed)}",
+            file=path,
+        )
+
+
 def _write_table(df, path):
     from pathlib import Path
 
@@ -271,6 +290,8 @@ def cmd_sweep(args) -> int:
     from actuator_design import sweep
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
+    _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
     materials = [m.strip() for m in args.materials.split(",") if m.strip()]
     from elastomers.library import get_material
 
@@ -290,7 +311,7 @@ def cmd_sweep(args) -> int:
     executor = args.scheduler or args.executor
     info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
     t0 = time.perf_counter()
-    df = sweep.run(tasks, executor)
+    df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0
     _write_table(df, args.out)
     counts = df["status"].value_counts().to_dict()
@@ -325,6 +346,7 @@ def cmd_choose(args) -> int:
     from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".json",), "--out")
     check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     df = _read_table(args.sweep)
@@ -421,6 +443,10 @@ def cmd_mesh(args) -> int:
     if args.mould:
         for name, m in meshes.mould_meshes(d).items():
             written += meshes.export({name: m}, out.with_name(f"{out.stem}_{name}{out.suffix}"))
+    # what a slicer or a mesher will see: every file read back from disk
+    checks["files"] = meshes.reload_checks(written)
+    checks["files_watertight"] = all(f["watertight"] for f in checks["files"].values())
+    checks["ok"] = bool(checks["ok"] and checks["files_watertight"])
     doc = {
         "written": [str(w) for w in written],
         "checks": checks,
@@ -429,8 +455,16 @@ def cmd_mesh(args) -> int:
     if args.json:
         print_json(doc)
     else:
-        info("wrote " + ", ".join(str(w) for w in written) + f"; checks ok: {checks['ok']}")
+        info(
+            "wrote "
+            + ", ".join(f"{w} ({_bodies(checks['files'][str(w)]['bodies'])})" for w in written)
+            + f"; every file read back watertight: {checks['files_watertight']}; checks ok: {checks['ok']}"
+        )
     return 0 if checks["ok"] else 1
+
+
+def _bodies(n: int) -> str:
+    return f"{n} body" if n == 1 else f"{n} bodies"
 
 
 def cmd_report(args) -> int:
