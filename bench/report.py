@@ -65,8 +65,12 @@ def _top(stats, tests, kind):
     return pd.DataFrame(rows)
 
 
-def write_materials_report(db_path, out_dir) -> Path:
+def write_materials_report(db_path, out_dir, *, generator: str = "hea report materials", progress=None) -> Path:
     """Write the material comparison page and its figures; returns the HTML path.
+
+    ``generator`` (the command that wrote it) and the store are recorded in the page's ``hea:`` meta
+    entries (:func:`hea_core.html.read_meta`), so a later command can tell whose page it would replace.
+    ``progress`` (a bar with ``update()``) advances once per real tensile curve fitted, most of the time.
 
     Raises
     ------
@@ -96,7 +100,10 @@ def write_materials_report(db_path, out_dir) -> Path:
         analysis, stats = test_table(store, with_stats=True)
         force_top = _top(stats, act, "force")
         bend_top = _top(stats, act, "bending")
-        page = Page("Elastomer comparison: force, bending, fiber turns and moduli")
+        page = Page(
+            "Elastomer comparison: force, bending, fiber turns and moduli",
+            meta={"page": "materials", "generator": generator, "source": f"bench store {db_path}"},
+        )
         n_syn = int(act["synthetic"].sum())
         if n_syn:
             gens = ", ".join(
@@ -199,7 +206,7 @@ def write_materials_report(db_path, out_dir) -> Path:
             "between plateaus must be trimmed to its plateaus first; direction and repeat not logged are "
             "inferred from the step sequence, assuming equal dwell on each plateau."
         )
-        _srmd(page, store, tests)
+        _srmd(page, store, tests, progress)
         html = page.write(out / "materials.html")
     return html
 
@@ -342,7 +349,7 @@ def _fig_residuals(fits, out):
         ax.set_xlabel("pressure (kPa)")
         ax.set_ylabel(f"residual ({unit})")
         ax.set_title(f"{kind} fits")
-        ax.legend(fontsize=6, ncol=2)
+        ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.16))  # below: no point hidden
     return _save(fig, out, "residuals")
 
 
@@ -480,11 +487,11 @@ def _conclusions(force_top, bend_top, fit_df, analysis) -> list[str]:
     return out
 
 
-def _srmd(page, store, tests):
+def _srmd(page, store, tests, progress=None):
     t = tests[tests["kind"] == "tensile"]
     if t.empty:
         return
 
     dirs = sorted({str(Path(s).parent) for s in t["source"]})
     materials = [Path(s).stem for s in t["source"] if Path(s).parent == Path(dirs[0])]
-    add_srmd_section(page, dirs[0], materials=materials)
+    add_srmd_section(page, dirs[0], materials=materials, progress=progress)

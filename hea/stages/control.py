@@ -76,8 +76,12 @@ def run(ctx) -> None:
         "identification only): 2 kPa RMS noise, 12-bit quantisation (assumed)."
     )
     summary = {}
+    # position also runs at 4 % modulation and the statistics over every setting
+    n_runs = len(c["scenarios"]) + 2 * ("position" in c["scenarios"])
+    bar = ctx.bar(n_runs, "control", unit="scenario")
     for name in c["scenarios"]:
         ctx.progress(f"      control: {name}")
+        bar.set_description(f"control: {name}", refresh=False)
         kw = {"duration_s": c["duration_s"]} if name in ("chirp", "chirp-mismatch") else {}
         if ctx.cfg.get("quick") and name not in ("chirp", "chirp-mismatch"):
             kw["duration_s"] = 4.0
@@ -97,6 +101,7 @@ def run(ctx) -> None:
                 )
         summary[name] = _scalars(res.metrics)
         summary[name]["actuator"] = dfile.name
+        bar.update()
         if name == "chirp-mismatch":
             m = res.metrics
             sec.paragraphs.append(
@@ -115,6 +120,7 @@ def run(ctx) -> None:
             )
         if name == "position":
             # the two-run table beside one 5 ms pulse per period, then the statistics that findings need
+            bar.set_description("control: position at 4 % modulation", refresh=False)
             low = run_scenario("position", design=dfile, duty=0.05, **kw)
             ctx.add_table(
                 sec,
@@ -124,6 +130,10 @@ def run(ctx) -> None:
                 "position with one 5 ms pulse per period (4 % of capacity): final errors of two runs",
             )
             summary["position_low_duty"] = {**_scalars(low.metrics), "actuator": dfile.name}
+            bar.update()
+            bar.set_description("control: position statistics", refresh=False)
             _position_statistics(ctx, sec, out, load_actuator(dfile), summary)
+            bar.update()
+    bar.close()
     ctx.summary["control"] = summary
     ctx.save_section("control", sec)
