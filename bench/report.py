@@ -1,6 +1,7 @@
 """Material comparison report from the bench store: the paper's Fig. 2-4 and Table II, fits, conclusions.
 
-``write_materials_report(db_path, out_dir) -> Path`` writes ``out_dir/materials.html`` (self-contained,
+``comparison(store) -> Comparison`` computes the numbers (tables, fits, conclusions) that the page and the
+app show; ``write_materials_report(db_path, out_dir) -> Path`` writes ``out_dir/materials.html`` (self-contained,
 :class:`hea_core.html.Page`), the tables as ``shore_table.csv``, ``fits.csv``, ``analysis.csv``, the computed
 conclusions as ``conclusions.json`` (``{"conclusions": [...]}``) and each figure as PNG and SVG beside it:
 
@@ -19,6 +20,7 @@ from the store's numbers; when the data do not decide a point, the sentence says
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +67,63 @@ def _top(stats, tests, kind):
     return pd.DataFrame(rows)
 
 
+@dataclass
+class Comparison:
+    """The numbers behind the material comparison (the report's page and the app show these).
+
+    ``stats``: ``{test_id: bench.analysis.repeat_stats frame}``; ``force_top`` / ``bend_top``: per test its
+    loading mean and std at its top step (``top_Pa``, ``declared_top_Pa``, ``mean``, ``std``, ``n``, SI);
+    ``fits``: :class:`bench.fit.GroupFit` per (material, turns, kind) and ``fit_table`` their rows;
+    ``analysis``: :func:`bench.analysis.test_table`; ``shore_table``: Shore A, modulus estimates and fitted
+    moduli (paper Table II); ``conclusions``: the sentences computed from these numbers.
+    """
+
+    tests: pd.DataFrame
+    actuator_tests: pd.DataFrame
+    fits: list
+    fit_table: pd.DataFrame
+    analysis: pd.DataFrame
+    stats: dict
+    force_top: pd.DataFrame
+    bend_top: pd.DataFrame
+    shore_table: pd.DataFrame
+    conclusions: list = field(default_factory=list)
+
+
+def comparison(store) -> Comparison:
+    """Compute the material comparison of an open :class:`bench.store.Store` (fits are cached in it).
+
+    Raises
+    ------
+    hea_core.errors.InputError
+        The store holds no force or bending tests.
+    """
+    from bench.analysis import test_table
+    from bench.fit import fit_groups
+
+    tests = store.tests()
+    act = tests[tests["kind"].isin(["force", "bending"])]
+    if act.empty:
+        raise InputError("the store holds no force or bending tests to compare", file=store.path)
+    fits = fit_groups(store)
+    fit_df = pd.DataFrame([g.row() for g in fits])
+    analysis, stats = test_table(store, with_stats=True)
+    force_top = _top(stats, act, "force")
+    bend_top = _top(stats, act, "bending")
+    return Comparison(
+        tests,
+        act,
+        fits,
+        fit_df,
+        analysis,
+        stats,
+        force_top,
+        bend_top,
+        _shore_fit_table(act, fit_df),
+        _conclusions(force_top, bend_top, fit_df, analysis),
+    )
+
+
 def write_materials_report(db_path, out_dir) -> Path:
     """Write the material comparison page and its figures; returns the HTML path.
 
@@ -75,8 +134,6 @@ def write_materials_report(db_path, out_dir) -> Path:
     """
     import warnings
 
-    from bench.analysis import test_table
-    from bench.fit import fit_groups
     from bench.store import Store
     from hea_core.html import Page
 
@@ -87,15 +144,9 @@ def write_materials_report(db_path, out_dir) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     with Store(db_path) as store, warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        tests = store.tests()
-        act = tests[tests["kind"].isin(["force", "bending"])]
-        if act.empty:
-            raise InputError("the store holds no force or bending tests to compare", file=db_path)
-        fits = fit_groups(store)
-        fit_df = pd.DataFrame([g.row() for g in fits])
-        analysis, stats = test_table(store, with_stats=True)
-        force_top = _top(stats, act, "force")
-        bend_top = _top(stats, act, "bending")
+        c = comparison(store)
+        tests, act, fits, fit_df = c.tests, c.actuator_tests, c.fits, c.fit_table
+        analysis, stats, force_top, bend_top = c.analysis, c.stats, c.force_top, c.bend_top
         page = Page("Elastomer comparison: force, bending, fiber turns and moduli")
         n_syn = int(act["synthetic"].sum())
         if n_syn:
@@ -119,7 +170,7 @@ def write_materials_report(db_path, out_dir) -> Path:
             "tests). Pressures in kPa (the paper's '0.5 to 5 KPa' read as 0.5-5 bar, see data/bench/README.md "
             "and actuator_design). Error bars: +-1 standard deviation over repeats of the plateau means."
         )
-        conclusions = _conclusions(force_top, bend_top, fit_df, analysis)
+        conclusions = c.conclusions
         page.h("Conclusions (computed from the store)")
         page.raw("<ul>" + "".join(f"<li>{_esc(c)}</li>" for c in conclusions) + "</ul>")
 
@@ -153,7 +204,7 @@ def write_materials_report(db_path, out_dir) -> Path:
             page.p("Fewer than two PDMS turn counts in the store.", cls="note")
 
         page.h("Shore A hardness, modulus estimates and fitted moduli (paper Table II)")
-        shore = _shore_fit_table(act, fit_df)
+        shore = c.shore_table
         _write_csv(shore, out / "shore_table.csv")
         _write_csv(fit_df, out / "fits.csv")
         _write_csv(analysis, out / "analysis.csv")

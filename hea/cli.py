@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "vision": ("vision.cli", "camera calibration, tube measurement, ground-truth renderer"),
     "report": ("hea.report_cli", "HTML reports (materials comparison)"),
     "pipeline": ("hea.pipeline_cli", "the main job: bench data -> design -> drive -> vision loop -> report"),
+    "app": ("hea.app.cli", "interactive web app: bench, materials, design, drive, vision"),
 }
 
 

@@ -126,8 +126,12 @@ def track(
     background=None,
     fps: float = 30.0,
     progress: bool = True,
+    on_frame=None,
 ):
     """Measure every frame; returns ``(DataFrame with COLUMNS, measurements, stats)``.
+
+    ``on_frame(done, total)``, when given, is called after each frame (``total`` None when the source's
+    length is not known in advance): a progress hook for callers other than the terminal.
 
     ``stats`` holds ``frames``, ``ok_frames``, ``seconds`` (measurement time only), ``first_frame_s`` and
     ``fps`` (frames per second of measurement after the first frame, which also loads the compiled
@@ -196,6 +200,8 @@ def track(
             )
             ms.append(m)
             bar.update(1)
+            if on_frame is not None:
+                on_frame(len(rows), total)
     finally:
         bar.close()
     df = pd.DataFrame(rows, columns=COLUMNS)

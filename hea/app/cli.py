@@ -1,0 +1,62 @@
+"""``hea app``: the interactive web application (imports Dash only when it runs, so ``hea --help`` is fast).
+
+    hea app [--db hea.db] [--out out/] [--port 8050] [--host 127.0.0.1] [--max-upload-mb 200]
+
+Prints the URL and serves until Ctrl-C. A store that does not exist yet is created and filled with the
+bundled reference data (synthetic bench set) and the real SRMD tensile tests, and the app says so.
+"""
+
+from __future__ import annotations
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "app",
+        help="interactive web app: bench, materials, design, drive, vision",
+        description="Serve the interactive web app on a local address until Ctrl-C.",
+    )
+    p.add_argument("--db", default="hea.db", help="bench store (default hea.db; created and filled on first start)")
+    p.add_argument(
+        "--out", default="out", help="output folder: make demo's results, the app's design.json (default out)"
+    )
+    p.add_argument("--port", type=int, default=8050, help="TCP port (default 8050; 0 picks a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
+    p.add_argument("--max-upload-mb", type=float, default=200.0, help="upload size limit per upload (MB, default 200)")
+    p.add_argument("--workers", type=int, default=2, help="background job threads (default 2)")
+    p.set_defaults(func=_app)
+
+
+def _app(args) -> int:
+    from pathlib import Path
+
+    from hea_core.errors import ParameterError
+    from hea_core.output import info
+
+    if not 0 <= args.port <= 65535:
+        raise ParameterError("--port", args.port, "0..65535")
+    if not args.max_upload_mb > 0:
+        raise ParameterError("--max-upload-mb", args.max_upload_mb, "> 0")
+    if args.workers < 1:
+        raise ParameterError("--workers", args.workers, ">= 1")
+    from hea.app import server, services
+
+    if not server.is_loopback(args.host):
+        info(
+            f"warning: serving on {args.host}, not this machine only: anyone who reaches port {args.port} can use "
+            "the app and upload files (there is no login)"
+        )
+    db = Path(args.db)
+    if not db.exists():
+        info(
+            f"{db} does not exist: creating it with the bundled reference data (data/bench, SYNTHETIC) "
+            "and the real SRMD tensile tests"
+        )
+        rep = services.create_store(db)
+        c = services.store_counts(db)
+        info(
+            f"{db}: {rep['ingested']} files ingested: {c['force']} force and {c['bending']} bending tests "
+            f"(synthetic), {c['tensile']} tensile tests (real)"
+        )
+    app, state = server.create_app(db, args.out, max_upload_mb=args.max_upload_mb, workers=args.workers)
+    server.serve(app, state, args.host, args.port, say=info)
+    return 0

@@ -1,0 +1,1 @@
+"""The app's pages, one module a page: ``PATH``, ``TITLE``, ``layout(state)`` and ``register(app, state)``."""

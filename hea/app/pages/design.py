@@ -1,0 +1,504 @@
+"""Design: sweep turns x materials x wall, the Pareto front, the choice, the chosen design and its files."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import plotly.graph_objects as go
+from dash import Input, Output, State, ctx, dcc, html, no_update
+
+from hea.app import services, ui
+from hea_core.errors import HEAError, InputError
+from hea_core.output import dumps
+
+PATH = "/design"
+TITLE = "Design"
+DEFAULTS = {
+    "materials": ["PUR", "TPE", "NR", "PDMS"],
+    "turns": "0:400:20",
+    "wall": "3",
+    "r_in": "5",
+    "length": "170",
+    "pressure": "0:600:10",
+    "op": 200.0,
+    "payload": 30.0,
+    "rule": "max-angle",
+}
+
+
+def layout(state):
+    names = services.material_names()
+    return html.Div(
+        [
+            html.H1("Design: sweep, Pareto front and the chosen design"),
+            ui.section(
+                "Sweep",
+                html.Div(
+                    [
+                        ui.field(
+                            "materials",
+                            dcc.Checklist(id="des-materials", options=names, value=DEFAULTS["materials"], inline=True),
+                        ),
+                    ],
+                    className="row",
+                ),
+                html.Div(
+                    [
+                        ui.field(
+                            "fiber turns",
+                            ui.text_input("des-turns", DEFAULTS["turns"]),
+                            hint="start:stop:step or a list",
+                        ),
+                        ui.field("wall thickness", ui.text_input("des-wall", DEFAULTS["wall"], width=90), "mm"),
+                        ui.field("inner radius", ui.text_input("des-rin", DEFAULTS["r_in"], width=90), "mm"),
+                        ui.field("length", ui.text_input("des-length", DEFAULTS["length"], width=90), "mm"),
+                        ui.field("pressures", ui.text_input("des-pressure", DEFAULTS["pressure"]), "kPa"),
+                        ui.field(
+                            "",
+                            dcc.Checklist(id="des-stiff", options=["winding stiffening"], value=["winding stiffening"]),
+                        ),
+                        html.Button("Run sweep", id="des-run", className="primary"),
+                    ],
+                    className="row",
+                ),
+                html.Div(
+                    [
+                        ui.field("operating pressure", ui.number_input("des-op", DEFAULTS["op"]), "kPa"),
+                        ui.field("required payload", ui.number_input("des-payload", DEFAULTS["payload"]), "g"),
+                        ui.field(
+                            "choice rule",
+                            dcc.Dropdown(
+                                id="des-rule",
+                                options=["max-angle", "max-force", "paper"],
+                                value=DEFAULTS["rule"],
+                                clearable=False,
+                                style={"width": "160px"},
+                            ),
+                        ),
+                    ],
+                    className="row",
+                ),
+                ui.job_panel("des-sweep"),
+                ui.message("des-msg"),
+            ),
+            dcc.Store(id="des-choice"),
+            html.Div(id="des-results"),
+            ui.section(
+                "The chosen design",
+                html.Div(id="des-choice-box"),
+                html.Div(
+                    [ui.graph("des-curves"), html.Div([ui.graph("des-mesh"), html.Div(id="des-slider-box")])],
+                    className="grid2",
+                ),
+                html.Div(
+                    [
+                        html.Button("Compute design.json", id="des-make-json", className="primary"),
+                        html.Small(
+                            " the model tables the Drive page and `hea control simulate --design` read (bending, "
+                            "force, volume and payload tables: several seconds, as `hea design choose`)",
+                            className="hint",
+                        ),
+                    ],
+                    className="row",
+                ),
+                ui.job_panel("des-json"),
+                ui.message("des-json-msg"),
+                html.Div(id="des-json-box"),
+                html.Div(
+                    [
+                        html.Button("design.json", id="des-dl-json", disabled=True),
+                        html.Button("STL (bent at the 3-D view's pressure)", id="des-dl-stl"),
+                        html.Button("GLB (named parts)", id="des-dl-glb"),
+                        html.Button("Casting mould (STL, zip)", id="des-dl-mould"),
+                    ],
+                    className="row buttons",
+                ),
+                dcc.Download(id="des-download"),
+                ui.message("des-dl-msg"),
+            ),
+        ]
+    )
+
+
+def register(app, state):
+    ui.register_job_poll(app, state.jobs, "des-sweep", "des-msg")
+    ui.register_job_poll(app, state.jobs, "des-json", "des-json-msg")
+
+    @app.callback(
+        Output("des-sweep-job", "data"),
+        Output("des-sweep-tick", "disabled"),
+        Output("des-msg", "children"),
+        Input("des-run", "n_clicks"),
+        State("des-materials", "value"),
+        State("des-turns", "value"),
+        State("des-pressure", "value"),
+        State("des-rin", "value"),
+        State("des-wall", "value"),
+        State("des-length", "value"),
+        State("des-stiff", "value"),
+    )
+    def _run(_n, materials, turns, pressure, r_in, wall, length, stiff):
+        args = (tuple(materials or ()), turns or "", pressure or "", r_in or "", wall or "", length or "", bool(stiff))
+        if not args[0]:
+            return no_update, True, "error: choose at least one material"
+
+        def job(progress):
+            return services.run_sweep(*args, progress=progress)
+
+        return ui.start_job(state.jobs, "sweep", job, cache_key=("sweep",) + args)
+
+    @app.callback(
+        Output("des-results", "children"),
+        Output("des-choice", "data"),
+        Output("des-msg", "children", allow_duplicate=True),
+        Input("des-sweep-done", "data"),
+        Input("des-op", "value"),
+        Input("des-payload", "value"),
+        Input("des-rule", "value"),
+        prevent_initial_call=True,
+    )
+    def _choose(job_id, op, payload, rule):
+        df = state.jobs.result(job_id)
+        if df is None:
+            return no_update, no_update, no_update
+        try:
+            summary, choice = services.choose(df, op, payload, rule)
+        except InputError as exc:
+            return [], None, services.error_line(exc)
+        token = state.objects.put({"choice": choice, "sweep": df})
+        return _results(df, summary, choice), token, ""
+
+    @app.callback(
+        Output("des-choice-box", "children"),
+        Output("des-curves", "figure"),
+        Output("des-slider-box", "children"),
+        Output("des-json-box", "children", allow_duplicate=True),
+        Output("des-dl-json", "disabled", allow_duplicate=True),
+        Input("des-choice", "data"),
+        prevent_initial_call=True,
+    )
+    def _chosen(token):
+        if not token:
+            return [], ui.empty_figure(), [], [], True
+        obj = state.objects.get(token, "chosen design")
+        choice, df = obj["choice"], obj["sweep"]
+        curves = services.design_curves(df, choice)
+        ok = curves["status"].isin(["ok", "no-bending"])
+        p_max = float(curves["pressure_Pa"][ok].max()) / 1e3 if ok.any() else 0.0
+        p0 = min(float(choice["operating_pressure_Pa"]) / 1e3, p_max)
+        slider = ui.field(
+            "pressure of the 3-D view",
+            dcc.Slider(
+                id="des-p3d",
+                min=0,
+                max=p_max,
+                value=p0,
+                step=10,
+                marks={int(v): f"{v:g}" for v in np.linspace(0, p_max, 5).round(-1)},
+                tooltip={"placement": "bottom", "always_visible": False},
+            ),
+            "kPa",
+        )
+        return _choice_box(choice), _fig_curves(curves, choice), slider, [], True
+
+    @app.callback(
+        Output("des-json-job", "data"),
+        Output("des-json-tick", "disabled"),
+        Output("des-json-msg", "children"),
+        Input("des-make-json", "n_clicks"),
+        State("des-choice", "data"),
+        prevent_initial_call=True,
+    )
+    def _make_json(_n, token):
+        if not token:
+            return no_update, True, "error: run a sweep first"
+        choice = state.objects.get(token, "chosen design")["choice"]
+        key = ("design.json", json.dumps(services.records(pd.DataFrame([choice]))[0], sort_keys=True, default=str))
+        return ui.start_job(
+            state.jobs, "design.json", lambda progress: services.design_json(choice, progress=progress), cache_key=key
+        )
+
+    @app.callback(
+        Output("des-mesh", "figure"),
+        Output("des-dl-msg", "children", allow_duplicate=True),
+        Input("des-p3d", "value"),
+        State("des-choice", "data"),
+        prevent_initial_call="initial_duplicate",
+    )
+    def _mesh(p_kPa, token):
+        if not token or p_kPa is None:
+            return no_update, no_update
+        try:
+            d = services.chosen_design(state.objects.get(token, "chosen design")["choice"])
+            view = services.mesh_view(d, float(p_kPa) * 1e3)
+        except HEAError as exc:
+            return ui.empty_figure(services.error_line(exc)), ""
+        return _fig_mesh(view, d, float(p_kPa)), ""
+
+    @app.callback(
+        Output("des-json-box", "children"),
+        Output("des-dl-json", "disabled"),
+        Input("des-json-done", "data"),
+        prevent_initial_call=True,
+    )
+    def _json_done(job_id):
+        doc = state.jobs.result(job_id)
+        if doc is None:
+            return no_update, no_update
+        path = services.write_design_json(doc, state.app_design_path)
+        pl = doc.get("payload_limit") or {}
+        rows = [
+            {
+                "quantity": "compliance C_A at the operating pressure (secant)",
+                "value": doc["compliance_Pa_per_m3"],
+                "unit": "Pa/m^3",
+                "paper": 3.3e11,
+            },
+            {"quantity": "mass", "value": doc["mass_kg"] * 1e3, "unit": "g", "paper": None},
+            {"quantity": "bore volume V0", "value": doc["bore_volume_m3"] * 1e6, "unit": "ml", "paper": None},
+            {
+                "quantity": "table ends at",
+                "value": doc["tables"]["pressure_Pa"][-1] / 1e3,
+                "unit": "kPa",
+                "paper": None,
+            },
+        ]
+        for k, v in pl.items():
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                rows.append({"quantity": f"payload limit: {k}", "value": v, "unit": "", "paper": None})
+        return [
+            html.P(
+                [
+                    "design.json written to ",
+                    html.Code(str(path)),
+                    f" (table to {doc['pressure_limit']}); the Drive page and ",
+                    html.Code(f"hea control simulate --design {path}"),
+                    " use it.",
+                ],
+                className="ok",
+            ),
+            ui.table("des-json-table", pd.DataFrame(rows)),
+        ], False
+
+    @app.callback(
+        Output("des-download", "data"),
+        Output("des-dl-msg", "children", allow_duplicate=True),
+        Input("des-dl-json", "n_clicks"),
+        Input("des-dl-stl", "n_clicks"),
+        Input("des-dl-glb", "n_clicks"),
+        Input("des-dl-mould", "n_clicks"),
+        State("des-choice", "data"),
+        State("des-json-done", "data"),
+        State("des-p3d", "value"),
+        prevent_initial_call=True,
+    )
+    def _download(_a, _b, _c, _d, token, json_job, p_kPa):
+        which = ctx.triggered_id
+        if not token:
+            return no_update, "error: run a sweep first"
+        try:
+            choice = state.objects.get(token, "chosen design")["choice"]
+            d = services.chosen_design(choice)
+            if which == "des-dl-json":
+                doc = state.jobs.result(json_job)
+                if doc is None:
+                    return no_update, "error: design.json is still being computed"
+                return {"content": dumps(doc) + "\n", "filename": "design.json"}, ""
+            if which == "des-dl-mould":
+                name, data = services.mesh_file(d, "stl", mould=True)
+            else:
+                fmt = "stl" if which == "des-dl-stl" else "glb"
+                name, data = services.mesh_file(d, fmt, None if p_kPa is None else float(p_kPa) * 1e3)
+        except HEAError as exc:
+            return no_update, services.error_line(exc)
+        return dcc.send_bytes(data, name), ""
+
+
+def _results(df, summary, choice):
+    fig = _fig_pareto(summary, choice)
+    s = summary.copy()
+    s["angle_op_deg"] = np.degrees(s["angle_op_rad"])
+    s["volume_op_ml"] = s["volume_op_m3"] * 1e6
+    s["wall_mm"] = s["wall_thickness_m"] * 1e3
+    s["r_in_mm"] = s["r_in_m"] * 1e3
+    s["length_mm"] = s["length_m"] * 1e3
+    s["buckling_payload_g"] = s["buckling_payload_kg"] * 1e3
+    cols = [
+        "material",
+        "fiber_turns",
+        "wall_mm",
+        "r_in_mm",
+        "length_mm",
+        "angle_op_deg",
+        "force_op_N",
+        "volume_op_ml",
+        "compliance_op_Pa_per_m3",
+        "buckling_payload_g",
+        "in_model",
+        "winding_fits",
+        "payload_ok",
+        "feasible",
+        "pareto",
+    ]
+    counts = df["status"].value_counts().to_dict()
+    return ui.section(
+        "Pareto front at the operating pressure",
+        html.P(
+            f"{len(summary)} designs, {int(summary['feasible'].sum())} feasible, {int(summary['pareto'].sum())} on the "
+            f"Pareto front (max angle, max force, min fill volume); {len(df)} points, status {counts}.",
+            id="des-sweep-summary",
+        ),
+        ui.graph("des-pareto", fig),
+        html.H3("Every design (objectives at the operating pressure, constraints)"),
+        ui.table("des-summary", s[cols], page_size=10),
+    )
+
+
+def _fig_pareto(summary, choice):
+    fig = go.Figure()
+    inf = summary[~summary["feasible"]]
+    if len(inf):
+        fig.add_trace(
+            go.Scatter(
+                x=inf["force_op_N"],
+                y=np.degrees(inf["angle_op_rad"]),
+                mode="markers",
+                marker={"symbol": "x", "size": 6, "color": "#bbb"},
+                name="infeasible",
+                text=[_hover(r) for r in inf.to_dict(orient="records")],
+                hovertemplate="%{text}<extra>infeasible</extra>",
+            )
+        )
+    feas = summary[summary["feasible"]]
+    for i, (mat, g) in enumerate(feas.groupby("material", sort=False)):
+        col = ui.colour(mat, i)
+        fig.add_trace(
+            go.Scatter(
+                x=g["force_op_N"],
+                y=np.degrees(g["angle_op_rad"]),
+                mode="markers",
+                marker={
+                    "size": np.where(g["pareto"], 11, 7),
+                    "color": col,
+                    "line": {"width": np.where(g["pareto"], 1.5, 0), "color": "#111"},
+                },
+                name=f"{mat} (outlined: Pareto front)",
+                text=[_hover(r) for r in g.to_dict(orient="records")],
+                hovertemplate="%{text}<extra>" + mat + "</extra>",
+            )
+        )
+    fig.add_trace(
+        go.Scatter(
+            x=[choice["force_op_N"]],
+            y=[math.degrees(choice["angle_op_rad"])],
+            mode="markers",
+            marker={"symbol": "star", "size": 18, "color": "gold", "line": {"width": 1.5, "color": "#111"}},
+            name=f"chosen ({choice['rule']}): {choice['material']}, {choice['fiber_turns']} turns",
+            hovertemplate=_hover(choice) + "<extra>chosen</extra>",
+        )
+    )
+    op = choice["operating_pressure_Pa"] / 1e3
+    return ui.layout(
+        fig, f"Designs at {op:g} kPa: bending vs blocked force", "blocked force (N)", "bending angle (deg)", height=480
+    )
+
+
+def _hover(r):
+    return (
+        f"{r['material']}, {int(r['fiber_turns'])} turns<br>wall {r['wall_thickness_m'] * 1e3:g} mm, r_in "
+        f"{r['r_in_m'] * 1e3:g} mm, L {r['length_m'] * 1e3:g} mm<br>angle {math.degrees(r['angle_op_rad']):.1f} deg, "
+        f"force {r['force_op_N']:.3f} N, fill {r['volume_op_m3'] * 1e6:.2f} ml<br>feasible {bool(r['feasible'])}, "
+        f"Pareto {bool(r['pareto'])}"
+    )
+
+
+def _choice_box(choice):
+    rows = [
+        ("rule", choice["rule"], ""),
+        ("material", choice["material"], ""),
+        ("fiber turns", choice["fiber_turns"], ""),
+        ("wall thickness", choice["wall_thickness_m"] * 1e3, "mm"),
+        ("inner radius", choice["r_in_m"] * 1e3, "mm"),
+        ("length", choice["length_m"] * 1e3, "mm"),
+        ("bending at the operating pressure", math.degrees(choice["angle_op_rad"]), "deg"),
+        ("blocked force at the operating pressure", choice["force_op_N"], "N"),
+        ("fill volume at the operating pressure", choice["volume_op_m3"] * 1e6, "ml"),
+        ("feasible designs in the sweep", choice["n_feasible"], ""),
+        ("on the Pareto front", bool(choice["pareto"]), ""),
+    ]
+    df = pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+    return [html.P(choice["rule_text"], className="note"), ui.table("des-choice-table", df, page_size=20)]
+
+
+def _fig_curves(curves, choice):
+    from plotly.subplots import make_subplots
+
+    ok = curves["status"].isin(["ok", "no-bending"])
+    c = curves[ok]
+    fig = make_subplots(specs=[[{"secondary_y": True}]])
+    fig.add_trace(
+        go.Scatter(
+            x=c["pressure_Pa"] / 1e3,
+            y=np.degrees(c["angle_rad"]),
+            name="bending angle (deg)",
+            line={"color": "#4c72b0"},
+        ),
+        secondary_y=False,
+    )
+    fig.add_trace(
+        go.Scatter(
+            x=c["pressure_Pa"] / 1e3,
+            y=c["blocked_force_N"],
+            name="blocked force, straight (N)",
+            line={"color": "#c44e52"},
+        ),
+        secondary_y=True,
+    )
+    bad = curves[~ok]
+    title = f"{choice['material']}, {choice['fiber_turns']} turns: bending and force vs pressure"
+    if len(bad):
+        title += f" (model range ends: {bad['status'].iloc[0]} from {bad['pressure_Pa'].iloc[0] / 1e3:g} kPa)"
+    ui.layout(fig, title, "pressure (kPa)", "bending angle (deg)", height=440)
+    fig.update_yaxes(title_text="blocked force (N)", secondary_y=True, showgrid=False, tickmode="auto")
+    return fig
+
+
+def _fig_mesh(view, design, p_kPa):
+    colours = {"tube": "#e8893a", "hoop fiber": "#333333", "strain-limiting fiber": "#1f5fa8"}
+    fig = go.Figure()
+    for name, (v, f) in view["parts"].items():
+        fig.add_trace(
+            go.Mesh3d(
+                x=v[:, 0],
+                y=v[:, 1],
+                z=v[:, 2],
+                i=f[:, 0],
+                j=f[:, 1],
+                k=f[:, 2],
+                color=colours.get(name, "#888"),
+                opacity=0.55 if name == "tube" else 1.0,
+                flatshading=False,
+                name=name,
+                showlegend=True,
+                hoverinfo="name",
+            )
+        )
+    title = f"Bent at {p_kPa:g} kPa: {math.degrees(view['angle_rad']):.1f} deg (mesh)"
+    fig.update_layout(
+        template="plotly_white",
+        title={"text": title, "x": 0.01, "font": {"size": 15}},
+        height=440,
+        margin={"l": 0, "r": 0, "t": 50, "b": 0},
+        legend={"orientation": "h", "y": -0.02},
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x (mm)",
+            "yaxis_title": "y (mm)",
+            "zaxis_title": "z (mm)",
+            "camera": {"eye": {"x": 0.3, "y": -0.7, "z": 1.8}, "up": {"x": 0, "y": 1, "z": 0}},
+        },
+    )
+    return fig

@@ -1,0 +1,134 @@
+"""The Dash application: the shell (top navigation, routing) and serving it on a local address.
+
+:func:`create_app` builds the app over a store and an output folder; :func:`make_server` binds it
+(a threaded WSGI server, one thread per request; port 0 picks a free one) and :func:`serve` runs until
+Ctrl-C. No debug mode, no hot reload, no code evaluation: Dash's dev tools stay off, every page callback
+calls :mod:`hea.app.services` with parsed numbers, and uploads are files in a temporary folder.
+"""
+
+from __future__ import annotations
+
+import ipaddress
+import logging
+import socket
+import sys
+from pathlib import Path
+
+from dash import Dash, Input, Output, dcc, html
+
+from hea.app import services, ui
+from hea.app.jobs import JobRunner
+from hea.app.messages import error_line
+from hea.app.pages import bench, design, drive, materials, vision
+from hea.app.state import AppState
+from hea.app.uploads import DEFAULT_LIMIT_MB, Uploads
+from hea_core.errors import HEAError, InputError
+
+PAGES = (bench, materials, design, drive, vision)
+ASSETS = Path(__file__).resolve().parent / "assets"
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` (a name or an address) is this machine only."""
+    if host in ("localhost", "localhost.localdomain"):
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        try:
+            return all(ipaddress.ip_address(a[4][0]).is_loopback for a in socket.getaddrinfo(host, None))
+        except (OSError, ValueError):
+            return False
+
+
+def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: int = 2) -> tuple[Dash, AppState]:
+    """The Dash app over the store ``db`` (which must exist) and the output folder ``out``."""
+    db, out = Path(db), Path(out)
+    if not db.is_file():
+        raise InputError("the bench store does not exist (hea app creates it on first start)", file=db)
+    state = AppState(db=db, out=out, jobs=JobRunner(workers=workers), uploads=Uploads(max_upload_mb))
+    app = Dash(
+        __name__,
+        title="hea-toolkit",
+        assets_folder=str(ASSETS),
+        suppress_callback_exceptions=True,
+        update_title=None,
+        serve_locally=True,
+    )
+    # the data URL of a batch at the limit, its JSON wrapping and the page state fit within this
+    app.server.config["MAX_CONTENT_LENGTH"] = int(state.uploads.limit_bytes * 4 / 3) + 16 * 2**20
+    app.layout = html.Div(
+        [
+            dcc.Location(id="url"),
+            dcc.Store(id="upload-limit", data=state.uploads.limit_bytes),
+            html.Header(
+                [html.Span("hea-toolkit", className="brand")]
+                + [dcc.Link(p.TITLE, href=p.PATH, id=f"nav-{p.TITLE.lower()}") for p in PAGES]
+                + [html.Span(f"store: {db}", className="store")],
+                className="nav",
+            ),
+            html.Main(id="page"),
+        ]
+    )
+
+    @app.callback(
+        Output("page", "children"),
+        *[Output(f"nav-{p.TITLE.lower()}", "className") for p in PAGES],
+        Input("url", "pathname"),
+    )
+    def _route(path):
+        page = next((p for p in PAGES if p.PATH == path), bench if path in (None, "", "/") else None)
+        classes = ["active" if p is page else "" for p in PAGES]
+        if page is None:
+            return html.Div([html.H1("No such page"), html.P(f"{path}: the pages are listed above.")]), *classes
+        try:
+            return page.layout(state), *classes
+        except HEAError as exc:
+            return html.Div([html.H1(page.TITLE), html.P(error_line(exc), className="msg")]), *classes
+
+    ui.register_tables(app)
+    for p in PAGES:
+        p.register(app, state)
+    # the material comparison fits every group once (cached in the store afterwards): start it now, so the
+    # Materials page finds it done or under way
+    fn, kw = materials.comparison_job(state)
+    state.jobs.submit("comparison", fn, **kw)
+    # the rig camera's ray map, used by the Vision page's first render
+    state.jobs.submit("camera ray map", lambda progress: services.rig_scene(), cache_key=("rig scene",))
+    return app, state
+
+
+def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
+    """A threaded WSGI server for ``app`` bound to ``host:port`` (port 0: a free port); InputError when the
+    address cannot be bound."""
+    from werkzeug.serving import make_server as _make
+
+    logging.getLogger("werkzeug").setLevel(logging.WARNING)
+    try:
+        return _make(host, int(port), app.server, threaded=True)
+    except OSError as exc:
+        hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
+        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}", column="port") from None
+    except SystemExit:  # werkzeug exits when the port is taken on some platforms
+        raise InputError(f"cannot serve on {host}:{port}: address in use", column="port") from None
+
+
+def url_of(server) -> str:
+    host = server.host
+    shown = f"[{host}]" if ":" in host else host
+    return f"http://{shown}:{server.port}/"
+
+
+def serve(app: Dash, state: AppState, host: str = "127.0.0.1", port: int = 8050, say=None) -> None:
+    """Serve until Ctrl-C, then stop the workers and remove the uploads."""
+    say = say or (lambda m: (sys.stderr.write(m + "\n"), sys.stderr.flush()))
+    srv = make_server(app, host, port)
+    try:
+        print(url_of(srv), flush=True)
+        say("serving until Ctrl-C")
+        srv.serve_forever()
+    except KeyboardInterrupt:
+        say("stopping")
+    finally:
+        srv.server_close()
+        state.close()

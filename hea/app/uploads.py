@@ -1,0 +1,139 @@
+"""Uploaded files: a size limit, a private temporary folder, and names that are only names.
+
+The browser sends each file as a base64 data URL with the name the user's system gave it (Dash's
+``dcc.Upload``). Here a batch of files is checked against the limit (``hea app --max-upload-mb``, default
+200 MB, counted over the batch) before anything is decoded, then written into a fresh folder under the
+app's own temporary root. A browser-given name is reduced to its last component with a small safe
+alphabet (``../../etc/passwd`` becomes ``passwd``; ``C:\\x\\y.csv`` becomes ``y.csv``), so no path from the
+browser is ever used as a server path; pages refer to a batch by a random token, never by its folder.
+A failed batch leaves nothing behind; the whole root is removed when the server stops.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import re
+import secrets
+import shutil
+import tempfile
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hea_core.errors import InputError
+
+DEFAULT_LIMIT_MB = 200.0
+_SAFE = re.compile(r"[^A-Za-z0-9._+() -]")
+
+
+def safe_name(name) -> str:
+    """The last path component of a browser-given file name, in a safe alphabet (never empty)."""
+    base = str(name or "").replace("\\", "/").rsplit("/", 1)[-1]
+    base = _SAFE.sub("_", base).strip().lstrip(".").strip()
+    return base[:120] or "upload"
+
+
+def decoded_size(data_url: str) -> int:
+    """Bytes a base64 data URL decodes to (without decoding it)."""
+    b64 = data_url.split(",", 1)[1] if "," in data_url else data_url
+    n = len(b64)
+    return max(n * 3 // 4 - b64[-2:].count("="), 0)
+
+
+def _decode(data_url: str, name: str) -> bytes:
+    head, sep, b64 = data_url.partition(",")
+    if not sep or not head.startswith("data:") or ";base64" not in head:
+        raise InputError("the upload is not a base64 data URL (the browser sent something else)", file=name)
+    try:
+        return base64.b64decode(b64, validate=True)
+    except (binascii.Error, ValueError):
+        raise InputError("the upload's base64 data is corrupt", file=name) from None
+
+
+@dataclass
+class Batch:
+    """One upload: its token, folder and the saved files (in the order given)."""
+
+    token: str
+    folder: Path
+    files: list[Path] = field(default_factory=list)
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.files]
+
+
+class Uploads:
+    """The app's uploads under one temporary root (``hea-app-uploads-*`` in the system's temp folder)."""
+
+    def __init__(self, limit_mb: float = DEFAULT_LIMIT_MB, root=None):
+        if not (float(limit_mb) > 0):
+            raise InputError(f"upload limit {limit_mb!r} MB: expected a number > 0", column="max-upload-mb")
+        self.limit_bytes = int(float(limit_mb) * 1e6)
+        self.root = Path(tempfile.mkdtemp(prefix="hea-app-uploads-", dir=root))
+        self._batches: dict[str, Batch] = {}
+        self._lock = threading.Lock()
+
+    def check_size(self, contents, names=None) -> None:
+        """InputError when the batch is over the limit, naming the largest file."""
+        contents = [contents] if isinstance(contents, str) else list(contents or [])
+        sizes = [decoded_size(c) for c in contents]
+        if sum(sizes) > self.limit_bytes:
+            names = list(names or [f"file {i + 1}" for i in range(len(sizes))])
+            i = max(range(len(sizes)), key=lambda k: sizes[k])
+            raise InputError(
+                f"upload of {sum(sizes) / 1e6:.1f} MB is over the {self.limit_bytes / 1e6:g} MB limit "
+                f"(largest: {safe_name(names[i])}, {sizes[i] / 1e6:.1f} MB; hea app --max-upload-mb raises it)"
+            )
+
+    def save(self, contents, names) -> Batch:
+        """Check, decode and write one batch; returns it (its token is what a page keeps)."""
+        contents = [contents] if isinstance(contents, str) else list(contents or [])
+        names = [names] if isinstance(names, str) else list(names or [])
+        if not contents:
+            raise InputError("no file in the upload")
+        if len(names) != len(contents):
+            raise InputError(f"{len(contents)} files but {len(names)} names in the upload")
+        self.check_size(contents, names)
+        token = secrets.token_hex(12)
+        folder = self.root / token
+        folder.mkdir()
+        batch = Batch(token, folder)
+        try:
+            used: set[str] = set()
+            for data, name in zip(contents, names):
+                fname = safe_name(name)
+                stem, dot, suf = fname.rpartition(".")
+                k = 1
+                while fname.lower() in used:
+                    k += 1
+                    fname = f"{stem}_{k}.{suf}" if dot else f"{suf}_{k}"
+                used.add(fname.lower())
+                path = folder / fname
+                path.write_bytes(_decode(data, fname))
+                batch.files.append(path)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        with self._lock:
+            self._batches[token] = batch
+        return batch
+
+    def get(self, token) -> Batch:
+        with self._lock:
+            b = self._batches.get(token) if isinstance(token, str) else None
+        if b is None or not b.folder.is_dir():
+            raise InputError("that upload is no longer on the server; upload the file again")
+        return b
+
+    def discard(self, token) -> None:
+        with self._lock:
+            b = self._batches.pop(token, None) if isinstance(token, str) else None
+        if b is not None:
+            shutil.rmtree(b.folder, ignore_errors=True)
+
+    def close(self) -> None:
+        with self._lock:
+            self._batches.clear()
+        shutil.rmtree(self.root, ignore_errors=True)

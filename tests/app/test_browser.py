@@ -1,0 +1,264 @@
+"""``hea app`` end to end in headless Chromium (Debian's ``chromium``; ``.ci/run`` installs it).
+
+One server per session: ``hea app --port 0`` in a subprocess on a new store (so its first start is tested
+too), one browser. The tests open every page, upload a good and a bad bench file and an over-size one,
+run a small sweep in two tabs at once, a short drive scenario and the measurement of a rendered frame, and
+compare the numbers shown with the library's for the same inputs. A screenshot of each page is saved in
+the session's temporary folder (``pytest --basetemp DIR`` keeps them).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+from hea.app import services
+from tests.app.helpers import write_bad, write_good
+
+pytestmark = pytest.mark.browser
+sync_api = pytest.importorskip("playwright.sync_api")
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+LIMIT_MB = 1.0
+SLOW = 120_000  # ms: the first visit of Materials fits every group of the new store
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    if not Path(CHROMIUM).exists():
+        if os.environ.get("CI"):
+            pytest.fail(f"{CHROMIUM} missing: .ci/run installs Debian's chromium")
+        pytest.skip("no chromium (apt-get install chromium chromium-driver)")
+    root = tmp_path_factory.mktemp("app")
+    db, out = root / "hea.db", root / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hea", "app", "--db", str(db), "--out", str(out), "--port", "0"]
+        + ["--max-upload-mb", str(LIMIT_MB)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=root,
+    )
+    url = proc.stdout.readline().strip()
+    if not url.startswith("http://127.0.0.1:"):
+        proc.kill()
+        pytest.fail(f"hea app did not print its URL: {url!r} {proc.stderr.read()}")
+    yield {"url": url, "db": db, "out": out, "root": root, "proc": proc}
+    proc.terminate()
+    proc.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def browser(server):
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser, server):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+    pg = ctx.new_page()
+    errors = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    pg.errors = errors
+    yield pg
+    ctx.close()
+
+
+@pytest.fixture(scope="module")
+def shots(server):
+    d = server["root"] / "screenshots"
+    d.mkdir()
+    return d
+
+
+def go(page, server, path, ready, timeout=30_000):
+    page.goto(server["url"].rstrip("/") + path)
+    page.wait_for_selector(ready, timeout=timeout)
+
+
+def cell(page, table, col, row=0):
+    return page.locator(f"#{table} .ag-center-cols-container .ag-row[row-index='{row}'] [col-id='{col}']").inner_text()
+
+
+def grid_value(page, table, key_col, key, value_col):
+    """The ``value_col`` cell of the row whose ``key_col`` reads ``key`` (rows of the first grid page)."""
+    rows = page.locator(f"#{table} .ag-center-cols-container .ag-row")
+    for i in range(rows.count()):
+        r = rows.nth(i)
+        if r.locator(f"[col-id='{key_col}']").inner_text().strip() == key:
+            return r.locator(f"[col-id='{value_col}']").inner_text().strip()
+    raise AssertionError(f"no row {key!r} in {table}")
+
+
+def close(shown: str, value: float, digits: int = 4):
+    """A number shown to ``digits`` significant digits is the library's ``value``."""
+    return float(shown) == pytest.approx(value, rel=0.6 * 10 ** (1 - digits), abs=1e-12)
+
+
+def wait_until(fn, timeout_s=60.0):
+    """Poll ``fn`` (a check reading the page) until it is true; a page still updating may raise meanwhile."""
+    t0 = time.monotonic()
+    while True:
+        try:
+            if fn():
+                return
+        except (AssertionError, sync_api.Error):
+            pass
+        if time.monotonic() - t0 > timeout_s:
+            raise AssertionError("the page did not show the expected result in time")
+        time.sleep(0.2)
+
+
+def store_state(db):
+    from bench.store import Store
+
+    with Store(db) as st:
+        return st.tests().to_json(), st.sources().to_json(), len(st.points()), st.integrity()
+
+
+def test_server_started_on_loopback_and_filled_the_store(server):
+    assert re.match(r"http://127\.0\.0\.1:\d+/$", server["url"])
+    c = services.store_counts(server["db"])
+    assert c["force"] == 9 and c["bending"] == 9
+
+
+def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
+    go(page, server, "/bench", "#bench-tests .ag-row")
+    page.wait_for_selector("#bench-curves .main-svg")
+    page.screenshot(path=shots / "app_bench.png", full_page=True)
+    good = write_good(tmp_path / "good_app.csv")
+    page.set_input_files("#bench-upload input[type=file]", str(good))
+    page.wait_for_selector("#bench-ingest-summary:has-text('1 ingested')")
+    assert "good_app" in page.inner_text("#bench-ingest-table")
+    n = len(services.list_tests(server["db"])["tests"])
+    page.wait_for_selector(f"#bench-tests:has-text('of {n}')")
+    before = store_state(server["db"])
+    bad, line = write_bad(tmp_path / "bad_app.csv")
+    page.set_input_files("#bench-upload input[type=file]", str(bad))
+    msg = page.wait_for_selector("#bench-ingest-message").inner_text()
+    assert msg == (
+        "error: 1 of 1 files rejected, nothing stored from them; first: "
+        f"bad_app.csv:{line}, column 'force_N': 'abc' is not a number"
+    )
+    assert f"bad_app.csv:{line}" in page.inner_text("#bench-problems")
+    assert store_state(server["db"]) == before
+    big = tmp_path / "big.csv"
+    big.write_bytes(b"0" * int(1.2e6))
+    page.set_input_files("#bench-upload input[type=file]", str(big))
+    page.wait_for_selector("#bench-msg:has-text('over the 1 MB limit')")
+    assert store_state(server["db"]) == before
+    assert not list(Path(tempfile.gettempdir()).glob("hea-app-uploads-*/*/big.csv"))
+    with page.expect_download() as dl:
+        page.click("#bench-tests button.csv")
+    import pandas as pd
+
+    csv = pd.read_csv(dl.value.path(), encoding="utf-8-sig")
+    assert list(csv.columns) == services.TEST_COLUMNS
+    assert len(csv) == len(services.list_tests(server["db"])["tests"])
+
+
+def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, shots):
+    go(page, server, "/design", "#des-sweep-summary", timeout=60_000)
+    page.wait_for_selector("#des-mesh .gtitle:has-text('Bent at')", timeout=60_000)
+    page.screenshot(path=shots / "app_design.png", full_page=True)
+    other = page.context.new_page()
+    go(other, server, "/design", "#des-sweep-summary", timeout=60_000)
+    runs = {page: "0:400:50", other: "0:400:80"}
+    for pg, turns in runs.items():
+        for m in ("PUR", "TPE"):
+            pg.uncheck(f"#des-materials input[value='{m}']")
+        pg.fill("#des-turns", turns)
+        pg.press("#des-turns", "Tab")
+    for pg in runs:
+        pg.click("#des-run")
+    for pg, turns in runs.items():
+        n = len(range(0, 401, int(turns.split(":")[2])))
+        pg.wait_for_selector(f"#des-sweep-summary:has-text('{2 * n} designs')", timeout=60_000)
+        df = services.run_sweep("NR,PDMS", turns)
+        summary, choice = services.choose(df, 200.0, 30.0, "max-angle")
+        assert grid_value(pg, "des-choice-table", "quantity", "material", "value") == choice["material"]
+        assert int(grid_value(pg, "des-choice-table", "quantity", "fiber turns", "value")) == choice["fiber_turns"]
+        shown = grid_value(pg, "des-choice-table", "quantity", "bending at the operating pressure", "value")
+        assert close(shown, __import__("math").degrees(choice["angle_op_rad"]))
+        shown = grid_value(pg, "des-choice-table", "quantity", "blocked force at the operating pressure", "value")
+        assert close(shown, choice["force_op_N"])
+    other.close()
+
+
+def test_drive_short_scenario_matches_the_library(page, server, shots):
+    go(page, server, "/drive", "#drv-paper .ag-row", timeout=60_000)
+    page.screenshot(path=shots / "app_drive.png", full_page=True)
+    page.fill("#drv-duration", "2")
+    page.press("#drv-duration", "Tab")
+    page.click("#drv-run")
+    wait_until(lambda: grid_value(page, "drv-metrics", "metric", "duration_s", "value") == "2")
+    doc, _ = services.simulate("chirp", None, 2.0)
+    for k in ("rms_error_kPa", "max_error_kPa", "valve_switches", "min_command_ms"):
+        assert close(grid_value(page, "drv-metrics", "metric", k, "value"), doc[k]), k
+    assert close(grid_value(page, "drv-paper", "quantity", "shortest valve command (ms)", "paper"), 5.0)
+
+
+def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_path):
+    import cv2
+
+    go(page, server, "/vision", "#vis-measurement .ag-row", timeout=60_000)
+    page.screenshot(path=shots / "app_vision.png", full_page=True)
+    r = services.rig()
+    cam = r.calib.save(tmp_path / "cam.json")
+    img, truth = services.render_frame(45, 5)
+    png = tmp_path / "frame45.png"
+    cv2.imwrite(str(png), img)
+    page.check("#vis-calsrc input[value='upload']")
+    page.set_input_files("#vis-cal-upload input[type=file]", str(cam))
+    page.wait_for_selector("#vis-cal-table .ag-row")
+    page.set_input_files("#vis-frame-upload input[type=file]", str(png))
+    page.wait_for_selector("#vis-overlay .main-svg")
+    page.wait_for_selector("#vis-frame-name:has-text('frame45.png')", timeout=60_000)
+    m, _ = services.measure_image(png, services.calibration_from_file(cam), (70, 50), 0, 20)
+    d = m.to_dict()
+    for q, k in (
+        ("tip x", "tip_x_mm"),
+        ("tip y", "tip_y_mm"),
+        ("bending angle", "angle_deg"),
+        ("curvature", "curvature_1_per_m"),
+    ):
+        assert close(grid_value(page, "vis-measurement", "quantity", q, "measured"), d[k]), q
+    assert abs(d["angle_deg"] - 45) < 1.0
+
+
+def test_materials_page_shows_the_comparison(page, server, shots):
+    page.goto(server["url"].rstrip("/") + "/materials")
+    wait_until(
+        lambda: page.locator("#materials-conclusions li").count() > 0 or page.inner_text("#materials-msg"), SLOW / 1e3
+    )
+    assert page.inner_text("#materials-msg") == ""
+    page.wait_for_selector("#mat-fit-fig .main-svg", timeout=SLOW)
+    page.wait_for_selector("#materials-fig2 .main-svg")
+    time.sleep(0.5)  # let the figures finish their transition before the picture
+    page.screenshot(path=shots / "app_materials.png", full_page=True)
+    c = services.material_comparison(server["db"])
+    shown = page.inner_text("#materials-conclusions")
+    for sentence in c.conclusions:
+        assert sentence in shown
+    assert page.errors == []

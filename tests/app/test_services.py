@@ -1,0 +1,249 @@
+"""The app's numbers are the CLI's: each page action of hea.app.services against ``hea ... --json``.
+
+Each test runs the CLI in this process (``hea.cli.main``) and the service on the same inputs and compares
+the documents; timings (``sim_wall_s``, ``realtime_factor``, ``elapsed_s``) are the only fields left out.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import zipfile
+from io import BytesIO
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+
+from bench.store import Store
+from hea.app import services
+from hea.cli import main
+from hea_core.errors import InputError
+from hea_core.output import to_jsonable
+from tests.app.helpers import write_bad, write_good
+
+TIMINGS = {"sim_wall_s", "realtime_factor", "elapsed_s"}
+
+
+def cli_json(capsys, *argv):
+    capsys.readouterr()
+    rc = main(list(argv))
+    out, err = capsys.readouterr()
+    return rc, (json.loads(out) if out.strip() else None), err
+
+
+def plain(obj):
+    """What the CLI's JSON would hold for ``obj`` (tuples -> lists, numpy -> Python)."""
+    return json.loads(json.dumps(to_jsonable(obj)))
+
+
+def drop(d, keys=TIMINGS):
+    return {k: v for k, v in d.items() if k not in keys}
+
+
+# ------------------------------------------------------------------------------------------------- store
+def test_create_store_fills_it_and_leaves_no_temporary_file(tmp_path, srmd_dir):
+    db = tmp_path / "hea.db"
+    rep = services.create_store(db)
+    assert rep["rejected"] == 0 and rep["ingested"] >= 10
+    c = services.store_counts(db)
+    assert c["force"] == 9 and c["bending"] == 9 and c["tensile"] == len(list(srmd_dir.glob("*.csv")))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hea.db"]
+    with pytest.raises(InputError, match="exists"):
+        services.create_store(db)
+
+
+def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
+    up = tmp_path / "upload"
+    up.mkdir()
+    write_good(up / "good_app.csv")
+    bad, line = write_bad(up / "bad_app.csv")
+    db_cli, db_app = tmp_path / "cli.db", tmp_path / "app.db"
+    for db in (db_cli, db_app):
+        Store(db).close()
+    with Store(db_app) as st:
+        before = (st.tests().to_json(), st.sources().to_json())
+    res = services.ingest(db_app, [bad], display_root=up)
+    with Store(db_app) as st:
+        assert (st.tests().to_json(), st.sources().to_json()) == before
+        assert st.integrity() == "ok"
+    # the CLI run beside the files names them as the app shows them
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(up)
+    try:
+        rc, doc, err = cli_json(capsys, "bench", "ingest", "bad_app.csv", "--db", str(db_cli), "--json")
+    finally:
+        os.chdir(cwd)
+    assert rc == 2
+    assert res["report"] == doc
+    assert f"bad_app.csv:{line}" in res["message"]
+    assert err.strip().splitlines()[-1] == "hea bench: " + res["message"]
+    ok = services.ingest(db_app, [up / "good_app.csv"], display_root=up)
+    assert ok["message"] is None and ok["report"]["ingested"] == 1
+    assert ok["report"]["files"][0]["path"] == "good_app.csv"
+
+
+def test_list_show_and_fit_match_cli(app_store, capsys):
+    rc, doc, _ = cli_json(capsys, "bench", "list", "--db", str(app_store), "--json")
+    assert rc == 0 and services.list_tests(app_store) == doc
+    for tid in ("NR-240-force", "SRMD:Dragon Skin 30"):
+        rc, doc, _ = cli_json(capsys, "bench", "show", tid, "--db", str(app_store), "--json")
+        mine, pts = services.show_test(app_store, tid)
+        assert plain(mine) == doc and len(pts) == doc["summary"]["n_points"]
+    rc, doc, _ = cli_json(capsys, "bench", "fit", "--db", str(app_store), "--material", "NR", "--json")
+    assert plain(services.bench_fits(app_store, "NR")) == doc
+
+
+def test_comparison_is_the_reports(small_store, tmp_path, capsys):
+    rc, doc, _ = cli_json(
+        capsys, "report", "materials", "--db", str(small_store), "--out", str(tmp_path / "r"), "--json"
+    )
+    assert rc == 0
+    c = services.material_comparison(small_store)
+    conc = json.loads((tmp_path / "r" / "conclusions.json").read_text())["conclusions"]
+    assert c.conclusions == conc and len(conc) >= 3
+    fits = pd.read_csv(tmp_path / "r" / "fits.csv")
+    np.testing.assert_allclose(c.fit_table["mu_Pa"].astype(float), fits["mu_Pa"], rtol=1e-12)
+    assert services.material_comparison(small_store) is c  # kept per store content
+
+
+@pytest.mark.parametrize("model,terms", [("yeoh", 3), ("mooney-rivlin", 2)])
+def test_tensile_fit_matches_cli_on_the_file(app_store, srmd_dir, capsys, tmp_path, model, terms):
+    f = srmd_dir / "Dragon Skin 30.csv"
+    save = tmp_path / "m.json"
+    rc, doc, _ = cli_json(
+        capsys, "materials", "fit", str(f), "--model", model, "--terms", str(terms), "--json", "--save", str(save)
+    )
+    res = services.fit_tensile(app_store, "SRMD:Dragon Skin 30", model, terms)
+    assert plain(res["fit"]) == doc
+    assert plain(res["model_json"]) == json.loads(save.read_text())
+    assert len(res["curve"]) == 300 and res["stability"]["stable"] == doc["stable"]
+
+
+def test_tensile_fit_refuses_an_actuator_test(app_store):
+    with pytest.raises(InputError, match="not a tensile test"):
+        services.fit_tensile(app_store, "NR-240-force", "yeoh", 3)
+
+
+def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
+    args = dict(materials="NR,PDMS", turns="0:400:100", pressure_kPa="0:600:50")
+    df = services.run_sweep(args["materials"], args["turns"], args["pressure_kPa"])
+    out = tmp_path / "s.parquet"
+    rc, doc, _ = cli_json(
+        capsys, "design", "sweep", "--materials", args["materials"], "--turns", args["turns"],
+        "--pressure-kPa", args["pressure_kPa"], "--out", str(out), "--json",
+    )  # fmt: skip
+    cli = pd.read_parquet(out)
+    pd.testing.assert_frame_equal(df, cli, check_dtype=False)
+    summary, choice = services.choose(df, 200.0, 30.0, "max-angle")
+    dj = tmp_path / "design.json"
+    rc, doc, _ = cli_json(capsys, "design", "choose", str(out), "--out", str(dj), "--n-pressures", "7", "--json")
+    assert rc == 0
+    assert drop(plain(choice), {"sweep"}) == drop(doc["choice"], {"sweep"})
+    mine = services.design_json(choice, n_pressures=7)
+    theirs = json.loads(dj.read_text())
+    assert drop(plain(mine), {"choice"}) == drop(theirs, {"choice"})
+    d = services.chosen_design(choice)
+    stl = tmp_path / "a.stl"
+    rc, doc, _ = cli_json(
+        capsys, "design", "mesh", "--design", str(dj), "--pressure-kPa", "200", "--mould", "--out", str(stl), "--json"
+    )
+    name, data = services.mesh_file(d, "stl", 200e3)
+    assert name == "actuator.stl" and data == stl.read_bytes()
+    name, data = services.mesh_file(d, "stl", mould=True)
+    with zipfile.ZipFile(BytesIO(data)) as z:
+        for part in ("mould_top", "mould_bottom", "core"):
+            assert z.read(f"actuator_{part}.stl") == (tmp_path / f"a_{part}.stl").read_bytes()
+    # the Drive page runs a scenario on this design.json as `hea control simulate --design` does
+    rc, sim, _ = cli_json(
+        capsys, "control", "simulate", "--scenario", "chirp", "--design", str(dj), "--duration-s", "1", "--json"
+    )
+    assert drop(plain(services.simulate("chirp", dj, 1.0)[0])) == drop(sim)
+    assert "design" in sim["actuator"] or "design.json" in sim["actuator"] or sim["actuator"] != ""
+    curves = services.design_curves(df, choice)
+    assert len(curves) == 13 and curves["pressure_Pa"].is_monotonic_increasing
+    view = services.mesh_view(d, 200e3)
+    assert view["angle_rad"] == pytest.approx(doc["angle_rad"], rel=1e-12)
+
+
+def test_sweep_bad_range_is_a_named_input_error():
+    with pytest.raises(InputError, match="turns"):
+        services.run_sweep("PDMS", "0:400:-1")
+    with pytest.raises(InputError, match="supply"):
+        services.run_sweep("PDMS", "0:400:100", "0:700:100")
+
+
+@pytest.mark.parametrize("name", ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"])
+def test_scenarios_match_cli(name, capsys):
+    rc, doc, _ = cli_json(capsys, "control", "simulate", "--scenario", name, "--duration-s", "1.5", "--json")
+    mine, res = services.simulate(name, None, 1.5)
+    assert drop(plain(mine)) == drop(doc)
+    assert len(res.log) > 0
+
+
+def test_scenario_options_are_parsed_and_checked():
+    assert services.scenario_options("position", {"threshold_mm": "0.8", "duty": 0.2}) == {"threshold_mm": 0.8}
+    with pytest.raises(InputError, match="threshold_mm"):
+        services.scenario_options("position", {"threshold_mm": "abc"})
+    with pytest.raises(InputError, match="scenario"):
+        services.scenario_options("nope", {})
+
+
+def test_render_and_measure_match_cli(tmp_path, capsys):
+    png = tmp_path / "f.png"
+    rc, truth, _ = cli_json(capsys, "vision", "render", "--angle-deg", "45", "--seed", "3", "--out", str(png), "--json")
+    img, mine = services.render_frame(45, 3)
+    assert drop(plain(mine), {"image"}) == drop(truth, {"image"})
+    assert np.array_equal(cv2.imread(str(png)), img)
+    cam = tmp_path / "cam.json"
+    services.rig().calib.save(cam)
+    rc, doc, _ = cli_json(
+        capsys, "vision", "measure", str(png), "--calib", str(cam), "--base-mm", "70,50", "--axis-deg", "0",
+        "--plane-offset-mm", "20", "--json",
+    )  # fmt: skip
+    calib = services.calibration_from_file(cam)
+    m, overlay = services.measure_image(png, calib, (70, 50), 0, 20, where=str(png))
+    assert m.to_dict() == doc and overlay.shape == img.shape
+    # the video path: three frames as an MJPG AVI
+    vid = tmp_path / "v.avi"
+    w = cv2.VideoWriter(str(vid), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (img.shape[1], img.shape[0]))
+    for a in (20, 40, 60):
+        w.write(services.render_frame(a, 0)[0])
+    w.release()
+    rc, doc, _ = cli_json(
+        capsys, "vision", "measure", str(vid), "--calib", str(cam), "--base-mm", "70,50", "--axis-deg", "0",
+        "--plane-offset-mm", "20", "--json",
+    )  # fmt: skip
+    seen = []
+    frames, df, stats, overlay = services.track_video(vid, calib, (70, 50), 0, 20, progress=lambda f, t: seen.append(f))
+    assert frames == doc and len(frames) == 3 and stats["frames"] == 3
+    assert seen[-1] == pytest.approx(1.0) and overlay is not None
+
+
+def test_calibration_matches_cli(chessboard_dir, tmp_path, capsys):
+    imgs = sorted(chessboard_dir.glob("left0*.jpg"))[:6]
+    up = tmp_path / "up"
+    up.mkdir()
+    for p in imgs:
+        shutil.copy(p, up / p.name)
+    cam = tmp_path / "cam.json"
+    rc, doc, _ = cli_json(capsys, "vision", "calibrate", *map(str, imgs), "--out", str(cam), "--json")
+    c = services.calibrate(sorted(up.iterdir()), (9, 6), 25.0, display_root=up)
+    d = plain(c.to_dict())
+    for k in ("camera_matrix", "dist_coeffs", "rvec", "tvec_mm", "rms_px", "image_size"):
+        assert d[k] == doc[k], k
+    assert [v["file"] for v in d["views"]] == [p.name for p in imgs]
+
+
+def test_parse_pair_names_the_parameter():
+    assert services.parse_pair("70,50", "base-mm") == (70.0, 50.0)
+    with pytest.raises(InputError, match="base-mm"):
+        services.parse_pair("70", "base-mm")
+
+
+def test_records_turn_missing_values_into_none():
+    df = pd.DataFrame({"a": [1.0, float("nan")], "b": pd.array([1, None], dtype="Int64")})
+    assert services.records(df) == [{"a": 1.0, "b": 1}, {"a": None, "b": None}]
