@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
 
-.PHONY: venv demo test lint perf readme clean
+.PHONY: venv demo test lint perf readme clean app
 
 venv: $(STAMP)
 
@@ -18,6 +18,10 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(VENV)/bin/hea pipeline --out $(OUT)
+
+# The interactive app on http://127.0.0.1:8050/ (store hea.db, created and filled on first start); Ctrl-C stops it.
+app: $(STAMP)
+	$(VENV)/bin/hea app --out $(OUT)
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile

@@ -44,6 +44,8 @@ def is_loopback(host: str) -> bool:
 def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: int = 2) -> tuple[Dash, AppState]:
     """The Dash app over the store ``db`` (which must exist) and the output folder ``out``."""
     db, out = Path(db), Path(out)
+    if db.is_dir():
+        raise InputError("the store path is a folder, expected a database file", file=db)
     if not db.is_file():
         raise InputError("the bench store does not exist (hea app creates it on first start)", file=db)
     state = AppState(db=db, out=out, jobs=JobRunner(workers=workers), uploads=Uploads(max_upload_mb))
@@ -87,6 +89,7 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
             return html.Div([html.H1(page.TITLE), html.P(error_line(exc), className="msg")]), *classes
 
     ui.register_tables(app)
+    ui.warm_up()
     for p in PAGES:
         p.register(app, state)
     # the material comparison fits every group once (cached in the store afterwards): start it now, so the

@@ -173,7 +173,7 @@ def job_panel(prefix: str):
         [
             dcc.Store(id=f"{prefix}-job"),
             dcc.Store(id=f"{prefix}-done"),
-            dcc.Interval(id=f"{prefix}-tick", interval=250, disabled=True),
+            dcc.Interval(id=f"{prefix}-tick", interval=200, disabled=True),
             html.Div(
                 [html.Progress(id=f"{prefix}-bar", max=100), html.Span(id=f"{prefix}-status", className="status")],
                 id=f"{prefix}-progress",
@@ -195,10 +195,11 @@ def register_job_poll(app, jobs, prefix: str, msg_id: str) -> None:
         Output(f"{prefix}-done", "data"),
         Output(msg_id, "children", allow_duplicate=True),
         Input(f"{prefix}-tick", "n_intervals"),
-        State(f"{prefix}-job", "data"),
+        Input(f"{prefix}-job", "data"),
         prevent_initial_call=True,
     )
     def _poll(_n, job_id):
+        # also called when a job is set, so one that is already done (a cached result) shows at once
         st = jobs.status(job_id)
         if st is None:
             return None, "", "progress idle", True, no_update, no_update
@@ -273,3 +274,17 @@ def key_values(id_: str, doc: dict, digits: int = 4):
     """A one-record document as a two-column table (name, value); the CSV keeps every digit."""
     rows = [{"name": k, "value": _cell(v)} for k, v in doc.items()]
     return table(id_, pd.DataFrame(rows, columns=["name", "value"]), page_size=max(len(rows), 1), digits=digits)
+
+
+def warm_up() -> None:
+    """Build one figure of every trace type the pages use: Plotly loads its validators on first use (about
+    a second), which would otherwise fall on the first page a user opens."""
+    fig = go.Figure([go.Scatter(x=[0, 1], y=[0, 1]), go.Bar(x=["a"], y=[1])])
+    fig.add_trace(go.Mesh3d(x=[0, 1, 0], y=[0, 0, 1], z=[0, 0, 0], i=[0], j=[1], k=[2]))
+    fig.add_trace(go.Image(z=np.zeros((2, 2, 3), dtype=np.uint8)))
+    layout(fig, "warm-up", "x (-)", "y (-)")
+    fig.update_layout(scene={"aspectmode": "data"})
+    from plotly.subplots import make_subplots
+
+    make_subplots(rows=1, cols=2, specs=[[{"secondary_y": True}, {}]]).to_plotly_json()
+    fig.to_plotly_json()

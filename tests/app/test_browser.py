@@ -208,6 +208,7 @@ def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, sho
 
 def test_drive_short_scenario_matches_the_library(page, server, shots):
     go(page, server, "/drive", "#drv-paper .ag-row", timeout=60_000)
+    page.wait_for_selector("#drv-fig-0 .gtitle", timeout=30_000)
     page.screenshot(path=shots / "app_drive.png", full_page=True)
     page.fill("#drv-duration", "2")
     page.press("#drv-duration", "Tab")

@@ -17,8 +17,8 @@ TITLE = "Bench"
 
 
 def layout(state):
-    counts = services.store_counts(state.db)
     tests = pd.DataFrame(services.list_tests(state.db)["tests"])
+    counts = {k: int((tests["kind"] == k).sum()) if len(tests) else 0 for k in ("force", "bending", "tensile")}
     return html.Div(
         [
             html.H1("Bench data"),
@@ -61,7 +61,7 @@ def layout(state):
                     ],
                     className="row filters",
                 ),
-                html.Div(id="bench-tests-box"),
+                html.Div(_tests_box(tests), id="bench-tests-box"),
             ),
             ui.section(
                 "A test's curves",
@@ -79,6 +79,13 @@ def layout(state):
             ),
         ]
     )
+
+
+def _tests_box(df):
+    if len(df):
+        df = df.assign(source=[Path(s).name for s in df["source"]])
+    note = html.P(f"{len(df)} tests shown (source: file name; full paths in `hea bench list`).", className="note")
+    return [note, ui.table("bench-tests", df, page_size=10)]
 
 
 def _opts(df, col):
@@ -167,6 +174,7 @@ def register(app, state):
         Input("bench-f-turns", "value"),
         Input("bench-f-kind", "value"),
         Input("bench-ingest-done", "data"),
+        prevent_initial_call=True,
     )
     def _tests(materials, turns, kinds, _done):
         df = pd.DataFrame(services.list_tests(state.db)["tests"])
@@ -177,10 +185,7 @@ def register(app, state):
                 df = df[df["fiber_turns"].isin(turns)]
             if kinds:
                 df = df[df["kind"].isin(kinds)]
-        if len(df):
-            df = df.assign(source=[Path(s).name for s in df["source"]])
-        note = html.P(f"{len(df)} tests shown (source: file name; full paths in `hea bench list`).", className="note")
-        return [note, ui.table("bench-tests", df, page_size=10)], list(df["test_id"]) if len(df) else []
+        return _tests_box(df), list(df["test_id"]) if len(df) else []
 
     @app.callback(
         Output("bench-curves", "figure"),

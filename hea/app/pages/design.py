@@ -148,7 +148,8 @@ def register(app, state):
         def job(progress):
             return services.run_sweep(*args, progress=progress)
 
-        return ui.start_job(state.jobs, "sweep", job, cache_key=("sweep",) + args)
+        label = f"sweep ({', '.join(args[0])}; turns {args[1]}; wall {args[4]} mm)"
+        return ui.start_job(state.jobs, label, job, cache_key=("sweep",) + args)
 
     @app.callback(
         Output("des-results", "children"),
@@ -352,6 +353,12 @@ def _results(df, summary, choice):
             id="des-sweep-summary",
         ),
         ui.graph("des-pareto", fig),
+        html.P(
+            "The blocked force here is the straight tube's, p Q / L (Q the bore's first moment about the "
+            "strain-limiting layer): it hardly depends on the elastomer or the turns, so the designs differ "
+            "mainly in bending and fill volume. Hover a point for its design.",
+            className="note",
+        ),
         html.H3("Every design (objectives at the operating pressure, constraints)"),
         ui.table("des-summary", s[cols], page_size=10),
     )
@@ -498,7 +505,7 @@ def _fig_mesh(view, design, p_kPa):
             "xaxis_title": "x (mm)",
             "yaxis_title": "y (mm)",
             "zaxis_title": "z (mm)",
-            "camera": {"eye": {"x": 0.3, "y": -0.7, "z": 1.8}, "up": {"x": 0, "y": 1, "z": 0}},
+            "camera": {"eye": {"x": 0.25, "y": -0.9, "z": 2.4}, "up": {"x": 0, "y": 1, "z": 0}},
         },
     )
     return fig

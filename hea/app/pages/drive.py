@@ -58,7 +58,9 @@ def layout(state):
                             dcc.RadioItems(id="drv-design", options=_design_options(state), value="paper"),
                         ),
                         ui.field(
-                            "simulated time per run", ui.number_input("drv-duration", None, placeholder="default"), "s"
+                            "simulated time per run",
+                            ui.number_input("drv-duration", None, placeholder="default", width=170),
+                            "s",
                         ),
                         html.Button("Run", id="drv-run", className="primary"),
                     ],

@@ -18,6 +18,7 @@ PATH = "/materials"
 TITLE = "Materials"
 TURNS = paper.CHOSEN_TURNS
 ORDER = ("PUR", "TPE", "NR", "PDMS")
+_BODY: dict = {}  # the last comparison's page body
 
 
 def layout(state):
@@ -100,7 +101,12 @@ def register(app, state):
         c = state.jobs.result(job_id)
         if c is None:
             return no_update
-        return _comparison_body(c)
+        # the page of one comparison is the same every visit: build its figures and tables once
+        hit = _BODY.get("body") if _BODY.get("of") is c else None
+        if hit is None:
+            hit = _comparison_body(c)
+            _BODY.update(of=c, body=hit)
+        return hit
 
     @app.callback(
         Output("mat-fitjob-job", "data"),

@@ -1,0 +1,168 @@
+"""Speed of ``hea app`` in headless Chromium: page loads, the default sweep, loads while a sweep runs.
+
+    .venv/bin/python perf/bench_app.py [--loads 5]
+
+Starts ``hea app --port 0`` on a new store in a temporary folder (its first start fills the store; the
+first visit of Materials fits every group, so each page is loaded once before timing) and drives Debian's
+Chromium as the browser tests do. Prints, per page, the median and largest of ``--loads`` loads:
+
+* ``layout``: from the navigation to the page's heading and controls on screen;
+* ``content``: until the page's first results are drawn (Bench: the test table and a test's curves;
+  Materials: the comparison figures; Design: the default sweep's Pareto figure, a cached sweep here;
+  Drive: the default chirp's figure; Vision: the rendered frame measured);
+
+each both as a full load (typing the address: HTML and Dash's bundles again) and as in-app navigation
+(a click in the top bar: the layout callback only). Then the default sweep (turns 0:400:20 x PUR, TPE,
+NR, PDMS x 61 pressures: 84 designs, 5124 points) from the click on "Run sweep" to its Pareto figure,
+with the turns spelt differently each time so no cached result is reused, the same sweep in the library
+alone (``hea.app.services.run_sweep``), and a full load of Bench while a 20 times larger sweep runs in
+another tab.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+PAGES = {
+    "bench": ("#bench-upload", "#bench-curves .gtitle"),
+    "materials": ("#mat-fit", "#materials-fig2 .gtitle"),
+    "design": ("#des-run", "#des-pareto .gtitle"),
+    "drive": ("#drv-run", "#drv-fig-0 .gtitle"),
+    "vision": ("#vis-measure", "#vis-measurement .ag-row"),
+}
+# the default turns range written five ways: the same sweep, five cache keys
+SPELLINGS = ["0:400:20", "0.0:400:20", "0:400.0:20", "0:400:20.0", "0.0:400.0:20.0", "0:400:20.00", "0.00:400:20"]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--loads", type=int, default=7)
+    args = ap.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    from hea.app import services
+
+    chromium = shutil.which("chromium") or "/usr/bin/chromium"
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hea", "app", "--db", str(d / "hea.db"), "--out", str(d / "out"), "--port", "0"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+        )
+        url = proc.stdout.readline().strip().rstrip("/")
+        print(f"first start (create and fill the store, start serving): {time.perf_counter() - t0:.2f} s")
+        print(f"load average at start: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+        try:
+            with sync_playwright() as p:
+                b = p.chromium.launch(executable_path=chromium, args=FLAGS)
+                page = b.new_page(viewport={"width": 1400, "height": 1000})
+                for name, (_, content) in PAGES.items():  # warm-up: first visits compute and cache
+                    page.goto(f"{url}/{name}")
+                    page.wait_for_selector(content, timeout=300_000)
+                print(
+                    f"{'page':10s} {'full load: layout':>18s} {'content':>8s}   "
+                    f"{'nav click: layout':>18s} {'content':>8s}   (median / max s)"
+                )
+                for name, (layout, content) in PAGES.items():
+                    full_l, full_c, nav_l, nav_c = [], [], [], []
+                    for _ in range(args.loads):
+                        page.goto("about:blank")
+                        t = time.perf_counter()
+                        page.goto(f"{url}/{name}", wait_until="commit")
+                        page.wait_for_selector(layout, timeout=60_000)
+                        full_l.append(time.perf_counter() - t)
+                        page.wait_for_selector(content, timeout=60_000)
+                        full_c.append(time.perf_counter() - t)
+                        # in-app navigation: away by the top bar, then back (no reload of the bundles)
+                        away = "vision" if name != "vision" else "drive"
+                        page.click(f"#nav-{away}")
+                        page.wait_for_selector(PAGES[away][0], timeout=60_000)
+                        t = time.perf_counter()
+                        page.click(f"#nav-{name}")
+                        page.wait_for_selector(layout, timeout=60_000)
+                        nav_l.append(time.perf_counter() - t)
+                        page.wait_for_selector(content, timeout=60_000)
+                        nav_c.append(time.perf_counter() - t)
+
+                    def mm(v):
+                        return f"{statistics.median(v):.2f}/{max(v):.2f}"
+
+                    print(f"{name:10s} {mm(full_l):>18s} {mm(full_c):>8s}   {mm(nav_l):>18s} {mm(nav_c):>8s}")
+                page.goto(f"{url}/design")
+                page.wait_for_selector("#des-pareto .gtitle", timeout=60_000)
+                times = []
+                for spelling in SPELLINGS[1 : 1 + min(args.loads, len(SPELLINGS) - 1)]:
+                    page.fill("#des-turns", spelling)
+                    page.press("#des-turns", "Tab")
+                    old = page.inner_text("#des-sweep-status")
+                    t = time.perf_counter()
+                    page.click("#des-run")
+                    page.wait_for_function(
+                        "o => { const s = document.querySelector('#des-sweep-status'); "
+                        "return s && s.innerText !== o && s.innerText.includes('done'); }",
+                        arg=old,
+                        timeout=60_000,
+                    )
+                    page.wait_for_selector("#des-pareto .gtitle", timeout=60_000)
+                    times.append(time.perf_counter() - t)
+                print(
+                    f"default sweep, click to Pareto figure: median {statistics.median(times):.3f} s, "
+                    f"max {max(times):.3f} s over {len(times)}"
+                )
+                lib = []
+                for _ in range(3):
+                    t = time.perf_counter()
+                    services.run_sweep("PUR,TPE,NR,PDMS")
+                    lib.append(time.perf_counter() - t)
+                print(f"default sweep in the library (services.run_sweep, this process): best {min(lib):.3f} s of 3")
+                other = b.new_page()
+                other.goto(f"{url}/design")
+                other.wait_for_selector("#des-pareto .gtitle", timeout=60_000)
+                other.fill("#des-turns", "0:400:1")
+                other.press("#des-turns", "Tab")
+                t_sweep = time.perf_counter()
+                other.click("#des-run")
+                page.goto("about:blank")
+                t = time.perf_counter()
+                page.goto(f"{url}/bench", wait_until="commit")
+                page.wait_for_selector("#bench-upload")
+                lay = time.perf_counter() - t
+                page.wait_for_selector("#bench-curves .gtitle")
+                con = time.perf_counter() - t
+                other.wait_for_selector("#des-sweep-status:has-text('0:400:1')", timeout=120_000)
+                other.wait_for_selector("#des-sweep-status:has-text('done')", timeout=120_000)
+                sweep_s = time.perf_counter() - t_sweep
+                print(
+                    f"bench page (full load) while a 20x sweep (401 turns, 97,844 points) runs in another tab: "
+                    f"layout {lay:.2f} s, content {con:.2f} s; that sweep took {sweep_s:.2f} s click to done"
+                )
+                b.close()
+        finally:
+            proc.terminate()
+            proc.wait(timeout=30)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
