@@ -55,6 +55,7 @@ from elastomers.fitting import fit
 from elastomers.library import get_material, load_materials
 from hea.app.messages import error_line, one_line  # noqa: F401 - one_line is part of this module's use
 from hea_core import paper
+from hea_core.cliargs import check_number, number_list
 from hea_core.errors import InputError, ParameterError, StoreError
 from hea_core.paths import data_path, shared_dir
 from vision.calibration import calibrate as _calibrate
@@ -147,14 +148,14 @@ def create_store(db) -> dict:
 
 def store_counts(db) -> dict:
     """Number of tests per kind in the store (for page headers)."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         t = st.tests()
     return {k: int((t["kind"] == k).sum()) for k in ("force", "bending", "tensile")}
 
 
 def store_fingerprint(db) -> tuple:
     """What identifies the store's content: the sha256 of every ingested source file, in order."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         return tuple(st.sources()["sha256"])
 
 
@@ -208,14 +209,14 @@ TEST_COLUMNS = ["test_id", "kind", "material", "fiber_turns", "n_points", "synth
 
 def list_tests(db, kind: str | None = None) -> dict:
     """``hea bench list --json``: ``{"db", "tests": [...]}``."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         df = st.tests(kind=kind)
     return {"db": str(db), "tests": records(df[TEST_COLUMNS])}
 
 
 def show_test(db, test_id: str) -> tuple[dict, pd.DataFrame]:
     """``hea bench show TEST --json`` and the test's points (SI) for its curves."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         rec = st.test(test_id)
         if rec["kind"] == "tensile":
             pts = st.material_points(test_id)
@@ -237,7 +238,7 @@ def show_test(db, test_id: str) -> tuple[dict, pd.DataFrame]:
 
 def bench_fits(db, material: str | None = None) -> dict:
     """``hea bench fit --json``: ``{"fits": [...]}`` (cached in the store after the first fit)."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         df = fit_all(st, material=material)
     return {"fits": records(df)}
 
@@ -252,7 +253,7 @@ def material_comparison(db, progress=_noop):
 
     Kept in memory per store content (its sources' sha256), so a second visit is instant.
     """
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         key = (str(Path(db).resolve()), tuple(st.sources()["sha256"]))
         with _CMP_LOCK:
             hit = _CMP_CACHE.get(key)
@@ -275,14 +276,14 @@ def shore_estimates() -> pd.DataFrame:
 
 def tensile_tests(db) -> list[dict]:
     """The tensile tests in the store: test_id, material, n_points, source."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         t = st.tests(kind="tensile")
     return records(t[["test_id", "material", "n_points", "source"]])
 
 
 def tensile_data(db, test_id: str) -> pd.DataFrame:
     """A stored tensile test as the tidy frame ``elastomers.fitting.fit`` takes (uniaxial, SI)."""
-    with Store(db) as st:
+    with Store(db, create=False) as st:
         rec = st.test(test_id)
         if rec["kind"] != "tensile":
             raise InputError(f"test {test_id!r} is a {rec['kind']} test, not a tensile test", column="test_id")
@@ -353,15 +354,15 @@ def run_sweep(
     materials = [m.strip() for m in (materials.split(",") if isinstance(materials, str) else materials) if m.strip()]
     for m in materials:
         get_material(m)
-    t = [int(round(x)) for x in sweep.parse_range(turns, "turns")]
-    p = np.asarray(sweep.parse_range(pressure_kPa, "pressure-kPa")) * 1e3
+    t = number_list(turns, "--turns", None, minimum=0, integer=True)
+    p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     tasks = sweep.make_tasks(
         materials,
         t,
         p,
-        r_in_m=[x * 1e-3 for x in sweep.parse_range(r_in_mm, "r-in-mm")],
-        wall_thickness_m=[x * 1e-3 for x in sweep.parse_range(wall_mm, "wall-mm")],
-        length_m=[x * 1e-3 for x in sweep.parse_range(length_mm, "length-mm")],
+        r_in_m=[x * 1e-3 for x in number_list(r_in_mm, "--r-in-mm", "mm", above=0.0)],
+        wall_thickness_m=[x * 1e-3 for x in number_list(wall_mm, "--wall-mm", "mm", above=0.0)],
+        length_m=[x * 1e-3 for x in number_list(length_mm, "--length-mm", "mm", above=0.0)],
         winding_stiffening=bool(winding_stiffening),
     )
     frames = []
@@ -374,8 +375,10 @@ def run_sweep(
 
 def choose(df: pd.DataFrame, operating_pressure_kPa=200.0, payload_g=30.0, rule="max-angle") -> tuple:
     """``hea design choose``: the per-design summary (Pareto front) and the choice dict of its ``--json``."""
-    op = _positive(operating_pressure_kPa, "operating-pressure-kPa")
-    pay = _nonnegative(payload_g, "payload-g")
+    op = _positive(operating_pressure_kPa, "--operating-pressure-kPa")
+    pay = _nonnegative(payload_g, "--payload-g")
+    check_number(op, "--operating-pressure-kPa", "kPa", above=0.0)
+    check_number(pay, "--payload-g", "g", minimum=0.0)
     summary = sweep.summarise(df, op * 1e3, pay * 1e-3)
     choice = dict(sweep.choose(summary, rule))
     choice.update({"sweep": "hea app", "operating_pressure_Pa": op * 1e3, "required_payload_kg": pay * 1e-3})

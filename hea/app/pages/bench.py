@@ -141,6 +141,7 @@ def register(app, state):
                 "points": f["n_points"],
                 "problems": len(f["problems"]) if f["status"] == "rejected" else 0,
                 "first problem": f["problems"][0] if f["problems"] else "",
+                "warnings": "; ".join(f.get("warnings", [])),
             }
             for f in rep["files"]
         ]
