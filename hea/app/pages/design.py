@@ -354,9 +354,10 @@ def _results(df, summary, choice):
         ),
         ui.graph("des-pareto", fig),
         html.P(
-            "The blocked force here is the straight tube's, p Q / L (Q the bore's first moment about the "
-            "strain-limiting layer): it hardly depends on the elastomer or the turns, so the designs differ "
-            "mainly in bending and fill volume. Hover a point for its design.",
+            "The front is over three objectives: bending (max), blocked force (max) and fill volume (min: the "
+            "valves fill a smaller volume faster). The blocked force is the straight tube's, p Q / L "
+            "(actuator_design.force): it hardly depends on the elastomer or the turns, so the designs differ "
+            "in bending and fill volume, plotted here on a log axis. Hover a point for its design.",
             className="note",
         ),
         html.H3("Every design (objectives at the operating pressure, constraints)"),
@@ -365,12 +366,14 @@ def _results(df, summary, choice):
 
 
 def _fig_pareto(summary, choice):
+    """Bending against fill volume (the front's two objectives that differ between designs; the straight
+    blocked force, the third, is nearly equal for all and is in the hover)."""
     fig = go.Figure()
     inf = summary[~summary["feasible"]]
     if len(inf):
         fig.add_trace(
             go.Scatter(
-                x=inf["force_op_N"],
+                x=inf["volume_op_m3"] * 1e6,
                 y=np.degrees(inf["angle_op_rad"]),
                 mode="markers",
                 marker={"symbol": "x", "size": 6, "color": "#bbb"},
@@ -384,7 +387,7 @@ def _fig_pareto(summary, choice):
         col = ui.colour(mat, i)
         fig.add_trace(
             go.Scatter(
-                x=g["force_op_N"],
+                x=g["volume_op_m3"] * 1e6,
                 y=np.degrees(g["angle_op_rad"]),
                 mode="markers",
                 marker={
@@ -399,7 +402,7 @@ def _fig_pareto(summary, choice):
         )
     fig.add_trace(
         go.Scatter(
-            x=[choice["force_op_N"]],
+            x=[choice["volume_op_m3"] * 1e6],
             y=[math.degrees(choice["angle_op_rad"])],
             mode="markers",
             marker={"symbol": "star", "size": 18, "color": "gold", "line": {"width": 1.5, "color": "#111"}},
@@ -408,9 +411,11 @@ def _fig_pareto(summary, choice):
         )
     )
     op = choice["operating_pressure_Pa"] / 1e3
-    return ui.layout(
-        fig, f"Designs at {op:g} kPa: bending vs blocked force", "blocked force (N)", "bending angle (deg)", height=480
-    )
+    f = summary["force_op_N"]
+    title = f"Designs at {op:g} kPa: bending vs fill volume (feasible: blocked force {f.min():.3g}-{f.max():.3g} N)"
+    fig = ui.layout(fig, title, "fill volume at the operating pressure (ml)", "bending angle (deg)", height=480)
+    fig.update_xaxes(type="log", dtick="D2")
+    return fig
 
 
 def _hover(r):

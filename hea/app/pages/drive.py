@@ -96,7 +96,7 @@ def register(app, state):
                 )
                 unit = None
             else:
-                ctl = ui.number_input(oid, default, placeholder="default" if default is None else None)
+                ctl = ui.number_input(oid, default, placeholder="default" if default is None else None, width=150)
             fields.append(ui.field(label, ctl, unit or None))
         return fields, DESCRIPTIONS.get(name, "")
 
@@ -140,6 +140,17 @@ def register(app, state):
         return _results(doc, res)
 
 
+def _shown(v):
+    """A metric as one cell: lists and {level: value} maps joined, numbers to 6 digits."""
+    if isinstance(v, dict):
+        return "; ".join(f"{k}: {_shown(x)}" for k, x in v.items())
+    if isinstance(v, list):
+        return ", ".join(_shown(x) for x in v)
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return v
+
+
 def _mtime(path):
     try:
         return path.stat().st_mtime if path is not None else None
@@ -151,9 +162,9 @@ def _results(doc, res):
     name = doc["scenario"]
     figs = _figures(name, res.log, res.tables)
     scalars = [
-        {"metric": k, "value": v if not isinstance(v, list) else ", ".join(f"{x:.6g}" for x in v)}
+        {"metric": k, "value": v if isinstance(v, (int, float, str, bool)) else _shown(v)}
         for k, v in doc.items()
-        if not isinstance(v, dict) and k not in ("errors", "holds", "scenario")
+        if k not in ("errors", "holds", "scenario")
     ]
     metrics = pd.DataFrame(scalars)
     blocks = [
