@@ -111,9 +111,9 @@ def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
         return _make(host, int(port), app.server, threaded=True)
     except OSError as exc:
         hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
-        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}", column="port") from None
+        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
     except SystemExit:  # werkzeug exits when the port is taken on some platforms
-        raise InputError(f"cannot serve on {host}:{port}: address in use", column="port") from None
+        raise InputError(f"cannot serve on {host}:{port}: address in use") from None
 
 
 def url_of(server) -> str:

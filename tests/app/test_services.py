@@ -86,6 +86,29 @@ def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
     assert ok["report"]["files"][0]["path"] == "good_app.csv"
 
 
+def test_ingest_of_a_data_file_with_its_sidecar_matches_cli(tmp_path, capsys):
+    import os
+
+    from hea_core.paths import data_path
+
+    up = tmp_path / "upload"
+    up.mkdir()
+    for name in ("bending_NR.lvm", "bending_NR.yaml"):
+        shutil.copy(data_path("bench", name), up / name)
+    res = services.ingest(tmp_path / "app.db", sorted(up.iterdir()), display_root=up)
+    cwd = os.getcwd()
+    os.chdir(up)
+    try:
+        rc, doc, _ = cli_json(
+            capsys, "bench", "ingest", "bending_NR.lvm", "bending_NR.yaml", "--db", str(tmp_path / "c.db"), "--json"
+        )
+    finally:
+        os.chdir(cwd)
+    assert rc == 0 and res["message"] is None
+    assert res["report"] == doc
+    assert [f["status"] for f in doc["files"]] == ["ingested", "skipped"]
+
+
 def test_list_show_and_fit_match_cli(app_store, capsys):
     rc, doc, _ = cli_json(capsys, "bench", "list", "--db", str(app_store), "--json")
     assert rc == 0 and services.list_tests(app_store) == doc

@@ -146,3 +146,15 @@ def test_hea_app_help_lists_its_options():
     assert r.returncode == 0
     for opt in ("--db", "--out", "--port", "--host", "--max-upload-mb"):
         assert opt in r.stdout
+
+
+def test_hea_app_warns_for_a_non_loopback_host(app_store, tmp_path):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("0.0.0.0", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        r = run_hea("app", "--db", str(app_store), "--host", "0.0.0.0", "--port", str(port), cwd=tmp_path)
+    assert "warning: serving on 0.0.0.0, not this machine only" in r.stderr
+    assert r.returncode == 2 and f"cannot serve on 0.0.0.0:{port}" in r.stderr and "Traceback" not in r.stderr
