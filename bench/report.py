@@ -124,8 +124,12 @@ def comparison(store) -> Comparison:
     )
 
 
-def write_materials_report(db_path, out_dir) -> Path:
+def write_materials_report(db_path, out_dir, *, generator: str = "hea report materials", progress=None) -> Path:
     """Write the material comparison page and its figures; returns the HTML path.
+
+    ``generator`` (the command that wrote it) and the store are recorded in the page's ``hea:`` meta
+    entries (:func:`hea_core.html.read_meta`), so a later command can tell whose page it would replace.
+    ``progress`` (a bar with ``update()``) advances once per real tensile curve fitted, most of the time.
 
     Raises
     ------
@@ -147,7 +151,10 @@ def write_materials_report(db_path, out_dir) -> Path:
         c = comparison(store)
         tests, act, fits, fit_df = c.tests, c.actuator_tests, c.fits, c.fit_table
         analysis, stats, force_top, bend_top = c.analysis, c.stats, c.force_top, c.bend_top
-        page = Page("Elastomer comparison: force, bending, fiber turns and moduli")
+        page = Page(
+            "Elastomer comparison: force, bending, fiber turns and moduli",
+            meta={"page": "materials", "generator": generator, "source": f"bench store {db_path}"},
+        )
         n_syn = int(act["synthetic"].sum())
         if n_syn:
             gens = ", ".join(
@@ -250,7 +257,7 @@ def write_materials_report(db_path, out_dir) -> Path:
             "between plateaus must be trimmed to its plateaus first; direction and repeat not logged are "
             "inferred from the step sequence, assuming equal dwell on each plateau."
         )
-        _srmd(page, store, tests)
+        _srmd(page, store, tests, progress)
         html = page.write(out / "materials.html")
     return html
 
@@ -393,7 +400,7 @@ def _fig_residuals(fits, out):
         ax.set_xlabel("pressure (kPa)")
         ax.set_ylabel(f"residual ({unit})")
         ax.set_title(f"{kind} fits")
-        ax.legend(fontsize=6, ncol=2)
+        ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.16))  # below: no point hidden
     return _save(fig, out, "residuals")
 
 
@@ -531,11 +538,11 @@ def _conclusions(force_top, bend_top, fit_df, analysis) -> list[str]:
     return out
 
 
-def _srmd(page, store, tests):
+def _srmd(page, store, tests, progress=None):
     t = tests[tests["kind"] == "tensile"]
     if t.empty:
         return
 
     dirs = sorted({str(Path(s).parent) for s in t["source"]})
     materials = [Path(s).stem for s in t["source"] if Path(s).parent == Path(dirs[0])]
-    add_srmd_section(page, dirs[0], materials=materials)
+    add_srmd_section(page, dirs[0], materials=materials, progress=progress)

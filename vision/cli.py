@@ -16,6 +16,23 @@ def _pair(text: str, name: str, typ=float):
     return a, b
 
 
+IMAGE_OUT = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
+TABLE_OUT = (".csv", ".parquet")
+JSON_OUT = (".json",)
+
+
+def _check_suffix(path, allowed, option: str) -> None:
+    """Refuse an output whose suffix no writer here supports, before any work is done."""
+    if path is None:
+        return
+    suffix = Path(path).suffix
+    if suffix.lower() not in allowed:
+        raise InputError(
+            f"{option}: unsupported format {suffix or '(no suffix)'!r}; expected one of {', '.join(allowed)}",
+            file=path,
+        )
+
+
 def _bgr(text: str) -> tuple:
     try:
         bgr = tuple(int(v) for v in text.split(","))
@@ -26,11 +43,43 @@ def _bgr(text: str) -> tuple:
     return bgr
 
 
+CALIBRATE_EXAMPLES = """examples:
+  hea vision calibrate ../shared/data/opencv-chessboard/left*.jpg --pattern 9x6 --square-mm 25 --out cam.json
+  hea vision calibrate board*.png --pattern 9x6 --square-mm 20 --reference clamp_view.png --out cam.json --json
+A calibration whose RMS error exceeds 1 px, whose fx/fy is off 1 by more than 10 % or whose principal point
+lies outside the image is refused (exit 2; --force writes it, marked): usually a wrong --pattern.
+"""
+MEASURE_EXAMPLES = """examples:
+  hea vision measure frame.png --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 --json
+  hea vision measure run.mp4 --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 --out track.csv
+  hea vision measure frames/ --fps 60 --calib cam.json --base-mm 70,50 --axis-deg 0 --plane-offset-mm 20 \\
+      --overlay first.png --out track.parquet
+"""
+RENDER_EXAMPLES = """examples:
+  hea vision render --angle-deg 60 --out frame.png --truth truth.json --write-calib cam.json
+  hea vision render --calib cam.json --angle-deg 90 --noise-dn 0 --jpeg-quality 0 --out clean.png --json
+  hea vision render --centreline shape.csv --out bent.png      (x_m,y_m base frame or x_mm,y_mm board frame)
+Images are synthetic (ray-cast) and say so in their ground truth; |angle| must stay below 360 deg.
+"""
+
+
 def register(subparsers) -> None:
-    p = subparsers.add_parser("vision", help="camera calibration, tube measurement, ground-truth renderer")
+    import argparse
+
+    raw = argparse.RawDescriptionHelpFormatter
+    p = subparsers.add_parser(
+        "vision",
+        help="camera calibration, tube measurement, ground-truth renderer",
+        description="Camera calibration, tube measurement, ground-truth renderer.",
+    )
     sub = p.add_subparsers(dest="vision_command", metavar="SUBCOMMAND")
 
-    c = sub.add_parser("calibrate", help="calibrate the camera on chessboard images; write cam.json")
+    c = sub.add_parser(
+        "calibrate",
+        help="calibrate the camera on chessboard images; write cam.json",
+        epilog=CALIBRATE_EXAMPLES,
+        formatter_class=raw,
+    )
     c.add_argument("images", nargs="+", help="chessboard images")
     c.add_argument("--pattern", default="9x6", help="inner corners COLSxROWS (default 9x6)")
     c.add_argument("--square-mm", type=float, default=25.0, help="square side, mm (default 25)")
@@ -43,10 +92,21 @@ def register(subparsers) -> None:
         help="drop views whose RMS reprojection error exceeds max(this, 3 x median) px",
     )
     c.add_argument("--fix-aspect", action="store_true", help="fx = fy (cv2.CALIB_FIX_ASPECT_RATIO)")
+    c.add_argument(
+        "--force",
+        action="store_true",
+        help="write a calibration that fails its checks (RMS > 1 px, fx/fy off 1 by > 10 %%, principal point "
+        "outside the image), marked with its problems",
+    )
     c.add_argument("--json", action="store_true", help="print the result as one JSON document")
     c.set_defaults(func=_calibrate)
 
-    m = sub.add_parser("measure", help="tip, bending angle and curvature from an image, a video or a folder")
+    m = sub.add_parser(
+        "measure",
+        help="tip, bending angle and curvature from an image, a video or a folder",
+        epilog=MEASURE_EXAMPLES,
+        formatter_class=raw,
+    )
     m.add_argument("source", help="image, video file or folder of images")
     m.add_argument("--calib", required=True, help="calibration JSON (hea vision calibrate)")
     m.add_argument("--base-mm", required=True, help="clamp position X,Y in board mm")
@@ -70,7 +130,12 @@ def register(subparsers) -> None:
     m.add_argument("--json", action="store_true", help="print one JSON document (object or list)")
     m.set_defaults(func=_measure)
 
-    r = sub.add_parser("render", help="render a synthetic frame of the tube with its ground truth")
+    r = sub.add_parser(
+        "render",
+        help="render a synthetic frame of the tube with its ground truth",
+        epilog=RENDER_EXAMPLES,
+        formatter_class=raw,
+    )
     r.add_argument("--calib", help="calibration JSON; default: the synthetic rig's camera (vision.rig)")
     r.add_argument("--angle-deg", type=float, help="constant-curvature bending angle, deg")
     r.add_argument(
@@ -101,11 +166,21 @@ def _calibrate(args) -> int:
     from hea_core.output import info, print_json
     from vision.calibration import calibrate
 
+    _check_suffix(args.out, JSON_OUT, "--out")
     pattern = _pair(args.pattern, "--pattern", int)
     flags = cv2.CALIB_FIX_ASPECT_RATIO if args.fix_aspect else 0
     calib = calibrate(args.images, pattern, args.square_mm, args.reference, reject_px=args.reject_px, flags=flags)
-    calib.save(args.out)
     used = sum(1 for v in calib.views if v["used"])
+    if calib.problems:
+        what = (
+            f"calibration with pattern {pattern[0]}x{pattern[1]} ({used} of {len(calib.views)} views used) fails "
+            f"its checks: {'; '.join(calib.problems)}. A wrong --pattern (it counts inner corners, e.g. 9x6) "
+            "fits a sub-grid of the board"
+        )
+        if not args.force:
+            raise InputError(what + "; nothing written (--force writes it anyway)")
+        info(f"WARNING: {what}; written to {args.out} anyway (--force), with its problems recorded in the file")
+    calib.save(args.out)
     if args.json:
         print_json({**calib.to_dict(), "out": str(args.out)})
     else:
@@ -124,6 +199,8 @@ def _measure(args) -> int:
     from vision.measure import draw_overlay, measure
     from vision.video import is_image_path, read_image, track, write_track
 
+    _check_suffix(args.overlay, IMAGE_OUT, "--overlay")
+    _check_suffix(args.out, TABLE_OUT, "--out")
     calib = load_calibration(args.calib)
     base = _pair(args.base_mm, "--base-mm")
     bg = read_image(args.background) if args.background else None
@@ -157,7 +234,16 @@ def _measure(args) -> int:
             )
         return 0
     df, ms, stats = track(
-        src, calib, base, args.axis_deg, args.plane_offset_mm, args.length_mm, args.radius_mm, fps=args.fps, **kw
+        src,
+        calib,
+        base,
+        args.axis_deg,
+        args.plane_offset_mm,
+        args.length_mm,
+        args.radius_mm,
+        fps=args.fps,
+        progress=not args.json,
+        **kw,
     )
     if args.out:
         write_track(df, args.out)
@@ -204,8 +290,18 @@ def _render(args) -> int:
     from hea_core.output import dumps, print_json
     from vision.calibration import load_calibration
     from vision.render import Scene
-    from vision.rig import Rig, synthetic_rig
+    from vision.rig import Rig, check_bend_angle, synthetic_rig
 
+    _check_suffix(args.out, IMAGE_OUT, "--out")
+    _check_suffix(args.truth, JSON_OUT, "--truth")
+    _check_suffix(args.write_calib, JSON_OUT, "--write-calib")
+    for name, v in (("--length-mm", args.length_mm), ("--radius-mm", args.radius_mm)):
+        if not (np.isfinite(v) and v > 0):
+            raise ParameterError(name, v, "> 0")
+    if not args.radius_mm < args.length_mm:
+        raise ParameterError("--radius-mm", args.radius_mm, f"< --length-mm = {args.length_mm:g}")
+    if args.angle_deg is not None:
+        check_bend_angle(np.radians(args.angle_deg), args.length_mm, args.radius_mm, name="--angle-deg")
     rig0 = synthetic_rig()
     calib = load_calibration(args.calib) if args.calib else rig0.calib
     base = _pair(args.base_mm, "--base-mm") if args.base_mm else rig0.base_mm
