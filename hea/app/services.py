@@ -451,8 +451,9 @@ def mesh_view(design: Design, pressure_Pa: float) -> dict:
 def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould: bool = False) -> tuple[str, bytes]:
     """``hea design mesh [--pressure-kPa P] [--mould] --out actuator.<fmt>`` as one download.
 
-    Without ``mould``: the actuator (straight, or bent to the free shape at ``pressure_Pa``) as one file.
-    With ``mould``: a zip of the two mould halves and the core, each a ``<fmt>`` file.
+    Without ``mould``: the actuator (straight, or bent to the free shape at ``pressure_Pa``): a GLB scene of
+    named parts, or for STL/OBJ/PLY (one body a file, :func:`actuator_design.meshes.export`) a zip of the
+    files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a ``<fmt>`` file.
     """
     fmt = fmt.lower().lstrip(".")
     if fmt not in meshes.EXPORT_TYPES:
@@ -460,17 +461,25 @@ def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould:
     with tempfile.TemporaryDirectory(prefix="hea-app-mesh-") as tmp:
         tmp = Path(tmp)
         if mould:
-            buf = io.BytesIO()
-            with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-                for name, m in meshes.mould_meshes(design).items():
-                    (out,) = meshes.export({name: m}, tmp / f"actuator_{name}.{fmt}")
-                    z.write(out, out.name)
-            return "actuator_mould.zip", buf.getvalue()
+            written = []
+            for name, m in meshes.mould_meshes(design).items():
+                written += meshes.export({name: m}, tmp / f"actuator_{name}.{fmt}")
+            return "actuator_mould.zip", _zip(written)
         theta = None
         if pressure_Pa is not None and pressure_Pa > 0:
             theta = bending_angle(design, float(pressure_Pa))
-        (out,) = meshes.export(meshes.actuator_meshes(design, theta=theta), tmp / f"actuator.{fmt}")
-        return out.name, out.read_bytes()
+        written = meshes.export(meshes.actuator_meshes(design, theta=theta), tmp / f"actuator.{fmt}")
+        if len(written) == 1:
+            return written[0].name, written[0].read_bytes()
+        return f"actuator_{fmt}.zip", _zip(written)
+
+
+def _zip(paths) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for p in paths:
+            z.write(p, Path(p).name)
+    return buf.getvalue()
 
 
 def _positive(v, name):

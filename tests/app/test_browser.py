@@ -197,8 +197,14 @@ def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, sho
         pg.wait_for_selector(f"#des-sweep-summary:has-text('{2 * n} designs')", timeout=60_000)
         df = services.run_sweep("NR,PDMS", turns)
         summary, choice = services.choose(df, 200.0, 30.0, "max-angle")
+        # the choice table follows the Pareto figure by one callback
+        wait_until(
+            lambda pg=pg, c=choice: (
+                grid_value(pg, "des-choice-table", "quantity", "fiber turns", "value") == str(c["fiber_turns"])
+            ),
+            30,
+        )
         assert grid_value(pg, "des-choice-table", "quantity", "material", "value") == choice["material"]
-        assert int(grid_value(pg, "des-choice-table", "quantity", "fiber turns", "value")) == choice["fiber_turns"]
         shown = grid_value(pg, "des-choice-table", "quantity", "bending at the operating pressure", "value")
         assert close(shown, __import__("math").degrees(choice["angle_op_rad"]))
         shown = grid_value(pg, "des-choice-table", "quantity", "blocked force at the operating pressure", "value")

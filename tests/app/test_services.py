@@ -10,6 +10,7 @@ import json
 import shutil
 import zipfile
 from io import BytesIO
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -170,16 +171,23 @@ def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
     theirs = json.loads(dj.read_text())
     assert drop(plain(mine), {"choice"}) == drop(theirs, {"choice"})
     d = services.chosen_design(choice)
-    stl = tmp_path / "a.stl"
+    stl = tmp_path / "actuator.stl"
     rc, doc, _ = cli_json(
         capsys, "design", "mesh", "--design", str(dj), "--pressure-kPa", "200", "--mould", "--out", str(stl), "--json"
     )
     name, data = services.mesh_file(d, "stl", 200e3)
-    assert name == "actuator.stl" and data == stl.read_bytes()
+    assert name == "actuator_stl.zip"
+    parts = [Path(w).name for w in doc["written"] if "mould" not in w and "core" not in w]
+    with zipfile.ZipFile(BytesIO(data)) as z:
+        assert sorted(z.namelist()) == sorted(parts)
+        for n in z.namelist():
+            assert z.read(n) == (tmp_path / n).read_bytes()
+    name, data = services.mesh_file(d, "glb", 200e3)
+    assert name == "actuator.glb" and data[:4] == b"glTF"
     name, data = services.mesh_file(d, "stl", mould=True)
     with zipfile.ZipFile(BytesIO(data)) as z:
         for part in ("mould_top", "mould_bottom", "core"):
-            assert z.read(f"actuator_{part}.stl") == (tmp_path / f"a_{part}.stl").read_bytes()
+            assert z.read(f"actuator_{part}.stl") == (tmp_path / f"actuator_{part}.stl").read_bytes()
     # the Drive page runs a scenario on this design.json as `hea control simulate --design` does
     rc, sim, _ = cli_json(
         capsys, "control", "simulate", "--scenario", "chirp", "--design", str(dj), "--duration-s", "1", "--json"
