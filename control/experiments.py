@@ -431,13 +431,18 @@ def position(
     repeats=None,
     seed=0,
     target_range_kPa=(100.0, paper.CHIRP_MAX_PA / 1e3),
+    pwm_period_s=None,
     name="position",
 ) -> ScenarioResult:
     """Switching control; ``targets`` in m (default :func:`default_targets`); the modulation by name
     (``schedule``, ``duty``, ``pulse_ms``, ``pwm_period_ms``; :mod:`control.modulation`); the camera by
     ``noise_mm``, ``fps``, ``latency_ms`` unless ``camera`` is given. ``repeats``: that many runs over
     random targets (static tip at pressures uniform in ``target_range_kPa``) and seeds instead
-    (:func:`control.repeats.position_statistics`)."""
+    (:func:`control.repeats.position_statistics`). ``pwm_period_s`` (the former option) selects the "pwm"
+    schedule with that carrier."""
+    if pwm_period_s is not None:
+        # the former option (a pulse train of duty x period): the "pwm" schedule with that carrier
+        schedule, pwm_period_ms = "pwm", pwm_period_s * 1e3
     ctl = switching_controller(threshold_mm, schedule, duty, pulse_ms, pwm_period_ms, period_s, min_command_ms)
     cam = camera or camera_from(noise_mm, fps, latency_ms, seed=seed)
     duration = duration_s or 8.0
