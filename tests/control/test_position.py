@@ -93,6 +93,11 @@ def test_pwm_needs_commands_shorter_than_the_papers_5_ms_to_hold_the_armature_pa
     assert capacity_fraction(Modulation("pwm", 0.5, pwm_period_s=10e-3), 0.1) == pytest.approx(10 * 4.25e-3 / 0.1)
 
 
+def test_former_pwm_period_option_is_the_pwm_schedule():
+    m = run_scenario("position", duration_s=1.0, duty=0.2, pwm_period_s=0.025).metrics
+    assert m["schedule"] == "pwm" and m["valve_capacity_fraction"] == pytest.approx(0.17, abs=1e-6)
+
+
 @pytest.mark.parametrize("kw", [{"duty": 0.02}, {"schedule": "spread", "duty": 0.02}, {"schedule": "nope"}])
 def test_bad_schedules_are_parameter_errors(kw):
     with pytest.raises(ParameterError):
