@@ -1,4 +1,4 @@
-"""The numba kernels of vision.measure agree with OpenCV and numpy, and with hand-worked arcs."""
+"""The compiled kernels of vision.plane (vision.measure's geometry) agree with OpenCV, numpy and hand-worked arcs."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vision import camera
-from vision.measure import _arc_param, _arc_pt, _backproject, _camera_vector, _free_curve, _project_many
+from vision.plane import arc_param, arc_point, backproject, camera_vector, free_curve, project_points
 
 
 @pytest.fixture(params=["rig", "strong"])
@@ -27,16 +27,16 @@ def _board_points(n, seed):
 
 def test_projection_matches_opencv(calib):
     P = _board_points(400, 1)
-    np.testing.assert_allclose(_project_many(_camera_vector(calib), P), camera.project(calib, P), atol=1e-9)
+    np.testing.assert_allclose(project_points(camera_vector(calib), P), camera.project(calib, P), atol=1e-9)
 
 
 def test_backprojection_matches_opencv_and_round_trips(calib):
-    cam = _camera_vector(calib)
+    cam = camera_vector(calib)
     rng = np.random.default_rng(2)
     px = np.column_stack([rng.uniform(20, 780, 300), rng.uniform(20, 580, 300)])
-    Q = _backproject(cam, px, -20.0)
+    Q = backproject(cam, px, -20.0)
     np.testing.assert_allclose(Q, camera.backproject_to_plane(calib, px, -20.0), atol=1e-9)
-    np.testing.assert_allclose(_project_many(cam, np.column_stack([Q, np.full(len(Q), -20.0)])), px, atol=1e-8)
+    np.testing.assert_allclose(project_points(cam, np.column_stack([Q, np.full(len(Q), -20.0)])), px, atol=1e-8)
 
 
 @pytest.mark.parametrize("kappa", [0.0, 1e-12, 1 / 80.0, -1 / 35.0])
@@ -45,7 +45,7 @@ def test_arc_points_and_their_arc_length(kappa):
     a = math.radians(30.0)
     t = (math.cos(a), math.sin(a))
     s = np.linspace(-5.0, 60.0, 27)
-    P = np.array([_arc_pt(10.0, 5.0, t[0], t[1], kappa, v) for v in s])
+    P = np.array([arc_point(10.0, 5.0, t[0], t[1], kappa, v) for v in s])
     if abs(kappa) < 1e-9:
         np.testing.assert_allclose(P, np.column_stack([10 + s * t[0], 5 + s * t[1]]), atol=1e-9)
     else:
@@ -56,7 +56,7 @@ def test_arc_points_and_their_arc_length(kappa):
         np.testing.assert_allclose(
             np.linalg.norm(P - [10.0, 5.0], axis=1), np.abs(2 * R * np.sin(kappa * s / 2)), atol=1e-9
         )
-    np.testing.assert_allclose(_arc_param(10.0, 5.0, t[0], t[1], kappa, P), s, atol=1e-9)
+    np.testing.assert_allclose(arc_param(10.0, 5.0, t[0], t[1], kappa, P), s, atol=1e-9)
 
 
 def _free_curve_numpy(base, Q, tip, A):
@@ -84,9 +84,9 @@ def test_free_curve_of_an_exact_arc(turn_deg):
     L, A = 170.0, 0.0
     k = math.radians(turn_deg) / L
     s = np.linspace(12.0, 160.0, 40)
-    P = np.array([_arc_pt(70.0, 50.0, 1.0, 0.0, k, v) for v in s])
-    tip = _arc_pt(70.0, 50.0, 1.0, 0.0, k, L)
-    got = _free_curve(70.0, 50.0, P, tip[0], tip[1], A)
+    P = np.array([arc_point(70.0, 50.0, 1.0, 0.0, k, v) for v in s])
+    tip = arc_point(70.0, 50.0, 1.0, 0.0, k, L)
+    got = free_curve(70.0, 50.0, P, tip[0], tip[1], A)
     np.testing.assert_allclose(got, _free_curve_numpy([70.0, 50.0], P, tip, A), rtol=1e-9, atol=1e-9)
     arc, turn, dx, dy = got
     # a degree-5 curve in chord length: 0.16 mm short at 200 deg, its end tangent up to ~0.1 deg off (the
