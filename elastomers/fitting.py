@@ -206,134 +206,24 @@ def fit(
     -------
     FitResult
     """
-    from scipy.optimize import least_squares, lsq_linear
-
-    cls = hy.model_class(model)
-    if residual not in ("relative", "absolute"):
-        raise InputError(f"unknown residual {residual!r}; expected relative or absolute", column="residual")
-    try:
-        terms = int(terms)
-    except (TypeError, ValueError):
-        raise InputError(f"terms must be an integer, got {terms!r}", column="terms") from None
-    if cls in (hy.Yeoh, hy.Ogden) and not 1 <= terms <= 6:
-        raise InputError(f"terms must be 1..6 for {cls.name}, got {terms}", column="terms")
+    cls, terms = _check_options(model, residual, terms)
     use, mode, l1, l2, l3, P, w, attrs = _prepare(data, modes)
     if residual == "absolute":
         w = np.full_like(P, np.max(np.abs(P)))
     S = float(np.max(np.abs(P)))
     n = P.size
-    warns: list[str] = []
     I1max = float(np.max(l1**2 + l2**2 + l3**2)) - 3.0
-
+    # solve: x the parameters, J and r the weighted residuals' Jacobian and values at the optimum
     if cls in (hy.NeoHookean, hy.MooneyRivlin, hy.Yeoh):
-        p = 1 if cls is hy.NeoHookean else (2 if cls is hy.MooneyRivlin else terms)
-        B = _linear_basis(cls, p, l1, l2)
-        A = B / w[:, None]
-        lb = np.full(p, -np.inf)
-        if cls is not hy.MooneyRivlin:
-            lb[0] = 1e-12 * S  # mu, C10 > 0
-        # scale columns so lsq_linear's tolerance is meaningful for Pa-sized constants
-        cs = np.linalg.norm(A, axis=0)
-        cs[cs == 0] = 1.0
-        sol = lsq_linear(A / cs, P / w, bounds=(lb * cs, np.full(p, np.inf)), method="bvls")
-        x = sol.x / cs
-        J = A
-        r = A @ x - P / w
-        names = cls.param_names if cls is not hy.Yeoh else hy.Yeoh.names_for(p)
-        if cls is hy.NeoHookean:
-            x = np.maximum(x, 1e-12 * S)
-        if cls is not hy.MooneyRivlin and x[0] <= lb[0] * (1.0 + 1e-6):
-            warns.append(
-                f"{names[0]} = {x[0]:.3g} Pa is at its lower bound (> 0): these data do not support a "
-                "positive modulus (check the sign and units of the stress)"
-            )
+        x, J, r, names, warns = _solve_linear(cls, terms, l1, l2, P, w, S)
     elif cls is hy.Ogden:
-        p = 2 * terms
-        if n < p:
-            # Levenberg-Marquardt needs at least as many residuals as unknowns
-            raise InputError(
-                f"{n} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
-                "model; give more points or fewer terms",
-                column="terms",
-            )
-        x, J, r, ok_conv = _fit_ogden(terms, l1, l3, P, w, S, starts, seed)
-        if not ok_conv:
-            warns.append("optimiser stopped without converging (function evaluation limit)")
-        names = hy.Ogden.names_for(terms)
-        if np.any(np.abs(x[1::2]) > 20.0):
-            warns.append("an Ogden exponent |alpha| exceeds 20: the fit is extrapolating a power law")
+        x, J, r, names, warns = _solve_ogden(terms, l1, l3, P, w, S, starts, seed)
     else:
-        p = 2
-        mu_guess = _nh_guess(l1, l2, P, w)
-        if cls is hy.Gent:
-            lo, hi = np.array([1e-9 * S, I1max * (1 + 1e-6) + 1e-9]), np.array([np.inf, 1e6])
-            second = [1.2, 2.0, 5.0, 20.0, 100.0]
-            x0s = [np.array([mu_guess, max(f * I1max, lo[1] * 1.01)]) for f in second]
-        else:
-            lo, hi = np.array([1e-9 * S, 1.0 + 1e-6]), np.array([np.inf, 1e3])
-            x0s = [np.array([mu_guess, lm]) for lm in (1.5, 2.5, 4.0, 8.0, 30.0)]
-        best = None
-        for x0 in x0s:
-            x0 = np.clip(x0, lo * 1.0001, hi * 0.9999)
-
-            def res(x):
-                return (_stress(cls, x, l1, l2) - P) / w
-
-            try:
-                sol = least_squares(
-                    res, x0, bounds=(lo, hi), x_scale=np.array([S, max(x0[1], 1.0)]), method="trf", max_nfev=300
-                )
-            except (ModelError, ValueError):
-                continue
-            if best is None or sol.cost < best.cost:
-                best = sol
-        if best is None:
-            raise ModelError(f"no {cls.name} start converged")
-        x, r = best.x, best.fun
-        J = _fd_jac(cls, x, l1, l2, _stress(cls, x, l1, l2)) / w[:, None]
-        names = cls.param_names
-        if best.status <= 0:
-            warns.append(f"optimiser stopped without converging ({best.message})")
-        if np.isclose(x[1], lo[1], rtol=1e-4) or np.isclose(x[1], hi[1], rtol=1e-4):
-            warns.append(f"{names[1]} = {x[1]:.4g} is at its bound")
-
+        x, J, r, names, warns = _solve_two_parameter(cls, l1, l2, P, w, S, I1max)
     fitted = cls.from_vector(x)
-    # standard errors and conditioning
-    cn = np.linalg.norm(J, axis=0)
-    cn[cn == 0] = 1.0
-    sv = np.linalg.svd(J / cn, compute_uv=False)
-    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
-    std: dict[str, float | None] = dict.fromkeys(names)
-    if n > p and np.isfinite(cond):
-        s2 = float(r @ r) / (n - p)
-        try:
-            cov = s2 * np.linalg.inv(J.T @ J)
-            d = np.diag(cov)
-            std = {k: (float(np.sqrt(v)) if np.isfinite(v) and v >= 0 else None) for k, v in zip(names, d)}
-        except np.linalg.LinAlgError:
-            pass
-    else:
-        warns.append(f"{n} points for {p} parameters: no standard errors")
-    if not np.isfinite(cond) or cond > _ILL:
-        warns.append(
-            f"ill-conditioned fit (condition number {cond:.3g} > {_ILL:.0e}): these data do not "
-            "determine the parameters independently; their standard errors are not meaningful"
-        )
-    # metrics
-    Pm = fitted.nominal_stress_biaxial(l1, l2)[0]
-    metrics = {}
-    for m in use:
-        sel = mode == m
-        d, e = P[sel], Pm[sel]
-        ss_tot = float(np.sum((d - d.mean()) ** 2))
-        ss_res = float(np.sum((e - d) ** 2))
-        floor = _FLOOR * np.max(np.abs(d))
-        metrics[m] = {
-            "r2": (1.0 - ss_res / ss_tot) if ss_tot > 0 else None,
-            "mean_rel_error": float(np.mean(np.abs(e - d) / np.maximum(np.abs(d), floor))),
-            "n": int(sel.sum()),
-        }
-    # stability
+    std, cond, more = _standard_errors(J, r, names, n)
+    warns += more
+    metrics = _metrics(fitted, use, mode, l1, l2, P)
     if stability_range is None:
         stability_range = (min(0.5, float(l1.min())), max(float(l1.max()), 1.0))
     rep = drucker_stability(fitted, stretch_range=stability_range, I1_max=I1max + 3.0)
@@ -358,6 +248,158 @@ def fit(
         condition_number=cond,
         data_attrs={k: v for k, v in attrs.items() if isinstance(v, (str, int, float))},
     )
+
+
+def _check_options(model, residual, terms):
+    """The model class and the number of terms, or an InputError naming the option."""
+    cls = hy.model_class(model)
+    if residual not in ("relative", "absolute"):
+        raise InputError(f"unknown residual {residual!r}; expected relative or absolute", column="residual")
+    try:
+        terms = int(terms)
+    except (TypeError, ValueError):
+        raise InputError(f"terms must be an integer, got {terms!r}", column="terms") from None
+    if cls in (hy.Yeoh, hy.Ogden) and not 1 <= terms <= 6:
+        raise InputError(f"terms must be 1..6 for {cls.name}, got {terms}", column="terms")
+    return cls, terms
+
+
+# --- the solvers: (x, J, r, names, warnings) ------------------------------------------------------------
+def _solve_linear(cls, terms, l1, l2, P, w, S):
+    """Neo-Hookean, Mooney-Rivlin and Yeoh: linear in their constants, bounded linear least squares."""
+    from scipy.optimize import lsq_linear
+
+    warns = []
+    p = 1 if cls is hy.NeoHookean else (2 if cls is hy.MooneyRivlin else terms)
+    B = _linear_basis(cls, p, l1, l2)
+    A = B / w[:, None]
+    lb = np.full(p, -np.inf)
+    if cls is not hy.MooneyRivlin:
+        lb[0] = 1e-12 * S  # mu, C10 > 0
+    # scale columns so lsq_linear's tolerance is meaningful for Pa-sized constants
+    cs = np.linalg.norm(A, axis=0)
+    cs[cs == 0] = 1.0
+    sol = lsq_linear(A / cs, P / w, bounds=(lb * cs, np.full(p, np.inf)), method="bvls")
+    x = sol.x / cs
+    J = A
+    r = A @ x - P / w
+    names = cls.param_names if cls is not hy.Yeoh else hy.Yeoh.names_for(p)
+    if cls is hy.NeoHookean:
+        x = np.maximum(x, 1e-12 * S)
+    if cls is not hy.MooneyRivlin and x[0] <= lb[0] * (1.0 + 1e-6):
+        warns.append(
+            f"{names[0]} = {x[0]:.3g} Pa is at its lower bound (> 0): these data do not support a "
+            "positive modulus (check the sign and units of the stress)"
+        )
+    return x, J, r, names, warns
+
+
+def _solve_ogden(terms, l1, l3, P, w, S, starts, seed):
+    """Ogden: variable projection over the exponents from several starts (:func:`_fit_ogden`)."""
+    warns = []
+    p = 2 * terms
+    if P.size < p:
+        # Levenberg-Marquardt needs at least as many residuals as unknowns
+        raise InputError(
+            f"{P.size} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
+            "model; give more points or fewer terms",
+            column="terms",
+        )
+    x, J, r, ok_conv = _fit_ogden(terms, l1, l3, P, w, S, starts, seed)
+    if not ok_conv:
+        warns.append("optimiser stopped without converging (function evaluation limit)")
+    names = hy.Ogden.names_for(terms)
+    if np.any(np.abs(x[1::2]) > 20.0):
+        warns.append("an Ogden exponent |alpha| exceeds 20: the fit is extrapolating a power law")
+    return x, J, r, names, warns
+
+
+def _solve_two_parameter(cls, l1, l2, P, w, S, I1max):
+    """Gent and Arruda-Boyce: bounded trust-region least squares from five starts of the second
+    parameter (Gent's Jm above the data's largest I1 - 3), the best kept."""
+    from scipy.optimize import least_squares
+
+    warns = []
+    mu_guess = _nh_guess(l1, l2, P, w)
+    if cls is hy.Gent:
+        lo, hi = np.array([1e-9 * S, I1max * (1 + 1e-6) + 1e-9]), np.array([np.inf, 1e6])
+        second = [1.2, 2.0, 5.0, 20.0, 100.0]
+        x0s = [np.array([mu_guess, max(f * I1max, lo[1] * 1.01)]) for f in second]
+    else:
+        lo, hi = np.array([1e-9 * S, 1.0 + 1e-6]), np.array([np.inf, 1e3])
+        x0s = [np.array([mu_guess, lm]) for lm in (1.5, 2.5, 4.0, 8.0, 30.0)]
+
+    def res(x):
+        return (_stress(cls, x, l1, l2) - P) / w
+
+    best = None
+    for x0 in x0s:
+        x0 = np.clip(x0, lo * 1.0001, hi * 0.9999)
+        try:
+            sol = least_squares(
+                res, x0, bounds=(lo, hi), x_scale=np.array([S, max(x0[1], 1.0)]), method="trf", max_nfev=300
+            )
+        except (ModelError, ValueError):
+            continue
+        if best is None or sol.cost < best.cost:
+            best = sol
+    if best is None:
+        raise ModelError(f"no {cls.name} start converged")
+    x, r = best.x, best.fun
+    J = _fd_jac(cls, x, l1, l2, _stress(cls, x, l1, l2)) / w[:, None]
+    names = cls.param_names
+    if best.status <= 0:
+        warns.append(f"optimiser stopped without converging ({best.message})")
+    if np.isclose(x[1], lo[1], rtol=1e-4) or np.isclose(x[1], hi[1], rtol=1e-4):
+        warns.append(f"{names[1]} = {x[1]:.4g} is at its bound")
+    return x, J, r, names, warns
+
+
+# --- what the fit is worth ---------------------------------------------------------------------------------
+def _standard_errors(J, r, names, n):
+    """Parameter standard errors ``sqrt(diag(s^2 (J^T J)^-1))`` and the condition number of J with
+    unit-normed columns (Bates & Watts 1988), with the warnings they call for."""
+    p = len(names)
+    warns = []
+    cn = np.linalg.norm(J, axis=0)
+    cn[cn == 0] = 1.0
+    sv = np.linalg.svd(J / cn, compute_uv=False)
+    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    std: dict[str, float | None] = dict.fromkeys(names)
+    if n > p and np.isfinite(cond):
+        s2 = float(r @ r) / (n - p)
+        try:
+            cov = s2 * np.linalg.inv(J.T @ J)
+            d = np.diag(cov)
+            std = {k: (float(np.sqrt(v)) if np.isfinite(v) and v >= 0 else None) for k, v in zip(names, d)}
+        except np.linalg.LinAlgError:
+            pass
+    else:
+        warns.append(f"{n} points for {p} parameters: no standard errors")
+    if not np.isfinite(cond) or cond > _ILL:
+        warns.append(
+            f"ill-conditioned fit (condition number {cond:.3g} > {_ILL:.0e}): these data do not "
+            "determine the parameters independently; their standard errors are not meaningful"
+        )
+    return std, cond, warns
+
+
+def _metrics(fitted, use, mode, l1, l2, P) -> dict:
+    """Per load case: R^2 of the stress, mean relative error (floor 1 % of the largest stress), points."""
+    Pm = fitted.nominal_stress_biaxial(l1, l2)[0]
+    metrics = {}
+    for m in use:
+        sel = mode == m
+        d, e = P[sel], Pm[sel]
+        ss_tot = float(np.sum((d - d.mean()) ** 2))
+        ss_res = float(np.sum((e - d) ** 2))
+        floor = _FLOOR * np.max(np.abs(d))
+        metrics[m] = {
+            "r2": (1.0 - ss_res / ss_tot) if ss_tot > 0 else None,
+            "mean_rel_error": float(np.mean(np.abs(e - d) / np.maximum(np.abs(d), floor))),
+            "n": int(sel.sum()),
+        }
+    return metrics
 
 
 def _fit_ogden(terms, l1, l3, P, w, S, starts, seed):
