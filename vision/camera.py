@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hea_core.errors import ParameterError
+
 #: undistortion criteria: the default 5 iterations leave ~1e-4 px residuals at the corners with k1 ~ -0.1;
 #: 40 iterations bring them far below the measurement's noise.
 _UNDISTORT_CRITERIA = (3, 40, 1e-12)  # cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS
@@ -66,13 +68,32 @@ def backproject_to_plane(calib, px, z_mm: float) -> np.ndarray:
 
     The ray X_cam = lam * (x', y', 1) is mapped to the board frame, X_b = R^T (X_cam - t), and ``lam``
     is chosen so that its z equals ``z_mm`` (use ``z_mm = -D`` for the actuator's plane).
+
+    Raises
+    ------
+    ParameterError
+        A pixel whose ray runs parallel to the plane (|d_z| < 1e-9 |d|: it meets it nowhere, or
+        farther than a billion times the camera's distance from it), or meets it behind the camera
+        (lam <= 0); the error names the first such pixel.
     """
-    xy = normalized_rays(calib, px)
+    p = np.asarray(px, dtype=float).reshape(-1, 2)
+    xy = normalized_rays(calib, p)
     R = rotation(calib.rvec)
     t = np.asarray(calib.tvec_mm, float).reshape(3)
     d = np.column_stack([xy, np.ones(len(xy))]) @ R  # rows: R^T d
     o = -(R.T @ t)  # camera centre in the board frame
-    lam = (z_mm - o[2]) / d[:, 2]
+    parallel = np.abs(d[:, 2]) < 1e-9 * np.linalg.norm(d, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = (z_mm - o[2]) / d[:, 2]
+    for bad, why in ((parallel, "runs parallel to it"), (~parallel & ~(lam > 0), "meets it behind the camera")):
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ParameterError(
+                f"px[{i}]",
+                (float(p[i, 0]), float(p[i, 1])),
+                f"a pixel whose viewing ray meets the plane z = {z_mm:g} mm in front of the camera "
+                f"(its ray {why}; {int(bad.sum())} of {len(p)} pixels)",
+            )
     return o[:2] + lam[:, None] * d[:, :2]
 
 
