@@ -182,18 +182,24 @@ def _measure(args) -> int:
     return 0
 
 
-def _write_image(path, img) -> None:
-
+def _write_image(path, img, synthetic: dict | None = None) -> None:
+    """Encode by suffix and write atomically; a ``synthetic`` dict (generator and parameters) is written
+    into PNG text chunks or a JPEG comment (:func:`hea_core.imagetext.mark_synthetic`)."""
     import cv2
+
+    from hea_core.atomic import write_bytes
+    from hea_core.imagetext import mark_synthetic
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     ok, buf = cv2.imencode(path.suffix or ".png", img)
     if not ok:
         raise InputError("cannot encode an image with this suffix", file=path)
-    from hea_core.atomic import write_bytes
-
-    write_bytes(path, buf.tobytes())
+    data = buf.tobytes()
+    if synthetic is not None:
+        meta = dict(synthetic)
+        data = mark_synthetic(data, path.suffix or ".png", str(meta.pop("generator")), meta)
+    write_bytes(path, data)
 
 
 def _render(args) -> int:
@@ -242,7 +248,25 @@ def _render(args) -> int:
             "options": {k: v for k, v in opts.items() if k != "color_bgr"},
         }
     )
-    _write_image(args.out, img)
+    shape = {"angle_deg": args.angle_deg} if args.angle_deg is not None else {"centreline": str(args.centreline)}
+    _write_image(
+        args.out,
+        img,
+        synthetic={
+            "generator": truth["generator"],
+            "seed": args.seed,
+            **shape,
+            "base_mm": list(rig.base_mm),
+            "axis_deg": rig.axis_deg,
+            "plane_offset_mm": rig.plane_offset_mm,
+            "length_mm": rig.length_mm,
+            "radius_mm": rig.radius_mm,
+            "color_bgr": list(rig.color_bgr),
+            "supersample": args.supersample,
+            "options": truth["options"],
+            "camera": calib.source or (str(args.calib) if args.calib else ""),
+        },
+    )
     if args.truth:
         from hea_core.atomic import write_text
 
