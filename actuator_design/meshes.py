@@ -284,7 +284,7 @@ def actuator_meshes(design, theta=None, shape=None):
 
 
 def check_meshes(design, theta=None, shape=None) -> dict:
-    """The issue's checks with their numbers: watertightness, bore volume, bent wall volume (bent by
+    """The mesh checks with their numbers: watertightness, bore volume, bent wall volume (bent by
     ``theta`` or an elastica ``shape`` when given)."""
     tube = tube_mesh(design)
     bore = bore_mesh(design)

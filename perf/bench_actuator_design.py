@@ -1,4 +1,4 @@
-"""Speed of the actuator model (issue 3 targets).
+"""Speed of the actuator model (targets in perf/RESULTS.md).
 
 1. Free-bending evaluations per second on one core: (design, pressure) points solved by
    ``actuator_design.bending.solve`` with the moment tables already built (one geometry and material,

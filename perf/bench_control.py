@@ -1,4 +1,4 @@
-"""Speed of the drive simulator (issue 5 targets).
+"""Speed of the drive simulator (targets in perf/RESULTS.md).
 
 1. Full plant + model-based controller, the paper's chirp, default step 0.1 ms: real-time factor
    (target >= 2000x on one core).

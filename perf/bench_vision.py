@@ -1,4 +1,4 @@
-"""Vision accuracy and speed on rendered 800x600 frames (issue 6, section 4).
+"""Vision accuracy and speed on rendered 800x600 frames (targets in perf/RESULTS.md).
 
 Frames: the synthetic rig (vision.rig), constant-curvature tubes at bending angles 0-180 deg in 5 deg steps,
 three noise seeds each, rendered by vision.render with 3x3 jittered rays per pixel, blur sigma 0.8 px,

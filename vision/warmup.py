@@ -3,7 +3,7 @@
 The kernels are cached on disk (numba ``cache=True``, in ``__pycache__`` or in ``NUMBA_CACHE_DIR``):
 compiling them all takes about a minute on one core, loading them afterwards about a second. A process
 that measures video or runs a closed loop may call :func:`warm_up` first so that no frame pays for it;
-the test suite does it once per session.
+the test suite does it once per run (``tests/conftest.py``).
 
 What is run: one rendered frame of the synthetic rig (:mod:`vision.render`'s ray caster) measured by
 :func:`vision.measure.measure` (the march, edge fits and end crossing of :mod:`vision.centreline`, the

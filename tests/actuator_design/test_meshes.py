@@ -1,4 +1,4 @@
-"""Mesh checks of the issue: watertight parts, bore volume within 1 %, bent wall volume within 1 %."""
+"""Mesh checks: watertight parts, bore volume within 1 %, bent wall volume within 1 %."""
 
 from __future__ import annotations
 

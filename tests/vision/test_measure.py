@@ -18,7 +18,7 @@ def _err(m, tr):
 
 @pytest.mark.parametrize("angle_deg", [0.0, 45.0, 150.0])
 def test_without_compression_within_the_goals(rig, scene, angle_deg):
-    # 2 DN noise, blur 0.8 px, no JPEG: the goals (tip <= 0.15 mm RMS, angle <= 0.3 deg) hold
+    # 2 DN noise, blur 0.8 px, no JPEG: vision's accuracy goals (tip <= 0.15 mm RMS, angle <= 0.3 deg) hold
     # per frame with margin to spare for these three shapes (measured: 0.05-0.15 mm, <= 0.2 deg)
     img, tr = render_angle(rig, math.radians(angle_deg), scene, seed=11, noise_dn=2.0, jpeg_quality=None)
     m = measure(img, rig.calib, **rig.measure_kwargs())
