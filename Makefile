@@ -4,8 +4,11 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
+# numba's on-disk cache of compiled kernels: one folder in the checkout, shared by the test workers, the
+# CLI subprocesses and the demo (a fresh clone compiles once, then loads in about a second)
+export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 
-.PHONY: venv demo test lint perf readme clean
+.PHONY: venv demo test coverage lint perf readme clean
 
 venv: $(STAMP)
 
@@ -22,6 +25,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile
 
+# line coverage per package (pytest-cov); the table in CONTRIBUTING.md comes from this
+coverage: $(STAMP)
+	$(PY) -m pytest -q -n 2 --dist loadfile --cov --cov-report=term --cov-report=html:$(OUT)/coverage
+
 # ruff: lint and format check (configured in pyproject.toml); `ruff format .` fixes the format.
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -36,4 +43,4 @@ readme: $(STAMP)
 	$(PY) scripts/update_readme.py $(OUT)
 
 clean:
-	rm -rf $(OUT) hea.db build *.egg-info
+	rm -rf $(OUT) hea.db build *.egg-info .numba-cache

@@ -1,12 +1,157 @@
-"""Shared fixtures: paths to the real measurements in ../shared/data."""
+"""Shared fixtures: paths to the real measurements in ../shared/data, and the compiled kernels, once.
+
+Compiled kernels. numba's on-disk cache goes to ``.numba-cache/`` in the checkout (``NUMBA_CACHE_DIR``, set
+here before anything imports numba unless it is set already, as ``make test`` does); xdist workers and the
+CLI subprocesses that tests start share it, and CI keeps it for the length of its run. With workers
+(``-n``), the main process starts one subprocess per package with kernels (control, vision) that compiles
+them (or loads them, when the cache is warm) while the workers already run the tests that need none; each
+holds a lock file in the cache folder until it is done. The first test of a process that needs a
+package's kernels waits for that lock, then loads them (:func:`compiled_kernels`, about a second), so no
+test pays for compilation (about a minute of it in a fresh clone) and nothing compiles twice.
+"""
 
 from __future__ import annotations
 
+import importlib
+import os
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
-import pytest
+ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba-cache"))
 
-from hea_core.paths import shared_dir
+import pytest  # noqa: E402
+
+from hea_core.paths import shared_dir  # noqa: E402
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: the main process waits for the warm-ups before the workers start
+    fcntl = None
+
+#: packages with compiled kernels, and the test folders whose tests run them (the application's tests,
+#: in foundation/, run both; bench, elastomers and actuator_design import neither)
+KERNELS = {"control": ("control", "foundation"), "vision": ("vision", "foundation")}
+
+#: the warm-up subprocess: take the package's lock, say so, compile or load, release by exiting
+_WARM_SCRIPT = """
+import sys
+import conftest
+with conftest.kernel_lock(sys.argv[1], exclusive=True):
+    print("locked", flush=True)
+    conftest.warm_up(sys.argv[1])()
+"""
+
+
+def warm_up(pkg: str):
+    """``<pkg>.warmup.warm_up``; control's lived in ``control.mbc`` before it had a warmup module."""
+    try:
+        return importlib.import_module(f"{pkg}.warmup").warm_up
+    except ModuleNotFoundError as exc:
+        if pkg != "control" or exc.name != "control.warmup":
+            raise
+        return importlib.import_module("control.mbc").warm_up
+
+
+@contextmanager
+def kernel_lock(pkg: str, exclusive: bool = False):
+    """The lock that a warm-up of ``pkg`` holds exclusively; shared, it waits for that warm-up to end."""
+    if fcntl is None:
+        yield
+        return
+    cache = Path(os.environ["NUMBA_CACHE_DIR"])
+    cache.mkdir(parents=True, exist_ok=True)
+    with open(cache / f".warm-up-{pkg}.lock", "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _packages_for(paths) -> list[str]:
+    """Packages whose kernels the tests under ``paths`` (files or folders) may run."""
+    tests = ROOT / "tests"
+    want = set()
+    for p in paths:
+        p = Path(p).resolve()
+        if p == tests or tests.is_relative_to(p):
+            return list(KERNELS)
+        if p.is_relative_to(tests):
+            folder = p.relative_to(tests).parts[0]
+            want |= {pkg for pkg, folders in KERNELS.items() if folder in folders}
+    return [pkg for pkg in KERNELS if pkg in want]
+
+
+_warm_ups: dict = {}  # package -> (process, start time), in the main process of an xdist run
+
+
+def pytest_sessionstart(session):
+    """With xdist, start compiling the kernels before the workers start (xdist starts them after this)."""
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return  # a worker, or no workers: compiled_kernels does it in this process
+    path = os.pathsep.join(p for p in (str(ROOT / "tests"), os.environ.get("PYTHONPATH")) if p)
+    for pkg in _packages_for(str(a).split("::")[0] for a in (config.args or ["tests"])):
+        proc = subprocess.Popen(
+            [sys.executable, "-c", _WARM_SCRIPT, pkg],
+            cwd=ROOT,
+            env=dict(os.environ, PYTHONPATH=path),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        proc.stdout.readline()  # "locked": from here on a worker that needs pkg waits for the lock
+        _warm_ups[pkg] = (proc, time.perf_counter())
+        if fcntl is None:
+            proc.wait()
+
+
+def pytest_terminal_summary(terminalreporter):
+    for pkg, (proc, t0) in _warm_ups.items():
+        rest = proc.communicate()[0]
+        status = "ready" if proc.returncode == 0 else f"FAILED (exit {proc.returncode})"
+        terminalreporter.write_line(
+            f"compiled kernels of {pkg}: {status}, {time.perf_counter() - t0:.0f} s after the start "
+            f"at the latest (NUMBA_CACHE_DIR={os.environ['NUMBA_CACHE_DIR']})"
+        )
+        if proc.returncode:
+            terminalreporter.write_line(rest[-3000:])
+
+
+class _Kernels:
+    """Per test process: which packages' kernels are loaded (or the error that loading them raised)."""
+
+    def __init__(self):
+        self.done: dict = {}
+
+    def ensure(self, pkg: str) -> None:
+        if pkg not in self.done:
+            try:
+                with kernel_lock(pkg):  # waits while the main process's warm-up of pkg runs
+                    pass
+                warm_up(pkg)()
+                self.done[pkg] = None
+            except Exception as exc:  # every test that needs them fails with this error, not only the first
+                self.done[pkg] = exc
+        if self.done[pkg] is not None:
+            raise self.done[pkg]
+
+
+@pytest.fixture(scope="session")
+def kernels() -> _Kernels:
+    """The session's record of loaded kernels: each package's are loaded (or compiled) once."""
+    return _Kernels()
+
+
+@pytest.fixture(autouse=True)
+def compiled_kernels(kernels, request):
+    """Before a test that may run compiled code, its packages' kernels are loaded: no test compiles."""
+    for pkg in _packages_for([request.node.path]):
+        kernels.ensure(pkg)
 
 
 @pytest.fixture(scope="session")
