@@ -16,7 +16,6 @@ import importlib
 import os
 import subprocess
 import sys
-import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -38,11 +37,13 @@ KERNELS = {"control": ("control", "foundation"), "vision": ("vision", "foundatio
 
 #: the warm-up subprocess: take the package's lock, say so, compile or load, release by exiting
 _WARM_SCRIPT = """
-import sys
+import sys, time
 import conftest
 with conftest.kernel_lock(sys.argv[1], exclusive=True):
     print("locked", flush=True)
+    t0 = time.perf_counter()
     conftest.warm_up(sys.argv[1])()
+    print(f"{time.perf_counter() - t0:.1f}", flush=True)
 """
 
 
@@ -86,7 +87,7 @@ def _packages_for(paths) -> list[str]:
     return [pkg for pkg in KERNELS if pkg in want]
 
 
-_warm_ups: dict = {}  # package -> (process, start time), in the main process of an xdist run
+_warm_ups: dict = {}  # package -> warm-up process, in the main process of an xdist run
 
 
 def pytest_sessionstart(session):
@@ -105,21 +106,22 @@ def pytest_sessionstart(session):
             text=True,
         )
         proc.stdout.readline()  # "locked": from here on a worker that needs pkg waits for the lock
-        _warm_ups[pkg] = (proc, time.perf_counter())
+        _warm_ups[pkg] = proc
         if fcntl is None:
             proc.wait()
 
 
 def pytest_terminal_summary(terminalreporter):
-    for pkg, (proc, t0) in _warm_ups.items():
+    for pkg, proc in _warm_ups.items():
         rest = proc.communicate()[0]
-        status = "ready" if proc.returncode == 0 else f"FAILED (exit {proc.returncode})"
-        terminalreporter.write_line(
-            f"compiled kernels of {pkg}: {status}, {time.perf_counter() - t0:.0f} s after the start "
-            f"at the latest (NUMBA_CACHE_DIR={os.environ['NUMBA_CACHE_DIR']})"
-        )
-        if proc.returncode:
-            terminalreporter.write_line(rest[-3000:])
+        if proc.returncode == 0:
+            took = rest.strip().splitlines()[-1]
+            terminalreporter.write_line(
+                f"kernels of {pkg}: compiled or loaded in {took} s, beside the tests "
+                f"(NUMBA_CACHE_DIR={os.environ['NUMBA_CACHE_DIR']})"
+            )
+        else:
+            terminalreporter.write_line(f"warm-up of {pkg} FAILED (exit {proc.returncode}):\n{rest[-3000:]}")
 
 
 class _Kernels:
