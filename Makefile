@@ -25,9 +25,13 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile
 
-# line coverage per package (pytest-cov); the table in CONTRIBUTING.md comes from this
+# Line coverage (pytest-cov, CLI subprocesses included): one figure per package, the page in $(OUT)/coverage/.
+COVERED := hea_core elastomers actuator_design bench control vision hea
 coverage: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile --cov --cov-report=term --cov-report=html:$(OUT)/coverage
+	$(PY) -m pytest -q -n 2 --dist loadfile --cov --cov-report=html:$(OUT)/coverage
+	@for p in $(COVERED); do \
+	    printf '%-16s %6s %%\n' $$p "$$($(PY) -m coverage report --include="$(CURDIR)/$$p/*" --format=total)"; done
+	@printf '%-16s %6s %%\n' all "$$($(PY) -m coverage report --format=total)"
 
 # ruff: lint and format check (configured in pyproject.toml); `ruff format .` fixes the format.
 lint: $(STAMP)

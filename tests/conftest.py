@@ -23,8 +23,14 @@ ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba-cache"))
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 from hea_core.paths import shared_dir  # noqa: E402
+
+# no time limit per example: speed is measured in perf/, and a loaded machine or coverage tracing must not
+# fail a property test (hypothesis' default deadline is 200 ms an example)
+settings.register_profile("hea", deadline=None)
+settings.load_profile("hea")
 
 try:
     import fcntl
