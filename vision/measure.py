@@ -39,9 +39,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hea_core.errors import InputError, ModelError, ParameterError
+from hea_core.errors import InputError, ParameterError
 from vision import camera
-from vision.arcfit import CircleFit, geometric_fit, hyper_fit
+from vision.arcfit import CircleFit, _circle, _geometric_nb, _hyper_nb
 from vision.centreline import end_crossing, march, refine
 from vision.plane import (
     END_START_MM,
@@ -252,6 +252,13 @@ def _centreline(img, bg, model: ColourModel, view: _View, step_px: float, where:
     return _Line(C2, wd, Q, int(code), flags, width, roi)
 
 
+def _hyper(P):
+    """Hyper circle fit of points ``P`` (N, 2) as :mod:`vision.arcfit`'s kernel returns it (A, B, C, D, ox,
+    oy, rms; A is NaN when degenerate): the public ``hyper_fit`` checks its input first, which costs four
+    times the fit on these points, three times a frame."""
+    return _hyper_nb(P[:, 0].copy(), P[:, 1].copy())
+
+
 def _find_end(img, bg, model: ColourModel, view: _View, Q, n_arc):
     """Where the silhouette ends along the arc through the last ``n_arc`` points of ``Q``, extrapolated:
     ``(p0x, p0y, tx, ty, kappa, s_end)`` with ``s_end`` the arc length (mm) from the last point's foot on
@@ -259,12 +266,9 @@ def _find_end(img, bg, model: ColourModel, view: _View, Q, n_arc):
     if Q.shape[0] < 6:
         return None
     Qn = Q[Q.shape[0] - min(n_arc, Q.shape[0]) :]
-    try:
-        c = hyper_fit(Qn[:, 0], Qn[:, 1])
-    except ModelError:
-        return None
-    p0x, p0y, tx, ty, k = arc_foot(Qn, c.A, c.B, c.C, c.D, c.origin[0], c.origin[1])
-    if not math.isfinite(k):
+    A, B, C, D, ox, oy, _ = _hyper(Qn)
+    p0x, p0y, tx, ty, k = arc_foot(Qn, A, B, C, D, ox, oy)
+    if not math.isfinite(k):  # also a degenerate fit (A is NaN)
         return None
     pts, ds = end_lines(view.cam, p0x, p0y, tx, ty, k, view.D, view.r, view.half_w)
     if not ds > 0:
@@ -285,7 +289,7 @@ def _tip(img, bg, model: ColourModel, view: _View, line: _Line):
     ``ARC_RMS_MM`` (the noise of a station is ~0.1 mm), else along the arc through its last half.
     """
     Q = line.Q
-    n_arc = len(Q) if hyper_fit(Q[:, 0], Q[:, 1]).rms < ARC_RMS_MM else max(14, len(Q) // 2)
+    n_arc = len(Q) if _circle(_hyper(Q)).rms < ARC_RMS_MM else max(14, len(Q) // 2)
     hit = None
     for trim in (2, 0):
         hit = _find_end(img, bg, model, view, line.Q[: len(line.Q) - trim], n_arc)
@@ -398,7 +402,7 @@ def measure(
     tip = tip_px = None
     if line.code == 0:
         tip, tip_px = _tip(img, bg, model, view, line)
-    circle = geometric_fit(line.Q[:, 0], line.Q[:, 1])
+    circle = _circle(_geometric_nb(line.Q[:, 0].copy(), line.Q[:, 1].copy(), 8))
     flags = line.flags
     if tip is None:
         return Measurement(
