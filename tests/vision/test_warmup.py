@@ -44,7 +44,7 @@ from vision.video import track
 
 rig = synthetic_rig()
 kw = rig.measure_kwargs()
-scene = Scene(rig.calib, 2)
+scene = Scene(rig.calib, 1)  # the kernels' argument types do not depend on the supersampling
 frames = []
 for a, jq in ((0.0, None), (45.0, 92), (-40.0, None), (170.0, 92)):
     img, _ = render_angle(rig, math.radians(a), scene, seed=3, jpeg_quality=jq)
