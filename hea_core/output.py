@@ -1,4 +1,4 @@
-"""Output helpers for CLI jobs: one JSON document on stdout, progress on stderr."""
+"""Output of CLI jobs: one JSON document on stdout, progress on stderr."""
 
 from __future__ import annotations
 
