@@ -33,7 +33,16 @@ def _design_from_args(args):
     from pathlib import Path
 
     from actuator_design.geometry import FIBER_DIAMETER_M, Design
+    from hea_core.cliargs import check_number
+    from hea_core.errors import InputError
 
+    # checked here so a message names the flag and its unit, not the SI field it becomes (length_m)
+    for flag, v in (("--length-mm", args.length_mm), ("--r-out-mm", args.r_out_mm), ("--r-in-mm", args.r_in_mm)):
+        check_number(v, flag, "mm", above=0.0)
+    check_number(args.fiber_diameter_mm, "--fiber-diameter-mm", "mm", above=0.0)
+    check_number(getattr(args, "turns", 0), "--turns", None, minimum=0)
+    if args.r_in_mm >= args.r_out_mm:
+        raise InputError(f"--r-in-mm {args.r_in_mm:g}: the inner radius must be below --r-out-mm {args.r_out_mm:g} mm")
     model = None
     if args.model_json:
         from elastomers.hyperelastic import model_from_dict
@@ -57,10 +66,11 @@ def _design_from_args(args):
     )
 
 
-def _floats(text, name):
-    from actuator_design.sweep import parse_range
+def _floats(text, flag, unit=None, **limits):
+    """A list-valued option (``a,b,c`` or ``start:stop:step``); errors name the flag and its unit."""
+    from hea_core.cliargs import number_list
 
-    return parse_range(text, name)
+    return number_list(text, flag, unit, **limits)
 
 
 def register(subparsers) -> None:
@@ -99,7 +109,13 @@ def register(subparsers) -> None:
 
     c = sub.add_parser("choose", help="pick a design from a sweep by a stated rule and write design.json")
     c.add_argument("sweep", help="sweep table from `hea design sweep` (.parquet or .csv)")
-    c.add_argument("--rule", default="max-angle", help="max-angle (default), max-force or paper")
+    c.add_argument(
+        "--rule",
+        default="max-angle",
+        choices=("max-angle", "max-force", "paper"),  # actuator_design.sweep.RULES (not imported for a fast --help)
+        help="max-angle (default): largest bending at the operating pressure among feasible designs; max-force: "
+        "largest blocked force; paper: PDMS with 240 turns",
+    )
     c.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="objectives taken here (kPa)")
     c.add_argument("--payload-g", type=float, default=30.0, help="required buckling payload (g, paper: 30)")
     c.add_argument("--n-pressures", type=int, default=61, help="table pressures 0..600 kPa (default 61: 10 kPa)")
@@ -131,14 +147,15 @@ def cmd_evaluate(args) -> int:
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.kinematics import tip_from_angle
     from actuator_design.volume import compliance
-    from hea_core.errors import InputError, ModelError
+    from hea_core.cliargs import check_number
+    from hea_core.errors import ModelError
     from hea_core.output import info, print_json
 
     d = _design_from_args(args)
     model = d.model()
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
-    if p.size == 0:
-        raise InputError("no pressures given", column="pressure-kPa")
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     sol = solve(d, p, model=model)
     points = []
     for i, pi in enumerate(p):
@@ -238,6 +255,19 @@ def _read_table(path):
     raise InputError("expected a .parquet or .csv sweep table", file=path)
 
 
+def _check_suffix(path, allowed, option) -> None:
+    from pathlib import Path
+
+    from hea_core.errors import InputError
+
+    suffix = Path(path).suffix if path is not None else None
+    if suffix is not None and suffix.lower() not in allowed:
+        raise InputError(
+            f"{option}: unsupported format {suffix or '(no suffix)'!r}; expected one of {', '.join(allowed)}",
+            file=path,
+        )
+
+
 def _write_table(df, path):
     from pathlib import Path
 
@@ -260,26 +290,28 @@ def cmd_sweep(args) -> int:
     from actuator_design import sweep
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
+    _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
     materials = [m.strip() for m in args.materials.split(",") if m.strip()]
     from elastomers.library import get_material
 
     for m in materials:
         get_material(m)  # unknown names fail here, before any work
-    turns = [int(round(t)) for t in _floats(args.turns, "turns")]
-    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
+    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     tasks = sweep.make_tasks(
         materials,
         turns,
         p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
+        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
+        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
+        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
         winding_stiffening=not args.no_winding_stiffening,
     )
     executor = args.scheduler or args.executor
     info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
     t0 = time.perf_counter()
-    df = sweep.run(tasks, executor)
+    df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0
     _write_table(df, args.out)
     counts = df["status"].value_counts().to_dict()
@@ -311,8 +343,12 @@ def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
     from actuator_design.geometry import Design
+    from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
+    _check_suffix(args.out, (".json",), "--out")
+    check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     df = _read_table(args.sweep)
     missing = [c for c in sweep.COLUMNS if c not in df.columns]
     if missing:
@@ -386,6 +422,10 @@ def cmd_mesh(args) -> int:
         d = load_design(args.design).design
     else:
         d = _design_from_args(args)
+    from hea_core.cliargs import check_number
+
+    check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
+    check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     theta = shape = None
     if args.pressure_kPa is not None:
         if args.payload_g is not None:
@@ -403,6 +443,10 @@ def cmd_mesh(args) -> int:
     if args.mould:
         for name, m in meshes.mould_meshes(d).items():
             written += meshes.export({name: m}, out.with_name(f"{out.stem}_{name}{out.suffix}"))
+    # what a slicer or a mesher will see: every file read back from disk
+    checks["files"] = meshes.reload_checks(written)
+    checks["files_watertight"] = all(f["watertight"] for f in checks["files"].values())
+    checks["ok"] = bool(checks["ok"] and checks["files_watertight"])
     doc = {
         "written": [str(w) for w in written],
         "checks": checks,
@@ -411,8 +455,16 @@ def cmd_mesh(args) -> int:
     if args.json:
         print_json(doc)
     else:
-        info("wrote " + ", ".join(str(w) for w in written) + f"; checks ok: {checks['ok']}")
+        info(
+            "wrote "
+            + ", ".join(f"{w} ({_bodies(checks['files'][str(w)]['bodies'])})" for w in written)
+            + f"; every file read back watertight: {checks['files_watertight']}; checks ok: {checks['ok']}"
+        )
     return 0 if checks["ok"] else 1
+
+
+def _bodies(n: int) -> str:
+    return f"{n} body" if n == 1 else f"{n} bodies"
 
 
 def cmd_report(args) -> int:

@@ -167,6 +167,18 @@ def _fd_jac(cls, x, l1, l2, P0):
     return J
 
 
+def n_parameters(cls, terms: int) -> int:
+    """Number of fitted parameters: 1 (neo-Hookean), 2 (Mooney-Rivlin, Gent, Arruda-Boyce), N (Yeoh),
+    2N (Ogden)."""
+    if cls is hy.NeoHookean:
+        return 1
+    if cls is hy.Yeoh:
+        return terms
+    if cls is hy.Ogden:
+        return 2 * terms
+    return 2
+
+
 def fit(
     data,
     model: str = "ogden",
@@ -213,6 +225,7 @@ def fit(
     S = float(np.max(np.abs(P)))
     n = P.size
     I1max = float(np.max(l1**2 + l2**2 + l3**2)) - 3.0
+    _check_determined(cls, terms, mode, l1)
     # solve: x the parameters, J and r the weighted residuals' Jacobian and values at the optimum
     if cls in (hy.NeoHookean, hy.MooneyRivlin, hy.Yeoh):
         x, J, r, names, warns = _solve_linear(cls, terms, l1, l2, P, w, S)
@@ -264,6 +277,22 @@ def _check_options(model, residual, terms):
     return cls, terms
 
 
+def _check_determined(cls, terms, mode, l1):
+    """InputError when the data have fewer distinct (load case, stretch) points than the model has
+    parameters: points at the same stretch of the same load case carry one equation between them."""
+    n, n_par = l1.size, n_parameters(cls, terms)
+    n_distinct = len(set(zip(mode.tolist(), l1.tolist())))
+    if n_distinct < n_par:
+        nterms = f"{terms}-term " if cls in (hy.Yeoh, hy.Ogden) else ""
+        same = f" ({n_distinct} distinct stretch/load-case pair(s))" if n_distinct < n else ""
+        fewer = "fewer terms" if nterms else "a model with fewer parameters"
+        raise InputError(
+            f"{n} data point(s){same} cannot determine the {n_par} parameters of the {nterms}{cls.name} "
+            f"model; give more points or {fewer}",
+            column="terms" if nterms else "model",
+        )
+
+
 # --- the solvers: (x, J, r, names, warnings) ------------------------------------------------------------
 def _solve_linear(cls, terms, l1, l2, P, w, S):
     """Neo-Hookean, Mooney-Rivlin and Yeoh: linear in their constants, bounded linear least squares."""
@@ -297,14 +326,6 @@ def _solve_linear(cls, terms, l1, l2, P, w, S):
 def _solve_ogden(terms, l1, l3, P, w, S, starts, seed):
     """Ogden: variable projection over the exponents from several starts (:func:`_fit_ogden`)."""
     warns = []
-    p = 2 * terms
-    if P.size < p:
-        # Levenberg-Marquardt needs at least as many residuals as unknowns
-        raise InputError(
-            f"{P.size} data point(s) cannot determine the {p} parameters of a {terms}-term Ogden "
-            "model; give more points or fewer terms",
-            column="terms",
-        )
     x, J, r, ok_conv = _fit_ogden(terms, l1, l3, P, w, S, starts, seed)
     if not ok_conv:
         warns.append("optimiser stopped without converging (function evaluation limit)")

@@ -8,6 +8,7 @@ and one measured frame), :func:`_error_table`, :func:`_paragraphs` (the section'
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import cv2
@@ -98,7 +99,10 @@ def _run_both(ctx, lp, st: _Setup):
     common = dict(design=st.dfile, duration_s=lp["duration_s"], targets=st.targets, camera=st.camera)
     ideal = run_scenario("fusion", **common, noise_mm=0.0)
     ctx.progress(f"      loop: vision in the loop ({lp['fps']:g} fps x {lp['duration_s']:g} s x {len(st.targets)})")
-    vis = run_scenario("fusion", **common, sensor=st.sensor)
+    n_frames = int(math.ceil(lp["fps"] * lp["duration_s"])) * len(st.targets)
+    with ctx.bar(n_frames, "loop: vision in the loop", unit="frame") as bar:
+        st.sensor.on_frame = bar.update
+        vis = run_scenario("fusion", **common, sensor=st.sensor)
     return ideal, vis
 
 
