@@ -8,7 +8,7 @@ OUT    ?= out
 # CLI subprocesses and the demo (a fresh clone compiles once, then loads in about a second)
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 
-.PHONY: venv demo test coverage lint perf readme clean
+.PHONY: venv demo test coverage lint perf readme clean app
 
 venv: $(STAMP)
 
@@ -26,6 +26,10 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(VENV)/bin/hea pipeline --out $(OUT)
+
+# The interactive app on http://127.0.0.1:8050/ (store hea.db, created and filled on first start); Ctrl-C stops it.
+app: $(STAMP)
+	$(VENV)/bin/hea app --out $(OUT)
 
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile

@@ -38,8 +38,8 @@ except ImportError:  # not POSIX: the main process waits for the warm-ups before
     fcntl = None
 
 #: packages with compiled kernels, and the test folders whose tests run them (the application's tests,
-#: in foundation/, run both; bench, elastomers and actuator_design import neither)
-KERNELS = {"control": ("control", "foundation"), "vision": ("vision", "foundation")}
+#: in foundation/ and app/, run both; bench, elastomers and actuator_design import neither)
+KERNELS = {"control": ("control", "foundation", "app"), "vision": ("vision", "foundation", "app")}
 
 #: the warm-up subprocess: take the package's lock, say so, compile or load, release by exiting
 _WARM_SCRIPT = """
