@@ -4,8 +4,11 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
+# numba's on-disk cache of compiled kernels: one folder in the checkout, shared by the test workers, the
+# CLI subprocesses and the demo (a fresh clone compiles once, then loads in about a second)
+export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 
-.PHONY: venv demo test lint perf readme clean app
+.PHONY: venv demo test coverage lint perf readme clean app
 
 venv: $(STAMP)
 
@@ -31,6 +34,14 @@ app: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile
 
+# Line coverage (pytest-cov, CLI subprocesses included): one figure per package, the page in $(OUT)/coverage/.
+COVERED := hea_core elastomers actuator_design bench control vision hea
+coverage: $(STAMP)
+	$(PY) -m pytest -q -n 2 --dist loadfile --cov --cov-report=html:$(OUT)/coverage
+	@for p in $(COVERED); do \
+	    printf '%-16s %6s %%\n' $$p "$$($(PY) -m coverage report --include="$(CURDIR)/$$p/*" --format=total)"; done
+	@printf '%-16s %6s %%\n' all "$$($(PY) -m coverage report --format=total)"
+
 # ruff: lint and format check (configured in pyproject.toml); `ruff format .` fixes the format.
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -45,4 +56,4 @@ readme: $(STAMP)
 	$(PY) scripts/update_readme.py $(OUT)
 
 clean:
-	rm -rf $(OUT) hea.db build *.egg-info
+	rm -rf $(OUT) hea.db build *.egg-info .numba-cache
