@@ -51,6 +51,25 @@ from control.plant import (
 )
 
 
+@njit(inline="always")
+def _tip_y(p, tip_p, tip_y):
+    """The tip map, as ``numpy.interp`` evaluates it (linear, held at the ends), without numba's costly
+    compile of ``np.interp``."""
+    n = tip_p.shape[0]
+    if p <= tip_p[0]:
+        return tip_y[0]
+    if p >= tip_p[n - 1]:
+        return tip_y[n - 1]
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tip_p[mid] <= p:
+            lo = mid
+        else:
+            hi = mid
+    return tip_y[lo] + (tip_y[hi] - tip_y[lo]) * (p - tip_p[lo]) / (tip_p[hi] - tip_p[lo])
+
+
 @njit
 def switching_loop(
     x, prm, aV, aP, steps_per_tick, n_ticks, period, patterns, threshold, target, frames, noise, delay,
@@ -73,7 +92,7 @@ def switching_loop(
     for k in range(n_ticks):
         if fi < nf and frames[fi] == k:
             q_arrival[q_tail] = k + delay
-            q_z[q_tail] = np.interp(p_eff, tip_p, tip_y) + noise[fi]
+            q_z[q_tail] = _tip_y(p_eff, tip_p, tip_y) + noise[fi]
             q_tail += 1
             fi += 1
         if k % period == 0:

@@ -14,6 +14,7 @@ import numpy as np
 from control import identify, plant
 from control.components import accumulator, actuator, orifice, pressure_switch, pump, tank, valve
 from control.hysteresis import default_pi
+from control.laws import switching
 from control.mbc import MBCParams
 from control.params import C_A_PAPER, DriveParams
 from control.simulator import Drive
@@ -21,8 +22,12 @@ from control.simulator import Drive
 _DONE = False
 
 
-def warm_up() -> None:
-    """Compile (or load) every kernel once; later calls return at once."""
+def warm_up(assembled: bool = True) -> None:
+    """Compile (or load) every kernel once; later calls return at once.
+
+    ``assembled=False`` compiles only the cached kernels (the components' laws, the hysteresis): what a
+    separate process can prepare for others, since the assembled kernels are compiled in memory only.
+    """
     global _DONE
     if _DONE:
         return
@@ -45,6 +50,9 @@ def warm_up() -> None:
     tank.tank_step(1e-4, 0.0, 1e-6, 1e-4)
     tank.tank_supplies(1e-4)
     default_pi().apply(np.zeros(2))
+    switching.switching_law(1.0, 0.5)
+    if not assembled:
+        return
     # the assembled kernels: plant loop in both modes, the Monte-Carlo batch, the identifier's replay
     d = Drive()
     d.run_commands(np.zeros((2, 2)), 1e-3)
