@@ -48,19 +48,16 @@ import conftest
 with conftest.kernel_lock(sys.argv[1], exclusive=True):
     print("locked", flush=True)
     t0 = time.perf_counter()
-    conftest.warm_up(sys.argv[1])()
+    # control's assembled kernels compile in memory only: a separate process prepares the cached laws
+    kw = {"assembled": False} if sys.argv[1] == "control" else {}
+    conftest.warm_up(sys.argv[1])(**kw)
     print(f"{time.perf_counter() - t0:.1f}", flush=True)
 """
 
 
 def warm_up(pkg: str):
-    """``<pkg>.warmup.warm_up``; control's lived in ``control.mbc`` before it had a warmup module."""
-    try:
-        return importlib.import_module(f"{pkg}.warmup").warm_up
-    except ModuleNotFoundError as exc:
-        if pkg != "control" or exc.name != "control.warmup":
-            raise
-        return importlib.import_module("control.mbc").warm_up
+    """``<pkg>.warmup.warm_up``."""
+    return importlib.import_module(f"{pkg}.warmup").warm_up
 
 
 @contextmanager

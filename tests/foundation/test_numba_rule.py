@@ -24,10 +24,7 @@ import pytest
 PACKAGES = ("hea_core", "elastomers", "vision", "actuator_design", "bench", "control", "hea")
 JIT_DECORATORS = {"njit", "jit", "generated_jit", "vectorize", "guvectorize", "cfunc", "stencil"}
 #: packages that break the rule on main today, with the reason; remove an entry when its package passes
-KNOWN = {
-    "control": "the drive plant's cached kernels call the valve and orifice kernels and read the parameter "
-    "layout of other modules",
-}
+KNOWN: dict[str, str] = {}
 
 
 @dataclass
