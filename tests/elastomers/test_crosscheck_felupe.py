@@ -1,5 +1,5 @@
 """Cross-check against an independent implementation: felupe's Ogden (Abaqus convention, automatic
-differentiation). Skipped where felupe is not installed (it is only in the ``perf`` extra)."""
+differentiation). Skipped where felupe is not installed."""
 
 from __future__ import annotations
 

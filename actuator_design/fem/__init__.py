@@ -1,0 +1,1 @@
+"""Nonlinear finite-element reference of the fiber-reinforced tube (felupe)."""

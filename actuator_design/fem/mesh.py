@@ -1,0 +1,268 @@
+"""Hexahedral half-model mesh of the tube, its cap, and where the fibers sit.
+
+Frame (as :mod:`actuator_design.meshes`): x along the straight tube's axis from the clamped base, y toward
+the bending side, z out of the bending plane; metres. The strain-limiting fiber lies on the outer wall at
+(x, r_o, 0). The bending plane z = 0 is a plane of mirror symmetry, so only z >= 0 is meshed (polar angle
+phi from +y toward +z, 0..pi): half the elements of the full tube for the same answer (tested against the
+full model).
+
+Cross-section: ``n_r`` elements through the wall, ``n_phi`` around the half circumference. The cap (length
+``design.cap_length_m``, the design's elastomer) closes the bore at x = L: the bore disc is felupe's O-grid
+``felupe.mesh.Circle`` (two quarter sections), the wall annulus continues over the cap, both extruded in
+x. Axial nodes are placed where the hoop turns are (:func:`ring_rows`), so every ring is a row of nodes.
+
+Hoop turns (:func:`ring_rows`): turn k of N sits at ``x_k = (k - 1/2) L / N`` (centred in its pitch).
+When the pitch L/N is at least the mesh's axial size h, every turn is a discrete ring with
+``ceil(pitch / h)`` elements between neighbours (ballooning between turns is resolved). **Dense-winding
+limit**: when the pitch is below h, the turns are lumped onto uniformly spaced node rows (spacing
+``L / round(L/h)``), each carrying the axial stiffness of the turns it stands for. This is exact as the
+clear span between rows goes to zero against the shell decay length ``1/beta = (a^2 t^2 / (3 (1 -
+nu^2)))^(1/4)`` (3.6 mm for the paper's tube): the linear bulge between rings scales as ``(beta h)^4`` (mean
+growth ``~ (beta h)^4 / 720`` of the free shell's), below 1e-4 of it at h = 2 mm.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hea_core.errors import ParameterError
+
+#: mesh presets: (elements through the wall, around the half circumference, axial size h in m, cap layers)
+PRESETS = {
+    "tiny": (1, 8, 8e-3, 1),
+    "coarse": (2, 8, 4e-3, 1),
+    "default": (2, 12, 2e-3, 2),
+    "fine": (3, 16, 1e-3, 3),
+}
+
+
+@dataclass
+class TubeMesh:
+    """The felupe mesh and the point sets the model needs (indices into ``mesh.points``)."""
+
+    mesh: object  # felupe.Mesh, hexahedron cells
+    base: np.ndarray  # points at x = 0 (clamped)
+    symmetry: np.ndarray  # points at z = 0 (mirror plane)
+    layer: np.ndarray  # outer-wall points on the symmetry plane, phi = 0, x in [0, L], sorted by x
+    far_side: np.ndarray  # outer-wall points at phi = pi, x in [0, L], sorted by x
+    side: np.ndarray  # outer-wall points at phi = pi/2, x in [0, L], sorted by x
+    end_face: np.ndarray  # wall points at x = L (the tube's end section, where the cap starts)
+    tip_point: int  # cap end-face centre (L + cap, 0, 0)
+    bore_mask: np.ndarray  # bool per point: on the bore surface or the cap's inner face
+    bore_faces: np.ndarray  # (n, 4) boundary quads of the cavity, normals pointing into the wall
+    outer_faces: np.ndarray  # (n, 4) boundary quads of the outer surface (tube and cap), normals outward
+    rings: list = field(default_factory=list)  # (x_m, turns represented, point indices around the ring)
+    ring_x: np.ndarray = None  # axial positions of the ring rows (m)
+    turns_per_row: np.ndarray = None
+    lumped: bool = False  # True in the dense-winding limit
+    resolution: str = "default"
+    n_r: int = 2
+    n_phi: int = 12
+    h_m: float = 2e-3
+
+    @property
+    def n_points(self) -> int:
+        return int(self.mesh.npoints)
+
+    @property
+    def n_cells(self) -> int:
+        return int(self.mesh.ncells)
+
+
+def _resolution(resolution):
+    if isinstance(resolution, str):
+        if resolution not in PRESETS:
+            raise ParameterError("mesh", resolution, f"one of {', '.join(PRESETS)} or (n_r, n_phi, h_m, n_cap)")
+        return PRESETS[resolution]
+    try:
+        n_r, n_phi, h, n_cap = resolution
+    except (TypeError, ValueError):
+        raise ParameterError("mesh", resolution, "a preset name or (n_r, n_phi, h_m, n_cap)") from None
+    if int(n_phi) % 4 or int(n_phi) < 4 or int(n_r) < 1 or not (float(h) > 0) or int(n_cap) < 1:
+        raise ParameterError("mesh", resolution, "n_r >= 1, n_phi a multiple of 4, h_m > 0, n_cap >= 1")
+    return int(n_r), int(n_phi), float(h), int(n_cap)
+
+
+def ring_rows(length_m, fiber_turns, h_m):
+    """Axial node coordinates and the ring rows on them.
+
+    Returns ``(x_nodes, ring_x, turns_per_row, lumped)``: all axial node coordinates from 0 to L
+    (increasing), the positions of the rows that carry rings, how many turns each row stands for (they
+    sum to N) and whether the dense-winding limit is used (module docstring).
+    """
+    L, N = float(length_m), int(fiber_turns)
+    if N == 0:
+        n = max(int(round(L / h_m)), 2)
+        return np.linspace(0.0, L, n + 1), np.zeros(0), np.zeros(0), False
+    pitch = L / N
+    if pitch >= h_m:
+        m = max(int(math.ceil(pitch / h_m - 1e-9)), 2)
+        m_half = max(int(math.ceil(m / 2)), 1)
+        ring_x = (np.arange(N) + 0.5) * pitch
+        parts = [np.linspace(0.0, ring_x[0], m_half + 1)]
+        for k in range(N - 1):
+            parts.append(np.linspace(ring_x[k], ring_x[k + 1], m + 1)[1:])
+        parts.append(np.linspace(ring_x[-1], L, m_half + 1)[1:])
+        return np.concatenate(parts), ring_x, np.ones(N), False
+    n = max(int(round(L / h_m)), 2)
+    x = np.linspace(0.0, L, n + 1)
+    # rows at the element mid-planes would leave nodes without a ring; the rows are the interior nodes
+    # and both ends carry half a row's share (trapezoidal lumping of a uniform winding)
+    w = np.ones(n + 1)
+    w[0] = w[-1] = 0.5
+    turns = N * w / w.sum()
+    return x, x.copy(), turns, True
+
+
+def _ring_section(r_in, r_out, n_r, n_phi, phi_max=math.pi):
+    """2-D quads of the annulus sector 0 <= phi <= phi_max in the (y, z) plane (counter-clockwise)."""
+    r = np.linspace(r_in, r_out, n_r + 1)
+    phi = np.linspace(0.0, phi_max, n_phi + 1)
+    R, P = np.meshgrid(r, phi, indexing="ij")  # (n_r+1, n_phi+1)
+    pts = np.column_stack([(R * np.cos(P)).ravel(), (R * np.sin(P)).ravel()])
+    idx = np.arange(pts.shape[0]).reshape(n_r + 1, n_phi + 1)
+    a = idx[:-1, :-1].ravel()
+    b = idx[1:, :-1].ravel()
+    c = idx[1:, 1:].ravel()
+    d = idx[:-1, 1:].ravel()
+    return pts, np.column_stack([a, b, c, d])
+
+
+def annulus_mesh(r_in_m, r_out_m, n_r, n_phi, xs_m, phi_max=math.pi):
+    """felupe hexahedral mesh of a tube sector: radii r_in..r_out (n_r elements), polar angle 0..phi_max
+    from +y toward +z (n_phi elements), axial nodes ``xs_m``. Used for the exact inflation check."""
+    import felupe as fem
+
+    pts2, quads = _ring_section(r_in_m, r_out_m, n_r, n_phi, phi_max)
+    pts, cells = _extrude(pts2, quads, np.asarray(xs_m, float))
+    return fem.Mesh(pts, cells, "hexahedron")
+
+
+def _extrude(pts2, quads, xs):
+    """Hexahedra of a 2-D quad section extruded through the axial coordinates ``xs``."""
+    n2 = pts2.shape[0]
+    pts = np.concatenate([np.column_stack([np.full(n2, x), pts2]) for x in xs])
+    cells = []
+    for k in range(len(xs) - 1):
+        lo, hi = k * n2, (k + 1) * n2
+        cells.append(np.column_stack([quads + lo, quads + hi]))
+    return pts, np.concatenate(cells)
+
+
+def _disc_section(r_in, n_phi):
+    """felupe's O-grid of the half bore disc (radius r_i), ``n_phi`` arc segments, in (y, z)."""
+    import felupe as fem
+
+    disc = fem.mesh.Circle(radius=r_in, centerpoint=(0.0, 0.0), n=n_phi // 4 + 1, sections=(0, 90))
+    pts, quads = np.asarray(disc.points, float), np.asarray(disc.cells)
+    # make every quad counter-clockwise in (y, z)
+    a, b, d = pts[quads[:, 0]], pts[quads[:, 1]], pts[quads[:, 3]]
+    cross = (b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0])
+    quads = np.where((cross < 0)[:, None], quads[:, ::-1], quads)
+    return pts, quads
+
+
+#: the six faces of a VTK hexahedron, each counter-clockwise seen from outside the cell
+HEX_FACES = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+
+
+def boundary_faces(points, cells):
+    """Quads on the boundary of a hexahedral mesh (faces used by one cell), normals pointing out of it.
+
+    Returns ``(faces (n, 4), outward)``; ``outward`` is True where the node order's right-hand normal points
+    away from the owning cell (all are, for positively oriented cells; checked against the cell centroid).
+    """
+    f = cells[:, HEX_FACES].reshape(-1, 4)
+    key = np.sort(f, axis=1)
+    _, inv, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    once = count[inv.ravel()] == 1
+    faces = f[once]
+    owner = np.repeat(np.arange(len(cells)), 6)[once]
+    P = points[faces]
+    n = np.cross(P[:, 2] - P[:, 0], P[:, 3] - P[:, 1])
+    out = np.einsum("ij,ij->i", n, P.mean(axis=1) - points[cells[owner]].mean(axis=1)) > 0
+    faces = np.where(out[:, None], faces, faces[:, ::-1])
+    return faces, out
+
+
+def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
+    """The hexahedral mesh of ``design`` (tube, cap) with its point sets (module docstring).
+
+    Parameters
+    ----------
+    design : Design
+    resolution : str or tuple
+        ``"tiny"``, ``"coarse"``, ``"default"``, ``"fine"`` (:data:`PRESETS`) or ``(n_r, n_phi, h_m, n_cap)``.
+    half : bool
+        Mesh only z >= 0 (the default); False meshes the full tube (for the symmetry test).
+    """
+    import felupe as fem
+
+    n_r, n_phi, h, n_cap = _resolution(resolution)
+    L, ro, ri, c = design.length_m, design.r_out_m, design.r_in_m, float(design.cap_length_m)
+    xs, ring_x, turns, lumped = ring_rows(L, design.fiber_turns, h)
+    ring2, rq = _ring_section(ri, ro, n_r, n_phi)
+    pts_t, cells_t = _extrude(ring2, rq, xs)
+    parts = [(pts_t, cells_t)]
+    if c > 0:
+        disc2, dq = _disc_section(ri, n_phi)
+        xc = L + np.linspace(0.0, c, n_cap + 1)
+        parts.append(_extrude(ring2, rq, xc))
+        parts.append(_extrude(disc2, dq, xc))
+    if not half:
+        parts = parts + [(p * np.array([1.0, 1.0, -1.0]), q[:, [0, 3, 2, 1, 4, 7, 6, 5]]) for p, q in parts]
+    offset, P, C = 0, [], []
+    for p, q in parts:
+        P.append(p)
+        C.append(q + offset)
+        offset += p.shape[0]
+    mesh = fem.Mesh(np.concatenate(P), np.concatenate(C), "hexahedron")
+    mesh = mesh.merge_duplicate_points(decimals=9)
+    mesh = mesh.sweep(decimals=9)  # drop points no cell uses (the O-grid's internal duplicates)
+    X = np.asarray(mesh.points)
+    x, y, z = X[:, 0], X[:, 1], X[:, 2]
+    r = np.hypot(y, z)
+    tol = 1e-9 + 1e-6 * ro
+    on_outer = np.abs(r - ro) < tol
+    in_tube = x <= L + tol
+
+    def line(phi):
+        m = on_outer & in_tube & (np.abs(y - ro * math.cos(phi)) < tol) & (np.abs(z - ro * math.sin(phi)) < tol)
+        i = np.flatnonzero(m)
+        return i[np.argsort(x[i])]
+
+    bore = ((np.abs(r - ri) < tol) & in_tube) | ((np.abs(x - L) < tol) & (r <= ri + tol))
+    rings = []
+    for xr, nt in zip(ring_x, turns):
+        i = np.flatnonzero(on_outer & (np.abs(x - xr) < tol))
+        ang = np.arctan2(z[i], y[i])
+        rings.append((float(xr), float(nt), i[np.argsort(ang)]))
+    tip = np.flatnonzero((np.abs(x - (L + c)) < tol) & (r < tol))
+    faces, outward = boundary_faces(X, np.asarray(mesh.cells))
+    on_sym = np.all(np.abs(z[faces]) < tol, axis=1)
+    on_base = np.all(np.abs(x[faces]) < tol, axis=1)
+    is_bore = np.all(bore[faces], axis=1)
+    return TubeMesh(
+        mesh=mesh,
+        base=np.flatnonzero(np.abs(x) < tol),
+        symmetry=np.flatnonzero(np.abs(z) < tol),
+        layer=line(0.0),
+        far_side=line(math.pi),
+        side=line(math.pi / 2),
+        end_face=np.flatnonzero((np.abs(x - L) < tol) & (r >= ri - tol)),
+        tip_point=int(tip[0]) if tip.size else -1,
+        bore_mask=bore,
+        bore_faces=faces[is_bore & ~on_sym & ~on_base][:, ::-1],
+        outer_faces=faces[~is_bore & ~on_sym & ~on_base],
+        rings=rings,
+        ring_x=np.asarray(ring_x, float),
+        turns_per_row=np.asarray(turns, float),
+        lumped=lumped,
+        resolution=resolution if isinstance(resolution, str) else "custom",
+        n_r=n_r,
+        n_phi=n_phi,
+        h_m=h,
+    )

@@ -1,0 +1,286 @@
+"""Run the FEM of a design on a pressure ramp: free bending (and optionally the blocked force).
+
+:func:`simulate` builds the model (:mod:`.model`), follows the ramp (:mod:`.stepping`) and measures each
+requested pressure (:mod:`.measures`). The result (:class:`FemResult`) keeps SI values; ``to_dict``
+writes them with units in the keys for JSON. A ramp that does not converge to its last pressure raises
+:class:`hea_core.errors.ModelError` naming the pressure reached (``partial=True`` returns the converged
+part instead, marked ``complete: false``; sweeps use it to tabulate where the FEM converges).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actuator_design.fem import measures
+from actuator_design.fem.model import build
+from actuator_design.fem.stepping import ramp
+from hea_core.errors import InputError, ModelError
+
+
+@dataclass
+class FemResult:
+    """FEM output of one design on one ramp (SI)."""
+
+    design: dict
+    material_model: dict
+    mesh: dict
+    pressure_Pa: np.ndarray
+    angle_rad: np.ndarray
+    tip_x_m: np.ndarray
+    tip_y_m: np.ndarray
+    axis_tip_x_m: np.ndarray
+    axis_tip_y_m: np.ndarray
+    volume_m3: np.ndarray  # volume added over V0 (m^3)
+    wall_stretch_mean: np.ndarray
+    wall_stretch_max: np.ndarray
+    hoop_stretch_mean: np.ndarray
+    hoop_stretch_rings: np.ndarray
+    bulge_between_turns: np.ndarray
+    centreline: list  # per pressure: {"s_m", "layer_xy_m", "axis_xy_m"}
+    bore_volume_m3: float  # V0 of the mesh
+    blocked_force_N: np.ndarray | None = None
+    complete: bool = True
+    stopped_at_Pa: float | None = None
+    stop_reason: str | None = None
+    stats: dict = field(default_factory=dict)
+    elapsed_s: float = 0.0
+    felupe_version: str = ""
+
+    def compliance_Pa_per_m3(self, p_Pa: float) -> float | None:
+        """Secant C_A = p / dV(p) (Pa/m^3) interpolated at ``p_Pa``; None outside the ramp."""
+        p = self.pressure_Pa
+        if p.size < 2 or not (p[0] <= p_Pa <= p[-1]) or p_Pa <= 0:
+            return None
+        dv = float(np.interp(p_Pa, p, self.volume_m3))
+        return p_Pa / dv if dv > 0 else None
+
+    def to_dict(self) -> dict:
+        """JSON-ready document, units in the keys."""
+
+        def arr(a, scale=1.0):
+            return None if a is None else [None if v is None else float(v) * scale for v in np.asarray(a, float)]
+
+        pts = []
+        for i, p in enumerate(self.pressure_Pa):
+            pt = {
+                "pressure_kPa": float(p) / 1e3,
+                "angle_deg": math.degrees(float(self.angle_rad[i])),
+                "tip_x_mm": float(self.tip_x_m[i]) * 1e3,
+                "tip_y_mm": float(self.tip_y_m[i]) * 1e3,
+                "axis_tip_x_mm": float(self.axis_tip_x_m[i]) * 1e3,
+                "axis_tip_y_mm": float(self.axis_tip_y_m[i]) * 1e3,
+                "volume_added_m3": float(self.volume_m3[i]),
+                "volume_added_ml": float(self.volume_m3[i]) * 1e6,
+                "wall_stretch_far_side_mean": float(self.wall_stretch_mean[i]),
+                "wall_stretch_far_side_max": float(self.wall_stretch_max[i]),
+                "hoop_stretch_mean": float(self.hoop_stretch_mean[i]),
+                "hoop_stretch_at_rings": _num(self.hoop_stretch_rings[i]),
+                "bulge_between_turns_per_r_out": _num(self.bulge_between_turns[i]),
+            }
+            if self.blocked_force_N is not None:
+                pt["blocked_force_N"] = _num(self.blocked_force_N[i])
+            pts.append(pt)
+        cl = [
+            {
+                "pressure_kPa": float(self.pressure_Pa[i]) / 1e3,
+                "s_mm": arr(c["s_m"], 1e3),
+                "layer_x_mm": arr(c["layer_xy_m"][:, 0], 1e3),
+                "layer_y_mm": arr(c["layer_xy_m"][:, 1], 1e3),
+                "axis_x_mm": arr(c["axis_xy_m"][:, 0], 1e3),
+                "axis_y_mm": arr(c["axis_xy_m"][:, 1], 1e3),
+            }
+            for i, c in enumerate(self.centreline)
+        ]
+        return {
+            "schema": "hea-fem/1",
+            "generator": f"actuator_design.fem (felupe {self.felupe_version}), model output, not a measurement",
+            "design": self.design,
+            "material_model": self.material_model,
+            "mesh": self.mesh,
+            "complete": self.complete,
+            "stopped_at_kPa": None if self.stopped_at_Pa is None else self.stopped_at_Pa / 1e3,
+            "stop_reason": self.stop_reason,
+            "bore_volume_m3": self.bore_volume_m3,
+            "points": pts,
+            "centrelines": cl,
+            "solver": {**self.stats, "elapsed_s": self.elapsed_s, "felupe_version": self.felupe_version},
+            "tip_frame": "layer tip: origin at the strain-limiting layer's base, x along the straight tube, y toward "
+            "the bending side; axis tip: the tube's axis at the end section, same frame",
+        }
+
+
+def _num(v):
+    return None if v is None or not np.isfinite(v) else float(v)
+
+
+def check_pressures(pressures_Pa):
+    """Increasing pressures > 0 (Pa) as an array; 0 is dropped (the unloaded state is the start)."""
+    p = np.atleast_1d(np.asarray(pressures_Pa, dtype=float))
+    if p.size == 0 or np.any(~np.isfinite(p)) or np.any(p < 0):
+        raise InputError("pressures must be finite and >= 0 Pa", column="pressure_Pa")
+    p = p[p > 0]
+    if p.size == 0:
+        raise InputError("no pressure above 0 Pa to load the tube with", column="pressure_Pa")
+    if np.any(np.diff(p) <= 0):
+        raise InputError("pressures must increase", column="pressure_Pa")
+    return p
+
+
+def simulate(
+    design,
+    pressures_Pa,
+    mesh="default",
+    model=None,
+    blocked_force=False,
+    half=True,
+    partial=False,
+    progress=None,
+    keep_model=False,
+) -> FemResult:
+    """FEM of ``design`` at the increasing ``pressures_Pa`` (Pa; the ramp starts unloaded at 0).
+
+    Parameters
+    ----------
+    design : Design
+    pressures_Pa : array-like
+        Output pressures (Pa), increasing; a leading 0 gives the unloaded state in the output.
+    mesh : str or tuple
+        Mesh preset (``coarse``, ``default``, ``fine``, ``tiny``) or ``(n_r, n_phi, h_m, n_cap)``.
+    model : Hyperelastic, optional
+        Overrides ``design.model()``.
+    blocked_force : bool
+        Also run the ramp with the tip held by a point stop (u_y = 0) and report its reaction (N).
+    partial : bool
+        On non-convergence return what converged (``complete=False``) instead of raising.
+    progress : callable or None
+        ``progress(p_Pa)`` after each converged increment.
+    """
+    import felupe as fem
+
+    t0 = time.perf_counter()
+    p_req = np.atleast_1d(np.asarray(pressures_Pa, float))
+    p = check_pressures(p_req)
+    with_zero = bool(np.any(p_req == 0))
+    fm = build(design, mesh, half=half, model=model)
+    x0 = measures.positions(fm)
+    V0 = measures.cavity_volume(fm, x0)
+    rows = []
+
+    def record(p_now, field, _res):
+        x = measures.positions(fm)
+        s, lay, axis = measures.layer_frame(fm, x)
+        ws = measures.wall_stretch(fm, x)
+        hb = measures.hoop_and_bulge(fm, x)
+        rows.append(
+            {
+                "p": p_now,
+                "angle": measures.tip_angle(fm, x),
+                "tip": lay[-1],
+                "axis_tip": axis[-1],
+                "dV": measures.cavity_volume(fm, x) - V0,
+                "ws": ws,
+                "hb": hb,
+                "cl": {"s_m": s, "layer_xy_m": lay, "axis_xy_m": axis},
+            }
+        )
+
+    if with_zero:
+        record(0.0, fm.field, None)
+    stats, stop, reason = {}, None, None
+    try:
+        stats = ramp(
+            fm.items,
+            fm.field,
+            fm.set_pressure,
+            p,
+            fm.dof1,
+            fm.dof0,
+            record,
+            progress=progress,
+            solid=fm.solid,
+            tol=_tolerance(design, p),
+        )
+    except ModelError as exc:
+        reached = rows[-1]["p"] if rows else 0.0
+        if not partial:
+            raise ModelError(
+                f"{design.material}, {design.fiber_turns} turns, mesh {fm.tmesh.resolution}: {exc}; "
+                f"last requested pressure reached {reached:g} Pa"
+            ) from None
+        stop, reason = reached, str(exc)
+    forces = None
+    if blocked_force:
+        forces = _blocked(design, mesh, half, model, p, with_zero, [r["p"] for r in rows])
+    res = FemResult(
+        design=design.to_dict(),
+        material_model=_model_dict(fm.model, design),
+        mesh={
+            "resolution": fm.tmesh.resolution,
+            "n_points": fm.tmesh.n_points,
+            "n_cells": fm.tmesh.n_cells,
+            "elements": "trilinear hexahedra, three-field (u, p, J) nearly incompressible",
+            "through_wall": fm.tmesh.n_r,
+            "around_half": fm.tmesh.n_phi,
+            "axial_size_m": fm.tmesh.h_m,
+            "ring_rows": int(fm.tmesh.ring_x.size),
+            "dense_winding_lumped": bool(fm.tmesh.lumped),
+            "half_model": bool(half),
+        },
+        pressure_Pa=np.array([r["p"] for r in rows]),
+        angle_rad=np.array([r["angle"] for r in rows]),
+        tip_x_m=np.array([r["tip"][0] for r in rows]),
+        tip_y_m=np.array([r["tip"][1] for r in rows]),
+        axis_tip_x_m=np.array([r["axis_tip"][0] for r in rows]),
+        axis_tip_y_m=np.array([r["axis_tip"][1] for r in rows]),
+        volume_m3=np.array([r["dV"] for r in rows]),
+        wall_stretch_mean=np.array([r["ws"][0] for r in rows]),
+        wall_stretch_max=np.array([r["ws"][1] for r in rows]),
+        hoop_stretch_mean=np.array([r["hb"][0] for r in rows]),
+        hoop_stretch_rings=np.array([np.nan if r["hb"][1] is None else r["hb"][1] for r in rows]),
+        bulge_between_turns=np.array([np.nan if r["hb"][2] is None else r["hb"][2] for r in rows]),
+        centreline=[r["cl"] for r in rows],
+        bore_volume_m3=V0,
+        blocked_force_N=forces,
+        complete=stop is None,
+        stopped_at_Pa=stop,
+        stop_reason=reason,
+        stats=stats,
+        elapsed_s=time.perf_counter() - t0,
+        felupe_version=fem.__version__,
+    )
+    if keep_model:
+        res.model = fm
+    return res
+
+
+#: Newton tolerance on the residual norm, relative to the largest pressure force on the bore (N)
+RTOL = float(__import__("os").environ.get("HEA_FEM_RTOL", "1e-7"))
+
+
+def _tolerance(design, p):
+    return RTOL * float(np.max(p)) * 2.0 * design.bore_area_m2 / design.r_in_m * design.length_m
+
+
+def _blocked(design, mesh, half, model, p, with_zero, reached):
+    """Reaction of the tip stop along the ramp, aligned with the free ramp's recorded pressures."""
+    fm = build(design, mesh, half=half, blocked=True, model=model)
+    out = {0.0: 0.0}
+
+    def record(p_now, field, _res):
+        out[p_now] = measures.stop_reaction_N(fm)
+
+    try:
+        ramp(fm.items, fm.field, fm.set_pressure, p, fm.dof1, fm.dof0, record, solid=fm.solid, tol=_tolerance(design, p))
+    except ModelError:
+        pass
+    return np.array([out.get(q, np.nan) for q in reached])
+
+
+def _model_dict(model, design):
+    d = model.to_dict() if hasattr(model, "to_dict") else {"model": type(model).__name__}
+    d.setdefault("source", getattr(model, "source", None) or design.model_source())
+    return d

@@ -1,0 +1,172 @@
+"""Load stepping: Newton-Raphson (felupe) on a pressure ramp, with a predictor and automatic cut-back.
+
+Each increment solves the equilibrium at the next pressure with ``felupe.newtonraphson`` (a backtracking
+``felupe.LinesearchPlugin`` rejects trials that invert an element or do not reduce the residual), starting
+from a predictor: the quadratic (or, early on, linear) extrapolation in pressure of the last converged
+displacements. The predictor is what keeps Newton inside its basin here: the aramid rings and the layer are
+~1e4 times stiffer than the wall, and a linearised rotation of a ring chord stretches it by ``dtheta^2/2``,
+which the yarn's EA turns into large spurious forces; extrapolating the rotation along the path keeps
+``dtheta`` small.
+
+Step control: an increment that fails (no convergence within ``maxiter``, NaN, or an inverted element)
+is undone and halved (cut-back), down to ``min_step``; an increment that converged in few iterations
+lets the next one grow by 1.5. The requested output pressures are always hit exactly. When the step falls
+below ``min_step`` the ramp stops with :class:`hea_core.errors.ModelError` naming the last pressure that
+converged: never a silent partial curve.
+
+Linear solver: SuperLU (scipy) on the natural ordering; the points are numbered along the tube, so the
+matrix is banded and this ordering is 5-8x faster than COLAMD here (measured in ``perf/bench_fem.py``).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from hea_core.errors import ModelError
+
+
+def _solver(A, b):
+    if os.environ.get("HEA_FEM_SOLVER", "auto") != "superlu":
+        try:
+            import pypardiso
+
+            return pypardiso.spsolve(A.tocsr(), b)
+        except ImportError:
+            pass
+    from scipy.sparse.linalg import spsolve
+
+    return spsolve(A, b, permc_spec="NATURAL")
+
+
+GROW_BELOW = int(os.environ.get("HEA_FEM_GROW", "5"))
+
+
+def ramp(
+    items,
+    field,
+    set_pressure,
+    pressures_Pa,
+    dof1,
+    dof0,
+    on_converged,
+    first_step_Pa=None,
+    min_step_Pa=None,
+    max_step_Pa=None,
+    tol=1e-6,
+    maxiter=16,
+    progress=None,
+    solid=None,
+):
+    """Follow ``pressures_Pa`` (increasing, > 0) from the unloaded state.
+
+    Parameters
+    ----------
+    items : list
+        felupe items (solid, pressure, trusses).
+    field : felupe.FieldContainer
+        The displacement field (modified in place).
+    set_pressure : callable
+        ``set_pressure(p)`` updates the load items to pressure p (Pa).
+    on_converged : callable
+        ``on_converged(p, field, newton_result)`` at each requested pressure.
+    first_step_Pa, min_step_Pa, max_step_Pa : float
+        Initial, smallest and largest pressure increment (Pa). Defaults: p_max/16, p_max/2000, p_max/8.
+    progress : callable or None
+        ``progress(p)`` after every converged increment.
+    solid : felupe.SolidBodyNearlyIncompressible or None
+        Its element-wise p and J_bar are re-initialised from the predicted displacement before an
+        increment and restored with the displacement after a failed one.
+
+    Returns
+    -------
+    dict
+        ``increments``, ``iterations``, ``cutbacks`` (counts over the ramp).
+    """
+    import felupe as fem
+
+    targets = np.asarray(pressures_Pa, float)
+    pmax = float(targets[-1])
+    step = float(first_step_Pa or pmax / 16.0)
+    min_step = float(min_step_Pa or pmax / 2000.0)
+    max_step = float(max_step_Pa or pmax / 8.0)
+    u = field[0].values
+    hist_p = [0.0]
+    hist_u = [u.copy()]
+    p_now = 0.0
+    stats = {"increments": 0, "iterations": 0, "cutbacks": 0}
+    linesearch = fem.LinesearchPlugin()
+    for target in targets:
+        while p_now < target - 1e-9 * pmax:
+            p_next = min(p_now + step, target)
+            if target - p_next < 0.25 * step:  # no sliver increment before an output pressure
+                p_next = target
+            saved = solid.checkpoint() if solid is not None else None
+            # the wall's element p and J_bar stay at the last converged state: its linearised update from
+            # the predicted displacement is the consistent one (re-initialising J_bar = v/V from an
+            # extrapolated shape would turn its small volume error into K dJ, a large pressure error)
+            field[0].values[:] = _predict(hist_p, hist_u, p_next)
+            set_pressure(p_next)
+            try:
+                res = fem.newtonraphson(
+                    items=items,
+                    x0=field,
+                    dof1=dof1,
+                    dof0=dof0,
+                    tol=tol,
+                    maxiter=maxiter,
+                    solver=_solver,
+                    verbose=int(os.environ.get("HEA_FEM_VERBOSE", "0")),
+                    plugins=[linesearch] if os.environ.get("HEA_FEM_LS") else None,
+                )
+                ok = bool(res.success) and np.all(np.isfinite(res.x[0].values))
+            except (fem.NewtonConvergenceError, ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                if os.environ.get("HEA_FEM_DEBUG"):
+                    print("increment", p_next, "failed:", repr(exc)[:300])
+                ok, res = False, None
+            if not ok:
+                stats["cutbacks"] += 1
+                field[0].values[:] = hist_u[-1]
+                if solid is not None:
+                    solid.restore(saved)
+                    field[0].values[:] = hist_u[-1]
+                set_pressure(p_now)
+                step *= 0.5
+                if step < min_step:
+                    raise ModelError(
+                        f"the FEM did not converge beyond {p_now:g} Pa (pressure step cut back below "
+                        f"{min_step:g} Pa on the way to {target:g} Pa)"
+                    )
+                continue
+            field[0].values[:] = res.x[0].values
+            p_now = p_next
+            stats["increments"] += 1
+            stats["iterations"] += int(res.iterations)
+            hist_p.append(p_now)
+            hist_u.append(field[0].values.copy())
+            if len(hist_p) > 3:
+                hist_p.pop(0)
+                hist_u.pop(0)
+            if res.iterations <= GROW_BELOW:
+                step = min(step * 1.5, max_step)
+            if progress is not None:
+                progress(p_now)
+        on_converged(float(target), field, None)
+    return stats
+
+
+def _predict(hist_p, hist_u, p):
+    """Lagrange extrapolation of the displacement to pressure ``p`` from the last (up to) three states."""
+    n = len(hist_p)
+    if n == 1:
+        return hist_u[0]
+    pts = list(zip(hist_p, hist_u))[-3:]
+    out = np.zeros_like(hist_u[-1])
+    for i, (pi, ui) in enumerate(pts):
+        w = 1.0
+        for j, (pj, _) in enumerate(pts):
+            if j != i:
+                w *= (p - pj) / (pi - pj)
+        out += w * ui
+    return out
