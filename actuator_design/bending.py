@@ -1,35 +1,56 @@
 """Free bending of the fiber-reinforced tube: moment balance between pressure and the stretched wall.
 
-Model (Polygerinos et al. 2015, "Modeling of soft fiber-reinforced bending actuators", IEEE T-RO 31(3)
-778-789, section IV, adapted from their semicircular chamber to this circular tube with a layer on the outer
-wall). Curvature kappa = theta / L is uniform. The layer is inextensible, so a wall fibre at distance d
-from it stretches axially by ``lambda_1 = 1 + kappa lambda_2 d``; the turns hold the hoop stretch at
-``lambda_2`` (1 for perfect turns; ``1 + g p`` with ballooning between turns, :mod:`actuator_design.turns`,
-which also scales the section by lambda_2); the third stretch is ``1/(lambda_1 lambda_2)``. Balance of
-moments about the layer::
+Model (after Polygerinos et al. 2015, "Modeling of soft fiber-reinforced bending actuators", IEEE T-RO
+31(3) 778-789, section IV, adapted to this circular tube with a layer on the outer wall, plus the two terms
+the FEM of :mod:`actuator_design.fem` shows to matter). Curvature kappa = theta / L is uniform. The layer is
+inextensible, so a wall fibre at distance d from it stretches axially by ``lambda_1 = 1 + kappa lambda_2 d``;
+the turns hold the hoop stretch of the outer wall at ``lambda_2`` (1 for perfect turns; ``1 + g p`` with
+ballooning between turns, :mod:`actuator_design.turns`, which also scales the section by lambda_2).
+Balance of moments about the layer::
 
-    M_p = p pi (lambda_2 r_i)^2 (lambda_2 r_o) = p Q lambda_2^3                     (pressure on the cap)
-    M_w = lambda_2 int_wall s(d) P_1(1 + kappa lambda_2 d, lambda_2) d dA            (wall, reference area)
-    M_p = M_w(kappa)
+    M_p = p pi (lambda_2 r_i)^2 (lambda_2 r_o) = p Q lambda_2^3                    (pressure on the cap)
+    M_q = p lambda_2 int_wall d / lambda_1 dA                                     (wall compression)
+    M_w = f_t lambda_2 int_wall s(d) P_1(1 + kappa lambda_2 d, lambda_2) d dA      (wall, reference area)
+    M_p + M_q = M_w(kappa)
 
-P_1 is the nominal axial stress of any ``elastomers.hyperelastic`` model in plane stress
-(``model.nominal_stress_biaxial``), s(d) the skin stiffening factor (Halpin-Tsai, 1 inside the wall).
-Moment arms ignore the wall's through-thickness thinning, as Polygerinos et al. do.
+P_1 is the nominal axial stress of any ``elastomers.hyperelastic`` model in planar tension
+(``model.nominal_stress_biaxial``), s(d) the optional skin stiffening factor (Halpin-Tsai; off by default,
+since the FEM's rings give no such stiffening), and:
 
-Small-angle check (the hand-worked case in the tests): a neo-Hookean wall in planar tension has
-``P_1 ~ 4 mu (lambda_1 - 1)``, so with perfect turns and no skin ``theta = p Q L / (4 mu I_layer)``;
-the paper's tube (Q = 6.283e-7 m^3, I_layer = 1.0568e-8 m^4, L = 0.17 m) in PDMS (mu = 0.502 MPa from
-Shore A 37) bends 1.44 deg at 5 kPa (the full model, with ballooning between the 240 turns and no skin
-stiffening, 1.445 deg).
+- **Wall compression M_q** (closed form, linear theory worked by hand): with the outer radius held by the
+  turns, an incompressible wall under bore pressure p takes u = 0 and a hydrostatic stress -p (the rings
+  carry p at r_o), so its axial stress is ``sigma_z = -p + E eps_z``: the pressure inside the wall pushes
+  the free side longer as the pressure on the cap does. Its moment about the layer is p times the wall's
+  first moment, ``p A_w r_o`` at small strain (A_w = pi (r_o^2 - r_i^2)); on the deformed section area
+  ``dA / lambda_1`` with arm ``lambda_2 d`` it is M_q above. Together with M_p this is ``p pi r_o^3`` at
+  small strain: the pressure acts as if on the tube's whole outer section.
+- **Thick-wall factor f_t = (3 + rho^2) / 4**, rho = r_o / r_i (closed form): the axial modulus of an
+  incompressible tube stretched with its outer radius held is ``E = mu (3 + rho^2)`` (u = -eps r/2 +
+  eps r_o^2 / (2 r); strain energy ``pi/2 mu eps^2 (r_o^2 - r_i^2)(3 + rho^2)`` per length), against the
+  planar-tension ``4 mu`` a thin wall has. 1.39 for the paper's tube.
 
-Solver: for each geometry and material, M_w is tabulated once on a grid of ``e = 2 r_o kappa lambda_2``
-(the largest axial strain, 0..3, quadratic spacing so small angles are resolved) and lambda_2 (1..1.3);
-for every (design, pressure) point the monotone table is inverted by a vectorised bisection over the
-grid index followed by a linear solve in the final cell. Relative error against direct root finding on
-the quadrature: below 1e-4 (tests). Points beyond the model's range get a status instead of a number:
-``OK``, ``NO_BENDING`` (wall moment at kappa = 0 exceeds the pressure moment; kappa = 0 returned),
-``OVERSTRETCH`` (axial stretch above :data:`LAMBDA_MAX`, or the material model stops stiffening),
-``BALLOONING`` (mid-span hoop strain above the ballooning limit, or lambda_2 beyond the table).
+Small-angle check (hand-worked, tested): a neo-Hookean wall with perfect turns gives
+``theta = p pi r_o^3 L / (mu (3 + rho^2) I_layer)``; the paper's tube (r_o^3 = 5.12e-7 m^3, rho = 1.6,
+I_layer = 1.0568e-8 m^4, L = 0.17 m) in PDMS (mu = 0.502 MPa from Shore A 37) bends 2.65 deg at 5 kPa,
+1.84 times the Polygerinos-type ``p Q L / (4 mu I_layer)`` = 1.44 deg. The FEM's first step (25 kPa,
+default mesh) gives 13.08 deg against 13.28 deg from this formula.
+
+**FEM correction** (:mod:`actuator_design.calibration`): what the closed form still leaves out (ballooning
+between few turns at large strain, the thick wall's non-uniform stretch at large strain) is a factor
+``c_kappa(N, p/mu0)`` on the curvature, interpolated from FEM runs shipped in
+``data/design/fem_calibration.csv`` (mesh, felupe version and inputs in its header). It applies where the
+geometry is the one calibrated (the paper's section r_o/r_i = 1.6 and slenderness L/r_o = 21.25, within
+1 %); elsewhere the closed form stands alone and ``Bending.calibrated`` says so.
+
+Solver: for each geometry and material, M_w and M_q are tabulated once on a grid of ``e = 2 r_o kappa
+lambda_2`` (the largest axial strain, 0..3, quadratic spacing so small angles are resolved) and lambda_2
+(1..1.3); for every (design, pressure) point the monotone table of ``M_w - M_q`` is inverted by a
+vectorised bisection over the grid index followed by a linear solve in the final cell. Relative error
+against direct root finding on the quadrature: below 1e-4 (tests). Points beyond the model's range get a
+status instead of a number: ``OK``, ``NO_BENDING`` (wall moment at kappa = 0 exceeds the pressure moment;
+kappa = 0 returned), ``OVERSTRETCH`` (axial stretch above :data:`LAMBDA_MAX`, or the material model stops
+stiffening), ``BALLOONING`` (mid-span hoop strain above the ballooning limit, or lambda_2 beyond the
+table).
 """
 
 from __future__ import annotations
@@ -38,8 +59,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from actuator_design import calibration as _calibration
 from actuator_design import turns as _turns_model
+from actuator_design.kinematics import added_bore_volume
 from actuator_design.section import wall_nodes
+from actuator_design.wall import axial_stress
 from hea_core.errors import InputError, ModelError
 
 #: largest axial stretch of the wall inside the model's range (300 % strain; beyond it elastomers tear)
@@ -76,8 +100,22 @@ def wall_moment(design, kappa, lam2=1.0, model=None, nodes=None):
     s = np.where(skin, _skin_factor(design, model), 1.0)
     k, l2 = np.broadcast_arrays(np.asarray(kappa, float), np.asarray(lam2, float))
     l1 = 1.0 + (k * l2)[..., None] * d
-    P1, _ = model.nominal_stress_biaxial(l1, np.broadcast_to(l2[..., None], l1.shape))
+    P1 = axial_stress(model, l1, np.broadcast_to(l2[..., None], l1.shape), design.r_out_m, design.r_in_m)
     return l2 * np.sum(P1 * (w * d * s), axis=-1)
+
+
+def wall_pressure_moment(design, pressure_Pa, kappa, lam2=1.0, nodes=None):
+    """M_q = p lambda_2 int d / lambda_1 dA (N m): the bore pressure carried through the wall (module
+    docstring); ``p A_w r_o`` at kappa = 0, lambda_2 = 1."""
+    d, w, _skin = nodes if nodes is not None else wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
+    p, k, l2 = np.broadcast_arrays(np.asarray(pressure_Pa, float), np.asarray(kappa, float), np.asarray(lam2, float))
+    l1 = 1.0 + (k * l2)[..., None] * d
+    return p * l2 * np.sum(w * d / l1, axis=-1)
+
+
+def pressure_moment(design, pressure_Pa, lam2=1.0):
+    """M_p = p Q lambda_2^3 (N m): the pressure on the cap about the layer."""
+    return np.asarray(pressure_Pa, float) * design.Q_m3 * np.asarray(lam2, float) ** 3
 
 
 def _skin_factor(design, model):
@@ -90,12 +128,14 @@ def _skin_factor(design, model):
 
 @dataclass(frozen=True)
 class MomentTable:
-    """Tabulated wall moments of one geometry and material: core and skin parts (N m)."""
+    """Tabulated moments of one geometry and material (N m): wall core and skin parts, and
+    the wall-compression moment per pascal, ``M_q / p``."""
 
     e: np.ndarray  # (n_e,) largest axial strain 2 r_o kappa lambda_2
     lam2: np.ndarray  # (n_l,)
     core: np.ndarray  # (n_l, n_e)
     skin: np.ndarray  # (n_l, n_e), to be multiplied by the skin factor
+    q: np.ndarray  # (n_l, n_e), M_q / p (m^3)
     n_valid: np.ndarray  # (n_l,) int: usable columns per row (the model stops stiffening beyond)
     r_out_m: float
 
@@ -115,16 +155,17 @@ def moment_table(design, model=None) -> MomentTable:
     l2 = LAM2_NODES
     l1 = 1.0 + e[None, :, None] * (d / (2.0 * design.r_out_m))[None, None, :]
     L2 = np.broadcast_to(l2[:, None, None], (l2.size, e.size, d.size))
-    P1, _ = model.nominal_stress_biaxial(np.broadcast_to(l1, L2.shape), L2)
+    P1 = axial_stress(model, np.broadcast_to(l1, L2.shape), L2, design.r_out_m, design.r_in_m)
     if not np.all(np.isfinite(P1)):
         raise ModelError(f"material model {model!r} gives non-finite stress within axial stretch 1..{LAMBDA_MAX}")
     core = l2[:, None] * np.sum(P1 * np.where(skin, 0.0, w * d), axis=-1)
     sk = l2[:, None] * np.sum(P1 * np.where(skin, w * d, 0.0), axis=-1)
+    q = l2[:, None] * np.sum(w * d / np.broadcast_to(l1, L2.shape), axis=-1)
     # a model that softens to a falling moment (unstable fit) ends the usable range there
     tot = core + sk
     rising = np.diff(tot, axis=1) > 0
     n_valid = np.where(rising.all(axis=1), e.size, np.argmin(rising, axis=1) + 1)
-    table = MomentTable(e, l2, core, sk, n_valid.astype(int), design.r_out_m)
+    table = MomentTable(e, l2, core, sk, q, n_valid.astype(int), design.r_out_m)
     if len(_TABLES) > 512:
         _TABLES.clear()
     _TABLES[key] = table
@@ -141,13 +182,16 @@ class Bending:
     lam2: np.ndarray  # mean hoop stretch used
     hoop_strain_mid: np.ndarray  # mid-span hoop strain between turns
     status: np.ndarray  # int codes, see STATUS_NAMES
-    pressure_moment_Nm: np.ndarray  # M_p = p Q lambda_2^3
+    pressure_moment_Nm: np.ndarray  # M_p + M_q at kappa = 0 (the moment a straight-held tube takes)
     wall_moment_straight_Nm: np.ndarray  # M_w at kappa = 0 (non-zero only with ballooning)
     length_m: float  # the design's length L (m)
+    volume_m3: np.ndarray = None  # fluid volume added over V0 (m^3), :mod:`actuator_design.volume`
+    kappa_closed_1_per_m: np.ndarray = None  # curvature of the closed form before the FEM correction
+    calibrated: bool = False  # True where the FEM correction applied (the calibrated geometry)
 
     @property
     def blocked_force_straight_N(self) -> np.ndarray:
-        """Tip force holding the tube straight, (M_p - M_w(0)) / L (N), :mod:`actuator_design.force`."""
+        """Tip force holding the tube straight, (M_p + M_q - M_w(0)) / L (N), :mod:`actuator_design.force`."""
         return np.maximum(self.pressure_moment_Nm - self.wall_moment_straight_Nm, 0.0) / self.length_m
 
     @property
@@ -155,8 +199,8 @@ class Bending:
         return self.status == OK
 
 
-def _invert(table: MomentTable, target, lam2, s):
-    """Largest-strain e with M_w(e) = target by bisection on the table index; returns (e, status).
+def _invert(table: MomentTable, target, lam2, s, p):
+    """Largest-strain e with M_w(e) - p q(e) = target by bisection on the table index; returns (e, status, m0).
 
     Rows are combined by quadratic Lagrange interpolation in lambda_2 (three neighbouring rows), columns
     linearly in e.
@@ -168,16 +212,15 @@ def _invert(table: MomentTable, target, lam2, s):
     c0 = (lam2 - x1) * (lam2 - x2) / ((x0 - x1) * (x0 - x2))
     c1 = (lam2 - x0) * (lam2 - x2) / ((x1 - x0) * (x1 - x2))
     c2 = (lam2 - x0) * (lam2 - x1) / ((x2 - x0) * (x2 - x1))
-    core, skin = table.core.ravel(), table.skin.ravel()
+    core, skin, q = table.core.ravel(), table.skin.ravel(), table.q.ravel()
     top = np.minimum(np.minimum(table.n_valid[j], table.n_valid[j + 1]), table.n_valid[j + 2]) - 1
     r0, r1, r2 = j * n_e, (j + 1) * n_e, (j + 2) * n_e
 
+    def row(i, r):
+        return core[r + i] + s * skin[r + i] - p * q[r + i]
+
     def M(i):
-        return (
-            c0 * (core[r0 + i] + s * skin[r0 + i])
-            + c1 * (core[r1 + i] + s * skin[r1 + i])
-            + c2 * (core[r2 + i] + s * skin[r2 + i])
-        )
+        return c0 * row(i, r0) + c1 * row(i, r1) + c2 * row(i, r2)
 
     m0, mtop = M(np.zeros_like(j)), M(top)
     lo = np.zeros_like(j)
@@ -197,12 +240,12 @@ def _invert(table: MomentTable, target, lam2, s):
     return e, status, m0
 
 
-def solve(design, pressure_Pa, fiber_turns=None, model=None) -> Bending:
+def solve(design, pressure_Pa, fiber_turns=None, model=None, fem_correction=True) -> Bending:
     """Free bending of ``design`` at ``pressure_Pa`` (Pa, >= 0), vectorised.
 
     ``fiber_turns`` (array, broadcast with the pressure) overrides ``design.fiber_turns`` so a sweep over
     turns costs one call; geometry and material come from ``design``. Returns a :class:`Bending` with a
-    status per point instead of raising.
+    status per point instead of raising. ``fem_correction=False`` gives the closed form alone.
     """
     model = design.model() if model is None else model
     p = np.asarray(pressure_Pa, dtype=float)
@@ -217,12 +260,37 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None) -> Bending:
     lam2 = 1.0 + g_mean * p
     mid = g_mid * p
     s = _turns_model.skin_stiffening(design.length_m, n, design.fiber_diameter_m, model.mu0, design.winding_stiffening)
-    target = p * design.Q_m3 * lam2**3
+    target = pressure_moment(design, p, lam2)
     inside = lam2 <= table.lam2[-1]
-    e, status, m0 = _invert(table, target, np.minimum(lam2, table.lam2[-1]), s)
+    l2c = np.minimum(lam2, table.lam2[-1])
+    e, status, m0 = _invert(table, target, l2c, s, p)
     status = np.where(~inside | (mid > _turns_model.BALLOON_LIMIT), BALLOONING, status)
-    kappa = e / (2.0 * design.r_out_m * lam2)
-    return Bending(p, kappa, kappa * design.length_m, lam2, mid, status.astype(int), target, m0, design.length_m)
+    kappa_c = e / (2.0 * design.r_out_m * lam2)
+    calibrated = bool(fem_correction) and _calibration.applies(design)
+    if calibrated:
+        c_k, c_v = _calibration.factors(n, p / model.mu0)
+    else:
+        c_k = c_v = np.ones_like(p)
+    kappa = kappa_c * c_k
+    # a corrected curvature beyond the table's stretch limit is an overstretch too
+    status = np.where((status == OK) & (2.0 * design.r_out_m * kappa * lam2 > table.e[-1]), OVERSTRETCH, status)
+    Mq0 = p * table.q[0, 0] * lam2  # M_q at kappa = 0 (q is lambda_2-proportional there)
+    dV = added_bore_volume(design.r_out_m, design.length_m, kappa, lam2) * c_v
+    # M_w(0) - M_q(0) = m0 in the table; the straight-held tube takes M_p + M_q(0) - M_w(0)
+    return Bending(
+        p,
+        kappa,
+        kappa * design.length_m,
+        lam2,
+        mid,
+        status.astype(int),
+        target + Mq0,
+        m0 + Mq0,
+        design.length_m,
+        dV,
+        kappa_c,
+        calibrated,
+    )
 
 
 def _raise_bad(design, sol: Bending):
@@ -242,7 +310,7 @@ def _raise_bad(design, sol: Bending):
         )
 
 
-def bending_angle(design, pressure_Pa, model=None):
+def bending_angle(design, pressure_Pa, model=None, fem_correction=True):
     """Free bending angle theta (rad) at ``pressure_Pa`` (Pa), vectorised; see the module docstring.
 
     Raises
@@ -250,22 +318,22 @@ def bending_angle(design, pressure_Pa, model=None):
     hea_core.errors.ModelError
         A pressure outside the model's range (overstretch or ballooning); the message names it.
     """
-    sol = solve(design, pressure_Pa, model=model)
+    sol = solve(design, pressure_Pa, model=model, fem_correction=fem_correction)
     _raise_bad(design, sol)
     return float(sol.angle_rad) if np.ndim(sol.angle_rad) == 0 else sol.angle_rad
 
 
-def curvature(design, pressure_Pa, model=None):
+def curvature(design, pressure_Pa, model=None, fem_correction=True):
     """Free curvature kappa = theta / L (1/m), vectorised."""
-    sol = solve(design, pressure_Pa, model=model)
+    sol = solve(design, pressure_Pa, model=model, fem_correction=fem_correction)
     _raise_bad(design, sol)
     return float(sol.kappa_1_per_m) if np.ndim(sol.kappa_1_per_m) == 0 else sol.kappa_1_per_m
 
 
 def reference_angle(design, pressure_Pa, model=None, n_r=8, n_phi=48):
-    """Bending angle (rad) by direct root finding (Brent) on the fine-quadrature moment: the slow
-    reference the tabulated solver is tested against. Scalar or 1-D pressures; points outside the range
-    raise ModelError."""
+    """Closed-form bending angle (rad, no FEM correction) by direct root finding (Brent) on the
+    fine-quadrature moments: the slow reference the tabulated solver is tested against. Scalar or 1-D
+    pressures; points outside the range raise ModelError."""
     from scipy.optimize import brentq
 
     model = design.model() if model is None else model
@@ -276,10 +344,12 @@ def reference_angle(design, pressure_Pa, model=None, n_r=8, n_phi=48):
     out = []
     for p in np.atleast_1d(np.asarray(pressure_Pa, float)):
         l2 = 1.0 + float(g_mean) * p
-        target = p * design.Q_m3 * l2**3
+        target = float(pressure_moment(design, p, l2))
 
-        def f(k, l2=l2, target=target):
-            return float(wall_moment(design, k, l2, model, nodes)) - target
+        def f(k, l2=l2, target=target, p=p):
+            return (
+                float(wall_moment(design, k, l2, model, nodes) - wall_pressure_moment(design, p, k, l2, nodes)) - target
+            )
 
         kmax = (LAMBDA_MAX - 1.0) / (2.0 * design.r_out_m * l2)
         if f(0.0) >= 0:

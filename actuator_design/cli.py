@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 
@@ -20,7 +21,9 @@ def _design_options(p, with_turns=True):
     )
     p.add_argument("--cap", choices=("VHB4910", "NR"), default="VHB4910", help="tip cap (default VHB4910, 1.5 mm)")
     p.add_argument(
-        "--no-winding-stiffening", action="store_true", help="loose turns: no Halpin-Tsai stiffening of the outer skin"
+        "--winding-stiffening",
+        action="store_true",
+        help="assume the dense winding stiffens the outer skin (Halpin-Tsai; off by default: the FEM shows none)",
     )
     p.add_argument(
         "--model-json",
@@ -52,7 +55,7 @@ def _design_from_args(args):
         material=args.material,
         fiber_diameter_m=fd,
         cap_material=args.cap,
-        winding_stiffening=not args.no_winding_stiffening,
+        winding_stiffening=args.winding_stiffening,
         material_model=model,
     )
 
@@ -82,7 +85,9 @@ def register(subparsers) -> None:
     s.add_argument("--r-in-mm", default="5", help="inner radii (mm): list or range")
     s.add_argument("--wall-mm", default="3", help="wall thicknesses (mm): list or range")
     s.add_argument("--length-mm", default="170", help="lengths (mm): list or range")
-    s.add_argument("--no-winding-stiffening", action="store_true", help="loose turns (no skin stiffening)")
+    s.add_argument(
+        "--winding-stiffening", action="store_true", help="assume Halpin-Tsai skin stiffening (off by default)"
+    )
     s.add_argument(
         "--scheduler", default=None, help="Dask scheduler address tcp://host:port (default: local processes)"
     )
@@ -117,6 +122,51 @@ def register(subparsers) -> None:
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_mesh)
 
+    f = sub.add_parser(
+        "fem",
+        help="nonlinear FEM of a design (felupe): angle, tip, centreline, volume, blocked force, VTU/XDMF",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="""examples:
+  hea design fem --material PDMS --turns 240 --pressure-kPa 0:200:25 --out fem/
+  hea design fem --material PDMS --turns 240 --pressure-kPa 0:200:25 --mesh fine --blocked-force --out fem/
+  hea design fem --material NR --turns 240 --model-json nr_yeoh.json --pressure-kPa 0:400:50 --out fem/
+  hea design fem --materials PDMS,NR --turns 20,40,240 --pressure-kPa 0:300:25 --out sweep/ --json
+  hea design fem --materials PDMS --turns 20,240 --pressure-kPa 0:200:25 --scheduler tcp://10.0.0.5:8786 --out sweep/
+
+One design writes fem.json, fem.vtu (last state) and fem.xdmf (+ .h5, every pressure) for ParaView.
+Several (turns x materials) run as a sweep on Dask (a LocalCluster unless --scheduler is given), one
+JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inputs (--cache).""",
+    )
+    _design_options(f, with_turns=False)
+    f.add_argument("--turns", default="240", help="hoop turns, or a list/range for a sweep (default 240)")
+    f.add_argument("--materials", default=None, help="comma list of materials for a sweep (overrides --material)")
+    f.add_argument("--pressure-kPa", default="0:200:25", help="pressures (kPa): start:stop:step or list")
+    f.add_argument("--mesh", choices=("coarse", "default", "fine"), default="default", help="mesh preset")
+    f.add_argument("--blocked-force", action="store_true", help="also the tip held by a point stop (reaction)")
+    f.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port for a sweep")
+    f.add_argument("--serial", action="store_true", help="run a sweep in this process instead of on Dask")
+    f.add_argument(
+        "--cache", default=None, help="FEM cache folder (default $HEA_FEM_CACHE or ~/.cache/hea-toolkit/fem)"
+    )
+    f.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    f.add_argument("--out", required=True, help="output folder")
+    f.add_argument("--json", action="store_true", help="print one JSON document (no progress bar)")
+    f.set_defaults(func=cmd_fem)
+
+    v = sub.add_parser(
+        "validate",
+        help="the reduced model against the FEM reference set: error table and figure",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="""examples:
+  hea design validate
+  hea design validate --out validation/ --json
+  hea design validate --reference my_fem_points.csv --out validation/""",
+    )
+    v.add_argument("--reference", default=None, help="FEM reference CSV (default data/design/fem_reference.csv)")
+    v.add_argument("--out", default="fem_validation", help="output folder (default fem_validation/)")
+    v.add_argument("--json", action="store_true", help="print one JSON document")
+    v.set_defaults(func=cmd_validate)
+
     r = sub.add_parser("report", help="HTML report: pressure-unit question and fiber-turns effect")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--json", action="store_true", help="print one JSON document")
@@ -148,7 +198,7 @@ def cmd_evaluate(args) -> int:
             th = float(sol.angle_rad[i])
             x, y = tip_from_angle(th, d.length_m)
             l2 = float(sol.lam2[i])
-            dV = d.bore_area_m2 * l2**2 * d.length_m * (1 + sol.kappa_1_per_m[i] * l2 * d.r_out_m) - d.bore_volume_m3
+            dV = float(sol.volume_m3[i])
             pt.update(
                 {
                     "angle_deg": float(np.degrees(th)),
@@ -274,7 +324,7 @@ def cmd_sweep(args) -> int:
         r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "r-in-mm")],
         wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "wall-mm")],
         length_m=[x * 1e-3 for x in _floats(args.length_mm, "length-mm")],
-        winding_stiffening=not args.no_winding_stiffening,
+        winding_stiffening=args.winding_stiffening,
     )
     executor = args.scheduler or args.executor
     info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
@@ -424,4 +474,169 @@ def cmd_report(args) -> int:
         print_json({"report": str(path)})
     else:
         info(f"wrote {path}")
+    return 0
+
+
+def cmd_fem(args) -> int:
+    from pathlib import Path
+
+    import numpy as np
+
+    from actuator_design.fem import sweep
+    from elastomers.library import get_material
+    from hea_core.errors import InputError
+    from hea_core.output import info, print_json
+
+    p = np.asarray(_floats(args.pressure_kPa, "pressure-kPa")) * 1e3
+    if p.size == 0 or np.any(p > 600e3):
+        raise InputError("pressures must be given and at most the 600 kPa supply", column="pressure-kPa")
+    turns = [int(round(t)) for t in _floats(args.turns, "turns")]
+    materials = [m.strip() for m in (args.materials or args.material).split(",") if m.strip()]
+    for m in materials:
+        get_material(m)
+    out = Path(args.out)
+    cache = False if args.no_cache else (args.cache or sweep.default_cache_dir())
+    if len(turns) * len(materials) == 1:
+        return _fem_one(args, materials[0], turns[0], p, out, cache)
+    designs = []
+    for m in materials:
+        for n in turns:
+            args.material, args.turns = m, n
+            designs.append(_design_from_args(args))
+    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force) for d in designs]
+    executor = args.scheduler or ("serial" if args.serial else "dask")
+    info(f"FEM sweep: {len(tasks)} design(s) x {p.size} pressure(s), mesh {args.mesh}, executor {executor}")
+    docs = sweep.run(tasks, executor, cache_dir=cache, progress=not args.json)
+    import pandas as pd
+
+    from hea_core.atomic import write_table, write_text
+    from hea_core.output import dumps
+
+    rows = []
+    files = []
+    for d, doc in zip(designs, docs):
+        f = out / f"fem_{d.material}_{d.fiber_turns}.json"
+        write_text(f, dumps(doc) + "\n")
+        files.append(str(f))
+        for pt in doc["points"]:
+            rows.append({"material": d.material, "fiber_turns": d.fiber_turns, "complete": doc["complete"], **pt})
+    write_table(pd.DataFrame(rows), out / "fem_summary.csv")
+    summary = {
+        "out": str(out),
+        "files": files,
+        "summary_csv": str(out / "fem_summary.csv"),
+        "designs": [
+            {
+                "material": d.material,
+                "fiber_turns": d.fiber_turns,
+                "complete": doc["complete"],
+                "stopped_at_kPa": doc["stopped_at_kPa"],
+                "angle_deg_at_top": doc["points"][-1]["angle_deg"] if doc["points"] else None,
+            }
+            for d, doc in zip(designs, docs)
+        ],
+    }
+    if args.json:
+        print_json(summary)
+    else:
+        for s_ in summary["designs"]:
+            sys.stdout.write(
+                f"{s_['material']:6s} {s_['fiber_turns']:4d} turns: complete {s_['complete']}, "
+                f"angle at the top {s_['angle_deg_at_top']}\n"
+            )
+        info(f"wrote {out}")
+    return 0
+
+
+def _fem_one(args, material, turns, p, out, cache):
+    import sys as _sys
+
+    from actuator_design.fem import export, sweep
+    from actuator_design.fem.simulate import simulate
+    from hea_core.atomic import write_text
+    from hea_core.output import dumps, info, print_json
+
+    args.material, args.turns = material, turns
+    d = _design_from_args(args)
+    from tqdm import tqdm
+
+    top = float(max(p))
+    bar = tqdm(
+        total=100,
+        desc=f"FEM {d.material} {d.fiber_turns} turns",
+        unit="%",
+        file=_sys.stderr,
+        disable=args.json,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total} % of the ramp [{elapsed}]",
+    )
+
+    def progress(pn):
+        bar.n = 100.0 * pn / top
+        bar.refresh()
+
+    try:
+        res = simulate(d, p, mesh=args.mesh, blocked_force=args.blocked_force, progress=progress, keep_states=True)
+    finally:
+        bar.close()
+    doc = res.to_dict()
+    out.mkdir(parents=True, exist_ok=True)
+    write_text(out / "fem.json", dumps(doc) + "\n")
+    if cache is not False and d.material_model is None:
+        task = sweep.make_task(d, p, args.mesh, args.blocked_force)
+        doc_c = dict(doc, task_key=sweep.task_key(task), task=task)
+        from pathlib import Path
+
+        cpath = Path(cache) / f"{sweep.task_key(task)}.json"
+        write_text(cpath, dumps(doc_c) + "\n")
+    fm = res.model
+    export.write_vtu(out / "fem.vtu", fm, res.states[-1][1], res.states[-1][0])
+    export.write_xdmf(out / "fem.xdmf", fm, res.states)
+    c_a = res.compliance_Pa_per_m3(200e3)
+    summary = {
+        "out": str(out),
+        "fem_json": str(out / "fem.json"),
+        "vtu": str(out / "fem.vtu"),
+        "xdmf": str(out / "fem.xdmf"),
+        "design": doc["design"],
+        "mesh": doc["mesh"],
+        "solver": doc["solver"],
+        "points": doc["points"],
+        "compliance_at_200kPa_Pa_per_m3": c_a,
+    }
+    if args.json:
+        print_json(summary)
+    else:
+        sys.stdout.write("pressure_kPa  angle_deg  tip_x_mm  tip_y_mm  volume_ml  wall_stretch  bulge/r_o\n")
+        for pt in doc["points"]:
+            b = pt["bulge_between_turns_per_r_out"]
+            sys.stdout.write(
+                f"{pt['pressure_kPa']:12.4g}  {pt['angle_deg']:9.3f}  {pt['tip_x_mm']:8.2f}  {pt['tip_y_mm']:8.2f}  "
+                f"{pt['volume_added_ml']:9.4f}  {pt['wall_stretch_far_side_max']:12.4f}  "
+                f"{'-' if b is None else f'{b:.2e}'}\n"
+            )
+        if c_a is not None:
+            sys.stdout.write(f"C_A at 200 kPa (secant): {c_a:.4g} Pa/m^3 (paper 3.3e11)\n")
+        info(f"wrote {out}/fem.json, fem.vtu, fem.xdmf in {res.elapsed_s:.1f} s")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from actuator_design.validation import write
+    from hea_core.output import info, print_json
+
+    s = write(args.out, args.reference)
+    if args.json:
+        print_json(s)
+    else:
+        for role in ("calibration", "held-out"):
+            if role in s:
+                r = s[role]
+                sys.stdout.write(
+                    f"{role:11s}: {r['n_points']} points, largest |error| angle {100 * r['max_abs_err_angle']:.1f} %, "
+                    f"volume {100 * r['max_abs_err_volume']:.1f} % (closed form alone: "
+                    f"{100 * r['max_abs_err_angle_closed_form']:.1f} %, "
+                    f"{100 * r['max_abs_err_volume_closed_form']:.1f} %)\n"
+                )
+        sys.stdout.write(f"points beyond the 5 % goal: {len(s['beyond_goal'])}\n")
+        info(f"wrote {s['table']} and {s['figure']}")
     return 0

@@ -62,10 +62,7 @@ def design_document(
             f"{p[-1] if p.size else 0:g} Pa: no usable table"
         )
     l2 = sol.lam2
-    dV = (
-        design.bore_area_m2 * l2**2 * design.length_m * (1 + sol.kappa_1_per_m * l2 * design.r_out_m)
-        - design.bore_volume_m3
-    )
+    dV = sol.volume_m3
     x, y = tip_from_angle(sol.angle_rad, design.length_m)
     p_op = float(operating_pressure_Pa)
     if not (0 < p_op <= p[-1]):
@@ -126,9 +123,12 @@ def design_document(
         "tip_frame": "layer arc of length L: origin at the strain-limiting layer's base, x along the straight "
         "tube, y toward the bending side; the tube axis runs r_out_m beside it (-y at the base)",
         "generator": f"{pkg} (hea-toolkit) model output, not a measurement",
-        "notes": "quasi-static model: free bending by moment balance (Polygerinos et al. 2015 adapted), "
-        "ballooning between turns (ring-stiffened shell), Halpin-Tsai skin stiffening when "
-        "winding_stiffening is true; payload tables from the planar elastica with self-weight",
+        "notes": "quasi-static model: free bending by moment balance (Polygerinos et al. 2015 adapted) with the "
+        "wall-compression moment and the held-tube wall law, ballooning between turns (ring-stiffened shell), "
+        "Halpin-Tsai skin stiffening when winding_stiffening is true; curvature and volume corrected by the FEM "
+        "factors of data/design/fem_calibration.csv where fem_calibrated is true; payload tables from the planar "
+        "elastica with self-weight",
+        "fem_calibrated": bool(sol.calibrated),
     }
     return doc
 

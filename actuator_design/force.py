@@ -5,15 +5,21 @@ IEEE T-RO 31(3), section V, blocked force from the moment balance). The load cel
 -y (perpendicular to the straight tube: "installed above the tube" in the paper's Appendix), so its arm
 about the base is the tip's x::
 
-    F(theta, p) = (M_p(p) - M_w(theta / L, lambda_2(p))) / x_tip(theta),    x_tip = L sin(theta) / theta
+    F(theta, p) = (M_p(p) + M_q(p, k) - M_w(k, lambda_2(p))) / x_tip(theta),   k = theta / (L c_kappa),
+    x_tip = L sin(theta) / theta
 
-with M_p and M_w of :mod:`actuator_design.bending` (ballooning included). F = 0 once theta reaches the
-free angle (the stop no longer touches; a load cell cannot pull).
+with M_p, M_q and M_w of :mod:`actuator_design.bending` (wall compression and ballooning included) and
+the FEM factor c_kappa of :mod:`actuator_design.calibration` (the corrected section law is
+``kappa = c_kappa kappa_closed``, so the wall resists a held curvature theta/L as the closed form resists
+theta / (L c_kappa)). F = 0 once theta reaches the free angle (the stop no longer touches; a load cell
+cannot pull).
 
-Held straight (theta = 0, perfect turns) this is ``F = p Q / L``, independent of the material: for the
-paper's tube 3.70e-6 N/Pa, i.e. 0.0185 N at 5 kPa and 1.85 N at 500 kPa. (Blocking only the tip
-deflection of a clamped linear-elastic tube and leaving its curvature free gives 3/2 of this, since the
-moment F (L - s) varies along the length; the constant-curvature balance is the model here.)
+Held straight (theta = 0, perfect turns) this is ``F = p pi r_o^3 / L`` at small strain (M_p + M_q, the
+pressure acting on the whole outer section), independent of the material: for the paper's tube 9.46e-6
+N/Pa, i.e. 0.047 N at 5 kPa and 4.7 N at 500 kPa. (Blocking only the tip deflection of a clamped
+linear-elastic tube and leaving its curvature free gives 3/2 of this, since the moment F (L - s) varies
+along the length: the FEM's point stop, :mod:`actuator_design.fem`, measures that case; the
+constant-curvature balance is the model here.)
 
 What the bench measures: the paper found material-dependent forces (TPE highest, PUR poorest, PDMS
 saturating above "2 KPa"), which a straight-held tube cannot give: the tube must bend toward the load cell
@@ -25,13 +31,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from actuator_design import calibration as _calibration
 from actuator_design import turns as _turns_model
-from actuator_design.bending import wall_moment
+from actuator_design.bending import pressure_moment, wall_moment, wall_pressure_moment
 from actuator_design.kinematics import tip_from_angle
 from hea_core.errors import InputError
 
 
-def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None):
+def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None, fem_correction=True):
     """Tip force (N) on a stop holding ``design`` at ``angle_rad`` (rad) under ``pressure_Pa`` (Pa).
 
     Vectorised (pressure and angle broadcast). Returns 0 where the free angle at that pressure is at or
@@ -49,8 +56,12 @@ def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None):
         design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
     )
     lam2 = 1.0 + float(g_mean) * p
-    Mp = p * design.Q_m3 * lam2**3
-    Mw = wall_moment(design, th / design.length_m, lam2, model)
+    ck = np.ones_like(p)
+    if fem_correction and _calibration.applies(design):
+        ck, _ = _calibration.factors(design.fiber_turns, p / model.mu0)
+    k = th / (design.length_m * ck)
+    Mp = pressure_moment(design, p, lam2)
+    Mw = wall_moment(design, k, lam2, model) - wall_pressure_moment(design, p, k, lam2)
     x, _ = tip_from_angle(th.ravel(), design.length_m)
     F = np.maximum(Mp - Mw, 0.0) / np.reshape(x, th.shape)
     return float(F) if F.ndim == 0 else F

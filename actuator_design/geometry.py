@@ -70,7 +70,8 @@ class Design:
     cap_length_m : float or None
         Cap length (m); None takes the paper's value for ``cap_material``.
     winding_stiffening : bool
-        Whether the dense winding stiffens the outer wall skin (see :mod:`actuator_design.turns`).
+        Whether the dense winding stiffens the outer wall skin (Halpin-Tsai, :mod:`actuator_design.turns`).
+        Off by default: the FEM (discrete stiff rings on the wall) shows no such stiffening.
     material_model : elastomers.hyperelastic.Hyperelastic or None
         A fitted model; None uses ``elastomers.hardness.default_model(material)`` (neo-Hookean from Shore A,
         method stated in :meth:`model_source`).
@@ -84,7 +85,7 @@ class Design:
     fiber_diameter_m: float = FIBER_DIAMETER_M
     cap_material: str = "VHB4910"
     cap_length_m: float | None = None
-    winding_stiffening: bool = True
+    winding_stiffening: bool = False
     material_model: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):

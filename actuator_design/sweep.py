@@ -63,6 +63,7 @@ COLUMNS = [
     "winding_fits",
     "buckling_payload_kg",
     "mu0_Pa",
+    "fem_calibrated",
 ]
 
 
@@ -93,7 +94,7 @@ def evaluate_task(task: dict) -> dict:
     N, P = np.meshgrid(turns, p, indexing="ij")
     sol = solve(base, P, N, model=model)
     l2 = sol.lam2
-    dV = base.bore_area_m2 * l2**2 * base.length_m * (1.0 + sol.kappa_1_per_m * l2 * r_out) - base.bore_volume_m3
+    dV = sol.volume_m3
     fits = N * base.fiber_diameter_m <= base.length_m
     # the buckling payload depends on turns only through the fiber's mass: one value per turns count
     buck = np.atleast_1d(buckling_payload_kg(base, model, fiber_turns=turns))
@@ -121,6 +122,7 @@ def evaluate_task(task: dict) -> dict:
         "winding_fits": fits.ravel(),
         "buckling_payload_kg": np.repeat(buck, p.size),
         "mu0_Pa": full(float(model.mu0)),
+        "fem_calibrated": full(bool(sol.calibrated)),
     }
 
 
@@ -131,7 +133,7 @@ def make_tasks(
     r_in_m=(0.005,),
     wall_thickness_m=(0.003,),
     length_m=(0.17,),
-    winding_stiffening=True,
+    winding_stiffening=False,
     fiber_diameter_m=None,
 ):
     """The task list of a full-factorial sweep (pressures above the supply limit are refused)."""

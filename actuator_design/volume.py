@@ -1,14 +1,17 @@
 """Bore volume against pressure, p(V), and the actuator compliance C_A of the paper's linear model.
 
-Volume (bore of section pi (lambda_2 r_i)^2 whose centroid, lambda_2 r_o from the layer, runs along an arc
-that lengthens by the factor 1 + kappa lambda_2 r_o)::
+Volume (closed form): the turns hold the outer wall on a circular section of radius lambda_2 r_o whose
+centroid, lambda_2 r_o from the layer, runs along an arc that lengthens by the factor 1 + kappa lambda_2 r_o;
+the incompressible wall keeps its volume A_w L; the bore is what is left::
 
-    V(p)  = pi r_i^2 lambda_2^2 L (1 + kappa lambda_2 r_o)
-    dV(p) = V(p) - V0,    V0 = pi r_i^2 L
+    V(p)  = pi (lambda_2 r_o)^2 L (1 + kappa lambda_2 r_o) - A_w L
+    dV(p) = V(p) - V0 = pi r_o^2 L [lambda_2^2 (1 + kappa lambda_2 r_o) - 1],    V0 = pi r_i^2 L
 
-With perfect turns (lambda_2 = 1) this is ``dV = Q theta``, so ``p dV = p Q dtheta = M_p dtheta``: the
-pressure's work equals the work of the moment M_p = p Q through the bending angle (virtual work; the
-consistency test). Ballooning adds the lambda_2 terms.
+With perfect turns (lambda_2 = 1) this is ``dV = pi r_o^3 theta``, so ``p dV = p pi r_o^3 dtheta`` is the
+work of the small-strain pressure moment M_p + M_q = p pi r_o^3 of :mod:`actuator_design.bending` through
+the bending angle (virtual work; the consistency test): the bore grows from the inside as the wall, held
+at its outer radius, stretches and thins. Ballooning adds the lambda_2 terms. The FEM factor
+``c_V(N, p/mu0)`` (:mod:`actuator_design.calibration`) multiplies dV where it applies.
 
 Compliance: the paper's drive model is ``p_A = C_A V_A`` with ``C_A = 3.3e11 Pa/m^3`` (Section III-C),
 V_A the fluid volume added. Here ``compliance(..., kind="secant")`` is ``p / dV(p)`` (the paper's linear
@@ -23,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from actuator_design.bending import _raise_bad, solve
+from actuator_design.kinematics import added_bore_volume
 from hea_core import paper
 from hea_core.errors import InputError
 
@@ -38,13 +42,16 @@ def _number(v) -> float:
         return float("nan")
 
 
-def volume_added(design, pressure_Pa, model=None):
+def closed_form_volume(design, kappa_1_per_m, lam2=1.0):
+    """dV (m^3) of the closed form (module docstring) at curvature kappa (1/m) and hoop stretch lambda_2."""
+    return added_bore_volume(design.r_out_m, design.length_m, kappa_1_per_m, lam2)
+
+
+def volume_added(design, pressure_Pa, model=None, fem_correction=True):
     """Fluid volume added over V0 (m^3) at ``pressure_Pa`` (Pa), vectorised; raises ModelError out of range."""
-    sol = solve(design, pressure_Pa, model=model)
+    sol = solve(design, pressure_Pa, model=model, fem_correction=fem_correction)
     _raise_bad(design, sol)
-    l2 = sol.lam2
-    V = design.bore_area_m2 * l2**2 * design.length_m * (1.0 + sol.kappa_1_per_m * l2 * design.r_out_m)
-    dV = V - design.bore_volume_m3
+    dV = sol.volume_m3
     return float(dV) if np.ndim(dV) == 0 else dV
 
 

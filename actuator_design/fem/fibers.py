@@ -46,9 +46,9 @@ def ring_chords(tmesh, half=True):
 
 def truss_bodies(tmesh, field, fiber_diameter_m, half=True, layer=True):
     """felupe ``TrussBody`` items for the rings and the layer, sharing the displacement of ``field``."""
-    import felupe as fem
-
     import os
+
+    import felupe as fem
 
     ea = yarn_axial_stiffness_N(fiber_diameter_m) * float(os.environ.get("HEA_EA_SCALE", "1"))
     items = []

@@ -52,9 +52,7 @@ def build(design, mesh="default", half=True, blocked=False, model=None) -> FemMo
     tm = mesh if hasattr(mesh, "mesh") else tube_mesh(design, mesh, half=half)
     region = fem.RegionHexahedron(tm.mesh)
     field = fem.FieldContainer([fem.Field(region, dim=3)])
-    solid = fem.SolidBodyNearlyIncompressible(
-        material.isochoric_umat(model), field, bulk=material.bulk_modulus(model)
-    )
+    solid = fem.SolidBodyNearlyIncompressible(material.isochoric_umat(model), field, bulk=material.bulk_modulus(model))
     rb = fem.RegionHexahedronBoundary(tm.mesh, mask=tm.bore_mask)
     fb = fem.FieldContainer([fem.Field(rb, dim=3)])
     fb.link(field)

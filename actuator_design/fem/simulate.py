@@ -140,6 +140,7 @@ def simulate(
     partial=False,
     progress=None,
     keep_model=False,
+    keep_states=False,
 ) -> FemResult:
     """FEM of ``design`` at the increasing ``pressures_Pa`` (Pa; the ramp starts unloaded at 0).
 
@@ -158,6 +159,9 @@ def simulate(
         On non-convergence return what converged (``complete=False``) instead of raising.
     progress : callable or None
         ``progress(p_Pa)`` after each converged increment.
+    keep_model, keep_states : bool
+        Attach the felupe model (``result.model``) and the displacement at every output pressure
+        (``result.states``: [(p_Pa, u)]) for export (:mod:`.export`).
     """
     import felupe as fem
 
@@ -169,8 +173,11 @@ def simulate(
     x0 = measures.positions(fm)
     V0 = measures.cavity_volume(fm, x0)
     rows = []
+    states = []
 
     def record(p_now, field, _res):
+        if keep_states:
+            states.append((p_now, fm.field[0].values.copy()))
         x = measures.positions(fm)
         s, lay, axis = measures.layer_frame(fm, x)
         ws = measures.wall_stretch(fm, x)
@@ -252,8 +259,10 @@ def simulate(
         elapsed_s=time.perf_counter() - t0,
         felupe_version=fem.__version__,
     )
-    if keep_model:
+    if keep_model or keep_states:
         res.model = fm
+    if keep_states:
+        res.states = states
     return res
 
 
@@ -274,7 +283,9 @@ def _blocked(design, mesh, half, model, p, with_zero, reached):
         out[p_now] = measures.stop_reaction_N(fm)
 
     try:
-        ramp(fm.items, fm.field, fm.set_pressure, p, fm.dof1, fm.dof0, record, solid=fm.solid, tol=_tolerance(design, p))
+        ramp(
+            fm.items, fm.field, fm.set_pressure, p, fm.dof1, fm.dof0, record, solid=fm.solid, tol=_tolerance(design, p)
+        )
     except ModelError:
         pass
     return np.array([out.get(q, np.nan) for q in reached])

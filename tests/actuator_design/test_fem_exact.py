@@ -50,8 +50,17 @@ def _inflate(mixed=True, pressures=(0.1, 0.2, 0.3, 0.4), n_r=8, n_phi=6):
         x = X + field[0].values
         out.append(float(np.mean(np.hypot(x[bore, 1], x[bore, 2]))) / RI)
 
-    ramp([solid, load], field, load.update, np.asarray(pressures) * MU, dof1, dof0, record, tol=1e-9,
-         solid=solid if mixed else None)
+    ramp(
+        [solid, load],
+        field,
+        load.update,
+        np.asarray(pressures) * MU,
+        dof1,
+        dof0,
+        record,
+        tol=1e-9,
+        solid=solid if mixed else None,
+    )
     return np.asarray(pressures) * MU, np.asarray(out)
 
 

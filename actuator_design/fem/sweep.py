@@ -1,0 +1,146 @@
+"""FEM sweeps (turns x material x pressure ramp) in this process or on Dask distributed, cached on disk.
+
+One *task* is one FEM ramp: a design (material, turns, geometry), a material model, a mesh preset, the
+output pressures and whether the blocked force is computed. :func:`task_key` hashes exactly these inputs
+plus the felupe version and :data:`FEM_VERSION` (bumped when the model changes); the result document
+(:meth:`~actuator_design.fem.simulate.FemResult.to_dict`) is stored as ``<key>.json`` in the cache folder,
+so a repeated task costs one file read. Executors: ``"serial"``, ``"dask"`` (a ``distributed.LocalCluster``
+on this machine, one thread per worker, started and closed here) or a scheduler address
+``tcp://host:port`` for a real cluster. Each task is a pure function of plain values, so every executor
+gives the same documents (tested on a tiny mesh).
+
+Progress: a tqdm bar on stderr (``progress=False`` silences it; the CLI does with ``--json``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+from pathlib import Path
+
+from hea_core.errors import InputError, ModelError
+
+#: version of the FEM model and its outputs; part of every cache key
+FEM_VERSION = "hea-fem/1"
+
+
+def default_cache_dir() -> Path:
+    """``$HEA_FEM_CACHE`` or ``~/.cache/hea-toolkit/fem``."""
+    env = os.environ.get("HEA_FEM_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "hea-toolkit" / "fem"
+
+
+def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=None) -> dict:
+    """A task (plain values) for ``design`` (its model: ``model`` or ``design.model()``)."""
+    m = design.model() if model is None else model
+    return {
+        "design": {k: v for k, v in design.to_dict().items()},
+        "material_model": {k: v for k, v in m.to_dict().items() if k in ("model", "params", "convention")},
+        "mesh": mesh if isinstance(mesh, str) else list(mesh),
+        "pressures_Pa": [float(p) for p in pressures_Pa],
+        "blocked_force": bool(blocked_force),
+    }
+
+
+def task_key(task: dict) -> str:
+    import felupe
+
+    blob = json.dumps({"task": task, "felupe": felupe.__version__, "version": FEM_VERSION}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def run_task(task: dict, cache_dir=None) -> dict:
+    """Run (or read from the cache) one task; returns the result document. Never raises for a ramp that
+    stops early: the document says ``complete: false`` and where it stopped."""
+    from actuator_design.fem.simulate import simulate
+    from actuator_design.geometry import design_from_dict
+    from elastomers.hyperelastic import model_from_dict
+    from hea_core.atomic import write_text
+    from hea_core.output import dumps
+
+    key = task_key(task)
+    path = None
+    if cache_dir is not None:
+        path = Path(cache_dir) / f"{key}.json"
+        if path.exists():
+            return json.loads(path.read_text(encoding="utf-8"))
+    model = model_from_dict(task["material_model"])
+    design = design_from_dict(task["design"], material_model=model)
+    mesh = task["mesh"] if isinstance(task["mesh"], str) else tuple(task["mesh"])
+    res = simulate(design, task["pressures_Pa"], mesh=mesh, blocked_force=task["blocked_force"], partial=True)
+    doc = res.to_dict()
+    doc["task_key"] = key
+    doc["task"] = task
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text(path, dumps(doc) + "\n")
+    return doc
+
+
+def run(tasks, executor="serial", cache_dir=None, progress=True, n_workers=None) -> list[dict]:
+    """Documents of ``tasks`` in order (cached ones read, the rest computed by ``executor``)."""
+    from tqdm import tqdm
+
+    cache = None if cache_dir is False else Path(cache_dir or default_cache_dir())
+    out = [None] * len(tasks)
+    todo = []
+    for i, t in enumerate(tasks):
+        if cache is not None and (cache / f"{task_key(t)}.json").exists():
+            out[i] = run_task(t, cache)
+        else:
+            todo.append(i)
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="fem", file=sys.stderr, disable=not progress)
+    try:
+        if executor == "serial" or not todo:
+            for i in todo:
+                out[i] = run_task(tasks[i], cache)
+                bar.update(1)
+        else:
+            for i, doc in _run_dask([tasks[i] for i in todo], executor, cache, n_workers):
+                out[todo[i]] = doc
+                bar.update(1)
+    finally:
+        bar.close()
+    return out
+
+
+def _run_dask(tasks, executor, cache, n_workers):
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:  # pragma: no cover - dask is an optional extra
+        raise InputError(
+            "the dask executor needs dask[distributed] (pip install 'hea-toolkit[dask]')", column="scheduler"
+        ) from exc
+    cluster = None
+    if executor == "dask":
+        cluster = LocalCluster(
+            n_workers=n_workers or min(len(tasks), os.cpu_count() or 1),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+        )
+        client = Client(cluster)
+    elif isinstance(executor, str) and executor.startswith(("tcp://", "tls://", "inproc://", "ws://")):
+        try:
+            client = Client(executor, timeout="10s")
+        except OSError as exc:
+            raise InputError(f"cannot reach the Dask scheduler {executor}: {exc}", column="scheduler") from exc
+    else:
+        raise InputError(
+            f"unknown executor {executor!r}; expected serial, dask or a scheduler address tcp://host:port",
+            column="scheduler",
+        )
+    try:
+        futs = client.map(run_task, tasks, [str(cache) if cache else None] * len(tasks), pure=False)
+        index = {f.key: i for i, f in enumerate(futs)}
+        for f in as_completed(futs):
+            try:
+                yield index[f.key], f.result()
+            except Exception as exc:  # a worker's error loses its type: name the task
+                raise ModelError(f"FEM task {index[f.key]} failed on the cluster: {exc}") from None
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

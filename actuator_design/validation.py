@@ -1,0 +1,148 @@
+"""The reduced model against the FEM reference: a table of errors and a figure (``hea design validate``).
+
+Reference: ``data/design/fem_reference.csv`` (``scripts/make_fem_calibration.py``: the FEM of
+:mod:`actuator_design.fem`, default mesh, paper's tube, Shore-A neo-Hookean PDMS, NR, TPE, PUR, 20-400
+turns, 25-500 kPa, where it converged). Each reference point is recomputed with the reduced model
+(:func:`actuator_design.bending.solve`, FEM correction on) and compared:
+
+    err_angle = theta_reduced / theta_FEM - 1,      err_volume = dV_reduced / dV_FEM - 1
+
+Rows carry their ``role``: ``calibration`` points (PDMS at the calibration turns) agree by construction
+up to interpolation in p/mu0, so they are a self-consistency check; ``held-out`` points (PDMS at other
+turns, NR/TPE/PUR) were never used by the calibration. The goal is ``|err| <= 5 %`` over 20-400 turns and
+0-500 kPa wherever the FEM converged; the summary says where it is missed and by how much. The closed form
+alone (``fem_correction=False``) is in the table too, to show what the correction does.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+GOAL = 0.05
+
+
+def load_reference(path=None):
+    """The FEM reference points as a DataFrame (SI; ``#`` header lines hold the provenance)."""
+    import pandas as pd
+
+    from hea_core.paths import data_path
+
+    path = Path(path) if path is not None else data_path("design", "fem_reference.csv")
+    return pd.read_csv(path, comment="#")
+
+
+def compare(ref):
+    """One row per FEM point with p > 0: reduced model (corrected and closed form) against the FEM."""
+    import pandas as pd
+
+    from actuator_design.bending import STATUS_NAMES, solve
+    from actuator_design.geometry import Design
+
+    out = []
+    for (mat, n), g in ref[ref["pressure_Pa"] > 0].groupby(["material", "fiber_turns"], sort=False):
+        d = Design(material=str(mat), fiber_turns=int(n))
+        p = g["pressure_Pa"].to_numpy(float)
+        cor = solve(d, p)
+        cf = solve(d, p, fem_correction=False)
+        f = g.reset_index(drop=True)
+        out.append(
+            pd.DataFrame(
+                {
+                    "role": f["role"],
+                    "material": mat,
+                    "fiber_turns": int(n),
+                    "pressure_kPa": p / 1e3,
+                    "p_over_mu0": f["p_over_mu0"],
+                    "fem_angle_deg": np.degrees(f["angle_rad"]),
+                    "reduced_angle_deg": np.degrees(cor.angle_rad),
+                    "closed_form_angle_deg": np.degrees(cf.angle_rad),
+                    "err_angle": cor.angle_rad / f["angle_rad"] - 1.0,
+                    "err_angle_closed_form": cf.angle_rad / f["angle_rad"] - 1.0,
+                    "fem_volume_ml": f["volume_m3"] * 1e6,
+                    "reduced_volume_ml": cor.volume_m3 * 1e6,
+                    "err_volume": cor.volume_m3 / f["volume_m3"] - 1.0,
+                    "err_volume_closed_form": cf.volume_m3 / f["volume_m3"] - 1.0,
+                    "fem_blocked_force_N": f["blocked_force_N"],
+                    "reduced_blocked_force_N": cor.blocked_force_straight_N,
+                    "reduced_status": [STATUS_NAMES[int(s)] for s in cor.status],
+                    "fem_bulge_per_r_out": f["bulge_between_turns_per_r_out"],
+                    "fem_complete": f["complete"],
+                }
+            )
+        )
+    return pd.concat(out, ignore_index=True)
+
+
+def summary(table) -> dict:
+    """Largest errors per role and the points beyond the goal (for the report and ``--json``)."""
+    res = {"goal": GOAL, "n_points": int(len(table))}
+    for role in ("calibration", "held-out"):
+        t = table[(table["role"] == role) & (table["reduced_status"] == "ok")]
+        if t.empty:
+            continue
+        res[role] = {
+            "n_points": int(len(t)),
+            "max_abs_err_angle": float(np.max(np.abs(t["err_angle"]))),
+            "max_abs_err_volume": float(np.max(np.abs(t["err_volume"]))),
+            "median_abs_err_angle": float(np.median(np.abs(t["err_angle"]))),
+            "median_abs_err_volume": float(np.median(np.abs(t["err_volume"]))),
+            "max_abs_err_angle_closed_form": float(np.max(np.abs(t["err_angle_closed_form"]))),
+            "max_abs_err_volume_closed_form": float(np.max(np.abs(t["err_volume_closed_form"]))),
+        }
+    bad = table[(np.abs(table["err_angle"]) > GOAL) | (np.abs(table["err_volume"]) > GOAL)]
+    res["beyond_goal"] = [
+        {
+            "role": r.role,
+            "material": r.material,
+            "fiber_turns": int(r.fiber_turns),
+            "pressure_kPa": float(r.pressure_kPa),
+            "err_angle": float(r.err_angle),
+            "err_volume": float(r.err_volume),
+            "reduced_status": r.reduced_status,
+        }
+        for r in bad.itertuples()
+    ]
+    out_of_model = table[table["reduced_status"] != "ok"]
+    res["reduced_out_of_model"] = int(len(out_of_model))
+    return res
+
+
+def figure(table, path):
+    """Angle and volume, reduced vs FEM, per material and turns, with the +-5 % band."""
+    from hea_core import plotting
+
+    fig, axes = plotting.new_figure(1, 2, size=(10.0, 4.2))
+    for ax, col, lab in ((axes[0], "angle_deg", "bending angle (deg)"), (axes[1], "volume_ml", "volume added (ml)")):
+        fem = table[f"fem_{col}"].to_numpy(float)
+        red = table[f"reduced_{col}"].to_numpy(float)
+        top = float(np.nanmax(np.concatenate([fem, red]))) * 1.05
+        ax.fill_between([0, top], [0, top * (1 - GOAL)], [0, top * (1 + GOAL)], color="0.9", label="+-5 %")
+        ax.plot([0, top], [0, top], color="0.5", lw=0.8)
+        for (role, mat), g in table.groupby(["role", "material"]):
+            ax.plot(
+                g[f"fem_{col}"], g[f"reduced_{col}"], "o" if role == "held-out" else "x", ms=4, label=f"{mat} ({role})"
+            )
+        ax.set_xlabel(f"FEM {lab}")
+        ax.set_ylabel(f"reduced model {lab}")
+        ax.set_xlim(0, top)
+        ax.set_ylim(0, top)
+    axes[0].legend(loc="upper left", fontsize=7)
+    fig.suptitle("Reduced model (FEM-corrected) against the FEM: paper's tube, 20-400 turns, 25-500 kPa")
+    return plotting.save(fig, path)
+
+
+def write(out_dir, reference=None) -> dict:
+    """Write ``validation.csv`` and ``validation.png`` into ``out_dir``; returns the summary with paths."""
+    from hea_core.atomic import write_table
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    table = compare(load_reference(reference))
+    write_table(table, out / "validation.csv")
+    figure(table, out / "validation.png")
+    s = summary(table)
+    s["table"] = str(out / "validation.csv")
+    s["figure"] = str(out / "validation.png")
+    return s
