@@ -50,7 +50,7 @@ def _energy(model, lam, lam2, r_out, r_in, R, w):
 
 #: stretch grid of the tabulated law: lambda = 1 + LAM_SPAN t^2, t in [0, 1] (dense near 1)
 LAM_SPAN = 4.5
-N_GRID = 801
+N_GRID = 2401
 _CURVES: dict = {}
 
 
@@ -84,7 +84,7 @@ def axial_stress(model, lam, lam2, r_out_m, r_in_m):
     """Nominal axial stress of the held tube (Pa) at axial stretch ``lam`` and outer hoop stretch ``lam2``.
 
     Vectorised (broadcast): the law is tabulated once per distinct lambda_2 on :data:`N_GRID` stretches
-    (1 .. 1 + :data:`LAM_SPAN`, interpolated linearly: 1e-6 relative). ``lam < 1`` uses the planar-tension
+    (1 .. 1 + :data:`LAM_SPAN`, interpolated linearly: 2e-6 relative). ``lam < 1`` uses the planar-tension
     law times :func:`thick_wall_factor` from the value at 1.
     """
     lam, lam2 = np.broadcast_arrays(np.asarray(lam, float), np.asarray(lam2, float))

@@ -1,10 +1,11 @@
 """Generate the bundled SYNTHETIC bench reference set in data/bench/ (fixed seed; rerun to reproduce).
 
-    .venv/bin/python scripts/make_bench_reference.py [--out data/bench]
+    .venv/bin/python scripts/make_bench_reference.py [--out data/bench] [--executor serial|dask] [--cache DIR]
 
-The paper's figures carry no numbers, so this set is made from the project's own models
-(``actuator_design.bending.solve`` and ``actuator_design.force.blocked_force`` with a neo-Hookean wall of a
-stated "true" shear modulus per material, :data:`TRUE_MU_PA`) plus realistic imperfections:
+The paper's figures carry no numbers, so this set is made from the project's nonlinear FEM
+(``actuator_design.fem``, felupe, mesh :data:`MESH`; not the reduced model the bench fits, so the fits
+measure that model's form error instead of recovering their own input), with a neo-Hookean wall of a stated
+"true" shear modulus per material (:data:`TRUE_MU_PA`), plus realistic imperfections:
 
 - the paper's protocol: 0.5 to 5 bar in 0.5 bar steps (the pressure unit follows actuator_design's
   finding: only bar, i.e. 50-500 kPa, gives the paper's ~90 deg bending and forces a 10 N cell can read;
@@ -15,7 +16,12 @@ stated "true" shear modulus per material, :data:`TRUE_MU_PA`) plus realistic imp
 - repeat scatter: each repeat scales the response by a factor N(1, :data:`REPEAT_SCATTER`);
 - hysteresis: unloading lies above loading by ``H sin(pi (p - p0) / (p1 - p0))``, ``H`` =
   :data:`HYSTERESIS` of the test's largest value;
-- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg.
+- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg: the FEM's point stop sits
+  where the free tip is when the free angle reaches it, and the force is the stop's reaction.
+
+The FEM runs (one free ramp and one stopped ramp per design, 0..500 kPa in 25 kPa steps) are cached by a
+hash of their inputs (``actuator_design.fem.sweep``); the sampled pressures are mapped onto them by
+monotone cubic interpolation (PCHIP) in pressure.
 
 Files: force tests of the four elastomers as tidy CSV, their bending tests as LabVIEW LVM (tip position
 in a lab's own headers, mapped by a sidecar YAML; direction and repeat not logged, as LabVIEW logs only
@@ -34,8 +40,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from actuator_design.bending import NO_BENDING, OK, solve
-from actuator_design.force import blocked_force
+from actuator_design.fem import sweep as fem_sweep
 from actuator_design.geometry import Design
 from actuator_design.kinematics import tip_from_angle
 from bench.protocol import step_sequence
@@ -59,6 +64,9 @@ REPEAT_SCATTER = 0.02
 HYSTERESIS = 0.04
 CONTACT_DEG = 10.0
 L_MM, RO_MM, RI_MM = 170.0, 8.0, 5.0
+MESH = "coarse"
+FEM_PRESSURES_PA = np.arange(0.0, 500e3 + 1.0, 25e3)
+_FEM: dict = {}
 
 
 def _meta(material, turns, kind, extra=None):
@@ -66,7 +74,7 @@ def _meta(material, turns, kind, extra=None):
         "synthetic": True,
         "generator": GENERATOR,
         "seed": SEED,
-        "notes": "SYNTHETIC reference data from the project's own models, not a measurement",
+        "notes": "SYNTHETIC reference data from the project's FEM (actuator_design.fem, felupe), not a measurement",
         "material": material,
         "fiber_turns": turns,
         "length_mm": L_MM,
@@ -88,29 +96,59 @@ def _meta(material, turns, kind, extra=None):
     return m
 
 
-def _valid_stop(design, model):
-    """Highest step (bar) whose model state is inside the model's range; the test stops there."""
-    p = np.arange(STEPS["start"], STEPS["stop"] + 1e-9, STEPS["step"]) * 1e5
-    st = solve(design, p, model=model).status
-    good = (st == OK) | (st == NO_BENDING)
-    k = int(np.argmin(good)) if not good.all() else len(p)
-    return (p[k - 1] / 1e5) if k > 0 else None
+def _design(material, turns):
+    return Design(
+        material=material,
+        fiber_turns=turns,
+        length_m=L_MM / 1e3,
+        r_out_m=RO_MM / 1e3,
+        r_in_m=RI_MM / 1e3,
+        material_model=NeoHookean(TRUE_MU_PA[material]),
+    )
+
+
+def fem_tasks(designs):
+    return [fem_sweep.make_task(_design(m, n), FEM_PRESSURES_PA, MESH, math.radians(CONTACT_DEG)) for m, n in designs]
+
+
+def _fem(material, turns):
+    """(pressure_Pa, angle_rad, force_N) of the FEM ramp of one design (computed by :func:`main`)."""
+    doc = _FEM[(material, turns)]
+    pts = doc["points"]
+    p = np.array([q["pressure_kPa"] * 1e3 for q in pts])
+    th = np.radians([q["angle_deg"] for q in pts])
+    f = np.array([np.nan if q.get("blocked_force_N") is None else q["blocked_force_N"] for q in pts])
+    return p, th, f
+
+
+def _valid_stop(p_fem, values):
+    """Highest step (bar) the FEM reached with a finite value; the test stops there."""
+    steps = np.arange(STEPS["start"], STEPS["stop"] + 1e-9, STEPS["step"]) * 1e5
+    good = p_fem[np.isfinite(values)]
+    top = good.max() if good.size else 0.0
+    inside = steps[steps <= top + 1e-6]
+    return (inside[-1] / 1e5) if inside.size else None
 
 
 def _test(rng, material, turns, kind):
     """One synthetic test in SI: time_s, pressure_Pa, direction, repeat and the measured value(s)."""
-    design = Design(material=material, fiber_turns=turns, length_m=L_MM / 1e3, r_out_m=RO_MM / 1e3, r_in_m=RI_MM / 1e3)
-    model = NeoHookean(TRUE_MU_PA[material])
-    stop = _valid_stop(design, model)
+    from scipy.interpolate import PchipInterpolator
+
+    design = _design(material, turns)
+    p_fem, th_fem, f_fem = _fem(material, turns)
+    values = f_fem if kind == "force" else th_fem
+    stop = _valid_stop(p_fem, values)
     notes = {}
     if stop is None:
-        raise SystemExit(f"{material} {turns} turns: no step inside the model's range")
+        raise SystemExit(f"{material} {turns} turns: the FEM reached no step of the protocol")
     if stop < STEPS["stop"]:
         notes["stopped_at_bar"] = stop
         notes["notes"] = (
-            f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the model's wall balloons "
-            "between turns (a real tube would burst or balloon)"
+            f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the FEM did not converge (the wall balloons "
+            "between turns or the tube curls past a full turn; a real test would stop there too)"
         )
+    ok = np.isfinite(values)
+    curve = PchipInterpolator(p_fem[ok], values[ok], extrapolate=True)
     seq = step_sequence(STEPS["start"] * 1e5, stop * 1e5, STEPS["step"] * 1e5, REPEATS, SAMPLES)
     n = len(seq)
     p = seq["nominal_Pa"].to_numpy() + rng.normal(0, P_NOISE_BAR * 1e5, n)
@@ -120,11 +158,11 @@ def _test(rng, material, turns, kind):
     out = seq[["time_s", "direction", "repeat"]].copy()
     out["pressure_Pa"] = p
     if kind == "force":
-        f = blocked_force(design, p, angle_rad=math.radians(CONTACT_DEG), model=model)
+        f = np.maximum(curve(p), 0.0)
         f = gain * f + HYSTERESIS * f.max() * shape + rng.normal(0, F_NOISE_N, n)
         out["force_N"] = f
     else:
-        th = solve(design, p, model=model).angle_rad
+        th = np.maximum(curve(p), 0.0)
         th = gain * th + HYSTERESIS * th.max() * shape
         x, y = tip_from_angle(th, design.length_m)
         out["tip_x_m"] = x + rng.normal(0, TIP_NOISE_MM / 1e3, n)
@@ -135,9 +173,14 @@ def _test(rng, material, turns, kind):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent.parent / "data" / "bench"))
+    ap.add_argument("--executor", default="serial", help="FEM executor: serial (default), dask or tcp://...")
+    ap.add_argument("--cache", default=None, help="FEM cache folder (default ~/.cache/hea-toolkit/fem)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    designs = [(m, 240) for m in MATERIALS] + [("PDMS", n) for n in TURNS]
+    docs = fem_sweep.run(fem_tasks(designs), args.executor, cache_dir=args.cache, progress=True)
+    _FEM.update(dict(zip(designs, docs)))
     rng = np.random.default_rng(SEED)
     warnings.simplefilter("ignore")
     written = []
@@ -214,7 +257,7 @@ def main(argv=None) -> int:
         )
     meta = _meta("PDMS", None, "force")
     meta.pop("fiber_turns")
-    meta["notes"] += "; one test per fiber_turns value; tests stop where the model leaves its range"
+    meta["notes"] += "; one test per fiber_turns value; tests stop where the FEM stopped converging"
     written.append(write_tdms(out / "force_PDMS_turns.tdms", pd.concat(force_parts, ignore_index=True), meta))
     meta = _meta("PDMS", None, "bending")
     meta.pop("fiber_turns")

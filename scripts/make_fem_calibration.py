@@ -32,7 +32,7 @@ HELD_OUT_TURNS = (30, 60, 120)
 OTHER_TURNS = (20, 240)
 OTHER_MATERIALS = ("NR", "TPE", "PUR")
 PRESSURES_PA = np.arange(0.0, 500e3 + 1.0, 25e3)
-MESH = "default"
+MESH = "coarse"
 
 
 def tasks():

@@ -16,14 +16,18 @@ from hea_core.errors import InputError
 
 
 def _cell_stretch(fm, u):
-    """Largest principal stretch per cell (mean over its quadrature points)."""
+    """Largest principal stretch per cell of the whole mesh (mean over its quadrature points)."""
     old = fm.field[0].values.copy()
     fm.field[0].values[:] = u
-    F = fm.field.extract()[0]  # (3, 3, q, cells)
+    out = np.empty(fm.tmesh.n_cells)
+    masks = [~fm.tmesh.cap_cells, fm.tmesh.cap_cells]
+    for body, m in zip(fm.solids, masks):
+        body.field.link(fm.field)
+        F = body.field.extract()[0]  # (3, 3, q, cells)
+        C = np.einsum("kiqc,kjqc->qcij", F, F)
+        out[m] = np.sqrt(np.linalg.eigvalsh(C)[..., -1]).mean(axis=0)
     fm.field[0].values[:] = old
-    C = np.einsum("kiqc,kjqc->qcij", F, F)
-    lam = np.sqrt(np.linalg.eigvalsh(C)[..., -1])
-    return lam.mean(axis=0)
+    return out
 
 
 def write_vtu(path, fm, u, pressure_Pa=None) -> Path:

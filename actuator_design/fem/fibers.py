@@ -23,9 +23,9 @@ import numpy as np
 from actuator_design.geometry import FIBER_MODULUS_PA, FIBER_PACKING
 
 
-def yarn_axial_stiffness_N(fiber_diameter_m: float) -> float:
+def yarn_axial_stiffness_N(fiber_diameter_m: float, modulus_Pa: float = FIBER_MODULUS_PA) -> float:
     """EA of one Technora yarn (N): ``E_f phi_pack pi d_f^2 / 4`` (module docstring)."""
-    return FIBER_MODULUS_PA * FIBER_PACKING * math.pi * fiber_diameter_m**2 / 4.0
+    return modulus_Pa * FIBER_PACKING * math.pi * fiber_diameter_m**2 / 4.0
 
 
 def ring_chords(tmesh, half=True):
@@ -44,20 +44,21 @@ def ring_chords(tmesh, half=True):
     return np.concatenate(cells), np.concatenate(weight)
 
 
-def truss_bodies(tmesh, field, fiber_diameter_m, half=True, layer=True):
-    """felupe ``TrussBody`` items for the rings and the layer, sharing the displacement of ``field``."""
-    import os
+def truss_bodies(tmesh, field, fiber_diameter_m, half=True, layer=True, modulus_Pa=FIBER_MODULUS_PA):
+    """felupe ``TrussBody`` items for the rings and the layer, sharing the displacement of ``field``.
 
+    ``modulus_Pa`` overrides the yarn's Young's modulus (the p/mu0 invariance test scales it with the wall).
+    """
     import felupe as fem
 
-    ea = yarn_axial_stiffness_N(fiber_diameter_m) * float(os.environ.get("HEA_EA_SCALE", "1"))
+    ea = yarn_axial_stiffness_N(fiber_diameter_m, modulus_Pa)
     items = []
     points = np.asarray(tmesh.mesh.points)
     cells, turns = ring_chords(tmesh, half)
     groups = []
-    if len(cells) and not os.environ.get("HEA_NO_RINGS"):
+    if len(cells):
         groups.append((cells, ea * turns))
-    if layer and tmesh.layer.size >= 2 and not os.environ.get("HEA_NO_LAYER"):
+    if layer and tmesh.layer.size >= 2:
         lc = np.column_stack([tmesh.layer[:-1], tmesh.layer[1:]])
         groups.append((lc, np.full(len(lc), ea * (0.5 if half else 1.0))))
     for c, ea_cells in groups:

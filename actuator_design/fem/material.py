@@ -57,3 +57,17 @@ def isochoric_umat(model):
 def bulk_modulus(model) -> float:
     """K = :data:`BULK_RATIO` mu0 (Pa)."""
     return BULK_RATIO * float(model.mu0)
+
+
+def scaled(model, factor):
+    """The same law with every modulus times ``factor`` (the stiff cap of :mod:`.model`)."""
+    from elastomers.hyperelastic import model_from_dict
+
+    d = model.to_dict()
+    name = d["model"]
+    params = dict(d["params"])
+    for k in params:
+        if name == "ogden" and k.startswith("alpha"):
+            continue
+        params[k] = params[k] * factor
+    return model_from_dict({**d, "params": params})

@@ -34,6 +34,9 @@ def tip_angle(fm, x) -> float:
     """End-section rotation (rad), unwrapped by the layer's tangent (module docstring)."""
     tm = fm.tmesh
     P = x[tm.end_face]
+    if fm.half:  # the plane of the whole section: add the mirror image of the half (z = 0 points once)
+        off = np.abs(np.asarray(tm.mesh.points)[tm.end_face, 2]) > 1e-12
+        P = np.vstack([P, P[off] * np.array([1.0, 1.0, -1.0])])
     c = P - P.mean(axis=0)
     _, _, vt = np.linalg.svd(c, full_matrices=False)
     n = vt[-1]
@@ -77,9 +80,13 @@ def _closed_volume(x, faces) -> float:
 
 def solid_volume(fm) -> float:
     """Deformed volume of the wall and cap, sum of det F dV (m^3), full tube."""
-    F = fm.field.extract()[0]
-    J = np.linalg.det(np.moveaxis(F, (0, 1), (-2, -1)))
-    return float(np.sum(J * fm.field.region.dV)) * (2.0 if fm.half else 1.0)
+    v = 0.0
+    for body in fm.solids:
+        body.field.link(fm.field)
+        F = body.field.extract()[0]
+        J = np.linalg.det(np.moveaxis(F, (0, 1), (-2, -1)))
+        v += float(np.sum(J * body.field.region.dV))
+    return v * (2.0 if fm.half else 1.0)
 
 
 def wall_stretch(fm, x):
@@ -120,3 +127,32 @@ def stop_reaction_N(fm) -> float:
         r = r + (v.toarray().ravel() if hasattr(v, "toarray") else np.asarray(v).ravel()) * (1.0 if m is None else m)
     # r is the residual (internal minus external force) the support must take: the stop's reaction is -r
     return float(-r[fm.stop_dof]) * (2.0 if fm.half else 1.0)
+
+
+def stored_energy(fm) -> float:
+    """Elastic energy stored in the wall, cap and fibers (J), full tube: the work the fluid has done.
+
+    ``int [W_iso(F) + K/2 (J_bar - 1)^2] dV`` over the wall (the isochoric energy of the material model,
+    the three-field body's volumetric energy on its element J_bar) plus ``EA/2 (l/L - 1)^2 L`` over the
+    yarn chords. Needs the isochoric energy function (``umat.function``; felupe's neo-Hookean has it).
+    """
+    field = fm.field
+    e = 0.0
+    for body in fm.solids:
+        body.field.link(field)
+        F = body.field.extract()
+        W = body.umat.function([F[0], None])[0]
+        e += float(np.sum(W * body.field.region.dV))
+        if hasattr(body, "bulk"):  # the three-field body keeps its volumetric energy on J_bar
+            V = np.sum(body.field.region.dV, axis=0)
+            e += float(np.sum(0.5 * body.bulk * (body.results.state.J - 1.0) ** 2 * V))
+    X = np.asarray(fm.tmesh.mesh.points)
+    x = X + field[0].values
+    for item in fm.items:
+        if not hasattr(item, "area"):  # the trusses
+            continue
+        c = np.asarray(item.field.region.mesh.cells)
+        L0 = np.linalg.norm(X[c[:, 1]] - X[c[:, 0]], axis=1)
+        L1 = np.linalg.norm(x[c[:, 1]] - x[c[:, 0]], axis=1)
+        e += float(np.sum(0.5 * item.area * (L1 / L0 - 1.0) ** 2 * L0))
+    return e * (2.0 if fm.half else 1.0)

@@ -7,7 +7,7 @@ phi from +y toward +z, 0..pi): half the elements of the full tube for the same a
 full model).
 
 Cross-section: ``n_r`` elements through the wall, ``n_phi`` around the half circumference. The cap (length
-``design.cap_length_m``, the design's elastomer) closes the bore at x = L: the bore disc is felupe's O-grid
+``design.cap_length_m``; a stiff plug in the model, :mod:`.model`) closes the bore at x = L: the bore disc is felupe's O-grid
 ``felupe.mesh.Circle`` (two quarter sections), the wall annulus continues over the cap, both extruded in
 x. Axial nodes are placed where the hoop turns are (:func:`ring_rows`), so every ring is a row of nodes.
 
@@ -35,7 +35,7 @@ PRESETS = {
     "tiny": (1, 8, 8e-3, 1),
     "coarse": (2, 8, 4e-3, 1),
     "default": (2, 12, 2e-3, 2),
-    "fine": (3, 16, 1e-3, 3),
+    "fine": (3, 16, 1.5e-3, 3),
 }
 
 
@@ -52,6 +52,7 @@ class TubeMesh:
     end_face: np.ndarray  # wall points at x = L (the tube's end section, where the cap starts)
     tip_point: int  # cap end-face centre (L + cap, 0, 0)
     bore_mask: np.ndarray  # bool per point: on the bore surface or the cap's inner face
+    cap_cells: np.ndarray  # bool per cell: the cap (centroid beyond x = L)
     bore_faces: np.ndarray  # (n, 4) boundary quads of the cavity, normals pointing into the wall
     outer_faces: np.ndarray  # (n, 4) boundary quads of the outer surface (tube and cap), normals outward
     rings: list = field(default_factory=list)  # (x_m, turns represented, point indices around the ring)
@@ -255,6 +256,7 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
         end_face=np.flatnonzero((np.abs(x - L) < tol) & (r >= ri - tol)),
         tip_point=int(tip[0]) if tip.size else -1,
         bore_mask=bore,
+        cap_cells=X[np.asarray(mesh.cells)].mean(axis=1)[:, 0] > L,
         bore_faces=faces[is_bore & ~on_sym & ~on_base][:, ::-1],
         outer_faces=faces[~is_bore & ~on_sym & ~on_base],
         rings=rings,

@@ -2,6 +2,11 @@
 
 - Wall: ``felupe.SolidBodyNearlyIncompressible`` (three-field u, p, J_bar; :mod:`.material`) on
   trilinear hexahedra (:mod:`.mesh`).
+- Cap: the same material law :data:`CAP_STIFFNESS` times stiffer, a second body on the cap's cells.
+  **Assumption**: the paper's caps (a 1.5 mm VHB4910 tape over the commercial tubes, a 15 mm NR plug) held
+  5 bar; a 1.5 mm disc of the wall's own elastomer over the 10 mm bore balloons unstably near
+  p/mu0 = 0.5 in this FEM (PDMS at 250 kPa, measured), which would end every ramp at the cap, not at the
+  tube. A stiff plug is the closure the experiments imply; it carries the pressure force to the end section.
 - Fibers: ``felupe.TrussBody`` rings and layer (:mod:`.fibers`).
 - Load: ``felupe.SolidBodyPressure`` on the bore and the cap's inner face, a follower load (it acts on the
   deformed surface, normal to it, and its load stiffness enters the tangent).
@@ -20,6 +25,9 @@ import numpy as np
 from actuator_design.fem import fibers, material
 from actuator_design.fem.mesh import tube_mesh
 
+#: cap modulus over the wall's (module docstring)
+CAP_STIFFNESS = 100.0
+
 
 @dataclass
 class FemModel:
@@ -29,6 +37,7 @@ class FemModel:
     solid: object
     pressure: object
     items: list
+    solids: list  # the wall, and the cap if there is one (their element states are checkpointed together)
     dof0: np.ndarray
     dof1: np.ndarray
     blocked: bool
@@ -44,20 +53,39 @@ class FemModel:
         return 3 * int(self.tmesh.tip_point) + 1
 
 
-def build(design, mesh="default", half=True, blocked=False, model=None) -> FemModel:
-    """felupe items of ``design`` (module docstring); ``model`` overrides ``design.model()``."""
+def build(design, mesh="default", half=True, blocked=False, model=None, fiber_modulus_Pa=None) -> FemModel:
+    """felupe items of ``design`` (module docstring); ``model`` overrides ``design.model()``,
+    ``fiber_modulus_Pa`` the yarn's Young's modulus (default Technora's, :mod:`.fibers`)."""
     import felupe as fem
 
     model = design.model() if model is None else model
     tm = mesh if hasattr(mesh, "mesh") else tube_mesh(design, mesh, half=half)
-    region = fem.RegionHexahedron(tm.mesh)
-    field = fem.FieldContainer([fem.Field(region, dim=3)])
-    solid = fem.SolidBodyNearlyIncompressible(material.isochoric_umat(model), field, bulk=material.bulk_modulus(model))
+    points = np.asarray(tm.mesh.points)
+    cells = np.asarray(tm.mesh.cells)
+    # the unknowns live on the whole mesh (felupe fixes points no cell of a field's region uses, so the
+    # wall's and the cap's own regions only assemble their bodies, on fields linked to this one)
+    field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(tm.mesh), dim=3)])
+    wall_field = fem.FieldContainer(
+        [fem.Field(fem.RegionHexahedron(fem.Mesh(points, cells[~tm.cap_cells], "hexahedron")), dim=3)]
+    )
+    wall_field.link(field)
+    solid = fem.SolidBodyNearlyIncompressible(
+        material.isochoric_umat(model), wall_field, bulk=material.bulk_modulus(model)
+    )
+    solids = [solid]
+    if tm.cap_cells.any():
+        cap_region = fem.RegionHexahedron(fem.Mesh(points, cells[tm.cap_cells], "hexahedron"))
+        cap_field = fem.FieldContainer([fem.Field(cap_region, dim=3)])
+        cap_field.link(field)
+        # a stiff plug needs no incompressibility: a displacement-based neo-Hookean body (nu = 0.45)
+        mu_cap = CAP_STIFFNESS * float(model.mu0)
+        solids.append(fem.SolidBody(fem.NeoHooke(mu=mu_cap, bulk=10.0 * mu_cap), cap_field))
     rb = fem.RegionHexahedronBoundary(tm.mesh, mask=tm.bore_mask)
     fb = fem.FieldContainer([fem.Field(rb, dim=3)])
     fb.link(field)
     pressure = fem.SolidBodyPressure(fb, pressure=0.0)
-    items = [solid, pressure, *fibers.truss_bodies(tm, field, design.fiber_diameter_m, half=half)]
+    fk = {} if fiber_modulus_Pa is None else {"modulus_Pa": float(fiber_modulus_Pa)}
+    items = [solid, pressure, *solids[1:], *fibers.truss_bodies(tm, field, design.fiber_diameter_m, half=half, **fk)]
     n = tm.n_points
     bounds = {"base": fem.Boundary(field[0], mask=np.isin(np.arange(n), tm.base))}
     if half:
@@ -65,4 +93,4 @@ def build(design, mesh="default", half=True, blocked=False, model=None) -> FemMo
     if blocked:
         bounds["stop"] = fem.Boundary(field[0], mask=np.arange(n) == tm.tip_point, skip=(1, 0, 1))
     dof0, dof1 = fem.dof.partition(field, bounds)
-    return FemModel(design, tm, field, solid, pressure, items, dof0, dof1, blocked, half, model)
+    return FemModel(design, tm, field, solid, pressure, items, solids, dof0, dof1, blocked, half, model)

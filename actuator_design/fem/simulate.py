@@ -141,6 +141,7 @@ def simulate(
     progress=None,
     keep_model=False,
     keep_states=False,
+    fiber_modulus_Pa=None,
 ) -> FemResult:
     """FEM of ``design`` at the increasing ``pressures_Pa`` (Pa; the ramp starts unloaded at 0).
 
@@ -153,12 +154,18 @@ def simulate(
         Mesh preset (``coarse``, ``default``, ``fine``, ``tiny``) or ``(n_r, n_phi, h_m, n_cap)``.
     model : Hyperelastic, optional
         Overrides ``design.model()``.
-    blocked_force : bool
-        Also run the ramp with the tip held by a point stop (u_y = 0) and report its reaction (N).
+    blocked_force : bool or float
+        Also run the ramp with the tip (the cap's end-face centre) held by a point stop and report the
+        force on it (N). True: the stop holds the tip on the straight axis (u_y = 0). A number theta_c
+        (rad): the stop sits where the free tip is when the free angle reaches theta_c (a load cell the
+        bending tube meets at that angle); before contact the stop follows the free tip, after it holds
+        that height; the force is the stop's reaction, 0 before contact (a load cell cannot pull).
     partial : bool
         On non-convergence return what converged (``complete=False``) instead of raising.
     progress : callable or None
         ``progress(p_Pa)`` after each converged increment.
+    fiber_modulus_Pa : float or None
+        Yarn Young's modulus (Pa); default Technora's 70 GPa.
     keep_model, keep_states : bool
         Attach the felupe model (``result.model``) and the displacement at every output pressure
         (``result.states``: [(p_Pa, u)]) for export (:mod:`.export`).
@@ -169,7 +176,7 @@ def simulate(
     p_req = np.atleast_1d(np.asarray(pressures_Pa, float))
     p = check_pressures(p_req)
     with_zero = bool(np.any(p_req == 0))
-    fm = build(design, mesh, half=half, model=model)
+    fm = build(design, mesh, half=half, model=model, fiber_modulus_Pa=fiber_modulus_Pa)
     x0 = measures.positions(fm)
     V0 = measures.cavity_volume(fm, x0)
     rows = []
@@ -185,6 +192,7 @@ def simulate(
         rows.append(
             {
                 "p": p_now,
+                "stop_y": float(x[fm.tmesh.tip_point, 1]) if fm.tmesh.tip_point >= 0 else np.nan,
                 "angle": measures.tip_angle(fm, x),
                 "tip": lay[-1],
                 "axis_tip": axis[-1],
@@ -208,8 +216,9 @@ def simulate(
             fm.dof0,
             record,
             progress=progress,
-            solid=fm.solid,
+            solid=fm.solids,
             tol=_tolerance(design, p),
+            **_steps(fm.model, p),
         )
     except ModelError as exc:
         reached = rows[-1]["p"] if rows else 0.0
@@ -220,8 +229,11 @@ def simulate(
             ) from None
         stop, reason = reached, str(exc)
     forces = None
-    if blocked_force:
-        forces = _blocked(design, mesh, half, model, p, with_zero, [r["p"] for r in rows])
+    if blocked_force is not False and blocked_force is not None:
+        theta_c = 0.0 if blocked_force is True else float(blocked_force)
+        path = (np.array([r["p"] for r in rows]), np.array([r["angle"] for r in rows]),
+                np.array([r["stop_y"] for r in rows]))
+        forces = _blocked(design, mesh, half, model, p, [r["p"] for r in rows], theta_c, path, fiber_modulus_Pa)
     res = FemResult(
         design=design.to_dict(),
         material_model=_model_dict(fm.model, design),
@@ -267,24 +279,57 @@ def simulate(
 
 
 #: Newton tolerance on the residual norm, relative to the largest pressure force on the bore (N)
-RTOL = float(__import__("os").environ.get("HEA_FEM_RTOL", "1e-7"))
+RTOL = 1e-7
+
+
+def _steps(model, p):
+    """First and largest pressure increments: 2 % and 5 % of mu0 (the nonlinearity scales with p/mu0),
+    never more than the ramp; the smallest 1/2000 of the ramp."""
+    mu, top = float(model.mu0), float(np.max(p))
+    return {"first_step_Pa": min(0.02 * mu, top), "max_step_Pa": min(0.05 * mu, top), "min_step_Pa": top / 2000.0}
 
 
 def _tolerance(design, p):
     return RTOL * float(np.max(p)) * 2.0 * design.bore_area_m2 / design.r_in_m * design.length_m
 
 
-def _blocked(design, mesh, half, model, p, with_zero, reached):
-    """Reaction of the tip stop along the ramp, aligned with the free ramp's recorded pressures."""
-    fm = build(design, mesh, half=half, blocked=True, model=model)
+def _blocked(design, mesh, half, model, p, reached, theta_c, path, fiber_modulus_Pa):
+    """Force on the tip stop along the ramp, aligned with the free ramp's recorded pressures (nan where the
+    stopped ramp did not converge)."""
+    fm = build(design, mesh, half=half, blocked=True, model=model, fiber_modulus_Pa=fiber_modulus_Pa)
+    tip = fm.tmesh.tip_point
+    y0 = float(np.asarray(fm.tmesh.mesh.points)[tip, 1])
+    pf, af, yf = path
+    if theta_c > 0:
+        if af.size < 2 or af[-1] < theta_c:
+            y_c = np.inf  # never reaches the stop inside the ramp
+        else:
+            y_c = float(np.interp(theta_c, af, yf))
+    else:
+        y_c = y0
+
+    def prescribe(p_now, values):
+        y_free = float(np.interp(p_now, pf, yf)) if pf.size else y0
+        values[tip, 1] = min(y_free, y_c) - y0
+
     out = {0.0: 0.0}
 
     def record(p_now, field, _res):
-        out[p_now] = measures.stop_reaction_N(fm)
+        out[p_now] = max(measures.stop_reaction_N(fm), 0.0)
 
     try:
         ramp(
-            fm.items, fm.field, fm.set_pressure, p, fm.dof1, fm.dof0, record, solid=fm.solid, tol=_tolerance(design, p)
+            fm.items,
+            fm.field,
+            fm.set_pressure,
+            p,
+            fm.dof1,
+            fm.dof0,
+            record,
+            solid=fm.solids,
+            tol=_tolerance(design, p),
+            prescribe=prescribe if theta_c > 0 else None,
+            **_steps(fm.model, p),
         )
     except ModelError:
         pass

@@ -1,12 +1,12 @@
 """Load stepping: Newton-Raphson (felupe) on a pressure ramp, with a predictor and automatic cut-back.
 
-Each increment solves the equilibrium at the next pressure with ``felupe.newtonraphson`` (a backtracking
-``felupe.LinesearchPlugin`` rejects trials that invert an element or do not reduce the residual), starting
-from a predictor: the quadratic (or, early on, linear) extrapolation in pressure of the last converged
+Each increment solves the equilibrium at the next pressure with ``felupe.newtonraphson``, starting from a
+predictor: the quadratic (or, early on, linear) extrapolation in pressure of the last converged
 displacements. The predictor is what keeps Newton inside its basin here: the aramid rings and the layer are
 ~1e4 times stiffer than the wall, and a linearised rotation of a ring chord stretches it by ``dtheta^2/2``,
 which the yarn's EA turns into large spurious forces; extrapolating the rotation along the path keeps
-``dtheta`` small.
+``dtheta`` small. (felupe's backtracking line search was tried and stalls here: the residual of the stiff
+fibers is not monotone along a Newton step even when the step is good.)
 
 Step control: an increment that fails (no convergence within ``maxiter``, NaN, or an inverted element)
 is undone and halved (cut-back), down to ``min_step``; an increment that converged in few iterations
@@ -15,7 +15,10 @@ below ``min_step`` the ramp stops with :class:`hea_core.errors.ModelError` namin
 converged: never a silent partial curve.
 
 Linear solver: SuperLU (scipy) on the natural ordering; the points are numbered along the tube, so the
-matrix is banded and this ordering is 5-8x faster than COLAMD here (measured in ``perf/bench_fem.py``).
+matrix is banded and this ordering is 5-10x faster than COLAMD here. Systems of :data:`PARDISO_FROM_DOF`
+unknowns or more go to Intel MKL PARDISO when ``pypardiso`` is installed (the ``fem-fast`` extra): 10x
+faster than SuperLU on the default mesh (10k unknowns), slower on tiny ones. ``HEA_FEM_SOLVER=superlu``
+or ``pardiso`` forces one (``perf/bench_fem.py`` compares them).
 """
 
 from __future__ import annotations
@@ -27,8 +30,17 @@ import numpy as np
 from hea_core.errors import ModelError
 
 
+#: systems at least this large go to PARDISO when pypardiso is installed (below it SuperLU is faster)
+PARDISO_FROM_DOF = 6000
+
+
 def _solver(A, b):
-    if os.environ.get("HEA_FEM_SOLVER", "auto") != "superlu":
+    # a failed trial (an inverted element) leaves NaN in the system; SuperLU can crash on it, so it is a
+    # failed increment here (ValueError is caught by the ramp, which cuts back)
+    if not (np.all(np.isfinite(A.data)) and np.all(np.isfinite(b))):
+        raise ValueError("non-finite tangent or residual (an element inverted)")
+    choice = os.environ.get("HEA_FEM_SOLVER", "auto")
+    if choice == "pardiso" or (choice == "auto" and A.shape[0] >= PARDISO_FROM_DOF):
         try:
             import pypardiso
 
@@ -40,7 +52,8 @@ def _solver(A, b):
     return spsolve(A, b, permc_spec="NATURAL")
 
 
-GROW_BELOW = int(os.environ.get("HEA_FEM_GROW", "5"))
+#: an increment that converged within this many iterations lets the next one grow by 1.5
+GROW_BELOW = 5
 
 
 def ramp(
@@ -58,6 +71,7 @@ def ramp(
     maxiter=16,
     progress=None,
     solid=None,
+    prescribe=None,
 ):
     """Follow ``pressures_Pa`` (increasing, > 0) from the unloaded state.
 
@@ -75,9 +89,11 @@ def ramp(
         Initial, smallest and largest pressure increment (Pa). Defaults: p_max/16, p_max/2000, p_max/8.
     progress : callable or None
         ``progress(p)`` after every converged increment.
-    solid : felupe.SolidBodyNearlyIncompressible or None
-        Its element-wise p and J_bar are re-initialised from the predicted displacement before an
-        increment and restored with the displacement after a failed one.
+    prescribe : callable or None
+        ``prescribe(p, values)`` sets the prescribed displacements (the dof0 entries of the point values,
+        modified in place) for pressure p, e.g. a stop that follows a path.
+    solid : felupe.SolidBodyNearlyIncompressible, a list of them, or None
+        Their element-wise p and J_bar are restored with the displacement after a failed increment.
 
     Returns
     -------
@@ -96,17 +112,19 @@ def ramp(
     hist_u = [u.copy()]
     p_now = 0.0
     stats = {"increments": 0, "iterations": 0, "cutbacks": 0}
-    linesearch = fem.LinesearchPlugin()
+    solids = [] if solid is None else (list(solid) if isinstance(solid, (list, tuple)) else [solid])
     for target in targets:
         while p_now < target - 1e-9 * pmax:
             p_next = min(p_now + step, target)
             if target - p_next < 0.25 * step:  # no sliver increment before an output pressure
                 p_next = target
-            saved = solid.checkpoint() if solid is not None else None
+            saved = [b.checkpoint() for b in solids]
             # the wall's element p and J_bar stay at the last converged state: its linearised update from
             # the predicted displacement is the consistent one (re-initialising J_bar = v/V from an
             # extrapolated shape would turn its small volume error into K dJ, a large pressure error)
             field[0].values[:] = _predict(hist_p, hist_u, p_next)
+            if prescribe is not None:
+                prescribe(p_next, field[0].values)
             set_pressure(p_next)
             try:
                 res = fem.newtonraphson(
@@ -117,20 +135,17 @@ def ramp(
                     tol=tol,
                     maxiter=maxiter,
                     solver=_solver,
-                    verbose=int(os.environ.get("HEA_FEM_VERBOSE", "0")),
-                    plugins=[linesearch] if os.environ.get("HEA_FEM_LS") else None,
+                    verbose=0,
                 )
                 ok = bool(res.success) and np.all(np.isfinite(res.x[0].values))
-            except (fem.NewtonConvergenceError, ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
-                if os.environ.get("HEA_FEM_DEBUG"):
-                    print("increment", p_next, "failed:", repr(exc)[:300])
+            except (fem.NewtonConvergenceError, ValueError, FloatingPointError, np.linalg.LinAlgError):
                 ok, res = False, None
             if not ok:
                 stats["cutbacks"] += 1
                 field[0].values[:] = hist_u[-1]
-                if solid is not None:
-                    solid.restore(saved)
-                    field[0].values[:] = hist_u[-1]
+                for b, ck in zip(solids, saved):
+                    b.restore(ck)
+                field[0].values[:] = hist_u[-1]
                 set_pressure(p_now)
                 step *= 0.5
                 if step < min_step:

@@ -23,7 +23,7 @@ from pathlib import Path
 from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
-FEM_VERSION = "hea-fem/1"
+FEM_VERSION = "hea-fem/2"
 
 
 def default_cache_dir() -> Path:
