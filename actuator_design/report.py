@@ -1,11 +1,14 @@
-"""The design report: the pressure-unit question, the fiber-turns effect, and the sweep's choice.
+"""The design report: the pressure-unit question, the fiber-turns effect (FEM and reduced model), the
+paper's C_A and the modulus it implies, and the reduced model's agreement with the FEM.
 
 :func:`units_question` computes, for each of the paper's elastomers, the free bending angle and the
-blocked force (held straight, and at 10 deg contact) at 5 kPa and at 500 kPa, with and without the
-winding-stiffening assumption, so the reader can see which reading of the paper's "0.5 to 5 KPa" fits
-"TPE and NR still bend about 90 deg" and a 10 N load cell. :func:`turns_effect` runs N = 0..400 (the
-paper's Fig. 4 axes: force and bending vs turns). :func:`write_report` writes an HTML page, the figures
-and CSV tables into a folder.
+blocked force (held straight, and at 10 deg contact) at 5 kPa and at 500 kPa (reduced model, FEM-corrected),
+so the reader can see which reading of the paper's "0.5 to 5 KPa" fits "TPE and NR still bend about 90 deg"
+and a 10 N load cell. :func:`turns_effect` runs N = 0..400 with the reduced model (the paper's Fig. 4 axes:
+force and bending vs turns); :func:`fem_turns_answer` answers the paper's "240 turns gave the highest force
+and bending" from the FEM reference points (``data/design/fem_reference.csv``) at 100, 200 and 500 kPa.
+:func:`compliance_question` compares the paper's C_A = 3.3e11 Pa/m^3 with the FEM's and finds the PDMS
+modulus that would give it. :func:`write_report` writes an HTML page, the figures and CSV tables.
 """
 
 from __future__ import annotations
@@ -15,12 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from actuator_design.sweep import OPERATING_PRESSURE_PA
+from hea_core import paper
 
 PAPER_MATERIALS = ("PUR", "TPE", "NR", "PDMS")
+TURNS_PRESSURES_PA = (100e3, 200e3, 500e3)
 
 
 def units_question(materials=PAPER_MATERIALS, pressures_Pa=(5e3, 500e3), turns=240, contact_deg=10.0):
-    """DataFrame: material, pressure, stiffening, angle_deg, status, force_straight_N, force_10deg_N, mu0."""
+    """DataFrame: material, pressure, angle_deg, status, force_straight_N, force_10deg_N, mu0."""
     import pandas as pd
 
     from actuator_design.bending import STATUS_NAMES, solve
@@ -29,61 +34,58 @@ def units_question(materials=PAPER_MATERIALS, pressures_Pa=(5e3, 500e3), turns=2
 
     rows = []
     for m in materials:
-        for stiff in (True, False):
-            d = Design(material=m, fiber_turns=turns, winding_stiffening=stiff)
-            model = d.model()
-            sol = solve(d, np.asarray(pressures_Pa, float), model=model)
-            for i, p in enumerate(pressures_Pa):
-                rows.append(
-                    {
-                        "material": m,
-                        "pressure_kPa": p / 1e3,
-                        "winding_stiffening": stiff,
-                        "mu0_MPa": model.mu0 / 1e6,
-                        "angle_deg": float(np.degrees(sol.angle_rad[i])),
-                        "status": STATUS_NAMES[int(sol.status[i])],
-                        "force_straight_N": float(sol.blocked_force_straight_N[i]),
-                        f"force_at_{contact_deg:g}deg_N": float(blocked_force(d, p, np.radians(contact_deg), model)),
-                    }
-                )
+        d = Design(material=m, fiber_turns=turns)
+        model = d.model()
+        sol = solve(d, np.asarray(pressures_Pa, float), model=model)
+        for i, p in enumerate(pressures_Pa):
+            rows.append(
+                {
+                    "material": m,
+                    "pressure_kPa": p / 1e3,
+                    "mu0_MPa": model.mu0 / 1e6,
+                    "angle_deg": float(np.degrees(sol.angle_rad[i])),
+                    "status": STATUS_NAMES[int(sol.status[i])],
+                    "force_straight_N": float(sol.blocked_force_straight_N[i]),
+                    f"force_at_{contact_deg:g}deg_N": float(blocked_force(d, p, np.radians(contact_deg), model)),
+                }
+            )
     return pd.DataFrame(rows)
 
 
-def turns_effect(material="PDMS", pressures_Pa=(5e3, OPERATING_PRESSURE_PA, 500e3), turns=range(401)):
-    """DataFrame over N of angle and straight blocked force at each pressure, with and without stiffening."""
+def turns_effect(material="PDMS", pressures_Pa=(5e3, *TURNS_PRESSURES_PA), turns=range(401)):
+    """DataFrame over N of the reduced model's angle and straight blocked force at each pressure."""
     import pandas as pd
 
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.geometry import Design
 
     n = np.asarray(list(turns))
+    d = Design(material=material, fiber_turns=0)
+    model = d.model()
     frames = []
-    for stiff in (True, False):
-        d = Design(material=material, fiber_turns=0, winding_stiffening=stiff)
-        model = d.model()
-        for p in pressures_Pa:
-            sol = solve(d, np.full(n.shape, float(p)), n, model=model)
-            frames.append(
-                pd.DataFrame(
-                    {
-                        "material": material,
-                        "winding_stiffening": stiff,
-                        "pressure_kPa": p / 1e3,
-                        "fiber_turns": n,
-                        "angle_deg": np.degrees(sol.angle_rad),
-                        "force_straight_N": sol.blocked_force_straight_N,
-                        "hoop_strain_mid": sol.hoop_strain_mid,
-                        "status": [STATUS_NAMES[int(c)] for c in sol.status],
-                    }
-                )
+    for p in pressures_Pa:
+        sol = solve(d, np.full(n.shape, float(p)), n, model=model)
+        frames.append(
+            pd.DataFrame(
+                {
+                    "material": material,
+                    "pressure_kPa": p / 1e3,
+                    "fiber_turns": n,
+                    "angle_deg": np.degrees(sol.angle_rad),
+                    "force_straight_N": sol.blocked_force_straight_N,
+                    "volume_ml": sol.volume_m3 * 1e6,
+                    "hoop_strain_mid": sol.hoop_strain_mid,
+                    "status": [STATUS_NAMES[int(c)] for c in sol.status],
+                }
             )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
 def turns_summary(df) -> list[dict]:
-    """Where angle and force peak over N, per pressure and stiffening (in-model points only)."""
+    """Where the reduced model's angle and force peak over N, per pressure (in-model points only)."""
     out = []
-    for (stiff, p), g in df.groupby(["winding_stiffening", "pressure_kPa"]):
+    for p, g in df.groupby("pressure_kPa"):
         ok = g[g["status"].isin(["ok", "no-bending"])]
         if ok.empty:
             continue
@@ -94,7 +96,6 @@ def turns_summary(df) -> list[dict]:
         n99 = int(ok[ok["force_straight_N"] >= 0.99 * fmax]["fiber_turns"].min())
         out.append(
             {
-                "winding_stiffening": bool(stiff),
                 "pressure_kPa": float(p),
                 "best_angle_turns": int(ok.loc[ia, "fiber_turns"]),
                 "best_angle_deg": float(ok.loc[ia, "angle_deg"]),
@@ -108,31 +109,137 @@ def turns_summary(df) -> list[dict]:
     return out
 
 
-def turns_figure(df, path):
-    """The paper's Fig. 4 axes: bending angle and blocked force vs turns (one line per pressure)."""
+def fem_turns_answer(reference=None, material="PDMS", pressures_Pa=TURNS_PRESSURES_PA):
+    """The FEM's angle and blocked force over turns at each pressure, and where each peaks.
+
+    Returns ``(table DataFrame, summary list)``; a turns count whose FEM did not reach a pressure has no
+    row there (its ramp stopped: the summary names it).
+    """
+    import pandas as pd
+
+    from actuator_design.validation import load_reference
+
+    ref = load_reference(reference)
+    ref = ref[ref["material"] == material]
+    rows, summ = [], []
+    for p in pressures_Pa:
+        at = ref[np.isclose(ref["pressure_Pa"], p)].sort_values("fiber_turns")
+        reached = set(at["fiber_turns"])
+        missing = sorted(set(ref["fiber_turns"]) - reached)
+        for r in at.itertuples():
+            rows.append(
+                {
+                    "pressure_kPa": p / 1e3,
+                    "fiber_turns": int(r.fiber_turns),
+                    "fem_angle_deg": float(np.degrees(r.angle_rad)),
+                    "fem_blocked_force_N": None if pd.isna(r.blocked_force_N) else float(r.blocked_force_N),
+                    "fem_volume_ml": float(r.volume_m3) * 1e6,
+                    "fem_bulge_per_r_out": r.bulge_between_turns_per_r_out,
+                }
+            )
+        if at.empty:
+            summ.append({"pressure_kPa": p / 1e3, "reached_by": [], "not_reached_by": missing})
+            continue
+        ia = at["angle_rad"].idxmax()
+        f = at.dropna(subset=["blocked_force_N"])
+        jf = f["blocked_force_N"].idxmax() if len(f) else None
+        a240 = at[at["fiber_turns"] == 240]
+        summ.append(
+            {
+                "pressure_kPa": p / 1e3,
+                "best_angle_turns": int(at.loc[ia, "fiber_turns"]),
+                "best_angle_deg": float(np.degrees(at.loc[ia, "angle_rad"])),
+                "angle_at_240_deg": float(np.degrees(a240["angle_rad"].iloc[0])) if len(a240) else None,
+                "best_force_turns": None if jf is None else int(f.loc[jf, "fiber_turns"]),
+                "best_force_N": None if jf is None else float(f.loc[jf, "blocked_force_N"]),
+                "force_at_240_N": float(a240["blocked_force_N"].iloc[0]) if len(a240) else None,
+                "force_spread_over_turns": None
+                if not len(f)
+                else float(f["blocked_force_N"].max() / f["blocked_force_N"].min() - 1),
+                "reached_by": sorted(int(n) for n in reached),
+                "not_reached_by": [int(n) for n in missing],
+            }
+        )
+    return pd.DataFrame(rows), summ
+
+
+def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240):
+    """The FEM's secant C_A of PDMS (Shore-A modulus) at ``p_op``, and the modulus that gives the paper's.
+
+    For a neo-Hookean wall the FEM's volume depends on p/mu only (tested; the yarn's fixed EA aside), so
+    ``dV(p; mu) = dV_ref(p mu_ref / mu)``: the modulus giving ``p_op / dV = C_A,paper`` is
+    ``mu = p_op / q`` with ``dV_ref(q mu_ref) = p_op / C_A,paper``, interpolated on the FEM curve of PDMS at
+    ``turns`` turns. Cross-checked with the reduced model (FEM-corrected), solved for mu by bisection.
+    """
+    from actuator_design.bending import solve
+    from actuator_design.geometry import Design
+    from actuator_design.validation import load_reference
+    from elastomers.hyperelastic import NeoHookean
+
+    ref = load_reference(reference)
+    g = ref[(ref["material"] == "PDMS") & (ref["fiber_turns"] == turns)].sort_values("pressure_Pa")
+    mu_ref = float(g["mu0_Pa"].iloc[0])
+    p, dv = g["pressure_Pa"].to_numpy(float), g["volume_m3"].to_numpy(float)
+    ca_fem = p_op_Pa / float(np.interp(p_op_Pa, p, dv))
+    target = p_op_Pa / paper.C_A_PA_PER_M3
+    # dV_ref is increasing in p: invert at the target volume
+    q = float(np.interp(target, dv, p)) / mu_ref
+    mu_fem = p_op_Pa / q
+    d = Design(material="PDMS", fiber_turns=turns)
+    ca_red = p_op_Pa / float(solve(d, p_op_Pa).volume_m3)
+    lo, hi = np.log(mu_ref), np.log(100 * mu_ref)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        v = float(solve(d, p_op_Pa, model=NeoHookean(np.exp(mid))).volume_m3)
+        lo, hi = (mid, hi) if p_op_Pa / v < paper.C_A_PA_PER_M3 else (lo, mid)
+    mu_red = float(np.exp(0.5 * (lo + hi)))
+    return {
+        "operating_pressure_kPa": p_op_Pa / 1e3,
+        "fiber_turns": turns,
+        "shore_mu_MPa": mu_ref / 1e6,
+        "fem_C_A_Pa_per_m3": ca_fem,
+        "reduced_C_A_Pa_per_m3": ca_red,
+        "paper_C_A_Pa_per_m3": paper.C_A_PA_PER_M3,
+        "volume_for_paper_C_A_ml": target * 1e6,
+        "implied_mu_fem_MPa": mu_fem / 1e6,
+        "implied_mu_reduced_MPa": mu_red / 1e6,
+        "implied_E_fem_MPa": 3 * mu_fem / 1e6,
+        "implied_over_shore": mu_fem / mu_ref,
+    }
+
+
+def turns_figure(df, path, fem=None):
+    """The paper's Fig. 4 axes: bending angle and blocked force vs turns (reduced model lines, FEM dots)."""
     from hea_core import plotting
 
-    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.0, 3.6))
-    for (stiff, p), g in df.groupby(["winding_stiffening", "pressure_kPa"]):
+    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.5, 3.8))
+    colours = {}
+    for p, g in df.groupby("pressure_kPa"):
         ok = g["status"].isin(["ok", "no-bending"])
-        ls = "-" if stiff else "--"
-        lab = f"{p:g} kPa, {'stiff skin' if stiff else 'loose turns'}"
-        ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], ls, label=lab)
-        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], ls, label=lab)
+        (line,) = ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], "-", label=f"{p:g} kPa, reduced model")
+        colours[float(p)] = line.get_color()
+        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], "-", color=line.get_color())
+    if fem is not None and len(fem):
+        for p, g in fem.groupby("pressure_kPa"):
+            c = colours.get(float(p), "k")
+            ax1.plot(g["fiber_turns"], g["fem_angle_deg"], "o", color=c, ms=5, label=f"{p:g} kPa, FEM")
+            ax2.plot(g["fiber_turns"], g["fem_blocked_force_N"], "o", color=c, ms=5)
     for ax in (ax1, ax2):
         ax.axvline(240, color="0.5", lw=0.8)
         ax.set_xlabel("fiber turns N per 170 mm")
     ax1.set_ylabel("free bending angle (deg)")
-    ax2.set_ylabel("blocked force, held straight (N)")
-    ax1.set_yscale("log")
-    ax2.set_yscale("log")
-    ax1.legend(loc="lower right")
-    fig.suptitle(f"{df['material'].iloc[0]}: effect of fiber turns (model; grey line: the paper's 240)")
+    ax2.set_ylabel("blocked force (N)")
+    ax2.set_title("lines: tip held straight, constant curvature; dots: FEM point stop", fontsize=8)
+    ax1.legend(loc="lower right", fontsize=7)
+    fig.suptitle(f"{df['material'].iloc[0]}: effect of fiber turns (model output; grey line: the paper's 240)")
     return plotting.save(fig, path)
 
 
 def write_report(out_dir) -> Path:
-    """Write ``design_report.html``, ``turns_effect.png``, ``units_question.csv``, ``turns_effect.csv``."""
+    """Write ``design_report.html`` and its figures and tables into ``out_dir``."""
+    import pandas as pd
+
+    from actuator_design import validation
     from hea_core.atomic import write_table, write_text
     from hea_core.html import Page
 
@@ -142,18 +249,30 @@ def write_report(out_dir) -> Path:
     write_table(uq, out / "units_question.csv")
     te = turns_effect()
     write_table(te, out / "turns_effect.csv")
-    turns_figure(te, out / "turns_effect.png")
-    page = Page("Actuator design: the pressure-unit question and the effect of fiber turns")
+    fem_tab, fem_sum = fem_turns_answer()
+    write_table(fem_tab, out / "fem_turns_effect.csv")
+    turns_figure(te[te["pressure_kPa"] > 5], out / "turns_effect.png", fem_tab)
+    ca = compliance_question()
+    val = validation.write(out)
+    page = Page("Actuator design: the pressure unit, the fiber turns, C_A, and the reduced model against the FEM")
     page.p(
-        "Model output (not measurements): free bending by moment balance, Shore-A neo-Hookean materials, "
-        "240 turns, the paper's tube. 'stiff skin' applies the Halpin-Tsai winding-stiffening assumption; "
-        "'loose turns' does not."
+        "Model output (not measurements) for the paper's tube (L 170 mm, r_o 8 mm, r_i 5 mm): the nonlinear "
+        "FEM (actuator_design.fem, felupe) and the reduced moment balance corrected by it; Shore-A "
+        "neo-Hookean walls."
     )
-    page.table(uq, caption="Bending and blocked force at 5 kPa and 500 kPa")
-    page.image_file(out / "turns_effect.png", caption="Bending and force vs turns (PDMS)")
-    import pandas as pd
-
-    page.table(pd.DataFrame(turns_summary(te)), caption="Where the optimum over turns falls")
+    page.table(uq, caption="Bending and blocked force at 5 kPa and 500 kPa (reduced model)")
+    page.image_file(out / "turns_effect.png", caption="Bending and force vs turns (PDMS): FEM dots, reduced lines")
+    page.table(
+        pd.DataFrame(fem_sum).drop(columns=["reached_by"], errors="ignore"),
+        caption="FEM: where the optimum over turns falls",
+    )
+    page.table(fem_tab, caption="FEM points, PDMS")
+    page.table(
+        pd.DataFrame([ca]), caption="The paper's C_A = 3.3e11 Pa/m^3 against the FEM, and the modulus it implies"
+    )
+    page.image_file(out / "validation.png", caption="Reduced model against the FEM (+-5 % band)")
+    summary = {k: v for k, v in val.items() if k in ("calibration", "held-out")}
+    page.table(pd.DataFrame(summary).T.reset_index(names="role"), caption="Largest errors of the reduced model")
     path = out / "design_report.html"
     write_text(path, page.html())
     return path

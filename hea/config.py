@@ -15,6 +15,7 @@ Example (every key optional)::
     operating_pressure_kPa = 200.0
     payload_g = 10.0
     rule = "max-angle"               # max-angle | max-force | paper (PDMS, 240 turns)
+    fem_check = true                 # FEM (coarse mesh) of the chosen design against its tables
     [control]
     scenarios = ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"]
     duration_s = 20.0                # chirp length (0 -> 1 Hz); chirp-mismatch identifies Kv_HP, Kv_LP
@@ -49,6 +50,7 @@ DEFAULTS: dict[str, dict] = {
         "operating_pressure_kPa": 200.0,
         "payload_g": 10.0,
         "rule": "max-angle",
+        "fem_check": True,
     },
     "control": {
         "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
@@ -78,6 +80,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "operating_pressure_kPa": ((int, float), "a number (kPa)", False),
         "payload_g": ((int, float), "a number (g)", False),
         "rule": ((str,), "max-angle, max-force or paper", False),
+        "fem_check": ((bool,), "true or false", False),
     },
     "control": {
         "scenarios": ((list,), "a list of scenario names", False),

@@ -231,8 +231,11 @@ def simulate(
     forces = None
     if blocked_force is not False and blocked_force is not None:
         theta_c = 0.0 if blocked_force is True else float(blocked_force)
-        path = (np.array([r["p"] for r in rows]), np.array([r["angle"] for r in rows]),
-                np.array([r["stop_y"] for r in rows]))
+        path = (
+            np.array([r["p"] for r in rows]),
+            np.array([r["angle"] for r in rows]),
+            np.array([r["stop_y"] for r in rows]),
+        )
         forces = _blocked(design, mesh, half, model, p, [r["p"] for r in rows], theta_c, path, fiber_modulus_Pa)
     res = FemResult(
         design=design.to_dict(),

@@ -29,7 +29,6 @@ import numpy as np
 
 from hea_core.errors import ModelError
 
-
 #: systems at least this large go to PARDISO when pypardiso is installed (below it SuperLU is faster)
 PARDISO_FROM_DOF = 6000
 

@@ -1,4 +1,5 @@
-"""Stage 3: sweep fiber turns x materials, choose the design by the stated rule, write design.json."""
+"""Stage 3: sweep fiber turns x materials, choose the design by the stated rule, write design.json, and check
+the chosen design against the FEM (coarse mesh, cached)."""
 
 from __future__ import annotations
 
@@ -76,6 +77,7 @@ def run(ctx) -> None:
             }
         )
     sec.links.append({"text": "design report", "href": str(report.relative_to(ctx.out))})
+    fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3) if d.get("fem_check", True) else None
     doc = json.loads((out / "design.json").read_text())
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),
@@ -86,5 +88,58 @@ def run(ctx) -> None:
         "blocked_force_at_operating_N": round(float(choice["force_op_N"]), 3),
         "compliance_Pa_per_m3": float(doc.get("compliance_Pa_per_m3", float("nan"))),
         "paper_compliance_Pa_per_m3": paper.C_A_PA_PER_M3,
+        **(fem or {}),
     }
     ctx.save_section("design", sec)
+
+
+def fem_check_table(design, p_op_Pa, mesh="coarse", cache_dir=None):
+    """The chosen design's reduced-model angle and volume against the FEM at 4 pressures up to p_op."""
+    import pandas as pd
+
+    from actuator_design.bending import solve
+    from actuator_design.fem import sweep as fem_sweep
+
+    p = np.linspace(0.0, p_op_Pa, 5)
+    doc = fem_sweep.run([fem_sweep.make_task(design, p, mesh)], "serial", cache_dir=cache_dir, progress=False)[0]
+    pts = [pt for pt in doc["points"] if pt["pressure_kPa"] > 0]
+    pf = np.array([pt["pressure_kPa"] * 1e3 for pt in pts])
+    red = solve(design, pf)
+    return pd.DataFrame(
+        {
+            "pressure_kPa": pf / 1e3,
+            "fem_angle_deg": [pt["angle_deg"] for pt in pts],
+            "model_angle_deg": np.degrees(red.angle_rad),
+            "fem_volume_ml": [pt["volume_added_ml"] for pt in pts],
+            "model_volume_ml": red.volume_m3 * 1e6,
+        }
+    ).assign(
+        err_angle_pct=lambda t: 100 * (t.model_angle_deg / t.fem_angle_deg - 1),
+        err_volume_pct=lambda t: 100 * (t.model_volume_ml / t.fem_volume_ml - 1),
+    ), doc
+
+
+def _fem_check(ctx, sec, design, out, p_op_Pa):
+    from hea_core.errors import ModelError
+
+    try:
+        tab, doc = fem_check_table(design, p_op_Pa)
+    except ModelError as exc:  # pragma: no cover - the chosen designs converge
+        sec.paragraphs.append(f"FEM check of the chosen design: not available ({exc}).")
+        return None
+    write_table(tab, out / "fem_check.csv")
+    worst_a = float(np.max(np.abs(tab["err_angle_pct"])))
+    worst_v = float(np.max(np.abs(tab["err_volume_pct"])))
+    sec.paragraphs.append(
+        f"FEM check of the chosen design (felupe, coarse mesh, {doc['mesh']['n_cells']} hexahedra, "
+        f"{'complete' if doc['complete'] else 'stopped at ' + str(doc['stopped_at_kPa']) + ' kPa'}): "
+        f"the design tables' angle is within {worst_a:.1f} % and volume within {worst_v:.1f} % of the FEM up to "
+        f"{p_op_Pa / 1e3:g} kPa."
+    )
+    sec.tables.append(
+        {
+            "caption": "The chosen design: reduced model against the FEM (coarse mesh)",
+            "csv": str((out / "fem_check.csv").relative_to(ctx.out)),
+        }
+    )
+    return {"fem_check_max_abs_err_angle_pct": round(worst_a, 2), "fem_check_max_abs_err_volume_pct": round(worst_v, 2)}

@@ -65,9 +65,7 @@ def test_discrete_rings_at_the_turns_and_the_dense_winding_limit():
 def test_angle_depends_on_p_over_mu_only_for_neo_hookean():
     # exact when the fibers scale with the wall too (inextensible-fiber limit); Technora's fixed EA is not
     a = simulate(tube(), [25e3], mesh="tiny")
-    b = simulate(
-        tube(material_model=NeoHookean(3 * MU)), [75e3], mesh="tiny", fiber_modulus_Pa=3 * FIBER_MODULUS_PA
-    )
+    b = simulate(tube(material_model=NeoHookean(3 * MU)), [75e3], mesh="tiny", fiber_modulus_Pa=3 * FIBER_MODULUS_PA)
     assert a.angle_rad[-1] > math.radians(5)
     assert b.angle_rad[-1] == pytest.approx(a.angle_rad[-1], rel=1e-6)
     assert b.volume_m3[-1] == pytest.approx(a.volume_m3[-1], rel=1e-6)
