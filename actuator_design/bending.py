@@ -44,13 +44,12 @@ geometry is the one calibrated (the paper's section r_o/r_i = 1.6 and slendernes
 
 Solver: for each geometry and material, M_w and M_q are tabulated once on a grid of ``e = 2 r_o kappa
 lambda_2`` (the largest axial strain, 0..3, quadratic spacing so small angles are resolved) and lambda_2
-(1..1.3); for every (design, pressure) point the monotone table of ``M_w - M_q`` is inverted by a
-vectorised bisection over the grid index followed by a linear solve in the final cell. Relative error
-against direct root finding on the quadrature: below 1e-4 from 50 kPa, 3e-4 at 1 kPa (tests). Points
-beyond the model's range get a status instead of a number: ``OK``, ``NO_BENDING`` (wall moment at kappa = 0 exceeds the pressure moment;
+(1..1.3); for every (design, pressure) point the monotone table of ``M_w - M_q`` is inverted by a vectorised
+bisection over the grid index followed by a linear solve in the final cell. Relative error against direct root
+finding on the quadrature: below 1e-4 from 50 kPa, 3e-4 at 1 kPa (tests). Points beyond the model's range get
+a status instead of a number: ``OK``, ``NO_BENDING`` (wall moment at kappa = 0 exceeds the pressure moment;
 kappa = 0 returned), ``OVERSTRETCH`` (axial stretch above :data:`LAMBDA_MAX`, or the material model stops
-stiffening), ``BALLOONING`` (mid-span hoop strain above the ballooning limit, or lambda_2 beyond the
-table).
+stiffening), ``BALLOONING`` (mid-span hoop strain above the ballooning limit, or lambda_2 beyond the table).
 """
 
 from __future__ import annotations

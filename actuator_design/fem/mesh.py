@@ -6,10 +6,11 @@ the bending side, z out of the bending plane; metres. The strain-limiting fiber 
 phi from +y toward +z, 0..pi): half the elements of the full tube for the same answer (tested against the
 full model).
 
-Cross-section: ``n_r`` elements through the wall, ``n_phi`` around the half circumference. The cap
-(length ``design.cap_length_m``; a stiff plug in the model, :mod:`.model`) closes the bore at x = L: the
-bore disc is felupe's O-grid ``felupe.mesh.Circle`` (two quarter sections), the wall annulus continues over the cap, both extruded in
-x. Axial nodes are placed where the hoop turns are (:func:`ring_rows`), so every ring is a row of nodes.
+Cross-section: ``n_r`` elements through the wall, ``n_phi`` around the half circumference. The cap (length
+``design.cap_length_m``; a stiff plug in the model, :mod:`.model`) closes the bore at x = L: the bore disc is
+felupe's O-grid ``felupe.mesh.Circle`` (two quarter sections), the wall annulus continues over the cap, both
+extruded in x. Axial nodes are placed where the hoop turns are (:func:`ring_rows`), so every ring is a row of
+nodes.
 
 Hoop turns (:func:`ring_rows`): turn k of N sits at ``x_k = (k - 1/2) L / N`` (centred in its pitch).
 When the pitch L/N is at least the mesh's axial size h, every turn is a discrete ring with
