@@ -9,25 +9,27 @@ ballooning between turns, :mod:`actuator_design.turns`, which also scales the se
 Balance of moments about the layer::
 
     M_p = p pi (lambda_2 r_i)^2 (lambda_2 r_o) = p Q lambda_2^3                    (pressure on the cap)
-    M_q = p lambda_2 int_wall d / lambda_1 dA                                     (wall compression)
-    M_w = f_t lambda_2 int_wall s(d) P_1(1 + kappa lambda_2 d, lambda_2) d dA      (wall, reference area)
-    M_p + M_q = M_w(kappa)
+    M_q = p A_w r_o lambda_2^3                                                    (wall compression)
+    M_w = lambda_2 int_wall s(d) P_t(1 + kappa lambda_2 d, lambda_2) d dA          (wall, reference area)
+    M_p + M_q = p pi (lambda_2 r_o)^3 = M_w(kappa)
 
-P_1 is the nominal axial stress of any ``elastomers.hyperelastic`` model in planar tension
-(``model.nominal_stress_biaxial``), s(d) the optional skin stiffening factor (Halpin-Tsai; off by default,
-since the FEM's rings give no such stiffening), and:
+P_t is the nominal axial stress of the wall held at its outer radius by the turns (:mod:`actuator_design.wall`,
+any ``elastomers.hyperelastic`` model, exact large-strain kinematics of the held tube), s(d) the optional
+skin stiffening factor (Halpin-Tsai; off by default, since the FEM's rings give no such stiffening), and:
 
 - **Wall compression M_q** (closed form, linear theory worked by hand): with the outer radius held by the
   turns, an incompressible wall under bore pressure p takes u = 0 and a hydrostatic stress -p (the rings
   carry p at r_o), so its axial stress is ``sigma_z = -p + E eps_z``: the pressure inside the wall pushes
   the free side longer as the pressure on the cap does. Its moment about the layer is p times the wall's
-  first moment, ``p A_w r_o`` at small strain (A_w = pi (r_o^2 - r_i^2)); on the deformed section area
-  ``dA / lambda_1`` with arm ``lambda_2 d`` it is M_q above. Together with M_p this is ``p pi r_o^3`` at
-  small strain: the pressure acts as if on the tube's whole outer section.
-- **Thick-wall factor f_t = (3 + rho^2) / 4**, rho = r_o / r_i (closed form): the axial modulus of an
-  incompressible tube stretched with its outer radius held is ``E = mu (3 + rho^2)`` (u = -eps r/2 +
-  eps r_o^2 / (2 r); strain energy ``pi/2 mu eps^2 (r_o^2 - r_i^2)(3 + rho^2)`` per length), against the
-  planar-tension ``4 mu`` a thin wall has. 1.39 for the paper's tube.
+  first moment, ``p A_w r_o`` (A_w = pi (r_o^2 - r_i^2)). Together with M_p this is ``p pi r_o^3``: the
+  pressure acts as if on the tube's whole outer section. At large strain the same follows from energy:
+  with the held-tube kinematics the bore volume is ``pi (lambda_2 r_o)^2 L (1 + kappa lambda_2 r_o) - A_w L``
+  (:mod:`actuator_design.volume`), whose derivative in theta times p is ``p pi (lambda_2 r_o)^3``, and the
+  wall's energy derivative is M_w: the balance above is the stationary point of ``W_wall - p V``.
+- **Thick-wall stiffness** (closed form): the held tube's small-strain axial modulus is ``mu (3 + rho^2)``,
+  rho = r_o / r_i (u = -eps r/2 + eps r_o^2 / (2 r); strain energy ``pi/2 mu eps^2 (r_o^2 - r_i^2)(3 +
+  rho^2)`` per length), against the planar-tension ``4 mu`` a thin wall has: 1.39 times, for the paper's
+  tube; at large strain the held tube is softer than that factor times planar tension.
 
 Small-angle check (hand-worked, tested): a neo-Hookean wall with perfect turns gives
 ``theta = p pi r_o^3 L / (mu (3 + rho^2) I_layer)``; the paper's tube (r_o^3 = 5.12e-7 m^3, rho = 1.6,
@@ -42,9 +44,9 @@ between few turns at large strain, the thick wall's non-uniform stretch at large
 geometry is the one calibrated (the paper's section r_o/r_i = 1.6 and slenderness L/r_o = 21.25, within
 1 %); elsewhere the closed form stands alone and ``Bending.calibrated`` says so.
 
-Solver: for each geometry and material, M_w and M_q are tabulated once on a grid of ``e = 2 r_o kappa
+Solver: for each geometry and material, M_w is tabulated once on a grid of ``e = 2 r_o kappa
 lambda_2`` (the largest axial strain, 0..3, quadratic spacing so small angles are resolved) and lambda_2
-(1..1.3); for every (design, pressure) point the monotone table of ``M_w - M_q`` is inverted by a vectorised
+(1..1.3); for every (design, pressure) point the monotone table of ``M_w`` is inverted by a vectorised
 bisection over the grid index followed by a linear solve in the final cell. Relative error against direct root
 finding on the quadrature: below 1e-4 from 50 kPa, 3e-4 at 1 kPa (tests). Points beyond the model's range get
 a status instead of a number: ``OK``, ``NO_BENDING`` (wall moment at kappa = 0 exceeds the pressure moment;
@@ -103,13 +105,9 @@ def wall_moment(design, kappa, lam2=1.0, model=None, nodes=None):
     return l2 * np.sum(P1 * (w * d * s), axis=-1)
 
 
-def wall_pressure_moment(design, pressure_Pa, kappa, lam2=1.0, nodes=None):
-    """M_q = p lambda_2 int d / lambda_1 dA (N m): the bore pressure carried through the wall (module
-    docstring); ``p A_w r_o`` at kappa = 0, lambda_2 = 1."""
-    d, w, _skin = nodes if nodes is not None else wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
-    p, k, l2 = np.broadcast_arrays(np.asarray(pressure_Pa, float), np.asarray(kappa, float), np.asarray(lam2, float))
-    l1 = 1.0 + (k * l2)[..., None] * d
-    return p * l2 * np.sum(w * d / l1, axis=-1)
+def wall_pressure_moment(design, pressure_Pa, lam2=1.0):
+    """M_q = p A_w r_o lambda_2^3 (N m): the bore pressure carried through the wall (module docstring)."""
+    return np.asarray(pressure_Pa, float) * design.wall_area_m2 * design.r_out_m * np.asarray(lam2, float) ** 3
 
 
 def pressure_moment(design, pressure_Pa, lam2=1.0):
@@ -127,14 +125,12 @@ def _skin_factor(design, model):
 
 @dataclass(frozen=True)
 class MomentTable:
-    """Tabulated moments of one geometry and material (N m): wall core and skin parts, and
-    the wall-compression moment per pascal, ``M_q / p``."""
+    """Tabulated wall moments of one geometry and material (N m): core and skin parts."""
 
     e: np.ndarray  # (n_e,) largest axial strain 2 r_o kappa lambda_2
     lam2: np.ndarray  # (n_l,)
     core: np.ndarray  # (n_l, n_e)
     skin: np.ndarray  # (n_l, n_e), to be multiplied by the skin factor
-    q: np.ndarray  # (n_l, n_e), M_q / p (m^3)
     n_valid: np.ndarray  # (n_l,) int: usable columns per row (the model stops stiffening beyond)
     r_out_m: float
 
@@ -159,12 +155,11 @@ def moment_table(design, model=None) -> MomentTable:
         raise ModelError(f"material model {model!r} gives non-finite stress within axial stretch 1..{LAMBDA_MAX}")
     core = l2[:, None] * np.sum(P1 * np.where(skin, 0.0, w * d), axis=-1)
     sk = l2[:, None] * np.sum(P1 * np.where(skin, w * d, 0.0), axis=-1)
-    q = l2[:, None] * np.sum(w * d / np.broadcast_to(l1, L2.shape), axis=-1)
     # a model that softens to a falling moment (unstable fit) ends the usable range there
     tot = core + sk
     rising = np.diff(tot, axis=1) > 0
     n_valid = np.where(rising.all(axis=1), e.size, np.argmin(rising, axis=1) + 1)
-    table = MomentTable(e, l2, core, sk, q, n_valid.astype(int), design.r_out_m)
+    table = MomentTable(e, l2, core, sk, n_valid.astype(int), design.r_out_m)
     if len(_TABLES) > 512:
         _TABLES.clear()
     _TABLES[key] = table
@@ -181,7 +176,7 @@ class Bending:
     lam2: np.ndarray  # mean hoop stretch used
     hoop_strain_mid: np.ndarray  # mid-span hoop strain between turns
     status: np.ndarray  # int codes, see STATUS_NAMES
-    pressure_moment_Nm: np.ndarray  # M_p + M_q at kappa = 0 (the moment a straight-held tube takes)
+    pressure_moment_Nm: np.ndarray  # M_p + M_q = p pi (lambda_2 r_o)^3
     wall_moment_straight_Nm: np.ndarray  # M_w at kappa = 0 (non-zero only with ballooning)
     length_m: float  # the design's length L (m)
     volume_m3: np.ndarray = None  # fluid volume added over V0 (m^3), :mod:`actuator_design.volume`
@@ -198,8 +193,8 @@ class Bending:
         return self.status == OK
 
 
-def _invert(table: MomentTable, target, lam2, s, p):
-    """Largest-strain e with M_w(e) - p q(e) = target by bisection on the table index; returns (e, status, m0).
+def _invert(table: MomentTable, target, lam2, s):
+    """Largest-strain e with M_w(e) = target by bisection on the table index; returns (e, status, m0).
 
     Rows are combined by quadratic Lagrange interpolation in lambda_2 (three neighbouring rows), columns
     linearly in e.
@@ -211,12 +206,12 @@ def _invert(table: MomentTable, target, lam2, s, p):
     c0 = (lam2 - x1) * (lam2 - x2) / ((x0 - x1) * (x0 - x2))
     c1 = (lam2 - x0) * (lam2 - x2) / ((x1 - x0) * (x1 - x2))
     c2 = (lam2 - x0) * (lam2 - x1) / ((x2 - x0) * (x2 - x1))
-    core, skin, q = table.core.ravel(), table.skin.ravel(), table.q.ravel()
+    core, skin = table.core.ravel(), table.skin.ravel()
     top = np.minimum(np.minimum(table.n_valid[j], table.n_valid[j + 1]), table.n_valid[j + 2]) - 1
     r0, r1, r2 = j * n_e, (j + 1) * n_e, (j + 2) * n_e
 
     def row(i, r):
-        return core[r + i] + s * skin[r + i] - p * q[r + i]
+        return core[r + i] + s * skin[r + i]
 
     def M(i):
         return c0 * row(i, r0) + c1 * row(i, r1) + c2 * row(i, r2)
@@ -259,10 +254,10 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None, fem_correction=True
     lam2 = 1.0 + g_mean * p
     mid = g_mid * p
     s = _turns_model.skin_stiffening(design.length_m, n, design.fiber_diameter_m, model.mu0, design.winding_stiffening)
-    target = pressure_moment(design, p, lam2)
+    target = pressure_moment(design, p, lam2) + wall_pressure_moment(design, p, lam2)
     inside = lam2 <= table.lam2[-1]
     l2c = np.minimum(lam2, table.lam2[-1])
-    e, status, m0 = _invert(table, target, l2c, s, p)
+    e, status, m0 = _invert(table, target, l2c, s)
     e = np.where(p > 0, e, 0.0)  # unloaded: straight (not the tabulated law's rounding at stretch 1)
     status = np.where(~inside | (mid > _turns_model.BALLOON_LIMIT), BALLOONING, status)
     kappa_c = e / (2.0 * design.r_out_m * lam2)
@@ -274,9 +269,7 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None, fem_correction=True
     kappa = kappa_c * c_k
     # a corrected curvature beyond the table's stretch limit is an overstretch too
     status = np.where((status == OK) & (2.0 * design.r_out_m * kappa * lam2 > table.e[-1]), OVERSTRETCH, status)
-    Mq0 = p * table.q[0, 0] * lam2  # M_q at kappa = 0 (q is lambda_2-proportional there)
     dV = added_bore_volume(design.r_out_m, design.length_m, kappa, lam2) * c_v
-    # M_w(0) - M_q(0) = m0 in the table; the straight-held tube takes M_p + M_q(0) - M_w(0)
     return Bending(
         p,
         kappa,
@@ -284,8 +277,8 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None, fem_correction=True
         lam2,
         mid,
         status.astype(int),
-        target + Mq0,
-        m0 + Mq0,
+        target,
+        m0,
         design.length_m,
         dV,
         kappa_c,
@@ -344,12 +337,10 @@ def reference_angle(design, pressure_Pa, model=None, n_r=8, n_phi=48):
     out = []
     for p in np.atleast_1d(np.asarray(pressure_Pa, float)):
         l2 = 1.0 + float(g_mean) * p
-        target = float(pressure_moment(design, p, l2))
+        target = float(pressure_moment(design, p, l2) + wall_pressure_moment(design, p, l2))
 
-        def f(k, l2=l2, target=target, p=p):
-            return (
-                float(wall_moment(design, k, l2, model, nodes) - wall_pressure_moment(design, p, k, l2, nodes)) - target
-            )
+        def f(k, l2=l2, target=target):
+            return float(wall_moment(design, k, l2, model, nodes)) - target
 
         kmax = (LAMBDA_MAX - 1.0) / (2.0 * design.r_out_m * l2)
         if f(0.0) >= 0:

@@ -5,7 +5,10 @@ thick-wall factor) leaves out what only the FEM of :mod:`actuator_design.fem` re
 few turns at large strain, the wall's non-uniform stretch through its thickness at large strain, the cap's
 bulge. Their net effect is tabulated as
 
-    c_kappa(N, p/mu0) = kappa_FEM / kappa_closed,      c_V(N, p/mu0) = dV_FEM / dV_closed
+    c_kappa(N, p/mu0) = kappa_FEM / kappa_closed,      c_V(N, p/mu0) = dV_FEM / dV_kin(kappa_FEM)
+
+(dV_kin: the closed form's kinematic volume, :func:`actuator_design.kinematics.added_bore_volume`, at the
+FEM's curvature; the reduced model evaluates it at its corrected curvature and multiplies by c_V)
 
 from FEM ramps of the paper's tube (neo-Hookean wall, so the FEM depends on p/mu0 only: tested) at several
 turn counts, written by ``scripts/make_fem_calibration.py`` to ``data/design/fem_calibration.csv`` with

@@ -2,13 +2,13 @@
 
 Planar elastica (Antman 2005, *Nonlinear Problems of Elasticity*, ch. 4, Kirchhoff rod with dead loads;
 the actuation enters as the uniform pressure moment M_p = p Q lambda_2^3 of :mod:`actuator_design.bending`,
-with the wall-compression moment M_q on the wall's side of the balance and the FEM factor c_kappa on the
+with the wall-compression moment M_q = p A_w r_o lambda_2^3 beside it and the FEM factor c_kappa on the
 curvature).
 Arc length s from the clamped base, tangent angle phi(s), in the base frame (x along the straight tube,
 y toward the bending side); gravity g (unit vector ``gravity``, default -y: the tube bends up against it).
 With m(s) the moment about r(s) of all loads on the part beyond s (counter-clockwise positive)::
 
-    M_w(kappa) - M_q(kappa) = M_p + m(s)       (section balance; M_w the wall moment, any material model)
+    M_w(kappa) = M_p + M_q + m(s)              (section balance; M_w the wall moment, any material model)
     m'(s)  = -(t x G(s)),  t = (cos phi, sin phi),  G(s) = g (m_tip + rho_l (L - s))
     x' = cos phi,  y' = sin phi,  phi' = kappa,  phi(0) = x(0) = y(0) = 0,  m(L) = 0
 
@@ -126,8 +126,8 @@ def _tables(design, model, p):
     )
     K = e[None, :] / (2.0 * design.r_out_m * l2)
     nodes = wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
-    M = wall_moment(design, K, l2, model, nodes) - wall_pressure_moment(design, p[:, None], K, l2, nodes)
-    Mp = pressure_moment(design, p[:, None], l2)
+    M = wall_moment(design, K, l2, model, nodes)
+    Mp = pressure_moment(design, p[:, None], l2) + wall_pressure_moment(design, p[:, None], l2)
     if _calibration.applies(design):
         # the FEM-corrected section law kappa = c_kappa kappa_closed (actuator_design.bending)
         ck, _ = _calibration.factors(design.fiber_turns, p / model.mu0)

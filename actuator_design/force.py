@@ -5,7 +5,7 @@ IEEE T-RO 31(3), section V, blocked force from the moment balance). The load cel
 -y (perpendicular to the straight tube: "installed above the tube" in the paper's Appendix), so its arm
 about the base is the tip's x::
 
-    F(theta, p) = (M_p(p) + M_q(p, k) - M_w(k, lambda_2(p))) / x_tip(theta),   k = theta / (L c_kappa),
+    F(theta, p) = (M_p(p) + M_q(p) - M_w(k, lambda_2(p))) / x_tip(theta),   k = theta / (L c_kappa),
     x_tip = L sin(theta) / theta
 
 with M_p, M_q and M_w of :mod:`actuator_design.bending` (wall compression and ballooning included) and
@@ -60,8 +60,8 @@ def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None, fem_correction
     if fem_correction and _calibration.applies(design):
         ck, _ = _calibration.factors(design.fiber_turns, p / model.mu0)
     k = th / (design.length_m * ck)
-    Mp = pressure_moment(design, p, lam2)
-    Mw = wall_moment(design, k, lam2, model) - wall_pressure_moment(design, p, k, lam2)
+    Mp = pressure_moment(design, p, lam2) + wall_pressure_moment(design, p, lam2)
+    Mw = wall_moment(design, k, lam2, model)
     x, _ = tip_from_angle(th.ravel(), design.length_m)
     F = np.maximum(Mp - Mw, 0.0) / np.reshape(x, th.shape)
     return float(F) if F.ndim == 0 else F

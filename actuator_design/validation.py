@@ -7,7 +7,9 @@ turns, 25-500 kPa, where it converged). Each reference point is recomputed with 
 
     err_angle = theta_reduced / theta_FEM - 1,      err_volume = dV_reduced / dV_FEM - 1
 
-Rows carry their ``role``: ``calibration`` points (PDMS at the calibration turns) agree by construction
+Points where the FEM tube has bent past a full turn (``fem_angle_deg > 360``) are kept in the table but
+left out of the goal: the FEM has no contact, so there the tube passes through itself, which no real tube
+does. Rows carry their ``role``: ``calibration`` points (PDMS at the calibration turns) agree by construction
 up to interpolation in p/mu0, so they are a self-consistency check; ``held-out`` points (PDMS at other
 turns, NR/TPE/PUR) were never used by the calibration. The goal is ``|err| <= 5 %`` over 20-400 turns and
 0-500 kPa wherever the FEM converged; the summary says where it is missed and by how much. The closed form
@@ -21,6 +23,8 @@ from pathlib import Path
 import numpy as np
 
 GOAL = 0.05
+#: beyond this FEM angle the tube would touch itself (the FEM has no contact): outside the goal
+FULL_TURN_DEG = 360.0
 
 
 def load_reference(path=None):
@@ -69,6 +73,7 @@ def compare(ref):
                     "reduced_status": [STATUS_NAMES[int(s)] for s in cor.status],
                     "fem_bulge_per_r_out": f["bulge_between_turns_per_r_out"],
                     "fem_complete": f["complete"],
+                    "beyond_full_turn": np.degrees(f["angle_rad"]) > FULL_TURN_DEG,
                 }
             )
         )
@@ -77,9 +82,10 @@ def compare(ref):
 
 def summary(table) -> dict:
     """Largest errors per role and the points beyond the goal (for the report and ``--json``)."""
-    res = {"goal": GOAL, "n_points": int(len(table))}
+    res = {"goal": GOAL, "n_points": int(len(table)), "n_beyond_full_turn": int(table["beyond_full_turn"].sum())}
+    inside = table[~table["beyond_full_turn"]]
     for role in ("calibration", "held-out"):
-        t = table[(table["role"] == role) & (table["reduced_status"] == "ok")]
+        t = inside[(inside["role"] == role) & (inside["reduced_status"] == "ok")]
         if t.empty:
             continue
         res[role] = {
@@ -91,7 +97,7 @@ def summary(table) -> dict:
             "max_abs_err_angle_closed_form": float(np.max(np.abs(t["err_angle_closed_form"]))),
             "max_abs_err_volume_closed_form": float(np.max(np.abs(t["err_volume_closed_form"]))),
         }
-    bad = table[(np.abs(table["err_angle"]) > GOAL) | (np.abs(table["err_volume"]) > GOAL)]
+    bad = inside[(np.abs(inside["err_angle"]) > GOAL) | (np.abs(inside["err_volume"]) > GOAL)]
     res["beyond_goal"] = [
         {
             "role": r.role,
@@ -104,7 +110,7 @@ def summary(table) -> dict:
         }
         for r in bad.itertuples()
     ]
-    out_of_model = table[table["reduced_status"] != "ok"]
+    out_of_model = inside[inside["reduced_status"] != "ok"]
     res["reduced_out_of_model"] = int(len(out_of_model))
     return res
 

@@ -18,7 +18,7 @@ V_A the fluid volume added. Here ``compliance(..., kind="secant")`` is ``p / dV(
 model through the origin, matched at the operating point) and ``kind="tangent"`` is ``dp/dV`` there.
 The tube model contains no hose, fitting or trapped-air volume; those make a measured C_A smaller
 (softer), so a model value above the paper's would point to line compliance, and one below it to a
-stiffer wall than the Shore-A modulus gives.
+stiffer wall than the Shore-A modulus gives (the design report finds the modulus that matches).
 """
 
 from __future__ import annotations
@@ -65,15 +65,15 @@ def pv_table(design, p_max_Pa, n=51, model=None):
     return p, volume_added(design, p, model)
 
 
-def compliance(design, pressure_Pa, kind="secant", model=None):
+def compliance(design, pressure_Pa, kind="secant", model=None, fem_correction=True):
     """C_A (Pa/m^3) at the operating ``pressure_Pa`` (> 0): ``p/dV`` (secant) or ``dp/dV`` (tangent)."""
     p = _number(pressure_Pa)
     if not np.isfinite(p) or p <= 0:
         raise InputError(f"operating pressure must be > 0 Pa, got {pressure_Pa!r}", column="pressure_Pa")
     if kind == "secant":
-        return p / volume_added(design, p, model)
+        return p / volume_added(design, p, model, fem_correction)
     if kind == "tangent":
         h = 1e-3 * p
-        v = volume_added(design, np.array([p - h, p + h]), model)
+        v = volume_added(design, np.array([p - h, p + h]), model, fem_correction)
         return 2.0 * h / (v[1] - v[0])
     raise InputError(f"unknown compliance kind {kind!r}; expected secant or tangent", column="kind")

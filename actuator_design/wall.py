@@ -74,6 +74,8 @@ def _curve(model, lam2, r_out_m, r_in_m):
     Ep = _energy(model, lam * np.exp(H), l2, r_out_m, r_in_m, R, w)
     Em = _energy(model, lam * np.exp(-H), l2, r_out_m, r_in_m, R, w)
     P = (Ep - Em) / (2.0 * H * lam) / (np.pi * (r_out_m**2 - r_in_m**2))
+    if float(lam2) == 1.0:
+        P[0] = 0.0  # the unstrained tube carries no stress (the difference quotient leaves rounding there)
     if len(_CURVES) > 4096:
         _CURVES.clear()
     _CURVES[key] = (lam, P)

@@ -472,10 +472,22 @@ def _conclusions(force_top, bend_top, fit_df, analysis) -> list[str]:
         )
         tr = ok[ok["true_mu_Pa"].notna()]
         if len(tr):
-            e = (tr["mu_Pa"] / tr["true_mu_Pa"] - 1).abs()
+            r = tr["mu_Pa"] / tr["true_mu_Pa"]
+            parts = []
+            for kind in ("bending", "force"):
+                k = r[tr["kind"] == kind]
+                if len(k):
+                    parts.append(
+                        f"{kind} {k.min():.2f}-{k.max():.2f} (median |deviation| {100 * (k - 1).abs().median():.1f} %)"
+                    )
             out.append(
-                f"On synthetic files the fits recover the generating modulus within {100 * e.max():.1f} % "
-                f"(median {100 * e.median():.1f} %)."
+                "On synthetic files the fitted moduli are these multiples of the generating ones: "
+                + "; ".join(parts)
+                + ". The reference set is made by the FEM (actuator_design.fem) and fitted with the reduced model, "
+                "so this is the reduced model's form error seen through the fit, not noise: theta ~ p/mu, so an "
+                "angle error e moves the bending modulus by about e; the force at a contact angle departs more, "
+                "as the FEM's load cell is a point stop on a tube free to take an S shape and the reduced "
+                "model's is a constant-curvature arc."
             )
     return out
 

@@ -121,10 +121,14 @@ def _fem(material, turns):
     return p, th, f
 
 
-def _valid_stop(p_fem, values):
-    """Highest step (bar) the FEM reached with a finite value; the test stops there."""
+#: a free tube bent further than this would touch its own base (the FEM has no contact): the test stops
+THETA_MAX_DEG = 300.0
+
+
+def _valid_stop(p_fem, values, theta):
+    """Highest step (bar) the FEM reached with a finite value and the free angle below THETA_MAX_DEG."""
     steps = np.arange(STEPS["start"], STEPS["stop"] + 1e-9, STEPS["step"]) * 1e5
-    good = p_fem[np.isfinite(values)]
+    good = p_fem[np.isfinite(values) & (np.degrees(theta) <= THETA_MAX_DEG)]
     top = good.max() if good.size else 0.0
     inside = steps[steps <= top + 1e-6]
     return (inside[-1] / 1e5) if inside.size else None
@@ -137,7 +141,7 @@ def _test(rng, material, turns, kind):
     design = _design(material, turns)
     p_fem, th_fem, f_fem = _fem(material, turns)
     values = f_fem if kind == "force" else th_fem
-    stop = _valid_stop(p_fem, values)
+    stop = _valid_stop(p_fem, values, th_fem)
     notes = {}
     if stop is None:
         raise SystemExit(f"{material} {turns} turns: the FEM reached no step of the protocol")
@@ -145,7 +149,7 @@ def _test(rng, material, turns, kind):
         notes["stopped_at_bar"] = stop
         notes["notes"] = (
             f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the FEM did not converge (the wall balloons "
-            "between turns or the tube curls past a full turn; a real test would stop there too)"
+            f"between turns) or the free tube bends past {THETA_MAX_DEG:g} deg and would touch itself"
         )
     ok = np.isfinite(values)
     curve = PchipInterpolator(p_fem[ok], values[ok], extrapolate=True)

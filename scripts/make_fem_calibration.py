@@ -6,8 +6,10 @@ Deterministic model output (no random numbers). The FEM (``actuator_design.fem``
 force included) runs on the paper's tube, Shore-A neo-Hookean walls, 0..500 kPa in 25 kPa steps:
 
 - PDMS at :data:`CALIBRATION_TURNS` turns: the calibration set. ``fem_calibration.csv`` holds
-  ``c_kappa = theta_FEM / theta_closed`` and ``c_volume = dV_FEM / dV_closed`` (closed form:
-  ``actuator_design.bending.solve(..., fem_correction=False)``) over (turns, p/mu0).
+  ``c_kappa = theta_FEM / theta_closed`` (closed form: ``actuator_design.bending.solve(...,
+  fem_correction=False)``) and ``c_volume = dV_FEM / dV_kin(kappa_FEM)``, the FEM's volume over the closed
+  form's kinematic volume (``actuator_design.kinematics.added_bore_volume``) at the FEM's own curvature,
+  over (turns, p/mu0).
 - PDMS at :data:`HELD_OUT_TURNS` turns and NR, TPE, PUR at :data:`OTHER_TURNS`: held out, never used by
   the calibration; ``hea design validate`` compares the corrected reduced model with them (and with the
   calibration runs, which it matches by construction: the table says which is which).
@@ -27,8 +29,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "data" / "design"
-CALIBRATION_TURNS = (20, 40, 80, 240, 400)
-HELD_OUT_TURNS = (30, 60, 120)
+CALIBRATION_TURNS = (20, 30, 40, 80, 240, 400)
+HELD_OUT_TURNS = (60, 120)
 OTHER_TURNS = (20, 240)
 OTHER_MATERIALS = ("NR", "TPE", "PUR")
 PRESSURES_PA = np.arange(0.0, 500e3 + 1.0, 25e3)
@@ -78,6 +80,7 @@ def reference_rows(role, design, doc):
 
 def calibration_rows(design, doc):
     from actuator_design.bending import solve
+    from actuator_design.kinematics import added_bore_volume
 
     rows = []
     pts = [pt for pt in doc["points"] if pt["pressure_kPa"] > 0]
@@ -87,15 +90,17 @@ def calibration_rows(design, doc):
     closed = solve(design, p, fem_correction=False)
     mu0 = float(design.model().mu0)
     for i, pt in enumerate(pts):
-        th, dv = float(closed.angle_rad[i]), float(closed.volume_m3[i])
-        if th <= 0 or dv <= 0 or closed.status[i] not in (0,):
+        th = float(closed.angle_rad[i])
+        if th <= 0 or closed.status[i] != 0:
             continue
+        th_fem = np.radians(pt["angle_deg"])
+        dv_kin = float(added_bore_volume(design.r_out_m, design.length_m, th_fem / design.length_m, closed.lam2[i]))
         rows.append(
             {
                 "fiber_turns": design.fiber_turns,
                 "p_over_mu0": p[i] / mu0,
-                "c_kappa": np.radians(pt["angle_deg"]) / th,
-                "c_volume": pt["volume_added_m3"] / dv,
+                "c_kappa": th_fem / th,
+                "c_volume": pt["volume_added_m3"] / dv_kin,
             }
         )
     return rows
@@ -112,7 +117,7 @@ def _header(lines, what):
         f"# felupe: {felupe.__version__}",
         f"# fem_version: {FEM_VERSION}",
         f"# mesh: {MESH} (trilinear hexahedra, three-field u-p-J, half model; see actuator_design.fem.mesh)",
-        "# design: paper tube L 170 mm, r_out 8 mm, r_in 5 mm, VHB4910 cap 1.5 mm (wall elastomer), Technora "
+        "# design: paper tube L 170 mm, r_out 8 mm, r_in 5 mm, VHB4910 cap 1.5 mm as a stiff plug (100x the wall modulus, actuator_design.fem.model), Technora "
         "T-240 d_f 0.45 mm (assumed), turns as discrete rings or lumped (dense-winding limit)",
         "# material: Shore-A neo-Hookean (elastomers.hardness.default_model, Gent 1958)",
         f"# pressures: 0..{PRESSURES_PA[-1] / 1e3:g} kPa in {PRESSURES_PA[1] / 1e3:g} kPa steps",
@@ -131,8 +136,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--executor", default="serial", help="serial (default), dask or tcp://scheduler:port")
     ap.add_argument("--cache", default=None, help="FEM cache folder (default ~/.cache/hea-toolkit/fem)")
+    ap.add_argument("--cached-only", action="store_true", help="use only tasks already in the cache (a preview)")
     args = ap.parse_args(argv)
     todo = tasks()
+    if args.cached_only:
+        cache = Path(args.cache or sweep.default_cache_dir())
+        todo = [t for t in todo if (cache / f"{sweep.task_key(t[2])}.json").exists()]
     docs = sweep.run([t for _, _, t in todo], args.executor, cache_dir=args.cache, progress=True)
     ref, cal = [], []
     for (role, d, _), doc in zip(todo, docs):

@@ -1,1 +1,22 @@
-"""Nonlinear finite-element reference of the fiber-reinforced tube (felupe)."""
+"""Nonlinear finite-element reference of the fiber-reinforced tube, on felupe (one concept a file).
+
+- :mod:`~actuator_design.fem.mesh` hexahedral half model of the ``Design`` (tube, cap), ring rows at the
+  turns or lumped (dense-winding limit), point sets
+- :mod:`~actuator_design.fem.material` the ``elastomers`` model as felupe's isochoric energy; bulk modulus
+- :mod:`~actuator_design.fem.fibers` Technora rings and strain-limiting layer as trusses
+- :mod:`~actuator_design.fem.model` the felupe items: three-field wall, stiff cap, follower pressure,
+  supports, the tip stop
+- :mod:`~actuator_design.fem.stepping` Newton ramp with predictor and automatic cut-back
+- :mod:`~actuator_design.fem.measures` tip angle and position, centreline, cavity volume, stretches, bulge,
+  stop reaction, stored energy
+- :mod:`~actuator_design.fem.simulate` ``simulate(design, pressures_Pa, mesh=...) -> FemResult`` (JSON)
+- :mod:`~actuator_design.fem.export` VTU / XDMF through meshio
+- :mod:`~actuator_design.fem.exact` exact plane-strain inflation of a neo-Hookean tube (verification)
+- :mod:`~actuator_design.fem.convergence` Richardson extrapolation over three meshes
+- :mod:`~actuator_design.fem.sweep` turns x material x pressure sweeps, cached by input hash, on Dask
+
+Verification (tests): exact large-strain inflation within 0.6 %, no volumetric locking (the
+displacement-only element is 2x too stiff at the same bulk modulus), small-pressure limit against the
+hand-worked closed form, p/mu invariance, mirror symmetry against the full model, fluid work = stored
+energy, cavity = outer envelope - wall, zero load.
+"""

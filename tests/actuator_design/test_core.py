@@ -123,10 +123,10 @@ def test_wall_compression_moment_and_thick_wall_factor_by_hand():
     from actuator_design.wall import axial_stress, thick_wall_factor
 
     d = paper()
-    # M_q at kappa = 0: p times the wall's first moment about the layer, p pi (r_o^2 - r_i^2) r_o
-    assert float(wall_pressure_moment(d, 1e5, 0.0)) == pytest.approx(1e5 * math.pi * 39e-6 * 0.008, rel=1e-12)
+    # M_q: p times the wall's first moment about the layer, p pi (r_o^2 - r_i^2) r_o
+    assert float(wall_pressure_moment(d, 1e5)) == pytest.approx(1e5 * math.pi * 39e-6 * 0.008, rel=1e-12)
     # with the cap's p Q: p pi r_o^3
-    tot = float(pressure_moment(d, 1e5) + wall_pressure_moment(d, 1e5, 0.0))
+    tot = float(pressure_moment(d, 1e5) + wall_pressure_moment(d, 1e5))
     assert tot == pytest.approx(1e5 * math.pi * 0.008**3, rel=1e-12)
     assert thick_wall_factor(0.008, 0.005) == pytest.approx((3 + 2.56) / 4)  # 1.39
     # small strain: the held tube's axial modulus is mu (3 + rho^2)
@@ -172,8 +172,8 @@ def test_moment_balance_holds_at_solution():
     sol = solve(d, p)
     assert np.all(sol.status == OK)
     k = sol.kappa_closed_1_per_m
-    Mw = wall_moment(d, k, sol.lam2) - wall_pressure_moment(d, p, k, sol.lam2)
-    assert np.allclose(Mw, pressure_moment(d, p, sol.lam2), rtol=2e-4)
+    Mw = wall_moment(d, k, sol.lam2)
+    assert np.allclose(Mw, pressure_moment(d, p, sol.lam2) + wall_pressure_moment(d, p, sol.lam2), rtol=2e-4)
 
 
 def test_fem_correction_applies_to_the_calibrated_geometry_only():
@@ -284,15 +284,13 @@ def test_blocked_force_falls_with_angle_to_zero_at_free_angle():
     assert np.all(np.diff(F) < 0)
     assert F[-1] < 0.01 * F[0]
     assert blocked_force(d, 2e5, th_free * 1.01) == 0.0
-    # hand check at an angle, closed form: (M_p + M_q - M_w)/x_tip at lambda_2 = 1
-    from actuator_design.bending import wall_pressure_moment
-
+    # hand check at an angle, closed form: (p pi r_o^3 - M_w)/x_tip at lambda_2 = 1
     d = paper(fiber_turns=400)
     th = 0.3
-    k = th / d.length_m
-    Mw = float(wall_moment(d, k, 1.0) - wall_pressure_moment(d, 2e5, k, 1.0))
+    Mw = float(wall_moment(d, th / d.length_m, 1.0))
     x, _ = tip_from_angle(th, d.length_m)
-    assert blocked_force(d, 2e5, th, fem_correction=False) == pytest.approx((2e5 * d.Q_m3 - Mw) / x, rel=1e-6)
+    Mp = 2e5 * math.pi * 0.008**3
+    assert blocked_force(d, 2e5, th, fem_correction=False) == pytest.approx((Mp - Mw) / x, rel=1e-6)
 
 
 def test_axis_tip_is_on_the_offset_arc():
@@ -340,8 +338,8 @@ def test_other_hyperelastic_models_and_planar_identities():
 def test_softening_fit_ends_the_range_instead_of_giving_a_number():
     from elastomers.hyperelastic import Yeoh
 
-    d = Design(material_model=Yeoh([2e5, -5e4, 0.0]))  # planar stress peaks near stretch 1.6
-    sol = solve(d, [2e5, 2e6])
+    d = Design(material_model=Yeoh([2e5, -5e4, 0.0]))  # the held tube's stress peaks near stretch 1.4
+    sol = solve(d, [5e4, 2e6])
     assert sol.status[0] == OK and sol.status[1] == OVERSTRETCH
     with pytest.raises(ModelError):
         bending_angle(d, 2e6)

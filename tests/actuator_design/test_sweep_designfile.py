@@ -149,8 +149,9 @@ def test_cli_evaluate_json(capsys):
     pt = doc["points"][2]
     for k in ("pressure_kPa", "angle_deg", "curvature_1_per_m", "tip_x_mm", "tip_y_mm", "blocked_force_N", "volume_m3"):
         assert pt[k] is not None
-    assert pt["blocked_force_N"] == pytest.approx(2e5 * Design().Q_m3 / 0.17, rel=1e-6)
-    assert doc["compliance_Pa_per_m3"] > 1e11
+    # held straight: (p pi r_o^3 - M_w(0)) / L, with the 240 turns nearly p pi r_o^3 / L
+    assert pt["blocked_force_N"] == pytest.approx(2e5 * 3.14159265 * 0.008**3 / 0.17, rel=1e-3)
+    assert doc["compliance_Pa_per_m3"] > 1e10
 
 
 def test_cli_bad_input_exit_2():

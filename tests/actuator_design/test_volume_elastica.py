@@ -18,19 +18,37 @@ from hea_core.errors import InputError
 NH = NeoHookean(0.5e6)
 
 
-def test_volume_is_Q_theta_with_perfect_turns():
+def test_volume_is_pi_ro3_theta_with_perfect_turns():
+    # the outer section (radius r_o, centroid r_o from the layer) sweeps the arc, the wall keeps its volume
     d = Design(material_model=NH, fiber_turns=400)  # no clear span: lambda_2 = 1 exactly
     p = np.array([5e4, 2e5])
-    assert np.allclose(volume_added(d, p), d.Q_m3 * bending_angle(d, p), rtol=1e-12)
+    th = bending_angle(d, p, fem_correction=False)
+    assert np.allclose(volume_added(d, p, fem_correction=False), math.pi * 0.008**3 * th, rtol=1e-12)
 
 
 def test_pressure_work_equals_moment_work():
-    # int p dV = int M_p dtheta (virtual work), both by the trapezoid rule on the same pressures
+    # int p dV = int (M_p + M_q) dtheta (virtual work; M_p + M_q = p pi r_o^3), trapezoid on the same pressures
     d = Design(material_model=NH, fiber_turns=400)
     p = np.linspace(0, 3e5, 301)
-    W_p = np.trapezoid(p, volume_added(d, p))
-    W_m = np.trapezoid(p * d.Q_m3, bending_angle(d, p))
+    W_p = np.trapezoid(p, volume_added(d, p, fem_correction=False))
+    W_m = np.trapezoid(p * math.pi * 0.008**3, bending_angle(d, p, fem_correction=False))
     assert W_p == pytest.approx(W_m, rel=1e-9)
+
+
+def test_fem_correction_scales_the_volume():
+    from actuator_design import calibration
+    from actuator_design.bending import solve
+
+    d = Design(material_model=NH, fiber_turns=240)
+    p = np.array([5e4, 2e5])
+    cor, cf = solve(d, p), solve(d, p, fem_correction=False)
+    _, cv = calibration.factors(240, p / 0.5e6)
+    assert cor.calibrated
+    # dV at the corrected curvature, times c_V
+    from actuator_design.kinematics import added_bore_volume
+
+    assert np.allclose(cor.volume_m3, added_bore_volume(0.008, 0.17, cor.kappa_1_per_m, cor.lam2) * cv, rtol=1e-12)
+    assert not np.allclose(cor.volume_m3, cf.volume_m3, rtol=1e-3)
 
 
 def test_pv_table_increasing_from_zero():
@@ -41,8 +59,9 @@ def test_pv_table_increasing_from_zero():
 
 def test_ballooning_adds_volume():
     sparse = Design(material_model=NH, fiber_turns=20)
-    dense = Design(material_model=NH, fiber_turns=20, winding_stiffening=False)
-    assert volume_added(sparse, 1e5) > sparse.Q_m3 * bending_angle(sparse, 1e5)
+    dense = Design(material_model=NH, fiber_turns=20, winding_stiffening=True)
+    th = bending_angle(sparse, 1e5, fem_correction=False)
+    assert volume_added(sparse, 1e5, fem_correction=False) > math.pi * 0.008**3 * th
     # the extra volume is the module formula's lambda_2 terms, with lambda_2 = 1 + g p worked by hand from the
     # free-shell growth w0 / p = a^2 (1 - nu/2) / (E t) (a = 6.5 mm, t = 3 mm, E = 3 mu) and the span factor
     from actuator_design.bending import solve
@@ -54,17 +73,18 @@ def test_ballooning_adds_volume():
     assert float(solve(sparse, p).lam2) == pytest.approx(lam2, rel=1e-12)
     # the skin assumption changes bending, not ballooning
     assert float(solve(dense, p).lam2) == pytest.approx(lam2, rel=1e-12)
-    th = bending_angle(sparse, p)
-    extra = math.pi * 0.005**2 * 0.17 * ((lam2**2 - 1) + th / 0.17 * 0.008 * (lam2**3 - 1))
-    assert volume_added(sparse, p) - sparse.Q_m3 * th == pytest.approx(extra, rel=1e-9)
+    # dV = pi r_o^2 L [lambda_2^2 (1 + kappa lambda_2 r_o) - 1] (actuator_design.volume)
+    extra = math.pi * 0.008**2 * 0.17 * ((lam2**2 - 1) + th / 0.17 * 0.008 * (lam2**3 - 1))
+    assert volume_added(sparse, p, fem_correction=False) - math.pi * 0.008**3 * th == pytest.approx(extra, rel=1e-9)
 
 
 def test_compliance_hand_estimate():
-    # perfect turns, no skin, linear: C = p / (Q theta) = 4 mu I / (Q^2 L) = 3.15e11 Pa/m^3 at small p
-    d = Design(material_model=NH, winding_stiffening=False)
-    hand = 4 * 0.5e6 * d.I_layer_m4 / (d.Q_m3**2 * d.length_m)
-    assert hand == pytest.approx(3.149e11, rel=1e-3)
-    assert compliance(d, 1e3) == pytest.approx(hand, rel=3e-3)
+    # perfect turns, linear closed form: C = p / (pi r_o^3 theta) = mu (3 + rho^2) I / ((pi r_o^3)^2 L)
+    # = 0.5e6 * 5.56 * 1.056753e-8 / ((1.6085e-6)^2 * 0.17) = 6.68e10 Pa/m^3 at small p
+    d = Design(material_model=NH, fiber_turns=400)
+    hand = 0.5e6 * 5.56 * d.I_layer_m4 / ((math.pi * 0.008**3) ** 2 * d.length_m)
+    assert hand == pytest.approx(6.679e10, rel=1e-3)
+    assert compliance(d, 1e3, fem_correction=False) == pytest.approx(hand, rel=3e-3)
     # neo-Hookean planar tension softens: the secant compliance falls with pressure, tangent below secant
     assert compliance(d, 2e5) < compliance(d, 1e3)
     assert compliance(d, 2e5, "tangent") < compliance(d, 2e5)
@@ -96,11 +116,15 @@ def test_payload_lowers_the_tip_and_gravity_direction_matters():
 
 
 def test_small_droop_matches_linear_cantilever():
-    # unpressurised, self weight off, tip load P: y_tip = -P L^3 / (3 B_x), B_x = 4 mu I_layer (+ skin)
-    d = Design(material_model=NH, winding_stiffening=False)
+    # unpressurised, self weight off, tip load P: y_tip = -P L^3 / (3 B_x), B_x = mu (3 + rho^2) I_layer
+    # (the held tube's modulus; the FEM factor at p = 0 scales the curvature, so it is applied too)
+    from actuator_design import calibration
+
+    d = Design(material_model=NH)
     m = 1e-4
     sh = shape(d, 0.0, m, self_weight=False)
-    Bx = 4 * 0.5e6 * d.I_layer_m4
+    ck, _ = calibration.factors(240, 0.0)
+    Bx = 0.5e6 * 5.56 * d.I_layer_m4 / float(ck)
     assert sh.tip_y_m == pytest.approx(-m * 9.80665 * d.length_m**3 / (3 * Bx), rel=2e-3)
 
 
