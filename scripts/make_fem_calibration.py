@@ -117,8 +117,9 @@ def _header(lines, what):
         f"# felupe: {felupe.__version__}",
         f"# fem_version: {FEM_VERSION}",
         f"# mesh: {MESH} (trilinear hexahedra, three-field u-p-J, half model; see actuator_design.fem.mesh)",
-        "# design: paper tube L 170 mm, r_out 8 mm, r_in 5 mm, VHB4910 cap 1.5 mm as a stiff plug (100x the wall modulus, actuator_design.fem.model), Technora "
-        "T-240 d_f 0.45 mm (assumed), turns as discrete rings or lumped (dense-winding limit)",
+        "# design: paper tube L 170 mm, r_out 8 mm, r_in 5 mm, VHB4910 cap 1.5 mm as a stiff plug (100x the wall "
+        "modulus, actuator_design.fem.model), Technora T-240 d_f 0.45 mm (assumed), turns as discrete rings or "
+        "lumped (dense-winding limit)",
         "# material: Shore-A neo-Hookean (elastomers.hardness.default_model, Gent 1958)",
         f"# pressures: 0..{PRESSURES_PA[-1] / 1e3:g} kPa in {PRESSURES_PA[1] / 1e3:g} kPa steps",
         "# r_out_over_r_in: 1.6",
