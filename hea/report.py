@@ -35,6 +35,8 @@ HEADLINES: tuple[tuple[str, str, str], ...] = (
     ("design", "angle_at_operating_deg", "bending at the operating pressure (deg)"),
     ("design", "blocked_force_at_operating_N", "blocked force at the operating pressure (N)"),
     ("design", "compliance_Pa_per_m3", "model compliance C_A (Pa/m^3; paper 3.3e11)"),
+    ("design", "fem_check_max_abs_err_angle_pct", "chosen design against the FEM: largest angle error (%)"),
+    ("design", "fem_check_max_abs_err_volume_pct", "chosen design against the FEM: largest volume error (%)"),
     ("control", "chirp.rms_error_kPa", "chirp, open-loop pressure RMS error (kPa)"),
     ("control", "chirp.max_error_kPa", "chirp, largest pressure error (kPa)"),
     ("control", "chirp.min_command_ms", "shortest valve command (ms; limit 5)"),

@@ -4,7 +4,8 @@
 
 1. Mesh convergence at 200 kPa (PDMS, 240 turns, free bending, outputs every 25 kPa): angle per mesh, the
    Richardson estimate of the converged angle (``actuator_design.fem.convergence``), each mesh's error
-   against it, wall time of the ramp on one core (the process pins itself to one CPU; BLAS/MKL threads 1).
+   against it, CPU time of the ramp on one core (the process pins itself to one CPU; BLAS/MKL threads 1;
+   CPU time rather than wall time, so a machine shared with other work does not inflate it; wall time too).
    Target: a ramp within 2 % of the converged angle in <= 60 s.
 2. The cache: the same task a second time through ``actuator_design.fem.sweep.run`` (a file read).
 """
@@ -45,13 +46,13 @@ def main(argv=None) -> int:
     rows = []
     for m in args.meshes.split(","):
         tm = tube_mesh(d, m)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = simulate(d, p, mesh=m)
-        dt = time.perf_counter() - t0
-        rows.append((m, element_size_m(tm), float(np.degrees(r.angle_rad[-1])), dt, r.stats, tm.n_points * 3))
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+        rows.append((m, element_size_m(tm), float(np.degrees(r.angle_rad[-1])), cpu, r.stats, tm.n_points * 3))
         print(
             f"  {m:8s} h {rows[-1][1] * 1e3:.3f} mm, {tm.n_cells} cells, {tm.n_points * 3} dof: "
-            f"angle {rows[-1][2]:.3f} deg in {dt:.1f} s ({r.stats})",
+            f"angle {rows[-1][2]:.3f} deg, CPU {cpu:.1f} s (wall {dt:.1f} s; {r.stats})",
             flush=True,
         )
     if len(rows) == 3:
@@ -59,8 +60,8 @@ def main(argv=None) -> int:
         lim = est["limit"]
         order = "n/a" if est["order"] is None else f"{est['order']:.2f}"
         print(f"Richardson: converged angle {lim:.3f} deg (order {order}, monotone {est['monotone']})")
-        for m, _h, a, dt, _s, _n in rows:
-            print(f"  {m:8s} error {100 * (a / lim - 1):+.2f} % in {dt:.1f} s")
+        for m, _h, a, cpu, _s, _n in rows:
+            print(f"  {m:8s} error {100 * (a / lim - 1):+.2f} % in {cpu:.1f} s CPU")
     from actuator_design.fem import sweep
 
     with tempfile.TemporaryDirectory() as cache:
