@@ -40,7 +40,8 @@ def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=N
         "material_model": {k: v for k, v in m.to_dict().items() if k in ("model", "params", "convention")},
         "mesh": mesh if isinstance(mesh, str) else list(mesh),
         "pressures_Pa": [float(p) for p in pressures_Pa],
-        "blocked_force": bool(blocked_force),
+        # True (tip held straight), False, or a contact angle (rad): see actuator_design.fem.simulate
+        "blocked_force": blocked_force if isinstance(blocked_force, bool) else float(blocked_force),
     }
 
 
