@@ -187,12 +187,13 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     mu_fem = p_op_Pa / q
     d = Design(material="PDMS", fiber_turns=turns)
     ca_red = p_op_Pa / float(solve(d, p_op_Pa).volume_m3)
-    lo, hi = np.log(mu_ref), np.log(100 * mu_ref)
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        v = float(solve(d, p_op_Pa, model=NeoHookean(np.exp(mid))).volume_m3)
-        lo, hi = (mid, hi) if p_op_Pa / v < paper.C_A_PA_PER_M3 else (lo, mid)
-    mu_red = float(np.exp(0.5 * (lo + hi)))
+    from scipy.optimize import brentq
+
+    def gap(x):
+        return np.log(p_op_Pa / float(solve(d, p_op_Pa, model=NeoHookean(np.exp(x))).volume_m3) / paper.C_A_PA_PER_M3)
+
+    # a few evaluations (each builds a moment table): Brent on ln mu, to 0.1 %
+    mu_red = float(np.exp(brentq(gap, np.log(mu_ref), np.log(100 * mu_ref), xtol=1e-3)))
     return {
         "operating_pressure_kPa": p_op_Pa / 1e3,
         "fiber_turns": turns,

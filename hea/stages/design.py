@@ -77,7 +77,11 @@ def run(ctx) -> None:
             }
         )
     sec.links.append({"text": "design report", "href": str(report.relative_to(ctx.out))})
-    fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3) if d.get("fem_check", True) else None
+    fem = None
+    if d.get("fem_check", True):
+        # the quick configuration (smoke tests) checks on the tiny mesh: same code path, seconds not tens
+        mesh = "tiny" if ctx.cfg.get("quick") else "coarse"
+        fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3, mesh)
     doc = json.loads((out / "design.json").read_text())
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),
@@ -119,11 +123,11 @@ def fem_check_table(design, p_op_Pa, mesh="coarse", cache_dir=None):
     ), doc
 
 
-def _fem_check(ctx, sec, design, out, p_op_Pa):
+def _fem_check(ctx, sec, design, out, p_op_Pa, mesh="coarse"):
     from hea_core.errors import ModelError
 
     try:
-        tab, doc = fem_check_table(design, p_op_Pa)
+        tab, doc = fem_check_table(design, p_op_Pa, mesh)
     except ModelError as exc:  # pragma: no cover - the chosen designs converge
         sec.paragraphs.append(f"FEM check of the chosen design: not available ({exc}).")
         return None
@@ -131,7 +135,7 @@ def _fem_check(ctx, sec, design, out, p_op_Pa):
     worst_a = float(np.max(np.abs(tab["err_angle_pct"])))
     worst_v = float(np.max(np.abs(tab["err_volume_pct"])))
     sec.paragraphs.append(
-        f"FEM check of the chosen design (felupe, coarse mesh, {doc['mesh']['n_cells']} hexahedra, "
+        f"FEM check of the chosen design (felupe, {mesh} mesh, {doc['mesh']['n_cells']} hexahedra, "
         f"{'complete' if doc['complete'] else 'stopped at ' + str(doc['stopped_at_kPa']) + ' kPa'}): "
         f"the design tables' angle is within {worst_a:.1f} % and volume within {worst_v:.1f} % of the FEM up to "
         f"{p_op_Pa / 1e3:g} kPa."
