@@ -183,3 +183,14 @@ def test_richardson_estimate_on_a_hand_case():
     est = richardson([1.0, 0.5, 0.25], [5.0, 2.75, 2.1875])
     assert est["limit"] == pytest.approx(2.0, abs=1e-9)
     assert est["order"] == pytest.approx(2.0, abs=1e-9)
+
+
+def test_yarn_stiffness_by_hand():
+    # Technora T-240 (assumed 0.45 mm, packing 0.75): EA = 70e9 * 0.75 * pi/4 * (0.45e-3)^2 = 8349.6 N
+    from actuator_design.fem.fibers import ring_chords, yarn_axial_stiffness_N
+
+    assert yarn_axial_stiffness_N(0.45e-3) == pytest.approx(8349.6, rel=1e-4)
+    tm = tube_mesh(tube(fiber_turns=20), "tiny")
+    cells, turns = ring_chords(tm)
+    # 20 discrete rings, n_phi = 8 chords around the half model each, one turn per chord
+    assert len(cells) == 20 * 8 and np.all(turns == 1.0)
