@@ -213,16 +213,16 @@ def turns_figure(df, path, fem=None):
     """The paper's Fig. 4 axes: bending angle and blocked force vs turns (reduced model lines, FEM dots)."""
     from hea_core import plotting
 
-    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.5, 3.8))
-    colours = {}
+    fig, (ax1, ax2) = plotting.new_figure(1, 2, size=(9.5, 4.4), layout="constrained")
+    colour = {float(p): f"C{i}" for i, p in enumerate(sorted(df["pressure_kPa"].unique()))}  # one a pressure
     for p, g in df.groupby("pressure_kPa"):
         ok = g["status"].isin(["ok", "no-bending"])
-        (line,) = ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], "-", label=f"{p:g} kPa, reduced model")
-        colours[float(p)] = line.get_color()
-        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], "-", color=line.get_color())
+        c = colour[float(p)]
+        ax1.plot(g["fiber_turns"][ok], g["angle_deg"][ok], "-", color=c, label=f"{p:g} kPa, reduced model")
+        ax2.plot(g["fiber_turns"][ok], g["force_straight_N"][ok], "-", color=c)
     if fem is not None and len(fem):
         for p, g in fem.groupby("pressure_kPa"):
-            c = colours.get(float(p), "k")
+            c = colour.get(float(p), "k")
             ax1.plot(g["fiber_turns"], g["fem_angle_deg"], "o", color=c, ms=5, label=f"{p:g} kPa, FEM")
             ax2.plot(g["fiber_turns"], g["fem_blocked_force_N"], "o", color=c, ms=5)
     for ax in (ax1, ax2):
@@ -231,7 +231,8 @@ def turns_figure(df, path, fem=None):
     ax1.set_ylabel("free bending angle (deg)")
     ax2.set_ylabel("blocked force (N)")
     ax2.set_title("lines: tip held straight, constant curvature; dots: FEM point stop", fontsize=8)
-    ax1.legend(loc="lower right", fontsize=7)
+    handles, labels = ax1.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7)  # below the axes: no curve hidden
     fig.suptitle(f"{df['material'].iloc[0]}: effect of fiber turns (model output; grey line: the paper's 240)")
     return plotting.save(fig, path)
 

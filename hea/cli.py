@@ -16,6 +16,7 @@ import sys
 import warnings
 
 from hea import __version__
+from hea_core.cliargs import NEGATIVE_VALUE
 from hea_core.errors import HEAError, InputError
 
 #: command -> (module providing register(), one-line help)
@@ -46,11 +47,25 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def _parse_optional(self, arg_string):
+        # argparse before Python 3.13 takes "-50,100" (anything but a plain negative number) for an
+        # option, so "--pressure-kPa -50,100" failed with "expected one argument"; no option of ours
+        # starts with "-<digit>", so such a token is always a value (hea_core.cliargs then checks it)
+        if NEGATIVE_VALUE.match(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="hea",
         description="Hydraulic elastomer actuator toolkit (materials, design, bench, control, vision).",
+        epilog="examples:\n"
+        "  hea pipeline --out out/          the main job (what `make demo` runs): out/index.html\n"
+        "  hea design evaluate --json       one design's bending, force and tip at 50-200 kPa\n"
+        "  hea COMMAND --help               a command's subcommands; add SUBCOMMAND for its options\n"
+        "The README's tour runs every command in order.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"hea-toolkit {__version__}")
     parser.add_argument("--traceback", action="store_true", help="show Python tracebacks on errors")
@@ -63,6 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
             _not_yet(name, help_, sub)
             continue
         register(sub)
+        group = sub.choices.get(name)
+        if group is not None and not group.description:
+            # `hea GROUP --help` opens with the line `hea --help` shows for it
+            group.description = help_[0].upper() + help_[1:] + "."
     return parser
 
 
