@@ -37,6 +37,10 @@ I_layer = 1.0568e-8 m^4, L = 0.17 m) in PDMS (mu = 0.502 MPa from Shore A 37) be
 1.84 times the Polygerinos-type ``p Q L / (4 mu I_layer)`` = 1.44 deg. The FEM's first step (25 kPa,
 default mesh) gives 13.08 deg against 13.28 deg from this formula.
 
+**Yarn compliance** (closed form, :func:`layer_compliance`): the layer is not quite inextensible; its
+stretch under the axial force it carries takes back the fraction delta of the curvature (1 % for PDMS, 9 %
+for PUR on the paper's tube).
+
 **FEM correction** (:mod:`actuator_design.calibration`): what the closed form still leaves out (ballooning
 between few turns at large strain, the thick wall's non-uniform stretch at large strain) is a factor
 ``c_kappa(N, p/mu0)`` on the curvature, interpolated from FEM runs shipped in
@@ -110,6 +114,56 @@ def wall_pressure_moment(design, pressure_Pa, lam2=1.0):
     return np.asarray(pressure_Pa, float) * design.wall_area_m2 * design.r_out_m * np.asarray(lam2, float) ** 3
 
 
+def layer_compliance(design, model=None) -> float:
+    """delta: the fraction of the curvature the yarn's stretch takes back (linear theory, hand-worked).
+
+    The strain-limiting layer carries the axial force the wall does not, ``T = p pi r_o^2 (1 - A_w r_o^2 /
+    I_layer)`` at small strain, and stretches by ``T / (E_f A_f)``; the strain field ``eps_L + kappa d`` then
+    balances the moment with ``kappa = kappa_0 (1 - delta)``::
+
+        delta = (1 - A_w r_o^2 / I_layer) E_w A_w / (E_f A_f),   E_w = mu0 (3 + rho^2)
+
+    (E_f A_f: Technora EA of :mod:`actuator_design.geometry`'s yarn, 8.35 kN). 0.011 for PDMS, 0.092 for PUR
+    (the paper's tube, Shore-A moduli): the stiffer the wall, the more the yarn's compliance shows.
+    """
+    model = design.model() if model is None else model
+    from actuator_design.geometry import FIBER_MODULUS_PA, FIBER_PACKING
+
+    ea = FIBER_MODULUS_PA * FIBER_PACKING * np.pi * design.fiber_diameter_m**2 / 4.0
+    aw, ro = design.wall_area_m2, design.r_out_m
+    ew = float(model.mu0) * (3.0 + (ro / design.r_in_m) ** 2)
+    return (1.0 - aw * ro * ro / design.I_layer_m4) * ew * aw / ea
+
+
+def layer_strain(design, kappa_1_per_m, model=None):
+    """The yarn's stretch eps_L at curvature kappa (linear theory of :func:`layer_compliance`):
+    ``eps_L = delta / (1 - delta) kappa I_layer / (A_w r_o)``."""
+    d = layer_compliance(design, model)
+    return d / (1.0 - d) * np.asarray(kappa_1_per_m, float) * design.I_layer_m4 / (design.wall_area_m2 * design.r_out_m)
+
+
+def curvature_factor(design, fiber_turns, pressure_Pa, model=None, fem_correction=True):
+    """``(1 - delta) c_kappa``: the yarn's compliance (:func:`layer_compliance`) and the FEM factor where it
+    applies (:mod:`actuator_design.calibration`), on the closed form's curvature; also the calibrated flag."""
+    model = design.model() if model is None else model
+    n, p = np.broadcast_arrays(np.asarray(fiber_turns, float), np.asarray(pressure_Pa, float))
+    f = np.full(p.shape, 1.0 - layer_compliance(design, model))
+    calibrated = bool(fem_correction) and _calibration.applies(design)
+    if calibrated:
+        ck, _ = _calibration.factors(n, p / model.mu0)
+        f = f * ck
+    return f, calibrated
+
+
+def volume_factor(design, fiber_turns, pressure_Pa, model=None, fem_correction=True):
+    """c_V where the FEM calibration applies, else 1."""
+    model = design.model() if model is None else model
+    n, p = np.broadcast_arrays(np.asarray(fiber_turns, float), np.asarray(pressure_Pa, float))
+    if fem_correction and _calibration.applies(design):
+        return _calibration.factors(n, p / model.mu0)[1]
+    return np.ones(p.shape)
+
+
 def pressure_moment(design, pressure_Pa, lam2=1.0):
     """M_p = p Q lambda_2^3 (N m): the pressure on the cap about the layer."""
     return np.asarray(pressure_Pa, float) * design.Q_m3 * np.asarray(lam2, float) ** 3
@@ -180,7 +234,7 @@ class Bending:
     wall_moment_straight_Nm: np.ndarray  # M_w at kappa = 0 (non-zero only with ballooning)
     length_m: float  # the design's length L (m)
     volume_m3: np.ndarray = None  # fluid volume added over V0 (m^3), :mod:`actuator_design.volume`
-    kappa_closed_1_per_m: np.ndarray = None  # curvature of the closed form before the FEM correction
+    kappa_closed_1_per_m: np.ndarray = None  # curvature of the closed form (yarn compliance in), before the FEM factor
     calibrated: bool = False  # True where the FEM correction applied (the calibrated geometry)
 
     @property
@@ -260,16 +314,13 @@ def solve(design, pressure_Pa, fiber_turns=None, model=None, fem_correction=True
     e, status, m0 = _invert(table, target, l2c, s)
     e = np.where(p > 0, e, 0.0)  # unloaded: straight (not the tabulated law's rounding at stretch 1)
     status = np.where(~inside | (mid > _turns_model.BALLOON_LIMIT), BALLOONING, status)
-    kappa_c = e / (2.0 * design.r_out_m * lam2)
-    calibrated = bool(fem_correction) and _calibration.applies(design)
-    if calibrated:
-        c_k, c_v = _calibration.factors(n, p / model.mu0)
-    else:
-        c_k = c_v = np.ones_like(p)
-    kappa = kappa_c * c_k
+    kappa_c = e / (2.0 * design.r_out_m * lam2) * (1.0 - layer_compliance(design, model))
+    f, calibrated = curvature_factor(design, n, p, model, fem_correction)
+    c_v = volume_factor(design, n, p, model, fem_correction)
+    kappa = kappa_c * f / (1.0 - layer_compliance(design, model))
     # a corrected curvature beyond the table's stretch limit is an overstretch too
     status = np.where((status == OK) & (2.0 * design.r_out_m * kappa * lam2 > table.e[-1]), OVERSTRETCH, status)
-    dV = added_bore_volume(design.r_out_m, design.length_m, kappa, lam2) * c_v
+    dV = added_bore_volume(design.r_out_m, design.length_m, kappa, lam2, layer_strain(design, kappa, model)) * c_v
     return Bending(
         p,
         kappa,
@@ -348,6 +399,7 @@ def reference_angle(design, pressure_Pa, model=None, n_r=8, n_phi=48):
             continue
         if f(kmax) < 0:
             raise ModelError(f"pressure {p:g} Pa beyond the model range")
-        out.append(brentq(f, 0.0, kmax, xtol=1e-14, rtol=1e-13) * design.length_m)
+        k = brentq(f, 0.0, kmax, xtol=1e-14, rtol=1e-13)
+        out.append(k * (1.0 - layer_compliance(design, model)) * design.length_m)
     out = np.array(out)
     return float(out[0]) if np.ndim(pressure_Pa) == 0 else out

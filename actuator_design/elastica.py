@@ -41,9 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actuator_design import calibration as _calibration
 from actuator_design import turns as _turns_model
-from actuator_design.bending import LAMBDA_MAX, pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.bending import LAMBDA_MAX, curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
 from actuator_design.section import wall_nodes
 from hea_core import paper
 from hea_core.errors import InputError, ModelError
@@ -128,10 +127,9 @@ def _tables(design, model, p):
     nodes = wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
     M = wall_moment(design, K, l2, model, nodes)
     Mp = pressure_moment(design, p[:, None], l2) + wall_pressure_moment(design, p[:, None], l2)
-    if _calibration.applies(design):
-        # the FEM-corrected section law kappa = c_kappa kappa_closed (actuator_design.bending)
-        ck, _ = _calibration.factors(design.fiber_turns, p / model.mu0)
-        K = K * ck[:, None]
+    # the corrected section law kappa = (1 - delta) c_FEM kappa_wall (actuator_design.bending.curvature_factor)
+    ck, _ = curvature_factor(design, design.fiber_turns, p, model)
+    K = K * ck[:, None]
     return _RowTables(K, M), Mp
 
 

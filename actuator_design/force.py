@@ -8,11 +8,11 @@ about the base is the tip's x::
     F(theta, p) = (M_p(p) + M_q(p) - M_w(k, lambda_2(p))) / x_tip(theta),   k = theta / (L c_kappa),
     x_tip = L sin(theta) / theta
 
-with M_p, M_q and M_w of :mod:`actuator_design.bending` (wall compression and ballooning included) and
-the FEM factor c_kappa of :mod:`actuator_design.calibration` (the corrected section law is
-``kappa = c_kappa kappa_closed``, so the wall resists a held curvature theta/L as the closed form resists
-theta / (L c_kappa)). F = 0 once theta reaches the free angle (the stop no longer touches; a load cell
-cannot pull).
+with M_p, M_q and M_w of :mod:`actuator_design.bending` (wall compression and ballooning included) and the
+curvature factor c_kappa = (1 - delta) c_FEM of :func:`actuator_design.bending.curvature_factor` (the
+corrected section law is ``kappa = c_kappa kappa_wall``, so the wall resists a held curvature theta/L as the
+closed form's wall resists theta / (L c_kappa)). F = 0 once theta reaches the free angle (the stop no longer
+touches; a load cell cannot pull).
 
 Held straight (theta = 0, perfect turns) this is ``F = p pi r_o^3 / L`` at small strain (M_p + M_q, the
 pressure acting on the whole outer section), independent of the material: for the paper's tube 9.46e-6
@@ -31,9 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from actuator_design import calibration as _calibration
 from actuator_design import turns as _turns_model
-from actuator_design.bending import pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.bending import curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
 from actuator_design.kinematics import tip_from_angle
 from hea_core.errors import InputError
 
@@ -56,9 +55,7 @@ def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None, fem_correction
         design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
     )
     lam2 = 1.0 + float(g_mean) * p
-    ck = np.ones_like(p)
-    if fem_correction and _calibration.applies(design):
-        ck, _ = _calibration.factors(design.fiber_turns, p / model.mu0)
+    ck, _ = curvature_factor(design, design.fiber_turns, p, model, fem_correction)
     k = th / (design.length_m * ck)
     Mp = pressure_moment(design, p, lam2) + wall_pressure_moment(design, p, lam2)
     Mw = wall_moment(design, k, lam2, model)

@@ -166,16 +166,16 @@ def angle_from_tip_y(y, length):
     return theta
 
 
-def added_bore_volume(r_out, length, kappa, lam2=1.0):
+def added_bore_volume(r_out, length, kappa, lam2=1.0, layer_strain=0.0):
     """Fluid volume added to the bore (m^3) when the tube bends to curvature ``kappa`` (1/m) about its
     layer with the outer wall held on a circle of radius ``lam2 r_out`` (m) and an incompressible wall::
 
-        dV = pi r_o^2 L [lambda_2^2 (1 + kappa lambda_2 r_o) - 1]
+        dV = pi r_o^2 L [lambda_2^2 (1 + eps_L + kappa lambda_2 r_o) - 1]
 
-    (the outer section's centroid, lambda_2 r_o from the inextensible layer of length L, sweeps an arc of
-    length L (1 + kappa lambda_2 r_o); the wall keeps its volume). Vectorised; see
-    :mod:`actuator_design.volume`.
+    (the outer section's centroid, lambda_2 r_o from the layer of length L (1 + eps_L), sweeps an arc of
+    length L (1 + eps_L + kappa lambda_2 r_o); the wall keeps its volume). ``layer_strain`` eps_L is the
+    yarn's stretch (0: inextensible). Vectorised; see :mod:`actuator_design.volume`.
     """
     k = np.asarray(kappa, float)
     l2 = np.asarray(lam2, float)
-    return np.pi * r_out * r_out * length * (l2 * l2 * (1.0 + k * l2 * r_out) - 1.0)
+    return np.pi * r_out * r_out * length * (l2 * l2 * (1.0 + layer_strain + k * l2 * r_out) - 1.0)

@@ -81,7 +81,7 @@ def reference_rows(role, design, doc):
 
 
 def calibration_rows(design, doc):
-    from actuator_design.bending import solve
+    from actuator_design.bending import layer_strain, solve
     from actuator_design.kinematics import added_bore_volume
 
     rows = []
@@ -96,7 +96,10 @@ def calibration_rows(design, doc):
         if th <= 0 or closed.status[i] != 0:
             continue
         th_fem = np.radians(pt["angle_deg"])
-        dv_kin = float(added_bore_volume(design.r_out_m, design.length_m, th_fem / design.length_m, closed.lam2[i]))
+        k_fem = th_fem / design.length_m
+        dv_kin = float(
+            added_bore_volume(design.r_out_m, design.length_m, k_fem, closed.lam2[i], layer_strain(design, k_fem))
+        )
         rows.append(
             {
                 "fiber_turns": design.fiber_turns,

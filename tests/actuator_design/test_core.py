@@ -332,7 +332,7 @@ def test_other_hyperelastic_models_and_planar_identities():
     assert np.allclose(og, nh, rtol=1e-10)
     # a Yeoh fit checked against direct root finding
     d = Design(material_model=Yeoh([1.7e5, -1e4, 2e3]))
-    assert np.allclose(bending_angle(d, p), reference_angle(d, p), rtol=1e-4)
+    assert np.allclose(bending_angle(d, p, fem_correction=False), reference_angle(d, p), rtol=1e-4)
 
 
 def test_softening_fit_ends_the_range_instead_of_giving_a_number():

@@ -194,3 +194,14 @@ def test_yarn_stiffness_by_hand():
     cells, turns = ring_chords(tm)
     # 20 discrete rings, n_phi = 8 chords around the half model each, one turn per chord
     assert len(cells) == 20 * 8 and np.all(turns == 1.0)
+
+
+def test_mesh_convergence_study_default_mesh_within_2_percent():
+    # perf/bench_fem.py, PDMS 240 turns, angle at 200 kPa on the three meshes (h = (V/cells)^(1/3)),
+    # computed once and stored: felupe 11.3.0, 2026-12-18
+    h = [2.436e-3, 1.682e-3, 1.215e-3]
+    angle = [140.889, 142.445, 142.630]
+    est = richardson(h, angle)
+    assert est["monotone"] and est["limit"] == pytest.approx(142.665, abs=0.01)
+    assert abs(angle[1] / est["limit"] - 1) < 0.02  # default: -0.15 %
+    assert abs(angle[0] / est["limit"] - 1) < 0.02  # coarse (the reference set's mesh): -1.24 %

@@ -23,7 +23,13 @@ def test_volume_is_pi_ro3_theta_with_perfect_turns():
     d = Design(material_model=NH, fiber_turns=400)  # no clear span: lambda_2 = 1 exactly
     p = np.array([5e4, 2e5])
     th = bending_angle(d, p, fem_correction=False)
-    assert np.allclose(volume_added(d, p, fem_correction=False), math.pi * 0.008**3 * th, rtol=1e-12)
+    # plus the yarn's stretch eps_L = delta/(1 - delta) kappa I / (A_w r_o) times pi r_o^2 L
+    from actuator_design.bending import layer_strain
+
+    eps = layer_strain(d, th / d.length_m)
+    assert np.allclose(
+        volume_added(d, p, fem_correction=False), math.pi * 0.008**3 * th + math.pi * 0.008**2 * 0.17 * eps, rtol=1e-12
+    )
 
 
 def test_pressure_work_equals_moment_work():
@@ -45,9 +51,11 @@ def test_fem_correction_scales_the_volume():
     _, cv = calibration.factors(240, p / 0.5e6)
     assert cor.calibrated
     # dV at the corrected curvature, times c_V
+    from actuator_design.bending import layer_strain
     from actuator_design.kinematics import added_bore_volume
 
-    assert np.allclose(cor.volume_m3, added_bore_volume(0.008, 0.17, cor.kappa_1_per_m, cor.lam2) * cv, rtol=1e-12)
+    eps = layer_strain(d, cor.kappa_1_per_m)
+    assert np.allclose(cor.volume_m3, added_bore_volume(0.008, 0.17, cor.kappa_1_per_m, cor.lam2, eps) * cv, rtol=1e-12)
     assert not np.allclose(cor.volume_m3, cf.volume_m3, rtol=1e-3)
 
 
@@ -118,12 +126,12 @@ def test_payload_lowers_the_tip_and_gravity_direction_matters():
 def test_small_droop_matches_linear_cantilever():
     # unpressurised, self weight off, tip load P: y_tip = -P L^3 / (3 B_x), B_x = mu (3 + rho^2) I_layer
     # (the held tube's modulus; the FEM factor at p = 0 scales the curvature, so it is applied too)
-    from actuator_design import calibration
+    from actuator_design.bending import curvature_factor
 
     d = Design(material_model=NH)
     m = 1e-4
     sh = shape(d, 0.0, m, self_weight=False)
-    ck, _ = calibration.factors(240, 0.0)
+    ck, _ = curvature_factor(d, 240, 0.0)
     Bx = 0.5e6 * 5.56 * d.I_layer_m4 / float(ck)
     assert sh.tip_y_m == pytest.approx(-m * 9.80665 * d.length_m**3 / (3 * Bx), rel=2e-3)
 
