@@ -135,7 +135,11 @@ def figure(table, path):
         ax.set_xlim(0, top)
         ax.set_ylim(0, top)
     axes[0].legend(loc="upper left", fontsize=7)
-    fig.suptitle("Reduced model (FEM-corrected) against the FEM: paper's tube, 20-400 turns, 25-500 kPa")
+    fig.suptitle(
+        "Reduced model (FEM-corrected) against the FEM: paper's tube, 20-240 turns, 25-500 kPa\n"
+        "(hollow: past a full turn, where the FEM has no contact; outside the 5 % goal)",
+        fontsize=10,
+    )
     return plotting.save(fig, path)
 
 

@@ -2,10 +2,13 @@
 
     .venv/bin/python scripts/make_bench_reference.py [--out data/bench] [--executor serial|dask] [--cache DIR]
 
-The paper's figures carry no numbers, so this set is made from the project's nonlinear FEM
-(``actuator_design.fem``, felupe, mesh :data:`MESH`; not the reduced model the bench fits, so the fits
-measure that model's form error instead of recovering their own input), with a neo-Hookean wall of a stated
-"true" shear modulus per material (:data:`TRUE_MU_PA`), plus realistic imperfections:
+The paper's figures carry no numbers, so this set is made from the project's models with a neo-Hookean
+wall of a stated "true" shear modulus per material (:data:`TRUE_MU_PA`): the **bending** tests from the
+nonlinear FEM (``actuator_design.fem``, felupe, mesh :data:`MESH`; not the reduced model the bench fits,
+so those fits measure the reduced model's form error instead of recovering their own input), the
+**force** tests from the reduced model (``actuator_design.force.blocked_force``, FEM-corrected) at the
+contact angle (the FEM's contact stop does not converge yet, so the force fits remain a self-consistency
+check); plus realistic imperfections:
 
 - the paper's protocol: 0.5 to 5 bar in 0.5 bar steps (the pressure unit follows actuator_design's
   finding: only bar, i.e. 50-500 kPa, gives the paper's ~90 deg bending and forces a 10 N cell can read;
@@ -16,8 +19,7 @@ measure that model's form error instead of recovering their own input), with a n
 - repeat scatter: each repeat scales the response by a factor N(1, :data:`REPEAT_SCATTER`);
 - hysteresis: unloading lies above loading by ``H sin(pi (p - p0) / (p1 - p0))``, ``H`` =
   :data:`HYSTERESIS` of the test's largest value;
-- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg: the FEM's point stop sits
-  where the free tip is when the free angle reaches it, and the force is the stop's reaction.
+- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg (reduced model).
 
 The FEM runs (one free ramp and one stopped ramp per design, 0..500 kPa in 25 kPa steps) are cached by a
 hash of their inputs (``actuator_design.fem.sweep``); the sampled pressures are mapped onto them by
@@ -41,6 +43,7 @@ import numpy as np
 import pandas as pd
 
 from actuator_design.fem import sweep as fem_sweep
+from actuator_design.force import blocked_force
 from actuator_design.geometry import Design
 from actuator_design.kinematics import tip_from_angle
 from bench.protocol import step_sequence
@@ -74,7 +77,8 @@ def _meta(material, turns, kind, extra=None):
         "synthetic": True,
         "generator": GENERATOR,
         "seed": SEED,
-        "notes": "SYNTHETIC reference data from the project's FEM (actuator_design.fem, felupe), not a measurement",
+        "notes": "SYNTHETIC reference data, not a measurement: bending from the project's FEM (actuator_design.fem, "
+        "felupe), force from its reduced model (actuator_design.force)",
         "material": material,
         "fiber_turns": turns,
         "length_mm": L_MM,
@@ -131,7 +135,7 @@ def _valid_stop(p_fem, values, theta):
     good = p_fem[np.isfinite(values) & (np.degrees(theta) <= THETA_MAX_DEG)]
     top = good.max() if good.size else 0.0
     inside = steps[steps <= top + 1e-6]
-    return (inside[-1] / 1e5) if inside.size else None
+    return float(inside[-1] / 1e5) if inside.size else None
 
 
 def _test(rng, material, turns, kind):
@@ -140,7 +144,9 @@ def _test(rng, material, turns, kind):
 
     design = _design(material, turns)
     p_fem, th_fem, f_fem = _fem(material, turns)
-    values = f_fem if kind == "force" else th_fem
+    # the force files: the FEM's contact stop (a point stop placed at the free tip's 10 deg position) does
+    # not converge yet, so forces come from the reduced model (FEM-corrected) at the 10 deg contact
+    values = th_fem
     stop = _valid_stop(p_fem, values, th_fem)
     notes = {}
     if stop is None:
@@ -162,7 +168,7 @@ def _test(rng, material, turns, kind):
     out = seq[["time_s", "direction", "repeat"]].copy()
     out["pressure_Pa"] = p
     if kind == "force":
-        f = np.maximum(curve(p), 0.0)
+        f = blocked_force(design, np.maximum(p, 0.0), angle_rad=math.radians(CONTACT_DEG))
         f = gain * f + HYSTERESIS * f.max() * shape + rng.normal(0, F_NOISE_N, n)
         out["force_N"] = f
     else:

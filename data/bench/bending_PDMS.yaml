@@ -1,5 +1,7 @@
 # SYNTHETIC metadata of bending_PDMS.lvm (scripts/make_bench_reference.py, seed 20161)
-notes: SYNTHETIC reference data from the project's own models, not a measurement
+notes: 'SYNTHETIC; the test stops at 2.5 bar: beyond it the FEM did not converge (the
+  wall balloons between turns) or the free tube bends past 300 deg and would touch
+  itself'
 material: PDMS
 fiber_turns: 240
 length_mm: 170.0
@@ -15,6 +17,7 @@ steps:
   step: 0.5
   unit: bar
 test_id: PDMS-240-bending
+stopped_at_bar: 2.5
 column_map:
   Pressure (bar): pressure_bar
   Tip X (mm): tip_x_mm

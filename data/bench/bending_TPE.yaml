@@ -1,5 +1,6 @@
 # SYNTHETIC metadata of bending_TPE.lvm (scripts/make_bench_reference.py, seed 20161)
-notes: SYNTHETIC reference data from the project's own models, not a measurement
+notes: 'SYNTHETIC reference data, not a measurement: bending from the project''s FEM
+  (actuator_design.fem, felupe), force from its reduced model (actuator_design.force)'
 material: TPE
 fiber_turns: 240
 length_mm: 170.0

@@ -33,12 +33,18 @@ def test_volume_is_pi_ro3_theta_with_perfect_turns():
 
 
 def test_pressure_work_equals_moment_work():
-    # int p dV = int (M_p + M_q) dtheta (virtual work; M_p + M_q = p pi r_o^3), trapezoid on the same pressures
+    # int p dV = int (M_p + M_q) dtheta + int p pi r_o^2 L deps_L (virtual work; M_p + M_q = p pi r_o^3, the
+    # yarn's stretch eps_L lengthens the outer section), trapezoid on the same pressures
+    from actuator_design.bending import layer_strain
+
     d = Design(material_model=NH, fiber_turns=400)
     p = np.linspace(0, 3e5, 301)
+    th = bending_angle(d, p, fem_correction=False)
     W_p = np.trapezoid(p, volume_added(d, p, fem_correction=False))
-    W_m = np.trapezoid(p * math.pi * 0.008**3, bending_angle(d, p, fem_correction=False))
-    assert W_p == pytest.approx(W_m, rel=1e-9)
+    W_m = np.trapezoid(p * math.pi * 0.008**3, th)
+    W_l = np.trapezoid(p * math.pi * 0.008**2 * 0.17, layer_strain(d, th / 0.17))
+    assert W_p == pytest.approx(W_m + W_l, rel=1e-9)
+    assert W_l < 0.02 * W_m
 
 
 def test_fem_correction_scales_the_volume():

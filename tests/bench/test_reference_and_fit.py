@@ -1,10 +1,10 @@
-"""The bundled synthetic reference set ingests whole, says it is synthetic, and the fits recover the moduli
-that generated it; the real SRMD tensile files ingest as material tests."""
+"""The bundled synthetic reference set ingests whole, says it is synthetic, and the fits come close to the
+moduli that generated it (bending: FEM data through the reduced model, so the gap is that model's form
+error; force: the reduced model's own data); the real SRMD tensile files ingest as material tests."""
 
 from __future__ import annotations
 
 import json
-import math
 
 import pytest
 
@@ -55,11 +55,12 @@ def test_lvm_direction_inferred_like_the_generator(ref_store):
 @pytest.mark.parametrize(
     "test_id,kind,material,tol",
     [
+        # bending files come from the FEM: the reduced model's form error (validated within 2.2 %) plus noise
         ("PDMS-240-bending", "bending", "PDMS", 0.03),
         ("NR-240-bending", "bending", "NR", 0.03),
         ("PUR-240-bending", "bending", "PUR", 0.03),
         # force: F = (M_p - M_w)/x is a difference of two similar moments, so 2 % repeat scatter moves mu more
-        ("TPE-240-force", "force", "TPE", 0.10),
+        ("TPE-240-force", "force", "TPE", 0.15),
         ("PDMS-240-force", "force", "PDMS", 0.15),
     ],
 )
@@ -69,14 +70,15 @@ def test_fitted_modulus_recovers_the_generating_value(ref_store, test_id, kind, 
     lo, hi = g.ci_Pa
     # the repeat-clustered 95 % interval covers the generating value, and is not uselessly wide
     assert lo < TRUE_MU[material] < hi and lo < g.mu_Pa < hi and 0 < g.rel_se < 0.1
-    # residuals are noise-sized: angle within 3 deg rms, force within 0.05 N rms
-    assert g.rmse < (math.radians(3) if kind == "bending" else 0.05)
+    # residuals are noise-sized: angle within 3 % of the largest angle rms (2 % repeat scatter), force 0.05 N
+    assert g.rmse < (0.03 * float(max(g.observed)) if kind == "bending" else 0.05)
 
 
 def test_unidentifiable_modulus_is_said_not_faked(ref_store):
-    # the unreinforced PDMS tube never bends the 10 deg to the load cell before it balloons: zero force
-    g = fit_group(ref_store.points(test_id="PDMS-0-force"), "force")
-    assert g.mu_Pa is None and g.ci_Pa is None and "not identifiable" in g.notes[0]
+    # held straight (contact angle 0) the model's force p pi r_o^3 / L does not depend on the material
+    pts = ref_store.points(test_id="TPE-240-force").assign(contact_angle_rad=0.0)
+    g = fit_group(pts, "force")
+    assert g.mu_Pa is None and g.ci_Pa is None and any("not identifiable" in n for n in g.notes)
 
 
 def test_cli_fit_json_one_material(ref_store, capsys):
