@@ -104,6 +104,10 @@ class FemResult:
             "complete": self.complete,
             "stopped_at_kPa": None if self.stopped_at_Pa is None else self.stopped_at_Pa / 1e3,
             "stop_reason": self.stop_reason,
+            # the stopped ramp (blocked force) may end before the free one: null forces beyond, said here
+            "blocked_force_reached_kPa": None
+            if self.blocked_force is None or not np.isfinite(self.blocked_force).any()
+            else float(self.pressure_Pa[np.isfinite(self.blocked_force)][-1]) / 1e3,
             "bore_volume_m3": self.bore_volume_m3,
             "points": pts,
             "centrelines": cl,
@@ -159,7 +163,9 @@ def simulate(
         force on it (N). True: the stop holds the tip on the straight axis (u_y = 0). A number theta_c
         (rad): the stop sits where the free tip is when the free angle reaches theta_c (a load cell the
         bending tube meets at that angle); before contact the stop follows the free tip, after it holds
-        that height; the force is the stop's reaction, 0 before contact (a load cell cannot pull).
+        that height; the force is the stop's reaction, 0 before contact (a load cell cannot pull). The
+        contact mode does not converge yet on these meshes (its forces come back as nan, JSON null, with
+        ``blocked_force_reached_kPa`` saying where the stopped ramp ended); the straight stop does.
     partial : bool
         On non-convergence return what converged (``complete=False``) instead of raising.
     progress : callable or None
