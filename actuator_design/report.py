@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from actuator_design.sweep import OPERATING_PRESSURE_PA
+from elastomers.hyperelastic import NeoHookean
 from hea_core import paper
 
 PAPER_MATERIALS = ("PUR", "TPE", "NR", "PDMS")
@@ -174,7 +175,6 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     from actuator_design.bending import solve
     from actuator_design.geometry import Design
     from actuator_design.validation import load_reference
-    from elastomers.hyperelastic import NeoHookean
 
     ref = load_reference(reference)
     g = ref[(ref["material"] == "PDMS") & (ref["fiber_turns"] == turns)].sort_values("pressure_Pa")

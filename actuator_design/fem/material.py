@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import ParameterError
 
 #: K / mu0 of the nearly incompressible wall (nu = (3 K/mu - 2) / (6 K/mu + 2) = 0.4999)
@@ -61,7 +62,6 @@ def bulk_modulus(model) -> float:
 
 def scaled(model, factor):
     """The same law with every modulus times ``factor`` (the stiff cap of :mod:`.model`)."""
-    from elastomers.hyperelastic import model_from_dict
 
     d = model.to_dict()
     name = d["model"]

@@ -106,8 +106,8 @@ class FemResult:
             "stop_reason": self.stop_reason,
             # the stopped ramp (blocked force) may end before the free one: null forces beyond, said here
             "blocked_force_reached_kPa": None
-            if self.blocked_force is None or not np.isfinite(self.blocked_force).any()
-            else float(self.pressure_Pa[np.isfinite(self.blocked_force)][-1]) / 1e3,
+            if self.blocked_force_N is None or not np.isfinite(self.blocked_force_N).any()
+            else float(self.pressure_Pa[np.isfinite(self.blocked_force_N)][-1]) / 1e3,
             "bore_volume_m3": self.bore_volume_m3,
             "points": pts,
             "centrelines": cl,

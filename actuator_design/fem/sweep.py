@@ -20,6 +20,7 @@ import os
 import sys
 from pathlib import Path
 
+from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
@@ -57,7 +58,6 @@ def run_task(task: dict, cache_dir=None) -> dict:
     stops early: the document says ``complete: false`` and where it stopped."""
     from actuator_design.fem.simulate import simulate
     from actuator_design.geometry import design_from_dict
-    from elastomers.hyperelastic import model_from_dict
     from hea_core.atomic import write_text
     from hea_core.output import dumps
 

@@ -108,14 +108,20 @@ def test_small_angle_matches_hand_worked_linear_stiffness():
     # perfect turns, closed form: theta = p pi r_o^3 L / (mu (3 + rho^2) I_layer) (pressure on the cap plus
     # the wall compression, p (Q + A_w r_o) = p pi r_o^3; held-tube modulus mu (3 + rho^2));
     # at 5 kPa: 5e3*pi*5.12e-7*0.17/(0.5e6*5.56*1.056753e-8) = 1.36719e-3/2.93777e-2 = 0.046539 rad
+    from actuator_design.bending import layer_compliance
+
     d = paper(fiber_turns=400)  # no clear span: lambda_2 = 1 exactly
-    hand = 5e3 * math.pi * 0.008**3 * 0.17 / (MU * (3 + 1.6**2) * 1.056753e-8)
-    assert hand == pytest.approx(0.046539, rel=1e-4)
+    # the yarn's stretch takes delta = (1 - A_w r_o^2/I)(mu 5.56 A_w)/EA = 0.2580 * 2.78e6 * 1.2252e-4 / 8349.6
+    # = 0.01052 of it back (PDMS-like mu 0.5 MPa)
+    delta = layer_compliance(d)
+    assert delta == pytest.approx(0.010525, rel=1e-3)
+    hand = 5e3 * math.pi * 0.008**3 * 0.17 / (MU * (3 + 1.6**2) * 1.056753e-8) * (1 - delta)
+    assert hand == pytest.approx(0.046539 * (1 - 0.010525), rel=1e-4)
     # at 500 Pa the nonlinearity is < 1e-3 relative
     assert bending_angle(d, 500.0, fem_correction=False) == pytest.approx(hand / 10, rel=2e-3)
     assert bending_angle(d, 5e3, fem_correction=False) == pytest.approx(hand, rel=2e-2)
     # the Polygerinos-type balance (cap pressure only, planar tension) gives 0.54 of it
-    assert 5e3 * d.Q_m3 * 0.17 / (4 * MU * d.I_layer_m4) == pytest.approx(0.5427 * hand, rel=1e-3)
+    assert 5e3 * d.Q_m3 * 0.17 / (4 * MU * d.I_layer_m4) == pytest.approx(0.5427 * hand / (1 - delta), rel=1e-3)
 
 
 def test_wall_compression_moment_and_thick_wall_factor_by_hand():
@@ -171,7 +177,9 @@ def test_moment_balance_holds_at_solution():
     p = np.array([2e4, 2e5])
     sol = solve(d, p)
     assert np.all(sol.status == OK)
-    k = sol.kappa_closed_1_per_m
+    from actuator_design.bending import layer_compliance
+
+    k = sol.kappa_closed_1_per_m / (1 - layer_compliance(d))  # the wall's curvature before the yarn stretch
     Mw = wall_moment(d, k, sol.lam2)
     assert np.allclose(Mw, pressure_moment(d, p, sol.lam2) + wall_pressure_moment(d, p, sol.lam2), rtol=2e-4)
 
@@ -285,9 +293,11 @@ def test_blocked_force_falls_with_angle_to_zero_at_free_angle():
     assert F[-1] < 0.01 * F[0]
     assert blocked_force(d, 2e5, th_free * 1.01) == 0.0
     # hand check at an angle, closed form: (p pi r_o^3 - M_w)/x_tip at lambda_2 = 1
+    from actuator_design.bending import layer_compliance
+
     d = paper(fiber_turns=400)
     th = 0.3
-    Mw = float(wall_moment(d, th / d.length_m, 1.0))
+    Mw = float(wall_moment(d, th / d.length_m / (1 - layer_compliance(d)), 1.0))
     x, _ = tip_from_angle(th, d.length_m)
     Mp = 2e5 * math.pi * 0.008**3
     assert blocked_force(d, 2e5, th, fem_correction=False) == pytest.approx((Mp - Mw) / x, rel=1e-6)

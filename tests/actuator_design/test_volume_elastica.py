@@ -87,18 +87,26 @@ def test_ballooning_adds_volume():
     assert float(solve(sparse, p).lam2) == pytest.approx(lam2, rel=1e-12)
     # the skin assumption changes bending, not ballooning
     assert float(solve(dense, p).lam2) == pytest.approx(lam2, rel=1e-12)
-    # dV = pi r_o^2 L [lambda_2^2 (1 + kappa lambda_2 r_o) - 1] (actuator_design.volume)
-    extra = math.pi * 0.008**2 * 0.17 * ((lam2**2 - 1) + th / 0.17 * 0.008 * (lam2**3 - 1))
+    # dV = pi r_o^2 L [lambda_2^2 (1 + eps_L + kappa lambda_2 r_o) - 1] (actuator_design.volume)
+    from actuator_design.bending import layer_strain
+
+    eps = float(layer_strain(sparse, th / 0.17))
+    extra = math.pi * 0.008**2 * 0.17 * ((lam2**2 - 1) + lam2**2 * eps + th / 0.17 * 0.008 * (lam2**3 - 1))
     assert volume_added(sparse, p, fem_correction=False) - math.pi * 0.008**3 * th == pytest.approx(extra, rel=1e-9)
 
 
 def test_compliance_hand_estimate():
     # perfect turns, linear closed form: C = p / (pi r_o^3 theta) = mu (3 + rho^2) I / ((pi r_o^3)^2 L)
     # = 0.5e6 * 5.56 * 1.056753e-8 / ((1.6085e-6)^2 * 0.17) = 6.68e10 Pa/m^3 at small p
+    from actuator_design.bending import layer_compliance
+
     d = Design(material_model=NH, fiber_turns=400)
     hand = 0.5e6 * 5.56 * d.I_layer_m4 / ((math.pi * 0.008**3) ** 2 * d.length_m)
     assert hand == pytest.approx(6.679e10, rel=1e-3)
-    assert compliance(d, 1e3, fem_correction=False) == pytest.approx(hand, rel=3e-3)
+    # the yarn's stretch: theta (1 - delta), plus the layer's lengthening delta I/(A_w r_o^2) of the volume
+    delta = layer_compliance(d)
+    factor = (1 - delta) + delta * d.I_layer_m4 / (d.wall_area_m2 * 0.008**2)
+    assert compliance(d, 1e3, fem_correction=False) == pytest.approx(hand / factor, rel=3e-3)
     # neo-Hookean planar tension softens: the secant compliance falls with pressure, tangent below secant
     assert compliance(d, 2e5) < compliance(d, 1e3)
     assert compliance(d, 2e5, "tangent") < compliance(d, 2e5)

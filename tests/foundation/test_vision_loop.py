@@ -67,7 +67,9 @@ def test_sensor_measures_rendered_frames(library):
     import json
 
     tab = json.loads(data_path("design", "design.json").read_text())["payload_tables"]["0"]
-    for j in (8, 20):
+    # 80 and 100 kPa (the table's 10 kPa grid): 48 and 60 deg, inside the synthetic rig's view (at 200 kPa
+    # the FEM-corrected paper tube bends 141 deg and curls out of it)
+    for j in (8, 10):
         state = {
             "pressure_Pa": tab["pressure_Pa"][j],
             "angle_rad": tab["angle_rad"][j],
