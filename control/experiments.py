@@ -209,8 +209,12 @@ def chirp_mismatch(act, duration_s=None, factors=MISMATCH) -> ScenarioResult:
 
 # ------------------------------------------------------------------------------------------- position
 def default_targets(act: Actuator, payload_kg: float = 0.0):
-    """Two targets (m): the tip y the static map gives at 100 and 200 kPa (inside the paper's range)."""
-    return [float(act.tip(100e3, payload_kg)[2]), float(act.tip(200e3, payload_kg)[2])]
+    """Two targets (m): the tip y the static map gives at 50 and 100 kPa.
+
+    (The FEM-corrected paper tube bends 28 and 60 deg there; at 200 kPa it bends 141 deg and curls out of
+    the synthetic camera's view, so the targets of the earlier, stiffer model, 100 and 200 kPa, moved down.)
+    """
+    return [float(act.tip(50e3, payload_kg)[2]), float(act.tip(100e3, payload_kg)[2])]
 
 
 def _position_runs(

@@ -28,7 +28,7 @@ Example (every key optional)::
     can_delay_ms = 4.0               # the paper's CAN round trip
     duration_s = 4.0
     targets_mm = [25.0, 50.0]        # tip-y targets (mm, actuator base frame); default [] = the chosen
-                                     # design's tip at 100 and 200 kPa
+                                     # design's tip at 50 and 100 kPa
     [camera]
     calibration = "cam.json"         # a calibration from `hea vision calibrate`; default: the synthetic rig
 """
