@@ -343,7 +343,7 @@ def run_sweep(
     r_in_mm="5",
     wall_mm="3",
     length_mm="170",
-    winding_stiffening=True,
+    winding_stiffening=False,
     progress=_noop,
 ) -> pd.DataFrame:
     """``hea design sweep`` with the same range syntax; one task at a time so progress can be shown.

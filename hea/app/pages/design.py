@@ -58,7 +58,7 @@ def layout(state):
                         ui.field("pressures", ui.text_input("des-pressure", DEFAULTS["pressure"]), "kPa"),
                         ui.field(
                             "",
-                            dcc.Checklist(id="des-stiff", options=["winding stiffening"], value=["winding stiffening"]),
+                            dcc.Checklist(id="des-stiff", options=["winding stiffening"], value=[]),
                         ),
                         html.Button("Run sweep", id="des-run", className="primary"),
                     ],
