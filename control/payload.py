@@ -19,8 +19,9 @@ its answers on the drive's pressure grid.
   angles beyond the tube model's range use the deflection at the range's end.
 
 Small-load check (tests): 10 g on the unpressurised tube drops the tip by ``F L^3 / (3 B)`` with ``B`` the
-wall's bending stiffness about the layer, ``4 mu0 I_layer`` for a neo-Hookean wall in plane strain without
-winding stiffening (7.6 mm for PDMS).
+wall's bending stiffness about the layer, ``mu0 (3 + rho^2) I_layer / ((1 - delta) c_kappa)`` for a
+neo-Hookean wall held by the turns without winding stiffening (the section law of
+:mod:`actuator_design.bending`): 5.34 mm for PDMS; the tube's own weight makes it 5.22 mm.
 """
 
 from __future__ import annotations
