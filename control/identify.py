@@ -48,19 +48,24 @@ from control.logfile import read_log
 from control.params import KV_PAPER, DriveParams, ValveTiming
 from hea_core import paper
 from hea_core.errors import InputError, ModelError, ParameterError
+from hea_core.numbacache import dependency_cache
+
+#: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
+CACHE = dependency_cache(__name__, ("control", "hea_core"))
 
 COMMAND_COLUMNS = ("time_s", "u_hp", "u_lp")
 #: (actuator, supply) pressure columns in order of preference
 PRESSURE_COLUMNS = (("pressure_sensor_kPa", "supply_sensor_kPa"), ("pressure_kPa", "supply_kPa"))
 
 
-@njit
+@njit(cache=CACHE)
 def replay(cmd, ps, p0, n_sub, dt, kvh, kvl, ptr, p_tank, th, tl, aV, aP):
     """Actuator pressure at the end of each log interval ``i`` from its commands ``cmd[i]`` and the supply
     readings at its ends ``ps[i]``, ``ps[i + 1]`` (``ps`` has one value more than ``cmd`` has rows), starting
     at the actuator pressure ``p0`` with both valves closed (see the module docstring).
 
-    Compiled once per process (not cached: it inlines the components' laws from their modules).
+    Cached with a stamp over ``control`` and ``hea_core`` (it inlines the components' laws from their
+    modules; :mod:`hea_core.numbacache`).
     """
     n = cmd.shape[0]
     out = np.empty(n)

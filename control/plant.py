@@ -26,9 +26,10 @@ The loop advances in *ticks* of ``steps_per_tick`` steps with the valve commands
 tick. Modes: 0 = commands given per tick; 1 = the model-based pressure controller
 (:func:`control.laws.model_based.model_based_step`) decides every ``decim`` ticks.
 
-Compiled once per process, not cached: these kernels inline the components' laws from other modules,
-and numba's on-disk cache is keyed on the defining file only (it would not see a change to a component).
-The components themselves are cached in their modules; :func:`control.warmup.warm_up` compiles all of it.
+Cached on disk with :func:`hea_core.numbacache.dependency_cache`: these kernels inline the components'
+laws from other modules, and numba's own cache is keyed on the defining file only (it would not see a
+change to a component), so their stamp covers every source file of ``control`` and ``hea_core``.
+:func:`control.warmup.warm_up` compiles (or loads) all of it.
 """
 
 from __future__ import annotations
@@ -66,6 +67,10 @@ from control.params import (
     P_VHP,
     P_VLP,
 )
+from hea_core.numbacache import dependency_cache
+
+#: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
+CACHE = dependency_cache(__name__, ("control", "hea_core"))
 
 # state vector offsets
 (X_T0, X_STEP, X_VA, X_VS, X_VT, X_PA, X_PS, X_SW, X_SPEED, X_AIDX) = range(10)
@@ -123,7 +128,7 @@ def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
     x[X_CUM_P] = 0.0
 
 
-@njit
+@njit(cache=CACHE)
 def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     """``n`` Euler steps with commands held; returns (mean op_hp, mean op_lp, mean pump flow)."""
     dt = prm[P_DT]
@@ -215,7 +220,7 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     return min(1.0, s_hp / n), min(1.0, s_lp / n), s_qp / n
 
 
-@njit
+@njit(cache=CACHE)
 def mbc_decide(x, C, cV, cP, cs, p_ref):
     """Schedule one decision of the model-based controller (the law is
     :func:`control.laws.model_based.model_based_step`) and store it in the controller state ``cs``."""
@@ -229,7 +234,7 @@ def mbc_decide(x, C, cV, cP, cs, p_ref):
     cs[CS_ULP] = 1.0 if choice == 2 else 0.0
 
 
-@njit
+@njit(cache=CACHE)
 def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, decim, log):
     """Advance ``log.shape[0]`` ticks. ``mode`` 0: ``cmd[k] = (u_hp, u_lp)``; 1: model-based control
     toward ``ref[k]`` deciding when ``cs[CS_TICK] % decim == 0``. Fills ``log`` (see LOG_COLUMNS)."""
@@ -260,7 +265,7 @@ def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, dec
         log[k, L_QP] = qp
 
 
-@njit
+@njit(cache=CACHE)
 def batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, steps_per_tick, decim, skip):
     """Monte-Carlo: run the model-based controller over ``ref`` for each plant variant (row of
     ``prms``/``x0s``/``aVs``/``aPs``); returns (rms error, max |error|, final V_A) per variant, errors (Pa)

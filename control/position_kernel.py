@@ -13,8 +13,8 @@ drawn beforehand in frame order from the run's seeded generator) nothing needs P
 * every tick: the plant (:func:`control.plant.plant_steps`) and the Prandtl-Ishlinskii hysteresis
   (:func:`control.hysteresis.effective_pressure`) on the tick's end pressure.
 
-A test runs both loops on the same seeds and requires the same logs. Compiled once per process (it
-assembles kernels of other modules; see :mod:`control.warmup`).
+A test runs both loops on the same seeds and requires the same logs. Cached with a stamp over
+``control`` and ``hea_core`` (it assembles kernels of other modules; :mod:`hea_core.numbacache`).
 """
 
 from __future__ import annotations
@@ -49,9 +49,13 @@ from control.plant import (
     X_VA,
     plant_steps,
 )
+from hea_core.numbacache import dependency_cache
+
+#: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
+CACHE = dependency_cache(__name__, ("control", "hea_core"))
 
 
-@njit(inline="always")
+@njit(cache=CACHE, inline="always")
 def _tip_y(p, tip_p, tip_y):
     """The tip map, as ``numpy.interp`` evaluates it (linear, held at the ends), without numba's costly
     compile of ``np.interp``."""
@@ -70,7 +74,7 @@ def _tip_y(p, tip_p, tip_y):
     return tip_y[lo] + (tip_y[hi] - tip_y[lo]) * (p - tip_p[lo]) / (tip_p[hi] - tip_p[lo])
 
 
-@njit
+@njit(cache=CACHE)
 def switching_loop(
     x, prm, aV, aP, steps_per_tick, n_ticks, period, patterns, threshold, target, frames, noise, delay,
     tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,

@@ -2,9 +2,10 @@
 
 The components' laws (:mod:`control.components`) and the hysteresis operator are compiled with numba's
 on-disk cache in their own modules (each calls compiled code of its own module only). The assembled
-kernels, :mod:`control.plant`'s loop, the model-based law and the identifier's replay, inline laws from
-other modules and are therefore compiled in memory, once per process: numba keys its cache on the defining
-file alone and would not notice a change to a component (perf/RESULTS.md gives what that costs).
+kernels, :mod:`control.plant`'s loop, the model-based law, the position loop and the identifier's replay,
+inline laws from other modules; their cache is stamped by every source file of ``control`` and
+``hea_core`` (:func:`hea_core.numbacache.dependency_cache`), so one process compiles them and the others
+load them.
 """
 
 from __future__ import annotations
@@ -22,12 +23,8 @@ from control.simulator import Drive
 _DONE = False
 
 
-def warm_up(assembled: bool = True) -> None:
-    """Compile (or load) every kernel once; later calls return at once.
-
-    ``assembled=False`` compiles only the cached kernels (the components' laws, the hysteresis): what a
-    separate process can prepare for others, since the assembled kernels are compiled in memory only.
-    """
+def warm_up() -> None:
+    """Compile (or load) every kernel once; later calls return at once."""
     global _DONE
     if _DONE:
         return
@@ -51,8 +48,6 @@ def warm_up(assembled: bool = True) -> None:
     tank.tank_supplies(1e-4)
     default_pi().apply(np.zeros(2))
     switching.switching_law(1.0, 0.5)
-    if not assembled:
-        return
     # the assembled kernels: plant loop in both modes, the Monte-Carlo batch, the identifier's replay
     d = Drive()
     d.run_commands(np.zeros((2, 2)), 1e-3)

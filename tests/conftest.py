@@ -48,9 +48,7 @@ import conftest
 with conftest.kernel_lock(sys.argv[1], exclusive=True):
     print("locked", flush=True)
     t0 = time.perf_counter()
-    # control's assembled kernels compile in memory only: a separate process prepares the cached laws
-    kw = {"assembled": False} if sys.argv[1] == "control" else {}
-    conftest.warm_up(sys.argv[1])(**kw)
+    conftest.warm_up(sys.argv[1])()
     print(f"{time.perf_counter() - t0:.1f}", flush=True)
 """
 

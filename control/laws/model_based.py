@@ -24,14 +24,18 @@ from numba import njit
 
 from control.components.actuator import actuator_node, actuator_pressure
 from control.components.orifice import orifice_q
+from hea_core.numbacache import dependency_cache
+
+#: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
+CACHE = dependency_cache(__name__, ("control", "hea_core"))
 
 
-@njit
+@njit(cache=CACHE)
 def model_based_step(p_ref, v_hat, p_hat, p_s, p_t, kv_hp, kv_lp, p_tr, T, tol, v_tab, p_tab):
     """One decision (module docstring): returns ``(choice, V_hat, p_hat)``, choice 0 closed, 1 HP, 2 LP.
 
-    Compiled, not cached: it inlines the orifice and actuator laws of other modules (numba's cache would not
-    see their changes); it is compiled once per process with the plant.
+    It inlines the orifice and actuator laws of other modules, so its disk cache is stamped by every
+    source file of ``control`` and ``hea_core`` (:func:`hea_core.numbacache.dependency_cache`).
     """
     q_hp = kv_hp * orifice_q(1.0, p_s, p_hat, p_tr)
     q_lp = kv_lp * orifice_q(1.0, p_hat, p_t, p_tr)
