@@ -21,6 +21,7 @@ Example (every key optional)::
     [control]
     scenarios = ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"]
     duration_s = 20.0                # chirp length (0 -> 1 Hz); chirp-mismatch identifies Kv_HP, Kv_LP
+    repeats = 50                     # runs per setting of the position statistics (findings need >= 50)
     [loop]
     enabled = true
     fps = 30.0
@@ -84,6 +85,7 @@ DEFAULTS: dict[str, dict] = {
     "control": {
         "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
         "duration_s": 20.0,
+        "repeats": 50,
     },
     "loop": {
         "enabled": True,
@@ -114,6 +116,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
     "control": {
         "scenarios": ((list,), "a list of scenario names", False),
         "duration_s": ((int, float), "a number (s)", False),
+        "repeats": ((int,), "an integer number of runs", False),
     },
     "loop": {
         "enabled": ((bool,), "true or false", False),
@@ -221,6 +224,8 @@ def _check_values(cfg: dict, file) -> None:
             )
     if not cfg["control"]["duration_s"] > 0:
         raise InputError("[control].duration_s: expected > 0", file=file)
+    if isinstance(cfg["control"]["repeats"], bool) or not cfg["control"]["repeats"] >= 2:
+        raise InputError(f"[control].repeats = {cfg['control']['repeats']!r}: expected an integer >= 2", file=file)
     lp = cfg["loop"]
     for key in ("fps", "duration_s"):
         if not lp[key] > 0:
@@ -248,6 +253,7 @@ def quick_overrides(cfg: dict) -> dict:
     cfg = copy.deepcopy(cfg)
     cfg["design"]["turns"] = [0, 300, 60]
     cfg["control"]["duration_s"] = 4.0
+    cfg["control"]["repeats"] = 3
     cfg["control"]["scenarios"] = ["chirp", "chirp-mismatch", "position", "hysteresis"]
     cfg["loop"]["duration_s"] = 2.0
     cfg["quick"] = True

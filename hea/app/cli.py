@@ -45,6 +45,7 @@ def _app(args) -> int:
             f"warning: serving on {args.host}, not this machine only: anyone who reaches port {args.port} can use "
             "the app and upload files (there is no login)"
         )
+    server.check_address(args.host, args.port)
     db = Path(args.db)
     if not db.exists():
         info(

@@ -116,6 +116,27 @@ def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
         raise InputError(f"cannot serve on {host}:{port}: address in use") from None
 
 
+def check_address(host: str, port: int) -> None:
+    """Fail before any work when ``host:port`` cannot be bound (InputError, as :func:`make_server` says it):
+    creating the store and building the app take seconds to minutes."""
+    import socket
+
+    if int(port) == 0:
+        return
+    try:
+        infos = socket.getaddrinfo(host, int(port), type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except socket.gaierror as exc:
+        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}") from None
+    family, kind, proto, _, addr = infos[0]
+    with socket.socket(family, kind, proto) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as werkzeug binds
+        try:
+            s.bind(addr)
+        except OSError as exc:
+            hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
+            raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
+
+
 def url_of(server) -> str:
     host = server.host
     shown = f"[{host}]" if ":" in host else host

@@ -20,8 +20,6 @@ SCENARIO_CAPTIONS = {
     "cascade": "PI position loop over the model-based pressure loop (no pressure sensor), vision feedback",
     "fusion": "Cascade on the Kalman-fused estimate: vision (30 fps, delayed) fused with the pressure model",
 }
-#: runs per setting of the position statistics (quick mode: a smoke test, not findings)
-REPEATS, REPEATS_QUICK = 50, 10
 
 
 def _scalars(metrics: dict) -> dict:
@@ -38,10 +36,10 @@ def _scalars(metrics: dict) -> dict:
 
 
 def _position_statistics(ctx, sec, out, act, summary) -> None:
-    from control.findings import plot_findings, position_findings
+    from control.findings import MIN_REPEATS_FOR_FINDINGS, plot_findings, position_findings
 
     quick = bool(ctx.cfg.get("quick"))
-    repeats = REPEATS_QUICK if quick else REPEATS
+    repeats = int(ctx.cfg["control"]["repeats"])
     ctx.progress(f"      control: position statistics ({repeats} runs per setting)")
     table, stats, sentences, runs = position_findings(act, repeats=repeats, duration_s=4.0 if quick else 8.0)
     ctx.add_figure(
@@ -52,8 +50,10 @@ def _position_statistics(ctx, sec, out, act, summary) -> None:
     )
     ctx.add_table(sec, "control", "position_statistics", table, "Switching position control: statistics per setting")
     write_table(runs, out / "position_statistics_runs.csv")
-    if quick:
-        sentences = [f"Quick run: {repeats} runs per setting, too few for findings."] + sentences
+    if repeats < MIN_REPEATS_FOR_FINDINGS:
+        sentences = [
+            f"{repeats} runs per setting: too few for findings (they need {MIN_REPEATS_FOR_FINDINGS})."
+        ] + sentences
     sec.paragraphs.extend(sentences)
     summary["position_statistics"] = {k: _scalars(v) for k, v in stats.items()}
     summary["conclusions"] = sentences

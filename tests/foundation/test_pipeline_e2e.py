@@ -30,7 +30,7 @@ def run(tmp_path_factory, srmd_dir):
         f"data = {json.dumps(files)}\n"
         f"srmd_dir = {json.dumps(str(srmd))}\n"
         "[design]\nmaterials = ['TPE', 'PDMS']\nturns = [0, 240, 120]\n"
-        "[control]\nscenarios = ['chirp', 'position']\nduration_s = 2.0\n"
+        "[control]\nscenarios = ['chirp', 'position']\nduration_s = 2.0\nrepeats = 20\n"
         "[loop]\nduration_s = 1.0\ntargets_mm = [30.0]\n"
     )
     out = tmp / "out"
@@ -77,9 +77,11 @@ def test_control_headlines(run):
     c = run[1]["control"]
     assert 0 < c["chirp"]["rms_error_kPa"] < 50 and c["chirp"]["min_command_ms"] >= 5.0
     assert len(c["position"]["final_error_mm"]) == 2 and all(np.isfinite(c["position"]["final_error_mm"]))
-    # findings from statistics: 50 runs per setting; the block schedule settles where spread pulses do not
+    # statistics over the configured 20 runs per setting: the block schedule settles where spread pulses do
+    # not; 20 runs are fewer than findings need (50), and the conclusions say so first
     st = c["position_statistics"]
-    assert st["block"]["repeats"] >= 50 and st["block"]["settled_fraction"] > st["spread"]["settled_fraction"]
+    assert st["block"]["repeats"] == 20 and st["block"]["settled_fraction"] > st["spread"]["settled_fraction"]
+    assert "too few for findings" in c["conclusions"][0]
     assert any("0.30" in s for s in c["conclusions"])
 
 
@@ -157,7 +159,11 @@ def test_partial_run_marks_dependants_stale_and_bars_show(run, tmp_path):
     shutil.copytree(src, out)
     base = (src.parent / "pipeline.toml").read_text()
     cfg = tmp_path / "changed.toml"
-    cfg.write_text(base.replace("[design]\n", "[design]\noperating_pressure_kPa = 150.0\n", 1))
+    # another operating pressure; the re-run of control and loop kept short (one chirp, half a second of loop)
+    # (the FEM check of the design stage is covered by the module's run)
+    changed = base.replace("[design]\n", "[design]\noperating_pressure_kPa = 150.0\nfem_check = false\n", 1)
+    changed = changed.replace("scenarios = ['chirp', 'position']", "scenarios = ['chirp']")
+    cfg.write_text(changed.replace("[loop]\nduration_s = 1.0", "[loop]\nduration_s = 0.5"))
     err = _pipeline(out, "--config", str(cfg), "--stages", "design")
     assert "design: sweep" in err and "STALE" in err
     s = json.loads((out / "summary.json").read_text())
