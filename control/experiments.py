@@ -66,6 +66,8 @@ TICK_S = 1e-3
 MAX_DURATION_S = 2000.0
 #: bytes of one log row (about 20 float columns)
 LOG_ROW_BYTES = 20 * 8
+#: simulated time of one position-control run unless ``duration_s`` says otherwise
+POSITION_DURATION_S = 8.0
 
 
 @dataclass
@@ -449,7 +451,7 @@ def position(
         schedule, pwm_period_ms = "pwm", pwm_period_s * 1e3
     ctl = switching_controller(threshold_mm, schedule, duty, pulse_ms, pwm_period_ms, period_s, min_command_ms)
     cam = camera or camera_from(noise_mm, fps, latency_ms, seed=seed)
-    duration = duration_s or 8.0
+    duration = duration_s or POSITION_DURATION_S
     if repeats is not None:
         if sensor is not None or targets is not None:
             raise ParameterError("repeats", repeats, "without a sensor or fixed targets (runs draw their own)")
@@ -539,7 +541,7 @@ def cascade(
     )
     return _position_runs(
         act,
-        duration_s or 8.0,
+        duration_s or POSITION_DURATION_S,
         ctl,
         payload_kg,
         targets,

@@ -46,6 +46,18 @@ def draw_targets(act: Actuator, repeats: int, seed: int, pressure_range_Pa=PRESS
     return p, np.asarray(act.tip(p, payload_kg)[2], dtype=float)
 
 
+def noise_model(camera: Camera, repeats: int, seed: int, pressure_range_Pa=PRESSURE_RANGE_PA) -> str:
+    """The statistics' noise model in one sentence (what a reader of the median and p95 needs)."""
+    lo, hi = pressure_range_Pa
+    return (
+        f"camera: tip y plus Gaussian noise of {camera.noise_m * 1e3:g} mm RMS, independent per frame, "
+        f"{camera.fps:g} frames/s, each reading used {camera.latency_s * 1e3:g} ms (processing) + "
+        f"{camera.can_delay_s * 1e3:g} ms (CAN) after its frame; noise seed {seed} + i for run i of {int(repeats)}; "
+        f"targets: the static tip at pressures uniform in {lo / 1e3:g}-{hi / 1e3:g} kPa "
+        f"(numpy default_rng({seed}))"
+    )
+
+
 def period_tip_step_mm(act: Actuator, tip_y_m: float, controller: SwitchingController, payload_kg=0.0) -> float:
     """Tip-y change (mm) of one controller period's HP command pattern from rest at the pressure that puts
     the tip at ``tip_y_m``, after the armature has closed and 20 ms have passed (hysteresis left out)."""
@@ -123,6 +135,7 @@ def position_statistics(
         "can_delay_ms": camera.can_delay_s * 1e3,
         "duration_s": duration_s,
         "target_pressure_range_kPa": [pressure_range_Pa[0] / 1e3, pressure_range_Pa[1] / 1e3],
+        "noise_model": noise_model(camera, repeats, seed, pressure_range_Pa),
         "final_error_mm_p50": float(np.percentile(runs["final_error_mm"], 50)),
         "final_error_mm_p95": float(np.percentile(runs["final_error_mm"], 95)),
         "final_error_mm_mean": float(runs["final_error_mm"].mean()),

@@ -2,8 +2,9 @@
 
 One server per session: ``hea app --port 0`` in a subprocess on a new store (so its first start is tested
 too), one browser. The tests open every page, upload a good and a bad bench file and an over-size one,
-run a small sweep in two tabs at once, a short drive scenario and the measurement of a rendered frame, and
-compare the numbers shown with the library's for the same inputs. A screenshot of each page is saved in
+run a small sweep in two tabs at once, a short drive scenario, position statistics over 20 runs (and a bad
+option) and the measurement of a rendered frame, and compare the numbers shown with the library's for the
+same inputs. A screenshot of each page is saved in
 the session's temporary folder (``pytest --basetemp DIR`` keeps them).
 """
 
@@ -224,6 +225,50 @@ def test_drive_short_scenario_matches_the_library(page, server, shots):
     for k in ("rms_error_kPa", "max_error_kPa", "valve_switches", "min_command_ms"):
         assert close(grid_value(page, "drv-metrics", "metric", k, "value"), doc[k]), k
     assert close(grid_value(page, "drv-paper", "quantity", "shortest valve command (ms)", "paper"), 5.0)
+
+
+def drive_field(page, key):
+    """The text field of a Drive option (Dash writes a pattern-matching id as sorted JSON)."""
+    return page.locator(f"""#drv-options input[id='{{"key":"{key}","type":"drv-opt"}}']""")
+
+
+def test_drive_position_statistics_match_the_library(page, server, shots):
+    go(page, server, "/drive", "#drv-paper .ag-row", timeout=60_000)
+    page.click("#drv-scenario")
+    page.locator(".dash-dropdown-option").filter(has_text=re.compile(r"^\s*position\s*$")).first.click()
+    page.wait_for_selector("#drv-options .flabel:has-text('runs over random targets')")
+    labels = page.inner_text("#drv-options")
+    for shown in (
+        "valve modulation schedule",
+        "camera noise, Gaussian RMS at the tip (mm)",
+        "camera frame rate (frames/s)",
+    ):
+        assert shown in labels
+    assert "image processing latency (ms)" in labels and "modulation period" not in labels
+    assert drive_field(page, "repeats").input_value() == str(services.DEFAULT_REPEATS)
+    # bad input: a message naming the field and what it takes, nothing run
+    drive_field(page, "repeats").fill("abc")
+    drive_field(page, "repeats").press("Tab")
+    page.click("#drv-run")
+    page.wait_for_selector("#drv-msg:has-text(\"parameter repeats='abc': expected an integer 1..1000\")")
+    drive_field(page, "repeats").fill("20")
+    drive_field(page, "noise_mm").fill("0.2")
+    drive_field(page, "noise_mm").press("Tab")
+    page.click("#drv-run")
+    page.wait_for_selector("#drv-stats .ag-row", timeout=60_000)
+    page.wait_for_selector("#drv-fig-hist .gtitle", timeout=30_000)
+    assert page.inner_text("#drv-msg") == ""
+    doc, _ = services.simulate("position", None, None, {"repeats": 20, "noise_mm": 0.2})
+    for q, k in (
+        ("final position error, median (mm)", "final_error_mm_p50"),
+        ("final position error, 95th percentile (mm)", "final_error_mm_p95"),
+        ("settled fraction (no valve switch in the last 0.5 s)", "settled_fraction"),
+    ):
+        assert close(grid_value(page, "drv-stats", "quantity", q, "simulation"), doc[k]), q
+    assert "Gaussian noise of 0.2 mm RMS" in page.inner_text("#drv-noise-model")
+    time.sleep(0.5)  # let the figures finish their transition before the picture
+    page.screenshot(path=shots / "app_drive_statistics.png", full_page=True)
+    assert page.errors == []
 
 
 def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_path):

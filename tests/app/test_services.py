@@ -216,11 +216,88 @@ def test_scenarios_match_cli(name, capsys):
 
 
 def test_scenario_options_are_parsed_and_checked():
-    assert services.scenario_options("position", {"threshold_mm": "0.8", "duty": 0.2}) == {"threshold_mm": 0.8}
+    # the page's default position request is the library's statistics (50 runs), other defaults left out
+    assert services.scenario_options("position", {}) == {"repeats": 50}
+    got = services.scenario_options("position", {"threshold_mm": "0.8", "duty": 0.2, "repeats": ""})
+    assert got == {"threshold_mm": 0.8}
+    assert services.scenario_options(
+        "position", {"schedule": "spread", "noise_mm": " 0.2 ", "fps": "60", "latency_ms": "20", "repeats": "7"}
+    ) == {"schedule": "spread", "noise_mm": 0.2, "fps": 60.0, "latency_ms": 20.0, "repeats": 7}
     with pytest.raises(InputError, match="threshold_mm"):
         services.scenario_options("position", {"threshold_mm": "abc"})
     with pytest.raises(InputError, match="scenario"):
         services.scenario_options("nope", {})
+
+
+def test_drive_offers_the_control_librarys_knobs_not_the_old_period():
+    keys = [o.key for o in services.SCENARIO_OPTIONS["position"]]
+    assert "pwm_period_s" not in keys
+    for k in ("schedule", "duty", "noise_mm", "fps", "latency_ms", "repeats", "seed", "threshold_mm"):
+        assert k in keys, k
+    sched = next(o for o in services.SCENARIO_OPTIONS["position"] if o.key == "schedule")
+    assert sched.choices == ("block", "spread", "pwm")
+    # every option of the page is a keyword the library takes (its units in the name)
+    import inspect
+
+    from control import experiments
+
+    for name, opts in services.SCENARIO_OPTIONS.items():
+        runner = {"chirp-mismatch": experiments.chirp_mismatch}.get(name, getattr(experiments, name, None))
+        params = set(inspect.signature(runner).parameters) | (
+            set(inspect.signature(experiments.position).parameters) if name == "loaded" else set()
+        )
+        for o in opts:
+            assert o.key in params, (name, o.key)
+            if o.unit in ("mm", "ms", "kPa", "s", "kg"):
+                assert o.key.endswith("_" + o.unit), (name, o.key)
+
+
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        ({"repeats": "abc"}, "parameter repeats='abc': expected an integer 1..1000 (or blank"),
+        ({"repeats": "0"}, "parameter repeats='0': expected an integer 1..1000"),
+        ({"repeats": "2.5"}, "parameter repeats='2.5': expected an integer 1..1000"),
+        ({"repeats": "1001"}, "parameter repeats='1001': expected an integer 1..1000"),
+        ({"noise_mm": "-0.1"}, "parameter noise_mm='-0.1': expected a number 0..10 mm"),
+        ({"fps": "0"}, "parameter fps='0': expected a number > 0 and <= 1000 frames/s"),
+        ({"latency_ms": ""}, "parameter latency_ms='': expected a number 0..1000 ms"),
+        ({"schedule": "sine"}, "parameter schedule='sine': expected one of block, spread, pwm"),
+        # refused by the library's own checks, named by the page's field and unit
+        ({"schedule": "pwm", "pwm_period_ms": "30"}, "parameter pwm_period_ms=30.0: expected a divisor of the 0.1 s"),
+        ({"schedule": "spread", "duty": "0.01"}, "parameter duty=0.01: expected >= 0.05 (one 5 ms pulse)"),
+    ],
+)
+def test_drive_bad_options_get_a_message_naming_the_field(values, message):
+    with pytest.raises(InputError) as exc:
+        services.scenario_options("position", values)
+    assert services.error_line(exc.value).startswith("error: " + message)
+
+
+def test_drive_repeats_are_bounded_in_simulated_time():
+    assert services.scenario_options("position", {"repeats": "1000"}, 8) == {"repeats": 1000}
+    with pytest.raises(InputError, match=r"repeats x simulated time per run <= 8000 s .*1000 x 10 s = 10000 s"):
+        services.scenario_options("position", {"repeats": "1000"}, "10")
+
+
+def test_drive_statistics_match_cli_and_state_the_noise_model(capsys):
+    from hea.app.pages.drive import statistics_rows
+
+    argv = ["--scenario", "position", "--repeats", "12", "--noise-mm", "0.2", "--schedule", "spread", "--json"]
+    rc, cli, _ = cli_json(capsys, "control", "simulate", *argv)
+    opts = services.scenario_options("position", {"repeats": "12", "noise_mm": "0.2", "schedule": "spread"})
+    doc, res = services.simulate("position", None, None, opts)
+    assert rc == 0 and drop(plain(doc)) == drop(cli)
+    runs = res.tables["runs"]
+    assert len(runs) == 12 and "runs" not in doc
+    assert doc["final_error_mm_p50"] == pytest.approx(float(np.median(runs["final_error_mm"])), rel=1e-12)
+    assert doc["final_error_mm_p95"] == pytest.approx(float(np.percentile(runs["final_error_mm"], 95)), rel=1e-12)
+    assert doc["settled_fraction"] == pytest.approx(float(runs["settled"].mean()), rel=1e-12)
+    assert "Gaussian noise of 0.2 mm RMS" in doc["noise_model"] and "30 frames/s" in doc["noise_model"]
+    shown = statistics_rows(doc).set_index("quantity")["simulation"]
+    assert shown["final position error, median (mm)"] == doc["final_error_mm_p50"]
+    assert shown["final position error, 95th percentile (mm)"] == doc["final_error_mm_p95"]
+    assert shown["settled fraction (no valve switch in the last 0.5 s)"] == doc["settled_fraction"]
 
 
 def test_render_and_measure_match_cli(tmp_path, capsys):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import plotly.graph_objects as go
 from dash import ALL, Input, Output, State, dcc, html, no_update
@@ -17,7 +18,10 @@ DESCRIPTIONS = {
     "chirp": "Model-based open-loop pressure control of a 150-250 kPa chirp, 0 -> 1 Hz (simulation figure).",
     "chirp-mismatch": "Plant flow factors +8 % (HP) and +58 % (LP) over the controller's; identified from the log, "
     "then the chirp again with the corrected controller.",
-    "position": "Switching position control (100 ms, modulated valves) to two targets from the depressurised state.",
+    "position": "Switching position control (100 ms period, the chosen valve modulated by a schedule), each run from "
+    "the depressurised state: statistics over runs to random targets with their own camera-noise seeds (the "
+    "default 50 runs of 8 s take about 0.25 s of simulation, measured on 2 cores), or, with the runs field blank, "
+    "the two fixed targets.",
     "loaded": "The switching control with a 10 g tip payload, beside the unloaded run.",
     "hysteresis": "Pressure staircases in different orders: the tip at equal pressure depends on the path.",
     "cascade": "PI position loop over the model-based pressure loop (no pressure sensor), vision feedback.",
@@ -83,22 +87,7 @@ def register(app, state):
         Output("drv-options", "children"), Output("drv-description", "children"), Input("drv-scenario", "value")
     )
     def _options(name):
-        fields = []
-        for key, label, unit, default, kind in services.SCENARIO_OPTIONS.get(name, []):
-            oid = {"type": "drv-opt", "key": key}
-            if kind == "bool":
-                ctl = dcc.Checklist(
-                    id=oid, options=[{"label": "yes", "value": "yes"}], value=["yes"] if default else []
-                )
-            elif kind == "choice":
-                ctl = dcc.Dropdown(
-                    id=oid, options=unit.split(" | "), value=default, clearable=False, style={"width": "120px"}
-                )
-                unit = None
-            else:
-                ctl = ui.number_input(oid, default, placeholder="default" if default is None else None, width=150)
-            fields.append(ui.field(label, ctl, unit or None))
-        return fields, DESCRIPTIONS.get(name, "")
+        return [_option_field(opt) for opt in services.SCENARIO_OPTIONS.get(name, [])], DESCRIPTIONS.get(name, "")
 
     @app.callback(
         Output("drv-sim-job", "data"),
@@ -116,7 +105,7 @@ def register(app, state):
         for i, v in zip(ids or [], values or []):
             vals[i["key"]] = (bool(v) if isinstance(v, list) else v) if v is not None else None
         try:
-            options = services.scenario_options(name, vals)
+            options = services.scenario_options(name, vals, duration)
             path = {"paper": None, "demo": state.demo_design_path, "app": state.app_design_path}[design or "paper"]
         except (InputError, KeyError) as exc:
             return (
@@ -140,6 +129,27 @@ def register(app, state):
         return _results(doc, res)
 
 
+def _option_field(opt):
+    """One option's field: numbers as text (so "abc" gets a message, not a silent default), units in the
+    label, what a blank field means as a hint."""
+    oid = {"type": "drv-opt", "key": opt.key}
+    if opt.kind == "bool":
+        ctl = dcc.Checklist(id=oid, options=[{"label": "yes", "value": "yes"}], value=["yes"] if opt.default else [])
+    elif opt.kind == "choice":
+        ctl = dcc.Dropdown(
+            id=oid, options=list(opt.choices), value=opt.default, clearable=False, style={"width": "120px"}
+        )
+    else:
+        value = "" if opt.default is None else f"{opt.default:g}"
+        ctl = ui.text_input(oid, value, width=110, placeholder=opt.blank or None, inputMode="decimal")
+    hint = None
+    if opt.kind == "int" and opt.high is not None:
+        hint = f"{opt.low:g} to {opt.high:g}"
+    if opt.blank:
+        hint = (f"{hint}; " if hint else "") + f"blank: {opt.blank}"
+    return ui.field(opt.label, ctl, opt.unit or None, hint)
+
+
 def _shown(v):
     """A metric as one cell: lists and {level: value} maps joined, numbers to 6 digits."""
     if isinstance(v, dict):
@@ -160,13 +170,10 @@ def _mtime(path):
 
 def _results(doc, res):
     name = doc["scenario"]
+    if "runs" in res.tables:
+        return _statistics_results(doc, res)
     figs = _figures(name, res.log, res.tables)
-    scalars = [
-        {"metric": k, "value": v if isinstance(v, (int, float, str, bool)) else _shown(v)}
-        for k, v in doc.items()
-        if k not in ("errors", "holds", "scenario")
-    ]
-    metrics = pd.DataFrame(scalars)
+    metrics = _metrics_table(doc)
     blocks = [
         ui.section(f"{name}: results (simulation)", *[ui.graph(f"drv-fig-{i}", f) for i, f in enumerate(figs)]),
     ]
@@ -188,6 +195,101 @@ def _results(doc, res):
     ]
     blocks.append(ui.section("Numbers", *tables))
     return blocks
+
+
+def _metrics_table(doc):
+    rows = [
+        {"metric": k, "value": v if isinstance(v, (int, float, str, bool)) else _shown(v)}
+        for k, v in doc.items()
+        if k not in ("errors", "holds", "scenario")
+    ]
+    return pd.DataFrame(rows)
+
+
+def statistics_rows(doc) -> pd.DataFrame:
+    """The statistics of a ``repeats`` run as the page shows them: (quantity, simulation, paper)."""
+    paper_errs = ", ".join(f"{e:g}" for e in doc["paper_final_error_mm"])
+    settled = (doc["settled_final_error_mm_p50"], doc["settled_final_error_mm_p95"])
+    rows = [
+        ("runs (random targets, one noise seed each)", doc["repeats"], None),
+        ("final position error, median (mm)", doc["final_error_mm_p50"], f"{paper_errs} (two runs)"),
+        ("final position error, 95th percentile (mm)", doc["final_error_mm_p95"], None),
+        ("settled fraction (no valve switch in the last 0.5 s)", doc["settled_fraction"], None),
+        ("settled runs: final error, median (mm)", settled[0], None),
+        ("settled runs: final error, 95th percentile (mm)", settled[1], None),
+        ("tip ended inside the dead band (fraction)", doc["in_dead_band_fraction"], None),
+        ("dead band (mm)", doc["threshold_mm"], None),
+        ("tip step of one controller period near the targets (mm)", _shown(doc["tip_step_per_period_mm"]), None),
+    ]
+    return pd.DataFrame(rows, columns=["quantity", "simulation", "paper"])
+
+
+def _statistics_results(doc, res):
+    """A ``repeats`` run: median / p95 and the settled fraction, the noise model stated, the first runs."""
+    runs = res.tables["runs"]
+    n = doc["repeats"]
+    notes = [html.P(f"Noise model: {doc['noise_model']}.", id="drv-noise-model", className="note")]
+    notes.append(html.P(f"Modulation: {doc['modulation']}. Run time: {doc['sim_wall_s']:.2f} s.", className="note"))
+    if doc.get("settling_by_luck"):
+        step = float(np.median(doc["tip_step_per_period_mm"]))
+        notes.append(
+            html.P(
+                f"One controller period moves the tip about {abs(step):.2g} mm, more than twice the "
+                f"{doc['threshold_mm']:g} mm dead band: a run stops only by landing in the band by chance, so a "
+                "small final error is luck, not resolution.",
+                className="warning",
+            )
+        )
+    if not doc.get("enough_runs_for_findings"):
+        notes.append(html.P(f"{n} runs are too few for findings (50 or more).", className="warning"))
+    blocks = [
+        ui.section(
+            f"{doc['scenario']}: statistics over {n} runs (simulation)",
+            *notes,
+            ui.table("drv-stats", statistics_rows(doc), page_size=20),
+            ui.graph("drv-fig-hist", _fig_final_errors(runs, doc)),
+            ui.graph("drv-fig-0", _fig_position(doc["scenario"], res.log)),
+        ),
+        ui.section(
+            "Numbers",
+            html.H3("Every run (download as CSV)"),
+            ui.table("drv-runs", runs, page_size=10),
+            html.H3("Every figure of hea control simulate --repeats N --json"),
+            html.P(doc.get("actuator", ""), className="note"),
+            ui.table("drv-metrics", _metrics_table(doc), page_size=40),
+        ),
+    ]
+    return blocks
+
+
+def _fig_final_errors(runs, doc):
+    fig = go.Figure()
+    err = runs["final_error_mm"].to_numpy(float)
+    top = max(float(err.max()), doc["threshold_mm"]) * 1.05 + 1e-9
+    bins = {"start": 0.0, "end": top, "size": top / 25}
+    for label, sel, c in (
+        ("settled", runs["settled"], ui.PALETTE[0]),
+        ("still switching", ~runs["settled"], ui.PALETTE[3]),
+    ):
+        fig.add_trace(go.Histogram(x=err[sel.to_numpy()], xbins=bins, name=label, marker={"color": c}, opacity=0.8))
+    fig.update_layout(barmode="overlay")
+    for x, label, dash, where in (
+        (doc["final_error_mm_p50"], "median", "solid", "top right"),
+        (doc["final_error_mm_p95"], "95th percentile", "dash", "top left"),
+        (doc["threshold_mm"], "dead band", "dot", "bottom right"),
+    ):
+        fig.add_vline(
+            x=x, line={"color": "#111", "dash": dash, "width": 1}, annotation_text=label, annotation_position=where
+        )
+    ui.layout(
+        fig,
+        f"Final position error over {doc['repeats']} runs: median {doc['final_error_mm_p50']:.3g} mm, "
+        f"p95 {doc['final_error_mm_p95']:.3g} mm, settled {doc['settled_fraction']:.0%} (simulation)",
+        "final error, mean |target - tip| over the last 0.5 s (mm)",
+        "runs",
+        height=420,
+    )
+    return fig
 
 
 def _paper_table(doc):
