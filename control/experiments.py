@@ -307,6 +307,9 @@ def chirp_mismatch(
         "identified_p0_kPa": ident.p0_Pa / 1e3,
         "true_p0_kPa": 200.0,
         "identifier_model": ident.actuator,
+        # whether the identifier's p(V) is the plant's: only then are the injected factors the reference of
+        # the identified ones; otherwise these are effective factors of the controller's linear model
+        "identifier_model_is_plant": bool(identifier_model == "true" or model_act is act),
         "identification_rms_residual_kPa": ident.rms_residual_Pa / 1e3,
         "identification_residual_lag1_autocorrelation": ident.residual_lag1_autocorrelation,
         "plant_cd_hp": cd_from_kv(true.kv_hp, d, RHO_WATER),

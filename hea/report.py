@@ -43,8 +43,8 @@ HEADLINES: tuple[tuple[str, str, str], ...] = (
     ("control", "chirp.realtime_factor", "simulation speed (x real time)"),
     ("control", "chirp-mismatch.rms_error_before_kPa", "Kv +8 %/+58 %: RMS error, presumed Kv (kPa)"),
     ("control", "chirp-mismatch.rms_error_after_kPa", "Kv +8 %/+58 %: RMS error, identified Kv (kPa)"),
-    ("control", "chirp-mismatch.identified_factor_hp", "identified Kv_HP factor (true 1.08)"),
-    ("control", "chirp-mismatch.identified_factor_lp", "identified Kv_LP factor (true 1.58)"),
+    ("control", "chirp-mismatch.identified_factor_hp", "identified Kv_HP factor"),
+    ("control", "chirp-mismatch.identified_factor_lp", "identified Kv_LP factor"),
     ("control", "position.final_error_mm", "switching control, 15-22 % modulation: final errors (mm)"),
     ("control", "position_low_duty.final_error_mm", "switching control, 4 % modulation: final errors (mm)"),
     ("control", "position.paper_final_error_mm", "paper's final errors (mm)"),
@@ -81,12 +81,33 @@ def format_value(v) -> str:
     return str(v)
 
 
+def kv_factor_reference(mismatch: dict, side: str) -> str:
+    """What an identified Kv factor (``side`` "hp" or "lp") is to be compared with, for its label.
+
+    The injected factor is its reference only when the identifier used the plant's own p(V) (the paper's
+    linear actuator, or ``identifier_model="true"``); with a design's nonlinear p(V) unknown to the
+    identifier the factor is an effective one of the controller's linear model, which has no true value
+    (the bundled design gives x1.057 / x1.547 for the injected 1.08 / 1.58). A summary that does not say
+    which (written before ``identifier_model_is_plant`` existed) gets no reference.
+    """
+    flag = mismatch.get("identifier_model_is_plant")
+    injected = mismatch.get(f"true_factor_{side}")
+    if flag is True and isinstance(injected, (int, float)):
+        return f" (injected {injected:g}; identified on the plant's own p(V))"
+    if flag is False:
+        return " (effective, for the controller's linear p(V): no true value to compare)"
+    return ""
+
+
 def headline_rows(summary: dict) -> list[tuple[str, str, str]]:
     """(stage, label, value text) for each :data:`HEADLINES` entry present in the summary."""
     rows = []
     for stage, path, label in HEADLINES:
         v = _get(summary.get(stage, {}), path)
         if v is not None:
+            if path.startswith("chirp-mismatch.identified_factor_"):
+                mismatch = _get(summary.get(stage, {}), "chirp-mismatch") or {}
+                label += kv_factor_reference(mismatch, path.rsplit("_", 1)[1])
             rows.append((stage, label, format_value(v)))
     return rows
 

@@ -72,6 +72,7 @@ def test_mismatch_lives_in_the_controllers_model_of_the_valve_path():
     # paper actuator: the identifier's linear p(V) is the plant's, so the factors come back (self-consistency)
     assert m["identified_factor_hp_ci95"][0] <= 1.08 * 1.002 and m["identified_factor_hp_ci95"][1] >= 1.08 / 1.002
     assert m["identified_factor_lp"] == pytest.approx(1.58, rel=0.005)
+    assert m["identifier_model_is_plant"] is True  # so the report may compare with the injected 1.08 / 1.58
     matched = run_scenario("chirp", duration_s=6.0).metrics["rms_error_kPa"]
     assert m["rms_error_before_kPa"] > 1.5 * matched
     assert m["rms_error_after_kPa"] < 0.6 * m["rms_error_before_kPa"]
@@ -88,6 +89,8 @@ def test_with_the_designs_nonlinear_pv_unknown_the_factors_are_effective_ones(de
     # either set corrects the controller
     assert lin["rms_error_after_kPa"] < 0.6 * lin["rms_error_before_kPa"]
     assert "linear" in lin["identifier_model"]
+    # which the report's headline needs: only the second has the injected factors as its reference
+    assert lin["identifier_model_is_plant"] is False and true["identifier_model_is_plant"] is True
 
 
 def test_identification_input_errors():
