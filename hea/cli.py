@@ -5,13 +5,14 @@ Each top-level command is registered by its package's ``cli`` module, which expo
 heavy libraries inside their functions, so ``hea --help`` stays fast.
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming file/row/parameter; no traceback),
-1 a model or store failure.
+1 a model or store failure, 141 stdout closed by its reader (``hea ... | head -1``; quiet).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import warnings
 
@@ -86,8 +87,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: exit code when the reader of stdout went away (``hea ... | head -1``): 128 + SIGPIPE, what the shell
+#: reports for a Unix tool that SIGPIPE ended (``seq 1000000 | head -1`` under ``set -o pipefail``), so
+#: scripts can still tell "output cut short" from "all written" (0 would claim the latter)
+EXIT_BROKEN_PIPE = 128 + 13
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run ``hea``; returns the exit code."""
+    """Run ``hea``; returns the exit code.
+
+    A closed stdout (the reader exited, as ``head`` does) ends the command quietly with
+    :data:`EXIT_BROKEN_PIPE`: no traceback, and stdout pointed at the null device so that the interpreter's
+    final flush cannot complain either (Python's own recipe, "Note on SIGPIPE" in the ``signal`` docs).
+    """
+    try:
+        try:
+            return _main(argv)
+        finally:
+            # inside the try: a write buffered until exit would otherwise fail in the interpreter's shutdown
+            sys.stdout.flush()
+    except BrokenPipeError:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):  # stdout without a file descriptor (embedded, captured)
+            pass
+        return EXIT_BROKEN_PIPE
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -28,6 +28,25 @@ def test_usage_error_is_one_line_exit_2():
     assert len(r.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("args", [("materials", "list", "--json"), ("materials", "list")])
+def test_a_closed_stdout_ends_quietly_with_141(args):
+    # `hea ... | head -1`: the reader is gone before (or while) hea writes; deterministic here by closing
+    # the pipe's read end before the child writes anything
+    p = subprocess.Popen([sys.executable, "-m", "hea", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.stderr.close()
+    assert p.wait(timeout=60) == 141
+    assert err == ""  # no BrokenPipeError traceback, no "Exception ignored" from the final flush
+
+
+def test_a_reader_that_reads_one_line_is_fine():
+    r = subprocess.run(
+        f"{sys.executable} -m hea materials list --json | head -1", shell=True, capture_output=True, text=True
+    )
+    assert r.returncode == 0 and r.stdout == "{\n" and "Traceback" not in r.stderr
+
+
 def test_parameter_error_names_parameter_and_is_valueerror():
     e = ParameterError("r_in", 0.009, "< r_out = 0.008 m")
     assert isinstance(e, ValueError) and isinstance(e, InputError)
