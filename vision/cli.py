@@ -295,12 +295,13 @@ def _render(args) -> int:
 
     from hea_core.output import dumps, print_json
     from vision.calibration import load_calibration
-    from vision.render import Scene
+    from vision.render import Scene, check_seed
     from vision.rig import Rig, check_bend_angle, synthetic_rig
 
     _check_suffix(args.out, IMAGE_OUT, "--out")
     _check_suffix(args.truth, JSON_OUT, "--truth")
     _check_suffix(args.write_calib, JSON_OUT, "--write-calib")
+    check_seed(args.seed, "--seed")
     for name, v in (("--length-mm", args.length_mm), ("--radius-mm", args.radius_mm)):
         if not (np.isfinite(v) and v > 0):
             raise ParameterError(name, v, "> 0")

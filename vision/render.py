@@ -204,7 +204,7 @@ class Scene:
         # stratified jittered samples (pixel centres at integer coordinates, OpenCV's convention): a regular
         # ss x ss grid would quantise every edge's coverage to 1/ss of a pixel, a periodic error of up to
         # 1/(2 ss) px along a slanted edge; jitter turns it into unbiased per-pixel noise
-        rng = np.random.default_rng(jitter_seed)
+        rng = np.random.default_rng(check_seed(jitter_seed, "jitter_seed"))
         base_u = (np.arange(W)[:, None] + np.arange(ss)[None, :] / ss - 0.5).ravel()
         base_v = (np.arange(H)[:, None] + np.arange(ss)[None, :] / ss - 0.5).ravel()
         uu, vv = np.meshgrid(base_u, base_v)
@@ -264,6 +264,7 @@ class Scene:
         segment_mm: float = 1.5,
     ):
         """Render one frame; see :func:`render_tube`."""
+        seed = check_seed(seed)  # before the ray-cast: a bad seed costs nothing
         P, T0, T1 = _prepare_centreline(centreline_board_mm, tangents, segment_mm)
         r = float(radius_mm)
         if not r > 0:
@@ -352,6 +353,13 @@ class Scene:
             hh, ww = (y1 - y0) // ss, (x1 - x0) // ss
             img[y0 // ss : y1 // ss, x0 // ss : x1 // ss] = out.reshape(hh, ss, ww, ss, 3).mean(axis=(1, 3)) * 255
         return _finish(img, blur_px, noise_dn, jpeg_quality, seed), truth
+
+
+def check_seed(seed, name: str = "seed") -> int:
+    """``seed`` as the non-negative integer numpy's generators take; a ParameterError naming ``name`` else."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError(name, seed, "an integer >= 0 (the noise generator's seed)")
+    return int(seed)
 
 
 def _finish(img, blur_px, noise_dn, jpeg_quality, seed):
@@ -475,6 +483,7 @@ def render_board_view(
     seed: int = 0,
 ):
     """The chessboard alone as ``calib`` sees it (for calibration tests); BGR uint8, synthetic."""
+    seed = check_seed(seed)
     scene = Scene(calib, supersample)
     img = np.repeat(scene.bg[:, :, None], 3, axis=2) * 255.0
     return _finish(img, blur_px, noise_dn, jpeg_quality, seed)

@@ -22,6 +22,14 @@ SEVEN_BY_FIVE = ("left03.jpg", "left06.jpg", "left07.jpg", "left08.jpg", "left12
 SUBSET = SEVEN_BY_FIVE[:3]
 
 
+def test_render_negative_seed_is_exit_2_naming_the_option(tmp_path, capsys):
+    out = tmp_path / "f.png"
+    rc = main(["vision", "render", "--angle-deg", "30", "--seed", "-1", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists() and list(tmp_path.iterdir()) == []
+    assert err == "hea vision: error: parameter --seed=-1: expected an integer >= 0 (the noise generator's seed)\n"
+
+
 def test_wrong_pattern_on_real_photos_is_refused_with_its_numbers(chessboard_dir, tmp_path, capsys):
     """The reported case: 7x5 on the 9x6 photos fitted rms 10.6 px, fx 8920 vs fy 3214, cx < 0, exit 0."""
     out = tmp_path / "cam.json"

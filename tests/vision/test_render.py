@@ -97,6 +97,20 @@ def test_tube_behind_the_board_is_refused(rig, scene):
         scene.render(P, 8.0, tangents=T)
 
 
+@pytest.mark.parametrize("seed", [-1, 2.5, "3", True, None])
+def test_a_bad_seed_is_a_parameter_error_naming_it(rig, scene, seed):
+    from vision.render import render_board_view
+
+    P, T = rig.arc_centreline(0.3)
+    with pytest.raises(ParameterError, match=r"parameter seed=.*: expected an integer >= 0"):
+        scene.render(P, 8.0, tangents=T, seed=seed)
+    with pytest.raises(ParameterError, match=r"parameter seed=.*: expected an integer >= 0"):
+        render_board_view(rig.calib, seed=seed)
+    # numpy's own integers are seeds too
+    img, _ = scene.render(P, 8.0, tangents=T, seed=np.int64(4))
+    assert np.array_equal(img, scene.render(P, 8.0, tangents=T, seed=4)[0])
+
+
 def test_board_to_base_inverts_base_to_board():
     from vision.rig import Rig, board_to_base
 
