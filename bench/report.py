@@ -20,6 +20,7 @@ from the store's numbers; when the data do not decide a point, the sentence says
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -131,24 +132,47 @@ def write_materials_report(db_path, out_dir, *, generator: str = "hea report mat
     entries (:func:`hea_core.html.read_meta`), so a later command can tell whose page it would replace.
     ``progress`` (a bar with ``update()``) advances once per real tensile curve fitted, most of the time.
 
+    Nothing is created when it fails: not the store (a report never makes one), not ``out_dir``.
+
     Raises
     ------
     hea_core.errors.InputError
-        The database does not exist or holds no actuator tests.
+        The database does not exist, is not a bench store (an empty file, another SQLite database) or
+        holds no actuator tests.
     """
+    db_path = Path(db_path)
+    if not db_path.is_file():
+        raise InputError("bench database not found (run `hea bench ingest` first)", file=db_path)
+    out = Path(out_dir)
+    # the output folders this call would create: removed again if it fails
+    new_dirs = [d for d in (out, *out.parents) if not d.exists()]
+    try:
+        return _write_materials_report(db_path, out, generator, progress)
+    except BaseException:
+        for d in new_dirs:  # deepest first; a folder someone else filled meanwhile is left alone
+            if d == out:
+                shutil.rmtree(d, ignore_errors=True)
+            else:
+                try:
+                    d.rmdir()
+                except OSError:
+                    break
+        raise
+
+
+def _write_materials_report(db_path: Path, out: Path, generator: str, progress) -> Path:
     import warnings
 
     from bench.store import Store
     from hea_core.html import Page
 
-    db_path = Path(db_path)
-    if not db_path.is_file():
-        raise InputError("bench database not found (run `hea bench ingest` first)", file=db_path)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    with Store(db_path) as store, warnings.catch_warnings():
+    # create=False: a report reads a store, never makes one; it opens the file read-write without creating
+    # it (gone since the check above: InputError), and refuses an empty file or another SQLite database
+    # instead of writing the store's schema into it
+    with Store(db_path, create=False) as store, warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        c = comparison(store)
+        c = comparison(store)  # refuses a store without actuator tests before any file is written
+        out.mkdir(parents=True, exist_ok=True)
         tests, act, fits, fit_df = c.tests, c.actuator_tests, c.fits, c.fit_table
         analysis, stats, force_top, bend_top = c.analysis, c.stats, c.force_top, c.bend_top
         page = Page(

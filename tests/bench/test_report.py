@@ -89,3 +89,55 @@ def test_report_needs_a_store_with_tests(tmp_path):
         st.tests()  # a new store's file appears on first use
     with pytest.raises(InputError, match="no force or bending tests"):
         write_materials_report(tmp_path / "empty.db", tmp_path / "o")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty.db"]  # no store made, no output folder
+
+
+def _tables(db):
+    import sqlite3
+
+    con = sqlite3.connect(db)
+    try:
+        return sorted(r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'"))
+    finally:
+        con.close()
+
+
+def test_report_never_makes_a_store_and_leaves_nothing_behind(tmp_path, monkeypatch):
+    import sqlite3
+
+    from hea_core.errors import HEAError
+
+    # an empty file (touched, or left by a failed tool) used to become an empty store with the schema
+    zero = tmp_path / "zero.db"
+    zero.touch()
+    with pytest.raises(InputError, match=r"zero\.db: not a bench store"):
+        write_materials_report(zero, tmp_path / "o1")
+    assert zero.stat().st_size == 0
+    # another SQLite database used to get the store's tables written into it
+    other = tmp_path / "other.db"
+    con = sqlite3.connect(other)
+    con.execute("CREATE TABLE x (a)")
+    con.commit()
+    con.close()
+    with pytest.raises(InputError, match=r"other\.db: not a bench store"):
+        write_materials_report(other, tmp_path / "o2" / "deeper" / "out")
+    assert _tables(other) == ["x"]
+    # a store that disappears after the check (another process removed it): still no store made
+    gone = tmp_path / "gone.db"
+    real = type(gone).is_file
+    monkeypatch.setattr(type(gone), "is_file", lambda self: True if self.name == "gone.db" else real(self))
+    with pytest.raises(HEAError, match="gone.db"):
+        write_materials_report(gone, tmp_path / "o3")
+    monkeypatch.undo()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.db", "zero.db"]
+
+
+def test_report_cli_refuses_an_empty_file(tmp_path, capsys):
+    from hea.cli import main
+
+    zero = tmp_path / "hea.db"
+    zero.touch()
+    rc = main(["report", "materials", "--db", str(zero), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "hea.db: not a bench store" in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hea.db"] and zero.stat().st_size == 0
