@@ -261,12 +261,16 @@ class Store:
         self.close()
 
     # --- ingest ----------------------------------------------------------------------------------
-    def ingest(self, paths, raise_on_error: bool = False) -> IngestReport:
+    def ingest(self, paths, raise_on_error: bool = False, source_names=None) -> IngestReport:
         """Validate and store each file in its own transaction.
 
         A file that fails validation is ``rejected`` (its problems in the report, nothing stored); with
         ``raise_on_error`` its :class:`ValidationError` is raised instead (after earlier files committed).
+        ``source_names`` (``{path: name}``) records ``name`` as a file's source instead of its path, for a
+        file that was copied before ingest (an upload's temporary copy: the user's file name is what
+        identifies it, with the content's sha256 the store keeps anyway).
         """
+        names = {Path(k): str(v) for k, v in (source_names or {}).items()}
         from bench.validate import load_file
 
         results = []
@@ -288,7 +292,7 @@ class Store:
                         warnings.simplefilter("ignore", HEAWarning)
                         raw, tests = load_file(p)
                     raw_sha, fmt, mtests = raw.sha256, raw.format, []
-                res = self._write(p, raw_sha, fmt, tests, mtests)
+                res = self._write(p, raw_sha, fmt, tests, mtests, source=names.get(Path(p)))
                 res.warnings = list(dict.fromkeys(w for t in tests for w in getattr(t, "warnings", [])))
             except InputError as exc:
                 if raise_on_error:
@@ -298,7 +302,7 @@ class Store:
             results.append(res)
         return IngestReport(results)
 
-    def _write(self, path: Path, sha: str, fmt: str, tests, mtests) -> FileResult:
+    def _write(self, path: Path, sha: str, fmt: str, tests, mtests, source: str | None = None) -> FileResult:
         con = self._con
         try:
             con.execute("BEGIN IMMEDIATE")
@@ -325,7 +329,7 @@ class Store:
             cur = con.execute(
                 "INSERT INTO sources(path, sha256, format, ingested_at, n_tests, n_points) VALUES (?,?,?,?,?,?)",
                 (
-                    str(path),
+                    str(path) if source is None else source,
                     sha,
                     fmt,
                     datetime.now(UTC).isoformat(timespec="seconds"),

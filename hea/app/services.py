@@ -185,11 +185,13 @@ def _strip(obj, prefix: str):
     return obj
 
 
-def ingest(db, paths, display_root=None, progress=_noop) -> dict:
+def ingest(db, paths, display_root=None, source_names=None, progress=_noop) -> dict:
     """Validate and store files (each in its own transaction, as ``hea bench ingest``).
 
     Returns ``{"report": <hea bench ingest --json>, "message": <the CLI's one-line error or None>}``; with
     ``display_root`` (the upload folder) the file names are shown as the user named them, without it.
+    ``source_names`` (``{path: the user's file name}``, :attr:`hea.app.uploads.Batch.source_names`) is what
+    the store records as each file's source instead of the upload's temporary path.
     """
     items = expand_paths([Path(p) for p in paths])
     results: list[FileResult] = []
@@ -199,7 +201,7 @@ def ingest(db, paths, display_root=None, progress=_noop) -> dict:
             if isinstance(it, FileResult):
                 results.append(it)
             else:
-                results += st.ingest([it]).files
+                results += st.ingest([it], source_names=source_names).files
     rep = IngestReport(results)
     prefix = "" if display_root is None else str(Path(display_root)) + os.sep
     return {"report": _strip(rep.to_dict(), prefix), "message": _strip(_ingest_message(rep), prefix)}

@@ -34,6 +34,13 @@ def safe_name(name) -> str:
     return base[:120] or "upload"
 
 
+def original_name(name) -> str:
+    """The name the user's file had: the browser-given name's last component, control characters removed
+    (kept as the measurement's source; never used as a path)."""
+    base = str(name or "").replace("\\", "/").rsplit("/", 1)[-1]
+    return "".join(ch for ch in base if ch.isprintable()).strip()[:255]
+
+
 def decoded_size(data_url: str) -> int:
     """Bytes a base64 data URL decodes to (without decoding it)."""
     b64 = data_url.split(",", 1)[1] if "," in data_url else data_url
@@ -58,10 +65,17 @@ class Batch:
     token: str
     folder: Path
     files: list[Path] = field(default_factory=list)
+    #: the name each file had on the user's machine (:func:`original_name`), in the order of ``files``
+    originals: list[str] = field(default_factory=list)
 
     @property
     def names(self) -> list[str]:
         return [p.name for p in self.files]
+
+    @property
+    def source_names(self) -> dict[Path, str]:
+        """Saved file -> the user's file name: what the store records as each file's source."""
+        return {p: (o or p.name) for p, o in zip(self.files, self.originals)}
 
 
 class Uploads:
@@ -113,6 +127,7 @@ class Uploads:
                 path = folder / fname
                 path.write_bytes(_decode(data, fname))
                 batch.files.append(path)
+                batch.originals.append(original_name(name))
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise

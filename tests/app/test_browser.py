@@ -152,6 +152,9 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     page.set_input_files("#bench-upload input[type=file]", str(good))
     page.wait_for_selector("#bench-ingest-summary:has-text('1 ingested')")
     assert "good_app" in page.inner_text("#bench-ingest-table")
+    # the store records the user's file name as the source, not the upload's temporary path
+    sources = [t["source"] for t in services.list_tests(server["db"])["tests"] if "good_app" in t["source"]]
+    assert sources == ["good_app.csv"]
     n = len(services.list_tests(server["db"])["tests"])
     page.wait_for_selector(f"#bench-tests:has-text('of {n}')")
     before = store_state(server["db"])

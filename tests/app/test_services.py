@@ -87,6 +87,46 @@ def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
     assert ok["report"]["files"][0]["path"] == "good_app.csv"
 
 
+def test_an_upload_is_stored_under_the_users_file_name_with_its_content_hash(tmp_path, capsys):
+    import base64
+
+    from hea.app.uploads import Uploads
+    from hea_core.paths import data_path
+
+    src = tmp_path / "lab"
+    src.mkdir()
+    good = write_good(src / "run 3 (PDMS).csv")
+    for name in ("bending_NR.lvm", "bending_NR.yaml"):
+        shutil.copy(data_path("bench", name), src / name)
+    files = [good, src / "bending_NR.lvm", src / "bending_NR.yaml"]
+    up = Uploads(limit_mb=5, root=tmp_path)
+    urls = ["data:;base64," + base64.b64encode(p.read_bytes()).decode() for p in files]
+    # as a browser sends them: names only, one of them as a Windows browser might give it
+    batch = up.save(urls, ["C:\\Users\\lab\\run 3 (PDMS).csv", "bending_NR.lvm", "bending_NR.yaml"])
+    db_app, db_cli = tmp_path / "app.db", tmp_path / "cli.db"
+    res = services.ingest(db_app, batch.files, display_root=batch.folder, source_names=batch.source_names)
+    assert res["message"] is None and res["report"]["ingested"] == 2
+    rc, _, _ = cli_json(capsys, "bench", "ingest", *map(str, files), "--db", str(db_cli), "--json")
+    assert rc == 0
+    with Store(db_app, create=False) as st:
+        app_src = st.sources().sort_values("sha256").reset_index(drop=True)
+        listed = st.tests()["source"].tolist()
+    with Store(db_cli, create=False) as st:
+        cli_src = st.sources().sort_values("sha256").reset_index(drop=True)
+    # the user's file names, never the upload's temporary folder
+    assert sorted(app_src["path"]) == ["bending_NR.lvm", "run 3 (PDMS).csv"]
+    assert not any(str(batch.folder) in s or str(up.root) in s for s in listed)
+    # the content hash is the one the CLI stores for the same files (data file and sidecar together)
+    assert app_src["sha256"].tolist() == cli_src["sha256"].tolist()
+    assert [Path(p).name for p in cli_src["path"]] == app_src["path"].tolist()
+    # uploading it again is a duplicate named by the user's file name
+    again = up.save(urls[:1], ["run 3 (PDMS).csv"])
+    dup = services.ingest(db_app, again.files, display_root=again.folder, source_names=again.source_names)
+    assert dup["report"]["duplicates"] == 1
+    assert "as run 3 (PDMS).csv, already in the store" in dup["report"]["files"][0]["problems"][0]
+    up.close()
+
+
 def test_ingest_of_a_data_file_with_its_sidecar_matches_cli(tmp_path, capsys):
     import os
 

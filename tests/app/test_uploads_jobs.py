@@ -12,7 +12,7 @@ import pytest
 
 from hea.app.jobs import JobRunner
 from hea.app.server import create_app, is_loopback, make_server, url_of
-from hea.app.uploads import Uploads, decoded_size, safe_name
+from hea.app.uploads import Uploads, decoded_size, original_name, safe_name
 from hea_core.errors import InputError, ModelError
 
 
@@ -38,10 +38,26 @@ def test_safe_name_keeps_only_a_name(given, expected):
     assert safe_name(given) == expected
 
 
+@pytest.mark.parametrize(
+    "given,expected",
+    [
+        ("force.csv", "force.csv"),
+        ("C:\\Users\\lab\\bench run 1 (é).lvm", "bench run 1 (é).lvm"),
+        ("a;b`c\x00\n.csv", "a;b`c.csv"),
+        ("", ""),
+    ],
+)
+def test_original_name_is_the_users_name_without_folders(given, expected):
+    assert original_name(given) == expected
+
+
 def test_upload_is_saved_under_the_root_with_safe_names_and_discarded(tmp_path):
     up = Uploads(limit_mb=1, root=tmp_path)
     b = up.save([data_url(b"a,b\n1,2\n"), data_url(b"x")], ["../../evil.csv", "dir/evil.csv"])
     assert [p.name for p in b.files] == ["evil.csv", "evil_2.csv"]
+    # the store records the names the user's files had, not the saved copies' names or folder
+    assert b.originals == ["evil.csv", "evil.csv"]
+    assert b.source_names == {b.files[0]: "evil.csv", b.files[1]: "evil.csv"}
     assert all(p.parent == b.folder and b.folder.parent == up.root for p in b.files)
     assert b.files[0].read_bytes() == b"a,b\n1,2\n"
     assert up.get(b.token) is b

@@ -269,6 +269,8 @@ def _actuator_tables(doc):
 
 def _ingest_job(progress, state, batch):
     try:
-        return services.ingest(state.db, batch.files, display_root=batch.folder, progress=progress)
+        return services.ingest(
+            state.db, batch.files, display_root=batch.folder, source_names=batch.source_names, progress=progress
+        )
     finally:
         state.uploads.discard(batch.token)
