@@ -66,6 +66,8 @@ TICK_S = 1e-3
 MAX_DURATION_S = 2000.0
 #: bytes of one log row (about 20 float columns)
 LOG_ROW_BYTES = 20 * 8
+#: simulated time of one position-control run unless ``duration_s`` says otherwise
+POSITION_DURATION_S = 8.0
 
 
 @dataclass
@@ -305,6 +307,9 @@ def chirp_mismatch(
         "identified_p0_kPa": ident.p0_Pa / 1e3,
         "true_p0_kPa": 200.0,
         "identifier_model": ident.actuator,
+        # whether the identifier's p(V) is the plant's: only then are the injected factors the reference of
+        # the identified ones; otherwise these are effective factors of the controller's linear model
+        "identifier_model_is_plant": bool(identifier_model == "true" or model_act is act),
         "identification_rms_residual_kPa": ident.rms_residual_Pa / 1e3,
         "identification_residual_lag1_autocorrelation": ident.residual_lag1_autocorrelation,
         "plant_cd_hp": cd_from_kv(true.kv_hp, d, RHO_WATER),
@@ -449,7 +454,7 @@ def position(
         schedule, pwm_period_ms = "pwm", pwm_period_s * 1e3
     ctl = switching_controller(threshold_mm, schedule, duty, pulse_ms, pwm_period_ms, period_s, min_command_ms)
     cam = camera or camera_from(noise_mm, fps, latency_ms, seed=seed)
-    duration = duration_s or 8.0
+    duration = duration_s or POSITION_DURATION_S
     if repeats is not None:
         if sensor is not None or targets is not None:
             raise ParameterError("repeats", repeats, "without a sensor or fixed targets (runs draw their own)")
@@ -539,7 +544,7 @@ def cascade(
     )
     return _position_runs(
         act,
-        duration_s or 8.0,
+        duration_s or POSITION_DURATION_S,
         ctl,
         payload_kg,
         targets,
