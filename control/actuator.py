@@ -108,13 +108,35 @@ class Actuator:
             return np.ascontiguousarray(tab[0], dtype=float), np.ascontiguousarray(tab[3], dtype=float)
         return np.ascontiguousarray(self.tip_pressure_Pa, dtype=float), np.ascontiguousarray(self.tip_y_m, dtype=float)
 
-    def pressure_for_tip_y(self, tip_y_m, payload_kg: float = 0.0):
-        """Static (hysteresis-free) pressure (Pa) that puts the tip at ``tip_y_m``; the map must be monotone."""
-        grid = np.linspace(self.tip_pressure_Pa[0], self.tip_pressure_Pa[-1], 2001)
+    def rising_branch(self, payload_kg: float = 0.0):
+        """(pressure_Pa, tip_y_m) of the tip-y map from its first pressure up to its first maximum.
+
+        The tip y rises with pressure only until the tube has curled so far that its tip comes back toward
+        the clamp (for the FEM-corrected paper tube near 200 kPa, 139 deg, 122 mm); beyond it the same tip y
+        is reached again at a higher pressure and the map's slope changes sign. A position loop on tip y
+        works on this branch only: past its end more pressure lowers the tip and the loop feeds back
+        positively. Sampled on the table's own pressures plus a 2001-point grid of its range (the map is
+        linear between the table's rows, so its maximum is one of them).
+        """
+        tab = self.payload_table(payload_kg)
+        nodes = np.asarray(tab[0] if tab is not None else self.tip_pressure_Pa, dtype=float)
+        grid = np.union1d(np.linspace(nodes[0], nodes[-1], 2001), nodes)
         _, _, y = self.tip(grid, payload_kg)
-        if np.any(np.diff(y) <= 0):
-            keep = np.concatenate([[True], np.diff(y) > 0])
-            grid, y = grid[keep], y[keep]
+        falls = np.flatnonzero(np.diff(y) < 0)
+        end = int(falls[0]) + 1 if falls.size else len(y)
+        grid, y = grid[:end], y[:end]
+        keep = np.concatenate([[True], np.diff(y) > 0])  # flat stretches (held table ends) drop out
+        return grid[keep], y[keep]
+
+    def max_tip_y_pressure(self, payload_kg: float = 0.0) -> float:
+        """Pressure (Pa) at the end of :meth:`rising_branch`: the highest a tip-y position loop should ask."""
+        return float(self.rising_branch(payload_kg)[0][-1])
+
+    def pressure_for_tip_y(self, tip_y_m, payload_kg: float = 0.0):
+        """Static (hysteresis-free) pressure (Pa) that puts the tip at ``tip_y_m`` on :meth:`rising_branch`
+        (the inverse is single-valued only there); targets outside the branch's tip-y range get its end
+        pressures."""
+        grid, y = self.rising_branch(payload_kg)
         return np.interp(tip_y_m, y, grid)
 
 

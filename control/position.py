@@ -8,7 +8,8 @@ Controllers (the laws are in :mod:`control.laws`; this module only schedules the
   the period start).
 * :class:`CascadeController`: the PI law (:func:`control.laws.pi.pi_step`, static feedforward from the
   design's tip map, anti-windup) gives the pressure reference of the model-based inner loop
-  (:mod:`control.mbc`), which needs no pressure sensor. Feedback is either the latest camera measurement or
+  (:mod:`control.mbc`), which needs no pressure sensor; the reference stops at the pressure of the tip-y
+  maximum (:meth:`control.actuator.Actuator.max_tip_y_pressure`). Feedback is either the latest camera measurement or
   the Kalman-fused estimate (:mod:`control.fusion`).
 
 The camera (:class:`Camera`) samples at ``fps`` (frame times rounded to the simulation tick, 1 ms); the
@@ -95,7 +96,11 @@ class SwitchingController:
 
 @dataclass(frozen=True)
 class CascadeController:
-    """PI position loop (gains in Pa/m and Pa/(m s)) over the model-based pressure loop."""
+    """PI position loop (gains in Pa/m and Pa/(m s)) over the model-based pressure loop.
+
+    The pressure reference is held in ``[p_min_Pa, min(p_max_Pa, actuator.max_tip_y_pressure())]``: above
+    the end of the tip-y map's rising branch the loop's gain changes sign (more pressure, lower tip).
+    """
 
     period_s: float = 0.05
     kp_Pa_per_m: float = 5e5
@@ -162,6 +167,7 @@ class _Loop:
     u: int = 0
     pattern: np.ndarray | None = None
     pattern_start: int = 0
+    p_ceiling: float = math.inf  # the cascade's pressure ceiling: the end of the model's rising tip-y branch
 
 
 def _model_tip_y(lp: _Loop) -> float:
@@ -208,11 +214,12 @@ def _decide_cascade(lp: _Loop, ctl: CascadeController, y_target: float) -> None:
     if ctl.feedback == "fused" and lp.latest is not None:
         y_fb = lp.kf.estimate(_model_tip_y(lp))
     ff = float(lp.act.pressure_for_tip_y(y_target)) if ctl.feedforward else 0.0
+    p_hi = min(ctl.p_max_Pa, lp.p_ceiling)
     if y_fb is None:
-        lp.p_ref = min(max(ff, ctl.p_min_Pa), ctl.p_max_Pa)
+        lp.p_ref = min(max(ff, ctl.p_min_Pa), p_hi)
         return
     lp.p_ref, lp.integral = pi_step(
-        lp.integral, y_target - y_fb, ctl.period_s, ctl.kp_Pa_per_m, ctl.ki_Pa_per_m_s, ff, ctl.p_min_Pa, ctl.p_max_Pa
+        lp.integral, y_target - y_fb, ctl.period_s, ctl.kp_Pa_per_m, ctl.ki_Pa_per_m_s, ff, ctl.p_min_Pa, p_hi
     )
 
 
@@ -292,6 +299,9 @@ def run_position(
         kalman or BiasKalman(),
         controller.mbc.initial_state(p_A0) if cascade else None,
         p_ref=float(p_A0),
+        # past the tip-y maximum more pressure lowers the tip: the PI would feed back positively and curl
+        # the tube round (the FEM-corrected paper tube: 122 mm at 200 kPa, a full turn near 380 kPa)
+        p_ceiling=max(act.max_tip_y_pressure(), controller.p_min_Pa + 1.0) if cascade else math.inf,
     )
     arrs = controller.mbc.arrays(TICK_S) if cascade else None
     patterns = {} if cascade else {u: controller.pattern(u) for u in (-1, 0, 1)}

@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from control.actuator import paper_actuator
+from control.designfile import load_actuator
 from control.experiments import SCENARIOS, run_scenario, switching_controller
 from control.modulation import Modulation, capacity_fraction
 from control.position import Camera, CascadeController, SwitchingController, run_position, run_switching_ideal
 from control.repeats import position_statistics
 from hea_core.errors import InputError, ParameterError
+from hea_core.paths import data_path
 
 
 def test_sensor_hook_timing_and_delay():
@@ -45,6 +47,38 @@ def test_cascade_reaches_targets_without_pressure_sensor():
     assert r.metrics["final_error_mm"][0] < 3.0 and r.metrics["final_error_mm"][1] < 3.0
     # the tube pressure never feeds the controller: p_hat differs from the true pressure
     assert not np.allclose(r.log["p_hat_kPa"], r.log["pressure_kPa"])
+
+
+def _curling_tube():
+    """The bundled design (the FEM-corrected paper tube, 0-600 kPa): its tip y peaks at 121.8 mm at
+    200 kPa (139 deg), falls to -1.2 mm at 380 kPa (a full turn) and rises again (35.9 mm at 490 kPa)."""
+    return load_actuator(data_path("design", "design.json"))
+
+
+def test_tip_y_inverse_stays_on_the_rising_branch():
+    act = _curling_tube()
+    p_peak = act.max_tip_y_pressure()
+    assert p_peak == pytest.approx(200e3, abs=1e3)  # the table's 10 kPa grid: 190 kPa 121.7 mm, 200 kPa 121.8
+    assert act.tip(p_peak)[2] == pytest.approx(np.max(act.tip(np.linspace(0, 600e3, 6001))[2]), abs=1e-6)
+    for y, p_hand in ((0.0328, 50e3), (0.0745, 100e3)):  # the table's own rows (tip y 32.8 and 74.5 mm)
+        p = float(act.pressure_for_tip_y(y))
+        assert p == pytest.approx(p_hand, abs=0.2e3)
+        assert float(act.tip(p)[2]) == pytest.approx(y, abs=1e-6)
+    # 30 mm is also the tip y at about 320 and 460 kPa (past a full turn); only 46.5 kPa is on the branch
+    assert float(act.pressure_for_tip_y(0.030)) < 50e3
+    assert float(act.pressure_for_tip_y(0.2)) == pytest.approx(p_peak)  # beyond the maximum: its pressure
+
+
+def test_cascade_never_asks_past_the_tip_y_maximum():
+    """Past 200 kPa more pressure lowers the tip: the PI would feed back positively and curl the tube
+    round a full turn (before the ceiling the feedforward alone asked for the table's 600 kPa)."""
+    path = data_path("design", "design.json")
+    act = load_actuator(path)
+    # 120 mm lies 1.8 mm below the maximum: the reference rides the ceiling on the way up
+    r = run_scenario("cascade", design=path, duration_s=4.0, targets=[0.0325, 0.12])
+    assert r.log["p_ref_kPa"].max() == pytest.approx(act.max_tip_y_pressure() / 1e3)
+    assert r.log["angle_deg"].max() < 139.0  # the angle at the tip-y maximum (200 kPa)
+    assert max(r.metrics["final_error_mm"]) < 2.0  # before the ceiling: 27.6 mm, the tube curled past 400 deg
 
 
 @pytest.mark.parametrize("schedule,seed,payload", [("block", 0, 0.0), ("spread", 1, 0.0), ("block", 2, 0.01)])
