@@ -328,8 +328,9 @@ def chirp_mismatch(
 def default_targets(act: Actuator, payload_kg: float = 0.0):
     """Two targets (m): the tip y the static map gives at 50 and 100 kPa.
 
-    (The FEM-corrected paper tube bends 28 and 60 deg there; at 200 kPa it bends 141 deg and curls out of
-    the synthetic camera's view, so the targets of the earlier, stiffer model, 100 and 200 kPa, moved down.)
+    (The FEM-corrected paper tube bends 24 and 56 deg there under its own weight, tip y 33 and 75 mm. The
+    earlier, stiffer model's 100 and 200 kPa moved down: at 200 kPa the tube's tip y is at its maximum,
+    122 mm at 139 deg, where no tip-y loop can hold it: ``Actuator.max_tip_y_pressure``.)
     """
     return [float(act.tip(50e3, payload_kg)[2]), float(act.tip(100e3, payload_kg)[2])]
 

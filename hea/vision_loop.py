@@ -11,7 +11,7 @@ axis-base frame (the clamp, ``rig.base_mm``) the two tips differ by
 
 Under self-weight (and payload) the layer is an elastica, not an arc: :class:`ShapeLibrary` precomputes the
 design's equilibrium shapes (``actuator_design.elastica.shapes``) on the design file's pressure grid and
-interpolates the one whose tip matches the drive's true tip; the axis is then the offset curve
+interpolates the one whose tip angle matches the drive's true tip angle; the axis is then the offset curve
 ``layer + r_o (sin phi, -cos phi)`` (phi the layer's tangent angle), the same relation in general form.
 
 The sensor renders that axis, measures the frame, maps the measured end-face centre from board mm back to
@@ -26,6 +26,8 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from hea_core.errors import ModelError
 
 
 def axis_centreline(angle_rad: float, length_m: float, r_out_m: float, n: int = 121):
@@ -51,9 +53,12 @@ def axis_offset(x, y, phi, r_out_m):
 
 @dataclass
 class ShapeLibrary:
-    """Layer shapes of one design on a pressure grid, looked up by tip y (monotone in pressure).
+    """Layer shapes of one design on a pressure grid, looked up by the tip's tangent angle.
 
-    Built by :meth:`from_design_file`; ``centreline(tip_y_m)`` returns the axis curve (axis-base frame).
+    Built by :meth:`from_design_file`; ``centreline(angle_rad)`` returns the axis curve (axis-base frame).
+    The angle rises with pressure over the whole table; the tip's y does not (it peaks where the tube has
+    curled about 139 deg, 200 kPa for the FEM-corrected paper tube, and falls beyond), so a lookup by tip
+    y would render a shape of the other branch.
     """
 
     pressure_Pa: np.ndarray
@@ -61,6 +66,14 @@ class ShapeLibrary:
     y: np.ndarray  # (n_p, n_s) layer y (m)
     phi: np.ndarray  # (n_p, n_s) tangent angle (rad)
     r_out_m: float
+
+    def __post_init__(self):
+        th = np.asarray(self.phi)[:, -1]
+        if len(th) < 2 or np.any(np.diff(th) <= 0):
+            raise ModelError(
+                f"the design's shapes: expected >= 2 whose tip angle rises with pressure, got {len(th)} "
+                f"with tip angles {np.round(np.degrees(th), 2).tolist()} deg"
+            )
 
     @classmethod
     def from_design_file(cls, path, payload_kg: float = 0.0) -> ShapeLibrary:
@@ -85,12 +98,12 @@ class ShapeLibrary:
             float(doc.design.r_out_m),
         )
 
-    def centreline(self, tip_y_m: float):
-        """Axis curve (x, y) in the axis-base frame for the shape whose layer tip y is ``tip_y_m``."""
-        ty = self.y[:, -1]
-        order = np.argsort(ty)
-        j = float(np.interp(tip_y_m, ty[order], np.arange(len(ty))[order]))
-        j0 = int(np.clip(np.floor(j), 0, len(ty) - 2))
+    def centreline(self, angle_rad: float):
+        """Axis curve (x, y) in the axis-base frame for the shape whose layer tip angle is ``angle_rad``
+        (linear between the two neighbouring shapes of the grid, held at its ends)."""
+        th = self.phi[:, -1]
+        j = float(np.interp(angle_rad, th, np.arange(len(th))))
+        j0 = int(np.clip(np.floor(j), 0, len(th) - 2))
         w = j - j0
         x = (1 - w) * self.x[j0] + w * self.x[j0 + 1]
         y = (1 - w) * self.y[j0] + w * self.y[j0 + 1]
@@ -152,7 +165,7 @@ class VisionSensor:
         i = len(self.records)
         angle = float(state["angle_rad"])
         if self.shapes is not None:
-            x, y = self.shapes.centreline(float(state["tip_y_m"]))
+            x, y = self.shapes.centreline(angle)
         else:
             x, y = axis_centreline(angle, self.length_m, self.r_out_m)
         t0 = time.perf_counter()
@@ -169,10 +182,18 @@ class VisionSensor:
         t1 = time.perf_counter()
         kw = self.rig.measure_kwargs()
         # the axis is longer than L by r_o * theta; the previous frame's angle is the tracker's prior
-        kw["length_mm"] = (self.length_m + self.r_out_m * self._last_angle) * 1e3
+        kw["length_mm"] = self._axis_length_mm(self._last_angle)
         try:
             # the colour model is learnt on the first frame and reused: a real camera's "detect once"
             m = measure(img, self.rig.calib, model=self._model, **kw)
+            if m.angle_deg is not None and "length_mismatch" in m.flags:
+                # the prior is stale when the tube moved far since the last delivered frame (by 60 deg the
+                # axis grows 8.4 mm, the check's 5 %): check the length again against this frame's own angle,
+                # else the frame and every later one at the new angle would be withheld
+                length = self._axis_length_mm(math.radians(m.angle_deg))
+                if abs(length - kw["length_mm"]) > 1e-9:
+                    kw["length_mm"] = length
+                    m = measure(img, self.rig.calib, model=m.model, **kw)
         except InputError as exc:  # no tube found: the frame is lost, the controller gets nothing
             m = None
             flags = f"lost: {exc}"
@@ -210,6 +231,10 @@ class VisionSensor:
         if self.on_frame is not None:
             self.on_frame()
         return value
+
+    def _axis_length_mm(self, angle_rad: float) -> float:
+        """The tube axis's length (mm) at layer angle ``angle_rad``: ``L + r_o theta`` (module docstring)."""
+        return (self.length_m + self.r_out_m * float(angle_rad)) * 1e3
 
     def frame_table(self):
         """One row per frame (pandas DataFrame)."""

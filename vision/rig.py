@@ -13,6 +13,17 @@ Synthetic, not measured. The numbers are chosen to resemble the paper's set-up (
   (down in the image), its axis ``plane_offset_mm = 20`` mm in front of the board; tube length 170 mm and
   outer radius 8 mm (the paper's Appendix), orange (BGR 40, 110, 230).
 
+Why this geometry sees the whole workspace (numbers from the bundled ``data/design/design.json``, the
+FEM-corrected paper tube with self-weight, 0-600 kPa; :func:`view_margin_px`): the camera sees about
+580 x 430 mm at the board, and about 1.4 px per mm in the tube's plane (0.7 mm a pixel). Over the rising
+branch of the tip-y map that a tip-y position loop works on (0-200 kPa, -3 to 139 deg; the loop's pressure
+ceiling, ``control.actuator.Actuator.max_tip_y_pressure``) the tube's silhouette spans pixels u 243-492,
+v 174-398 and stays at least 174 px inside the frame; over the whole table, curled past 700 deg, the margin
+stays 174 px (the tip stays within x -37..170 mm, y -13..123 mm of the base frame, the 10 g payload
+included). A loop that loses frames has another cause than the field of view. The measurement, not the
+view, limits the angle: on rendered frames it finds the tip up to about 230 deg (280 kPa), not from 250 deg
+(300 kPa) on, where the curled tube's end lies against its own side.
+
 The actuator base frame (``actuator_design.kinematics``): x along the straight tube, y toward the bending
 side, metres. :func:`base_to_board` maps it to board millimetres.
 """
@@ -120,6 +131,29 @@ def base_to_board(x_m, y_m, rig: Rig):
     if np.ndim(bx) == 0:
         return float(bx), float(by)
     return bx, by
+
+
+def view_margin_px(rig: Rig, x_m, y_m, phi_rad) -> float:
+    """Smallest distance (px) from the tube's silhouette to the image border; negative when it leaves.
+
+    The silhouette is bounded by the axis curve (base frame, metres, with its tangent angle ``phi_rad``)
+    offset by +-r in the tube's plane and by +-r toward and away from the board, projected by the rig's
+    camera (distortion included).
+    """
+    from vision.camera import project
+
+    x, y, phi = (np.asarray(v, float) for v in (x_m, y_m, phi_rad))
+    r = rig.radius_mm * 1e-3
+    pts = []
+    for dn in (-1.0, 1.0):  # the in-plane edges, along the curve's normal (base frame; to_board rotates)
+        pts.append(rig.to_board(x - dn * r * np.sin(phi), y + dn * r * np.cos(phi)))
+    for dz in (-rig.radius_mm, rig.radius_mm):
+        P = rig.to_board(x, y)
+        P[:, 2] += dz
+        pts.append(P)
+    uv = project(rig.calib, np.vstack(pts))
+    W, H = rig.calib.image_size
+    return float(min(uv[:, 0].min(), uv[:, 1].min(), W - 1 - uv[:, 0].max(), H - 1 - uv[:, 1].max()))
 
 
 def look_at_pose(eye_mm, target_mm, down=(0.0, 1.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ from hea.stages.design import design_file
 from hea.vision_loop import ShapeLibrary, VisionSensor
 from hea_core import plotting
 from hea_core.atomic import write_bytes, write_table
-from hea_core.errors import ModelError
+from hea_core.errors import InputError, ModelError
 from hea_core.imagetext import mark_synthetic
 from vision.calibration import load_calibration
 from vision.measure import draw_overlay
@@ -63,7 +63,9 @@ def run(ctx) -> None:
     steps = [tip_step_mm(st.act, y) for y in st.targets]
     ideal_err = float(np.mean(np.abs(ideal.metrics["final_error_mm"])))
     vis_err = float(np.mean(np.abs(vis.metrics["final_error_mm"])))
-    sec.paragraphs += _paragraphs(lp, vstats, frames, steps, ideal_err, vis_err)
+    p_top = st.act.max_tip_y_pressure()
+    ceiling = (p_top, float(st.act.tip(p_top)[2]))
+    sec.paragraphs += _paragraphs(lp, vstats, frames, steps, ideal_err, vis_err, ceiling)
     ctx.summary["loop"] = _summary(lp, st, steps, ideal, vis, ideal_err, vis_err, vstats)
     ctx.save_section("loop", sec)
 
@@ -82,6 +84,7 @@ def _setup(ctx, lp) -> _Setup:
     targets = [v * 1e-3 for v in lp["targets_mm"]] or default_targets(act)
     if ctx.cfg.get("quick"):
         targets = targets[:1]
+    check_targets(targets, act)
     # the ideal sensor is noise-free here (the Camera default adds 0.1 mm RMS); vision brings its own errors
     camera = Camera(
         fps=lp["fps"], latency_s=lp["latency_ms"] * 1e-3, can_delay_s=lp["can_delay_ms"] * 1e-3, noise_m=0.0
@@ -94,6 +97,19 @@ def _setup(ctx, lp) -> _Setup:
         keep_every=max(1, int(lp["fps"] * lp["duration_s"] / 2)),
     )
     return _Setup(dfile, act, rig, targets, camera, sensor)
+
+
+def check_targets(targets, act) -> None:
+    """Targets on the rising branch of the design's tip-y map, strictly inside: the loop holds its pressure
+    below the tip-y maximum (``Actuator.max_tip_y_pressure``), so a target at or past it is never reached."""
+    p_top = act.max_tip_y_pressure()
+    y_lo, y_hi = float(act.tip(0.0)[2]), float(act.tip(p_top)[2])
+    bad = [round(t * 1e3, 3) for t in targets if not y_lo < t < y_hi]
+    if bad:
+        raise InputError(
+            f"[loop].targets_mm: {bad} not reachable by this design; expected tip y between {y_lo * 1e3:.1f} "
+            f"and {y_hi * 1e3:.1f} mm (0 kPa and the tip-y maximum at {p_top / 1e3:.0f} kPa)"
+        )
 
 
 def _run_both(ctx, lp, st: _Setup):
@@ -195,12 +211,15 @@ def _error_table(ctx, sec, ideal, vis) -> None:
     )
 
 
-def _paragraphs(lp, vstats, frames, steps, ideal_err, vis_err) -> list[str]:
-    """The section's text: the set-up and vision's own error, the angle's model difference, the pulse step."""
+def _paragraphs(lp, vstats, frames, steps, ideal_err, vis_err, ceiling) -> list[str]:
+    """The section's text: the set-up and vision's own error, the angle's model difference, the pulse step;
+    ``ceiling`` is (pressure Pa, tip y m) of the design's tip-y maximum."""
     out = [
         f"Camera {lp['fps']:g} fps, processing latency {lp['latency_ms']:g} ms, CAN delay {lp['can_delay_ms']:g} ms; "
         f"controller: PI position loop over the model-based pressure loop, fed by the Kalman fusion of the "
-        f"camera with the pressure-model tip estimate. {vstats.get('frames_measured', 0)} of "
+        f"camera with the pressure-model tip estimate; its pressure reference stays below {ceiling[0] / 1e3:.0f} kPa, "
+        f"where the design's tip y peaks ({ceiling[1] * 1e3:.1f} mm; beyond it more pressure curls the tip back "
+        f"toward the clamp). {vstats.get('frames_measured', 0)} of "
         f"{vstats.get('frames', 0)} frames measured; vision's own tip-y error on them: mean "
         f"{vstats.get('tip_y_error_mean_mm', float('nan')):.3f} mm, "
         f"RMS {vstats.get('tip_y_error_rms_mm', float('nan')):.3f} mm, "
@@ -234,6 +253,7 @@ def _summary(lp, st: _Setup, steps, ideal, vis, ideal_err, vis_err, vstats) -> d
     """The loop's headline numbers for ``summary.json``."""
     return {
         "targets_mm": [round(t * 1e3, 3) for t in st.targets],
+        "pressure_ceiling_kPa": round(st.act.max_tip_y_pressure() / 1e3, 3),
         "fps": lp["fps"],
         "latency_ms": lp["latency_ms"],
         "pulse_tip_step_mm": steps,

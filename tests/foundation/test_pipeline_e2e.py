@@ -83,17 +83,21 @@ def test_control_headlines(run):
     assert any("0.30" in s for s in c["conclusions"])
 
 
-@pytest.mark.xfail(
-    reason="the FEM-corrected paper tube bends 2.2x more than the model the vision loop was tuned on (60 deg "
-    "at 100 kPa, 141 at 200): in the quick run 23 of 30 frames are measured and the measured tip is off by "
-    "13.9 mm rms; the loop's targets and the synthetic rig need re-tuning (open, issue 11 notes)",
-    strict=False,
-)
 def test_loop_headlines(run):
+    """One second at 30 fps toward 30 mm (47 kPa, 22 deg) on the chosen design. The rig's pixel is 0.7 mm
+    in the tube's plane (vision.rig); vision's own error on rendered frames is a fraction of it. Before the
+    loop's pressure stayed on the tip-y map's rising branch, the feedforward asked for 600 kPa, the tube
+    curled past 400 deg and 23 of 30 frames were measured, 13.9 mm rms off (those frames rendered the
+    other branch's shape)."""
     lp = run[1]["loop"]
-    assert lp["vision_frames"] >= 25 and lp["vision_frames_measured"] >= 0.9 * lp["vision_frames"]
-    assert lp["vision_tip_y_error_rms_mm"] < 1.0  # the vision pipeline's own error on rendered frames
+    assert lp["vision_frames"] == 30 and lp["vision_frames_measured"] >= 0.95 * lp["vision_frames"]
+    assert lp["vision_tip_y_error_rms_mm"] < 0.7  # under one pixel (measured 0.2 mm in make demo)
+    assert lp["vision_tip_y_error_max_mm"] < 1.4  # under two pixels
+    assert lp["pressure_ceiling_kPa"] == pytest.approx(200.0, abs=5.0)  # the tip-y maximum of the paper tube
+    # one second does not settle the cascade's overshoot (4.2 mm left; 0.2 mm after the demo's 4 s), and the
+    # camera changes the final error by a fraction of a millimetre (measured 0.07 mm)
     assert abs(lp["mean_final_error_vision_mm"]) < 5 and abs(lp["mean_final_error_ideal_mm"]) < 5
+    assert abs(lp["mean_final_error_vision_mm"] - lp["mean_final_error_ideal_mm"]) < 0.5
 
 
 def test_report_is_self_contained(run):
