@@ -1,7 +1,7 @@
 """The reduced model against the FEM reference: a table of errors and a figure (``hea design validate``).
 
 Reference: ``data/design/fem_reference.csv`` (``scripts/make_fem_calibration.py``: the FEM of
-:mod:`actuator_design.fem`, default mesh, paper's tube, Shore-A neo-Hookean PDMS, NR, TPE, PUR, 20-400
+:mod:`actuator_design.fem`, coarse mesh, paper's tube, Shore-A neo-Hookean PDMS, NR, TPE, PUR, 20-400
 turns, 25-500 kPa, where it converged). Each reference point is recomputed with the reduced model
 (:func:`actuator_design.bending.solve`, FEM correction on) and compared:
 
@@ -135,8 +135,10 @@ def figure(table, path):
         ax.set_xlim(0, top)
         ax.set_ylim(0, top)
     axes[0].legend(loc="upper left", fontsize=7)
+    n, pk = table["fiber_turns"], table["pressure_kPa"]
     fig.suptitle(
-        "Reduced model (FEM-corrected) against the FEM: paper's tube, 20-240 turns, 25-500 kPa\n"
+        f"Reduced model (FEM-corrected) against the FEM: paper's tube, {n.min():.0f}-{n.max():.0f} turns, "
+        f"{pk.min():.0f}-{pk.max():.0f} kPa\n"
         "(hollow: past a full turn, where the FEM has no contact; outside the 5 % goal)",
         fontsize=10,
     )

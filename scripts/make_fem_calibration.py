@@ -10,8 +10,9 @@ force included) runs on the paper's tube, Shore-A neo-Hookean walls, 0..500 kPa 
   fem_correction=False)``) and ``c_volume = dV_FEM / dV_kin(kappa_FEM)``, the FEM's volume over the closed
   form's kinematic volume (``actuator_design.kinematics.added_bore_volume``) at the FEM's own curvature,
   over (turns, p/mu0).
-- PDMS at :data:`HELD_OUT_TURNS` turns and NR, TPE, PUR at :data:`OTHER_TURNS`: held out, never used by
-  the calibration; ``hea design validate`` compares the corrected reduced model with them (and with the
+- PDMS at :data:`HELD_OUT_TURNS` turns, NR, TPE, PUR at :data:`OTHER_TURNS` and the
+  :data:`DENSE_LIMIT_POINTS` (400 turns, the top of the validated range): held out, never used by the
+  calibration; ``hea design validate`` compares the corrected reduced model with them (and with the
   calibration runs, which it matches by construction: the table says which is which).
 
 Results are cached by a hash of their inputs (``actuator_design.fem.sweep``), so a rerun after an
@@ -35,6 +36,10 @@ CALIBRATION_TURNS = (20, 30, 40, 60, 80, 240)
 HELD_OUT_TURNS = (120,)
 OTHER_TURNS = (20, 240)
 OTHER_MATERIALS = ("NR", "TPE", "PUR")
+#: (material, turns) held out at the top of the 20-400 turn range. On the coarse mesh 400 turns lie deep in
+#: the lumped dense-winding limit (pitch 0.425 mm against 4 mm rows), so they test the reduced model's
+#: extrapolation of the 240-turn factors, not a bulge the mesh cannot form
+DENSE_LIMIT_POINTS = (("PDMS", 400), ("NR", 400), ("TPE", 400), ("PUR", 400))
 PRESSURES_PA = np.arange(0.0, 500e3 + 1.0, 25e3)
 MESH = "coarse"
 
@@ -49,6 +54,8 @@ def tasks():
     for m in OTHER_MATERIALS:
         for n in OTHER_TURNS:
             out.append(("held-out", Design(material=m, fiber_turns=n)))
+    for m, n in DENSE_LIMIT_POINTS:
+        out.append(("held-out", Design(material=m, fiber_turns=n)))
     return [(role, d, make_task(d, PRESSURES_PA, MESH, blocked_force=True)) for role, d in out]
 
 

@@ -18,6 +18,13 @@ FEM_POINTS = {
     ("NR", 240, 100e3): (42.90149, 1.2240776e-06),
     ("NR", 240, 200e3): (95.80330, 2.7192248e-06),
     ("NR", 240, 400e3): (242.49940, 6.8382469e-06),
+    # 400 turns, the top of the 20-400 range: on the coarse mesh in the lumped dense-winding limit (the FEM
+    # gives 240 turns' answer within 0.3 %), so these test the reduced model's use of 240's factors
+    ("PDMS", 400, 100e3): (60.44402, 1.7126550e-06),
+    ("PDMS", 400, 200e3): (140.87742, 3.9692043e-06),
+    ("PDMS", 400, 300e3): (248.08143, 6.9651083e-06),
+    ("PUR", 400, 200e3): (11.57930, 3.6133196e-07),
+    ("PUR", 400, 500e3): (30.45061, 9.4433501e-07),
 }
 
 
