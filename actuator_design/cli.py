@@ -158,6 +158,12 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
     f.add_argument("--materials", default=None, help="comma list of materials for a sweep (overrides --material)")
     f.add_argument("--pressure-kPa", default="0:200:25", help="pressures (kPa): start:stop:step or list")
     f.add_argument("--mesh", choices=("coarse", "default", "fine"), default="default", help="mesh preset")
+    f.add_argument(
+        "--element",
+        choices=("linear", "quadratic"),
+        default="linear",
+        help="trilinear (default) or 20-node hexahedra (perf/bench_fem_quadratic.py compares them)",
+    )
     f.add_argument("--blocked-force", action="store_true", help="also the tip held by a point stop (reaction)")
     f.add_argument("--scheduler", default=None, help="Dask scheduler address tcp://host:port for a sweep")
     f.add_argument("--serial", action="store_true", help="run a sweep in this process instead of on Dask")
@@ -555,7 +561,7 @@ def cmd_fem(args) -> int:
         for n in turns:
             args.material, args.turns = m, n
             designs.append(_design_from_args(args))
-    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force) for d in designs]
+    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     executor = args.scheduler or ("serial" if args.serial else "dask")
     info(f"FEM sweep: {len(tasks)} design(s) x {p.size} pressure(s), mesh {args.mesh}, executor {executor}")
     docs = sweep.run(tasks, executor, cache_dir=cache, progress=not args.json)
@@ -627,14 +633,22 @@ def _fem_one(args, material, turns, p, out, cache):
         bar.refresh()
 
     try:
-        res = simulate(d, p, mesh=args.mesh, blocked_force=args.blocked_force, progress=progress, keep_states=True)
+        res = simulate(
+            d,
+            p,
+            mesh=args.mesh,
+            blocked_force=args.blocked_force,
+            progress=progress,
+            keep_states=True,
+            element=args.element,
+        )
     finally:
         bar.close()
     doc = res.to_dict()
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "fem.json", dumps(doc) + "\n")
     if cache is not False and d.material_model is None:
-        task = sweep.make_task(d, p, args.mesh, args.blocked_force)
+        task = sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element)
         doc_c = dict(doc, task_key=sweep.task_key(task), task=task)
         from pathlib import Path
 

@@ -40,7 +40,7 @@ def write_vtu(path, fm, u, pressure_Pa=None) -> Path:
     from hea_core.atomic import atomic_path
 
     X = np.asarray(fm.tmesh.mesh.points)
-    cells = [("hexahedron", np.asarray(fm.tmesh.mesh.cells))]
+    cells = [(fm.tmesh.mesh.cell_type, np.asarray(fm.tmesh.mesh.cells))]  # hexahedron or hexahedron20
     m = meshio.Mesh(
         X,
         cells,
@@ -61,7 +61,7 @@ def write_xdmf(path, fm, states) -> Path:
     if path.suffix.lower() != ".xdmf":
         raise InputError("expected a .xdmf file name", file=path)
     X = np.asarray(fm.tmesh.mesh.points)
-    cells = [("hexahedron", np.asarray(fm.tmesh.mesh.cells))]
+    cells = [(fm.tmesh.mesh.cell_type, np.asarray(fm.tmesh.mesh.cells))]  # hexahedron or hexahedron20
     from hea_core.atomic import atomic_path
 
     # XML (inline) data: one self-contained file, no HDF5 library needed (the meshes here are small)

@@ -64,6 +64,7 @@ class TubeMesh:
     n_r: int = 2
     n_phi: int = 12
     h_m: float = 2e-3
+    element: str = "linear"  # or "quadratic" (20-node hexahedra)
 
     @property
     def n_points(self) -> int:
@@ -190,7 +191,7 @@ def boundary_faces(points, cells):
     return faces, out
 
 
-def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
+def tube_mesh(design, resolution="default", half=True, element="linear") -> TubeMesh:
     """The hexahedral mesh of ``design`` (tube, cap) with its point sets (module docstring).
 
     Parameters
@@ -200,6 +201,12 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
         ``"tiny"``, ``"coarse"``, ``"default"``, ``"fine"`` (:data:`PRESETS`) or ``(n_r, n_phi, h_m, n_cap)``.
     half : bool
         Mesh only z >= 0 (the default); False meshes the full tube (for the symmetry test).
+    element : str
+        ``"linear"`` (trilinear hexahedra, the default) or ``"quadratic"`` (20-node hexahedra on the same
+        corners, :func:`quadratic`). The point sets then include the mid-side nodes, so a ring row's
+        chords (:mod:`.fibers`) run through its corner and mid-side nodes, two chords an element edge;
+        the cavity faces for the volume stay the corner quads (a faceted cavity, as for linear elements).
+        In the dense-winding limit the mid-side node rows carry rings too (Simpson's weights).
     """
     import felupe as fem
 
@@ -224,6 +231,20 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
     mesh = fem.Mesh(np.concatenate(P), np.concatenate(C), "hexahedron")
     mesh = mesh.merge_duplicate_points(decimals=9)
     mesh = mesh.sweep(decimals=9)  # drop points no cell uses (the O-grid's internal duplicates)
+    if element == "quadratic":
+        mesh = quadratic(mesh)
+        if lumped:
+            # dense-winding limit: the mid-side rows are node rows too and carry their share of the
+            # winding (consistent lumping of a uniform line load on a quadratic edge, Simpson's 1/6, 4/6,
+            # 1/6); a mid-side row left free would balloon like a tube with turns only every h
+            mid = 0.5 * (xs[:-1] + xs[1:])
+            ring_x = np.sort(np.concatenate([xs, mid]))
+            w = np.full(ring_x.size, 2.0)
+            w[1::2] = 4.0
+            w[0] = w[-1] = 1.0
+            turns = design.fiber_turns * w / w.sum()
+    elif element != "linear":
+        raise ParameterError("element", element, "linear or quadratic")
     X = np.asarray(mesh.points)
     x, y, z = X[:, 0], X[:, 1], X[:, 2]
     r = np.hypot(y, z)
@@ -243,7 +264,7 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
         ang = np.arctan2(z[i], y[i])
         rings.append((float(xr), float(nt), i[np.argsort(ang)]))
     tip = np.flatnonzero((np.abs(x - (L + c)) < tol) & (r < tol))
-    faces, outward = boundary_faces(X, np.asarray(mesh.cells))
+    faces, outward = boundary_faces(X, np.asarray(mesh.cells)[:, :8])
     on_sym = np.all(np.abs(z[faces]) < tol, axis=1)
     on_base = np.all(np.abs(x[faces]) < tol, axis=1)
     is_bore = np.all(bore[faces], axis=1)
@@ -257,7 +278,7 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
         end_face=np.flatnonzero((np.abs(x - L) < tol) & (r >= ri - tol)),
         tip_point=int(tip[0]) if tip.size else -1,
         bore_mask=bore,
-        cap_cells=X[np.asarray(mesh.cells)].mean(axis=1)[:, 0] > L,
+        cap_cells=X[np.asarray(mesh.cells)[:, :8]].mean(axis=1)[:, 0] > L,
         bore_faces=faces[is_bore & ~on_sym & ~on_base][:, ::-1],
         outer_faces=faces[~is_bore & ~on_sym & ~on_base],
         rings=rings,
@@ -268,4 +289,39 @@ def tube_mesh(design, resolution="default", half=True) -> TubeMesh:
         n_r=n_r,
         n_phi=n_phi,
         h_m=h,
+        element=element,
     )
+
+
+#: VTK hexahedron20: the corner pair of each edge-midpoint node 8..19
+HEX20_EDGES = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4], [0, 4], [1, 5], [2, 6], [3, 7]])
+
+
+def quadratic(mesh):
+    """The 20-node (serendipity) quadratic version of a trilinear hexahedral felupe mesh.
+
+    Every edge gets its midpoint (``felupe.Mesh.add_midpoints_edges``); an edge whose two corners lie on
+    the same circle about the x axis (a hoop edge of the wall, the bore or the outer surface) gets it on
+    that circle, so the quadratic elements follow the tube's curved surfaces instead of the trilinear
+    facets. The points are then renumbered along x (stable), which keeps the stiffness matrix banded for
+    the natural-ordering solver of :mod:`.stepping` (felupe appends the midpoints after the corners).
+    """
+    import felupe as fem
+
+    m = mesh.add_midpoints_edges()
+    P = np.array(m.points, float)
+    C = np.asarray(m.cells)
+    a, b = C[:, HEX20_EDGES[:, 0]].ravel(), C[:, HEX20_EDGES[:, 1]].ravel()
+    mid = C[:, 8:20].ravel()
+    ra, rb = np.hypot(P[a, 1], P[a, 2]), np.hypot(P[b, 1], P[b, 2])
+    # relative 1e-6: the tube mesh is merged at 1e-9 m, so equal radii agree to ~1e-9 m, not to round-off
+    hoop = (np.abs(ra - rb) < 1e-6 * max(float(ra.max()), 1e-300)) & (ra > 0)
+    mid, a, b, r = mid[hoop], a[hoop], b[hoop], ra[hoop]
+    s = P[a, 1:] + P[b, 1:]  # the bisector of the two corners' directions
+    n = np.linalg.norm(s, axis=1)
+    ok = n > 1e-12 * r
+    P[mid[ok], 1:] = s[ok] * (r[ok] / n[ok])[:, None]
+    order = np.argsort(P[:, 0], kind="stable")
+    new = np.empty_like(order)
+    new[order] = np.arange(order.size)
+    return fem.Mesh(P[order], new[C], "hexahedron20")

@@ -1,7 +1,8 @@
 """The finite-element model of one design: wall, fibers, pressure and supports, assembled as felupe items.
 
 - Wall: ``felupe.SolidBodyNearlyIncompressible`` (three-field u, p, J_bar; :mod:`.material`) on
-  trilinear hexahedra (:mod:`.mesh`).
+  trilinear hexahedra (:mod:`.mesh`), or on 20-node hexahedra with ``element="quadratic"`` (element-
+  constant p and J_bar: Q2 serendipity / P0; ``perf/bench_fem_quadratic.py`` measures it).
 - Cap: the same material law :data:`CAP_STIFFNESS` times stiffer, a second body on the cap's cells.
   **Assumption**: the paper's caps (a 1.5 mm VHB4910 tape over the commercial tubes, a 15 mm NR plug) held
   5 bar; a 1.5 mm disc of the wall's own elastomer over the 10 mm bore balloons unstably near
@@ -53,34 +54,42 @@ class FemModel:
         return 3 * int(self.tmesh.tip_point) + 1
 
 
-def build(design, mesh="default", half=True, blocked=False, model=None, fiber_modulus_Pa=None) -> FemModel:
+def build(
+    design, mesh="default", half=True, blocked=False, model=None, fiber_modulus_Pa=None, element="linear"
+) -> FemModel:
     """felupe items of ``design`` (module docstring); ``model`` overrides ``design.model()``,
-    ``fiber_modulus_Pa`` the yarn's Young's modulus (default Technora's, :mod:`.fibers`)."""
+    ``fiber_modulus_Pa`` the yarn's Young's modulus (default Technora's, :mod:`.fibers`); ``element``
+    ``"quadratic"`` uses 20-node hexahedra (:func:`.mesh.quadratic`; the same three-field body, element-
+    constant p and J_bar, 27 Gauss points) instead of trilinear ones (ignored when ``mesh`` is a built
+    :class:`~.mesh.TubeMesh`, which knows its element)."""
     import felupe as fem
 
     model = design.model() if model is None else model
-    tm = mesh if hasattr(mesh, "mesh") else tube_mesh(design, mesh, half=half)
+    tm = mesh if hasattr(mesh, "mesh") else tube_mesh(design, mesh, half=half, element=element)
     points = np.asarray(tm.mesh.points)
     cells = np.asarray(tm.mesh.cells)
+    ctype = tm.mesh.cell_type
+    if ctype == "hexahedron20":
+        region, boundary = fem.RegionQuadraticHexahedron, fem.RegionQuadraticHexahedronBoundary
+    else:
+        region, boundary = fem.RegionHexahedron, fem.RegionHexahedronBoundary
     # the unknowns live on the whole mesh (felupe fixes points no cell of a field's region uses, so the
     # wall's and the cap's own regions only assemble their bodies, on fields linked to this one)
-    field = fem.FieldContainer([fem.Field(fem.RegionHexahedron(tm.mesh), dim=3)])
-    wall_field = fem.FieldContainer(
-        [fem.Field(fem.RegionHexahedron(fem.Mesh(points, cells[~tm.cap_cells], "hexahedron")), dim=3)]
-    )
+    field = fem.FieldContainer([fem.Field(region(tm.mesh), dim=3)])
+    wall_field = fem.FieldContainer([fem.Field(region(fem.Mesh(points, cells[~tm.cap_cells], ctype)), dim=3)])
     wall_field.link(field)
     solid = fem.SolidBodyNearlyIncompressible(
         material.isochoric_umat(model), wall_field, bulk=material.bulk_modulus(model)
     )
     solids = [solid]
     if tm.cap_cells.any():
-        cap_region = fem.RegionHexahedron(fem.Mesh(points, cells[tm.cap_cells], "hexahedron"))
+        cap_region = region(fem.Mesh(points, cells[tm.cap_cells], ctype))
         cap_field = fem.FieldContainer([fem.Field(cap_region, dim=3)])
         cap_field.link(field)
         # a stiff plug needs no incompressibility: a displacement-based neo-Hookean body (nu = 0.45)
         mu_cap = CAP_STIFFNESS * float(model.mu0)
         solids.append(fem.SolidBody(fem.NeoHooke(mu=mu_cap, bulk=10.0 * mu_cap), cap_field))
-    rb = fem.RegionHexahedronBoundary(tm.mesh, mask=tm.bore_mask)
+    rb = boundary(tm.mesh, mask=tm.bore_mask)
     fb = fem.FieldContainer([fem.Field(rb, dim=3)])
     fb.link(field)
     pressure = fem.SolidBodyPressure(fb, pressure=0.0)

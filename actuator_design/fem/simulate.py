@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actuator_design.fem import measures
+from actuator_design.fem.mesh import tube_mesh
 from actuator_design.fem.model import build
 from actuator_design.fem.stepping import ramp
 from hea_core.errors import InputError, ModelError
@@ -146,6 +147,7 @@ def simulate(
     keep_model=False,
     keep_states=False,
     fiber_modulus_Pa=None,
+    element="linear",
 ) -> FemResult:
     """FEM of ``design`` at the increasing ``pressures_Pa`` (Pa; the ramp starts unloaded at 0).
 
@@ -172,6 +174,9 @@ def simulate(
         ``progress(p_Pa)`` after each converged increment.
     fiber_modulus_Pa : float or None
         Yarn Young's modulus (Pa); default Technora's 70 GPa.
+    element : str
+        ``"linear"`` (trilinear hexahedra, the default) or ``"quadratic"`` (20-node hexahedra on the same
+        mesh; ``perf/bench_fem_quadratic.py`` measures both: linear is the better buy per CPU second here).
     keep_model, keep_states : bool
         Attach the felupe model (``result.model``) and the displacement at every output pressure
         (``result.states``: [(p_Pa, u)]) for export (:mod:`.export`).
@@ -182,6 +187,8 @@ def simulate(
     p_req = np.atleast_1d(np.asarray(pressures_Pa, float))
     p = check_pressures(p_req)
     with_zero = bool(np.any(p_req == 0))
+    if element != "linear" and not hasattr(mesh, "mesh"):
+        mesh = tube_mesh(design, mesh, half=half, element=element)
     fm = build(design, mesh, half=half, model=model, fiber_modulus_Pa=fiber_modulus_Pa)
     x0 = measures.positions(fm)
     V0 = measures.cavity_volume(fm, x0)
@@ -250,7 +257,9 @@ def simulate(
             "resolution": fm.tmesh.resolution,
             "n_points": fm.tmesh.n_points,
             "n_cells": fm.tmesh.n_cells,
-            "elements": "trilinear hexahedra, three-field (u, p, J) nearly incompressible",
+            "element": fm.tmesh.element,
+            "elements": ("20-node" if fm.tmesh.element == "quadratic" else "trilinear")
+            + " hexahedra, three-field (u, p, J) nearly incompressible",
             "through_wall": fm.tmesh.n_r,
             "around_half": fm.tmesh.n_phi,
             "axial_size_m": fm.tmesh.h_m,

@@ -33,10 +33,12 @@ def default_cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "hea-toolkit" / "fem"
 
 
-def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=None) -> dict:
-    """A task (plain values) for ``design`` (its model: ``model`` or ``design.model()``)."""
+def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=None, element="linear") -> dict:
+    """A task (plain values) for ``design`` (its model: ``model`` or ``design.model()``). ``element``
+    ``"quadratic"`` (20-node hexahedra) enters the task, and so its key, only when it is not the default
+    linear one, so the keys of linear tasks are those cached before the option existed."""
     m = design.model() if model is None else model
-    return {
+    task = {
         "design": {k: v for k, v in design.to_dict().items()},
         "material_model": {k: v for k, v in m.to_dict().items() if k in ("model", "params", "convention")},
         "mesh": mesh if isinstance(mesh, str) else list(mesh),
@@ -44,6 +46,9 @@ def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=N
         # True (tip held straight), False, or a contact angle (rad): see actuator_design.fem.simulate
         "blocked_force": blocked_force if isinstance(blocked_force, bool) else float(blocked_force),
     }
+    if element != "linear":
+        task["element"] = str(element)
+    return task
 
 
 def task_key(task: dict) -> str:
@@ -70,7 +75,14 @@ def run_task(task: dict, cache_dir=None) -> dict:
     model = model_from_dict(task["material_model"])
     design = design_from_dict(task["design"], material_model=model)
     mesh = task["mesh"] if isinstance(task["mesh"], str) else tuple(task["mesh"])
-    res = simulate(design, task["pressures_Pa"], mesh=mesh, blocked_force=task["blocked_force"], partial=True)
+    res = simulate(
+        design,
+        task["pressures_Pa"],
+        mesh=mesh,
+        blocked_force=task["blocked_force"],
+        partial=True,
+        element=task.get("element", "linear"),
+    )
     doc = res.to_dict()
     doc["task_key"] = key
     doc["task"] = task

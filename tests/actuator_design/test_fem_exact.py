@@ -76,3 +76,30 @@ def test_displacement_only_hexahedra_lock_at_the_same_bulk_modulus():
     p_exact = exact.inflation_pressure(la, RI, RO, MU)
     # locking: the tube is far too stiff (it needs much more pressure than the exact law for its stretch)
     assert np.min(p / p_exact) > 1.5
+
+
+def test_quadratic_hexahedra_match_exact_inflation_within_1_percent():
+    from actuator_design.fem.inflation import bore_stretch_fem
+
+    p = np.array([0.2, 0.4]) * MU
+    la = bore_stretch_fem(RI, RO, MU, p, n_r=2, n_phi=3, element="quadratic")
+    assert la[-1] > 1.5
+    err = np.abs(exact.inflation_pressure(la, RI, RO, MU) / p - 1.0)
+    assert np.max(err) < 0.005  # measured 0.16 % (perf/bench_fem_quadratic.py); trilinear 2 x 3: 2.8 %
+    lin = bore_stretch_fem(RI, RO, MU, p, n_r=2, n_phi=3, element="linear")
+    assert np.max(np.abs(exact.inflation_pressure(lin, RI, RO, MU) / p - 1.0)) > 5 * np.max(err)
+
+
+def test_quadratic_mesh_puts_hoop_midpoints_on_the_circles():
+    from actuator_design.fem.mesh import quadratic
+
+    q = quadratic(annulus_mesh(RI, RO, 2, 3, [0.0, 1e-3], phi_max=math.pi / 2))
+    assert q.cell_type == "hexahedron20" and q.cells.shape == (6, 20)
+    r = np.hypot(q.points[:, 1], q.points[:, 2])
+    on = np.linspace(RI, RO, 5)  # corner radii and the radial edges' midpoints
+    assert np.all(np.min(np.abs(r[:, None] - np.array(on)[None, :]), axis=1) < 1e-12)
+    assert np.all(np.diff(q.points[:, 0]) >= 0)  # numbered along x
+    with pytest.raises(Exception, match="element"):
+        from actuator_design.fem.inflation import bore_stretch_fem
+
+        bore_stretch_fem(RI, RO, MU, [0.1 * MU], element="cubic")
