@@ -61,7 +61,10 @@ def test_element_enters_the_cache_key_only_when_quadratic():
         tube_mesh(d, "tiny", element="cubic")
 
 
-def test_quadratic_tube_small_pressure_against_the_hand_worked_limit():
+def test_quadratic_tube_small_pressure_against_the_hand_worked_limit(tmp_path):
+    import meshio
+
+    from actuator_design.fem import export
     from actuator_design.fem.simulate import simulate
 
     d = Design(material="PDMS", fiber_turns=240)
@@ -71,6 +74,11 @@ def test_quadratic_tube_small_pressure_against_the_hand_worked_limit():
     hand = 5e3 * math.pi * d.r_out_m**3 * d.length_m / (mu * (3 + (d.r_out_m / d.r_in_m) ** 2) * d.I_layer_m4)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        r = simulate(d, [0.0, 5e3], mesh="tiny", element="quadratic")
+        r = simulate(d, [0.0, 5e3], mesh="tiny", element="quadratic", keep_model=True, keep_states=True)
     assert r.mesh["element"] == "quadratic"
     assert 0.88 < r.angle_rad[-1] / hand < 0.97  # measured 0.918 (trilinear tiny 0.975)
+    # ParaView files carry the 20-node cells
+    m = meshio.read(export.write_vtu(tmp_path / "q.vtu", r.model, r.states[-1][1], 5e3))
+    assert m.cells[0].type == "hexahedron20" and m.cells[0].data.shape == (200, 20)
+    export.write_xdmf(tmp_path / "q.xdmf", r.model, r.states)
+    assert (tmp_path / "q.xdmf").stat().st_size > 0
