@@ -5,7 +5,10 @@ For one setting (controller, modulation schedule, dead band, camera noise, frame
 random target and with its own camera-noise seed:
 
 * target: the static tip y at a pressure drawn uniformly from ``pressure_range_Pa`` (default 100-250 kPa,
-  the paper's operating range: its chirp spans 150-250 kPa and its position experiments start from 0);
+  the paper's operating range: its chirp spans 150-250 kPa and its position experiments start from 0),
+  its top cut at the end of the tip-y map's rising branch (:meth:`control.actuator.Actuator.rising_branch`;
+  about 200 kPa for the FEM-corrected paper tube, which curls back past it): beyond, the same tip y is
+  reached at a lower pressure and a tip-y target does not name one pose;
 * camera noise: Gaussian, ``camera.noise_m`` RMS on the tip (stated assumption, default 0.1 mm), seed
   ``seed + i`` for run i; targets drawn from ``numpy.random.default_rng(seed)``.
 
@@ -37,11 +40,23 @@ PRESSURE_RANGE_PA = (100e3, paper.CHIRP_MAX_PA)
 MIN_REPEATS_FOR_FINDINGS = 50
 
 
-def draw_targets(act: Actuator, repeats: int, seed: int, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=0.0):
-    """(pressures Pa, target tip y m) of ``repeats`` runs, pressures uniform in the range."""
-    lo, hi = pressure_range_Pa
+def target_range(act: Actuator, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=0.0) -> tuple[float, float]:
+    """The target pressure range (Pa) actually used: ``pressure_range_Pa`` with its top cut at the end of
+    the tip-y map's rising branch (module docstring)."""
+    lo, hi = (float(v) for v in pressure_range_Pa)
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
         raise ParameterError("pressure_range_Pa", pressure_range_Pa, "0 <= low < high (Pa)")
+    top = act.max_tip_y_pressure(payload_kg)
+    if top <= lo:
+        raise ParameterError(
+            "pressure_range_Pa", pressure_range_Pa, f"a low end below {top / 1e3:.0f} kPa, where the tip y stops rising"
+        )
+    return lo, min(hi, top)
+
+
+def draw_targets(act: Actuator, repeats: int, seed: int, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=0.0):
+    """(pressures Pa, target tip y m) of ``repeats`` runs, pressures uniform in :func:`target_range`."""
+    lo, hi = target_range(act, pressure_range_Pa, payload_kg)
     p = np.random.default_rng(seed).uniform(lo, hi, int(repeats))
     return p, np.asarray(act.tip(p, payload_kg)[2], dtype=float)
 
@@ -86,6 +101,7 @@ def position_statistics(
         raise ParameterError("repeats", repeats, "an integer >= 1")
     controller = (controller or SwitchingController()).validate()
     camera = (camera or Camera()).validate()
+    pressure_range_Pa = target_range(act, pressure_range_Pa, payload_kg)
     pressures, targets = draw_targets(act, repeats, seed, pressure_range_Pa, payload_kg)
     rows, logs = [], []
     for i, (p_t, y) in enumerate(zip(pressures, targets)):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ from control.designfile import load_actuator
 from control.experiments import SCENARIOS, run_scenario, switching_controller
 from control.modulation import Modulation, capacity_fraction
 from control.position import Camera, CascadeController, SwitchingController, run_position, run_switching_ideal
-from control.repeats import position_statistics
+from control.repeats import draw_targets, position_statistics, target_range
 from hea_core.errors import InputError, ParameterError
 from hea_core.paths import data_path
 
@@ -221,3 +223,18 @@ def test_bad_durations_are_parameter_errors(call):
     with pytest.raises(ParameterError) as e:
         call()
     assert e.value.name in ("duration_s", "hold_s")
+
+
+def test_statistics_targets_stay_on_the_rising_branch_of_the_tip_map():
+    # the paper's linear angle map: tip y = L (1 - cos t) / t peaks where t sin t = 1 - cos t, i.e.
+    # tan(t / 2) = t: t = 2.3311 rad (by hand), at 2.3311 / (pi / 2) * 300 kPa = 445 kPa
+    lin = paper_actuator()
+    assert lin.max_tip_y_pressure() == pytest.approx(2.3311 / (math.pi / 2) * 300e3, rel=2e-3)
+    assert target_range(lin) == (100e3, 250e3)  # untouched
+    # the FEM-corrected design tube curls back past 200 kPa: the 100-250 kPa range is cut there
+    des = load_actuator(data_path("design", "design.json"))
+    lo, hi = target_range(des)
+    assert lo == 100e3 and hi == pytest.approx(des.max_tip_y_pressure()) and hi < 250e3
+    p, y = draw_targets(des, 200, 0)
+    assert p.max() <= hi
+    assert np.allclose(des.pressure_for_tip_y(y), p, rtol=1e-3, atol=50.0)  # one pose per target
