@@ -31,13 +31,14 @@ demo: $(STAMP)
 app: $(STAMP)
 	$(VENV)/bin/hea app --out $(OUT)
 
+# --no-loadscope-reorder: files go to the workers in collection order, longest first (tests/conftest.py)
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 # Line coverage (pytest-cov, CLI subprocesses included): one figure per package, the page in $(OUT)/coverage/.
 COVERED := hea_core elastomers actuator_design bench control vision hea
 coverage: $(STAMP)
-	$(PY) -m pytest -q -n 2 --dist loadfile --cov --cov-report=html:$(OUT)/coverage
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --cov --cov-report=html:$(OUT)/coverage
 	@for p in $(COVERED); do \
 	    printf '%-16s %6s %%\n' $$p "$$($(PY) -m coverage report --include="$(CURDIR)/$$p/*" --format=total)"; done
 	@printf '%-16s %6s %%\n' all "$$($(PY) -m coverage report --format=total)"

@@ -17,7 +17,8 @@ Example (every key optional)::
     operating_pressure_kPa = 200.0
     payload_g = 10.0
     rule = "max-angle"               # max-angle | max-force | paper (PDMS, 240 turns)
-    fem_check = true                 # FEM (coarse mesh) of the chosen design against its tables
+    fem_check = true                 # FEM of the chosen design against its tables
+    fem_mesh = "coarse"              # tiny | coarse | default | fine (actuator_design.fem.mesh.PRESETS)
     [control]
     scenarios = ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"]
     duration_s = 20.0                # chirp length (0 -> 1 Hz); chirp-mismatch identifies Kv_HP, Kv_LP
@@ -81,6 +82,7 @@ DEFAULTS: dict[str, dict] = {
         "payload_g": 10.0,
         "rule": "max-angle",
         "fem_check": True,
+        "fem_mesh": "coarse",
     },
     "control": {
         "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
@@ -112,6 +114,7 @@ _TYPES: dict[str, dict[str, tuple]] = {
         "payload_g": ((int, float), "a number (g)", False),
         "rule": ((str,), "max-angle, max-force or paper", False),
         "fem_check": ((bool,), "true or false", False),
+        "fem_mesh": ((str,), "tiny, coarse, default or fine", False),
     },
     "control": {
         "scenarios": ((list,), "a list of scenario names", False),
@@ -128,6 +131,9 @@ _TYPES: dict[str, dict[str, tuple]] = {
     },
     "camera": {"calibration": ((str, type(None)), "a calibration JSON path", True)},
 }
+
+#: the FEM check's mesh presets (actuator_design.fem.mesh.PRESETS; a test keeps them in step)
+FEM_MESHES = ("tiny", "coarse", "default", "fine")
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 
@@ -213,6 +219,8 @@ def _check_values(cfg: dict, file) -> None:
         raise InputError("[design].operating_pressure_kPa exceeds [design].max_pressure_kPa", file=file)
     if d["payload_g"] < 0:
         raise InputError(f"[design].payload_g = {d['payload_g']!r}: expected >= 0", file=file)
+    if d["fem_mesh"] not in FEM_MESHES:
+        raise InputError(f"[design].fem_mesh = {d['fem_mesh']!r}: expected {', '.join(FEM_MESHES)}", file=file)
     if d["rule"] not in ("max-angle", "max-force", "paper"):
         raise InputError(f"[design].rule = {d['rule']!r}: expected max-angle, max-force or paper", file=file)
     if not d["materials"] or not all(isinstance(m, str) for m in d["materials"]):
@@ -254,6 +262,7 @@ def quick_overrides(cfg: dict) -> dict:
     cfg["design"]["turns"] = [0, 300, 60]
     cfg["control"]["duration_s"] = 4.0
     cfg["control"]["repeats"] = 3
+    cfg["design"]["fem_mesh"] = "tiny"
     cfg["control"]["scenarios"] = ["chirp", "chirp-mismatch", "position", "hysteresis"]
     cfg["loop"]["duration_s"] = 2.0
     cfg["quick"] = True

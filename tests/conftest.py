@@ -150,6 +150,32 @@ def kernels() -> _Kernels:
     return _Kernels()
 
 
+#: the longest files, handed out first (``make test`` passes ``--no-loadscope-reorder``, so xdist gives files
+#: to workers in collection order rather than by test count), so that no long file starts near the end
+SLOW_FIRST = (
+    "tests/foundation/test_pipeline_e2e.py",
+    "tests/actuator_design/test_fem_model.py",
+    "tests/foundation/test_readme_tour.py",
+    "tests/app/test_browser.py",
+    "tests/foundation/test_wheel_data.py",
+    "tests/app/test_services.py",
+    "tests/app/test_uploads_jobs.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+
+    def key(item):
+        try:
+            rel = Path(str(item.path)).resolve().relative_to(ROOT).as_posix()
+        except ValueError:
+            rel = ""
+        return rank.get(rel, len(rank))
+
+    items.sort(key=key)  # stable: the other files keep their order
+
+
 @pytest.fixture(autouse=True)
 def compiled_kernels(kernels, request):
     """Before a test that may run compiled code, its packages' kernels are loaded: no test compiles."""

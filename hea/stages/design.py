@@ -88,9 +88,8 @@ def run(ctx) -> None:
     sec.links.append({"text": "design report", "href": str(report.relative_to(ctx.out))})
     fem = None
     if d.get("fem_check", True):
-        # the quick configuration (smoke tests) checks on the tiny mesh: same code path, seconds not tens
-        mesh = "tiny" if ctx.cfg.get("quick") else "coarse"
-        fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3, mesh)
+        # [design].fem_mesh (the quick configuration: tiny, same code path, seconds not tens)
+        fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3, d["fem_mesh"])
     doc = json.loads((out / "design.json").read_text())
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),

@@ -42,6 +42,9 @@ def test_values_merge_and_paths_resolve_relative_to_file(tmp_path):
         ("[control]\nscenarios = ['chirp', 'warp']\n", "warp"),
         ("[loop]\ntargets_mm = ['far']\n", "targets_mm"),
         ("[design]\nrule = 'prettiest'\n", "[design].rule"),
+        ("[design]\nfem_mesh = 'huge'\n", "[design].fem_mesh = 'huge'"),
+        ("[control]\nrepeats = 1\n", "[control].repeats = 1"),
+        ("[control]\nrepeats = 2.5\n", "[control].repeats"),
         ("[design\n", "not valid TOML"),
     ],
 )
@@ -76,3 +79,10 @@ def test_quick_is_smaller_and_does_not_mutate():
 def test_merge_rejects_non_table():
     with pytest.raises(InputError, match=r"\[design\] must be a table"):
         merge_config(default_config(), {"design": 3})
+
+
+def test_fem_mesh_names_are_the_fem_presets():
+    from actuator_design.fem.mesh import PRESETS
+    from hea.config import FEM_MESHES
+
+    assert set(FEM_MESHES) == set(PRESETS)

@@ -29,8 +29,8 @@ def run(tmp_path_factory, srmd_dir):
         "[bench]\n"
         f"data = {json.dumps(files)}\n"
         f"srmd_dir = {json.dumps(str(srmd))}\n"
-        "[design]\nmaterials = ['TPE', 'PDMS']\nturns = [0, 240, 120]\n"
-        "[control]\nscenarios = ['chirp', 'position']\nduration_s = 2.0\nrepeats = 20\n"
+        "[design]\nmaterials = ['TPE', 'PDMS']\nturns = [0, 240, 120]\nfem_mesh = 'tiny'\n"
+        "[control]\nscenarios = ['chirp', 'position']\nduration_s = 2.0\nrepeats = 3\n"
         "[loop]\nduration_s = 1.0\ntargets_mm = [30.0]\n"
     )
     out = tmp / "out"
@@ -71,16 +71,19 @@ def test_design_headlines(run):
     assert 0 < d["angle_at_operating_deg"] < 180 and 0 < d["blocked_force_at_operating_N"] < 10
     assert 1e10 < d["compliance_Pa_per_m3"] < 1e13
     assert (run[0] / "design" / "design.json").exists()
+    # the FEM check ran (on the tiny mesh of this config: its error says little)
+    assert np.isfinite(d["fem_check_max_abs_err_angle_pct"]) and (run[0] / "design" / "fem_check.csv").exists()
 
 
 def test_control_headlines(run):
     c = run[1]["control"]
     assert 0 < c["chirp"]["rms_error_kPa"] < 50 and c["chirp"]["min_command_ms"] >= 5.0
     assert len(c["position"]["final_error_mm"]) == 2 and all(np.isfinite(c["position"]["final_error_mm"]))
-    # statistics over the configured 20 runs per setting: the block schedule settles where spread pulses do
-    # not; 20 runs are fewer than findings need (50), and the conclusions say so first
+    # the statistics are wired in with the configured 3 runs per setting (their physics: tests/control); 3
+    # runs are fewer than findings need (50), and the conclusions say so first
     st = c["position_statistics"]
-    assert st["block"]["repeats"] == 20 and st["block"]["settled_fraction"] > st["spread"]["settled_fraction"]
+    assert all(v["repeats"] == 3 and 0 <= v["settled_fraction"] <= 1 for v in st.values())
+    assert set(st) >= {"block", "spread"}
     assert "too few for findings" in c["conclusions"][0]
     assert any("0.30" in s for s in c["conclusions"])
 
