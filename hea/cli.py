@@ -18,7 +18,7 @@ import warnings
 
 from hea import __version__
 from hea_core.cliargs import NEGATIVE_VALUE
-from hea_core.errors import HEAError, InputError
+from hea_core.errors import HEAError, InputError, ParameterError
 
 #: command -> (module providing register(), one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -129,7 +129,7 @@ def _main(argv: list[str] | None) -> int:
     except InputError as exc:
         if args.traceback:
             raise
-        sys.stderr.write(f"hea {args.command}: error: {_one_line(exc)}\n")
+        sys.stderr.write(f"hea {args.command}: error: {_one_line(_as_flag(exc, parser, args))}\n")
         return 2
     except HEAError as exc:
         if args.traceback:
@@ -144,6 +144,31 @@ def _main(argv: list[str] | None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")
         return 130
+
+
+def _flags_by_dest(parser: argparse.ArgumentParser, present: set) -> dict[str, set]:
+    """``{dest: {long option strings}}`` over every (sub)command's options whose dest is in ``present``."""
+    out: dict[str, set] = {}
+    todo = [parser]
+    while todo:
+        p = todo.pop()
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                todo.extend(action.choices.values())
+            elif action.dest in present:
+                out.setdefault(action.dest, set()).update(o for o in action.option_strings if o.startswith("--"))
+    return out
+
+
+def _as_flag(exc: InputError, parser: argparse.ArgumentParser, args) -> InputError:
+    """A ParameterError raised by the library under a keyword name (``duration_s``) is reported under the
+    command's option (``--duration-s``), which is what the user typed."""
+    if not isinstance(exc, ParameterError) or exc.name.startswith("-"):
+        return exc
+    flags = _flags_by_dest(parser, set(vars(args))).get(exc.name, set())
+    if len(flags) != 1:
+        return exc
+    return ParameterError(next(iter(flags)), exc.value, exc.expected)
 
 
 def _one_line(exc: Exception) -> str:

@@ -77,9 +77,9 @@ def test_position_options_go_to_position_only(capsys):
     assert main(["control", "simulate", "--scenario", "chirp", "--schedule", "spread"]) == 2
     assert "--schedule" in capsys.readouterr().err
     assert main(["control", "simulate", "--scenario", "position", "--repeats", "3", "--targets-mm", "30"]) == 2
-    assert "targets_mm" in capsys.readouterr().err
+    assert "--targets-mm" in capsys.readouterr().err
     assert main(["control", "simulate", "--scenario", "position", "--target-range-kPa", "100"]) == 2
-    assert "target_range_kPa" in capsys.readouterr().err
+    assert "--target-range-kPa" in capsys.readouterr().err
 
 
 def test_position_camera_dead_band_and_targets_are_parameters(capsys):
@@ -106,7 +106,13 @@ def test_huge_duration_is_a_clear_parameter_error(capsys):
     # it used to try a 74 GiB allocation
     assert main(["control", "simulate", "--scenario", "chirp", "--duration-s", "1e7", "--json"]) == 2
     cap = capsys.readouterr()
-    assert cap.out == "" and "duration_s" in cap.err and "GiB" in cap.err and "2000" in cap.err
+    assert cap.out == "" and "parameter --duration-s=" in cap.err and "GiB" in cap.err and "2000" in cap.err
+
+
+def test_library_parameter_errors_name_the_option_the_user_typed(capsys):
+    # the library says duration_s; the CLI's edge reports the option --duration-s
+    assert main(["control", "simulate", "--scenario", "chirp", "--duration-s", "-1"]) == 2
+    assert "parameter --duration-s=-1.0: expected >= 0.001 s" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("opt,name", [("--plot", "p.xyz"), ("--out", "log.parquet")])
@@ -139,7 +145,7 @@ def test_cli_identify_rejects_a_zero_flow_factor(tmp_path, capsys):
     # --kv-hp 0 used to be replaced silently by the paper's Kv
     assert main(["control", "identify", str(out), "--kv-hp", "0", "--json"]) == 2
     cap = capsys.readouterr()
-    assert cap.out == "" and "kv_hp" in cap.err
+    assert cap.out == "" and "--kv-hp" in cap.err
 
 
 def test_cli_simulate_does_not_print_a_nan_metric_as_null(monkeypatch, capsys):
