@@ -61,7 +61,9 @@ def layout(state):
                     ],
                     className="row filters",
                 ),
-                html.Div(_tests_box(tests), id="bench-tests-box"),
+                # filled by the table callback right after the page is on screen: the grid is the page's
+                # heaviest part to draw, and the upload box should not wait for it
+                html.Div(html.P("Loading the tests ...", className="note"), id="bench-tests-box"),
             ),
             ui.section(
                 "A test's curves",
@@ -175,7 +177,6 @@ def register(app, state):
         Input("bench-f-turns", "value"),
         Input("bench-f-kind", "value"),
         Input("bench-ingest-done", "data"),
-        prevent_initial_call=True,
     )
     def _tests(materials, turns, kinds, _done):
         df = pd.DataFrame(services.list_tests(state.db)["tests"])
