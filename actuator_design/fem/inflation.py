@@ -23,6 +23,7 @@ import numpy as np
 from actuator_design.fem import material
 from actuator_design.fem.mesh import annulus_mesh, quadratic
 from actuator_design.fem.stepping import ramp
+from elastomers.hyperelastic import NeoHookean
 from hea_core.errors import ParameterError
 
 ELEMENTS = ("linear", "quadratic", "displacement")
@@ -43,8 +44,6 @@ def bore_stretch_fem(r_in_m, r_out_m, mu_Pa, pressures_Pa, n_r=8, n_phi=6, eleme
         One of :data:`ELEMENTS` (module docstring).
     """
     import felupe as fem
-
-    from elastomers.hyperelastic import NeoHookean
 
     if element not in ELEMENTS:
         raise ParameterError("element", element, f"one of {', '.join(ELEMENTS)}")
