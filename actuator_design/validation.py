@@ -127,9 +127,21 @@ def figure(table, path):
         ax.fill_between([0, top], [0, top * (1 - GOAL)], [0, top * (1 + GOAL)], color="0.9", label="+-5 %")
         ax.plot([0, top], [0, top], color="0.5", lw=0.8)
         for (role, mat), g in table.groupby(["role", "material"]):
-            ax.plot(
-                g[f"fem_{col}"], g[f"reduced_{col}"], "o" if role == "held-out" else "x", ms=4, label=f"{mat} ({role})"
+            past = g["beyond_full_turn"].to_numpy(bool)
+            marker = "o" if role == "held-out" else "x"
+            (line,) = ax.plot(
+                g.loc[~past, f"fem_{col}"], g.loc[~past, f"reduced_{col}"], marker, ms=4, ls="", label=f"{mat} ({role})"
             )
+            if past.any():  # hollow: past a full turn (outside the goal)
+                ax.plot(
+                    g.loc[past, f"fem_{col}"],
+                    g.loc[past, f"reduced_{col}"],
+                    marker,
+                    ms=4,
+                    ls="",
+                    mfc="none",
+                    color=line.get_color(),
+                )
         ax.set_xlabel(f"FEM {lab}")
         ax.set_ylabel(f"reduced model {lab}")
         ax.set_xlim(0, top)
