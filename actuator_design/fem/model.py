@@ -43,6 +43,8 @@ class FemModel:
     blocked: bool
     half: bool
     model: object
+    #: (dof0, dof1) without the stop (a blocked model's free stage before contact; same as dof0, dof1 otherwise)
+    free_dofs: tuple = ()
 
     def set_pressure(self, p_Pa: float) -> None:
         self.pressure.update(float(p_Pa))
@@ -90,7 +92,8 @@ def build(design, mesh="default", half=True, blocked=False, model=None, fiber_mo
     bounds = {"base": fem.Boundary(field[0], mask=np.isin(np.arange(n), tm.base))}
     if half:
         bounds["symmetry"] = fem.Boundary(field[0], mask=np.isin(np.arange(n), tm.symmetry), skip=(1, 1, 0))
+    free = fem.dof.partition(field, bounds)
     if blocked:
         bounds["stop"] = fem.Boundary(field[0], mask=np.arange(n) == tm.tip_point, skip=(1, 0, 1))
-    dof0, dof1 = fem.dof.partition(field, bounds)
-    return FemModel(design, tm, field, solid, pressure, items, solids, dof0, dof1, blocked, half, model)
+    dof0, dof1 = fem.dof.partition(field, bounds) if blocked else free
+    return FemModel(design, tm, field, solid, pressure, items, solids, dof0, dof1, blocked, half, model, free)

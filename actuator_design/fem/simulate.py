@@ -43,6 +43,8 @@ class FemResult:
     centreline: list  # per pressure: {"s_m", "layer_xy_m", "axis_xy_m"}
     bore_volume_m3: float  # V0 of the mesh
     blocked_force_N: np.ndarray | None = None
+    #: the stop's contact (blocked force only): pressure_Pa, angle_rad, stop_y_m, stop_reason
+    contact: dict | None = None
     complete: bool = True
     stopped_at_Pa: float | None = None
     stop_reason: str | None = None
@@ -108,6 +110,17 @@ class FemResult:
             "blocked_force_reached_kPa": None
             if self.blocked_force_N is None or not np.isfinite(self.blocked_force_N).any()
             else float(self.pressure_Pa[np.isfinite(self.blocked_force_N)][-1]) / 1e3,
+            "contact": None
+            if self.contact is None
+            else {
+                "pressure_kPa": None if self.contact["pressure_Pa"] is None else self.contact["pressure_Pa"] / 1e3,
+                "angle_deg": None if self.contact["angle_rad"] is None else math.degrees(self.contact["angle_rad"]),
+                "stop_y_mm": None if self.contact["stop_y_m"] is None else self.contact["stop_y_m"] * 1e3,
+                "stop_drift_mm": None
+                if self.contact.get("stop_drift_m") is None
+                else self.contact["stop_drift_m"] * 1e3,
+                "stop_reason": self.contact["stop_reason"],
+            },
             "bore_volume_m3": self.bore_volume_m3,
             "points": pts,
             "centrelines": cl,
@@ -161,11 +174,13 @@ def simulate(
     blocked_force : bool or float
         Also run the ramp with the tip (the cap's end-face centre) held by a point stop and report the
         force on it (N). True: the stop holds the tip on the straight axis (u_y = 0). A number theta_c
-        (rad): the stop sits where the free tip is when the free angle reaches theta_c (a load cell the
-        bending tube meets at that angle); before contact the stop follows the free tip, after it holds
-        that height; the force is the stop's reaction, 0 before contact (a load cell cannot pull). The
-        contact mode does not converge yet on these meshes (its forces come back as nan, JSON null, with
-        ``blocked_force_reached_kPa`` saying where the stopped ramp ended); the straight stop does.
+        (rad): a load cell the bending tube meets at that angle: the tube bends freely to the pressure
+        p_c where its tip angle is theta_c, then the stop is switched on in that converged state and holds
+        the tip point's height (u_y; free to slide along x and to rotate: a frictionless flat cell normal
+        to y, pushing along -y as the reduced model's :func:`actuator_design.force.blocked_force`); the
+        force is the stop's reaction, 0 up to p_c (continuous there). ``result.contact`` says p_c, the
+        angle reached and the stop's height. Where the stopped ramp does not converge its forces are nan
+        (JSON null, ``blocked_force_reached_kPa`` says where it ended).
     partial : bool
         On non-convergence return what converged (``complete=False``) instead of raising.
     progress : callable or None
@@ -234,7 +249,7 @@ def simulate(
                 f"last requested pressure reached {reached:g} Pa"
             ) from None
         stop, reason = reached, str(exc)
-    forces = None
+    forces, contact = None, None
     if blocked_force is not False and blocked_force is not None:
         theta_c = 0.0 if blocked_force is True else float(blocked_force)
         path = (
@@ -242,7 +257,9 @@ def simulate(
             np.array([r["angle"] for r in rows]),
             np.array([r["stop_y"] for r in rows]),
         )
-        forces = _blocked(design, mesh, half, model, p, [r["p"] for r in rows], theta_c, path, fiber_modulus_Pa)
+        forces, contact = _blocked(
+            design, mesh, half, model, p, [r["p"] for r in rows], theta_c, path, fiber_modulus_Pa
+        )
     res = FemResult(
         design=design.to_dict(),
         material_model=_model_dict(fm.model, design),
@@ -273,6 +290,7 @@ def simulate(
         centreline=[r["cl"] for r in rows],
         bore_volume_m3=V0,
         blocked_force_N=forces,
+        contact=contact,
         complete=stop is None,
         stopped_at_Pa=stop,
         stop_reason=reason,
@@ -302,47 +320,107 @@ def _tolerance(design, p):
     return RTOL * float(np.max(p)) * 2.0 * design.bore_area_m2 / design.r_in_m * design.length_m
 
 
+#: the free stage ends when the tip angle is this close to the contact angle (relative)
+CONTACT_RTOL = 1e-3
+
+
 def _blocked(design, mesh, half, model, p, reached, theta_c, path, fiber_modulus_Pa):
-    """Force on the tip stop along the ramp, aligned with the free ramp's recorded pressures (nan where the
-    stopped ramp did not converge)."""
+    """Force on the tip stop along the ramp, aligned with the free ramp's recorded pressures.
+
+    Two stages on one model (:func:`simulate`'s ``blocked_force``): without the stop up to the contact
+    pressure p_c where the free tip angle is ``theta_c`` (found by regula falsi on the free ramp, from
+    below: the angle rises convexly with pressure at these angles, so the chord never overshoots), then
+    with the stop switched on in that converged state, holding the tip's u_y there. The first stopped
+    increment starts from equilibrium (the predictor's history restarts at contact), not from an
+    extrapolated free shape the stop would have to drag back. ``theta_c = 0``: the stop from the start.
+
+    Returns ``(forces_N, contact)``: forces 0 at and below p_c (a load cell cannot pull; the free tube does
+    not reach it), nan where the stopped ramp did not converge; ``contact`` the contact pressure (Pa), the
+    angle reached there (rad), the stop's height (m, the tip point's y), the largest drift of the tip from
+    that height over the stopped ramp (m, 0 up to round-off) and the stopped ramp's stop reason.
+    """
     fm = build(design, mesh, half=half, blocked=True, model=model, fiber_modulus_Pa=fiber_modulus_Pa)
     tip = fm.tmesh.tip_point
-    y0 = float(np.asarray(fm.tmesh.mesh.points)[tip, 1])
-    pf, af, yf = path
+    tol = _tolerance(design, p)
+    steps = _steps(fm.model, p)
+    out = {}
+    contact = {"pressure_Pa": 0.0, "angle_rad": 0.0, "stop_y_m": float(np.asarray(fm.tmesh.mesh.points)[tip, 1])}
+    contact["stop_reason"] = None
+    reached = np.asarray(reached, float)
+    p_c = 0.0
     if theta_c > 0:
-        if af.size < 2 or af[-1] < theta_c:
-            y_c = np.inf  # never reaches the stop inside the ramp
-        else:
-            y_c = float(np.interp(theta_c, af, yf))
-    else:
-        y_c = y0
+        pf, af, _ = path
+        if pf.size == 0 or pf[0] > 0:  # the unloaded state brackets the contact from below
+            pf, af = np.r_[0.0, pf], np.r_[0.0, af]
+        above = np.flatnonzero(af >= theta_c)
+        if above.size == 0:  # the free tube never reaches the load cell inside the ramp
+            contact.update(pressure_Pa=None, angle_rad=None, stop_y_m=None, stop_drift_m=None)
+            return np.where(np.isfinite(reached), 0.0, np.nan), contact
+        free0, free1 = fm.free_dofs
+        k = int(above[0])
+        lo, hi = (float(pf[k - 1]), float(af[k - 1])), (float(pf[k]), float(af[k]))
+        a_now = 0.0
+        try:
+            for _ in range(12):
+                p_next = lo[0] + (theta_c - lo[1]) * (hi[0] - lo[0]) / (hi[1] - lo[1])
+                if p_next > p_c:
+                    ramp(
+                        fm.items,
+                        fm.field,
+                        fm.set_pressure,
+                        [p_next],
+                        free1,
+                        free0,
+                        lambda *a: None,
+                        solid=fm.solids,
+                        tol=tol,
+                        start_Pa=p_c,
+                        **steps,
+                    )
+                    p_c = p_next
+                a_now = measures.tip_angle(fm, measures.positions(fm))
+                if abs(a_now - theta_c) <= CONTACT_RTOL * theta_c:
+                    break
+                if a_now < theta_c:
+                    lo = (p_c, a_now)
+                else:  # not expected (convex rise); the contact then sits a little past theta_c
+                    break
+        except ModelError as exc:
+            contact["stop_reason"] = f"free stage: {exc}"
+            return np.where(reached <= p_c, 0.0, np.nan), contact
+        x = measures.positions(fm)
+        contact.update(pressure_Pa=p_c, angle_rad=float(a_now), stop_y_m=float(x[tip, 1]))
+    out[p_c] = 0.0
 
-    def prescribe(p_now, values):
-        y_free = float(np.interp(p_now, pf, yf)) if pf.size else y0
-        values[tip, 1] = min(y_free, y_c) - y0
-
-    out = {0.0: 0.0}
+    y_stop = contact["stop_y_m"]
+    contact["stop_drift_m"] = 0.0
 
     def record(p_now, field, _res):
         out[p_now] = max(measures.stop_reaction_N(fm), 0.0)
+        # the stop holds the tip's height (a check: the prescribed value is kept through every Newton step)
+        drift = abs(float(measures.positions(fm)[tip, 1]) - y_stop)
+        contact["stop_drift_m"] = max(contact["stop_drift_m"], drift)
 
-    try:
-        ramp(
-            fm.items,
-            fm.field,
-            fm.set_pressure,
-            p,
-            fm.dof1,
-            fm.dof0,
-            record,
-            solid=fm.solids,
-            tol=_tolerance(design, p),
-            prescribe=prescribe if theta_c > 0 else None,
-            **_steps(fm.model, p),
-        )
-    except ModelError:
-        pass
-    return np.array([out.get(q, np.nan) for q in reached])
+    later = p[p > p_c * (1 + 1e-12)]
+    if later.size:
+        try:
+            ramp(
+                fm.items,
+                fm.field,
+                fm.set_pressure,
+                later,
+                fm.dof1,
+                fm.dof0,
+                record,
+                solid=fm.solids,
+                tol=tol,
+                start_Pa=p_c,
+                **steps,
+            )
+        except ModelError as exc:
+            contact["stop_reason"] = str(exc)
+    forces = np.array([0.0 if q <= p_c else out.get(float(q), np.nan) for q in reached])
+    return forces, contact
 
 
 def _model_dict(model, design):

@@ -27,7 +27,7 @@ import os
 
 import numpy as np
 
-from hea_core.errors import ModelError
+from hea_core.errors import ModelError, ParameterError
 
 #: systems at least this large go to PARDISO when pypardiso is installed (below it SuperLU is faster)
 PARDISO_FROM_DOF = 6000
@@ -70,9 +70,10 @@ def ramp(
     maxiter=16,
     progress=None,
     solid=None,
-    prescribe=None,
+    start_Pa=0.0,
 ):
-    """Follow ``pressures_Pa`` (increasing, > 0) from the unloaded state.
+    """Follow ``pressures_Pa`` (increasing, > ``start_Pa``) from the state in ``field`` at ``start_Pa``
+    (default: the unloaded state at 0).
 
     Parameters
     ----------
@@ -88,11 +89,12 @@ def ramp(
         Initial, smallest and largest pressure increment (Pa). Defaults: p_max/16, p_max/2000, p_max/8.
     progress : callable or None
         ``progress(p)`` after every converged increment.
-    prescribe : callable or None
-        ``prescribe(p, values)`` sets the prescribed displacements (the dof0 entries of the point values,
-        modified in place) for pressure p, e.g. a stop that follows a path.
     solid : felupe.SolidBodyNearlyIncompressible, a list of them, or None
         Their element-wise p and J_bar are restored with the displacement after a failed increment.
+    start_Pa : float
+        Pressure (Pa) of the converged state the ramp starts from (the field and the bodies' element
+        states hold it). The predictor's history starts there: a ramp continued with other supports (a
+        stop switched on at contact) extrapolates only states that satisfy them.
 
     Returns
     -------
@@ -102,14 +104,16 @@ def ramp(
     import felupe as fem
 
     targets = np.asarray(pressures_Pa, float)
+    if targets.size and targets[0] <= start_Pa:
+        raise ParameterError("pressures_Pa", float(targets[0]), f"above the start pressure {start_Pa:g} Pa")
     pmax = float(targets[-1])
     step = float(first_step_Pa or pmax / 16.0)
     min_step = float(min_step_Pa or pmax / 2000.0)
     max_step = float(max_step_Pa or pmax / 8.0)
     u = field[0].values
-    hist_p = [0.0]
+    p_now = float(start_Pa)
+    hist_p = [p_now]
     hist_u = [u.copy()]
-    p_now = 0.0
     stats = {"increments": 0, "iterations": 0, "cutbacks": 0}
     solids = [] if solid is None else (list(solid) if isinstance(solid, (list, tuple)) else [solid])
     for target in targets:
@@ -122,15 +126,17 @@ def ramp(
             # the predicted displacement is the consistent one (re-initialising J_bar = v/V from an
             # extrapolated shape would turn its small volume error into K dJ, a large pressure error)
             field[0].values[:] = _predict(hist_p, hist_u, p_next)
-            if prescribe is not None:
-                prescribe(p_next, field[0].values)
             set_pressure(p_next)
+            # the prescribed values stay those of the start state; felupe resets dof0 to ext0, and to zero
+            # when ext0 is None (which would drag a stop switched on away from the origin back to it)
+            ext0 = hist_u[-1].ravel()[dof0]
             try:
                 res = fem.newtonraphson(
                     items=items,
                     x0=field,
                     dof1=dof1,
                     dof0=dof0,
+                    ext0=ext0,
                     tol=tol,
                     maxiter=maxiter,
                     solver=_solver,

@@ -24,7 +24,7 @@ from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
-FEM_VERSION = "hea-fem/2"
+FEM_VERSION = "hea-fem/3"
 
 
 def default_cache_dir() -> Path:
