@@ -5,10 +5,12 @@
 The paper's figures carry no numbers, so this set is made from the project's models with a neo-Hookean
 wall of a stated "true" shear modulus per material (:data:`TRUE_MU_PA`): the **bending** tests from the
 nonlinear FEM (``actuator_design.fem``, felupe, mesh :data:`MESH`; not the reduced model the bench fits,
-so those fits measure the reduced model's form error instead of recovering their own input), the
-**force** tests from the reduced model (``actuator_design.force.blocked_force``, FEM-corrected) at the
-contact angle (the FEM's contact stop does not converge yet, so the force fits remain a self-consistency
-check); plus realistic imperfections:
+so those fits measure the reduced model's form error instead of recovering their own input), and the
+**force** tests from the same FEM: the tube bends freely until its tip angle is the contact angle, then a
+point stop on the cap's end-face centre (a frictionless load cell normal to y) holds the tip's height
+there and its reaction is the force (``actuator_design.fem.simulate``, ``blocked_force=theta_c``; 0 before
+contact); the bench's force fits (reduced model, ``actuator_design.force.blocked_force``) then measure
+that model's form error too; plus realistic imperfections:
 
 - the paper's protocol: 0.5 to 5 bar in 0.5 bar steps (the pressure unit follows actuator_design's
   finding: only bar, i.e. 50-500 kPa, gives the paper's ~90 deg bending and forces a 10 N cell can read;
@@ -19,11 +21,12 @@ check); plus realistic imperfections:
 - repeat scatter: each repeat scales the response by a factor N(1, :data:`REPEAT_SCATTER`);
 - hysteresis: unloading lies above loading by ``H sin(pi (p - p0) / (p1 - p0))``, ``H`` =
   :data:`HYSTERESIS` of the test's largest value;
-- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg (reduced model).
+- force tests meet the load cell at a contact angle of :data:`CONTACT_DEG` deg (FEM contact stop).
 
-The FEM runs (one free ramp and one stopped ramp per design, 0..500 kPa in 25 kPa steps) are cached by a
-hash of their inputs (``actuator_design.fem.sweep``); the sampled pressures are mapped onto them by
-monotone cubic interpolation (PCHIP) in pressure.
+The FEM runs (one free ramp, and one ramp free to the contact then stopped, per design, 0..500 kPa in 25
+kPa steps) are cached by a hash of their inputs (``actuator_design.fem.sweep``); the sampled pressures are
+mapped onto them by monotone cubic interpolation (PCHIP) in pressure, the force curve with its contact
+point (p_c, 0 N) added so the kink at contact stays where the FEM put it.
 
 Files: force tests of the four elastomers as tidy CSV, their bending tests as LabVIEW LVM (tip position
 in a lab's own headers, mapped by a sidecar YAML; direction and repeat not logged, as LabVIEW logs only
@@ -43,7 +46,6 @@ import numpy as np
 import pandas as pd
 
 from actuator_design.fem import sweep as fem_sweep
-from actuator_design.force import blocked_force
 from actuator_design.geometry import Design
 from actuator_design.kinematics import tip_from_angle
 from bench.protocol import step_sequence
@@ -77,8 +79,8 @@ def _meta(material, turns, kind, extra=None):
         "synthetic": True,
         "generator": GENERATOR,
         "seed": SEED,
-        "notes": "SYNTHETIC reference data, not a measurement: bending from the project's FEM (actuator_design.fem, "
-        "felupe), force from its reduced model (actuator_design.force)",
+        "notes": "SYNTHETIC reference data, not a measurement: bending and force from the project's FEM "
+        "(actuator_design.fem, felupe; force: point stop switched on at the contact angle)",
         "material": material,
         "fiber_turns": turns,
         "length_mm": L_MM,
@@ -116,13 +118,15 @@ def fem_tasks(designs):
 
 
 def _fem(material, turns):
-    """(pressure_Pa, angle_rad, force_N) of the FEM ramp of one design (computed by :func:`main`)."""
+    """(pressure_Pa, angle_rad, force_N, contact_Pa) of the FEM ramp of one design (computed by
+    :func:`main`); contact_Pa is None when the free tube does not reach the contact angle."""
     doc = _FEM[(material, turns)]
     pts = doc["points"]
     p = np.array([q["pressure_kPa"] * 1e3 for q in pts])
     th = np.radians([q["angle_deg"] for q in pts])
     f = np.array([np.nan if q.get("blocked_force_N") is None else q["blocked_force_N"] for q in pts])
-    return p, th, f
+    c = (doc.get("contact") or {}).get("pressure_kPa")
+    return p, th, f, None if c is None else c * 1e3
 
 
 #: a free tube bent further than this would touch its own base (the FEM has no contact): the test stops
@@ -143,11 +147,10 @@ def _test(rng, material, turns, kind):
     from scipy.interpolate import PchipInterpolator
 
     design = _design(material, turns)
-    p_fem, th_fem, f_fem = _fem(material, turns)
-    # the force files: the FEM's contact stop (a point stop placed at the free tip's 10 deg position) does
-    # not converge yet, so forces come from the reduced model (FEM-corrected) at the 10 deg contact
-    values = th_fem
-    stop = _valid_stop(p_fem, values, th_fem)
+    p_fem, th_fem, f_fem, p_contact = _fem(material, turns)
+    values = f_fem if kind == "force" else th_fem
+    # a stopped tube cannot curl onto itself: only the bending tests end at THETA_MAX_DEG
+    stop = _valid_stop(p_fem, values, th_fem if kind == "bending" else np.zeros_like(th_fem))
     notes = {}
     if stop is None:
         raise SystemExit(f"{material} {turns} turns: the FEM reached no step of the protocol")
@@ -156,9 +159,15 @@ def _test(rng, material, turns, kind):
         notes["notes"] = (
             f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the FEM did not converge (the wall balloons "
             f"between turns) or the free tube bends past {THETA_MAX_DEG:g} deg and would touch itself"
+            if kind == "bending"
+            else f"SYNTHETIC; the test stops at {stop:g} bar: beyond it the FEM's stopped ramp did not converge"
         )
     ok = np.isfinite(values)
-    curve = PchipInterpolator(p_fem[ok], values[ok], extrapolate=True)
+    pc, vc = p_fem[ok], values[ok]
+    if kind == "force" and p_contact is not None and not np.any(np.isclose(pc, p_contact)):
+        i = int(np.searchsorted(pc, p_contact))
+        pc, vc = np.insert(pc, i, p_contact), np.insert(vc, i, 0.0)
+    curve = PchipInterpolator(pc, vc, extrapolate=True)
     seq = step_sequence(STEPS["start"] * 1e5, stop * 1e5, STEPS["step"] * 1e5, REPEATS, SAMPLES)
     n = len(seq)
     p = seq["nominal_Pa"].to_numpy() + rng.normal(0, P_NOISE_BAR * 1e5, n)
@@ -168,7 +177,7 @@ def _test(rng, material, turns, kind):
     out = seq[["time_s", "direction", "repeat"]].copy()
     out["pressure_Pa"] = p
     if kind == "force":
-        f = blocked_force(design, np.maximum(p, 0.0), angle_rad=math.radians(CONTACT_DEG))
+        f = np.maximum(curve(np.maximum(p, 0.0)), 0.0)
         f = gain * f + HYSTERESIS * f.max() * shape + rng.normal(0, F_NOISE_N, n)
         out["force_N"] = f
     else:

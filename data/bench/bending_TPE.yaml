@@ -1,6 +1,6 @@
 # SYNTHETIC metadata of bending_TPE.lvm (scripts/make_bench_reference.py, seed 20161)
-notes: 'SYNTHETIC reference data, not a measurement: bending from the project''s FEM
-  (actuator_design.fem, felupe), force from its reduced model (actuator_design.force)'
+notes: 'SYNTHETIC reference data, not a measurement: bending and force from the project''s
+  FEM (actuator_design.fem, felupe; force: point stop switched on at the contact angle)'
 material: TPE
 fiber_turns: 240
 length_mm: 170.0

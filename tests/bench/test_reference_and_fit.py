@@ -1,6 +1,8 @@
-"""The bundled synthetic reference set ingests whole, says it is synthetic, and the fits come close to the
-moduli that generated it (bending: FEM data through the reduced model, so the gap is that model's form
-error; force: the reduced model's own data); the real SRMD tensile files ingest as material tests."""
+"""The bundled synthetic reference set ingests whole and says it is synthetic; its files come from the FEM,
+so the reduced model's fits measure that model's form error: small for bending (the fits come close to the
+moduli that generated it), large for force (the FEM's point-stop load cell pushes harder than the reduced
+model's arc, so the fitted moduli fall below the generating ones); the real SRMD tensile files ingest as
+material tests."""
 
 from __future__ import annotations
 
@@ -53,25 +55,52 @@ def test_lvm_direction_inferred_like_the_generator(ref_store):
 
 
 @pytest.mark.parametrize(
-    "test_id,kind,material,tol",
-    [
-        # bending files come from the FEM: the reduced model's form error (validated within 2.2 %) plus noise
-        ("PDMS-240-bending", "bending", "PDMS", 0.03),
-        ("NR-240-bending", "bending", "NR", 0.03),
-        ("PUR-240-bending", "bending", "PUR", 0.03),
-        # force: F = (M_p - M_w)/x is a difference of two similar moments, so 2 % repeat scatter moves mu more
-        ("TPE-240-force", "force", "TPE", 0.15),
-        ("PDMS-240-force", "force", "PDMS", 0.15),
-    ],
+    "test_id,material",
+    [("PDMS-240-bending", "PDMS"), ("NR-240-bending", "NR"), ("PUR-240-bending", "PUR")],
 )
-def test_fitted_modulus_recovers_the_generating_value(ref_store, test_id, kind, material, tol):
-    g = fit_group(ref_store.points(test_id=test_id), kind, TRUE_MU[material])
-    assert g.mu_Pa == pytest.approx(TRUE_MU[material], rel=tol)
+def test_fitted_bending_modulus_recovers_the_generating_value(ref_store, test_id, material):
+    # bending files come from the FEM: the reduced model's form error (validated within 2.2 %) plus noise
+    g = fit_group(ref_store.points(test_id=test_id), "bending", TRUE_MU[material])
+    assert g.mu_Pa == pytest.approx(TRUE_MU[material], rel=0.03)
     lo, hi = g.ci_Pa
     # the repeat-clustered 95 % interval covers the generating value, and is not uselessly wide
     assert lo < TRUE_MU[material] < hi and lo < g.mu_Pa < hi and 0 < g.rel_se < 0.1
-    # residuals are noise-sized: angle within 3 % of the largest angle rms (2 % repeat scatter), force 0.05 N
-    assert g.rmse < (0.03 * float(max(g.observed)) if kind == "bending" else 0.05)
+    # residuals are noise-sized: angle within 3 % of the largest angle rms (2 % repeat scatter)
+    assert g.rmse < 0.03 * float(max(g.observed))
+
+
+FORCE_TESTS = ["PUR-240-force", "TPE-240-force", "NR-240-force", "PDMS-240-force", "PDMS-0-force", "PDMS-120-force"]
+
+
+@pytest.mark.parametrize("test_id", FORCE_TESTS)
+def test_force_fits_measure_the_reduced_models_form_error(ref_store, test_id):
+    # force files come from the FEM's load cell: a point stop on the tip, met after a free bend to 10 deg,
+    # with the tube free to take an S shape under it. The reduced model's cell holds a constant-curvature
+    # arc, which (like a clamped beam, 1 against 3/2 of M/L for a point stop) pushes less at the same
+    # modulus: to push as hard the fit softens the wall, so every fitted modulus lies below the generating one
+    material = test_id.split("-")[0]
+    g = fit_group(ref_store.points(test_id=test_id), "force", TRUE_MU[material])
+    assert g.mu_Pa is not None and 0.1 * TRUE_MU[material] < g.mu_Pa < TRUE_MU[material]
+
+
+def test_force_form_error_is_not_noise(ref_store):
+    # the stiff PUR tube meets the cell late (136 kPa), where the wall moment dominates: a well-determined
+    # fit whose 95 % interval excludes the generating modulus (form error beyond the repeat scatter)
+    g = fit_group(ref_store.points(test_id="PUR-240-force"), "force", TRUE_MU["PUR"])
+    assert g.ci_Pa[1] < TRUE_MU["PUR"]
+    # the soft reinforced tubes: no modulus lets the arc model follow the FEM's forces, residuals are
+    # many times the 0.004 N load-cell noise
+    for test_id in ("PDMS-240-force", "TPE-240-force"):
+        g = fit_group(ref_store.points(test_id=test_id), "force", TRUE_MU[test_id.split("-")[0]])
+        assert g.rmse > 10 * 0.004
+
+
+def test_force_files_follow_the_fem_contact(ref_store):
+    # PUR's free tip reaches 10 deg at 136 kPa (FEM): below it the cell reads noise, above it the force rises
+    pts = ref_store.points(test_id="PUR-240-force")
+    load = pts[pts["direction"] == "load"].groupby("step")["force_N"].mean()
+    assert abs(load[0]) < 0.02 and abs(load[1]) < 0.02  # 0.5 and 1 bar: not touching
+    assert load[2] > 0.05 and (load.diff().iloc[2:] > 0).all()
 
 
 def test_unidentifiable_modulus_is_said_not_faked(ref_store):
