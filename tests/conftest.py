@@ -155,6 +155,7 @@ def kernels() -> _Kernels:
 SLOW_FIRST = (
     "tests/foundation/test_pipeline_e2e.py",
     "tests/actuator_design/test_fem_model.py",
+    "tests/actuator_design/test_fem_contact.py",
     "tests/foundation/test_readme_tour.py",
     "tests/app/test_browser.py",
     "tests/foundation/test_wheel_data.py",
