@@ -116,7 +116,7 @@ def test_subprocess_exit_code_and_one_line(tmp_path):
         text=True,
         timeout=120,
     )
-    assert cp.returncode == 2 and "shore_a" in cp.stderr and len(cp.stderr.strip().splitlines()) == 1
+    assert cp.returncode == 2 and "--shore-a" in cp.stderr and len(cp.stderr.strip().splitlines()) == 1
 
 
 def test_materials_page_with_real_fits(srmd_dir, tmp_path):

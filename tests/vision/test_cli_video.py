@@ -82,7 +82,7 @@ def test_render_cli_writes_truth(tmp_path, capsys):
     "extra, msg",
     [
         (["--calib", "missing.json"], "calibration file not found"),
-        (["--color", "bad"], "parameter color"),
+        (["--color", "bad"], "parameter --color"),
         (["--base-mm", "300,250"], "no tube at the clamp"),
     ],
 )
