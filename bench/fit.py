@@ -52,8 +52,10 @@ SEARCH_FACTOR = 10.0
 GRID = 7
 #: tolerance of the search in ln(mu): 0.3 %, well inside every interval the bench data give
 XATOL = 3e-3
-#: half-width of the 95 % interval of ln(mu) beyond which the modulus counts as not identified
-MAX_LN_HALF_WIDTH = 50.0
+#: half-width of the 95 % interval of ln(mu) beyond which the modulus counts as not identified: the search's
+#: own range (a factor SEARCH_FACTOR either side of the Shore-A estimate); data that do not bound mu more
+#: tightly than the prior guess does say nothing about it
+MAX_LN_HALF_WIDTH = math.log(SEARCH_FACTOR)
 
 
 @dataclass
@@ -205,8 +207,8 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
             notes.append("one repeat only: interval from the plateau scatter, assuming independent plateaus")
         tq = float(student_t.ppf(0.975, dof))
         if not tq * se < MAX_LN_HALF_WIDTH:
-            # an interval wider than a factor e^50 either side says the data do not bound the modulus (a
-            # force test held straight whose model barely moves with mu); exp() of it would overflow
+            # an interval wider than the search range says the data do not bound the modulus (a force test
+            # whose model barely moves with mu, or a model that cannot follow the data)
             notes.append(
                 f"modulus not identifiable from these data (95 % interval of ln mu +- {tq * se:.3g}"
                 + (", a force test held straight" if kind == "force" and theta_c == 0 else "")
@@ -236,7 +238,7 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
 
 
 #: bump when the fitting method changes, so results cached in a store are recomputed
-FIT_VERSION = "bench.fit/3 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-50"
+FIT_VERSION = "bench.fit/3 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-ln10"
 
 
 def _fingerprint(g: pd.DataFrame) -> str:

@@ -69,18 +69,32 @@ def test_fitted_bending_modulus_recovers_the_generating_value(ref_store, test_id
     assert g.rmse < 0.03 * float(max(g.observed))
 
 
-FORCE_TESTS = ["PUR-240-force", "TPE-240-force", "NR-240-force", "PDMS-240-force", "PDMS-0-force", "PDMS-120-force"]
+#: force tests whose data bound the modulus (the stiff PUR tube, the unreinforced PDMS tube), and those
+#: whose 95 % interval is wider than the fit's own search range (a factor 10 either side)
+IDENTIFIED_FORCE = ["PUR-240-force", "PDMS-0-force"]
+UNIDENTIFIED_FORCE = ["TPE-240-force", "NR-240-force", "PDMS-240-force", "PDMS-120-force"]
 
 
-@pytest.mark.parametrize("test_id", FORCE_TESTS)
+@pytest.mark.parametrize("test_id", IDENTIFIED_FORCE)
 def test_force_fits_measure_the_reduced_models_form_error(ref_store, test_id):
     # force files come from the FEM's load cell: a point stop on the tip, met after a free bend to 10 deg,
     # with the tube free to take an S shape under it. The reduced model's cell holds a constant-curvature
     # arc, which (like a clamped beam, 1 against 3/2 of M/L for a point stop) pushes less at the same
-    # modulus: to push as hard the fit softens the wall, so every fitted modulus lies below the generating one
+    # modulus: to push as hard the fit softens the wall, so the fitted modulus lies below the generating one
     material = test_id.split("-")[0]
     g = fit_group(ref_store.points(test_id=test_id), "force", TRUE_MU[material])
     assert g.mu_Pa is not None and 0.1 * TRUE_MU[material] < g.mu_Pa < TRUE_MU[material]
+
+
+@pytest.mark.parametrize("test_id", UNIDENTIFIED_FORCE)
+def test_soft_tube_force_fits_say_the_modulus_is_not_identified(ref_store, test_id):
+    # the soft reinforced tubes meet the cell at 15-43 kPa; above it the force is mostly the pressure's
+    # moment, and the arc model cannot follow the FEM for any modulus: the interval is wider than a factor
+    # 10 either side, and the fit says so rather than report a number
+    material = test_id.split("-")[0]
+    g = fit_group(ref_store.points(test_id=test_id), "force", TRUE_MU[material])
+    assert g.mu_Pa is None and g.ci_Pa is None and any("not identifiable" in n for n in g.notes)
+    assert g.rmse > 10 * 0.004  # residuals many times the 0.004 N load-cell noise
 
 
 def test_force_form_error_is_not_noise(ref_store):
