@@ -113,7 +113,8 @@ def run(ctx) -> None:
                 png,
                 "Fitted initial shear modulus per material (240 turns; 95 % interval), "
                 "against the Shore A estimate (Gent 1958) and, for synthetic files, the "
-                "value the data were generated with",
+                "value the data were generated with; groups whose modulus the data do not identify (95 % "
+                "interval wider than a factor 10) are left out",
             )
     ctx.summary["bench"] = {
         "files_ingested": len(rep.ingested),
