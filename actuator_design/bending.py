@@ -69,6 +69,7 @@ from actuator_design import turns as _turns_model
 from actuator_design.kinematics import added_bore_volume
 from actuator_design.section import wall_nodes
 from actuator_design.wall import axial_stress
+from elastomers.hyperelastic import NeoHookean
 from hea_core.errors import InputError, ModelError
 
 #: largest axial stretch of the wall inside the model's range (300 % strain; beyond it elastomers tear)
@@ -198,6 +199,11 @@ def moment_table(design, model=None) -> MomentTable:
     key = (design.r_out_m, design.r_in_m, design.fiber_diameter_m, _model_key(model))
     hit = _TABLES.get(key)
     if hit is not None:
+        return hit
+    if type(model) is NeoHookean and model.mu != 1.0:
+        # the wall moment is linear in mu for a neo-Hookean wall (as its axial law): scale the unit table
+        u = moment_table(design, NeoHookean(1.0))
+        hit = _TABLES[key] = MomentTable(u.e, u.lam2, u.core * model.mu, u.skin * model.mu, u.n_valid, u.r_out_m)
         return hit
     d, w, skin = wall_nodes(design.r_out_m, design.r_in_m, design.fiber_diameter_m)
     e = (LAMBDA_MAX - 1.0) * np.linspace(0.0, 1.0, N_E) ** 2

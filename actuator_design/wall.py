@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from elastomers.hyperelastic import NeoHookean
+
 N_R = 16
 H = 1e-5
 
@@ -65,6 +67,12 @@ def _curve(model, lam2, r_out_m, r_in_m):
     )
     hit = _CURVES.get(key)
     if hit is not None:
+        return hit
+    if type(model) is NeoHookean and model.mu != 1.0:
+        # W = mu/2 (I1 - 3) is linear in mu, so is the law: scale the unit modulus's (exact; a fit that
+        # tries many moduli then integrates the wall once)
+        lam, P1 = _curve(NeoHookean(1.0), lam2, r_out_m, r_in_m)
+        hit = _CURVES[key] = (lam, P1 * model.mu)
         return hit
     x, wx = np.polynomial.legendre.leggauss(N_R)
     R = 0.5 * (r_out_m - r_in_m) * x + 0.5 * (r_out_m + r_in_m)
