@@ -112,9 +112,12 @@ def _sentences(s: dict) -> list[str]:
                 "tip steps of the same size the schedule makes the difference."
             )
         out.append(text)
+    step = f"between {lo:.1f} and {hi:.1f} mm" + (
+        " (below zero at the top target, where the tube curls past the top of its rise)" if lo < 0 else ""
+    )
     if b["settling_by_luck"]:
         out.append(
-            f"One period of the block moves the tip {lo:.1f}-{hi:.1f} mm near the targets, more than twice the "
+            f"One period of the block moves the tip {step} near the targets, more than twice the "
             f"dead band: the loop cannot resolve the band and stops only when a step happens to land in it. A "
             f"settled run's error is therefore luck, somewhere inside the band (settled runs: median "
             f"{_mm(b['settled_final_error_mm_p50'])} for a {b['threshold_mm']:g} mm band), not the controller's "
@@ -122,7 +125,7 @@ def _sentences(s: dict) -> list[str]:
         )
     else:
         out.append(
-            f"One period of the block moves the tip {lo:.1f}-{hi:.1f} mm near the targets, less than twice the "
+            f"One period of the block moves the tip {step} near the targets, less than twice the "
             "dead band, so the loop cannot step over the band: it settles by construction."
         )
     yes = [v["label"] for v in s.values() if v["reproduces_paper"]]
