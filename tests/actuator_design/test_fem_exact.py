@@ -8,10 +8,9 @@ import pytest
 
 fem = pytest.importorskip("felupe")
 
-from actuator_design.fem import exact, material  # noqa: E402
+from actuator_design.fem import exact  # noqa: E402
+from actuator_design.fem.inflation import bore_stretch_fem  # noqa: E402
 from actuator_design.fem.mesh import annulus_mesh  # noqa: E402
-from actuator_design.fem.stepping import ramp  # noqa: E402
-from elastomers.hyperelastic import NeoHookean  # noqa: E402
 
 RI, RO, MU = 5e-3, 8e-3, 0.5e6
 
@@ -23,45 +22,8 @@ def test_exact_solution_hand_case():
 
 def _inflate(mixed=True, pressures=(0.1, 0.2, 0.3, 0.4), n_r=8, n_phi=6):
     """Quarter tube, one element long, u_x = 0 everywhere (plane strain); bore stretch at each p/mu."""
-    mesh = annulus_mesh(RI, RO, n_r, n_phi, [0.0, 0.5e-3], phi_max=math.pi / 2)
-    region = fem.RegionHexahedron(mesh)
-    field = fem.FieldContainer([fem.Field(region, dim=3)])
-    model = NeoHookean(MU)
-    if mixed:
-        solid = fem.SolidBodyNearlyIncompressible(material.isochoric_umat(model), field, material.bulk_modulus(model))
-    else:
-        solid = fem.SolidBody(fem.NeoHooke(mu=MU, bulk=material.bulk_modulus(model)), field)
-    X = mesh.points
-    r = np.hypot(X[:, 1], X[:, 2])
-    bore = np.abs(r - RI) < 1e-9
-    rb = fem.RegionHexahedronBoundary(mesh, mask=bore)
-    fb = fem.FieldContainer([fem.Field(rb, dim=3)])
-    fb.link(field)
-    load = fem.SolidBodyPressure(fb, pressure=0.0)
-    bounds = {
-        "plane": fem.Boundary(field[0], fx=lambda x: x == x, skip=(0, 1, 1)),
-        "y0": fem.Boundary(field[0], mask=np.abs(X[:, 1]) < 1e-12, skip=(1, 0, 1)),
-        "z0": fem.Boundary(field[0], mask=np.abs(X[:, 2]) < 1e-12, skip=(1, 1, 0)),
-    }
-    dof0, dof1 = fem.dof.partition(field, bounds)
-    out = []
-
-    def record(p, f, _):
-        x = X + field[0].values
-        out.append(float(np.mean(np.hypot(x[bore, 1], x[bore, 2]))) / RI)
-
-    ramp(
-        [solid, load],
-        field,
-        load.update,
-        np.asarray(pressures) * MU,
-        dof1,
-        dof0,
-        record,
-        tol=1e-9,
-        solid=solid if mixed else None,
-    )
-    return np.asarray(pressures) * MU, np.asarray(out)
+    p = np.asarray(pressures) * MU
+    return p, bore_stretch_fem(RI, RO, MU, p, n_r, n_phi, element="linear" if mixed else "displacement")
 
 
 def test_mixed_hexahedra_match_exact_inflation_within_1_percent():
@@ -79,8 +41,6 @@ def test_displacement_only_hexahedra_lock_at_the_same_bulk_modulus():
 
 
 def test_quadratic_hexahedra_match_exact_inflation_within_1_percent():
-    from actuator_design.fem.inflation import bore_stretch_fem
-
     p = np.array([0.2, 0.4]) * MU
     la = bore_stretch_fem(RI, RO, MU, p, n_r=2, n_phi=3, element="quadratic")
     assert la[-1] > 1.5
@@ -100,6 +60,4 @@ def test_quadratic_mesh_puts_hoop_midpoints_on_the_circles():
     assert np.all(np.min(np.abs(r[:, None] - np.array(on)[None, :]), axis=1) < 1e-12)
     assert np.all(np.diff(q.points[:, 0]) >= 0)  # numbered along x
     with pytest.raises(Exception, match="element"):
-        from actuator_design.fem.inflation import bore_stretch_fem
-
         bore_stretch_fem(RI, RO, MU, [0.1 * MU], element="cubic")
