@@ -234,6 +234,23 @@ def mbc_decide(x, C, cV, cP, cs, p_ref):
     cs[CS_ULP] = 1.0 if choice == 2 else 0.0
 
 
+@njit(cache=CACHE, inline="always")
+def log_row(log, k, x, prm, ohp, olp, u_hp, u_lp, p_ref, p_hat, qp):
+    """Row ``k`` of a tick log (LOG_COLUMNS) from the state after the tick and its mean valve openings."""
+    log[k, L_T] = x[X_T0] + x[X_STEP] * prm[P_DT]
+    log[k, L_PA] = x[X_PA]
+    log[k, L_PS] = x[X_PS]
+    log[k, L_VA] = x[X_VA]
+    log[k, L_OPHP] = ohp
+    log[k, L_OPLP] = olp
+    log[k, L_UHP] = u_hp
+    log[k, L_ULP] = u_lp
+    log[k, L_PREF] = p_ref
+    log[k, L_PHAT] = p_hat
+    log[k, L_SW] = x[X_SW]
+    log[k, L_QP] = qp
+
+
 @njit(cache=CACHE)
 def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, decim, log):
     """Advance ``log.shape[0]`` ticks. ``mode`` 0: ``cmd[k] = (u_hp, u_lp)``; 1: model-based control
@@ -251,18 +268,8 @@ def run_ticks(x, prm, aV, aP, mode, cmd, C, cV, cP, cs, ref, steps_per_tick, dec
             u_hp = cmd[k, 0]
             u_lp = cmd[k, 1]
         ohp, olp, qp = plant_steps(x, prm, aV, aP, u_hp, u_lp, steps_per_tick, alpha)
-        log[k, L_T] = x[X_T0] + x[X_STEP] * prm[P_DT]
-        log[k, L_PA] = x[X_PA]
-        log[k, L_PS] = x[X_PS]
-        log[k, L_VA] = x[X_VA]
-        log[k, L_OPHP] = ohp
-        log[k, L_OPLP] = olp
-        log[k, L_UHP] = u_hp
-        log[k, L_ULP] = u_lp
-        log[k, L_PREF] = ref[k] if mode == 1 else math.nan
-        log[k, L_PHAT] = cs[CS_PHAT] if mode == 1 else math.nan
-        log[k, L_SW] = x[X_SW]
-        log[k, L_QP] = qp
+        p_ref = ref[k] if mode == 1 else math.nan
+        log_row(log, k, x, prm, ohp, olp, u_hp, u_lp, p_ref, cs[CS_PHAT] if mode == 1 else math.nan, qp)
 
 
 @njit(cache=CACHE)

@@ -28,25 +28,9 @@ from control.hysteresis import effective_pressure
 from control.laws.switching import switching_law
 from control.params import P_DT, P_MTAU
 from control.plant import (
-    L_OPHP,
-    L_OPLP,
-    L_PA,
-    L_PHAT,
-    L_PREF,
-    L_PS,
-    L_QP,
     L_SIZE,
-    L_SW,
-    L_T,
-    L_UHP,
-    L_ULP,
-    L_VA,
     X_PA,
-    X_PS,
-    X_STEP,
-    X_SW,
-    X_T0,
-    X_VA,
+    log_row,
     plant_steps,
 )
 from hea_core.numbacache import dependency_cache
@@ -110,18 +94,7 @@ def switching_loop(
         u_hp = patterns[u + 1, j, 0]
         u_lp = patterns[u + 1, j, 1]
         ohp, olp, qp = plant_steps(x, prm, aV, aP, u_hp, u_lp, steps_per_tick, alpha)
-        log[k, L_T] = x[X_T0] + x[X_STEP] * prm[P_DT]
-        log[k, L_PA] = x[X_PA]
-        log[k, L_PS] = x[X_PS]
-        log[k, L_VA] = x[X_VA]
-        log[k, L_OPHP] = ohp
-        log[k, L_OPLP] = olp
-        log[k, L_UHP] = u_hp
-        log[k, L_ULP] = u_lp
-        log[k, L_PREF] = math.nan
-        log[k, L_PHAT] = math.nan
-        log[k, L_SW] = x[X_SW]
-        log[k, L_QP] = qp
+        log_row(log, k, x, prm, ohp, olp, u_hp, u_lp, math.nan, math.nan, qp)
         p_eff = effective_pressure(x[X_PA], w0, r, w, play)
         p_eff_out[k] = p_eff
         decision_out[k] = u
