@@ -20,6 +20,8 @@ import argparse
 import math
 from pathlib import Path
 
+from hea_core.output import nan_to_none
+
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 PLOT_FORMATS = (".png", ".svg", ".pdf")
 POSITION_SCENARIOS = ("position", "loaded")
@@ -112,17 +114,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
-def _clean(obj):
-    """NaN -> None (deliberate "not applicable" in tables), recursively."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def _check_suffix(path, allowed, option):
     from hea_core.errors import ParameterError
 
@@ -194,7 +185,7 @@ def _simulate(args) -> int:
         if k not in ("frames", "runs"):
             # NaN in a table is a deliberate "not applicable" (no paper value for a third point); a NaN
             # metric is a model that produced no value and must not be printed as null
-            doc[k] = _clean(t.to_dict(orient="records"))
+            doc[k] = nan_to_none(t.to_dict(orient="records"))
     if args.out:
         prov = {**res.provenance, "generator": "hea control simulate (control.experiments.run_scenario)"}
         write_log(args.out, res.log, prov)
@@ -221,7 +212,7 @@ def _identify(args) -> int:
     for w in doc["warnings"]:
         info(f"warning: {w}")
     if args.json:
-        print_json(_clean(doc))
+        print_json(nan_to_none(doc))
     else:
         for k, v in doc.items():
             if k != "warnings":

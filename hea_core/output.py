@@ -38,6 +38,18 @@ def to_jsonable(obj):
     return obj
 
 
+def nan_to_none(obj):
+    """NaN and inf -> ``None``, recursively through dicts, lists and tuples: for tables whose NaN means a
+    deliberate "not applicable" (a caller's choice; :func:`to_jsonable` refuses a NaN it meets)."""
+    if isinstance(obj, dict):
+        return {k: nan_to_none(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [nan_to_none(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def dumps(obj, indent: int | None = 2) -> str:
     """JSON text of ``obj`` after :func:`to_jsonable`."""
     return json.dumps(to_jsonable(obj), indent=indent)

@@ -58,6 +58,7 @@ from hea.app.messages import error_line, one_line  # noqa: F401 - one_line is pa
 from hea_core import paper
 from hea_core.cliargs import check_number, number_list
 from hea_core.errors import InputError, ParameterError, StoreError
+from hea_core.output import nan_to_none
 from hea_core.paths import data_path, shared_dir
 from vision.calibration import calibrate as _calibrate
 from vision.calibration import load_calibration
@@ -89,17 +90,6 @@ def records(df: pd.DataFrame) -> list[dict]:
 
 def _plain(v):
     return v.item() if isinstance(v, np.generic) else v
-
-
-def _clean(obj):
-    """NaN -> None recursively (a table's deliberate "not applicable", as ``hea control simulate``)."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 # ------------------------------------------------------------------------------------------------ store
@@ -699,7 +689,7 @@ def simulate(name: str, design=None, duration_s=None, options=None, progress=_no
     for k, t in res.tables.items():
         # as the CLI: the per-run table of a statistics request stays in ``res.tables["runs"]``
         if k not in ("frames", "runs"):
-            doc[k] = _clean(t.to_dict(orient="records"))
+            doc[k] = nan_to_none(t.to_dict(orient="records"))
     return doc, res
 
 
