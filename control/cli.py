@@ -180,12 +180,7 @@ def _simulate(args) -> int:
     options = _position_options(args)
     check_duration(args.duration_s, options.get("repeats") or 1)
     res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s, **options)
-    doc = {"scenario": res.name, **res.metrics}
-    for k, t in res.tables.items():
-        if k not in ("frames", "runs"):
-            # NaN in a table is a deliberate "not applicable" (no paper value for a third point); a NaN
-            # metric is a model that produced no value and must not be printed as null
-            doc[k] = nan_to_none(t.to_dict(orient="records"))
+    doc = res.document()
     if args.out:
         prov = {**res.provenance, "generator": "hea control simulate (control.experiments.run_scenario)"}
         write_log(args.out, res.log, prov)

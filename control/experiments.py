@@ -57,6 +57,7 @@ from control.sensors import PressureSensor
 from control.simulator import Drive, count_switches, log_frame
 from hea_core import paper
 from hea_core.errors import InputError, ParameterError
+from hea_core.output import nan_to_none
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 PAPER_POSITION_ERRORS_MM = tuple(round(e * 1e3, 9) for e in paper.FINAL_ERRORS_M)
@@ -85,6 +86,17 @@ class ScenarioResult:
         from hea_core import plotting
 
         return _PLOTTERS[self.name](self, plotting, Path(path))
+
+    def document(self) -> dict:
+        """The scenario's JSON document (``hea control simulate --json``): its metrics and its tables, with a
+        table's NaN (a deliberate "not applicable", e.g. no paper value for a third point) as null; a NaN
+        metric is a model that produced no value and stays an error. Frame logs and per-run tables stay in
+        :attr:`tables`."""
+        doc = {"scenario": self.name, **self.metrics}
+        for k, t in self.tables.items():
+            if k not in ("frames", "runs"):
+                doc[k] = nan_to_none(t.to_dict(orient="records"))
+        return doc
 
 
 def warm_up() -> None:

@@ -58,7 +58,6 @@ from hea.app.messages import error_line, one_line  # noqa: F401 - one_line is pa
 from hea_core import paper
 from hea_core.cliargs import check_number, number_list
 from hea_core.errors import InputError, ParameterError, StoreError
-from hea_core.output import nan_to_none
 from hea_core.paths import data_path, shared_dir
 from vision.calibration import calibrate as _calibrate
 from vision.calibration import load_calibration
@@ -685,12 +684,7 @@ def simulate(name: str, design=None, duration_s=None, options=None, progress=_no
     reps = options.get("repeats")
     progress(None, f"simulating {name}" + (f": {reps} runs" if reps else ""))
     res = run_scenario(name, design=design, duration_s=duration_s, **options)
-    doc = {"scenario": res.name, **res.metrics}
-    for k, t in res.tables.items():
-        # as the CLI: the per-run table of a statistics request stays in ``res.tables["runs"]``
-        if k not in ("frames", "runs"):
-            doc[k] = nan_to_none(t.to_dict(orient="records"))
-    return doc, res
+    return res.document(), res
 
 
 # ----------------------------------------------------------------------------------------------- vision
