@@ -117,16 +117,22 @@ def hoop_and_bulge(fm, x):
     return mean, float(np.mean(at_rows)), bulge
 
 
-def stop_reaction_N(fm) -> float:
-    """Force the point stop exerts on the tip along -y (N), full tube: the blocked force."""
+def residual(fm) -> np.ndarray:
+    """The assembled residual (internal minus external nodal force, N, half model if ``fm.half``) in the
+    current state, one entry per dof: zero at free dofs in equilibrium, the supports' reactions negated."""
     r = 0.0
     for item in fm.items:
         item.field.link(fm.field)
         v = item.assemble.vector(field=item.field)
         m = item.assemble.multiplier
         r = r + (v.toarray().ravel() if hasattr(v, "toarray") else np.asarray(v).ravel()) * (1.0 if m is None else m)
-    # r is the residual (internal minus external force) the support must take: the stop's reaction is -r
-    return float(-r[fm.stop_dof]) * (2.0 if fm.half else 1.0)
+    return r
+
+
+def stop_reaction_N(fm) -> float:
+    """Force the point stop exerts on the tip along -y (N), full tube: the blocked force."""
+    # the residual is what the support must take: the stop's reaction is its negative
+    return float(-residual(fm)[fm.stop_dof]) * (2.0 if fm.half else 1.0)
 
 
 def stored_energy(fm) -> float:

@@ -98,12 +98,7 @@ def test_ramp_continues_from_a_converged_state_and_keeps_its_prescribed_values()
     assert fm.field[0].values[tip, 1] == y  # the stop, switched on at 2 kPa, held (felupe's ext0)
     # global equilibrium in y: the pressure on the cavity (closed but for the clamped, flat base port) has
     # no net y force, so the clamp takes exactly the stop's force (tests the reaction and its half factor)
-    r = 0.0
-    for item in fm.items:
-        item.field.link(fm.field)
-        v = item.assemble.vector(field=item.field)
-        m = item.assemble.multiplier
-        r = r + (v.toarray().ravel() if hasattr(v, "toarray") else np.asarray(v).ravel()) * (1.0 if m is None else m)
+    r = measures.residual(fm)
     clamp_y = -2.0 * float(np.sum(r[3 * np.asarray(fm.tmesh.base) + 1]))
     F = measures.stop_reaction_N(fm)
     assert F > 0.0 and clamp_y == pytest.approx(-F, rel=1e-4)
