@@ -18,7 +18,7 @@ import numpy as np
 
 from actuator_design import __name__ as pkg
 from actuator_design.bending import OK, STATUS_NAMES, solve
-from actuator_design.elastica import payload_limit, shapes
+from actuator_design.elastica import payload_limit, payload_shapes
 from actuator_design.geometry import design_from_dict
 from actuator_design.kinematics import tip_from_angle
 from actuator_design.volume import compliance
@@ -80,8 +80,9 @@ def design_document(
         "hoop_stretch": l2,
     }
     payload_tables = {}
-    for m in payloads_kg:
-        got, ok = shapes(design, p, m, gravity, True, model)
+    solved = payload_shapes(design, p, list(payloads_kg), gravity, True, model) if len(payloads_kg) else []
+    for m, (got, ok) in zip(payloads_kg, solved):
+        got, ok = got[: p.size], ok[: p.size]  # an earlier payload may have cut the tables
         if not ok.all():
             # control needs payload tables aligned with the main table: cut everything at the first failure
             k = int(np.argmin(ok))

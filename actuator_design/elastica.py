@@ -83,7 +83,7 @@ class _RowTables:
     globally sorted."""
 
     def __init__(self, K, M):
-        self.K = K
+        self.K, self.M = K, M
         n_p, n_k = M.shape
         mono = np.maximum.accumulate(M, axis=1)
         # a model that stops stiffening ends its range where the moment first stops rising
@@ -111,7 +111,14 @@ class _RowTables:
 
 
 def _tables(design, model, p):
-    """Row tables kappa(M) of the wall at each pressure (hoop stretch from ballooning) and M_p (column)."""
+    """Row tables kappa(M) of the wall at each pressure (hoop stretch from ballooning) and M_p (column).
+
+    The wall quadrature runs once per distinct pressure (rows at one pressure with several payloads, as
+    :func:`lift_payload_kg` and :func:`payload_shapes` ask, share it)."""
+    p_u, row = np.unique(p, return_inverse=True)
+    if p_u.size < p.size:
+        tab_u, Mp_u = _tables(design, model, p_u)
+        return _RowTables(tab_u.K[row], tab_u.M[row]), Mp_u[row]
     g_mean, _ = _turns_model.hoop_compliance(
         design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
     )
@@ -236,6 +243,27 @@ def shapes(design, pressures_Pa, payload_kg=0.0, gravity=(0.0, -1.0), self_weigh
         Shape(s, x[j], y[j], phi[j], kap[j], float(p[j]), float(payload_kg)) if ok[j] else None for j in range(p.size)
     ]
     return out, ok
+
+
+def payload_shapes(design, pressures_Pa, payloads_kg, gravity=(0.0, -1.0), self_weight=True, model=None):
+    """:func:`shapes` at the same pressures for each of several payloads, solved together: one wall table
+    per pressure serves every payload. Returns ``[(list of Shape or None, ok mask), ...]`` in the order of
+    ``payloads_kg`` (kg)."""
+    model = design.model() if model is None else model
+    p = np.atleast_1d(np.asarray(pressures_Pa, dtype=float))
+    masses = np.atleast_1d(np.asarray(payloads_kg, dtype=float))
+    pp, pay = np.tile(p, masses.size), np.repeat(masses, p.size)
+    _check(pp, pay)
+    s, x, y, phi, kap, ok = _solve_rows(design, model, pp, pay, _gravity(gravity), self_weight)
+    out = []
+    for i, m in enumerate(masses):
+        r = slice(i * p.size, (i + 1) * p.size)
+        xs, ys, phis, kaps, oks = x[r], y[r], phi[r], kap[r], ok[r]
+        got = [
+            Shape(s, xs[j], ys[j], phis[j], kaps[j], float(p[j]), float(m)) if oks[j] else None for j in range(p.size)
+        ]
+        out.append((got, oks))
+    return out
 
 
 def shape(design, pressure_Pa, payload_kg=0.0, gravity=(0.0, -1.0), self_weight=True, model=None) -> Shape:

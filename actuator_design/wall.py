@@ -31,6 +31,7 @@ from elastomers.hyperelastic import NeoHookean
 
 N_R = 16
 H = 1e-5
+_GAUSS = np.polynomial.legendre.leggauss(N_R)  # nodes and weights on [-1, 1]
 
 
 def thick_wall_factor(r_out_m, r_in_m) -> float:
@@ -74,7 +75,7 @@ def _curve(model, lam2, r_out_m, r_in_m):
         lam, P1 = _curve(NeoHookean(1.0), lam2, r_out_m, r_in_m)
         hit = _CURVES[key] = (lam, P1 * model.mu)
         return hit
-    x, wx = np.polynomial.legendre.leggauss(N_R)
+    x, wx = _GAUSS
     R = 0.5 * (r_out_m - r_in_m) * x + 0.5 * (r_out_m + r_in_m)
     w = 0.5 * (r_out_m - r_in_m) * wx
     lam = 1.0 + LAM_SPAN * np.linspace(0.0, 1.0, N_GRID) ** 2

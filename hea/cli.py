@@ -11,6 +11,7 @@ Exit codes: 0 success, 2 bad input (one line on stderr naming file/row/parameter
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import os
 import sys
@@ -115,8 +116,14 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BROKEN_PIPE
 
 
+@functools.cache
+def _parser() -> argparse.ArgumentParser:
+    """The parser, built once a process (18 ms): parsing leaves it unchanged, and tests call main() often."""
+    return build_parser()
+
+
 def _main(argv: list[str] | None) -> int:
-    parser = build_parser()
+    parser = _parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)

@@ -181,6 +181,26 @@ def test_vectorised_shapes_equal_single_shapes_and_lift_limit():
     assert shape(d, 1e5, m).tip_y_m >= 0 > shape(d, 1e5, m + 0.5 / 16**3 + 1e-6).tip_y_m
 
 
+def test_payloads_solved_together_equal_each_alone():
+    """payload_shapes shares one wall table per pressure between payloads (and rows at one pressure share
+    it too): the shapes equal those of separate solves."""
+    from actuator_design.elastica import payload_shapes, shapes
+
+    d = Design(material_model=NH)
+    p = np.array([0.0, 0.5e5, 1e5, 2e5, 2e5])  # a repeated pressure: its rows share a table
+    together = payload_shapes(d, p, [0.0, 0.01, 0.05])
+    assert len(together) == 3
+    for (got, ok), m in zip(together, (0.0, 0.01, 0.05)):
+        alone, ok1 = shapes(d, p, m)
+        assert np.array_equal(ok, ok1) and ok.all()
+        for a, b in zip(got, alone):
+            assert a.payload_kg == m
+            np.testing.assert_allclose([a.tip_x_m, a.tip_y_m, a.angle_rad], [b.tip_x_m, b.tip_y_m, b.angle_rad],
+                                       rtol=1e-9, atol=1e-12)  # fmt: skip
+    # the heavier payload lowers the tip at every pressure above zero
+    assert all(h.tip_y_m < l.tip_y_m for h, l in zip(together[2][0][1:], together[0][0][1:]))
+
+
 def test_bad_arguments_are_input_errors_not_bare_or_silent():
     from actuator_design.elastica import lift_payload_kg
 

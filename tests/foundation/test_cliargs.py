@@ -80,7 +80,7 @@ def test_no_option_takes_a_negative_value_for_a_flag():
                 continue
             err = io.StringIO()
             with contextlib.redirect_stderr(err), contextlib.suppress(SystemExit):
-                build_parser().parse_args([*path, act.option_strings[-1], "-5,5"])
+                parser.parse_args([*path, act.option_strings[-1], "-5,5"])
             assert "expected one argument" not in err.getvalue(), (path, act.option_strings)
             checked += 1
     assert checked > 40
