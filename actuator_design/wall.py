@@ -21,6 +21,15 @@ lambda = 1.
 
 Quadrature: Gauss-Legendre with :data:`N_R` nodes over the wall; the force by a central difference of the
 energy in ln(lambda) with step :data:`H`; both converged to 1e-7 relative (tests).
+
+Neo-Hookean in closed form (:func:`neo_hookean_stress`, worked by hand): with ``c = lambda_2^2 r_o^2 -
+r_o^2 / lambda`` (so ``r^2 = c + R^2 / lambda``) and ``b = lambda c``, W = mu/2 (lambda^2 + lambda_theta^2 +
+lambda_r^2 - 3) integrates to
+
+    E / (pi mu) = (lambda^2 - 3 + 2 / lambda) A + c ln(r_o / r_i) - (c / 2) ln((b + r_o^2) / (b + r_i^2)),
+
+A = (r_o^2 - r_i^2) / 2, and dE/dlambda follows term by term; P = mu (3 + rho^2)(lambda - 1) at small
+strain, as above. The other models use the quadrature.
 """
 
 from __future__ import annotations
@@ -38,6 +47,28 @@ def thick_wall_factor(r_out_m, r_in_m) -> float:
     """``(3 + rho^2) / 4`` with rho = r_o / r_i: the held tube's small-strain modulus over planar tension's."""
     rho = float(r_out_m) / float(r_in_m)
     return (3.0 + rho * rho) / 4.0
+
+
+def neo_hookean_stress(mu, lam, lam2, r_out_m, r_in_m):
+    """Nominal axial stress (Pa) of the held neo-Hookean tube, ``P = (dE/dlambda) / A_w`` in closed form.
+
+    ``dE/dlambda / (pi mu) = 2 A (lambda - lambda^-2) - r_o^2 / (2 lambda^2) [ln(1 + b/r_o^2) - ln(1 + b/r_i^2)]
+    - (c/2) lambda_2^2 r_o^2 (r_i^2 - r_o^2) / ((b + r_o^2)(b + r_i^2))`` (module docstring; the first log pair
+    is ``ln(r_o/r_i) - 1/2 ln((b + r_o^2)/(b + r_i^2))`` written without its cancellation at small strain).
+    Valid for lambda, lambda_2 >= 1 (the bore stays open: ``b + r_i^2 = lambda r_bore^2 > 0``).
+    """
+    lam = np.asarray(lam, float)
+    lam2 = np.asarray(lam2, float)
+    ro2, ri2 = float(r_out_m) ** 2, float(r_in_m) ** 2
+    A = 0.5 * (ro2 - ri2)
+    c = lam2 * lam2 * ro2 - ro2 / lam
+    b = lam * c
+    dE = (
+        2.0 * A * (lam - 1.0 / (lam * lam))
+        - ro2 / (2.0 * lam * lam) * (np.log1p(b / ro2) - np.log1p(b / ri2))
+        - 0.5 * c * lam2 * lam2 * ro2 * (ri2 - ro2) / ((b + ro2) * (b + ri2))
+    )
+    return float(mu) * dE / (ro2 - ri2)
 
 
 def _energy(model, lam, lam2, r_out, r_in, R, w):
@@ -69,12 +100,6 @@ def _curve(model, lam2, r_out_m, r_in_m):
     hit = _CURVES.get(key)
     if hit is not None:
         return hit
-    if type(model) is NeoHookean and model.mu != 1.0:
-        # W = mu/2 (I1 - 3) is linear in mu, so is the law: scale the unit modulus's (exact; a fit that
-        # tries many moduli then integrates the wall once)
-        lam, P1 = _curve(NeoHookean(1.0), lam2, r_out_m, r_in_m)
-        hit = _CURVES[key] = (lam, P1 * model.mu)
-        return hit
     x, wx = _GAUSS
     R = 0.5 * (r_out_m - r_in_m) * x + 0.5 * (r_out_m + r_in_m)
     w = 0.5 * (r_out_m - r_in_m) * wx
@@ -96,16 +121,21 @@ def axial_stress(model, lam, lam2, r_out_m, r_in_m):
 
     Vectorised (broadcast): the law is tabulated once per distinct lambda_2 on :data:`N_GRID` stretches
     (1 .. 1 + :data:`LAM_SPAN`, interpolated linearly: 2e-6 relative). ``lam < 1`` uses the planar-tension
-    law times :func:`thick_wall_factor` from the value at 1.
+    law times :func:`thick_wall_factor` from the value at 1. Neo-Hookean: :func:`neo_hookean_stress` (exact,
+    no table), NaN beyond the same range.
     """
     lam, lam2 = np.broadcast_arrays(np.asarray(lam, float), np.asarray(lam2, float))
-    out = np.empty(lam.shape)
-    u, inv = np.unique(lam2, return_inverse=True)
-    inv = inv.reshape(lam.shape)
-    for k, l2 in enumerate(u):
-        m = inv == k
-        g, P = _curve(model, l2, r_out_m, r_in_m)
-        out[m] = np.interp(np.maximum(lam[m], 1.0), g, P, right=np.nan)
+    if type(model) is NeoHookean:
+        P = neo_hookean_stress(model.mu, np.maximum(lam, 1.0), lam2, r_out_m, r_in_m)
+        out = np.where(lam > 1.0 + LAM_SPAN, np.nan, P)
+    else:
+        out = np.empty(lam.shape)
+        u, inv = np.unique(lam2, return_inverse=True)
+        inv = inv.reshape(lam.shape)
+        for k, l2 in enumerate(u):
+            m = inv == k
+            g, P = _curve(model, l2, r_out_m, r_in_m)
+            out[m] = np.interp(np.maximum(lam[m], 1.0), g, P, right=np.nan)
     low = lam < 1.0
     if np.any(low):
         P_pt, _ = model.nominal_stress_biaxial(lam[low], lam2[low])

@@ -335,11 +335,12 @@ def test_other_hyperelastic_models_and_planar_identities():
     flat = dict(fiber_turns=400)  # no clear span between turns: lambda_2 = 1 exactly
     nh = bending_angle(Design(material_model=NeoHookean(5e5), **flat), p)
     # Mooney-Rivlin with C01 = 0 is neo-Hookean with mu = 2 C10
+    # (neo-Hookean's wall law is in closed form, the others' a quadrature tabulated to 2e-6: actuator_design.wall)
     mr = bending_angle(Design(material_model=MooneyRivlin(2.5e5, 0.0), **flat), p)
-    assert np.allclose(mr, nh, rtol=1e-10)
+    assert np.allclose(mr, nh, rtol=3e-6)
     # Ogden (1972 convention) with one term, alpha = 2, is neo-Hookean with mu = mu1
     og = bending_angle(Design(material_model=Ogden([5e5], [2.0]), **flat), p)
-    assert np.allclose(og, nh, rtol=1e-10)
+    assert np.allclose(og, mr, rtol=1e-10) and np.allclose(og, nh, rtol=3e-6)
     # a Yeoh fit checked against direct root finding
     d = Design(material_model=Yeoh([1.7e5, -1e4, 2e3]))
     assert np.allclose(bending_angle(d, p, fem_correction=False), reference_angle(d, p), rtol=1e-4)
