@@ -71,16 +71,16 @@ def replay(cmd, ps, p0, n_sub, dt, kvh, kvl, ptr, p_tank, th, tl, aV, aP):
     out = np.empty(n)
     vh = np.zeros(V_SIZE)
     vl = np.zeros(V_SIZE)
-    valve_init(vh, 0, 0.0)
-    valve_init(vl, 0, 0.0)
+    valve_init(vh, np.int64(0), 0.0)
+    valve_init(vl, np.int64(0), 0.0)
     va, idx = actuator_pressure(p0, aP, aV, 0.0)  # the swapped table is the inverse
     pa, idx = actuator_pressure(va, aV, aP, idx)
     k = 0
     for i in range(n):
         for j in range(n_sub):
             t = k * dt
-            oh = valve_step(vh, 0, cmd[i, 0], t, dt, th[0], th[1], th[2], th[3], th[4])
-            ol = valve_step(vl, 0, cmd[i, 1], t, dt, tl[0], tl[1], tl[2], tl[3], tl[4])
+            oh = valve_step(vh, np.int64(0), cmd[i, 0], t, dt, th[0], th[1], th[2], th[3], th[4])
+            ol = valve_step(vl, np.int64(0), cmd[i, 1], t, dt, tl[0], tl[1], tl[2], tl[3], tl[4])
             p_s = ps[i] + (ps[i + 1] - ps[i]) * (j / n_sub)
             q_hp = oh * orifice_q(kvh, p_s, pa, ptr) if oh > 0.0 else 0.0
             q_lp = ol * orifice_q(kvl, pa, p_tank, ptr) if ol > 0.0 else 0.0

@@ -153,13 +153,13 @@ def capacity_fraction(mod: Modulation, period_s: float, timing: ValveTiming | No
     dt = 1e-5
     sub = int(round(tick_s / dt))
     vs = np.zeros(V_SIZE)
-    valve_init(vs, 0, 0.0)
+    valve_init(vs, np.int64(0), 0.0)
     tim = timing.as_array()
     total = 0.0
     k = 0
     # one period, then as long again closed so the last pulse's closing is counted
     for u in np.concatenate([on, np.zeros(on.size, dtype=bool)]):
         for _ in range(sub):
-            total += valve_step(vs, 0, 1.0 if u else 0.0, k * dt, dt, *tim) * dt
+            total += valve_step(vs, np.int64(0), 1.0 if u else 0.0, k * dt, dt, *tim) * dt
             k += 1
     return total / period_s

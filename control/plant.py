@@ -121,8 +121,8 @@ def init_state(x, prm, aV, aP, p_A0, p_S0, t0):
     x[X_PS] = p_S0
     x[X_SW] = 1.0 if p_S0 < prm[P_SWOFF] else 0.0
     x[X_SPEED] = x[X_SW]
-    valve_init(x, X_VHP, 0.0)
-    valve_init(x, X_VLP, 0.0)
+    valve_init(x, np.int64(X_VHP), 0.0)
+    valve_init(x, np.int64(X_VLP), 0.0)
     x[X_CUM_HP] = 0.0
     x[X_CUM_LP] = 0.0
     x[X_CUM_P] = 0.0
@@ -176,13 +176,13 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
         if rest_hp:
             op_hp = u_hp
         else:
-            op_hp = valve_step(x, X_VHP, u_hp, t, dt, h0, h1, h2, h3, h4)
-            rest_hp = valve_at_rest(x, X_VHP, u_hp)
+            op_hp = valve_step(x, np.int64(X_VHP), u_hp, t, dt, h0, h1, h2, h3, h4)
+            rest_hp = valve_at_rest(x, np.int64(X_VHP), u_hp)
         if rest_lp:
             op_lp = u_lp
         else:
-            op_lp = valve_step(x, X_VLP, u_lp, t, dt, l0, l1, l2, l3, l4)
-            rest_lp = valve_at_rest(x, X_VLP, u_lp)
+            op_lp = valve_step(x, np.int64(X_VLP), u_lp, t, dt, l0, l1, l2, l3, l4)
+            rest_lp = valve_at_rest(x, np.int64(X_VLP), u_lp)
         q_hp = 0.0
         if op_hp > 0.0:
             q_hp = op_hp * orifice_q(kv_hp, ps, pa, ptr)

@@ -287,7 +287,9 @@ def _edge(img, bg, mode, w, cx, cy, nx, ny, sgn, half_w, plateau, fit):
 
 @njit(cache=True)
 def _section(img, bg, mode, w, px, py, nx, ny, half_w, level, fit):
-    """Centre offset, width and middle score of the section through (px, py) along n."""
+    """Centre offset, width and middle score of the section through (px, py) along n.
+
+    Callers pass ``fit`` as ``np.bool_(...)``: a literal True or False would compile a version for each."""
     m = 0.0
     k = 0
     o = -0.4 * half_w
@@ -324,7 +326,7 @@ def march(img, bg, mode, w, x0, y0, ux, uy, step_px, half_w, level, max_stations
     fails = 0
     for _ in range(max_stations):
         nx, ny = -uy, ux
-        off, wd, m = _section(img, bg, mode, w, px, py, nx, ny, half_w, level, False)
+        off, wd, m = _section(img, bg, mode, w, px, py, nx, ny, half_w, level, np.bool_(False))
         if not m == m:
             code = 2
             break
@@ -335,7 +337,7 @@ def march(img, bg, mode, w, x0, y0, ux, uy, step_px, half_w, level, max_stations
             # a section that cuts the end face has no clean pair of edges: it is the free end if there is
             # no tube a width further on
             _, _, m2 = _section(
-                img, bg, mode, w, px + 2 * half_w * ux, py + 2 * half_w * uy, nx, ny, half_w, level, False
+                img, bg, mode, w, px + 2 * half_w * ux, py + 2 * half_w * uy, nx, ny, half_w, level, np.bool_(False)
             )
             if m2 == m2 and m2 < 0.5 * level:
                 code = 0
@@ -393,7 +395,7 @@ def refine(img, bg, mode, w, C, half_w, level, every):
         if d == 0:
             continue
         nx, ny = -ty / d, tx / d
-        off, wdi, m = _section(img, bg, mode, w, C[i, 0], C[i, 1], nx, ny, half_w, level, True)
+        off, wdi, m = _section(img, bg, mode, w, C[i, 0], C[i, 1], nx, ny, half_w, level, np.bool_(True))
         if off == off:
             out[j, 0] = C[i, 0] + off * nx
             out[j, 1] = C[i, 1] + off * ny

@@ -94,7 +94,8 @@ def valve_step(vs, o, u, t, dt, d_open, m_open, d_close, m_close, stick):
     """Advance one valve over ``[t, t + dt]`` with command ``u`` (0 or 1) held during the step.
 
     ``vs[o:o + V_SIZE]`` is the valve's state; the timings (s) are scalars: reading them from an array
-    here stops LLVM from optimising the caller's loop (measured 30 ns per step more).
+    here stops LLVM from optimising the caller's loop (measured 30 ns per step more). Compiled callers pass
+    ``o`` as ``np.int64(...)``: a literal offset would compile a version for each (0.6 s apiece).
     Returns the exact mean opening over the step (the opening is piecewise linear in time), so the
     volume passed is ``mean_op * Q(op=1) * dt`` to the accuracy of the pressures.
     """
