@@ -150,12 +150,24 @@ def kernels() -> _Kernels:
     return _Kernels()
 
 
-#: the longest files, handed out first (``make test`` passes ``--no-loadscope-reorder``, so xdist gives files
-#: to workers in collection order rather than by test count), so that no long file starts near the end
+#: the order files are handed out in (``make test`` passes ``--no-loadscope-reorder``, so xdist gives files to
+#: workers in collection order rather than by test count): the longest first, so that no long file starts near
+#: the end. In a fresh clone the first ~60 s are the kernels' compile: one worker waits in the pipeline's
+#: end-to-end file for them, and the long files that need no kernels (actuator_design, bench) come next so
+#: that the other worker keeps a core busy meanwhile instead of waiting too
 SLOW_FIRST = (
     "tests/foundation/test_pipeline_e2e.py",
     "tests/actuator_design/test_fem_model.py",
     "tests/actuator_design/test_fem_contact.py",
+    "tests/actuator_design/test_fem_sweep_cli.py",
+    "tests/bench/test_store.py",
+    "tests/actuator_design/test_mesh_files.py",
+    "tests/actuator_design/test_volume_elastica.py",
+    "tests/actuator_design/test_sweep_designfile.py",
+    "tests/actuator_design/test_fem_quadratic.py",
+    "tests/bench/test_reference_and_fit.py",
+    "tests/actuator_design/test_fem_exact.py",
+    "tests/bench/test_report.py",
     "tests/foundation/test_readme_tour.py",
     "tests/app/test_browser.py",
     "tests/foundation/test_wheel_data.py",
