@@ -238,7 +238,9 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
 
 
 #: bump when the fitting method changes, so results cached in a store are recomputed
-FIT_VERSION = "bench.fit/4 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-ln10 nh-wall-closed-form"
+FIT_VERSION = (
+    "bench.fit/4 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-ln10 nh-wall-closed-form"
+)
 
 
 def _fingerprint(g: pd.DataFrame) -> str:
