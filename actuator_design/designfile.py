@@ -80,8 +80,7 @@ def design_document(
         "hoop_stretch": l2,
     }
     payload_tables = {}
-    solved = payload_shapes(design, p, list(payloads_kg), gravity, True, model) if len(payloads_kg) else []
-    for m, (got, ok) in zip(payloads_kg, solved):
+    for m, (got, ok) in zip(payloads_kg, payload_shapes(design, p, list(payloads_kg), gravity, True, model)):
         got, ok = got[: p.size], ok[: p.size]  # an earlier payload may have cut the tables
         if not ok.all():
             # control needs payload tables aligned with the main table: cut everything at the first failure

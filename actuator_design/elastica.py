@@ -234,24 +234,18 @@ def shapes(design, pressures_Pa, payload_kg=0.0, gravity=(0.0, -1.0), self_weigh
     A pressure without a planar equilibrium inside the model's stretch range gives ``None`` there.
     Same equations and solver as :func:`shape`, vectorised over the pressures.
     """
-    model = design.model() if model is None else model
-    p = np.atleast_1d(np.asarray(pressures_Pa, dtype=float))
-    pay = np.full(p.shape, float(payload_kg))
-    _check(p, pay)
-    s, x, y, phi, kap, ok = _solve_rows(design, model, p, pay, _gravity(gravity), self_weight)
-    out = [
-        Shape(s, x[j], y[j], phi[j], kap[j], float(p[j]), float(payload_kg)) if ok[j] else None for j in range(p.size)
-    ]
-    return out, ok
+    return payload_shapes(design, pressures_Pa, [payload_kg], gravity, self_weight, model)[0]
 
 
 def payload_shapes(design, pressures_Pa, payloads_kg, gravity=(0.0, -1.0), self_weight=True, model=None):
     """:func:`shapes` at the same pressures for each of several payloads, solved together: one wall table
     per pressure serves every payload. Returns ``[(list of Shape or None, ok mask), ...]`` in the order of
-    ``payloads_kg`` (kg)."""
+    ``payloads_kg`` (kg); no payloads, no shapes."""
     model = design.model() if model is None else model
     p = np.atleast_1d(np.asarray(pressures_Pa, dtype=float))
     masses = np.atleast_1d(np.asarray(payloads_kg, dtype=float))
+    if masses.size == 0:
+        return []
     pp, pay = np.tile(p, masses.size), np.repeat(masses, p.size)
     _check(pp, pay)
     s, x, y, phi, kap, ok = _solve_rows(design, model, pp, pay, _gravity(gravity), self_weight)

@@ -148,6 +148,8 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
     p_atm = prm[P_PATM]
     h0, h1, h2, h3, h4 = prm[P_VHP], prm[P_VHP + 1], prm[P_VHP + 2], prm[P_VHP + 3], prm[P_VHP + 4]
     l0, l1, l2, l3, l4 = prm[P_VLP], prm[P_VLP + 1], prm[P_VLP + 2], prm[P_VLP + 3], prm[P_VLP + 4]
+    # the valve blocks' offsets as int64, not literals: a literal would compile a valve_step for each
+    o_hp, o_lp = np.int64(X_VHP), np.int64(X_VLP)
     # locals, not array slots, in the hot loop (the valve blocks stay in x)
     va = x[X_VA]
     vs = x[X_VS]
@@ -176,13 +178,13 @@ def plant_steps(x, prm, aV, aP, u_hp, u_lp, n, alpha):
         if rest_hp:
             op_hp = u_hp
         else:
-            op_hp = valve_step(x, np.int64(X_VHP), u_hp, t, dt, h0, h1, h2, h3, h4)
-            rest_hp = valve_at_rest(x, np.int64(X_VHP), u_hp)
+            op_hp = valve_step(x, o_hp, u_hp, t, dt, h0, h1, h2, h3, h4)
+            rest_hp = valve_at_rest(x, o_hp, u_hp)
         if rest_lp:
             op_lp = u_lp
         else:
-            op_lp = valve_step(x, np.int64(X_VLP), u_lp, t, dt, l0, l1, l2, l3, l4)
-            rest_lp = valve_at_rest(x, np.int64(X_VLP), u_lp)
+            op_lp = valve_step(x, o_lp, u_lp, t, dt, l0, l1, l2, l3, l4)
+            rest_lp = valve_at_rest(x, o_lp, u_lp)
         q_hp = 0.0
         if op_hp > 0.0:
             q_hp = op_hp * orifice_q(kv_hp, ps, pa, ptr)
