@@ -1,6 +1,7 @@
 """The layer picture of CONTRIBUTING.md, checked on the installed packages' import graph.
 
     hea            the application (CLI dispatcher, pipeline, stages, report, vision loop, web app)
+    rig            the bench's device protocol, emulator and host runtime (runs control's laws and plant)
     bench control  domain packages, upper row
     actuator_design
     elastomers vision
@@ -21,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-LAYER = {"hea_core": 0, "elastomers": 1, "vision": 1, "actuator_design": 2, "bench": 3, "control": 3, "hea": 4}
+LAYER = {"hea_core": 0, "elastomers": 1, "vision": 1, "actuator_design": 2, "bench": 3, "control": 3, "rig": 4, "hea": 5}
 PACKAGES = tuple(LAYER)
 ROOT = Path(__file__).resolve().parents[2]
 
