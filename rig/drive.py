@@ -1,0 +1,88 @@
+"""Everything ``rig`` takes from ``control``, in one module (a move inside control changes this file only).
+
+The emulator runs control's drive plant (:class:`control.simulator.Drive`: pump, pressure switch,
+accumulator, both valves with armature dynamics, the actuator's p(V)) and its hysteresis of the tip; the host
+runtime runs control's laws (model-based pressure control, the switching law with its modulation, the PI
+law, the Kalman update) -- the same functions the offline simulation runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from control import plant
+from control.actuator import Actuator, paper_actuator
+from control.components.actuator import actuator_pressure
+from control.designfile import load_actuator
+from control.experiments import default_targets, linearised, run_scenario, switching_controller
+from control.hysteresis import PIHysteresis, default_pi
+from control.laws.kalman import kalman_update
+from control.laws.model_based import model_based_step
+from control.laws.pi import pi_step
+from control.laws.switching import switching_law
+from control.mbc import MBCParams, chirp_reference
+from control.params import DriveParams
+from control.position import CascadeController, SwitchingController
+from control.simulator import Drive
+
+__all__ = [
+    "Actuator",
+    "CascadeController",
+    "Drive",
+    "DriveParams",
+    "MBCParams",
+    "PIHysteresis",
+    "SwitchingController",
+    "actuator_for",
+    "chirp_reference",
+    "default_pi",
+    "default_targets",
+    "kalman_update",
+    "linearised",
+    "model_based_step",
+    "pi_step",
+    "run_scenario",
+    "switching_controller",
+    "switching_law",
+]
+
+
+def actuator_for(design=None) -> Actuator:
+    """The actuator of a design.json, or the paper's linear C_A without one."""
+    return paper_actuator() if design is None else load_actuator(design)
+
+
+class PlantState:
+    """Reads and nudges a :class:`Drive`'s state by name (the emulator's leak and overpressure faults)."""
+
+    def __init__(self, drive: Drive):
+        self.drive = drive
+
+    @property
+    def actuator_Pa(self) -> float:
+        return float(self.drive.x[plant.X_PA])
+
+    @property
+    def supply_Pa(self) -> float:
+        return float(self.drive.x[plant.X_PS])
+
+    def add_volume(self, dv_m3: float) -> None:
+        """Add (or, negative, remove) fluid from the actuator outside the valves, keeping p = f(V)."""
+        x = self.drive.x
+        x[plant.X_VA] += dv_m3
+        x[plant.X_PA], x[plant.X_AIDX] = actuator_pressure(x[plant.X_VA], self.drive.aV, self.drive.aP, x[plant.X_AIDX])
+
+    def volume_at(self, p_Pa: float) -> float:
+        return float(np.interp(p_Pa, self.drive.aP, self.drive.aV))
+
+    @property
+    def volume_m3(self) -> float:
+        return float(self.drive.x[plant.X_VA])
+
+    def run(self, bits_hp: int, bits_lp: int, n: int, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` sub-steps of ``dt_s`` with the valve commands held: (actuator Pa, supply Pa) at each end."""
+        cmd = np.empty((n, 2))
+        cmd[:, 0] = bits_hp
+        cmd[:, 1] = bits_lp
+        log = self.drive.run_commands(cmd, dt_s, check=False)
+        return log[:, plant.L_PA].copy(), log[:, plant.L_PS].copy()
