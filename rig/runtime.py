@@ -261,7 +261,8 @@ class Host:
                     if (m.tick - dev_since + 1) * cfg.tick_s >= cfg.deviation_s:
                         self._fault(
                             log,
-                            f"actuator reads {self.obs.actuator_Pa / 1e3:.0f} kPa, the law expects {p_hat / 1e3:.0f} kPa "
+                            f"actuator reads {self.obs.actuator_Pa / 1e3:.0f} kPa, "
+                            f"the law expects {p_hat / 1e3:.0f} kPa "
                             f"for {cfg.deviation_s * 1e3:.0f} ms (sensor offset or leak)",
                             m.tick,
                         )

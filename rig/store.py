@@ -61,8 +61,8 @@ def begin_run(db, run_id: str, experiment: str, port: str, out_dir, config: dict
     con = _connect(db)
     try:
         con.execute(
-            "INSERT INTO rig_runs(run_id, experiment, started_at, status, port, out_dir, config_json, git_revision, pid) "
-            "VALUES (?,?,?,?,?,?,?,?,?)",
+            "INSERT INTO rig_runs(run_id, experiment, started_at, status, port, out_dir, config_json, "
+            "git_revision, pid) VALUES (?,?,?,?,?,?,?,?,?)",
             (
                 run_id,
                 experiment,
