@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "design": ("actuator_design.cli", "fiber-reinforced actuator model, sweeps, chosen design, meshes"),
     "control": ("control.cli", "digital hydraulic drive simulation and the paper's controllers"),
     "vision": ("vision.cli", "camera calibration, tube measurement, ground-truth renderer"),
+    "rig": ("rig.cli", "run the bench through its device (serial) or the emulator: experiments, self-test"),
     "report": ("hea.report_cli", "HTML reports (materials comparison)"),
     "pipeline": ("hea.pipeline_cli", "the main job: bench data -> design -> drive -> vision loop -> report"),
     "app": ("hea.app.cli", "interactive web app: bench, materials, design, drive, vision"),

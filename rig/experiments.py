@@ -82,6 +82,12 @@ class ModelBased:
         self.v_hat = float(self.mbc.actuator.volume(p0_Pa))
         self.p_hat = float(p0_Pa)
         self.T = tick_s
+        # compile (or load) the law now: its first call takes longer than a tick, and would starve the
+        # device's watchdog in the run's first tick
+        m = self.mbc
+        model_based_step(
+            0.0, 0.0, 0.0, m.supply_Pa, m.tank_Pa, m.kv_hp, m.kv_lp, m.p_tr_Pa, tick_s, m.tol_Pa, self.v_tab, self.p_tab
+        )
 
     def bits(self, p_ref: float) -> int:
         m = self.mbc
@@ -198,6 +204,7 @@ class Position(Experiment):
         if self.period < 1 or abs(self.period * tick_s - self.ctl.period_s) > 1e-9:
             raise ParameterError("tick_us", tick_s * 1e6, f"a divisor of the {self.ctl.period_s:g} s switching period")
         self.pattern = None
+        switching_law(0.0, self.ctl.threshold_m)  # compiled before the run (see ModelBased)
 
     def command(self, j, t_s, obs):
         if j % self.period == 0:

@@ -13,7 +13,8 @@ pressure, 0.01 N on the load cell (bench.metadata's default cell). Seeded: a run
 
 The tip follows the pressure through control's hysteresis (effective pressure, :mod:`control.hysteresis`)
 and the actuator's static tip map; the load cell reads the design's blocked force at the effective
-pressure when the ``load-cell`` fixture holds the tip straight (the appendix's force test), else zero.
+pressure when the ``load-cell`` fixture stops the tip at the contact angle (the appendix's force test),
+else zero.
 """
 
 from __future__ import annotations
@@ -35,6 +36,9 @@ FIXTURES = ("free", "load-cell")
 PRESSURE_NOISE_PA = 2e3
 LOAD_NOISE_N = 0.01
 ADC_MAX = 1023
+#: where the load cell meets the tip: 10 deg, as the bundled reference force tests (a straight tube's force
+#: p Q / L does not depend on the material, so a fit needs the tube bent when it meets the cell)
+CONTACT_ANGLE_RAD = math.radians(10.0)
 
 
 @dataclass(frozen=True)
@@ -50,18 +54,12 @@ def to_counts(value, gain: float, offset: float) -> np.ndarray:
     return np.clip(np.round((np.asarray(value, dtype=float) - offset) / gain), 0, ADC_MAX).astype(np.int64)
 
 
-def force_table(design_path=None, n: int = 31) -> tuple[np.ndarray, np.ndarray]:
-    """(pressure_Pa, blocked_force_N) of the tube held straight: the design file's table, or the paper's tube
-    through :func:`actuator_design.force.blocked_force`."""
-    if design_path is not None:
-        t = load_design(design_path).tables
-        if "blocked_force_N" in t:
-            return np.asarray(t["pressure_Pa"], float), np.asarray(t["blocked_force_N"], float)
-        design = load_design(design_path).design
-    else:
-        design = Design()
+def force_table(design_path=None, contact_angle_rad: float = CONTACT_ANGLE_RAD, n: int = 31):
+    """(pressure_Pa, force_N) on the load cell met at ``contact_angle_rad``:
+    :func:`actuator_design.force.blocked_force` of the design (or the paper's tube) on a 0-600 kPa grid."""
+    design = Design() if design_path is None else load_design(design_path).design
     p = np.linspace(0.0, 600e3, n)
-    return p, np.asarray(blocked_force(design, p), dtype=float)
+    return p, np.asarray(blocked_force(design, p, contact_angle_rad), dtype=float)
 
 
 class EmulatedBench:
@@ -79,6 +77,8 @@ class EmulatedBench:
         if fixture not in FIXTURES:
             raise ParameterError("fixture", fixture, f"one of {', '.join(FIXTURES)}")
         self.actuator: Actuator = actuator_for(design)
+        # a throwaway drive runs one tick first: the compiled loop loads before the real-time loop starts
+        PlantState(Drive(actuator=self.actuator, p_A0=p_A0)).run(0, 1, 5, 1e-3)
         self.drive = Drive(actuator=self.actuator, p_A0=p_A0)
         self.state = PlantState(self.drive)
         self.fixture = fixture

@@ -14,6 +14,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
 import uuid
 from dataclasses import asdict
@@ -30,6 +31,7 @@ from rig.emulator import GENERATOR, Emulator
 from rig.experiments import Experiment, StepTest, make
 from rig.faults import FaultPlan
 from rig.link import FdLink, LockstepLink, SerialLink
+from rig.physics import CONTACT_ANGLE_RAD
 from rig.runlog import RunLog
 from rig.runtime import Host, HostConfig, RigFault
 
@@ -50,20 +52,27 @@ class Links:
                 self.process.wait(5)
             except subprocess.TimeoutExpired:
                 self.process.kill()
+                self.process.wait(5)
+            for f in (self.process.stdout, self.process.stderr):
+                f.close()
 
 
 def start_emulator(args: list[str], timeout_s: float = 120.0) -> tuple[subprocess.Popen, str, str | None]:
     """Start ``hea rig emulate ARGS``; returns (process, device path, camera path) from its first line."""
+    # its messages go to a file, not a pipe nobody reads (a full pipe would stall the emulator's loop)
+    err_file = tempfile.TemporaryFile("w+")
     proc = subprocess.Popen(
         [sys.executable, "-m", "hea", "rig", "emulate", "--json", *args],
         stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        stderr=err_file,
         text=True,
     )
+    proc.stderr = err_file
     line = proc.stdout.readline()
     if not line:
-        err = proc.stderr.read().strip().splitlines()
         proc.wait(5)
+        err_file.seek(0)
+        err = err_file.read().strip().splitlines()
         raise InputError(f"the emulator did not start: {err[-1] if err else 'no output'}", column="--port")
     doc = json.loads(line)
     return proc, doc["device"], doc.get("camera")
@@ -244,6 +253,8 @@ def bench_test(out, exp: StepTest, run_id, firmware, conf, material, fiber_turns
         "notes": f"rig run {run_id}; git {store.git_revision()}; config {json.dumps(conf['host'], sort_keys=True)}"
         + (f"; SYNTHETIC: emulated bench ({GENERATOR}, seed {emulated.get('seed')})" if emulated else ""),
     }
+    if exp.fixture == "load-cell":
+        meta["contact_angle_deg"] = math.degrees(CONTACT_ANGLE_RAD)
     if emulated:
         meta["generator"] = GENERATOR
         meta["seed"] = int(emulated.get("seed", 0))
