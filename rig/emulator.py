@@ -67,6 +67,7 @@ class Emulator:
         camera: CameraSpec | None = None,
         seed: int = 0,
         on_transition=None,
+        keep_sent: bool = False,
     ):
         self.faults = (faults or FaultPlan()).validate()
         self.camera = (camera or CameraSpec(seed=seed)).validate()
@@ -86,6 +87,9 @@ class Emulator:
         self._cam_pending: deque = deque()
         self._done: set[str] = set()
         self.renderer = None
+        # keep_sent: the device's SAMPLES frames as sent, before the link's faults (tests compare with them)
+        self.sent_samples: list[P.Samples] | None = [] if keep_sent else None
+        self._mirror = P.Receiver("device") if keep_sent else None
         if self.camera.mode == "render":
             from rig.frames import Renderer
 
@@ -146,6 +150,8 @@ class Emulator:
         self.dev.tick(counts)
         self._watch("tick end")
         out = self.dev.read()
+        if self._mirror is not None:
+            self.sent_samples += [m for _, m in self._mirror.feed(out) if isinstance(m, P.Samples)]
         cam = self._camera()
         if not self.connected:
             return b"", b""

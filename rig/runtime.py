@@ -150,9 +150,14 @@ class Host:
         pong = self.wait_for(P.Pong, 0.5, lambda m: m.nonce == nonce)
         return None if pong is None else time.perf_counter() - t0
 
-    def counters(self) -> P.Counters | None:
-        self.send(P.CountersReq())
-        return self.wait_for(P.Counters, 0.5)
+    def counters(self, tries: int = 3) -> P.Counters | None:
+        """The device's counters (asked again when the request or its answer is lost)."""
+        for _ in range(tries):
+            self.send(P.CountersReq())
+            c = self.wait_for(P.Counters, 0.2)
+            if c is not None:
+                return c
+        return None
 
     def si(self, s: P.Samples) -> np.ndarray:
         """The samples of a SAMPLES frame in SI, (n, 3)."""

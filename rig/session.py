@@ -261,7 +261,7 @@ def bench_test(out, exp: StepTest, run_id, firmware, conf, material, fiber_turns
     return frame, meta
 
 
-def lockstep_emulator(name: str, design=None, faults: FaultPlan | None = None, seed: int = 0, camera=None):
+def lockstep_emulator(name: str, design=None, faults: FaultPlan | None = None, seed: int = 0, camera=None, **kw):
     """An in-process emulator with the fixture the experiment needs (tests, offline comparison)."""
     fixture = "load-cell" if name == "force-test" else "free"
-    return Emulator(design, fixture, faults, camera or CameraSpec(seed=seed), seed)
+    return Emulator(design, fixture, faults, camera or CameraSpec(seed=seed), seed, **kw)
