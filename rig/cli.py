@@ -203,6 +203,8 @@ def _run(args) -> int:
                 print(f"  {k}: {m[k]:.3g}")
         if doc.get("test_id"):
             print(f"  bench test {doc['test_id']} in {args.db}")
+    if doc.get("bench_rejected"):
+        print(f"hea rig run: the bench store rejected the test: {doc['bench_rejected']}", file=sys.stderr)
     return 0
 
 

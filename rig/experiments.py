@@ -74,9 +74,11 @@ class TickRecord:
 class ModelBased:
     """The model-based pressure law's state on the host (control's MBCParams and its initial state)."""
 
-    def __init__(self, act, tick_s: float, p0_Pa: float = 0.0, tol_Pa: float | None = None):
+    def __init__(self, act, tick_s: float, p0_Pa: float = 0.0, tol_Pa: float | None = None, model: str = "linear"):
         kw = {} if tol_Pa is None else {"tol_Pa": tol_Pa}
-        self.mbc = MBCParams(actuator=linearised(act), period_s=max(tick_s, 0.005), **kw).validate()
+        # "linear": the paper's controller (C_A, or a design's secant at 250 kPa); "design": it knows the p(V)
+        ctl_act = linearised(act) if model == "linear" else act
+        self.mbc = MBCParams(actuator=ctl_act, period_s=max(tick_s, 0.005), **kw).validate()
         self.v_tab = np.ascontiguousarray(self.mbc.actuator.volume_m3, dtype=float)
         self.p_tab = np.ascontiguousarray(self.mbc.actuator.pressure_Pa, dtype=float)
         self.v_hat = float(self.mbc.actuator.volume(p0_Pa))
@@ -162,10 +164,16 @@ class Staircase(Chirp):
 
 
 class StepTest(Chirp):
-    """Pressure steps held (the appendix's force and bending tests); the last 40 % of each step is read."""
+    """Pressure steps held (the appendix's force and bending tests); the last 40 % of each step is read. The
+    law's model is the design's own p(V) (control's ``controller_model="design"``): a test's steps must sit
+    on their nominal pressures, which the linear model misses on a nonlinear tube."""
 
     steps_Pa = tuple(float(p) for p in np.arange(50e3, 300e3 + 1, 50e3))
     settle_s = 0.0
+
+    def __init__(self, act, tick_s, duration_s):
+        super().__init__(act, tick_s, duration_s)
+        self.law = ModelBased(act, tick_s, p0_Pa=0.0, model="design")
 
     def reference(self, t_s):
         n = len(self.steps_Pa)

@@ -162,12 +162,18 @@ def run_experiment(
         samples=log.samples.rows,
     )
     test_id = None
+    status = "complete"
     if db is not None and isinstance(exp, StepTest):
         frame, meta = bench_test(out, exp, run_id, ack.fw_version, conf, material, fiber_turns, emulated)
-        test_id = store.ingest_test(db, out / f"{name}.csv", frame, meta)
-        doc["test_id"] = test_id
+        try:
+            test_id = store.ingest_test(db, out / f"{name}.csv", frame, meta)
+            doc["test_id"] = test_id
+        except InputError as e:
+            # the run is complete and logged; its steps did not pass the bench's checks (kept in the file)
+            doc["bench_rejected"] = str(e)
+            status = "complete; bench test rejected"
     if db is not None:
-        store.finish_run(db, run_id, "complete", ack.fw_version, log.samples.rows, metrics, test_id)
+        store.finish_run(db, run_id, status, ack.fw_version, log.samples.rows, metrics, test_id)
     log.record.update(status="complete", metrics=metrics, test_id=test_id)
     log.write_record()
     return doc
