@@ -20,11 +20,10 @@ import argparse
 import math
 from pathlib import Path
 
+from control.scenarios.registry import POSITION_SCENARIOS, SCENARIOS
 from hea_core.output import nan_to_none
 
-SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 PLOT_FORMATS = (".png", ".svg", ".pdf")
-POSITION_SCENARIOS = ("position", "loaded")
 
 SIMULATE_EPILOG = """examples:
   hea control simulate --scenario chirp --json
@@ -170,8 +169,9 @@ def _position_options(args) -> dict:
 
 
 def _simulate(args) -> int:
-    from control.experiments import check_duration, run_scenario
-    from control.logfile import write_log
+    from control.formats.logfile import write_log
+    from control.scenarios.common import check_duration
+    from control.scenarios.run import run_scenario
     from hea_core.output import info, print_json
 
     # refuse bad options before minutes of simulation
@@ -182,7 +182,7 @@ def _simulate(args) -> int:
     res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s, **options)
     doc = res.document()
     if args.out:
-        prov = {**res.provenance, "generator": "hea control simulate (control.experiments.run_scenario)"}
+        prov = {**res.provenance, "generator": "hea control simulate (control.scenarios.run.run_scenario)"}
         write_log(args.out, res.log, prov)
         doc["log"] = str(args.out)
     if args.plot:
@@ -200,7 +200,7 @@ def _simulate(args) -> int:
 
 
 def _identify(args) -> int:
-    from control.identify import identify_log
+    from control.identify.from_log import identify_log
     from hea_core.output import info, print_json
 
     doc = identify_log(args.log, phase=args.phase, kv_hp=args.kv_hp, kv_lp=args.kv_lp, design=args.design, c_a=args.c_a)
@@ -216,7 +216,7 @@ def _identify(args) -> int:
 
 
 def _batch(args) -> int:
-    from control.batch import monte_carlo
+    from control.plant.batch import monte_carlo
     from hea_core.atomic import write_table
     from hea_core.output import info, print_json
 

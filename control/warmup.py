@@ -2,7 +2,7 @@
 
 The components' laws (:mod:`control.components`) and the hysteresis operator are compiled with numba's
 on-disk cache in their own modules (each calls compiled code of its own module only). The assembled
-kernels, :mod:`control.plant`'s loop, the model-based law, the position loop and the identifier's replay,
+kernels, :mod:`control.plant.loop`'s loop, the model-based law, the position loop and the identifier's replay,
 inline laws from other modules; their cache is stamped by every source file of ``control`` and
 ``hea_core`` (:func:`hea_core.numbacache.dependency_cache`), so one process compiles them and the others
 load them.
@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from control import identify, plant
 from control.components import accumulator, actuator, orifice, pressure_switch, pump, tank, valve
-from control.hysteresis import default_pi
+from control.controllers.mbc import MBCParams
+from control.identify import replay
 from control.laws import switching
-from control.mbc import MBCParams
-from control.params import C_A_PAPER, DriveParams
-from control.simulator import Drive
+from control.models.hysteresis import default_pi
+from control.plant import loop
+from control.plant.drive import Drive
+from control.plant.params import C_A_PAPER, DriveParams
 
 _DONE = False
 
@@ -55,13 +56,13 @@ def warm_up() -> None:
     arrs = m.arrays(1e-3)
     d.run_mbc(arrs, m.initial_state(0.0), np.zeros(2), 1e-3)
     C, cV, cP, decim = arrs
-    plant.batch_mbc(
+    loop.batch_mbc(
         d.prm[None, :].copy(), d.x[None, :].copy(), d.aV[None, :].copy(), d.aP[None, :].copy(),
         C, cV, cP, m.initial_state(0.0), np.zeros(2), 10, decim, 0,
     )  # fmt: skip
     t = DriveParams().valve_hp.as_array()
-    identify.replay(np.zeros((2, 2)), np.full(3, 5e5), 1e5, 10, 1e-4, 1e-8, 1e-8, 1e3, 0.0, t, t, tab_v, tab_p)
-    from control.position import run_switching_ideal
+    replay.replay(np.zeros((2, 2)), np.full(3, 5e5), 1e5, 10, 1e-4, 1e-8, 1e-8, 1e3, 0.0, t, t, tab_v, tab_p)
+    from control.controllers.position import run_switching_ideal
 
     run_switching_ideal(0.01, 0.2)
     _DONE = True

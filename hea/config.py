@@ -41,6 +41,7 @@ import copy
 import tomllib
 from pathlib import Path
 
+from control.scenarios.registry import SCENARIOS
 from hea_core.errors import InputError
 
 STAGES = ("bench", "materials", "design", "control", "loop", "report")
@@ -85,7 +86,7 @@ DEFAULTS: dict[str, dict] = {
         "fem_mesh": "coarse",
     },
     "control": {
-        "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
+        "scenarios": list(SCENARIOS),
         "duration_s": 20.0,
         "repeats": 50,
     },
@@ -134,8 +135,6 @@ _TYPES: dict[str, dict[str, tuple]] = {
 
 #: the FEM check's mesh presets (actuator_design.fem.mesh.PRESETS; a test keeps them in step)
 FEM_MESHES = ("tiny", "coarse", "default", "fine")
-
-SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 
 
 def default_config() -> dict:

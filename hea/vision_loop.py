@@ -1,4 +1,4 @@
-"""Vision in the loop: a camera sensor for :func:`control.position.run_position` that renders the simulated
+"""Vision in the loop: a camera sensor for :func:`control.controllers.position.run_position` that renders the simulated
 actuator with :mod:`vision.render` and measures it with :func:`vision.measure.measure`.
 
 Geometry. The design's and the drive's tip is the tip of the inextensible strain-limiting layer (an arc of

@@ -3,7 +3,7 @@
 1. Full plant + model-based controller, the paper's chirp, default step 0.1 ms: real-time factor
    (target >= 2000x on one core).
 2. The same loop interpreted (NUMBA_DISABLE_JIT=1, a subprocess, shorter run): what numba buys.
-3. The independent solve_ivp reference (:mod:`control.reference`, no code shared with the plant) on the same
+3. The independent solve_ivp reference (:mod:`control.plant.reference`, no code shared with the plant) on the same
    commands: wall-time ratio (target >= 200x) and the largest pressure deviation of the fixed-step loop from
    the reference and from a fine-step (10 us) fixed-step run (target <= 0.5 kPa).
 4. Batch Monte Carlo: 1000 variants x 10 s serial; 10 000 variants x 10 s serial and on a Dask LocalCluster
@@ -30,10 +30,10 @@ QUICK = "--quick" in sys.argv
 
 
 def chirp_run(duration, dt=1e-4, p0=200e3):
-    from control import plant
-    from control.mbc import MBCParams, chirp_reference
-    from control.params import DriveParams
-    from control.simulator import Drive
+    from control.controllers.mbc import MBCParams, chirp_reference
+    from control.plant import loop
+    from control.plant.drive import Drive
+    from control.plant.params import DriveParams
 
     m = MBCParams()
     t = (np.arange(int(round(duration * 1000))) + 1) * 1e-3
@@ -41,7 +41,7 @@ def chirp_run(duration, dt=1e-4, p0=200e3):
     d = Drive(DriveParams(dt_s=dt), p_A0=p0)
     w0 = time.perf_counter()
     log = d.run_mbc(m.arrays(1e-3), m.initial_state(p0), ref, 1e-3)
-    return time.perf_counter() - w0, log, plant
+    return time.perf_counter() - w0, log, loop
 
 
 def interpreted_child():
@@ -98,22 +98,23 @@ def main():
     else:
         print("2. interpreted run failed:", p.stderr.strip().splitlines()[-1:])
     # 3. reference
-    from control.params import DriveParams
-    from control.reference import simulate_reference
+    from control.plant import loop
+    from control.plant.params import DriveParams
+    from control.plant.reference import simulate_reference
 
     dref = 5.0 if not QUICK else 1.0
     runs = [chirp_run(dref) for _ in range(3)]
     wf = min(r[0] for r in runs)
-    logf, plant = runs[0][1], runs[0][2]
-    cmd = logf[:, [plant.L_UHP, plant.L_ULP]]
+    logf = runs[0][1]
+    cmd = logf[:, [loop.L_UHP, loop.L_ULP]]
     w0 = time.perf_counter()
     r = simulate_reference(cmd, 1e-3, DriveParams(), p_A0=200e3)
     wr = time.perf_counter() - w0
     _, logfine, _ = chirp_run(dref, dt=1e-5)
-    dev_ref = float(np.max(np.abs(r["pressure_Pa"] - logf[:, plant.L_PA])))
-    dev_ref_s = float(np.max(np.abs(r["supply_Pa"] - logf[:, plant.L_PS])))
-    dev_fine = float(np.max(np.abs(logfine[:, plant.L_PA] - logf[:, plant.L_PA])))
-    same_cmd = bool(np.array_equal(logfine[:, [plant.L_UHP, plant.L_ULP]], cmd))
+    dev_ref = float(np.max(np.abs(r["pressure_Pa"] - logf[:, loop.L_PA])))
+    dev_ref_s = float(np.max(np.abs(r["supply_Pa"] - logf[:, loop.L_PS])))
+    dev_fine = float(np.max(np.abs(logfine[:, loop.L_PA] - logf[:, loop.L_PA])))
+    same_cmd = bool(np.array_equal(logfine[:, [loop.L_UHP, loop.L_ULP]], cmd))
     out.update(
         ref_ratio=wr / wf, dev_ref_kPa=dev_ref / 1e3, dev_ref_supply_kPa=dev_ref_s / 1e3, dev_fine_kPa=dev_fine / 1e3
     )
@@ -124,7 +125,7 @@ def main():
         f"fixed step {dev_fine / 1e3:.4f} kPa (same commands: {same_cmd}; target <= 0.5 kPa)"
     )
     # 4. batch
-    from control.batch import monte_carlo
+    from control.plant.batch import monte_carlo
 
     n, dur = (1000, 10.0) if not QUICK else (50, 2.0)
     df, s = monte_carlo(n, dur, seed=0)
@@ -150,10 +151,10 @@ def main():
         f"{s_d['realtime_factor']:.0f}x; identical results: {same}"
     )
     # 5. position statistics
-    from control.actuator import paper_actuator
-    from control.experiments import switching_controller
-    from control.position import Camera, run_position
-    from control.repeats import position_statistics
+    from control.controllers.position import Camera, run_position
+    from control.models.actuator import paper_actuator
+    from control.scenarios.position import switching_controller
+    from control.statistics.repeats import position_statistics
 
     act = paper_actuator()
     ctl = switching_controller()

@@ -17,7 +17,7 @@ Why this geometry sees the whole workspace (numbers from the bundled ``data/desi
 FEM-corrected paper tube with self-weight, 0-600 kPa; :func:`view_margin_px`): the camera sees about
 580 x 430 mm at the board, and about 1.4 px per mm in the tube's plane (0.7 mm a pixel). Over the rising
 branch of the tip-y map that a tip-y position loop works on (0-200 kPa, -3 to 139 deg; the loop's pressure
-ceiling, ``control.actuator.Actuator.max_tip_y_pressure``) the tube's silhouette spans pixels u 243-492,
+ceiling, ``control.models.actuator.Actuator.max_tip_y_pressure``) the tube's silhouette spans pixels u 243-492,
 v 174-398 and stays at least 174 px inside the frame; over the whole table, curled past 700 deg, the margin
 stays 174 px (the tip stays within x -37..170 mm, y -13..123 mm of the base frame, the 10 g payload
 included). A loop that loses frames has another cause than the field of view. The measurement, not the

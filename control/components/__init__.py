@@ -11,6 +11,6 @@
 * :mod:`~control.components.tank` -- the vented reservoir.
 
 Each law is a small compiled function (numba, cached in its own module; none calls a compiled function of
-another module), tested on its own against a hand-worked case. :mod:`control.plant` assembles them into the
+another module), tested on its own against a hand-worked case. :mod:`control.plant.loop` assembles them into the
 fixed-step loop.
 """

@@ -1,7 +1,7 @@
 """Supply node: the hydro-pneumatic accumulator (5 of the paper's Fig. 1b) and the supply line.
 
 Paper (Section II-B): "The hydro-pneumatic accumulator 5 is attached to the supply line to store the
-hydraulic energy." Model (assumed sizes, :class:`control.params.DriveParams`): a gas-charged accumulator of
+hydraulic energy." Model (assumed sizes, :class:`control.plant.params.DriveParams`): a gas-charged accumulator of
 gas volume ``V_gas0`` at precharge ``p0``, polytropic gas ``p V^n = const`` (absolute pressures; n = 1.4
 adiabatic for fast pulses, 1 isothermal for slow charging), and the line's own compliance ``V_line / beta``.
 Fluid enters the accumulator only above its precharge, so the fluid stored at gauge pressure ``p`` is::

@@ -20,7 +20,7 @@ t_s``) the time integral of the opening is::
     int op dt = T + t_d,close - t_d,open - t_m,open / 2 + t_m,close / 2            (seconds)
 
 which :func:`pulse_open_integral` returns and the tests check against the simulator. The default timings
-(:class:`control.params.ValveTiming`) are assumptions for a small 0.7 mm solenoid seat valve, chosen so
+(:class:`control.plant.params.ValveTiming`) are assumptions for a small 0.7 mm solenoid seat valve, chosen so
 that a 5 ms pulse (the paper's shortest accepted command) opens fully: opening delay 1.5 ms, opening
 movement 2.0 ms, closing delay 1.0 ms, closing movement 1.5 ms, sticking 0.5 ms; a 5 ms pulse then passes
 the volume of an ideal 4.25 ms pulse.

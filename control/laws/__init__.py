@@ -1,5 +1,5 @@
-"""The control laws, one a module; the runners (:mod:`control.plant`, :mod:`control.position`) only schedule
-them.
+"""The control laws, one a module; the runners (:mod:`control.plant.loop`,
+:mod:`control.controllers.position`) only schedule them.
 
 * :mod:`~control.laws.model_based` -- Section III-C: the model-based choice among the three valve
   combinations, with its tolerance, and the controller's own volume/pressure estimate (compiled).

@@ -1,4 +1,5 @@
-"""Scalar Kalman filter of a random-walk state (the bias of the model's tip estimate, :mod:`control.fusion`).
+"""Scalar Kalman filter of a random-walk state (the bias of the model's tip estimate,
+:mod:`control.controllers.fusion`).
 
 Model (Kalman 1960; e.g. Simon 2006, *Optimal State Estimation*, ch. 5)::
 

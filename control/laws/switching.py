@@ -9,7 +9,7 @@ where the control input is the position error e_P"::
 
 with ``e_P = y_target - y_measured``. The paper prints the first case as ``threshold > e_p``; with the
 second and third cases that can only mean ``e_p > threshold``, which is what is implemented. The valve
-chosen is then modulated within the period (:mod:`control.modulation`).
+chosen is then modulated within the period (:mod:`control.controllers.modulation`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from numba import njit
 @njit(cache=True)
 def switching_law(error_m, threshold_m):
     """Decision in {-1, 0, 1} for position error ``error_m`` (m) and dead band ``threshold_m`` (m)
-    (compiled: the Python loop and the compiled loop of :mod:`control.position_kernel` call this one)."""
+    (compiled: the Python loop and the compiled loop of :mod:`control.controllers.position_kernel` call this one)."""
     if error_m > threshold_m:
         return 1
     if error_m < -threshold_m:

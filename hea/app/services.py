@@ -51,7 +51,9 @@ from bench.analysis import summarize_test
 from bench.fit import fit_all
 from bench.report import comparison
 from bench.store import FileResult, IngestReport, Store, expand_paths
-from control.experiments import POSITION_DURATION_S, SCENARIOS, camera_from, run_scenario, switching_controller
+from control.scenarios.position import POSITION_DURATION_S, camera_from, switching_controller
+from control.scenarios.registry import SCENARIOS
+from control.scenarios.run import run_scenario
 from elastomers.fitting import fit
 from elastomers.library import get_material, load_materials
 from hea.app.messages import error_line, one_line  # noqa: F401 - one_line is part of this module's use
@@ -533,7 +535,7 @@ class Option:
 MAX_REPEATS = 1000
 #: and at most this simulated time over all runs (repeats x simulated time per run), the same bound in time
 MAX_REPEATS_SIMULATED_S = MAX_REPEATS * POSITION_DURATION_S
-#: the default of the page's statistics: the library's minimum for findings (control.repeats)
+#: the default of the page's statistics: the library's minimum for findings (control.statistics.repeats)
 DEFAULT_REPEATS = 50
 
 _SWITCHING = [
@@ -617,10 +619,10 @@ def _option_value(opt: Option, v):
 
 
 def scenario_options(name: str, values: dict, duration_s=None) -> dict:
-    """Keyword options of :func:`control.experiments.run_scenario` from the page's fields (unit-named).
+    """Keyword options of :func:`control.scenarios.run.run_scenario` from the page's fields (unit-named).
 
     Values are checked against each option's bounds, then the switching controller and the camera are
-    built by the library (:func:`control.experiments.switching_controller`, :func:`camera_from`) so that a
+    built by the library (:func:`control.scenarios.position.switching_controller`, :func:`camera_from`) so that a
     schedule the valves cannot follow is refused here, before a run; options equal to the library's
     defaults are left out (the document then equals the CLI's without them). ``repeats`` times the
     simulated time per run is bounded by :data:`MAX_REPEATS_SIMULATED_S`.

@@ -36,7 +36,7 @@ def _scalars(metrics: dict) -> dict:
 
 
 def _position_statistics(ctx, sec, out, act, summary) -> None:
-    from control.findings import MIN_REPEATS_FOR_FINDINGS, plot_findings, position_findings
+    from control.statistics.findings import MIN_REPEATS_FOR_FINDINGS, plot_findings, position_findings
 
     quick = bool(ctx.cfg.get("quick"))
     repeats = int(ctx.cfg["control"]["repeats"])
@@ -61,8 +61,8 @@ def _position_statistics(ctx, sec, out, act, summary) -> None:
 
 def run(ctx) -> None:
     """The drive simulation of the chosen design: the paper's experiments."""
-    from control.designfile import load_actuator
-    from control.experiments import run_scenario
+    from control.formats.designfile import load_actuator
+    from control.scenarios.run import run_scenario
 
     c = ctx.cfg["control"]
     out = ctx.stage_dir("control")

@@ -16,9 +16,10 @@ import numpy as np
 import pandas as pd
 
 from actuator_design.designfile import load_design
-from control.designfile import load_actuator
-from control.experiments import default_targets, run_scenario, tip_step_mm
-from control.position import Camera
+from control.controllers.position import Camera
+from control.formats.designfile import load_actuator
+from control.scenarios.position import default_targets, tip_step_mm
+from control.scenarios.run import run_scenario
 from hea.context import Section
 from hea.stages.design import design_file
 from hea.vision_loop import ShapeLibrary, VisionSensor

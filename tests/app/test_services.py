@@ -279,12 +279,11 @@ def test_drive_offers_the_control_librarys_knobs_not_the_old_period():
     # every option of the page is a keyword the library takes (its units in the name)
     import inspect
 
-    from control import experiments
+    from control.scenarios.registry import scenario_module
 
     for name, opts in services.SCENARIO_OPTIONS.items():
-        runner = {"chirp-mismatch": experiments.chirp_mismatch}.get(name, getattr(experiments, name, None))
-        params = set(inspect.signature(runner).parameters) | (
-            set(inspect.signature(experiments.position).parameters) if name == "loaded" else set()
+        params = set(inspect.signature(scenario_module(name).run).parameters) | (
+            set(inspect.signature(scenario_module("position").run).parameters) if name == "loaded" else set()
         )
         for o in opts:
             assert o.key in params, (name, o.key)

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control import plant
-from control.actuator import paper_actuator
-from control.batch import draw_variants, monte_carlo
 from control.components.orifice import kv_from_orifice
-from control.mbc import MBCParams, chirp_reference
-from control.simulator import Drive
+from control.controllers.mbc import MBCParams, chirp_reference
+from control.models.actuator import paper_actuator
+from control.plant import loop
+from control.plant.batch import draw_variants, monte_carlo
+from control.plant.drive import Drive
 from hea_core.errors import InputError, ParameterError
 
 
@@ -20,7 +20,7 @@ def test_batch_equals_single_runs():
     ref = chirp_reference((np.arange(1000) + 1) * 1e-3, duration_s=1.0)
     C, cV, cP, decim = m.arrays(1e-3)
     drives = [Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=200e3) for v, c in zip(variants, c_a)]
-    out = plant.batch_mbc(
+    out = loop.batch_mbc(
         np.array([d.prm for d in drives]),
         np.array([d.x for d in drives]),
         np.array([d.aV for d in drives]),
@@ -36,7 +36,7 @@ def test_batch_equals_single_runs():
     )
     for j, d in enumerate(drives):
         log = d.run_mbc((C, cV, cP, decim), m.initial_state(200e3), ref, 1e-3)
-        e = ref - log[:, plant.L_PA]
+        e = ref - log[:, loop.L_PA]
         assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
         assert out[j, 1] == pytest.approx(np.max(np.abs(e)), rel=1e-12)
 

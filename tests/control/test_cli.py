@@ -9,7 +9,7 @@ import sys
 import pandas as pd
 import pytest
 
-from control.logfile import read_log
+from control.formats.logfile import read_log
 from hea.cli import main
 
 
@@ -149,20 +149,20 @@ def test_cli_identify_rejects_a_zero_flow_factor(tmp_path, capsys):
 
 
 def test_cli_simulate_does_not_print_a_nan_metric_as_null(monkeypatch, capsys):
-    import control.experiments
-    from control.experiments import ScenarioResult
+    import control.scenarios.run
+    from control.scenarios.common import ScenarioResult
 
     def fake(name, design=None, duration_s=None):
         table = pd.DataFrame({"point": ["Desired Point 3"], "paper_error_mm": [float("nan")]})
         return ScenarioResult(name, pd.DataFrame({"time_s": [0.0]}), {"rms_error_kPa": float("nan")}, {"errors": table})
 
-    monkeypatch.setattr(control.experiments, "run_scenario", fake)
+    monkeypatch.setattr(control.scenarios.run, "run_scenario", fake)
     # the metric used to be cleaned to null with the tables' deliberate NaN: no silent NaN
     assert main(["control", "simulate", "--scenario", "chirp", "--json"]) == 1
     cap = capsys.readouterr()
     assert cap.out == "" and "non-finite" in cap.err
     monkeypatch.setattr(
-        control.experiments,
+        control.scenarios.run,
         "run_scenario",
         lambda name, design=None, duration_s=None: ScenarioResult(
             name, pd.DataFrame(), {"rms_error_kPa": 1.0}, {"errors": pd.DataFrame({"paper_error_mm": [float("nan")]})}

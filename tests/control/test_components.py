@@ -16,7 +16,7 @@ from control.components.pressure_switch import switch_state
 from control.components.pump import motor_alpha, motor_speed, pump_flow
 from control.components.tank import tank_step, tank_supplies
 from control.components.valve import V_OP, V_SIZE, pulse_open_integral, valve_at_rest, valve_init, valve_step
-from control.params import DriveParams, ValveTiming
+from control.plant.params import DriveParams, ValveTiming
 from hea_core.errors import ParameterError
 
 

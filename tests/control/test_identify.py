@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from control.experiments import run_scenario
-from control.identify import identify_kv
-from control.params import KV_PAPER, DriveParams
-from control.sensors import PressureSensor
-from control.simulator import Drive, log_frame
+from control.identify.kv import identify_kv
+from control.models.sensors import PressureSensor
+from control.plant.drive import Drive, log_frame
+from control.plant.params import KV_PAPER, DriveParams
+from control.scenarios.run import run_scenario
 from hea_core.errors import InputError, ParameterError
 
 

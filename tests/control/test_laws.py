@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from control import plant
 from control.components.actuator import linear_table
-from control.fusion import BiasKalman
+from control.controllers.fusion import BiasKalman
+from control.controllers.mbc import MBCParams
 from control.laws.kalman import kalman_update, steady_state_gain
 from control.laws.model_based import model_based_step
 from control.laws.pi import pi_step
 from control.laws.switching import switching_law
-from control.mbc import MBCParams
-from control.params import C_A_PAPER, KV_PAPER
+from control.plant import loop
+from control.plant.params import C_A_PAPER, KV_PAPER
 
 
 # ----------------------------------------------------------------------------------- model-based choice
@@ -54,10 +54,10 @@ def test_plant_schedules_the_law_every_period():
     m = MBCParams(tol_Pa=10e3)
     C, cV, cP, _ = m.arrays(1e-3)
     cs = m.initial_state(150e3)
-    x = np.zeros(plant.X_SIZE)
-    plant.mbc_decide(x, C, cV, cP, cs, 170e3)
-    assert (cs[plant.CS_UHP], cs[plant.CS_ULP]) == (1.0, 0.0)
-    assert cs[plant.CS_PHAT] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
+    x = np.zeros(loop.X_SIZE)
+    loop.mbc_decide(x, C, cV, cP, cs, 170e3)
+    assert (cs[loop.CS_UHP], cs[loop.CS_ULP]) == (1.0, 0.0)
+    assert cs[loop.CS_PHAT] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
 
 
 # -------------------------------------------------------------------------------- switching law, eq. (2)

@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from control.designfile import load_actuator
-from control.experiments import run_scenario
-from control.hysteresis import PIHysteresis, default_pi, fit_pi
+from control.formats.designfile import load_actuator
+from control.models.hysteresis import PIHysteresis, default_pi, fit_pi
+from control.scenarios.run import run_scenario
 from hea_core.errors import ValidationError
 
 

@@ -8,7 +8,7 @@ import pytest
 from actuator_design import calibration
 from actuator_design.elastica import shapes
 from actuator_design.geometry import FIBER_MODULUS_PA, FIBER_PACKING, Design
-from control.actuator import paper_actuator
+from control.models.actuator import paper_actuator
 from hea_core import paper
 
 # hand values for the paper's tube (r_o 8 mm, r_i 5 mm, L 170 mm) in PDMS (Shore A 37)
@@ -79,9 +79,9 @@ def test_payload_tables_are_computed_once_per_mass():
 def test_tip_step_matches_a_direct_simulation():
     # paper actuator: p = C_A V, theta = (pi/2) p / 300 kPa; a 5 ms HP pulse from 100 kPa adds about
     # Kv sqrt(dp) * (open time) of volume; the tip step is the arc map's change over that pressure rise
-    from control.experiments import tip_step_mm
-    from control.params import DriveParams
-    from control.simulator import Drive
+    from control.plant.drive import Drive
+    from control.plant.params import DriveParams
+    from control.scenarios.position import tip_step_mm
 
     act = paper_actuator()
     y0 = float(act.tip(100e3)[2])

@@ -7,12 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from control.actuator import paper_actuator
-from control.designfile import load_actuator
-from control.experiments import SCENARIOS, run_scenario, switching_controller
-from control.modulation import Modulation, capacity_fraction
-from control.position import Camera, CascadeController, SwitchingController, run_position, run_switching_ideal
-from control.repeats import draw_targets, position_statistics, target_range
+from control.controllers.modulation import Modulation, capacity_fraction
+from control.controllers.position import (
+    Camera,
+    CascadeController,
+    SwitchingController,
+    run_position,
+    run_switching_ideal,
+)
+from control.formats.designfile import load_actuator
+from control.models.actuator import paper_actuator
+from control.scenarios.position import switching_controller
+from control.scenarios.registry import SCENARIOS
+from control.scenarios.run import run_scenario
+from control.statistics.repeats import draw_targets, position_statistics, target_range
 from hea_core.errors import InputError, ParameterError
 from hea_core.paths import data_path
 

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from control.components.valve import pulse_open_integral
-from control.params import C_A_PAPER, KV_PAPER, DriveParams, ValveTiming
-from control.reference import armature_knots, orifice, simulate_reference, supply_pressure, supply_volume
+from control.plant.params import C_A_PAPER, KV_PAPER, DriveParams, ValveTiming
+from control.plant.reference import armature_knots, orifice, simulate_reference, supply_pressure, supply_volume
 
 
 def test_reference_imports_nothing_of_the_compiled_plant():
-    import control.reference as ref
+    import control.plant.reference as ref
 
     tree = ast.parse(Path(ref.__file__).read_text())
     imported = set()
@@ -24,7 +24,7 @@ def test_reference_imports_nothing_of_the_compiled_plant():
             imported.add(node.module)
         elif isinstance(node, ast.Import):
             imported.update(a.name for a in node.names)
-    banned = {"control.plant", "control.simulator", "control.identify", "numba"}
+    banned = {"control.plant.loop", "control.plant.drive", "control.identify.replay", "numba"}
     assert not {m for m in imported if m in banned or m.startswith("control.components")}
 
 

@@ -31,7 +31,7 @@ def test_failures_name_the_file(tmp_path, content, needle, row):
 
 
 def test_control_loader_now_names_a_non_utf8_file(tmp_path):
-    from control.designfile import load_actuator
+    from control.formats.designfile import load_actuator
 
     p = tmp_path / "design.json"
     p.write_bytes(b"\xff\xfe")

@@ -107,10 +107,12 @@ def test_a_misspelt_package_is_an_error_at_import():
 
 
 def test_controls_assembled_kernels_are_cached_with_the_stamp():
-    from control import identify, plant, position_kernel
+    from control.controllers import position_kernel
+    from control.identify import replay
     from control.laws import model_based
+    from control.plant import loop
 
-    for mod in (plant, identify, position_kernel, model_based):
+    for mod in (loop, replay, position_kernel, model_based):
         assert mod.CACHE is True, mod.__name__
         assert numbacache._DEPENDENCIES[mod.__name__] == ("control", "hea_core")
 

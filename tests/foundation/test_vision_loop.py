@@ -136,7 +136,7 @@ def test_shape_library_without_payload_tables_uses_the_unloaded_tables(tmp_path,
 
 
 def test_loop_targets_must_lie_on_the_rising_branch():
-    from control.designfile import load_actuator
+    from control.formats.designfile import load_actuator
     from hea.stages.loop import check_targets
     from hea_core.errors import InputError
 

@@ -1,6 +1,6 @@
 """A drive instance: packed parameters, actuator tables and the explicit state, advanced in chunks.
 
-The compiled loop (:mod:`control.plant`) runs between Python events, so a Python controller or a camera
+The compiled loop (:mod:`control.plant.loop`) runs between Python events, so a Python controller or a camera
 callable can act at ~30 Hz while the plant runs at 10 kHz. All state is in ``Drive.x`` (plant) and the
 controller state arrays the caller owns; nothing is hidden in module globals.
 """
@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from control import plant
-from control.actuator import Actuator, paper_actuator
-from control.params import DriveParams
+from control.models.actuator import Actuator, paper_actuator
+from control.plant import loop
+from control.plant.params import DriveParams
 from hea_core.errors import ParameterError
 
 
@@ -50,11 +50,11 @@ class Drive:
                 raise ParameterError(name, v, "finite (Pa)")
         if not (self.params.acc_precharge_Pa < p_S0 <= self.params.switch_off_Pa):
             raise ParameterError("p_S0", p_S0, "between the accumulator precharge and the switch limit")
-        self.x = np.zeros(plant.X_SIZE)
-        self.x[plant.X_VT] = self.params.tank_fill_m3
-        plant.init_state(self.x, self.prm, self.aV, self.aP, float(p_A0), float(p_S0), float(t0))
-        self._empty_c = np.zeros(plant.C_SIZE)
-        self._empty_cs = np.zeros(plant.CS_SIZE)
+        self.x = np.zeros(loop.X_SIZE)
+        self.x[loop.X_VT] = self.params.tank_fill_m3
+        loop.init_state(self.x, self.prm, self.aV, self.aP, float(p_A0), float(p_S0), float(t0))
+        self._empty_c = np.zeros(loop.C_SIZE)
+        self._empty_cs = np.zeros(loop.CS_SIZE)
         self._no_cmd = np.zeros((1, 2))
         self._zero = np.zeros(128)
         self._tick_s = None
@@ -62,15 +62,15 @@ class Drive:
 
     @property
     def t(self) -> float:
-        return float(self.x[plant.X_T0] + self.x[plant.X_STEP] * self.prm[0])
+        return float(self.x[loop.X_T0] + self.x[loop.X_STEP] * self.prm[0])
 
     @property
     def pressure_Pa(self) -> float:
-        return float(self.x[plant.X_PA])
+        return float(self.x[loop.X_PA])
 
     @property
     def supply_Pa(self) -> float:
-        return float(self.x[plant.X_PS])
+        return float(self.x[loop.X_PS])
 
     def steps_per_tick(self, tick_s: float) -> int:
         if tick_s != self._tick_s:
@@ -92,8 +92,8 @@ class Drive:
                     "HP and LP open together",
                     "at most one valve open (the paper's three feasible combinations)",
                 )
-        log = np.empty((cmd.shape[0], plant.L_SIZE)) if out is None else out
-        plant.run_ticks(
+        log = np.empty((cmd.shape[0], loop.L_SIZE)) if out is None else out
+        loop.run_ticks(
             self.x,
             self.prm,
             self.aV,
@@ -117,8 +117,8 @@ class Drive:
         ref = np.ascontiguousarray(ref, dtype=float)
         if ref.ndim != 1 or not np.all(np.isfinite(ref)):
             raise ParameterError("ref", "non-finite", "finite pressure references (Pa)")
-        log = np.empty((ref.shape[0], plant.L_SIZE)) if out is None else out
-        plant.run_ticks(
+        log = np.empty((ref.shape[0], loop.L_SIZE)) if out is None else out
+        loop.run_ticks(
             self.x,
             self.prm,
             self.aV,
@@ -146,21 +146,21 @@ def log_frame(log: np.ndarray) -> pd.DataFrame:
     """Tidy DataFrame of a plant log with units in the column names (kPa, ml for readability)."""
     df = pd.DataFrame(
         {
-            "time_s": log[:, plant.L_T],
-            "pressure_kPa": log[:, plant.L_PA] / 1e3,
-            "supply_kPa": log[:, plant.L_PS] / 1e3,
-            "volume_ml": log[:, plant.L_VA] * 1e6,
-            "op_hp": log[:, plant.L_OPHP],
-            "op_lp": log[:, plant.L_OPLP],
-            "u_hp": log[:, plant.L_UHP].astype(int),
-            "u_lp": log[:, plant.L_ULP].astype(int),
-            "motor_on": log[:, plant.L_SW].astype(int),
-            "pump_flow_l_per_min": log[:, plant.L_QP] * 60e3,
+            "time_s": log[:, loop.L_T],
+            "pressure_kPa": log[:, loop.L_PA] / 1e3,
+            "supply_kPa": log[:, loop.L_PS] / 1e3,
+            "volume_ml": log[:, loop.L_VA] * 1e6,
+            "op_hp": log[:, loop.L_OPHP],
+            "op_lp": log[:, loop.L_OPLP],
+            "u_hp": log[:, loop.L_UHP].astype(int),
+            "u_lp": log[:, loop.L_ULP].astype(int),
+            "motor_on": log[:, loop.L_SW].astype(int),
+            "pump_flow_l_per_min": log[:, loop.L_QP] * 60e3,
         }
     )
-    if np.all(np.isfinite(log[:, plant.L_PREF])):
-        df["p_ref_kPa"] = log[:, plant.L_PREF] / 1e3
-        df["p_hat_kPa"] = log[:, plant.L_PHAT] / 1e3
+    if np.all(np.isfinite(log[:, loop.L_PREF])):
+        df["p_ref_kPa"] = log[:, loop.L_PREF] / 1e3
+        df["p_hat_kPa"] = log[:, loop.L_PHAT] / 1e3
     return df
 
 

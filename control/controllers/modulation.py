@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from control.components.valve import V_SIZE, valve_init, valve_step
-from control.params import ValveTiming
+from control.plant.params import ValveTiming
 from hea_core import paper
 from hea_core.errors import ParameterError
 

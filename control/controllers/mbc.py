@@ -10,7 +10,7 @@ its *own* valve and actuator model and the pressures held over the period::
 keeps both valves closed while ``|p_ref - p_hat| <= tol`` (10 kPa in the paper) to avoid switching, and
 integrates ``V_hat`` with the chosen ``dV``. Commands are whole periods, so no pulse is shorter than
 ``T``. The law is :func:`control.laws.model_based.model_based_step` (compiled), which the plant's loop
-calls every period (:func:`control.plant.mbc_decide`).
+calls every period (:func:`control.plant.loop.mbc_decide`).
 
 The supply pressure the controller assumes is a constant (the middle of the pressure switch's band) unless
 ``use_measured_supply`` is set; the paper does not say whether the supply was measured.
@@ -23,10 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from control import plant
-from control.actuator import Actuator, paper_actuator
-from control.params import KV_PAPER
-from control.simulator import ticks_per
+from control.models.actuator import Actuator, paper_actuator
+from control.plant import loop
+from control.plant.drive import ticks_per
+from control.plant.params import KV_PAPER
 from hea_core import paper
 from hea_core.errors import ParameterError
 
@@ -70,15 +70,15 @@ class MBCParams:
     def arrays(self, tick_s: float):
         """(C, cV, cP, decim) for the compiled loop at the given tick."""
         self.validate()
-        C = np.zeros(plant.C_SIZE)
-        C[plant.C_KV_HP] = self.kv_hp
-        C[plant.C_KV_LP] = self.kv_lp
-        C[plant.C_PTR] = self.p_tr_Pa
-        C[plant.C_PS] = self.supply_Pa
-        C[plant.C_PT] = self.tank_Pa
-        C[plant.C_TOL] = self.tol_Pa
-        C[plant.C_USE_PS] = 1.0 if self.use_measured_supply else 0.0
-        C[plant.C_T] = self.period_s
+        C = np.zeros(loop.C_SIZE)
+        C[loop.C_KV_HP] = self.kv_hp
+        C[loop.C_KV_LP] = self.kv_lp
+        C[loop.C_PTR] = self.p_tr_Pa
+        C[loop.C_PS] = self.supply_Pa
+        C[loop.C_PT] = self.tank_Pa
+        C[loop.C_TOL] = self.tol_Pa
+        C[loop.C_USE_PS] = 1.0 if self.use_measured_supply else 0.0
+        C[loop.C_T] = self.period_s
         decim = ticks_per(self.period_s, tick_s, "period_s")
         return (
             C,
@@ -89,9 +89,9 @@ class MBCParams:
 
     def initial_state(self, p0_Pa: float = 0.0) -> np.ndarray:
         """Controller state believing the actuator is at ``p0_Pa``."""
-        cs = np.zeros(plant.CS_SIZE)
-        cs[plant.CS_VHAT] = float(self.actuator.volume(p0_Pa))
-        cs[plant.CS_PHAT] = float(p0_Pa)
+        cs = np.zeros(loop.CS_SIZE)
+        cs[loop.CS_VHAT] = float(self.actuator.volume(p0_Pa))
+        cs[loop.CS_PHAT] = float(p0_Pa)
         return cs
 
 

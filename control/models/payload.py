@@ -9,7 +9,7 @@ its answers on the drive's pressure grid.
 
 * With a design (:func:`direct_table`): the design's tube at the design's pressures, with the payload.
 * Without one (:func:`delta_table`, the paper's actuator): the unloaded tip map is the assumed linear
-  angle map (:func:`control.actuator.paper_actuator`), not a model, so the payload's *effect* is taken
+  angle map (:func:`control.models.actuator.paper_actuator`), not a model, so the payload's *effect* is taken
   from the elastica and added to it. For each grid pressure the elastica pressure ``q`` whose unloaded
   (self-weight only) tip angle equals the assumed angle is found, and::
 

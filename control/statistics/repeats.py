@@ -6,7 +6,7 @@ random target and with its own camera-noise seed:
 
 * target: the static tip y at a pressure drawn uniformly from ``pressure_range_Pa`` (default 100-250 kPa,
   the paper's operating range: its chirp spans 150-250 kPa and its position experiments start from 0),
-  its top cut at the end of the tip-y map's rising branch (:meth:`control.actuator.Actuator.rising_branch`;
+  its top cut at the end of the tip-y map's rising branch (:meth:`control.models.actuator.Actuator.rising_branch`;
   about 200 kPa for the FEM-corrected paper tube, which curls back past it): beyond, the same tip y is
   reached at a lower pressure and a tip-y target does not name one pose;
 * camera noise: Gaussian, ``camera.noise_m`` RMS on the tip (stated assumption, default 0.1 mm), seed
@@ -27,11 +27,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from control.actuator import Actuator
-from control.hysteresis import PIHysteresis
-from control.params import DriveParams
-from control.position import Camera, SwitchingController, run_switching_ideal
-from control.simulator import Drive
+from control.controllers.position import Camera, SwitchingController, run_switching_ideal
+from control.models.actuator import Actuator
+from control.models.hysteresis import PIHysteresis
+from control.plant.drive import Drive
+from control.plant.params import DriveParams
 from hea_core import paper
 from hea_core.errors import ParameterError
 

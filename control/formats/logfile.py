@@ -2,11 +2,11 @@
 
 A simulated log says that it is synthetic, what made it and with what: the scenario, the design (file,
 sha256 and the actuator p(V) table the plant used), the drive's parameters, the controller's, the sensor
-model and the seed. :mod:`control.identify` reads it back, so identification uses the same actuator model
+model and the seed. :mod:`control.identify.from_log` reads it back, so identification uses the same actuator model
 the log was made with or says loudly that it does not. Layout::
 
     # synthetic: true
-    # generator: hea control simulate (control.experiments.run_scenario)
+    # generator: hea control simulate (control.scenarios.run.run_scenario)
     # schema: hea-control-log/1
     # provenance: {"scenario": ..., "actuator": {...}, "drive_params": {...}, ...}
     time_s,pressure_kPa,...
@@ -35,7 +35,7 @@ def write_log(path, df: pd.DataFrame, provenance: dict | None) -> Path:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
             if provenance is not None:
                 fh.write("# synthetic: true\n")
-                fh.write(f"# generator: {provenance.get('generator', 'control.experiments.run_scenario')}\n")
+                fh.write(f"# generator: {provenance.get('generator', 'control.scenarios.run.run_scenario')}\n")
                 fh.write(f"# schema: {SCHEMA}\n")
                 fh.write(
                     "# notes: SYNTHETIC simulated drive log (not a measurement); provenance below names the design, "

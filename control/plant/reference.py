@@ -1,6 +1,6 @@
 """An independent reference solution of the drive with ``scipy.integrate.solve_ivp``.
 
-It shares no code with the compiled plant (:mod:`control.plant`, :mod:`control.components`): every law is
+It shares no code with the compiled plant (:mod:`control.plant.loop`, :mod:`control.components`): every law is
 written again here, from the equations, in plain Python, so that agreement between the two means the
 fixed-step loop solves the equations (not that one implementation agrees with itself):
 
@@ -28,8 +28,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from control.actuator import Actuator, paper_actuator
-from control.params import P_ATM, DriveParams, ValveTiming
+from control.models.actuator import Actuator, paper_actuator
+from control.plant.params import P_ATM, DriveParams, ValveTiming
 from hea_core.errors import ModelError
 
 

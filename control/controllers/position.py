@@ -4,13 +4,13 @@ Controllers (the laws are in :mod:`control.laws`; this module only schedules the
 
 * :class:`SwitchingController` (Section III-D, eq. 2): every ``period_s`` (100 ms) the sign law with dead
   band ``threshold_m`` (:func:`control.laws.switching.switching_law`) picks HP, LP or both closed; the chosen
-  valve is modulated within the period by a named schedule (:mod:`control.modulation`; default one block at
+  valve is modulated within the period by a named schedule (:mod:`control.controllers.modulation`; default one block at
   the period start).
 * :class:`CascadeController`: the PI law (:func:`control.laws.pi.pi_step`, static feedforward from the
   design's tip map, anti-windup) gives the pressure reference of the model-based inner loop
-  (:mod:`control.mbc`), which needs no pressure sensor; the reference stops at the pressure of the tip-y
-  maximum (:meth:`control.actuator.Actuator.max_tip_y_pressure`). Feedback is either the latest camera measurement or
-  the Kalman-fused estimate (:mod:`control.fusion`).
+  (:mod:`control.controllers.mbc`), which needs no pressure sensor; the reference stops at the pressure of
+  the tip-y maximum (:meth:`control.models.actuator.Actuator.max_tip_y_pressure`). Feedback is either the
+  latest camera measurement or the Kalman-fused estimate (:mod:`control.controllers.fusion`).
 
 The camera (:class:`Camera`) samples at ``fps`` (frame times rounded to the simulation tick, 1 ms); the
 ``sensor(t, state)`` callable receives the true state (``pressure_Pa``, ``angle_rad``, ``tip_x_m``,
@@ -29,17 +29,17 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from control import plant
-from control.actuator import Actuator, paper_actuator
-from control.fusion import BiasKalman
-from control.hysteresis import PIHysteresis, default_pi
+from control.controllers.fusion import BiasKalman
+from control.controllers.mbc import MBCParams
+from control.controllers.modulation import Modulation, capacity_fraction
+from control.controllers.position_kernel import switching_loop
 from control.laws.pi import pi_step
 from control.laws.switching import switching_law
-from control.mbc import MBCParams
-from control.modulation import Modulation, capacity_fraction
-from control.params import DriveParams
-from control.position_kernel import switching_loop
-from control.simulator import Drive, log_frame, ticks_per
+from control.models.actuator import Actuator, paper_actuator
+from control.models.hysteresis import PIHysteresis, default_pi
+from control.plant import loop
+from control.plant.drive import Drive, log_frame, ticks_per
+from control.plant.params import DriveParams
 from hea_core import paper
 from hea_core.errors import InputError, ParameterError
 
@@ -171,7 +171,7 @@ class _Loop:
 
 
 def _model_tip_y(lp: _Loop) -> float:
-    return float(lp.act.tip(lp.cs[plant.CS_PHAT], 0.0)[2]) if lp.cs is not None else math.nan
+    return float(lp.act.tip(lp.cs[loop.CS_PHAT], 0.0)[2]) if lp.cs is not None else math.nan
 
 
 def _deliver(lp: _Loop, k: int) -> None:
@@ -230,7 +230,7 @@ def _advance(lp: _Loop, k: int, nxt: int, arrs, plant_log: np.ndarray, extra: np
         lp.drive.run_mbc(arrs, lp.cs, np.full(nxt - k, lp.p_ref), TICK_S, out=out)
     else:
         lp.drive.run_commands(lp.pattern[k - lp.pattern_start : nxt - lp.pattern_start], TICK_S, out=out, check=False)
-    p_eff = lp.hyst.advance(np.ascontiguousarray(out[:, plant.L_PA]), lp.hyst_state)
+    p_eff = lp.hyst.advance(np.ascontiguousarray(out[:, loop.L_PA]), lp.hyst_state)
     lp.p_eff = float(p_eff[-1])
     extra[k:nxt, 0] = p_eff
     extra[k:nxt, 1] = lp.p_ref
@@ -309,7 +309,7 @@ def run_position(
     frames_at = frame_ticks(duration_s, camera.fps, n_ticks)
     delay_ticks = int(round(camera.delay_s / TICK_S))
     period = ticks_per(controller.period_s, TICK_S, "period_s")
-    plant_log = np.empty((n_ticks, plant.L_SIZE))
+    plant_log = np.empty((n_ticks, loop.L_SIZE))
     extra = np.empty((n_ticks, 4))  # p_eff, p_ref, decision, Kalman bias
     frames = []
     k = 0
@@ -350,7 +350,7 @@ def run_switching_ideal(
     with_log: bool = True,
 ) -> PositionRun:
     """:func:`run_position` for the switching controller with the ideal (noisy) camera and one target, in
-    one compiled call (:func:`control.position_kernel.switching_loop`); same log and metrics, no frame
+    one compiled call (:func:`control.controllers.position_kernel.switching_loop`); same log and metrics, no frame
     table. The camera noise is drawn in frame order from ``numpy.random.default_rng(camera.seed)``, as
     the ideal sensor of :func:`run_position` draws it. ``with_log=False``: metrics only (``log`` None)."""
     controller = (controller or SwitchingController()).validate()
@@ -368,7 +368,7 @@ def run_switching_ideal(
     noise = rng.normal(0.0, camera.noise_m, frames_at.size) if camera.noise_m > 0 else np.zeros(frames_at.size)
     patterns = np.ascontiguousarray(np.stack([controller.pattern(u) for u in (-1, 0, 1)]))
     tip_p, tip_y = act.tip_y_table(payload_kg)
-    plant_log = np.empty((n_ticks, plant.L_SIZE))
+    plant_log = np.empty((n_ticks, loop.L_SIZE))
     p_eff = np.empty(n_ticks)
     decision = np.empty(n_ticks, dtype=np.int64)
     switching_loop(
@@ -380,7 +380,7 @@ def run_switching_ideal(
     if not with_log:
         tip_mm = np.interp(p_eff, tip_p, tip_y) * 1e3
         m = segment_metrics(
-            plant_log[:, plant.L_T], tip_mm, plant_log[:, plant.L_UHP], plant_log[:, plant.L_ULP],
+            plant_log[:, loop.L_T], tip_mm, plant_log[:, loop.L_UHP], plant_log[:, loop.L_ULP],
             [(0.0, float(target_m))], duration_s, settle_window_s,
         )  # fmt: skip
         return PositionRun(None, None, m)
@@ -406,7 +406,7 @@ def _position_result(plant_log, extra, frames, act, targets, duration_s, window_
     df["target_mm"] = tgt * 1e3
     if cascade:
         df["p_ref_kPa"] = extra[:, 1] / 1e3
-        df["tip_y_model_mm"] = act.tip(plant_log[:, plant.L_PHAT], 0.0)[2] * 1e3
+        df["tip_y_model_mm"] = act.tip(plant_log[:, loop.L_PHAT], 0.0)[2] * 1e3
         df["tip_y_fused_mm"] = df["tip_y_model_mm"] + extra[:, 3] * 1e3
     else:
         df["decision"] = extra[:, 2].astype(int)

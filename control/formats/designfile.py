@@ -4,7 +4,7 @@ The file is checked by the one schema, :mod:`hea_core.designschema` (the drive's
 ``tables.pressure_Pa``, ``volume_m3``, ``angle_rad``, ``tip_x_m``, ``tip_y_m``, optional ``payload_tables``);
 all problems are reported together as one :class:`hea_core.errors.ValidationError` naming file and field.
 A tip mass without a payload table is solved by the elastica of the design's tube
-(:func:`control.payload.direct_table`) when the file describes the tube completely.
+(:func:`control.models.payload.direct_table`) when the file describes the tube completely.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from actuator_design.geometry import design_from_dict
-from control.actuator import Actuator
-from control.payload import direct_table
+from control.models.actuator import Actuator
+from control.models.payload import direct_table
 from elastomers.hyperelastic import model_from_dict
 from hea_core.designschema import check_design_document
 from hea_core.errors import InputError

@@ -29,65 +29,21 @@ log's sensor readings) or else ``pressure_kPa`` / ``supply_kPa`` (a measured log
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from numba import njit
 from scipy.optimize import least_squares
 
-from control.actuator import Actuator, paper_actuator
-from control.components.actuator import actuator_node, actuator_pressure
-from control.components.orifice import orifice_q
-from control.components.valve import V_SIZE, valve_init, valve_step
-from control.designfile import load_actuator
-from control.logfile import read_log
-from control.params import KV_PAPER, DriveParams, ValveTiming
-from hea_core import paper
+from control.identify.replay import replay
+from control.models.actuator import Actuator, paper_actuator
+from control.plant.params import KV_PAPER, DriveParams
 from hea_core.errors import InputError, ModelError, ParameterError
-from hea_core.numbacache import dependency_cache
-
-#: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
-CACHE = dependency_cache(__name__, ("control", "hea_core"))
 
 COMMAND_COLUMNS = ("time_s", "u_hp", "u_lp")
 #: (actuator, supply) pressure columns in order of preference
 PRESSURE_COLUMNS = (("pressure_sensor_kPa", "supply_sensor_kPa"), ("pressure_kPa", "supply_kPa"))
-
-
-@njit(cache=CACHE)
-def replay(cmd, ps, p0, n_sub, dt, kvh, kvl, ptr, p_tank, th, tl, aV, aP):
-    """Actuator pressure at the end of each log interval ``i`` from its commands ``cmd[i]`` and the supply
-    readings at its ends ``ps[i]``, ``ps[i + 1]`` (``ps`` has one value more than ``cmd`` has rows), starting
-    at the actuator pressure ``p0`` with both valves closed (see the module docstring).
-
-    Cached with a stamp over ``control`` and ``hea_core`` (it inlines the components' laws from their
-    modules; :mod:`hea_core.numbacache`).
-    """
-    n = cmd.shape[0]
-    out = np.empty(n)
-    vh = np.zeros(V_SIZE)
-    vl = np.zeros(V_SIZE)
-    valve_init(vh, np.int64(0), 0.0)
-    valve_init(vl, np.int64(0), 0.0)
-    va, idx = actuator_pressure(p0, aP, aV, 0.0)  # the swapped table is the inverse
-    pa, idx = actuator_pressure(va, aV, aP, idx)
-    k = 0
-    for i in range(n):
-        for j in range(n_sub):
-            t = k * dt
-            oh = valve_step(vh, np.int64(0), cmd[i, 0], t, dt, th[0], th[1], th[2], th[3], th[4])
-            ol = valve_step(vl, np.int64(0), cmd[i, 1], t, dt, tl[0], tl[1], tl[2], tl[3], tl[4])
-            p_s = ps[i] + (ps[i + 1] - ps[i]) * (j / n_sub)
-            q_hp = oh * orifice_q(kvh, p_s, pa, ptr) if oh > 0.0 else 0.0
-            q_lp = ol * orifice_q(kvl, pa, p_tank, ptr) if ol > 0.0 else 0.0
-            va, pa, idx = actuator_node(va, pa, idx, q_hp, q_lp, dt, aV, aP)
-            k += 1
-        out[i] = pa
-    return out
 
 
 @dataclass
@@ -248,86 +204,3 @@ def identify_kv(
         int(r.size),
         actuator=act.source,
     )
-
-
-def _logged_params(prov: dict | None) -> DriveParams:
-    """The drive parameters a simulated log was made with (timings, p_tr, tank), else the defaults."""
-    d = (prov or {}).get("drive_params")
-    if not isinstance(d, dict):
-        return DriveParams()
-    kw = {k: v for k, v in d.items() if k in DriveParams.__dataclass_fields__}
-    for k in ("valve_hp", "valve_lp"):
-        if isinstance(kw.get(k), dict):
-            kw[k] = ValveTiming(**kw[k])
-    return DriveParams(**kw)
-
-
-def identify_log(path, phase=None, kv_hp=None, kv_lp=None, design=None, c_a=None) -> dict:
-    """Identify from a log file (:mod:`control.logfile`), checking it against its provenance.
-
-    The actuator model is, in order: ``design`` (a design.json), ``c_a`` (a linear ``p = C_A V``), the p(V)
-    recorded in the log's provenance, or (a log without provenance, a measurement) the paper's linear C_A.
-    Using another model than the one a simulated log was made with is allowed but warned about: the factors
-    then absorb the model difference. The presumed flow factors are, in order: ``kv_hp``/``kv_lp``, the
-    controller's in the provenance, the paper's orifice. Returns the JSON-ready document (with ``warnings``).
-    """
-    path = Path(path)
-    df, prov = read_log(path)
-    warnings = []
-    if "phase" in df.columns:
-        phase = phase or str(df["phase"].iloc[0])
-        df = df[df["phase"].astype(str) == phase].reset_index(drop=True)
-        if df.empty:
-            raise InputError(f"no rows with phase {phase!r}", file=path, column="phase")
-    elif phase:
-        raise InputError("the log has no 'phase' column", file=path, column="phase")
-    logged = (prov or {}).get("actuator") if isinstance(prov, dict) else None
-    if design is not None:
-        act = load_actuator(design)
-        if logged:
-            sha = hashlib.sha256(Path(design).read_bytes()).hexdigest()
-            if logged.get("design_sha256") != sha:
-                warnings.append(
-                    f"{path.name} was simulated with {logged.get('source')}; identifying with {design} instead, so "
-                    "the factors include the difference between the two actuator models"
-                )
-    elif c_a is not None:
-        if not (math.isfinite(c_a) and c_a > 0):
-            raise ParameterError("c_a", c_a, "> 0 (Pa/m^3)")
-        act = paper_actuator(C_A_Pa_per_m3=c_a)
-        if logged:
-            warnings.append(
-                f"{path.name} was simulated with {logged.get('source')}; identifying with a linear p = C_A V "
-                f"(C_A = {c_a:.3g} Pa/m^3), so the factors are effective ones for that linear model"
-            )
-    elif logged:
-        try:
-            v = np.asarray(logged["volume_m3"], dtype=float)
-            p = np.asarray(logged["pressure_Pa"], dtype=float)
-        except (KeyError, TypeError, ValueError):
-            raise InputError("provenance has no usable actuator p(V) table", file=path, column="provenance") from None
-        if v.ndim != 1 or v.size < 2 or v.shape != p.shape or np.any(np.diff(v) <= 0) or np.any(np.diff(p) <= 0):
-            raise InputError("provenance p(V) table is not increasing", file=path, column="provenance")
-        act = Actuator(v, p, p, np.zeros_like(p), np.zeros_like(p), np.zeros_like(p), paper.LENGTH_M,
-                       source=f"the log's provenance: {logged.get('source')}")  # fmt: skip
-    else:
-        act = paper_actuator()
-        warnings.append(
-            f"{path.name} carries no provenance (a measurement?): identifying with the paper's linear "
-            f"p = C_A V (C_A = {act.compliance_Pa_per_m3:.3g} Pa/m^3); pass --design or --c-a to say otherwise"
-        )
-    ctl = (prov or {}).get("controller") or {}
-    kv0 = (
-        kv_hp if kv_hp is not None else float(ctl.get("kv_hp", KV_PAPER)),
-        kv_lp if kv_lp is not None else float(ctl.get("kv_lp", KV_PAPER)),
-    )
-    res = identify_kv(df, _logged_params(prov), actuator=act, kv0=kv0, file=path)
-    res.warnings = warnings
-    return {
-        "log": str(path),
-        "phase": phase,
-        "kv_hp_presumed": kv0[0],
-        "kv_lp_presumed": kv0[1],
-        "provenance": bool(prov),
-        **res.to_dict(),
-    }

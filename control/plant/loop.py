@@ -19,7 +19,7 @@ component (:mod:`control.components`), each step runs them in this order:
 5. pressure switch on the new supply pressure (:mod:`~control.components.pressure_switch`) and the motor's
    speed lag toward it.
 
-Compared with the independent solve_ivp reference (:mod:`control.reference`) the largest pressure
+Compared with the independent solve_ivp reference (:mod:`control.plant.reference`) the largest pressure
 deviation over the paper's chirp is reported in perf.
 
 The loop advances in *ticks* of ``steps_per_tick`` steps with the valve commands held; one log row per
@@ -47,7 +47,7 @@ from control.components.pump import motor_speed, pump_flow
 from control.components.tank import tank_step, tank_supplies
 from control.components.valve import V_OP, V_SIZE, valve_at_rest, valve_init, valve_step
 from control.laws.model_based import model_based_step
-from control.params import (
+from control.plant.params import (
     P_CLINE,
     P_DT,
     P_KV_HP,
@@ -99,7 +99,7 @@ LOG_COLUMNS = (
 (L_T, L_PA, L_PS, L_VA, L_OPHP, L_OPLP, L_UHP, L_ULP, L_PREF, L_PHAT, L_SW, L_QP) = range(12)
 L_SIZE = 12
 
-# model-based controller parameters (C) and state (CS); see control.mbc
+# model-based controller parameters (C) and state (CS); see control.controllers.mbc
 (C_KV_HP, C_KV_LP, C_PTR, C_PS, C_PT, C_TOL, C_USE_PS, C_T) = range(8)
 C_SIZE = 8
 (CS_VHAT, CS_PHAT, CS_UHP, CS_ULP, CS_TICK) = range(5)

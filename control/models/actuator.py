@@ -7,12 +7,12 @@ Two sources:
   closed form: the bending angle grows linearly with pressure, ``theta = theta_ref p / p_ref`` with 90 deg
   at 300 kPa, on the constant-curvature arc of the paper's length L = 0.17 m
   (:func:`actuator_design.kinematics.tip_from_angle`). A tip payload moves that map by the elastica of
-  the paper's tube (:mod:`control.payload`: bending about the inextensible layer, with self-weight).
-* **design.json** (:func:`control.designfile.load_actuator`): the chosen design's tabulated ``p(dV)``
+  the paper's tube (:mod:`control.models.payload`: bending about the inextensible layer, with self-weight).
+* **design.json** (:func:`control.formats.designfile.load_actuator`): the chosen design's tabulated ``p(dV)``
   (nonlinear) and its ``angle_rad``, ``tip_x_m``, ``tip_y_m`` against pressure, plus its payload tables;
   a mass no table covers is solved by the elastica of the design's tube.
 
-Hysteresis acts on pressure before the tip map (:mod:`control.hysteresis`).
+Hysteresis acts on pressure before the tip map (:mod:`control.models.hysteresis`).
 """
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ import numpy as np
 from actuator_design.geometry import Design
 from actuator_design.kinematics import tip_from_angle
 from control.components.actuator import linear_table
-from control.params import C_A_PAPER
-from control.payload import delta_table
+from control.models.payload import delta_table
+from control.plant.params import C_A_PAPER
 from hea_core import paper
 from hea_core.errors import ParameterError
 
@@ -46,7 +46,7 @@ class Actuator:
         grid the pose is held at the grid's end (no extrapolation of a loaded elastica). Masses asked for
         and not given are computed once by ``payload_model`` and kept here.
     payload_model : ``f(actuator, mass_kg) -> (pressure_Pa, angle_rad, tip_x_m, tip_y_m)`` for other masses
-        (:mod:`control.payload`), or None (then only the tabulated masses are available).
+        (:mod:`control.models.payload`), or None (then only the tabulated masses are available).
     source : where the model came from ("paper linear C_A ..." or the design file path).
     """
 

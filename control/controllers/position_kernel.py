@@ -1,6 +1,6 @@
 """The switching position loop with the ideal camera, compiled: the statistics' workhorse.
 
-:func:`control.position.run_position` schedules the loop from Python so that any ``sensor(t, state)`` (the
+:func:`control.controllers.position.run_position` schedules the loop from Python so that any ``sensor(t, state)`` (the
 vision pipeline itself) can be called at frame times. With the ideal sensor (true tip plus Gaussian noise,
 drawn beforehand in frame order from the run's seeded generator) nothing needs Python between events, so
 :func:`switching_loop` runs the same schedule tick by tick in one compiled call, about ten times faster:
@@ -10,8 +10,8 @@ drawn beforehand in frame order from the run's seeded generator) nothing needs P
 * every ``period`` ticks: the measurements that have arrived are delivered, the switching law (eq. 2 with
   dead band, :func:`control.laws.switching.switching_law`) picks -1, 0 or 1 on the latest one, and the
   modulation pattern of that decision is played over the period;
-* every tick: the plant (:func:`control.plant.plant_steps`) and the Prandtl-Ishlinskii hysteresis
-  (:func:`control.hysteresis.effective_pressure`) on the tick's end pressure.
+* every tick: the plant (:func:`control.plant.loop.plant_steps`) and the Prandtl-Ishlinskii hysteresis
+  (:func:`control.models.hysteresis.effective_pressure`) on the tick's end pressure.
 
 A test runs both loops on the same seeds and requires the same logs. Cached with a stamp over
 ``control`` and ``hea_core`` (it assembles kernels of other modules; :mod:`hea_core.numbacache`).
@@ -24,15 +24,15 @@ import math
 import numpy as np
 from numba import njit
 
-from control.hysteresis import effective_pressure
 from control.laws.switching import switching_law
-from control.params import P_DT, P_MTAU
-from control.plant import (
+from control.models.hysteresis import effective_pressure
+from control.plant.loop import (
     L_SIZE,
     X_PA,
     log_row,
     plant_steps,
 )
+from control.plant.params import P_DT, P_MTAU
 from hea_core.numbacache import dependency_cache
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)

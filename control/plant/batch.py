@@ -5,7 +5,7 @@ Each variant draws its flow factors, actuator compliance and valve timings from 
 the largest a real 0.7 mm seat can have (Cd 0.8, :data:`control.components.orifice.CD_MAX`). The
 controller keeps its nominal model, so the spread of tracking error is the robustness of the open-loop
 scheme to parameter error. All variants are drawn first (one seeded generator), then simulated by the
-compiled kernel :func:`control.plant.batch_mbc`:
+compiled kernel :func:`control.plant.loop.batch_mbc`:
 
 * ``executor="serial"``: one call, one core;
 * ``executor="local"``: a Dask ``LocalCluster`` on this machine (one worker process per core);
@@ -25,12 +25,12 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from control import plant
-from control.actuator import paper_actuator
 from control.components.orifice import CD_MAX, kv_from_orifice
-from control.mbc import MBCParams, chirp_reference
-from control.params import P_SIZE, RHO_WATER, DriveParams, ValveTiming
-from control.simulator import Drive, ticks_per
+from control.controllers.mbc import MBCParams, chirp_reference
+from control.models.actuator import paper_actuator
+from control.plant import loop
+from control.plant.drive import Drive, ticks_per
+from control.plant.params import P_SIZE, RHO_WATER, DriveParams, ValveTiming
 from hea_core.errors import InputError, ParameterError
 
 TICK_S = 1e-3
@@ -70,7 +70,7 @@ def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2
 
 def _run_chunk(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim):
     """One task: the compiled batch over a chunk of variants (module level, so Dask can ship it)."""
-    return plant.batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim, 0)
+    return loop.batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim, 0)
 
 
 def _client(executor, workers):
@@ -123,7 +123,7 @@ def monte_carlo(
     nt = ticks_per(duration_s, TICK_S, "duration_s")
     ref = chirp_reference((np.arange(nt) + 1) * TICK_S, duration_s=duration_s)
     prms = np.empty((n, P_SIZE))
-    x0s = np.empty((n, plant.X_SIZE))
+    x0s = np.empty((n, loop.X_SIZE))
     aVs = np.empty((n, 2))
     aPs = np.empty((n, 2))
     for j, (v, c) in enumerate(zip(variants, c_a)):

@@ -2,7 +2,7 @@
 
 The paper reports two runs of its switching controller (Table "Manipulator data while unloaded": 0.30 and
 0.36 mm). :func:`position_findings` runs each of a few settings (schedule, dead band, camera noise) 50 times
-(:func:`control.repeats.position_statistics`) and writes the findings as sentences whose numbers come from
+(:func:`control.statistics.repeats.position_statistics`) and writes the findings as sentences whose numbers come from
 those runs, so they follow the design they were computed for.
 """
 
@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from control.actuator import Actuator
-from control.experiments import camera_from, switching_controller
-from control.repeats import MIN_REPEATS_FOR_FINDINGS, position_statistics
+from control.models.actuator import Actuator
+from control.scenarios.position import camera_from, switching_controller
+from control.statistics.repeats import MIN_REPEATS_FOR_FINDINGS, position_statistics
 from hea_core import paper
 
 PAPER_ERRORS_MM = tuple(round(e * 1e3, 9) for e in paper.FINAL_ERRORS_M)
