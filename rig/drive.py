@@ -1,6 +1,6 @@
 """Everything ``rig`` takes from ``control``, in one module (a move inside control changes this file only).
 
-The emulator runs control's drive plant (:class:`control.simulator.Drive`: pump, pressure switch,
+The emulator runs control's drive plant (:class:`control.plant.drive.Drive`: pump, pressure switch,
 accumulator, both valves with armature dynamics, the actuator's p(V)) and its hysteresis of the tip; the host
 runtime runs control's laws (model-based pressure control, the switching law with its modulation, the PI
 law, the Kalman update) -- the same functions the offline simulation runs.
@@ -10,20 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from control import plant
-from control.actuator import Actuator, paper_actuator
 from control.components.actuator import actuator_pressure
-from control.designfile import load_actuator
-from control.experiments import default_targets, linearised, run_scenario, switching_controller
-from control.hysteresis import PIHysteresis, default_pi
+from control.controllers.mbc import MBCParams, chirp_reference
+from control.controllers.position import CascadeController, SwitchingController
+from control.formats.designfile import load_actuator
 from control.laws.kalman import kalman_update
 from control.laws.model_based import model_based_step
 from control.laws.pi import pi_step
 from control.laws.switching import switching_law
-from control.mbc import MBCParams, chirp_reference
-from control.params import DriveParams
-from control.position import CascadeController, SwitchingController
-from control.simulator import Drive
+from control.models.actuator import Actuator, paper_actuator
+from control.models.hysteresis import PIHysteresis, default_pi
+from control.plant import loop as plant
+from control.plant.drive import Drive
+from control.plant.params import DriveParams
+from control.scenarios.common import linearised
+from control.scenarios.position import default_targets, switching_controller
+from control.scenarios.run import run_scenario
 
 __all__ = [
     "Actuator",

@@ -2,14 +2,15 @@
 law of its own.
 
 An experiment gives the valve bits of each device tick ``j`` of the run (``command(j, t_s, obs)``, called
-``lead`` ticks ahead), takes camera measurements (``on_camera``), and names its fixture:
+``lead`` ticks ahead), and names its fixture and whether it needs the camera:
 
-- ``chirp``: the paper's reference (150-250 kPa, 0 -> 1 Hz over the run; :func:`control.mbc.chirp_reference`)
-  through the model-based law (:func:`control.laws.model_based.model_based_step`), with the controller
-  model of control's ``chirp`` scenario (the paper's linear C_A, or the design's secant at 250 kPa);
+- ``chirp``: the paper's reference (150-250 kPa, 0 -> 1 Hz over the run;
+  :func:`control.controllers.mbc.chirp_reference`) through the model-based law
+  (:func:`control.laws.model_based.model_based_step`), with the controller model of control's ``chirp``
+  scenario (the paper's linear C_A, or the design's secant at 250 kPa);
 - ``staircase``: the same law on pressure steps (default 50 kPa to 250 kPa and back);
 - ``position``: the switching law, eq. (2) (:func:`control.laws.switching.switching_law`), every 100 ms on
-  the camera's tip y, its valve modulated (:class:`control.modulation.Modulation`);
+  the camera's tip y, its valve modulated (:class:`control.controllers.modulation.Modulation`);
 - ``cascade``: the PI law (:func:`control.laws.pi.pi_step`) on the camera's tip y setting the model-based
   law's pressure reference;
 - ``force-test`` / ``bending-test``: the appendix's pressure steps (0.5-3 bar in 0.5 bar, held) through the
@@ -17,7 +18,7 @@ An experiment gives the valve bits of each device tick ``j`` of the run (``comma
   store (:mod:`rig.store`).
 
 The model-based law decides at each tick's start with the reference 1 ms into the tick, the instant control's
-offline loop uses (its first 1 ms plant tick's end, :func:`control.plant.run_ticks`).
+offline loop uses (its first 1 ms plant tick's end, :func:`control.plant.loop.run_ticks`).
 """
 
 from __future__ import annotations

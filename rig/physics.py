@@ -8,10 +8,10 @@ read as an ADC does::
     counts = clip(round((x + v - offset) / gain), 0, 1023),     v ~ N(0, sigma^2)
 
 with the channel's calibration (the paper's bench: 0-10 bar transducers, 1222 Pa a count; a +-10 N load
-cell, 19.6 mN a count). Noise (assumed, as :mod:`control.sensors` assumes): ``sigma`` = 2 kPa RMS on each
+cell, 19.6 mN a count). Noise (assumed, as :mod:`control.models.sensors` assumes): ``sigma`` = 2 kPa RMS on each
 pressure, 0.01 N on the load cell (bench.metadata's default cell). Seeded: a run is reproducible.
 
-The tip follows the pressure through control's hysteresis (effective pressure, :mod:`control.hysteresis`)
+The tip follows the pressure through control's hysteresis (effective pressure, :mod:`control.models.hysteresis`)
 and the actuator's static tip map; the load cell reads the design's blocked force at the effective
 pressure when the ``load-cell`` fixture stops the tip at the contact angle (the appendix's force test),
 else zero.
