@@ -153,6 +153,7 @@ def run_experiment(
         latency_p50_ms=_pct(stats.latency_s, 50),
         latency_p99_ms=_pct(stats.latency_s, 99),
         latency_max_ms=_pct(stats.latency_s, 100),
+        host_overruns=int(np.sum(np.asarray(stats.latency_s) > cfg.tick_s)),
     )
     doc.update(
         status="complete",

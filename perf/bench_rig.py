@@ -1,0 +1,156 @@
+"""The rig's numbers (perf/RESULTS.md, section rig).
+
+1. ``latency``: the host loop against the real-time emulator behind a pty (a separate process, as a device
+   is), 200 Hz ticks: sample-to-command latency (from the read that brought a SAMPLES frame to the write of
+   the commands it triggered) p50/p99/max, host ticks over 5 ms, commands the device found late, emulator
+   tick overruns; idle, and with the other core busy (``--busy``: a spinning process).
+2. ``frames``: 10^6 SAMPLES frames through a link that corrupts (one flipped bit) and drops frames at 1 %
+   each: every corrupted and lost frame detected and counted, none used (each frame handed on compared with
+   the one sent under its sequence number).
+3. ``compare``: the same experiment on the emulator (lockstep: the same device, plant, sensors and host
+   code without the clock) and in control's offline simulation, same seed and design: chirp RMS error
+   (against the noisy sensor reading in both), and position final errors over 20 runs to the same targets.
+
+Run: ``.venv/bin/python perf/bench_rig.py latency --ticks 100000 [--busy]``, ``... frames --n 1000000``,
+``... compare --runs 20``. Each prints one JSON document.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def latency(ticks: int, busy: bool) -> dict:
+    from rig.link import SerialLink
+    from rig.runtime import HostConfig
+    from rig.session import Links, run_experiment, start_emulator
+
+    proc, dev, _ = start_emulator(["--camera", "off"])
+    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
+    links = Links(SerialLink(dev), None, process=proc, port=dev)
+    cfg = HostConfig()
+    t0 = time.time()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            doc = run_experiment(links, "staircase", tmp, duration_s=ticks * cfg.tick_s)
+    finally:
+        links.close()
+        if spin is not None:
+            spin.kill()
+            spin.wait()
+    m = doc["metrics"]
+    return {
+        "ticks": m["ticks"],
+        "busy": busy,
+        "wall_s": time.time() - t0,
+        "latency_ms": {k: m[f"latency_{k}_ms"] for k in ("p50", "p99", "max")},
+        "host_ticks_over_5ms": m["host_overruns"],
+        "late_commands_device": doc["counters_device"].get("late"),
+        "late_events": m["late_events"],
+        "emulator_overruns": doc["counters_device"].get("overruns"),
+        "frames_lost_host": doc["counters_host"]["lost"],
+        "frames_lost_device": doc["counters_device"].get("lost"),
+        "load_1min": os.getloadavg()[0],
+    }
+
+
+def frames(n: int, rate: float = 0.01, seed: int = 0) -> dict:
+    from rig import protocol as P
+    from rig.faults import FrameFilter
+
+    rng = np.random.default_rng(seed)
+    tx = P.Sender()
+    rx = P.Receiver("device")
+    filt = FrameFilter(rate, rate, rng)
+    sent: dict[int, P.Samples] = {}
+    used = wrong = 0
+    t0 = time.perf_counter()
+    batch = 1000
+    for b in range(0, n, batch):
+        wire = bytearray()
+        for k in range(b, min(n, b + batch)):
+            msg = P.Samples(k, k * 5000, 1000, k & 3, 2, tuple((k % 1024, (k * 7) % 1024, 512) for _ in range(5)))
+            sent[tx.seq] = msg
+            wire += tx.encode(msg)
+        for seq, msg in rx.feed(filt(bytes(wire))):
+            used += 1
+            wrong += sent.get(seq) != msg
+        sent.clear()
+    c = rx.counters
+    return {
+        "frames": n,
+        "rate_each": rate,
+        "corrupted": filt.corrupted,
+        "dropped": filt.dropped,
+        "detected_crc": c.crc,
+        "detected_malformed": c.malformed,
+        "counted_lost": c.lost,
+        "out_of_order": c.out_of_order,
+        "used": used,
+        "used_but_not_as_sent": int(wrong),
+        "expected_used": n - filt.corrupted - filt.dropped,
+        "wall_s": time.perf_counter() - t0,
+    }
+
+
+def compare(runs: int, seed: int = 0) -> dict:
+    from rig.camera import CameraSpec
+    from rig.drive import run_scenario
+    from rig.session import lockstep_emulator, open_links, run_experiment
+
+    out: dict = {}
+    dur = 20.0
+    with tempfile.TemporaryDirectory() as tmp:
+        emu = lockstep_emulator("chirp", seed=seed)
+        doc = run_experiment(open_links("lockstep", lockstep=emu), "chirp", f"{tmp}/c", duration_s=dur)
+        off = run_scenario("chirp", duration_s=dur)
+        df = off.log
+        sensor_rms = float(np.sqrt(np.mean((df["p_ref_kPa"] - df["pressure_sensor_kPa"]) ** 2)))
+        out["chirp"] = {
+            "duration_s": dur,
+            "rig_rms_error_kPa": doc["metrics"]["rms_error_kPa"],
+            "offline_rms_error_kPa_true": off.metrics["rms_error_kPa"],
+            "offline_rms_error_kPa_sensor": sensor_rms,
+        }
+        off = run_scenario("position", repeats=runs, seed=seed)
+        table = off.tables["runs"]
+        rig_err = []
+        for i, (y, s) in enumerate(zip(table["target_mm"] * 1e-3, table["seed"])):
+            emu = lockstep_emulator("position", seed=int(s), camera=CameraSpec(seed=int(s)))
+            d = run_experiment(
+                open_links("lockstep", lockstep=emu), "position", f"{tmp}/p{i}", duration_s=8.0, target_m=float(y)
+            )
+            rig_err.append(abs(d["metrics"]["final_error_mm"]))
+        off_err = np.abs(table["final_error_mm"].to_numpy())
+        out["position"] = {
+            "runs": runs,
+            "rig_final_error_mm_median": float(np.median(rig_err)),
+            "offline_final_error_mm_median": float(np.median(off_err)),
+            "rig_final_error_mm_p95": float(np.percentile(rig_err, 95)),
+            "offline_final_error_mm_p95": float(np.percentile(off_err, 95)),
+        }
+    return out
+
+
+if __name__ == "__main__":
+    cmd = sys.argv[1] if len(sys.argv) > 1 else "frames"
+    args = sys.argv[2:]
+
+    def opt(name, default):
+        return type(default)(args[args.index(name) + 1]) if name in args else default
+
+    if cmd == "latency":
+        res = latency(opt("--ticks", 100_000), "--busy" in args)
+    elif cmd == "frames":
+        res = frames(opt("--n", 1_000_000))
+    else:
+        res = compare(opt("--runs", 20))
+    res["date_utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())
+    print(json.dumps(res, indent=2))
