@@ -15,7 +15,7 @@ each both as a full load (typing the address: HTML and Dash's bundles again) and
 (a click in the top bar: the layout callback only). Then the default sweep (turns 0:400:20 x PUR, TPE,
 NR, PDMS x 61 pressures: 84 designs, 5124 points) from the click on "Run sweep" to its Pareto figure,
 with the turns spelt differently each time so no cached result is reused, the same sweep in the library
-alone (``hea.app.services.run_sweep``), and a full load of Bench while a 20 times larger sweep runs in
+alone (``hea.app.services.design.run_sweep``), and a full load of Bench while a 20 times larger sweep runs in
 another tab.
 """
 
@@ -58,7 +58,7 @@ def main() -> int:
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
-    from hea.app import services
+    from hea.app.services.design import run_sweep
 
     chromium = shutil.which("chromium") or "/usr/bin/chromium"
     with tempfile.TemporaryDirectory() as d:
@@ -133,9 +133,9 @@ def main() -> int:
                 lib = []
                 for _ in range(3):
                     t = time.perf_counter()
-                    services.run_sweep("PUR,TPE,NR,PDMS")
+                    run_sweep("PUR,TPE,NR,PDMS")
                     lib.append(time.perf_counter() - t)
-                print(f"default sweep in the library (services.run_sweep, this process): best {min(lib):.3f} s of 3")
+                print(f"default sweep in the library (design.run_sweep, this process): best {min(lib):.3f} s of 3")
                 other = b.new_page()
                 other.goto(f"{url}/design")
                 other.wait_for_selector("#des-pareto .gtitle", timeout=60_000)

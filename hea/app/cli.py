@@ -38,7 +38,8 @@ def _app(args) -> int:
         raise ParameterError("--max-upload-mb", args.max_upload_mb, "> 0")
     if args.workers < 1:
         raise ParameterError("--workers", args.workers, ">= 1")
-    from hea.app import server, services
+    from hea.app import server
+    from hea.app.services.store import create_store, store_counts
 
     if not server.is_loopback(args.host):
         info(
@@ -52,8 +53,8 @@ def _app(args) -> int:
             f"{db} does not exist: creating it with the bundled reference data (data/bench, SYNTHETIC) "
             "and the real SRMD tensile tests"
         )
-        rep = services.create_store(db)
-        c = services.store_counts(db)
+        rep = create_store(db)
+        c = store_counts(db)
         info(
             f"{db}: {rep['ingested']} files ingested: {c['force']} force and {c['bending']} bending tests "
             f"(synthetic), {c['tensile']} tensile tests (real)"

@@ -16,10 +16,11 @@ from pathlib import Path
 
 from dash import Dash, Input, Output, dcc, html
 
-from hea.app import services, ui
+from hea.app import ui
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
 from hea.app.pages import bench, design, drive, materials, vision
+from hea.app.services.vision import rig_scene
 from hea.app.state import AppState
 from hea.app.uploads import DEFAULT_LIMIT_MB, Uploads
 from hea_core.errors import HEAError, InputError
@@ -97,7 +98,7 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
     fn, kw = materials.comparison_job(state)
     state.jobs.submit("comparison", fn, **kw)
     # the rig camera's ray map, used by the Vision page's first render
-    state.jobs.submit("camera ray map", lambda progress: services.rig_scene(), cache_key=("rig scene",))
+    state.jobs.submit("camera ray map", lambda progress: rig_scene(), cache_key=("rig scene",))
     return app, state
 
 

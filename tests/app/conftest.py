@@ -12,10 +12,10 @@ from hea_core.paths import data_path
 @pytest.fixture(scope="session")
 def app_store(tmp_path_factory):
     """A store created as ``hea app`` creates it on first start (bundled data + SRMD when present)."""
-    from hea.app import services
+    from hea.app.services.store import create_store
 
     db = tmp_path_factory.mktemp("appstore") / "hea.db"
-    services.create_store(db)
+    create_store(db)
     return db
 
 

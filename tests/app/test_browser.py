@@ -21,7 +21,12 @@ from pathlib import Path
 
 import pytest
 
-from hea.app import services
+from hea.app.services import bench as bench_services
+from hea.app.services import design as design_services
+from hea.app.services import drive as drive_services
+from hea.app.services import materials as materials_services
+from hea.app.services import store as store_services
+from hea.app.services import vision as vision_services
 from tests.app.helpers import write_bad, write_good
 
 pytestmark = pytest.mark.browser
@@ -140,7 +145,7 @@ def store_state(db):
 
 def test_server_started_on_loopback_and_filled_the_store(server):
     assert re.match(r"http://127\.0\.0\.1:\d+/$", server["url"])
-    c = services.store_counts(server["db"])
+    c = store_services.store_counts(server["db"])
     assert c["force"] == 9 and c["bending"] == 9
 
 
@@ -153,9 +158,9 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     page.wait_for_selector("#bench-ingest-summary:has-text('1 ingested')")
     assert "good_app" in page.inner_text("#bench-ingest-table")
     # the store records the user's file name as the source, not the upload's temporary path
-    sources = [t["source"] for t in services.list_tests(server["db"])["tests"] if "good_app" in t["source"]]
+    sources = [t["source"] for t in bench_services.list_tests(server["db"])["tests"] if "good_app" in t["source"]]
     assert sources == ["good_app.csv"]
-    n = len(services.list_tests(server["db"])["tests"])
+    n = len(bench_services.list_tests(server["db"])["tests"])
     page.wait_for_selector(f"#bench-tests:has-text('of {n}')")
     before = store_state(server["db"])
     bad, line = write_bad(tmp_path / "bad_app.csv")
@@ -178,8 +183,8 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     import pandas as pd
 
     csv = pd.read_csv(dl.value.path(), encoding="utf-8-sig")
-    assert list(csv.columns) == services.TEST_COLUMNS
-    assert len(csv) == len(services.list_tests(server["db"])["tests"])
+    assert list(csv.columns) == bench_services.TEST_COLUMNS
+    assert len(csv) == len(bench_services.list_tests(server["db"])["tests"])
 
 
 def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, shots):
@@ -199,8 +204,8 @@ def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, sho
     for pg, turns in runs.items():
         n = len(range(0, 401, int(turns.split(":")[2])))
         pg.wait_for_selector(f"#des-sweep-summary:has-text('{2 * n} designs')", timeout=60_000)
-        df = services.run_sweep("NR,PDMS", turns)
-        summary, choice = services.choose(df, 200.0, 30.0, "max-angle")
+        df = design_services.run_sweep("NR,PDMS", turns)
+        summary, choice = design_services.choose(df, 200.0, 30.0, "max-angle")
         # the choice table follows the Pareto figure by one callback
         wait_until(
             lambda pg=pg, c=choice: (
@@ -224,7 +229,7 @@ def test_drive_short_scenario_matches_the_library(page, server, shots):
     page.press("#drv-duration", "Tab")
     page.click("#drv-run")
     wait_until(lambda: grid_value(page, "drv-metrics", "metric", "duration_s", "value") == "2")
-    doc, _ = services.simulate("chirp", None, 2.0)
+    doc, _ = drive_services.simulate("chirp", None, 2.0)
     for k in ("rms_error_kPa", "max_error_kPa", "valve_switches", "min_command_ms"):
         assert close(grid_value(page, "drv-metrics", "metric", k, "value"), doc[k]), k
     assert close(grid_value(page, "drv-paper", "quantity", "shortest valve command (ms)", "paper"), 5.0)
@@ -248,7 +253,7 @@ def test_drive_position_statistics_match_the_library(page, server, shots):
     ):
         assert shown in labels
     assert "image processing latency (ms)" in labels and "modulation period" not in labels
-    assert drive_field(page, "repeats").input_value() == str(services.DEFAULT_REPEATS)
+    assert drive_field(page, "repeats").input_value() == str(drive_services.DEFAULT_REPEATS)
     # bad input: a message naming the field and what it takes, nothing run
     drive_field(page, "repeats").fill("abc")
     drive_field(page, "repeats").press("Tab")
@@ -261,7 +266,7 @@ def test_drive_position_statistics_match_the_library(page, server, shots):
     page.wait_for_selector("#drv-stats .ag-row", timeout=60_000)
     page.wait_for_selector("#drv-fig-hist .gtitle", timeout=30_000)
     assert page.inner_text("#drv-msg") == ""
-    doc, _ = services.simulate("position", None, None, {"repeats": 20, "noise_mm": 0.2})
+    doc, _ = drive_services.simulate("position", None, None, {"repeats": 20, "noise_mm": 0.2})
     for q, k in (
         ("final position error, median (mm)", "final_error_mm_p50"),
         ("final position error, 95th percentile (mm)", "final_error_mm_p95"),
@@ -279,9 +284,9 @@ def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_pat
 
     go(page, server, "/vision", "#vis-measurement .ag-row", timeout=60_000)
     page.screenshot(path=shots / "app_vision.png", full_page=True)
-    r = services.rig()
+    r = vision_services.rig()
     cam = r.calib.save(tmp_path / "cam.json")
-    img, truth = services.render_frame(45, 5)
+    img, truth = vision_services.render_frame(45, 5)
     png = tmp_path / "frame45.png"
     cv2.imwrite(str(png), img)
     page.check("#vis-calsrc input[value='upload']")
@@ -290,7 +295,7 @@ def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_pat
     page.set_input_files("#vis-frame-upload input[type=file]", str(png))
     page.wait_for_selector("#vis-overlay .main-svg")
     page.wait_for_selector("#vis-frame-name:has-text('frame45.png')", timeout=60_000)
-    m, _ = services.measure_image(png, services.calibration_from_file(cam), (70, 50), 0, 20)
+    m, _ = vision_services.measure_image(png, vision_services.calibration_from_file(cam), (70, 50), 0, 20)
     d = m.to_dict()
     for q, k in (
         ("tip x", "tip_x_mm"),
@@ -312,7 +317,7 @@ def test_materials_page_shows_the_comparison(page, server, shots):
     page.wait_for_selector("#materials-fig2 .main-svg")
     time.sleep(0.5)  # let the figures finish their transition before the picture
     page.screenshot(path=shots / "app_materials.png", full_page=True)
-    c = services.material_comparison(server["db"])
+    c = materials_services.material_comparison(server["db"])
     shown = page.inner_text("#materials-conclusions")
     for sentence in c.conclusions:
         assert sentence in shown

@@ -18,7 +18,14 @@ import pandas as pd
 import pytest
 
 from bench.store import Store
-from hea.app import services
+from hea.app.messages import error_line
+from hea.app.services import bench as bench_services
+from hea.app.services import common as common_services
+from hea.app.services import design as design_services
+from hea.app.services import drive as drive_services
+from hea.app.services import materials as materials_services
+from hea.app.services import store as store_services
+from hea.app.services import vision as vision_services
 from hea.cli import main
 from hea_core.errors import InputError
 from hea_core.output import to_jsonable
@@ -46,13 +53,13 @@ def drop(d, keys=TIMINGS):
 # ------------------------------------------------------------------------------------------------- store
 def test_create_store_fills_it_and_leaves_no_temporary_file(tmp_path, srmd_dir):
     db = tmp_path / "hea.db"
-    rep = services.create_store(db)
+    rep = store_services.create_store(db)
     assert rep["rejected"] == 0 and rep["ingested"] >= 10
-    c = services.store_counts(db)
+    c = store_services.store_counts(db)
     assert c["force"] == 9 and c["bending"] == 9 and c["tensile"] == len(list(srmd_dir.glob("*.csv")))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["hea.db"]
     with pytest.raises(InputError, match="exists"):
-        services.create_store(db)
+        store_services.create_store(db)
 
 
 def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
@@ -65,7 +72,7 @@ def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
         Store(db).close()
     with Store(db_app) as st:
         before = (st.tests().to_json(), st.sources().to_json())
-    res = services.ingest(db_app, [bad], display_root=up)
+    res = bench_services.ingest(db_app, [bad], display_root=up)
     with Store(db_app) as st:
         assert (st.tests().to_json(), st.sources().to_json()) == before
         assert st.integrity() == "ok"
@@ -82,7 +89,7 @@ def test_ingest_matches_cli_and_a_bad_file_changes_nothing(tmp_path, capsys):
     assert res["report"] == doc
     assert f"bad_app.csv:{line}" in res["message"]
     assert err.strip().splitlines()[-1] == "hea bench: " + res["message"]
-    ok = services.ingest(db_app, [up / "good_app.csv"], display_root=up)
+    ok = bench_services.ingest(db_app, [up / "good_app.csv"], display_root=up)
     assert ok["message"] is None and ok["report"]["ingested"] == 1
     assert ok["report"]["files"][0]["path"] == "good_app.csv"
 
@@ -104,7 +111,7 @@ def test_an_upload_is_stored_under_the_users_file_name_with_its_content_hash(tmp
     # as a browser sends them: names only, one of them as a Windows browser might give it
     batch = up.save(urls, ["C:\\Users\\lab\\run 3 (PDMS).csv", "bending_NR.lvm", "bending_NR.yaml"])
     db_app, db_cli = tmp_path / "app.db", tmp_path / "cli.db"
-    res = services.ingest(db_app, batch.files, display_root=batch.folder, source_names=batch.source_names)
+    res = bench_services.ingest(db_app, batch.files, display_root=batch.folder, source_names=batch.source_names)
     assert res["message"] is None and res["report"]["ingested"] == 2
     rc, _, _ = cli_json(capsys, "bench", "ingest", *map(str, files), "--db", str(db_cli), "--json")
     assert rc == 0
@@ -121,7 +128,7 @@ def test_an_upload_is_stored_under_the_users_file_name_with_its_content_hash(tmp
     assert [Path(p).name for p in cli_src["path"]] == app_src["path"].tolist()
     # uploading it again is a duplicate named by the user's file name
     again = up.save(urls[:1], ["run 3 (PDMS).csv"])
-    dup = services.ingest(db_app, again.files, display_root=again.folder, source_names=again.source_names)
+    dup = bench_services.ingest(db_app, again.files, display_root=again.folder, source_names=again.source_names)
     assert dup["report"]["duplicates"] == 1
     assert "as run 3 (PDMS).csv, already in the store" in dup["report"]["files"][0]["problems"][0]
     up.close()
@@ -136,7 +143,7 @@ def test_ingest_of_a_data_file_with_its_sidecar_matches_cli(tmp_path, capsys):
     up.mkdir()
     for name in ("bending_NR.lvm", "bending_NR.yaml"):
         shutil.copy(data_path("bench", name), up / name)
-    res = services.ingest(tmp_path / "app.db", sorted(up.iterdir()), display_root=up)
+    res = bench_services.ingest(tmp_path / "app.db", sorted(up.iterdir()), display_root=up)
     cwd = os.getcwd()
     os.chdir(up)
     try:
@@ -152,13 +159,13 @@ def test_ingest_of_a_data_file_with_its_sidecar_matches_cli(tmp_path, capsys):
 
 def test_list_show_and_fit_match_cli(app_store, capsys):
     rc, doc, _ = cli_json(capsys, "bench", "list", "--db", str(app_store), "--json")
-    assert rc == 0 and services.list_tests(app_store) == doc
+    assert rc == 0 and bench_services.list_tests(app_store) == doc
     for tid in ("NR-240-force", "SRMD:Dragon Skin 30"):
         rc, doc, _ = cli_json(capsys, "bench", "show", tid, "--db", str(app_store), "--json")
-        mine, pts = services.show_test(app_store, tid)
+        mine, pts = bench_services.show_test(app_store, tid)
         assert plain(mine) == doc and len(pts) == doc["summary"]["n_points"]
     rc, doc, _ = cli_json(capsys, "bench", "fit", "--db", str(app_store), "--material", "NR", "--json")
-    assert plain(services.bench_fits(app_store, "NR")) == doc
+    assert plain(bench_services.bench_fits(app_store, "NR")) == doc
 
 
 def test_comparison_is_the_reports(small_store, tmp_path, capsys):
@@ -166,12 +173,12 @@ def test_comparison_is_the_reports(small_store, tmp_path, capsys):
         capsys, "report", "materials", "--db", str(small_store), "--out", str(tmp_path / "r"), "--json"
     )
     assert rc == 0
-    c = services.material_comparison(small_store)
+    c = materials_services.material_comparison(small_store)
     conc = json.loads((tmp_path / "r" / "conclusions.json").read_text())["conclusions"]
     assert c.conclusions == conc and len(conc) >= 3
     fits = pd.read_csv(tmp_path / "r" / "fits.csv")
     np.testing.assert_allclose(c.fit_table["mu_Pa"].astype(float), fits["mu_Pa"], rtol=1e-12)
-    assert services.material_comparison(small_store) is c  # kept per store content
+    assert materials_services.material_comparison(small_store) is c  # kept per store content
 
 
 @pytest.mark.parametrize("model,terms", [("yeoh", 3), ("mooney-rivlin", 2)])
@@ -181,7 +188,7 @@ def test_tensile_fit_matches_cli_on_the_file(app_store, srmd_dir, capsys, tmp_pa
     rc, doc, _ = cli_json(
         capsys, "materials", "fit", str(f), "--model", model, "--terms", str(terms), "--json", "--save", str(save)
     )
-    res = services.fit_tensile(app_store, "SRMD:Dragon Skin 30", model, terms)
+    res = materials_services.fit_tensile(app_store, "SRMD:Dragon Skin 30", model, terms)
     assert plain(res["fit"]) == doc
     assert plain(res["model_json"]) == json.loads(save.read_text())
     assert len(res["curve"]) == 300 and res["stability"]["stable"] == doc["stable"]
@@ -189,12 +196,12 @@ def test_tensile_fit_matches_cli_on_the_file(app_store, srmd_dir, capsys, tmp_pa
 
 def test_tensile_fit_refuses_an_actuator_test(app_store):
     with pytest.raises(InputError, match="not a tensile test"):
-        services.fit_tensile(app_store, "NR-240-force", "yeoh", 3)
+        materials_services.fit_tensile(app_store, "NR-240-force", "yeoh", 3)
 
 
 def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
     args = dict(materials="NR,PDMS", turns="0:400:100", pressure_kPa="0:600:50")
-    df = services.run_sweep(args["materials"], args["turns"], args["pressure_kPa"])
+    df = design_services.run_sweep(args["materials"], args["turns"], args["pressure_kPa"])
     out = tmp_path / "s.parquet"
     rc, doc, _ = cli_json(
         capsys, "design", "sweep", "--materials", args["materials"], "--turns", args["turns"],
@@ -202,29 +209,29 @@ def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
     )  # fmt: skip
     cli = pd.read_parquet(out)
     pd.testing.assert_frame_equal(df, cli, check_dtype=False)
-    summary, choice = services.choose(df, 200.0, 30.0, "max-angle")
+    summary, choice = design_services.choose(df, 200.0, 30.0, "max-angle")
     dj = tmp_path / "design.json"
     rc, doc, _ = cli_json(capsys, "design", "choose", str(out), "--out", str(dj), "--n-pressures", "7", "--json")
     assert rc == 0
     assert drop(plain(choice), {"sweep"}) == drop(doc["choice"], {"sweep"})
-    mine = services.design_json(choice, n_pressures=7)
+    mine = design_services.design_json(choice, n_pressures=7)
     theirs = json.loads(dj.read_text())
     assert drop(plain(mine), {"choice"}) == drop(theirs, {"choice"})
-    d = services.chosen_design(choice)
+    d = design_services.chosen_design(choice)
     stl = tmp_path / "actuator.stl"
     rc, doc, _ = cli_json(
         capsys, "design", "mesh", "--design", str(dj), "--pressure-kPa", "200", "--mould", "--out", str(stl), "--json"
     )
-    name, data = services.mesh_file(d, "stl", 200e3)
+    name, data = design_services.mesh_file(d, "stl", 200e3)
     assert name == "actuator_stl.zip"
     parts = [Path(w).name for w in doc["written"] if "mould" not in w and "core" not in w]
     with zipfile.ZipFile(BytesIO(data)) as z:
         assert sorted(z.namelist()) == sorted(parts)
         for n in z.namelist():
             assert z.read(n) == (tmp_path / n).read_bytes()
-    name, data = services.mesh_file(d, "glb", 200e3)
+    name, data = design_services.mesh_file(d, "glb", 200e3)
     assert name == "actuator.glb" and data[:4] == b"glTF"
-    name, data = services.mesh_file(d, "stl", mould=True)
+    name, data = design_services.mesh_file(d, "stl", mould=True)
     with zipfile.ZipFile(BytesIO(data)) as z:
         for part in ("mould_top", "mould_bottom", "core"):
             assert z.read(f"actuator_{part}.stl") == (tmp_path / f"actuator_{part}.stl").read_bytes()
@@ -232,56 +239,56 @@ def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
     rc, sim, _ = cli_json(
         capsys, "control", "simulate", "--scenario", "chirp", "--design", str(dj), "--duration-s", "1", "--json"
     )
-    assert drop(plain(services.simulate("chirp", dj, 1.0)[0])) == drop(sim)
+    assert drop(plain(drive_services.simulate("chirp", dj, 1.0)[0])) == drop(sim)
     assert "design" in sim["actuator"] or "design.json" in sim["actuator"] or sim["actuator"] != ""
-    curves = services.design_curves(df, choice)
+    curves = design_services.design_curves(df, choice)
     assert len(curves) == 13 and curves["pressure_Pa"].is_monotonic_increasing
-    view = services.mesh_view(d, 200e3)
+    view = design_services.mesh_view(d, 200e3)
     assert view["angle_rad"] == pytest.approx(doc["angle_rad"], rel=1e-12)
 
 
 def test_sweep_bad_range_is_a_named_input_error():
     with pytest.raises(InputError, match="turns"):
-        services.run_sweep("PDMS", "0:400:-1")
+        design_services.run_sweep("PDMS", "0:400:-1")
     with pytest.raises(InputError, match="supply"):
-        services.run_sweep("PDMS", "0:400:100", "0:700:100")
+        design_services.run_sweep("PDMS", "0:400:100", "0:700:100")
 
 
 @pytest.mark.parametrize("name", ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"])
 def test_scenarios_match_cli(name, capsys):
     rc, doc, _ = cli_json(capsys, "control", "simulate", "--scenario", name, "--duration-s", "1.5", "--json")
-    mine, res = services.simulate(name, None, 1.5)
+    mine, res = drive_services.simulate(name, None, 1.5)
     assert drop(plain(mine)) == drop(doc)
     assert len(res.log) > 0
 
 
 def test_scenario_options_are_parsed_and_checked():
     # the page's default position request is the library's statistics (50 runs), other defaults left out
-    assert services.scenario_options("position", {}) == {"repeats": 50}
-    got = services.scenario_options("position", {"threshold_mm": "0.8", "duty": 0.2, "repeats": ""})
+    assert drive_services.scenario_options("position", {}) == {"repeats": 50}
+    got = drive_services.scenario_options("position", {"threshold_mm": "0.8", "duty": 0.2, "repeats": ""})
     assert got == {"threshold_mm": 0.8}
-    assert services.scenario_options(
+    assert drive_services.scenario_options(
         "position", {"schedule": "spread", "noise_mm": " 0.2 ", "fps": "60", "latency_ms": "20", "repeats": "7"}
     ) == {"schedule": "spread", "noise_mm": 0.2, "fps": 60.0, "latency_ms": 20.0, "repeats": 7}
     with pytest.raises(InputError, match="threshold_mm"):
-        services.scenario_options("position", {"threshold_mm": "abc"})
+        drive_services.scenario_options("position", {"threshold_mm": "abc"})
     with pytest.raises(InputError, match="scenario"):
-        services.scenario_options("nope", {})
+        drive_services.scenario_options("nope", {})
 
 
 def test_drive_offers_the_control_librarys_knobs_not_the_old_period():
-    keys = [o.key for o in services.SCENARIO_OPTIONS["position"]]
+    keys = [o.key for o in drive_services.SCENARIO_OPTIONS["position"]]
     assert "pwm_period_s" not in keys
     for k in ("schedule", "duty", "noise_mm", "fps", "latency_ms", "repeats", "seed", "threshold_mm"):
         assert k in keys, k
-    sched = next(o for o in services.SCENARIO_OPTIONS["position"] if o.key == "schedule")
+    sched = next(o for o in drive_services.SCENARIO_OPTIONS["position"] if o.key == "schedule")
     assert sched.choices == ("block", "spread", "pwm")
     # every option of the page is a keyword the library takes (its units in the name)
     import inspect
 
     from control import experiments
 
-    for name, opts in services.SCENARIO_OPTIONS.items():
+    for name, opts in drive_services.SCENARIO_OPTIONS.items():
         runner = {"chirp-mismatch": experiments.chirp_mismatch}.get(name, getattr(experiments, name, None))
         params = set(inspect.signature(runner).parameters) | (
             set(inspect.signature(experiments.position).parameters) if name == "loaded" else set()
@@ -310,14 +317,14 @@ def test_drive_offers_the_control_librarys_knobs_not_the_old_period():
 )
 def test_drive_bad_options_get_a_message_naming_the_field(values, message):
     with pytest.raises(InputError) as exc:
-        services.scenario_options("position", values)
-    assert services.error_line(exc.value).startswith("error: " + message)
+        drive_services.scenario_options("position", values)
+    assert error_line(exc.value).startswith("error: " + message)
 
 
 def test_drive_repeats_are_bounded_in_simulated_time():
-    assert services.scenario_options("position", {"repeats": "1000"}, 8) == {"repeats": 1000}
+    assert drive_services.scenario_options("position", {"repeats": "1000"}, 8) == {"repeats": 1000}
     with pytest.raises(InputError, match=r"repeats x simulated time per run <= 8000 s .*1000 x 10 s = 10000 s"):
-        services.scenario_options("position", {"repeats": "1000"}, "10")
+        drive_services.scenario_options("position", {"repeats": "1000"}, "10")
 
 
 def test_drive_statistics_match_cli_and_state_the_noise_model(capsys):
@@ -325,8 +332,8 @@ def test_drive_statistics_match_cli_and_state_the_noise_model(capsys):
 
     argv = ["--scenario", "position", "--repeats", "12", "--noise-mm", "0.2", "--schedule", "spread", "--json"]
     rc, cli, _ = cli_json(capsys, "control", "simulate", *argv)
-    opts = services.scenario_options("position", {"repeats": "12", "noise_mm": "0.2", "schedule": "spread"})
-    doc, res = services.simulate("position", None, None, opts)
+    opts = drive_services.scenario_options("position", {"repeats": "12", "noise_mm": "0.2", "schedule": "spread"})
+    doc, res = drive_services.simulate("position", None, None, opts)
     assert rc == 0 and drop(plain(doc)) == drop(cli)
     runs = res.tables["runs"]
     assert len(runs) == 12 and "runs" not in doc
@@ -343,30 +350,32 @@ def test_drive_statistics_match_cli_and_state_the_noise_model(capsys):
 def test_render_and_measure_match_cli(tmp_path, capsys):
     png = tmp_path / "f.png"
     rc, truth, _ = cli_json(capsys, "vision", "render", "--angle-deg", "45", "--seed", "3", "--out", str(png), "--json")
-    img, mine = services.render_frame(45, 3)
+    img, mine = vision_services.render_frame(45, 3)
     assert drop(plain(mine), {"image"}) == drop(truth, {"image"})
     assert np.array_equal(cv2.imread(str(png)), img)
     cam = tmp_path / "cam.json"
-    services.rig().calib.save(cam)
+    vision_services.rig().calib.save(cam)
     rc, doc, _ = cli_json(
         capsys, "vision", "measure", str(png), "--calib", str(cam), "--base-mm", "70,50", "--axis-deg", "0",
         "--plane-offset-mm", "20", "--json",
     )  # fmt: skip
-    calib = services.calibration_from_file(cam)
-    m, overlay = services.measure_image(png, calib, (70, 50), 0, 20, where=str(png))
+    calib = vision_services.calibration_from_file(cam)
+    m, overlay = vision_services.measure_image(png, calib, (70, 50), 0, 20, where=str(png))
     assert m.to_dict() == doc and overlay.shape == img.shape
     # the video path: three frames as an MJPG AVI
     vid = tmp_path / "v.avi"
     w = cv2.VideoWriter(str(vid), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (img.shape[1], img.shape[0]))
     for a in (20, 40, 60):
-        w.write(services.render_frame(a, 0)[0])
+        w.write(vision_services.render_frame(a, 0)[0])
     w.release()
     rc, doc, _ = cli_json(
         capsys, "vision", "measure", str(vid), "--calib", str(cam), "--base-mm", "70,50", "--axis-deg", "0",
         "--plane-offset-mm", "20", "--json",
     )  # fmt: skip
     seen = []
-    frames, df, stats, overlay = services.track_video(vid, calib, (70, 50), 0, 20, progress=lambda f, t: seen.append(f))
+    frames, df, stats, overlay = vision_services.track_video(
+        vid, calib, (70, 50), 0, 20, progress=lambda f, t: seen.append(f)
+    )
     assert frames == doc and len(frames) == 3 and stats["frames"] == 3
     assert seen[-1] == pytest.approx(1.0) and overlay is not None
 
@@ -379,7 +388,7 @@ def test_calibration_matches_cli(chessboard_dir, tmp_path, capsys):
         shutil.copy(p, up / p.name)
     cam = tmp_path / "cam.json"
     rc, doc, _ = cli_json(capsys, "vision", "calibrate", *map(str, imgs), "--out", str(cam), "--json")
-    c = services.calibrate(sorted(up.iterdir()), (9, 6), 25.0, display_root=up)
+    c = vision_services.calibrate(sorted(up.iterdir()), (9, 6), 25.0, display_root=up)
     d = plain(c.to_dict())
     for k in ("camera_matrix", "dist_coeffs", "rvec", "tvec_mm", "rms_px", "image_size"):
         assert d[k] == doc[k], k
@@ -387,11 +396,11 @@ def test_calibration_matches_cli(chessboard_dir, tmp_path, capsys):
 
 
 def test_parse_pair_names_the_parameter():
-    assert services.parse_pair("70,50", "base-mm") == (70.0, 50.0)
+    assert vision_services.parse_pair("70,50", "base-mm") == (70.0, 50.0)
     with pytest.raises(InputError, match="base-mm"):
-        services.parse_pair("70", "base-mm")
+        vision_services.parse_pair("70", "base-mm")
 
 
 def test_records_turn_missing_values_into_none():
     df = pd.DataFrame({"a": [1.0, float("nan")], "b": pd.array([1, None], dtype="Int64")})
-    assert services.records(df) == [{"a": 1.0, "b": 1}, {"a": None, "b": None}]
+    assert common_services.records(df) == [{"a": 1.0, "b": 1}, {"a": None, "b": None}]

@@ -9,7 +9,10 @@ import pandas as pd
 import plotly.graph_objects as go
 from dash import Input, Output, dcc, html, no_update
 
-from hea.app import services, ui
+from hea.app import ui
+from hea.app.messages import error_line
+from hea.app.services import bench as services
+from hea.app.services.store import store_counts
 from hea_core.errors import InputError
 
 PATH = "/bench"
@@ -121,7 +124,7 @@ def register(app, state):
         try:
             b = state.uploads.save(batch["contents"], batch["names"])
         except InputError as exc:
-            return no_update, True, services.error_line(exc)
+            return no_update, True, error_line(exc)
         return ui.start_job(state.jobs, "ingest", _ingest_job, state, b)
 
     @app.callback(
@@ -163,7 +166,7 @@ def register(app, state):
                 html.H3("Every problem (file:row)"),
                 html.Ul([html.Li(p) for p in problems[:500]], id="bench-problems", className="problems"),
             ]
-        counts = services.store_counts(state.db)
+        counts = store_counts(state.db)
         info = (
             f"Store {state.db}: {counts['force']} force and {counts['bending']} bending tests, "
             f"{counts['tensile']} tensile tests."
@@ -202,7 +205,7 @@ def register(app, state):
         try:
             doc, pts = services.show_test(state.db, test_id)
         except InputError as exc:
-            return ui.empty_figure(), [], services.error_line(exc)
+            return ui.empty_figure(), [], error_line(exc)
         if doc["test"]["kind"] == "tensile":
             fig = go.Figure(
                 go.Scatter(

@@ -10,7 +10,10 @@ import pandas as pd
 import plotly.graph_objects as go
 from dash import Input, Output, State, ctx, dcc, html, no_update
 
-from hea.app import services, ui
+from hea.app import ui
+from hea.app.messages import error_line
+from hea.app.services import design as services
+from hea.app.services.common import records
 from hea_core.errors import HEAError, InputError
 from hea_core.output import dumps
 
@@ -168,7 +171,7 @@ def register(app, state):
         try:
             summary, choice = services.choose(df, op, payload, rule)
         except InputError as exc:
-            return [], None, services.error_line(exc)
+            return [], None, error_line(exc)
         token = state.objects.put({"choice": choice, "sweep": df})
         return _results(df, summary, choice), token, ""
 
@@ -217,7 +220,7 @@ def register(app, state):
         if not token:
             return no_update, True, "error: run a sweep first"
         choice = state.objects.get(token, "chosen design")["choice"]
-        key = ("design.json", json.dumps(services.records(pd.DataFrame([choice]))[0], sort_keys=True, default=str))
+        key = ("design.json", json.dumps(records(pd.DataFrame([choice]))[0], sort_keys=True, default=str))
         return ui.start_job(
             state.jobs, "design.json", lambda progress: services.design_json(choice, progress=progress), cache_key=key
         )
@@ -236,7 +239,7 @@ def register(app, state):
             d = services.chosen_design(state.objects.get(token, "chosen design")["choice"])
             view = services.mesh_view(d, float(p_kPa) * 1e3)
         except HEAError as exc:
-            return ui.empty_figure(services.error_line(exc)), ""
+            return ui.empty_figure(error_line(exc)), ""
         return _fig_mesh(view, d, float(p_kPa)), ""
 
     @app.callback(
@@ -314,7 +317,7 @@ def register(app, state):
                 fmt = "stl" if which == "des-dl-stl" else "glb"
                 name, data = services.mesh_file(d, fmt, None if p_kPa is None else float(p_kPa) * 1e3)
         except HEAError as exc:
-            return no_update, services.error_line(exc)
+            return no_update, error_line(exc)
         return dcc.send_bytes(data, name), ""
 
 

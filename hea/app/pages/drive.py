@@ -8,7 +8,9 @@ import plotly.graph_objects as go
 from dash import ALL, Input, Output, State, dcc, html, no_update
 from plotly.subplots import make_subplots
 
-from hea.app import services, ui
+from hea.app import ui
+from hea.app.messages import error_line
+from hea.app.services import drive as services
 from hea_core import paper
 from hea_core.errors import InputError
 
@@ -111,7 +113,7 @@ def register(app, state):
             return (
                 no_update,
                 True,
-                services.error_line(exc) if isinstance(exc, InputError) else "error: unknown actuator",
+                error_line(exc) if isinstance(exc, InputError) else "error: unknown actuator",
             )
         key = ("sim", name, str(path), duration, tuple(sorted(options.items())), _mtime(path))
 

@@ -11,7 +11,9 @@ import plotly.graph_objects as go
 from dash import Input, Output, State, dcc, html, no_update
 from plotly.subplots import make_subplots
 
-from hea.app import services, ui
+from hea.app import ui
+from hea.app.services import materials as services
+from hea.app.services.store import store_fingerprint
 from hea_core import paper
 
 PATH = "/materials"
@@ -154,7 +156,7 @@ def register(app, state):
 # ------------------------------------------------------------------------------------------ comparison
 def comparison_job(state):
     """(function, cache_key=...) of the comparison job; the server starts it once at start-up too."""
-    key = ("comparison", str(state.db), services.store_fingerprint(state.db))
+    key = ("comparison", str(state.db), store_fingerprint(state.db))
     return (lambda progress: services.material_comparison(state.db, progress)), {"cache_key": key}
 
 

@@ -9,7 +9,9 @@ import pandas as pd
 import plotly.graph_objects as go
 from dash import Input, Output, State, dcc, html, no_update
 
-from hea.app import services, ui
+from hea.app import ui
+from hea.app.messages import error_line, one_line
+from hea.app.services import vision as services
 from hea_core.errors import HEAError, InputError
 
 PATH = "/vision"
@@ -148,12 +150,12 @@ def register(app, state):
         try:
             b = state.uploads.save(batch["contents"], batch["names"])
         except InputError as exc:
-            return no_update, no_update, True, services.error_line(exc)
+            return no_update, no_update, True, error_line(exc)
         if len(b.files) == 1 and b.files[0].suffix.lower() == ".json":
             try:
                 calib = services.calibration_from_file(b.files[0])
             except HEAError as exc:
-                return no_update, no_update, True, _shown(services.error_line(exc), b)
+                return no_update, no_update, True, _shown(error_line(exc), b)
             finally:
                 state.uploads.discard(b.token)
             return state.objects.put(calib), no_update, True, ""
@@ -162,7 +164,7 @@ def register(app, state):
             pat = (int(pat[0]), int(pat[1]))
         except InputError as exc:
             state.uploads.discard(b.token)
-            return no_update, no_update, True, services.error_line(exc)
+            return no_update, no_update, True, error_line(exc)
 
         def job(progress):
             try:
@@ -186,7 +188,7 @@ def register(app, state):
         try:
             c = _calib(state, token)
         except InputError as exc:
-            return html.P(services.error_line(exc), className="error")
+            return html.P(error_line(exc), className="error")
         used = sum(1 for v in c.views if v.get("used"))
         rows = [
             ("source", c.source or "-", ""),
@@ -226,7 +228,7 @@ def register(app, state):
         try:
             b = state.uploads.save(batch["contents"], batch["names"])
         except InputError as exc:
-            return no_update, services.error_line(exc)
+            return no_update, error_line(exc)
         path = b.files[0]
         kind = "image" if path.suffix.lower() in IMAGE_SUFFIXES else "video"
         return {"kind": kind, "upload": b.token, "name": path.name}, ""
@@ -269,7 +271,7 @@ def register(app, state):
             fps = _num(fps, "fps")
             batch = state.uploads.get(frame["upload"]) if frame and frame.get("kind") in ("image", "video") else None
         except InputError as exc:
-            return no_update, True, services.error_line(exc)
+            return no_update, True, error_line(exc)
         key = None
         if frame and frame.get("kind") == "render":
             key = ("vision", json.dumps(frame, sort_keys=True), token, json.dumps(params, sort_keys=True))
@@ -328,7 +330,7 @@ def _measure_job(progress, frame, batch, calib, params, fps):
             doc, df, stats, overlay = services.track_video(path, calib, fps=fps, progress=progress, **params)
             out.update(frames=doc, stats=stats, overlay=overlay)
     except InputError as exc:
-        raise InputError(_shown(services.one_line(exc), batch)) from None
+        raise InputError(_shown(one_line(exc), batch)) from None
     return out
 
 

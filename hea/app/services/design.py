@@ -1,0 +1,190 @@
+"""The Design page's actions: ``hea design sweep``, ``choose``, ``mesh`` and the ``design.json`` they write."""
+
+from __future__ import annotations
+
+import io
+import math
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from actuator_design import meshes, sweep
+from actuator_design.bending import bending_angle
+from actuator_design.designfile import design_document
+from actuator_design.geometry import Design
+from elastomers.library import get_material, load_materials
+from hea.app.services.common import noop
+from hea_core.atomic import write_text
+from hea_core.cliargs import check_number, number_list
+from hea_core.errors import InputError, ParameterError
+from hea_core.output import dumps
+
+
+def material_names() -> list[str]:
+    return list(load_materials()["name"])
+
+
+def run_sweep(
+    materials,
+    turns="0:400:20",
+    pressure_kPa="0:600:10",
+    r_in_mm="5",
+    wall_mm="3",
+    length_mm="170",
+    winding_stiffening=False,
+    progress=noop,
+) -> pd.DataFrame:
+    """``hea design sweep`` with the same range syntax; one task at a time so progress can be shown.
+
+    Tasks are independent pure functions (``actuator_design.sweep``), so running them one by one gives
+    the rows, in the same order, that the CLI's process pool gives.
+    """
+    materials = [m.strip() for m in (materials.split(",") if isinstance(materials, str) else materials) if m.strip()]
+    for m in materials:
+        get_material(m)
+    t = number_list(turns, "--turns", None, minimum=0, integer=True)
+    p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    tasks = sweep.make_tasks(
+        materials,
+        t,
+        p,
+        r_in_m=[x * 1e-3 for x in number_list(r_in_mm, "--r-in-mm", "mm", above=0.0)],
+        wall_thickness_m=[x * 1e-3 for x in number_list(wall_mm, "--wall-mm", "mm", above=0.0)],
+        length_m=[x * 1e-3 for x in number_list(length_mm, "--length-mm", "mm", above=0.0)],
+        winding_stiffening=bool(winding_stiffening),
+    )
+    frames = []
+    for i, task in enumerate(tasks):
+        progress(i / len(tasks), f"group {i + 1} of {len(tasks)}: {task['material']}")
+        frames.append(sweep.run([task], "serial"))
+    progress(1.0, f"{len(tasks)} groups")
+    return pd.concat(frames, ignore_index=True)
+
+
+def choose(df: pd.DataFrame, operating_pressure_kPa=200.0, payload_g=30.0, rule="max-angle") -> tuple:
+    """``hea design choose``: the per-design summary (Pareto front) and the choice dict of its ``--json``."""
+    op = _positive(operating_pressure_kPa, "--operating-pressure-kPa")
+    pay = _nonnegative(payload_g, "--payload-g")
+    check_number(op, "--operating-pressure-kPa", "kPa", above=0.0)
+    check_number(pay, "--payload-g", "g", minimum=0.0)
+    summary = sweep.summarise(df, op * 1e3, pay * 1e-3)
+    choice = dict(sweep.choose(summary, rule))
+    choice.update({"sweep": "hea app", "operating_pressure_Pa": op * 1e3, "required_payload_kg": pay * 1e-3})
+    return summary, choice
+
+
+def chosen_design(choice: dict) -> Design:
+    """The :class:`Design` of a choice, built as ``hea design choose`` builds it."""
+    return Design(
+        length_m=float(choice["length_m"]),
+        r_out_m=float(choice["r_out_m"]),
+        r_in_m=float(choice["r_in_m"]),
+        fiber_turns=int(choice["fiber_turns"]),
+        material=str(choice["material"]),
+        winding_stiffening=bool(choice["winding_stiffening"]),
+    )
+
+
+def design_curves(df: pd.DataFrame, choice: dict) -> pd.DataFrame:
+    """The swept rows of the chosen design (angle and blocked force against pressure)."""
+    sel = np.ones(len(df), dtype=bool)
+    for k in sweep.DESIGN_KEYS:
+        v = choice[k]
+        col = df[k].to_numpy()
+        sel &= (col == v) if isinstance(v, (str, bool, np.bool_)) else np.isclose(col.astype(float), float(v))
+    return df[sel].sort_values("pressure_Pa").reset_index(drop=True)
+
+
+def design_json(choice: dict, n_pressures=61, progress=noop) -> dict:
+    """The ``design.json`` document ``hea design choose`` writes for this choice."""
+    progress(None, "bending, force and volume tables; payload tables from the elastica")
+    return design_document(
+        chosen_design(choice),
+        operating_pressure_Pa=float(choice["operating_pressure_Pa"]),
+        choice=choice,
+        n_pressures=int(n_pressures),
+    )
+
+
+def write_design_json(doc: dict, path) -> Path:
+    """Write a design document atomically (the same bytes as ``hea design choose --out``)."""
+    return write_text(Path(path), dumps(doc) + "\n")
+
+
+#: mesh resolution of the 3-D view (the downloads use the library's defaults, as ``hea design mesh``)
+VIEW_SIDES, VIEW_HELIX = 32, (8, 4)
+
+
+def mesh_view(design: Design, pressure_Pa: float) -> dict:
+    """The bent actuator at ``pressure_Pa`` for the 3-D view: parts as (vertices in mm, faces), angle."""
+    p = float(pressure_Pa)
+    theta = float(bending_angle(design, p)) if p > 0 else 0.0
+    parts = {
+        "tube": meshes.tube_mesh(design, sides=VIEW_SIDES),
+        "hoop fiber": meshes.helix_mesh(design, per_turn=VIEW_HELIX[0], sides=VIEW_HELIX[1]),
+        "strain-limiting fiber": meshes.layer_mesh(design, sides=6),
+    }
+    parts = {k: v for k, v in parts.items() if v is not None}
+    if theta != 0.0:
+        parts = {k: meshes.bend(v, design, theta=theta) for k, v in parts.items()}
+    return {
+        "angle_rad": theta,
+        "parts": {k: (np.asarray(m.vertices) * 1e3, np.asarray(m.faces)) for k, m in parts.items()},
+    }
+
+
+def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould: bool = False) -> tuple[str, bytes]:
+    """``hea design mesh [--pressure-kPa P] [--mould] --out actuator.<fmt>`` as one download.
+
+    Without ``mould``: the actuator (straight, or bent to the free shape at ``pressure_Pa``): a GLB scene of
+    named parts, or for STL/OBJ/PLY (one body a file, :func:`actuator_design.meshes.export`) a zip of the
+    files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a ``<fmt>`` file.
+    """
+    fmt = fmt.lower().lstrip(".")
+    if fmt not in meshes.EXPORT_TYPES:
+        raise InputError(f"unknown mesh format {fmt!r}; expected one of {', '.join(meshes.EXPORT_TYPES)}")
+    with tempfile.TemporaryDirectory(prefix="hea-app-mesh-") as tmp:
+        tmp = Path(tmp)
+        if mould:
+            written = []
+            for name, m in meshes.mould_meshes(design).items():
+                written += meshes.export({name: m}, tmp / f"actuator_{name}.{fmt}")
+            return "actuator_mould.zip", _zip(written)
+        theta = None
+        if pressure_Pa is not None and pressure_Pa > 0:
+            theta = bending_angle(design, float(pressure_Pa))
+        written = meshes.export(meshes.actuator_meshes(design, theta=theta), tmp / f"actuator.{fmt}")
+        if len(written) == 1:
+            return written[0].name, written[0].read_bytes()
+        return f"actuator_{fmt}.zip", _zip(written)
+
+
+def _zip(paths) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for p in paths:
+            z.write(p, Path(p).name)
+    return buf.getvalue()
+
+
+def _positive(v, name):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ParameterError(name, v, "a number > 0") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ParameterError(name, v, "a number > 0")
+    return x
+
+
+def _nonnegative(v, name):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ParameterError(name, v, "a number >= 0") from None
+    if not (math.isfinite(x) and x >= 0):
+        raise ParameterError(name, v, "a number >= 0")
+    return x
