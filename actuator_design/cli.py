@@ -398,7 +398,6 @@ def cmd_sweep(args) -> int:
 def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
-    from actuator_design.geometry import Design
     from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
@@ -411,24 +410,10 @@ def cmd_choose(args) -> int:
         from hea_core.errors import DataFormatError
 
         raise DataFormatError(f"not a sweep table: missing column(s) {', '.join(missing)}", file=args.sweep)
-    summary = sweep.summarise(df, args.operating_pressure_kPa * 1e3, args.payload_g * 1e-3)
-    choice = sweep.choose(summary, args.rule)
-    d = Design(
-        length_m=float(choice["length_m"]),
-        r_out_m=float(choice["r_out_m"]),
-        r_in_m=float(choice["r_in_m"]),
-        fiber_turns=int(choice["fiber_turns"]),
-        material=str(choice["material"]),
-        winding_stiffening=bool(choice["winding_stiffening"]),
+    summary, choice = sweep.chosen(
+        df, args.operating_pressure_kPa * 1e3, args.payload_g * 1e-3, args.rule, sweep_name=args.sweep
     )
-    choice = {k: v for k, v in choice.items()}
-    choice.update(
-        {
-            "sweep": str(args.sweep),
-            "operating_pressure_Pa": args.operating_pressure_kPa * 1e3,
-            "required_payload_kg": args.payload_g * 1e-3,
-        }
-    )
+    d = sweep.design_of(choice)
     info(f"chosen by {args.rule}: {d.material}, {d.fiber_turns} turns; writing {args.out}")
     if args.n_pressures < 3:
         from hea_core.errors import ParameterError

@@ -74,19 +74,9 @@ def evaluate_task(task: dict) -> dict:
     """
     from actuator_design.bending import STATUS_NAMES, solve
     from actuator_design.elastica import buckling_payload_kg
-    from actuator_design.geometry import Design
 
-    r_in = float(task["r_in_m"])
-    r_out = r_in + float(task["wall_thickness_m"])
-    base = Design(
-        length_m=float(task["length_m"]),
-        r_out_m=r_out,
-        r_in_m=r_in,
-        fiber_turns=0,
-        material=task["material"],
-        fiber_diameter_m=float(task["fiber_diameter_m"]),
-        winding_stiffening=bool(task["winding_stiffening"]),
-    )
+    base = task_design(task)
+    r_in, r_out = base.r_in_m, base.r_out_m
     model = base.model()
     turns = np.asarray(task["turns"], dtype=int)
     p = np.asarray(task["pressures_Pa"], dtype=float)
@@ -125,6 +115,22 @@ def evaluate_task(task: dict) -> dict:
     }
 
 
+def task_design(task: dict):
+    """The :class:`~actuator_design.geometry.Design` of a task's group, with no turns (the turns are swept)."""
+    from actuator_design.geometry import Design
+
+    r_in = float(task["r_in_m"])
+    return Design(
+        length_m=float(task["length_m"]),
+        r_out_m=r_in + float(task["wall_thickness_m"]),
+        r_in_m=r_in,
+        fiber_turns=0,
+        material=str(task["material"]),
+        fiber_diameter_m=float(task["fiber_diameter_m"]),
+        winding_stiffening=bool(task["winding_stiffening"]),
+    )
+
+
 def make_tasks(
     materials,
     turns,
@@ -148,7 +154,6 @@ def make_tasks(
     t = np.asarray(turns)
     if t.size == 0 or np.any(t < 0) or np.any(t != np.round(t)):
         raise InputError("turns must be integers >= 0", column="turns")
-    from actuator_design.geometry import Design
 
     fd = FIBER_DIAMETER_M if fiber_diameter_m is None else float(fiber_diameter_m)
     tasks = []
@@ -156,28 +161,20 @@ def make_tasks(
         for ri in r_in_m:
             for w in wall_thickness_m:
                 for L in length_m:
+                    task = {
+                        "material": str(m),
+                        "r_in_m": float(ri),
+                        "wall_thickness_m": float(w),
+                        "length_m": float(L),
+                        "turns": [int(x) for x in t],
+                        "pressures_Pa": p.tolist(),
+                        "winding_stiffening": bool(winding_stiffening),
+                        "fiber_diameter_m": fd,
+                    }
                     # validate here, in the caller's process: a bad group fails before any work with a
                     # project error naming the parameter (exceptions raised in workers lose their type)
-                    Design(
-                        length_m=float(L),
-                        r_out_m=float(ri) + float(w),
-                        r_in_m=float(ri),
-                        fiber_turns=0,
-                        material=str(m),
-                        fiber_diameter_m=fd,
-                    ).model()
-                    tasks.append(
-                        {
-                            "material": str(m),
-                            "r_in_m": float(ri),
-                            "wall_thickness_m": float(w),
-                            "length_m": float(L),
-                            "turns": [int(x) for x in t],
-                            "pressures_Pa": p.tolist(),
-                            "winding_stiffening": bool(winding_stiffening),
-                            "fiber_diameter_m": fd,
-                        }
-                    )
+                    task_design(task).model()
+                    tasks.append(task)
     return tasks
 
 
@@ -360,6 +357,45 @@ def choose(summary, rule="max-angle") -> dict:
     out = {k: (v.item() if hasattr(v, "item") else v) for k, v in row.to_dict().items()}
     out.update({"rule": rule, "rule_text": text, "n_feasible": int(len(feas)), "n_designs": int(len(s))})
     return out
+
+
+def chosen(df, operating_pressure_Pa, payload_kg, rule, sweep_name) -> tuple:
+    """Summarise the sweep table ``df`` (:func:`summarise`) and pick one design by ``rule`` (:func:`choose`).
+
+    Returns ``(summary, choice)``; the choice also records where it came from: ``sweep`` (``sweep_name``,
+    the table's file or the program that swept), ``operating_pressure_Pa`` and ``required_payload_kg``.
+    ``hea design choose``, the app's Design page and the pipeline's design stage all choose through here.
+    """
+    summary = summarise(df, operating_pressure_Pa, payload_kg)
+    choice = choose(summary, rule)
+    choice.update(
+        {
+            "sweep": str(sweep_name),
+            "operating_pressure_Pa": float(operating_pressure_Pa),
+            "required_payload_kg": float(payload_kg),
+        }
+    )
+    return summary, choice
+
+
+def design_of(row):
+    """The :class:`~actuator_design.geometry.Design` of one sweep row: a row of :func:`run`'s table, of
+    :func:`summarise` or the dict of :func:`choose` (keys :data:`DESIGN_KEYS`).
+
+    Every geometry field the sweep varies comes from the row (length, both radii, turns, material, the
+    winding option); the fibre diameter and the cap, which the sweep does not vary, keep the defaults
+    :func:`make_tasks` sweeps with.
+    """
+    from actuator_design.geometry import Design
+
+    return Design(
+        length_m=float(row["length_m"]),
+        r_out_m=float(row["r_out_m"]),
+        r_in_m=float(row["r_in_m"]),
+        fiber_turns=int(row["fiber_turns"]),
+        material=str(row["material"]),
+        winding_stiffening=bool(row["winding_stiffening"]),
+    )
 
 
 def parse_range(text: str, name: str):

@@ -24,7 +24,6 @@ def run(ctx) -> None:
     """Sweep fiber turns x materials, pick the chosen design by the stated rule, write design.json."""
     from actuator_design import sweep
     from actuator_design.designfile import write_design
-    from actuator_design.geometry import Design
     from actuator_design.report import write_report
 
     d = ctx.cfg["design"]
@@ -39,15 +38,14 @@ def run(ctx) -> None:
     df = sweep.run(tasks, executor="serial", progress=bar)
     write_table(df, out / "sweep.parquet")
     bar.set_description("design: objectives and payload per design", refresh=False)
-    summ = sweep.summarise(
-        df, operating_pressure_Pa=d["operating_pressure_kPa"] * 1e3, payload_kg=d["payload_g"] * 1e-3
+    summ, choice = sweep.chosen(
+        df, d["operating_pressure_kPa"] * 1e3, d["payload_g"] * 1e-3, d["rule"], sweep_name="sweep.parquet"
     )
     bar.update()
     bar.set_description("design: design.json tables", refresh=False)
     write_table(summ, out / "sweep_summary.csv")
-    choice = sweep.choose(summ, rule=d["rule"])
     paper_row = sweep.choose(summ, rule="paper") if ("PDMS" in d["materials"] and 240 in turns) else None
-    design = Design(material=choice["material"], fiber_turns=int(choice["fiber_turns"]))
+    design = sweep.design_of(choice)
     write_design(
         out / "design.json",
         design,

@@ -73,6 +73,22 @@ def test_summary_constraints_and_rules(serial_df):
         sweep.choose(s, "prettiest")
 
 
+def test_chosen_row_keeps_every_swept_geometry_field():
+    # a sweep off the paper's geometry (r_i 4.5 mm, wall 2.5 mm, L 120 mm, winding stiffening on): the
+    # design of the chosen row is the one asked for, not the paper's defaults
+    tasks = sweep.make_tasks(["NR"], [100, 200], P, r_in_m=(0.0045,), wall_thickness_m=(0.0025,), length_m=(0.12,),
+                             winding_stiffening=True)  # fmt: skip
+    summary, choice = sweep.chosen(sweep.run(tasks, "serial"), 2e5, 0.0, "max-force", sweep_name="t.parquet")
+    assert len(summary) == 2
+    assert choice["sweep"] == "t.parquet" and choice["operating_pressure_Pa"] == 2e5
+    assert choice["required_payload_kg"] == 0.0
+    d = sweep.design_of(choice)
+    assert (d.length_m, d.r_out_m, d.r_in_m) == pytest.approx((0.12, 0.007, 0.0045), rel=1e-12)
+    assert (d.material, d.winding_stiffening, d.fiber_turns in (100, 200)) == ("NR", True, True)
+    # the same design is what the sweep evaluated: its angle at 200 kPa is the chosen row's
+    assert bending_angle(d, 2e5) == pytest.approx(choice["angle_op_rad"], rel=1e-9)
+
+
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.tuples(st.floats(0, 10), st.floats(0, 10)), min_size=1, max_size=30))
 def test_pareto_front_properties(points):

@@ -213,7 +213,15 @@ def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
     dj = tmp_path / "design.json"
     rc, doc, _ = cli_json(capsys, "design", "choose", str(out), "--out", str(dj), "--n-pressures", "7", "--json")
     assert rc == 0
-    assert drop(plain(choice), {"sweep"}) == drop(doc["choice"], {"sweep"})
+    # both choose through actuator_design.sweep.chosen; checked here against the rule applied by hand: the
+    # feasible design of the largest angle at 200 kPa, and the sweep's geometry (r_i 5 mm, wall 3 mm, 170 mm)
+    feas = summary[summary["feasible"]]
+    best = feas.loc[feas["angle_op_rad"].idxmax()]
+    for c in (choice, doc["choice"]):
+        assert (c["material"], c["fiber_turns"]) == (best["material"], best["fiber_turns"])
+        assert (c["r_in_m"], c["r_out_m"], c["length_m"]) == pytest.approx((0.005, 0.008, 0.17))
+        assert c["operating_pressure_Pa"] == 2e5 and c["required_payload_kg"] == pytest.approx(0.03)
+    assert choice["sweep"] == "hea app" and doc["choice"]["sweep"] == str(out)
     mine = design_services.design_json(choice, n_pressures=7)
     theirs = json.loads(dj.read_text())
     assert drop(plain(mine), {"choice"}) == drop(theirs, {"choice"})

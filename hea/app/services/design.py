@@ -70,22 +70,12 @@ def choose(df: pd.DataFrame, operating_pressure_kPa=200.0, payload_g=30.0, rule=
     pay = _nonnegative(payload_g, "--payload-g")
     check_number(op, "--operating-pressure-kPa", "kPa", above=0.0)
     check_number(pay, "--payload-g", "g", minimum=0.0)
-    summary = sweep.summarise(df, op * 1e3, pay * 1e-3)
-    choice = dict(sweep.choose(summary, rule))
-    choice.update({"sweep": "hea app", "operating_pressure_Pa": op * 1e3, "required_payload_kg": pay * 1e-3})
-    return summary, choice
+    return sweep.chosen(df, op * 1e3, pay * 1e-3, rule, sweep_name="hea app")
 
 
 def chosen_design(choice: dict) -> Design:
-    """The :class:`Design` of a choice, built as ``hea design choose`` builds it."""
-    return Design(
-        length_m=float(choice["length_m"]),
-        r_out_m=float(choice["r_out_m"]),
-        r_in_m=float(choice["r_in_m"]),
-        fiber_turns=int(choice["fiber_turns"]),
-        material=str(choice["material"]),
-        winding_stiffening=bool(choice["winding_stiffening"]),
-    )
+    """The :class:`Design` of a choice (:func:`actuator_design.sweep.design_of`, as ``hea design choose``)."""
+    return sweep.design_of(choice)
 
 
 def design_curves(df: pd.DataFrame, choice: dict) -> pd.DataFrame:
