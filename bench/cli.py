@@ -93,7 +93,7 @@ def _help(p: argparse.ArgumentParser) -> int:
 
 def _ingest(args) -> int:
     from bench.store import Store
-    from hea_core.errors import InputError
+    from bench.stored import rejection
     from hea_core.output import info, print_json
 
     with Store(args.db) as st:
@@ -114,70 +114,37 @@ def _ingest(args) -> int:
         info(f"no file stored: {args.db} was not created")
     if args.json:
         print_json(rep.to_dict())
-    if rep.rejected:
-        first = rep.rejected[0]
-        more = len(first.problems) - 1
-        raise InputError(
-            f"{len(rep.rejected)} of {len(rep.files)} files rejected, nothing stored from them; "
-            f"first: {first.problems[0]}" + (f" (and {more} more problems in that file)" if more else "")
-        )
+    exc = rejection(rep)
+    if exc is not None:
+        raise exc
     return 0
 
 
 def _list(args) -> int:
     from bench.store import Store
+    from bench.stored import TEST_COLUMNS, records
     from hea_core.output import print_json
 
     with Store(args.db, create=False) as st:
         df = st.tests(kind=args.kind)
-    cols = ["test_id", "kind", "material", "fiber_turns", "n_points", "synthetic", "source"]
     if args.json:
-        print_json({"db": args.db, "tests": _records(df[cols])})
+        print_json({"db": args.db, "tests": records(df[TEST_COLUMNS])})
     else:
-        print(df[cols].to_string(index=False) if len(df) else "(no tests)")
+        print(df[TEST_COLUMNS].to_string(index=False) if len(df) else "(no tests)")
     return 0
 
 
-def _records(df):
-    import math
-
-    import pandas as pd
-
-    out = []
-    for rec in df.to_dict(orient="records"):
-        out.append(
-            {
-                k: (None if v is pd.NA or v is None or (isinstance(v, float) and not math.isfinite(v)) else v)
-                for k, v in rec.items()
-            }
-        )
-    return out
-
-
 def _show(args) -> int:
-    from bench.analysis import summarize_test
     from bench.store import Store
+    from bench.stored import stored_test
     from hea_core.output import print_json
 
     with Store(args.db, create=False) as st:
-        rec = st.test(args.test_id)
-        if rec["kind"] == "tensile":
-            pts = st.material_points(args.test_id)
-            summary = {
-                "n_points": len(pts),
-                "max_strain": float(pts["strain"].max()),
-                "max_stress_Pa": float(pts["stress_Pa"].max()),
-            }
-            steps = None
-        else:
-            pts = st.points(test_id=args.test_id)
-            summary, steps = summarize_test(pts, rec)
+        t = stored_test(st, args.test_id)
     if args.json:
-        out = {"test": _records_one(rec), "summary": summary}
-        if steps is not None:
-            out["steps"] = _records(steps)
-        print_json(out)
+        print_json(t.document())
         return 0
+    rec, summary, steps = t.record, t.summary, t.steps
     for k in (
         "test_id",
         "kind",
@@ -198,12 +165,6 @@ def _show(args) -> int:
     return 0
 
 
-def _records_one(rec):
-    return _records(__import__("pandas").DataFrame([{k: v for k, v in rec.items() if k != "meta"}]))[0] | {
-        "meta": rec.get("meta")
-    }
-
-
 def _export(args) -> int:
     from bench.store import Store
     from hea_core.output import info, print_json
@@ -220,12 +181,13 @@ def _export(args) -> int:
 def _fit(args) -> int:
     from bench.fit import fit_all
     from bench.store import Store
+    from bench.stored import records
     from hea_core.output import print_json
 
     with Store(args.db, create=False) as st:
         df = fit_all(st, material=args.material)
     if args.json:
-        print_json({"fits": _records(df)})
+        print_json({"fits": records(df)})
     else:
         print(df.to_string(index=False) if len(df) else "(no actuator tests to fit)")
     return 0

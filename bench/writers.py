@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from bench.columns import MEASURED
 from hea_core.errors import InputError
 from hea_core.units import from_si
 
@@ -20,25 +21,16 @@ from hea_core.units import from_si
 def with_units(points: pd.DataFrame, units: dict[str, str]) -> pd.DataFrame:
     """SI columns (``pressure_Pa``, ``force_N``, ``angle_rad``, ``tip_x_m``, ...) to ``units``.
 
-    ``units`` maps a quantity (``pressure``, ``force``, ``angle``, ``tip_x``, ...) to the unit to write;
-    columns without a unit (``direction``, ``repeat``, ...) pass through.
+    ``units`` maps a measured quantity (a key of :data:`bench.columns.MEASURED`: ``pressure``, ``force``,
+    ``angle``, ``tip_x``, ...) to the unit to write; columns without a unit (``direction``, ``repeat``, ...)
+    pass through.
     """
-    q_of = {
-        "pressure": "pressure",
-        "force": "force",
-        "angle": "angle",
-        "tip_x": "length",
-        "tip_y": "length",
-        "tip_dx": "length",
-        "tip_dy": "length",
-        "time": "time",
-    }
     out = {}
     for c in points.columns:
         base, _, si = c.rpartition("_")
-        if base in q_of:
+        if base in MEASURED:
             unit = units.get(base, si)
-            out[f"{base}_{unit}"] = from_si(points[c].to_numpy(dtype=float), unit, q_of[base])
+            out[f"{base}_{unit}"] = from_si(points[c].to_numpy(dtype=float), unit, MEASURED[base])
         else:
             out[c] = points[c].to_numpy()
     return pd.DataFrame(out)

@@ -7,25 +7,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from bench.analysis import summarize_test
 from bench.fit import fit_all
 from bench.store import FileResult, IngestReport, Store, expand_paths
+from bench.stored import TEST_COLUMNS, rejection, stored_test
 from hea.app.messages import error_line
 from hea.app.services.common import noop, records, strip_prefix
-from hea_core.errors import InputError
-
-
-def _ingest_message(rep: IngestReport) -> str | None:
-    """The one line ``hea bench ingest`` prints when files are rejected (None when none is)."""
-    if not rep.rejected:
-        return None
-    first = rep.rejected[0]
-    more = len(first.problems) - 1
-    exc = InputError(
-        f"{len(rep.rejected)} of {len(rep.files)} files rejected, nothing stored from them; "
-        f"first: {first.problems[0]}" + (f" (and {more} more problems in that file)" if more else "")
-    )
-    return error_line(exc)
 
 
 def ingest(db, paths, display_root=None, source_names=None, progress=noop) -> dict:
@@ -46,11 +32,10 @@ def ingest(db, paths, display_root=None, source_names=None, progress=noop) -> di
             else:
                 results += st.ingest([it], source_names=source_names).files
     rep = IngestReport(results)
+    exc = rejection(rep)
+    message = None if exc is None else error_line(exc)
     prefix = "" if display_root is None else str(Path(display_root)) + os.sep
-    return {"report": strip_prefix(rep.to_dict(), prefix), "message": strip_prefix(_ingest_message(rep), prefix)}
-
-
-TEST_COLUMNS = ["test_id", "kind", "material", "fiber_turns", "n_points", "synthetic", "source"]
+    return {"report": strip_prefix(rep.to_dict(), prefix), "message": strip_prefix(message, prefix)}
 
 
 def list_tests(db, kind: str | None = None) -> dict:
@@ -63,23 +48,8 @@ def list_tests(db, kind: str | None = None) -> dict:
 def show_test(db, test_id: str) -> tuple[dict, pd.DataFrame]:
     """``hea bench show TEST --json`` and the test's points (SI) for its curves."""
     with Store(db, create=False) as st:
-        rec = st.test(test_id)
-        if rec["kind"] == "tensile":
-            pts = st.material_points(test_id)
-            summary = {
-                "n_points": len(pts),
-                "max_strain": float(pts["strain"].max()),
-                "max_stress_Pa": float(pts["stress_Pa"].max()),
-            }
-            steps = None
-        else:
-            pts = st.points(test_id=test_id)
-            summary, steps = summarize_test(pts, rec)
-    one = records(pd.DataFrame([{k: v for k, v in rec.items() if k != "meta"}]))[0] | {"meta": rec.get("meta")}
-    doc = {"test": one, "summary": summary}
-    if steps is not None:
-        doc["steps"] = records(steps)
-    return doc, pts
+        t = stored_test(st, test_id)
+    return t.document(), t.points
 
 
 def bench_fits(db, material: str | None = None) -> dict:
