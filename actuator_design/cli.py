@@ -348,24 +348,14 @@ def cmd_sweep(args) -> int:
 
     _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
     _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
-    materials = [m.strip() for m in args.materials.split(",") if m.strip()]
-    from elastomers.library import get_material
-
-    for m in materials:
-        get_material(m)  # unknown names fail here, before any work
-    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
-    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
-    tasks = sweep.make_tasks(
-        materials,
-        turns,
-        p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
-        winding_stiffening=args.winding_stiffening,
-    )
+    tasks = sweep.tasks_from_options(
+        args.materials, args.turns, args.pressure_kPa, args.r_in_mm, args.wall_mm, args.length_mm,
+        args.winding_stiffening,
+    )  # fmt: skip
+    materials = [t["material"] for t in tasks]
+    n_points = sum(len(t["turns"]) * len(t["pressures_Pa"]) for t in tasks)
     executor = args.scheduler or args.executor
-    info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
+    info(f"sweep: {len(tasks)} task(s), {n_points} points, executor {executor}")
     t0 = time.perf_counter()
     df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0

@@ -28,7 +28,9 @@ import math
 
 import numpy as np
 
+from elastomers.library import get_material
 from hea_core import paper
+from hea_core.cliargs import number_list
 from hea_core.errors import InputError
 
 SUPPLY_LIMIT_PA = paper.SUPPLY_MAX_PA
@@ -176,6 +178,33 @@ def make_tasks(
                     task_design(task).model()
                     tasks.append(task)
     return tasks
+
+
+def tasks_from_options(
+    materials, turns, pressure_kPa, r_in_mm="5", wall_mm="3", length_mm="170", winding_stiffening=False
+) -> list:
+    """:func:`make_tasks` from the options of ``hea design sweep`` as typed (the app's Design page takes the
+    same): ``materials`` a comma list (or a list of names), the others ``a,b,c`` or ``start:stop:step`` in
+    the unit their name carries. Errors name the option and its unit (``--pressure-kPa``); an unknown
+    material fails here, before any work.
+    """
+    names = materials.split(",") if isinstance(materials, str) else materials
+    names = [m.strip() for m in names if m.strip()]
+    for m in names:
+        get_material(m)
+
+    def mm(text, flag):
+        return [x * 1e-3 for x in number_list(text, flag, "mm", above=0.0)]
+
+    return make_tasks(
+        names,
+        number_list(turns, "--turns", None, minimum=0, integer=True),
+        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3,
+        r_in_m=mm(r_in_mm, "--r-in-mm"),
+        wall_thickness_m=mm(wall_mm, "--wall-mm"),
+        length_m=mm(length_mm, "--length-mm"),
+        winding_stiffening=bool(winding_stiffening),
+    )
 
 
 def run(tasks, executor="processes", workers=None, progress=None):

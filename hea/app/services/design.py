@@ -15,10 +15,10 @@ from actuator_design import meshes, sweep
 from actuator_design.bending import bending_angle
 from actuator_design.designfile import design_document
 from actuator_design.geometry import Design
-from elastomers.library import get_material, load_materials
+from elastomers.library import load_materials
 from hea.app.services.common import noop
 from hea_core.atomic import write_text
-from hea_core.cliargs import check_number, number_list
+from hea_core.cliargs import check_number
 from hea_core.errors import InputError, ParameterError
 from hea_core.output import dumps
 
@@ -42,20 +42,7 @@ def run_sweep(
     Tasks are independent pure functions (``actuator_design.sweep``), so running them one by one gives
     the rows, in the same order, that the CLI's process pool gives.
     """
-    materials = [m.strip() for m in (materials.split(",") if isinstance(materials, str) else materials) if m.strip()]
-    for m in materials:
-        get_material(m)
-    t = number_list(turns, "--turns", None, minimum=0, integer=True)
-    p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
-    tasks = sweep.make_tasks(
-        materials,
-        t,
-        p,
-        r_in_m=[x * 1e-3 for x in number_list(r_in_mm, "--r-in-mm", "mm", above=0.0)],
-        wall_thickness_m=[x * 1e-3 for x in number_list(wall_mm, "--wall-mm", "mm", above=0.0)],
-        length_m=[x * 1e-3 for x in number_list(length_mm, "--length-mm", "mm", above=0.0)],
-        winding_stiffening=bool(winding_stiffening),
-    )
+    tasks = sweep.tasks_from_options(materials, turns, pressure_kPa, r_in_mm, wall_mm, length_mm, winding_stiffening)
     frames = []
     for i, task in enumerate(tasks):
         progress(i / len(tasks), f"group {i + 1} of {len(tasks)}: {task['material']}")
