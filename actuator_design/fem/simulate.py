@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,25 +23,77 @@ from actuator_design.fem.stepping import ramp
 from hea_core.errors import InputError, ModelError
 
 
+@dataclass(frozen=True)
+class Output:
+    """One quantity the FEM reports at every output pressure.
+
+    ``name`` is its SI array on :class:`FemResult` (``result.angle_rad``), ``measure(state)`` its value
+    in one converged :class:`State`, ``json`` the keys of a JSON point with their conversion from SI
+    (units in the keys; non-finite values are written as null).
+    """
+
+    name: str
+    measure: Callable[[State], float]
+    json: tuple[tuple[str, Callable[[float], float]], ...]
+
+
+@dataclass
+class State:
+    """One converged state, measured once for every :data:`OUTPUTS` entry: pressure (Pa), the model, its
+    deformed positions (m), the layer and axis centrelines, the far-side wall stretch (mean, max), the
+    hoop stretch and bulge (mean, at the rings, between turns; None where there are no rings) and the
+    added volume (m^3)."""
+
+    p: float
+    fm: object
+    x: np.ndarray
+    s: np.ndarray
+    layer: np.ndarray
+    axis: np.ndarray
+    wall: tuple
+    hoop: tuple
+    dV: float
+
+
+def _same(v):
+    return v
+
+
+def _nan_if_none(v):
+    return np.nan if v is None else v
+
+
+#: every per-pressure output: adding a quantity is one entry here (in the order of the JSON points)
+OUTPUTS = (
+    Output("pressure_Pa", lambda st: st.p, (("pressure_kPa", lambda v: v / 1e3),)),
+    Output("angle_rad", lambda st: measures.tip_angle(st.fm, st.x), (("angle_deg", math.degrees),)),
+    Output("tip_x_m", lambda st: st.layer[-1][0], (("tip_x_mm", lambda v: v * 1e3),)),
+    Output("tip_y_m", lambda st: st.layer[-1][1], (("tip_y_mm", lambda v: v * 1e3),)),
+    Output("axis_tip_x_m", lambda st: st.axis[-1][0], (("axis_tip_x_mm", lambda v: v * 1e3),)),
+    Output("axis_tip_y_m", lambda st: st.axis[-1][1], (("axis_tip_y_mm", lambda v: v * 1e3),)),
+    # volume added over V0 (m^3)
+    Output("volume_m3", lambda st: st.dV, (("volume_added_m3", _same), ("volume_added_ml", lambda v: v * 1e6))),
+    Output("wall_stretch_mean", lambda st: st.wall[0], (("wall_stretch_far_side_mean", _same),)),
+    Output("wall_stretch_max", lambda st: st.wall[1], (("wall_stretch_far_side_max", _same),)),
+    Output("hoop_stretch_mean", lambda st: st.hoop[0], (("hoop_stretch_mean", _same),)),
+    Output("hoop_stretch_rings", lambda st: _nan_if_none(st.hoop[1]), (("hoop_stretch_at_rings", _same),)),
+    Output("bulge_between_turns", lambda st: _nan_if_none(st.hoop[2]), (("bulge_between_turns_per_r_out", _same),)),
+)
+OUTPUT_NAMES = tuple(o.name for o in OUTPUTS)
+
+
 @dataclass
 class FemResult:
-    """FEM output of one design on one ramp (SI)."""
+    """FEM output of one design on one ramp (SI).
+
+    ``values`` holds one array over the ramp per :data:`OUTPUTS` entry, also read as an attribute
+    (``result.angle_rad``, ``result.volume_m3``, ...).
+    """
 
     design: dict
     material_model: dict
     mesh: dict
-    pressure_Pa: np.ndarray
-    angle_rad: np.ndarray
-    tip_x_m: np.ndarray
-    tip_y_m: np.ndarray
-    axis_tip_x_m: np.ndarray
-    axis_tip_y_m: np.ndarray
-    volume_m3: np.ndarray  # volume added over V0 (m^3)
-    wall_stretch_mean: np.ndarray
-    wall_stretch_max: np.ndarray
-    hoop_stretch_mean: np.ndarray
-    hoop_stretch_rings: np.ndarray
-    bulge_between_turns: np.ndarray
+    values: dict
     centreline: list  # per pressure: {"s_m", "layer_xy_m", "axis_xy_m"}
     bore_volume_m3: float  # V0 of the mesh
     blocked_force_N: np.ndarray | None = None
@@ -52,6 +105,12 @@ class FemResult:
     stats: dict = field(default_factory=dict)
     elapsed_s: float = 0.0
     felupe_version: str = ""
+
+    def __getattr__(self, name):
+        # only called for names that are not fields: the output arrays
+        if name in OUTPUT_NAMES:
+            return self.__dict__["values"][name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def compliance_Pa_per_m3(self, p_Pa: float) -> float | None:
         """Secant C_A = p / dV(p) (Pa/m^3) interpolated at ``p_Pa``; None outside the ramp."""
@@ -68,22 +127,8 @@ class FemResult:
             return None if a is None else [None if v is None else float(v) * scale for v in np.asarray(a, float)]
 
         pts = []
-        for i, p in enumerate(self.pressure_Pa):
-            pt = {
-                "pressure_kPa": float(p) / 1e3,
-                "angle_deg": math.degrees(float(self.angle_rad[i])),
-                "tip_x_mm": float(self.tip_x_m[i]) * 1e3,
-                "tip_y_mm": float(self.tip_y_m[i]) * 1e3,
-                "axis_tip_x_mm": float(self.axis_tip_x_m[i]) * 1e3,
-                "axis_tip_y_mm": float(self.axis_tip_y_m[i]) * 1e3,
-                "volume_added_m3": float(self.volume_m3[i]),
-                "volume_added_ml": float(self.volume_m3[i]) * 1e6,
-                "wall_stretch_far_side_mean": float(self.wall_stretch_mean[i]),
-                "wall_stretch_far_side_max": float(self.wall_stretch_max[i]),
-                "hoop_stretch_mean": float(self.hoop_stretch_mean[i]),
-                "hoop_stretch_at_rings": _num(self.hoop_stretch_rings[i]),
-                "bulge_between_turns_per_r_out": _num(self.bulge_between_turns[i]),
-            }
+        for i in range(len(self.pressure_Pa)):
+            pt = {key: _num(conv(float(self.values[o.name][i]))) for o in OUTPUTS for key, conv in o.json}
             if self.blocked_force_N is not None:
                 pt["blocked_force_N"] = _num(self.blocked_force_N[i])
             pts.append(pt)
@@ -214,22 +259,15 @@ def simulate(
         if keep_states:
             states.append((p_now, fm.field[0].values.copy()))
         x = measures.positions(fm)
-        s, lay, axis = measures.layer_frame(fm, x)
-        ws = measures.wall_stretch(fm, x)
-        hb = measures.hoop_and_bulge(fm, x)
-        rows.append(
-            {
-                "p": p_now,
-                "stop_y": float(x[fm.tmesh.tip_point, 1]) if fm.tmesh.tip_point >= 0 else np.nan,
-                "angle": measures.tip_angle(fm, x),
-                "tip": lay[-1],
-                "axis_tip": axis[-1],
-                "dV": measures.cavity_volume(fm, x) - V0,
-                "ws": ws,
-                "hb": hb,
-                "cl": {"s_m": s, "layer_xy_m": lay, "axis_xy_m": axis},
-            }
-        )
+        sl, lay, axis = measures.layer_frame(fm, x)
+        st = State(
+            p_now, fm, x, sl, lay, axis, measures.wall_stretch(fm, x), measures.hoop_and_bulge(fm, x),
+            measures.cavity_volume(fm, x) - V0,
+        )  # fmt: skip
+        row = {o.name: o.measure(st) for o in OUTPUTS}
+        row["stop_y"] = float(x[fm.tmesh.tip_point, 1]) if fm.tmesh.tip_point >= 0 else np.nan
+        row["cl"] = {"s_m": sl, "layer_xy_m": lay, "axis_xy_m": axis}
+        rows.append(row)
 
     if with_zero:
         record(0.0, fm.field, None)
@@ -249,7 +287,7 @@ def simulate(
             **_steps(fm.model, p),
         )
     except ModelError as exc:
-        reached = rows[-1]["p"] if rows else 0.0
+        reached = rows[-1]["pressure_Pa"] if rows else 0.0
         if not partial:
             raise ModelError(
                 f"{design.material}, {design.fiber_turns} turns, mesh {fm.tmesh.resolution}: {exc}; "
@@ -260,12 +298,12 @@ def simulate(
     if blocked_force is not False and blocked_force is not None:
         theta_c = 0.0 if blocked_force is True else float(blocked_force)
         path = (
-            np.array([r["p"] for r in rows]),
-            np.array([r["angle"] for r in rows]),
+            np.array([r["pressure_Pa"] for r in rows]),
+            np.array([r["angle_rad"] for r in rows]),
             np.array([r["stop_y"] for r in rows]),
         )
         forces, contact = _blocked(
-            design, mesh, half, model, p, [r["p"] for r in rows], theta_c, path, fiber_modulus_Pa
+            design, mesh, half, model, p, [r["pressure_Pa"] for r in rows], theta_c, path, fiber_modulus_Pa
         )
     res = FemResult(
         design=design.to_dict(),
@@ -284,18 +322,7 @@ def simulate(
             "dense_winding_lumped": bool(fm.tmesh.lumped),
             "half_model": bool(half),
         },
-        pressure_Pa=np.array([r["p"] for r in rows]),
-        angle_rad=np.array([r["angle"] for r in rows]),
-        tip_x_m=np.array([r["tip"][0] for r in rows]),
-        tip_y_m=np.array([r["tip"][1] for r in rows]),
-        axis_tip_x_m=np.array([r["axis_tip"][0] for r in rows]),
-        axis_tip_y_m=np.array([r["axis_tip"][1] for r in rows]),
-        volume_m3=np.array([r["dV"] for r in rows]),
-        wall_stretch_mean=np.array([r["ws"][0] for r in rows]),
-        wall_stretch_max=np.array([r["ws"][1] for r in rows]),
-        hoop_stretch_mean=np.array([r["hb"][0] for r in rows]),
-        hoop_stretch_rings=np.array([np.nan if r["hb"][1] is None else r["hb"][1] for r in rows]),
-        bulge_between_turns=np.array([np.nan if r["hb"][2] is None else r["hb"][2] for r in rows]),
+        values={name: np.array([r[name] for r in rows], dtype=float) for name in OUTPUT_NAMES},
         centreline=[r["cl"] for r in rows],
         bore_volume_m3=V0,
         blocked_force_N=forces,

@@ -41,6 +41,23 @@ def test_zero_pressure_gives_zero_deflection(half_run):
     assert half_run.bore_volume_m3 == pytest.approx(math.pi * 0.005**2 * 0.17, rel=0.03)
 
 
+def test_every_output_is_an_array_over_the_ramp_and_a_json_point_key(half_run):
+    from actuator_design.fem.simulate import OUTPUTS
+
+    doc = half_run.to_dict()
+    keys = [key for o in OUTPUTS for key, _ in o.json]
+    assert [list(pt) for pt in doc["points"]] == [keys, keys]
+    for o in OUTPUTS:
+        assert getattr(half_run, o.name).shape == (2,)
+    # the JSON is the SI array converted (kPa, deg, mm, ml): checked by hand on the loaded point
+    pt = doc["points"][1]
+    assert pt["pressure_kPa"] == 25.0 and pt["angle_deg"] == pytest.approx(math.degrees(half_run.angle_rad[1]))
+    assert pt["tip_y_mm"] == pytest.approx(half_run.tip_y_m[1] * 1e3)
+    assert pt["volume_added_ml"] == pytest.approx(half_run.volume_m3[1] * 1e6) and pt["volume_added_ml"] > 0
+    with pytest.raises(AttributeError, match="no attribute 'angle_deg'"):
+        _ = half_run.angle_deg
+
+
 def test_mesh_point_sets():
     tm = tube_mesh(tube(), "coarse")
     X = tm.mesh.points
