@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 	@echo "[install 2/3] upgrading pip"
 	$(PY) -m pip install --quiet --upgrade pip
 	@echo "[install 3/3] installing hea-toolkit and its dependencies (pip lists each package)"
-	$(PY) -m pip install --progress-bar on -e '.[test]'
+	$(PY) -m pip install --progress-bar on -e '.[test,fem]'
 	@touch $(STAMP)
 	@echo "[install] done: $(VENV)"
 

@@ -515,7 +515,9 @@ def cmd_fem(args) -> int:
 
     import numpy as np
 
-    from actuator_design.fem import sweep
+    from actuator_design.fem import require_felupe, sweep
+
+    require_felupe()  # the optional extra: a one-line error before any work when it is missing
     from elastomers.library import get_material
     from hea_core.errors import InputError
     from hea_core.output import info, print_json

@@ -19,4 +19,35 @@ Verification (tests): exact large-strain inflation within 0.6 %, no volumetric l
 displacement-only element is 2x too stiff at the same bulk modulus), small-pressure limit against the
 hand-worked closed form, p/mu invariance, mirror symmetry against the full model, fluid work = stored
 energy, cavity = outer envelope - wall, zero load.
+
+felupe and tensortrax are GPL-3.0 and an optional extra (``pip install 'hea-toolkit[fem]'``, README,
+Licence): the rest of the toolkit runs without them (the FEM-derived tables it uses are bundled data), and
+only this package imports them, through :func:`require_felupe`.
 """
+
+from __future__ import annotations
+
+import importlib.util
+
+from hea_core.errors import InputError
+
+#: the extra that installs felupe and tensortrax
+EXTRA = "hea-toolkit[fem]"
+
+
+def available() -> bool:
+    """Whether felupe is installed (the ``fem`` extra)."""
+    return importlib.util.find_spec("felupe") is not None
+
+
+def require_felupe():
+    """The felupe module; without it an :class:`~hea_core.errors.InputError` naming the extra to install
+    (the CLI's one-line error, exit 2)."""
+    try:
+        import felupe
+    except ImportError:
+        raise InputError(
+            f"the FEM needs felupe (GPL-3.0), an optional extra not installed here: pip install '{EXTRA}'",
+            column="fem",
+        ) from None
+    return felupe

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actuator_design.fem import measures
+from actuator_design.fem import measures, require_felupe
 from actuator_design.fem.mesh import tube_mesh
 from actuator_design.fem.model import build
 from actuator_design.fem.stepping import ramp
@@ -241,8 +241,7 @@ def simulate(
         Attach the felupe model (``result.model``) and the displacement at every output pressure
         (``result.states``: [(p_Pa, u)]) for export (:mod:`.export`).
     """
-    import felupe as fem
-
+    fem = require_felupe()
     t0 = time.perf_counter()
     p_req = np.atleast_1d(np.asarray(pressures_Pa, float))
     p = check_pressures(p_req)

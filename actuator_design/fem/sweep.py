@@ -20,6 +20,7 @@ import os
 import sys
 from pathlib import Path
 
+from actuator_design.fem import require_felupe
 from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import InputError, ModelError
 
@@ -52,8 +53,7 @@ def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=N
 
 
 def task_key(task: dict) -> str:
-    import felupe
-
+    felupe = require_felupe()
     blob = json.dumps({"task": task, "felupe": felupe.__version__, "version": FEM_VERSION}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 

@@ -130,8 +130,14 @@ def fem_check_table(design, p_op_Pa, mesh="coarse", cache_dir=None):
 
 
 def _fem_check(ctx, sec, design, out, p_op_Pa, mesh="coarse"):
+    from actuator_design import fem
     from hea_core.errors import ModelError
 
+    if not fem.available():
+        sec.paragraphs.append(
+            f"FEM check of the chosen design: not run (felupe, the optional {fem.EXTRA}, is not installed)."
+        )
+        return None
     try:
         tab, doc = fem_check_table(design, p_op_Pa, mesh)
     except ModelError as exc:  # pragma: no cover - the chosen designs converge
