@@ -348,24 +348,14 @@ def cmd_sweep(args) -> int:
 
     _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
     _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
-    materials = [m.strip() for m in args.materials.split(",") if m.strip()]
-    from elastomers.library import get_material
-
-    for m in materials:
-        get_material(m)  # unknown names fail here, before any work
-    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
-    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
-    tasks = sweep.make_tasks(
-        materials,
-        turns,
-        p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
-        winding_stiffening=args.winding_stiffening,
-    )
+    tasks = sweep.tasks_from_options(
+        args.materials, args.turns, args.pressure_kPa, args.r_in_mm, args.wall_mm, args.length_mm,
+        args.winding_stiffening,
+    )  # fmt: skip
+    materials = [t["material"] for t in tasks]
+    n_points = sum(len(t["turns"]) * len(t["pressures_Pa"]) for t in tasks)
     executor = args.scheduler or args.executor
-    info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
+    info(f"sweep: {len(tasks)} task(s), {n_points} points, executor {executor}")
     t0 = time.perf_counter()
     df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0
@@ -398,7 +388,6 @@ def cmd_sweep(args) -> int:
 def cmd_choose(args) -> int:
     from actuator_design import sweep
     from actuator_design.designfile import write_design
-    from actuator_design.geometry import Design
     from hea_core.cliargs import check_number
     from hea_core.output import info, print_json
 
@@ -411,24 +400,10 @@ def cmd_choose(args) -> int:
         from hea_core.errors import DataFormatError
 
         raise DataFormatError(f"not a sweep table: missing column(s) {', '.join(missing)}", file=args.sweep)
-    summary = sweep.summarise(df, args.operating_pressure_kPa * 1e3, args.payload_g * 1e-3)
-    choice = sweep.choose(summary, args.rule)
-    d = Design(
-        length_m=float(choice["length_m"]),
-        r_out_m=float(choice["r_out_m"]),
-        r_in_m=float(choice["r_in_m"]),
-        fiber_turns=int(choice["fiber_turns"]),
-        material=str(choice["material"]),
-        winding_stiffening=bool(choice["winding_stiffening"]),
+    summary, choice = sweep.chosen(
+        df, args.operating_pressure_kPa * 1e3, args.payload_g * 1e-3, args.rule, sweep_name=args.sweep
     )
-    choice = {k: v for k, v in choice.items()}
-    choice.update(
-        {
-            "sweep": str(args.sweep),
-            "operating_pressure_Pa": args.operating_pressure_kPa * 1e3,
-            "required_payload_kg": args.payload_g * 1e-3,
-        }
-    )
+    d = sweep.design_of(choice)
     info(f"chosen by {args.rule}: {d.material}, {d.fiber_turns} turns; writing {args.out}")
     if args.n_pressures < 3:
         from hea_core.errors import ParameterError
@@ -540,7 +515,9 @@ def cmd_fem(args) -> int:
 
     import numpy as np
 
-    from actuator_design.fem import sweep
+    from actuator_design.fem import require_felupe, sweep
+
+    require_felupe()  # the optional extra: a one-line error before any work when it is missing
     from elastomers.library import get_material
     from hea_core.errors import InputError
     from hea_core.output import info, print_json
