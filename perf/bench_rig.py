@@ -27,7 +27,10 @@ import time
 import numpy as np
 
 
-def latency(ticks: int, busy: bool) -> dict:
+def latency(ticks: int, busy: bool, watchdog_ms: int = 50) -> dict:
+    """``watchdog_ms``: the device's watchdog and the host's silence limit; a long run on a shared machine
+    meets host stalls longer than the default 50 ms (each would end the run in the safe state), so the
+    figures over 10^5 ticks are taken with a longer one and the stalls are counted instead."""
     from rig.link import SerialLink
     from rig.runtime import HostConfig
     from rig.session import Links, run_experiment, start_emulator
@@ -35,11 +38,12 @@ def latency(ticks: int, busy: bool) -> dict:
     proc, dev, _ = start_emulator(["--camera", "off"])
     spin = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
     links = Links(SerialLink(dev), None, process=proc, port=dev)
-    cfg = HostConfig()
+    cfg = HostConfig(watchdog_ms=watchdog_ms, silence_s=max(0.05, watchdog_ms / 1e3))
     t0 = time.time()
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            doc = run_experiment(links, "staircase", tmp, duration_s=ticks * cfg.tick_s)
+            doc = run_experiment(links, "staircase", tmp, duration_s=ticks * cfg.tick_s, config=cfg, keep_latency=True)
+            lat = np.asarray(doc.pop("_latency_s", []))
     finally:
         links.close()
         if spin is not None:
@@ -51,7 +55,9 @@ def latency(ticks: int, busy: bool) -> dict:
         "busy": busy,
         "wall_s": time.time() - t0,
         "latency_ms": {k: m[f"latency_{k}_ms"] for k in ("p50", "p99", "max")},
+        "watchdog_ms": watchdog_ms,
         "host_ticks_over_5ms": m["host_overruns"],
+        "host_stalls_over_50ms": int(np.sum(lat > 0.05)),
         "late_commands_device": doc["counters_device"].get("late"),
         "late_events": m["late_events"],
         "emulator_overruns": doc["counters_device"].get("overruns"),
@@ -76,7 +82,9 @@ def frames(n: int, rate: float = 0.01, seed: int = 0) -> dict:
     for b in range(0, n, batch):
         wire = bytearray()
         for k in range(b, min(n, b + batch)):
-            msg = P.Samples(k, k * 5000, 1000, k & 3, 2, tuple((k % 1024, (k * 7) % 1024, 512) for _ in range(5)))
+            msg = P.Samples(
+                k, (k * 5000) % (1 << 32), 1000, k & 3, 2, tuple((k % 1024, (k * 7) % 1024, 512) for _ in range(5))
+            )
             sent[tx.seq] = msg
             wire += tx.encode(msg)
         for seq, msg in rx.feed(filt(bytes(wire))):
@@ -147,7 +155,7 @@ if __name__ == "__main__":
         return type(default)(args[args.index(name) + 1]) if name in args else default
 
     if cmd == "latency":
-        res = latency(opt("--ticks", 100_000), "--busy" in args)
+        res = latency(opt("--ticks", 100_000), "--busy" in args, opt("--watchdog-ms", 50))
     elif cmd == "frames":
         res = frames(opt("--n", 1_000_000))
     else:

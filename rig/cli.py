@@ -7,11 +7,13 @@
                     [--json]
     hea rig run --port PORT|emulator --experiment chirp|staircase|position|cascade|force-test|bending-test
                 [--design design.json] [--duration-s S] --db hea.db --out DIR [--json] [emulator faults]
+                [--camera-port PATH]
     hea rig check --port PORT|emulator [--json]
 
 ``emulate`` prints the device's pty path (and the camera's) on its first stdout line and runs until stopped
 (or ``--duration-s``); fault times are seconds after the device is first armed. ``run --port emulator``
-starts one for the run (with the faults given) and stops it after.
+starts one for the run (with the faults given) and stops it after. A run ends normally on SIGTERM and
+with the emergency stop on SIGUSR1 (the app's Stop and EMERGENCY STOP).
 """
 
 from __future__ import annotations
@@ -94,6 +96,7 @@ def register(subparsers) -> None:
     e.set_defaults(func=_emulate)
     r = sub.add_parser("run", help="run an experiment on the rig", epilog=RUN_EPILOG, formatter_class=fmt)
     r.add_argument("--port", required=True, help="serial port of the device, or 'emulator'")
+    r.add_argument("--camera-port", dest="camera_port", help="the camera's side channel (a running emulator's)")
     r.add_argument("--experiment", required=True, choices=EXPERIMENTS)
     r.add_argument("--design", help="design.json (default the paper's linear C_A)")
     r.add_argument("--duration-s", type=float, dest="duration_s", help="length of the experiment (s)")
@@ -174,8 +177,19 @@ def _run(args) -> int:
         from hea_core.errors import InputError
 
         raise InputError("fault options act on the emulator only: use --port emulator", column="--port")
+    import signal
+
+    from rig.link import FdLink
+    from rig.runtime import Host
+
     links = open_links(args.port, fixture, args.design, extra)
+    if args.camera_port:
+        links.camera = FdLink(args.camera_port)
     emulated = {"seed": args.seed, "faults": fault_plan(args).to_dict()} if args.port == "emulator" else None
+    host = Host(links.device, links.camera)
+    # SIGTERM ends the run normally (the device vented, the log complete); SIGUSR1 is the emergency stop
+    signal.signal(signal.SIGTERM, lambda *a: setattr(host, "stop_requested", True))
+    signal.signal(signal.SIGUSR1, lambda *a: setattr(host, "estop_requested", True))
     try:
         doc = run_experiment(
             links,
@@ -187,6 +201,7 @@ def _run(args) -> int:
             material=args.material,
             fiber_turns=args.fiber_turns,
             emulated=emulated,
+            host=host,
         )
     except RigFault as e:
         print(f"hea rig run: fault: {e}", file=sys.stderr)

@@ -29,6 +29,7 @@ class SerialLink:
             self.ser = serial.Serial(port, baudrate=baud, timeout=0, write_timeout=0.05)
         except (serial.SerialException, OSError) as e:
             raise InputError(f"cannot open serial port {port!r}: {e}", column="--port") from None
+        self.ser.reset_input_buffer()  # what the device sent before this host: not this connection's
         self.port = port
 
     def write(self, data: bytes) -> None:

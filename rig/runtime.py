@@ -101,6 +101,11 @@ class Host:
         self.stats = RunStats()
         self.events: list[P.Event] = []
         self._pending: list[P.Message] = []
+        # set from another thread (the app's buttons): stop ends the run normally, estop stops it as a fault
+        self.stop_requested = False
+        self.estop_requested = False
+        #: called with each SAMPLES frame and its SI rows (the app's live plots)
+        self.on_samples = None
 
     # -- sending and receiving ---------------------------------------------------------------------------
     def send(self, *msgs: P.Message) -> None:
@@ -136,6 +141,8 @@ class Host:
                 if (ack.tick_us, ack.samples_per_tick) != (self.cfg.tick_us, self.cfg.samples_per_tick):
                     raise RigFault(f"device took tick {ack.tick_us} us x {ack.samples_per_tick}, not the one asked")
                 self.ack = ack
+                # the connection starts here (HELLO reset both counters): what came before is not counted
+                self.rx.counters = P.ReceiverCounters()
                 self.cal = ack.calibration()
                 if set(self.cal) != {0, 1, 2}:
                     raise RigFault(f"device reports channels {sorted(self.cal)}, expected 0, 1, 2")
@@ -293,8 +300,12 @@ class Host:
                     self.stats.latency_s.append(time.perf_counter() - t_read)
                 if progress is not None and m.tick % 40 == 0:
                     progress(min(1.0, (m.tick - k0 + 1 + cfg.lead) / max(1, n_ticks)))
-                if m.tick >= end_tick - 1:
+                if self.on_samples is not None:
+                    self.on_samples(m, si)
+                if m.tick >= end_tick - 1 or self.stop_requested:
                     return self._finish(log)
+            if self.estop_requested:
+                self._fault(log, "emergency stop (operator)", None)
             if self.clock() - self.last_tx > cfg.heartbeat_s:
                 self.send(P.Heartbeat())
 

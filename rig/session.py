@@ -108,6 +108,8 @@ def run_experiment(
     fiber_turns: int = 240,
     emulated: dict | None = None,
     progress=None,
+    host: Host | None = None,
+    keep_latency: bool = False,
     **options,
 ) -> dict:
     """Run experiment ``name`` and return its document (status, metrics, files, counters)."""
@@ -129,7 +131,7 @@ def run_experiment(
     if db is not None:
         store.begin_run(db, run_id, name, links.port, out, conf)
     log = RunLog(out, {"run_id": run_id, "status": "aborted", "port": links.port, "config": conf, "pid": os.getpid()})
-    host = Host(links.device, links.camera if exp.camera else None, cfg)
+    host = host or Host(links.device, links.camera if exp.camera else None, cfg)
     doc = {"run_id": run_id, "experiment": name, "out_dir": str(out), "port": links.port}
     try:
         ack = host.connect()
@@ -162,6 +164,8 @@ def run_experiment(
         counters_device=stats.counters_device,
         samples=log.samples.rows,
     )
+    if keep_latency:
+        doc["_latency_s"] = list(stats.latency_s)
     test_id = None
     status = "complete"
     if db is not None and isinstance(exp, StepTest):

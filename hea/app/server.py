@@ -19,13 +19,13 @@ from dash import Dash, Input, Output, dcc, html
 from hea.app import ui
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
-from hea.app.pages import bench, design, drive, materials, vision
+from hea.app.pages import bench, design, drive, materials, rig, vision
 from hea.app.services.vision import rig_scene
 from hea.app.state import AppState
 from hea.app.uploads import DEFAULT_LIMIT_MB, Uploads
 from hea_core.errors import HEAError, InputError
 
-PAGES = (bench, materials, design, drive, vision)
+PAGES = (bench, materials, design, drive, vision, rig)
 ASSETS = Path(__file__).resolve().parent / "assets"
 
 

@@ -322,3 +322,26 @@ def test_materials_page_shows_the_comparison(page, server, shots):
     for sentence in c.conclusions:
         assert sentence in shown
     assert page.errors == []
+
+
+def test_rig_runs_on_the_emulator_live_and_stops(page, server, shots):
+    """Connect to the emulator, run a short chirp with live plots and counters, then the emergency stop."""
+    go(page, server, "/rig", "#rig-connect")
+    assert page.locator("#rig-estop").is_visible()
+    page.click("#rig-connect")
+    wait_until(lambda: "connected: emulator" in page.inner_text("#rig-msg"), 240)
+    page.fill("#rig-duration", "1")
+    page.click("#rig-start")
+    try:
+        wait_until(lambda: "chirp: complete" in page.inner_text("#rig-status"), 240)
+    except AssertionError:
+        raise AssertionError(page.inner_text("#rig-status") + " | " + page.inner_text("#rig-msg")) from None
+    assert "rms_error_kPa" in page.inner_text("#rig-status")
+    assert page.locator("#rig-fig-p .scatterlayer .trace").count() == 2
+    assert grid_value(page, "rig-counters-table", "name", "host crc", "value") == "0"
+    page.screenshot(path=shots / "app_rig.png", full_page=True)
+    from rig.store import runs
+
+    assert runs(server["db"])["status"].tolist() == ["complete"]
+    page.click("#rig-estop")
+    wait_until(lambda: "emergency stop" in page.inner_text("#rig-msg"), 30)

@@ -153,8 +153,8 @@ def case_watchdog_trips_within_its_time_plus_one_tick(h: Harness):
     msgs = h.tick(12)
     wd = h.events(msgs, P.EventCode.WATCHDOG)
     assert len(wd) == 1
-    # the last host frame arrived in tick k+1's start window; 50 ms = 10 ticks
-    assert wd[0].tick - (k + 1) <= 10 + 1
+    # the last host frame arrived at tick k+1's start; 50 ms = 10 ticks later, at tick k+11's start, it trips
+    assert wd[0].tick == k + 1 + 10
     after = [x for x in h.samples(msgs) if x.tick > wd[0].tick]
     assert after and all(x.valves == P.LP and x.status & P.STATUS_WATCHDOG for x in after)
 
@@ -174,9 +174,10 @@ def case_overpressure_trips_on_the_actuator_reading(h: Harness):
     k = h.last_tick()
     h.send(P.Valves(k + 2, P.HP))
     h.tick(2, p_Pa=200_000, heartbeat=True)
-    msgs = h.tick(1, p_Pa=320_000, heartbeat=True) + h.tick(2, p_Pa=320_000, heartbeat=True)
+    # 2.5 % above the limit (the ADC's 1.2 kPa steps allow it): a trip 5 % late would miss it
+    msgs = h.tick(1, p_Pa=308_000, heartbeat=True) + h.tick(2, p_Pa=308_000, heartbeat=True)
     ev = h.events(msgs, P.EventCode.OVERPRESSURE)
-    assert len(ev) == 1 and 300_000 < ev[0].value < 330_000
+    assert len(ev) == 1 and 300_000 < ev[0].value < 310_000
     s = h.samples(msgs)
     assert s[0].valves == P.HP and all(x.valves == P.LP and x.status & P.STATUS_OVERPRESSURE for x in s[1:])
     # arming is refused while the reading is above the limit
