@@ -456,7 +456,7 @@ class Receiver:
         d = (seq - self.expected) % SEQ_MOD
         if msg.TYPE in _RESYNC:
             d = 0
-        elif d > SEQ_MOD // 2:
+        elif d >= SEQ_MOD // 2:
             c.out_of_order += 1
             return None
         c.lost += d
