@@ -55,10 +55,11 @@ def warm_up() -> None:
     m = MBCParams()
     arrs = m.arrays(1e-3)
     d.run_mbc(arrs, m.initial_state(0.0), np.zeros(2), 1e-3)
-    C, cV, cP, decim = arrs
+    settings, model_volume, model_pressure, decim = arrs
     loop.batch_mbc(
-        d.prm[None, :].copy(), d.x[None, :].copy(), d.aV[None, :].copy(), d.aP[None, :].copy(),
-        C, cV, cP, m.initial_state(0.0), np.zeros(2), 10, decim, 0,
+        d.packed_params[None, :].copy(), d.x[None, :].copy(), d.table_volume[None, :].copy(),
+        d.table_pressure[None, :].copy(), settings, model_volume, model_pressure, m.initial_state(0.0), np.zeros(2),
+        10, decim, 0,
     )  # fmt: skip
     t = DriveParams().valve_hp.as_array()
     replay.replay(np.zeros((2, 2)), np.full(3, 5e5), 1e5, 10, 1e-4, 1e-8, 1e-8, 1e3, 0.0, t, t, tab_v, tab_p)

@@ -106,15 +106,15 @@ def main():
     runs = [chirp_run(dref) for _ in range(3)]
     wf = min(r[0] for r in runs)
     logf = runs[0][1]
-    cmd = logf[:, [loop.L_UHP, loop.L_ULP]]
+    cmd = logf[:, [loop.L.u_hp, loop.L.u_lp]]
     w0 = time.perf_counter()
     r = simulate_reference(cmd, 1e-3, DriveParams(), p_A0=200e3)
     wr = time.perf_counter() - w0
     _, logfine, _ = chirp_run(dref, dt=1e-5)
-    dev_ref = float(np.max(np.abs(r["pressure_Pa"] - logf[:, loop.L_PA])))
-    dev_ref_s = float(np.max(np.abs(r["supply_Pa"] - logf[:, loop.L_PS])))
-    dev_fine = float(np.max(np.abs(logfine[:, loop.L_PA] - logf[:, loop.L_PA])))
-    same_cmd = bool(np.array_equal(logfine[:, [loop.L_UHP, loop.L_ULP]], cmd))
+    dev_ref = float(np.max(np.abs(r["pressure_Pa"] - logf[:, loop.L.pressure_Pa])))
+    dev_ref_s = float(np.max(np.abs(r["supply_Pa"] - logf[:, loop.L.supply_Pa])))
+    dev_fine = float(np.max(np.abs(logfine[:, loop.L.pressure_Pa] - logf[:, loop.L.pressure_Pa])))
+    same_cmd = bool(np.array_equal(logfine[:, [loop.L.u_hp, loop.L.u_lp]], cmd))
     out.update(
         ref_ratio=wr / wf, dev_ref_kPa=dev_ref / 1e3, dev_ref_supply_kPa=dev_ref_s / 1e3, dev_fine_kPa=dev_fine / 1e3
     )

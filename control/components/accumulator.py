@@ -19,6 +19,25 @@ from __future__ import annotations
 
 from numba import njit
 
+from control.layout import Field, Layout
+
+#: the supply node's compiled parameters (assumed sizes)
+PARAMETERS = Layout(
+    "supply node",
+    [
+        Field("gas_volume", "m^3", 0.16e-3, "accumulator gas volume V_gas0 at precharge (assumed 0.16 l)"),
+        Field("precharge_abs", "Pa", None, "absolute precharge p0 + p_atm (DriveParams: acc_precharge_Pa + p_atm)"),
+        Field("polytropic_n", "1", 1.4, "polytropic exponent n of the gas (1.4 adiabatic)"),
+        Field("line_compliance", "m^3/Pa", None, "V_line / beta (DriveParams: line_volume_m3 / line_bulk_modulus_Pa)"),
+        Field("p_atm", "Pa", 101325.0, "atmospheric pressure"),
+    ],
+)
+#: the supply node's state: the stored volume, and its pressure (the inverse of ``V_S(p)``)
+STATE = Layout(
+    "supply node state",
+    [Field("volume", "m^3", None, "fluid stored V_S"), Field("pressure", "Pa", None, "supply pressure p_S, gauge")],
+)
+
 
 @njit(cache=True, inline="always")
 def supply_volume(p, c_line, v_gas, p_pre_abs, n, p_atm):

@@ -19,6 +19,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from control.layout import Field, Layout
+
+#: the actuator port's state
+STATE = Layout(
+    "actuator state",
+    [
+        Field("volume", "m^3", 0.0, "added volume V_A"),
+        Field("pressure", "Pa", 0.0, "actuator pressure p_A = f(V_A), gauge"),
+        Field("table_index", "1", 0.0, "segment of the p(V) table the last lookup ended in (a search hint)"),
+    ],
+)
+
 
 @njit(cache=True, inline="always")
 def actuator_pressure(v, v_tab, p_tab, hint):

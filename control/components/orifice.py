@@ -35,7 +35,18 @@ import math
 import numpy as np
 from numba import njit
 
+from control.layout import Field, Layout
 from hea_core.errors import ParameterError
+
+#: the valve paths' compiled parameters (the flow factors come from :class:`control.plant.params.DriveParams`)
+PARAMETERS = Layout(
+    "orifices",
+    [
+        Field("kv_hp", "m^3/(s sqrt(Pa))", None, "flow factor of the HP path (supply -> actuator)"),
+        Field("kv_lp", "m^3/(s sqrt(Pa))", None, "flow factor of the LP path (actuator -> tank)"),
+        Field("p_tr", "Pa", 1000.0, "laminar-turbulent transition pressure of eq. (1) (numerical setting)"),
+    ],
+)
 
 #: largest discharge coefficient of a real valve seat (a rounded short orifice at high Reynolds number)
 CD_MAX = 0.8

@@ -16,6 +16,20 @@ from __future__ import annotations
 
 from numba import njit
 
+from control.layout import Field, Layout
+from hea_core import paper
+
+#: the switch's compiled parameters
+PARAMETERS = Layout(
+    "pressure switch",
+    [
+        Field("p_off", "Pa", paper.SUPPLY_MAX_PA, "supply pressure p_off that stops the motor, about 600 kPa (paper)"),
+        Field("p_on", "Pa", None, "supply pressure p_on that restarts it (DriveParams: p_off - switch_band_Pa)"),
+    ],
+)
+#: the switch's state
+STATE = Layout("pressure switch state", [Field("on", "1", 1.0, "1 motor circuit closed, 0 open")])
+
 
 @njit(cache=True, inline="always")
 def switch_state(sw, p_s, p_off, p_on):

@@ -19,6 +19,22 @@ import math
 
 from numba import njit
 
+from control.layout import Field, Layout
+from hea_core import paper
+
+#: the pump's and motor's compiled parameters
+PARAMETERS = Layout(
+    "pump",
+    [
+        Field("q_max", "m^3/s", paper.PUMP_Q_MAX_M3_PER_S, "free-flow delivery Q_max, 3.6 l/min (paper)"),
+        Field("p_stall", "Pa", 1.2e6, "pressure p_stall at which the delivery falls to zero (assumed)"),
+        Field("p_hyd", "W", None, "hydraulic power cap eta P_max (DriveParams: motor_power_W * pump_efficiency)"),
+        Field("motor_tau", "s", 0.05, "motor speed time constant tau (assumed)"),
+    ],
+)
+#: the motor's state
+STATE = Layout("motor", [Field("speed", "1", 0.0, "motor speed s relative to full speed")])
+
 
 @njit(cache=True, inline="always")
 def pump_flow(speed, p_s, q_max, p_stall, p_hyd):

@@ -12,6 +12,13 @@ from __future__ import annotations
 
 from numba import njit
 
+from control.layout import Field, Layout
+
+#: the tank's compiled parameter
+PARAMETERS = Layout("tank", [Field("pressure", "Pa", 0.0, "tank (return) pressure p_T, gauge: vented")])
+#: the tank's state
+STATE = Layout("tank state", [Field("volume", "m^3", None, "fluid in the tank V_T (DriveParams.tank_fill_m3)")])
+
 
 @njit(cache=True, inline="always")
 def tank_step(v_t, q_lp, q_p, dt):

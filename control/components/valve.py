@@ -31,8 +31,7 @@ pulse of at least 5 ms (the paper's shortest) always opens it fully. Only a carr
 armature (on and off times below about 3.5 ms) keeps it turning in mid-stroke, i.e. partly open; the
 model supports that (a reversal starts from the current opening), the paper's 5 ms limit excludes it.
 
-State vector of one valve (6 floats, see ``V_*`` offsets): opening, active target, pending target
-(-1 for none), pending start time, time of arrival at the last end stop, last command.
+State of one valve: the block :data:`STATE` (6 floats; offsets ``V``); its timings: :data:`TIMING`.
 """
 
 from __future__ import annotations
@@ -41,12 +40,33 @@ import math
 
 from numba import njit
 
-# offsets inside one valve's state block
-V_OP, V_TARGET, V_PENDING, V_PSTART, V_ARRIVE, V_ULAST = 0, 1, 2, 3, 4, 5
-V_SIZE = 6
-# offsets inside one valve's timing block
-T_DOPEN, T_MOPEN, T_DCLOSE, T_MCLOSE, T_STICK = 0, 1, 2, 3, 4
-T_SIZE = 5
+from control.layout import Field, Layout
+
+#: one valve's state block (the values are those of a closed valve at rest, :func:`valve_init`)
+STATE = Layout(
+    "valve state",
+    [
+        Field("opening", "1", 0.0, "armature opening, 0 closed .. 1 fully open"),
+        Field("target", "1", 0.0, "the end stop the armature moves to"),
+        Field("pending", "1", -1.0, "the target of the next movement after its delay, -1 for none"),
+        Field("pending_start", "s", 0.0, "time the pending movement may start (edge + delay)"),
+        Field("arrival", "s", -1e30, "time the armature reached its last end stop"),
+        Field("last_command", "1", 0.0, "the command of the previous step"),
+    ],
+)
+V = STATE.at
+V_SIZE = STATE.size
+#: one valve's armature timings (assumed for a small 0.7 mm solenoid seat valve; module docstring)
+TIMING = Layout(
+    "valve timing",
+    [
+        Field("delay_open", "s", 1.5e-3, "opening delay t_d,open after a 0 -> 1 edge"),
+        Field("move_open", "s", 2.0e-3, "full-stroke opening movement t_m,open"),
+        Field("delay_close", "s", 1.0e-3, "closing delay t_d,close after a 1 -> 0 edge"),
+        Field("move_close", "s", 1.5e-3, "full-stroke closing movement t_m,close"),
+        Field("stick", "s", 0.5e-3, "sticking time t_s at an end stop"),
+    ],
+)
 
 
 def pulse_open_integral(T_s, delay_open_s, move_open_s, delay_close_s, move_close_s, stick_s=0.0):
@@ -75,36 +95,42 @@ def pulse_open_integral(T_s, delay_open_s, move_open_s, delay_close_s, move_clos
 @njit(cache=True)
 def valve_init(vs, o, op):
     """Put a valve at rest: fully closed (op = 0) or fully open (op = 1), no pending movement."""
-    vs[o + V_OP] = op
-    vs[o + V_TARGET] = op
-    vs[o + V_PENDING] = -1.0
-    vs[o + V_PSTART] = 0.0
-    vs[o + V_ARRIVE] = -1e30
-    vs[o + V_ULAST] = op
+    vs[o + V.opening] = op
+    vs[o + V.target] = op
+    vs[o + V.pending] = -1.0
+    vs[o + V.pending_start] = 0.0
+    vs[o + V.arrival] = -1e30
+    vs[o + V.last_command] = op
 
 
 @njit(cache=True, inline="always")
 def valve_at_rest(vs, o, u):
     """True when the valve sits at the end stop of its held command ``u`` with nothing pending."""
-    return vs[o + V_ULAST] == u and vs[o + V_PENDING] < 0.0 and vs[o + V_OP] == vs[o + V_TARGET] and vs[o + V_OP] == u
+    return (
+        vs[o + V.last_command] == u
+        and vs[o + V.pending] < 0.0
+        and vs[o + V.opening] == vs[o + V.target]
+        and vs[o + V.opening] == u
+    )
 
 
 @njit(cache=True)
 def valve_step(vs, o, u, t, dt, d_open, m_open, d_close, m_close, stick):
     """Advance one valve over ``[t, t + dt]`` with command ``u`` (0 or 1) held during the step.
 
-    ``vs[o:o + V_SIZE]`` is the valve's state; the timings (s) are scalars: reading them from an array
-    here stops LLVM from optimising the caller's loop (measured 30 ns per step more). Compiled callers pass
-    ``o`` as ``np.int64(...)``: a literal offset would compile a version for each (0.6 s apiece).
+    ``vs[o:o + V_SIZE]`` is the valve's state (laid out by :data:`STATE`); the timings (s) are scalars:
+    reading them from an array here stops LLVM from optimising the caller's loop (measured 30 ns per step
+    more). Compiled callers pass ``o`` as ``np.int64(...)``: a literal offset would compile a version for
+    each (0.6 s apiece).
     Returns the exact mean opening over the step (the opening is piecewise linear in time), so the
     volume passed is ``mean_op * Q(op=1) * dt`` to the accuracy of the pressures.
     """
-    if u != vs[o + V_ULAST]:
-        vs[o + V_ULAST] = u
-        vs[o + V_PENDING] = u
-        vs[o + V_PSTART] = t + (d_open if u > 0.5 else d_close)
-    if vs[o + V_PENDING] < 0.0 and vs[o + V_OP] == vs[o + V_TARGET]:
-        return vs[o + V_OP]  # at rest, nothing pending: the common case
+    if u != vs[o + V.last_command]:
+        vs[o + V.last_command] = u
+        vs[o + V.pending] = u
+        vs[o + V.pending_start] = t + (d_open if u > 0.5 else d_close)
+    if vs[o + V.pending] < 0.0 and vs[o + V.opening] == vs[o + V.target]:
+        return vs[o + V.opening]  # at rest, nothing pending: the common case
     return _valve_move(vs, o, t, dt, m_open, m_close, stick)
 
 
@@ -116,45 +142,45 @@ def _valve_move(vs, o, t, dt, m_open, m_close, stick):
     for _ in range(8):
         if tc >= dt:
             break
-        op = vs[o + V_OP]
-        tgt = vs[o + V_TARGET]
+        op = vs[o + V.opening]
+        tgt = vs[o + V.target]
         ts_next = math.inf
-        if vs[o + V_PENDING] >= 0.0:
-            ts = vs[o + V_PSTART] - t
+        if vs[o + V.pending] >= 0.0:
+            ts = vs[o + V.pending_start] - t
             if op == 0.0 or op == 1.0:
-                ts = max(ts, vs[o + V_ARRIVE] + stick - t)
+                ts = max(ts, vs[o + V.arrival] + stick - t)
             if ts <= tc + 1e-15:
-                vs[o + V_TARGET] = vs[o + V_PENDING]
-                vs[o + V_PENDING] = -1.0
-                tgt = vs[o + V_TARGET]
+                vs[o + V.target] = vs[o + V.pending]
+                vs[o + V.pending] = -1.0
+                tgt = vs[o + V.target]
             else:
                 ts_next = ts
         if op != tgt:
             opening = tgt > op
             tm = m_open if opening else m_close
             if tm <= 0.0:
-                vs[o + V_OP] = tgt
-                vs[o + V_ARRIVE] = t + tc
+                vs[o + V.opening] = tgt
+                vs[o + V.arrival] = t + tc
                 continue
             t_reach = tc + abs(tgt - op) * tm
             t_seg = dt if dt < ts_next else ts_next
             if t_reach <= t_seg:
                 op_new = tgt
-                vs[o + V_ARRIVE] = t + t_reach
+                vs[o + V.arrival] = t + t_reach
                 t_seg = t_reach
             else:
                 step = (t_seg - tc) / tm
                 op_new = min(1.0, op + step) if opening else max(0.0, op - step)
                 if abs(op_new - tgt) < 1e-9:  # rounding residue: the armature is at the stop
                     op_new = tgt
-                    vs[o + V_ARRIVE] = t + t_seg
+                    vs[o + V.arrival] = t + t_seg
             acc += 0.5 * (op + op_new) * (t_seg - tc)
-            vs[o + V_OP] = op_new
+            vs[o + V.opening] = op_new
             tc = t_seg
         else:
             t_seg = dt if dt < ts_next else ts_next
             acc += op * (t_seg - tc)
             tc = t_seg
     if tc < dt:  # only reachable with pathological timings; hold the last opening
-        acc += vs[o + V_OP] * (dt - tc)
+        acc += vs[o + V.opening] * (dt - tc)
     return min(1.0, max(0.0, acc / dt))

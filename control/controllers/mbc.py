@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from control.laws.model_based import PARAMETERS, STATE
 from control.models.actuator import Actuator, paper_actuator
-from control.plant import loop
 from control.plant.drive import ticks_per
 from control.plant.params import KV_PAPER
 from hea_core import paper
@@ -48,11 +48,11 @@ class MBCParams:
 
     kv_hp: float = KV_PAPER
     kv_lp: float = KV_PAPER
-    supply_Pa: float = 575e3
-    tank_Pa: float = 0.0
-    tol_Pa: float = paper.MBC_TOLERANCE_PA
-    period_s: float = paper.MIN_VALVE_COMMAND_S
-    p_tr_Pa: float = 1000.0
+    supply_Pa: float = PARAMETERS.default("supply")
+    tank_Pa: float = PARAMETERS.default("tank")
+    tol_Pa: float = PARAMETERS.default("tolerance")
+    period_s: float = PARAMETERS.default("period")
+    p_tr_Pa: float = PARAMETERS.default("p_tr")
     use_measured_supply: bool = False
     actuator: Actuator = field(default_factory=paper_actuator)
 
@@ -68,31 +68,31 @@ class MBCParams:
         return self
 
     def arrays(self, tick_s: float):
-        """(C, cV, cP, decim) for the compiled loop at the given tick."""
+        """``(settings, model_volume, model_pressure, decim)`` for the compiled loop at the given tick: the
+        settings packed by :data:`control.laws.model_based.PARAMETERS`, the controller's actuator p(V) table
+        and the ticks per decision."""
         self.validate()
-        C = np.zeros(loop.C_SIZE)
-        C[loop.C_KV_HP] = self.kv_hp
-        C[loop.C_KV_LP] = self.kv_lp
-        C[loop.C_PTR] = self.p_tr_Pa
-        C[loop.C_PS] = self.supply_Pa
-        C[loop.C_PT] = self.tank_Pa
-        C[loop.C_TOL] = self.tol_Pa
-        C[loop.C_USE_PS] = 1.0 if self.use_measured_supply else 0.0
-        C[loop.C_T] = self.period_s
+        settings = PARAMETERS.pack(
+            kv_hp=self.kv_hp,
+            kv_lp=self.kv_lp,
+            p_tr=self.p_tr_Pa,
+            supply=self.supply_Pa,
+            tank=self.tank_Pa,
+            tolerance=self.tol_Pa,
+            use_measured_supply=1.0 if self.use_measured_supply else 0.0,
+            period=self.period_s,
+        )
         decim = ticks_per(self.period_s, tick_s, "period_s")
         return (
-            C,
+            settings,
             np.ascontiguousarray(self.actuator.volume_m3, dtype=float),
             np.ascontiguousarray(self.actuator.pressure_Pa, dtype=float),
             decim,
         )
 
     def initial_state(self, p0_Pa: float = 0.0) -> np.ndarray:
-        """Controller state believing the actuator is at ``p0_Pa``."""
-        cs = np.zeros(loop.CS_SIZE)
-        cs[loop.CS_VHAT] = float(self.actuator.volume(p0_Pa))
-        cs[loop.CS_PHAT] = float(p0_Pa)
-        return cs
+        """Controller state (:data:`control.laws.model_based.STATE`) believing the actuator is at ``p0_Pa``."""
+        return STATE.pack(v_hat=float(self.actuator.volume(p0_Pa)), p_hat=float(p0_Pa))
 
 
 def chirp_reference(

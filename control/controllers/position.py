@@ -159,7 +159,7 @@ class _Loop:
     hyst_state: np.ndarray
     p_eff: float
     kf: BiasKalman
-    cs: np.ndarray | None
+    mbc_state: np.ndarray | None
     pending: list = field(default_factory=list)  # (arrival_tick, frame_tick, z, y_model_at_frame)
     latest: float | None = None
     integral: float = 0.0
@@ -171,7 +171,7 @@ class _Loop:
 
 
 def _model_tip_y(lp: _Loop) -> float:
-    return float(lp.act.tip(lp.cs[loop.CS_PHAT], 0.0)[2]) if lp.cs is not None else math.nan
+    return float(lp.act.tip(lp.mbc_state[loop.CS.p_hat], 0.0)[2]) if lp.mbc_state is not None else math.nan
 
 
 def _deliver(lp: _Loop, k: int) -> None:
@@ -180,7 +180,7 @@ def _deliver(lp: _Loop, k: int) -> None:
     while lp.pending and lp.pending[0][0] <= k:
         arrival, _, z, y_model_at_frame = lp.pending.pop(0)
         lp.latest = z
-        if lp.cs is not None:
+        if lp.mbc_state is not None:
             lp.kf.update(arrival * TICK_S, z, y_model_at_frame)
 
 
@@ -226,11 +226,11 @@ def _decide_cascade(lp: _Loop, ctl: CascadeController, y_target: float) -> None:
 def _advance(lp: _Loop, k: int, nxt: int, arrs, plant_log: np.ndarray, extra: np.ndarray) -> None:
     """Run the compiled plant over ticks ``k .. nxt-1`` into the logs, and the hysteresis after it."""
     out = plant_log[k:nxt]
-    if lp.cs is not None:
-        lp.drive.run_mbc(arrs, lp.cs, np.full(nxt - k, lp.p_ref), TICK_S, out=out)
+    if lp.mbc_state is not None:
+        lp.drive.run_mbc(arrs, lp.mbc_state, np.full(nxt - k, lp.p_ref), TICK_S, out=out)
     else:
         lp.drive.run_commands(lp.pattern[k - lp.pattern_start : nxt - lp.pattern_start], TICK_S, out=out, check=False)
-    p_eff = lp.hyst.advance(np.ascontiguousarray(out[:, loop.L_PA]), lp.hyst_state)
+    p_eff = lp.hyst.advance(np.ascontiguousarray(out[:, loop.L.pressure_Pa]), lp.hyst_state)
     lp.p_eff = float(p_eff[-1])
     extra[k:nxt, 0] = p_eff
     extra[k:nxt, 1] = lp.p_ref
@@ -372,7 +372,7 @@ def run_switching_ideal(
     p_eff = np.empty(n_ticks)
     decision = np.empty(n_ticks, dtype=np.int64)
     switching_loop(
-        drive.x, drive.prm, drive.aV, drive.aP, drive.steps_per_tick(TICK_S), n_ticks,
+        drive.x, drive.packed_params, drive.table_volume, drive.table_pressure, drive.steps_per_tick(TICK_S), n_ticks,
         ticks_per(controller.period_s, TICK_S, "period_s"), patterns, float(controller.threshold_m),
         float(target_m), frames_at, noise, int(round(camera.delay_s / TICK_S)), tip_p, tip_y,
         float(hyst.w0), hyst.thresholds, hyst.weights, hyst.initial_state(), plant_log, p_eff, decision,
@@ -380,7 +380,7 @@ def run_switching_ideal(
     if not with_log:
         tip_mm = np.interp(p_eff, tip_p, tip_y) * 1e3
         m = segment_metrics(
-            plant_log[:, loop.L_T], tip_mm, plant_log[:, loop.L_UHP], plant_log[:, loop.L_ULP],
+            plant_log[:, loop.L.time_s], tip_mm, plant_log[:, loop.L.u_hp], plant_log[:, loop.L.u_lp],
             [(0.0, float(target_m))], duration_s, settle_window_s,
         )  # fmt: skip
         return PositionRun(None, None, m)
@@ -406,7 +406,7 @@ def _position_result(plant_log, extra, frames, act, targets, duration_s, window_
     df["target_mm"] = tgt * 1e3
     if cascade:
         df["p_ref_kPa"] = extra[:, 1] / 1e3
-        df["tip_y_model_mm"] = act.tip(plant_log[:, loop.L_PHAT], 0.0)[2] * 1e3
+        df["tip_y_model_mm"] = act.tip(plant_log[:, loop.L.p_hat_Pa], 0.0)[2] * 1e3
         df["tip_y_fused_mm"] = df["tip_y_model_mm"] + extra[:, 3] * 1e3
     else:
         df["decision"] = extra[:, 2].astype(int)

@@ -26,13 +26,8 @@ from numba import njit
 
 from control.laws.switching import switching_law
 from control.models.hysteresis import effective_pressure
-from control.plant.loop import (
-    L_SIZE,
-    X_PA,
-    log_row,
-    plant_steps,
-)
-from control.plant.params import P_DT, P_MTAU
+from control.plant.loop import L_SIZE, X, log_row, plant_steps
+from control.plant.params import P
 from hea_core.numbacache import dependency_cache
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
@@ -60,12 +55,12 @@ def _tip_y(p, tip_p, tip_y):
 
 @njit(cache=CACHE)
 def switching_loop(
-    x, prm, aV, aP, steps_per_tick, n_ticks, period, patterns, threshold, target, frames, noise, delay,
-    tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,
+    x, params, table_volume, table_pressure, steps_per_tick, n_ticks, period, patterns, threshold, target, frames,
+    noise, delay, tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,
 ):  # fmt: skip
     """Run ``n_ticks`` ticks of switching control (module docstring); fills ``log`` (plant log columns),
     ``p_eff_out`` and ``decision_out``; ``play`` (hysteresis state) and ``x`` (plant state) are updated."""
-    alpha = math.exp(-prm[P_DT] / prm[P_MTAU])
+    alpha = math.exp(-params[P.dt] / params[P.pump_motor_tau])
     nf = frames.shape[0]
     q_arrival = np.empty(nf, dtype=np.int64)
     q_z = np.empty(nf)
@@ -76,7 +71,7 @@ def switching_loop(
     have = False
     u = 0
     start = 0
-    p_eff = effective_pressure(x[X_PA], w0, r, w, play)
+    p_eff = effective_pressure(x[X.actuator_pressure], w0, r, w, play)
     for k in range(n_ticks):
         if fi < nf and frames[fi] == k:
             q_arrival[q_tail] = k + delay
@@ -93,9 +88,9 @@ def switching_loop(
         j = k - start
         u_hp = patterns[u + 1, j, 0]
         u_lp = patterns[u + 1, j, 1]
-        ohp, olp, qp = plant_steps(x, prm, aV, aP, u_hp, u_lp, steps_per_tick, alpha)
-        log_row(log, k, x, prm, ohp, olp, u_hp, u_lp, math.nan, math.nan, qp)
-        p_eff = effective_pressure(x[X_PA], w0, r, w, play)
+        ohp, olp, qp = plant_steps(x, params, table_volume, table_pressure, u_hp, u_lp, steps_per_tick, alpha)
+        log_row(log, k, x, params, ohp, olp, u_hp, u_lp, math.nan, math.nan, qp)
+        p_eff = effective_pressure(x[X.actuator_pressure], w0, r, w, play)
         p_eff_out[k] = p_eff
         decision_out[k] = u
 

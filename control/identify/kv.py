@@ -149,9 +149,9 @@ def identify_kv(
         raise InputError("the log must open both valves at least once to identify both flow factors", file=file)
     n_sub = max(1, int(round(tick / params.dt_s)))
     dt = tick / n_sub
-    aV = np.ascontiguousarray(act.volume_m3, dtype=float)
-    aP = np.ascontiguousarray(act.pressure_Pa, dtype=float)
-    th, tl = params.valve_hp.as_array(), params.valve_lp.as_array()
+    table_volume = np.ascontiguousarray(act.volume_m3, dtype=float)
+    table_pressure = np.ascontiguousarray(act.pressure_Pa, dtype=float)
+    timing_hp, timing_lp = params.valve_hp.as_array(), params.valve_lp.as_array()
     # samples are the state at the end of each interval: interval i runs (t_i - tick, t_i]; the state at the
     # first sample is unknown (z[2], in kPa relative to its reading)
     cmd1, ps1, y = np.ascontiguousarray(cmd[1:]), np.ascontiguousarray(ps), p_meas[1:]
@@ -167,10 +167,10 @@ def identify_kv(
             kv0[1] * math.exp(z[1]),
             params.p_tr_Pa,
             params.p_tank_Pa,
-            th,
-            tl,
-            aV,
-            aP,
+            timing_hp,
+            timing_lp,
+            table_volume,
+            table_pressure,
         )
 
     def resid(z):

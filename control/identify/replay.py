@@ -14,18 +14,21 @@ from numba import njit
 
 from control.components.actuator import actuator_node, actuator_pressure
 from control.components.orifice import orifice_q
-from control.components.valve import V_SIZE, valve_init, valve_step
+from control.components.valve import TIMING, V_SIZE, valve_init, valve_step
 from hea_core.numbacache import dependency_cache
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
 CACHE = dependency_cache(__name__, ("control", "hea_core"))
+#: offsets of a valve's timings
+T = TIMING.at
 
 
 @njit(cache=CACHE)
-def replay(cmd, ps, p0, n_sub, dt, kvh, kvl, ptr, p_tank, th, tl, aV, aP):
+def replay(cmd, ps, p0, n_sub, dt, kv_hp, kv_lp, p_tr, p_tank, timing_hp, timing_lp, table_volume, table_pressure):
     """Actuator pressure at the end of each log interval ``i`` from its commands ``cmd[i]`` and the supply
     readings at its ends ``ps[i]``, ``ps[i + 1]`` (``ps`` has one value more than ``cmd`` has rows), starting
-    at the actuator pressure ``p0`` with both valves closed (see the module docstring).
+    at the actuator pressure ``p0`` with both valves closed (see the module docstring). ``timing_hp``,
+    ``timing_lp``: the valves' timings packed by :data:`control.components.valve.TIMING`.
 
     Cached with a stamp over ``control`` and ``hea_core`` (it inlines the components' laws from their
     modules; :mod:`hea_core.numbacache`).
@@ -36,18 +39,40 @@ def replay(cmd, ps, p0, n_sub, dt, kvh, kvl, ptr, p_tank, th, tl, aV, aP):
     vl = np.zeros(V_SIZE)
     valve_init(vh, np.int64(0), 0.0)
     valve_init(vl, np.int64(0), 0.0)
-    va, idx = actuator_pressure(p0, aP, aV, 0.0)  # the swapped table is the inverse
-    pa, idx = actuator_pressure(va, aV, aP, idx)
+    va, idx = actuator_pressure(p0, table_pressure, table_volume, 0.0)  # the swapped table is the inverse
+    pa, idx = actuator_pressure(va, table_volume, table_pressure, idx)
     k = 0
     for i in range(n):
         for j in range(n_sub):
             t = k * dt
-            oh = valve_step(vh, np.int64(0), cmd[i, 0], t, dt, th[0], th[1], th[2], th[3], th[4])
-            ol = valve_step(vl, np.int64(0), cmd[i, 1], t, dt, tl[0], tl[1], tl[2], tl[3], tl[4])
+            oh = valve_step(
+                vh,
+                np.int64(0),
+                cmd[i, 0],
+                t,
+                dt,
+                timing_hp[T.delay_open],
+                timing_hp[T.move_open],
+                timing_hp[T.delay_close],
+                timing_hp[T.move_close],
+                timing_hp[T.stick],
+            )
+            ol = valve_step(
+                vl,
+                np.int64(0),
+                cmd[i, 1],
+                t,
+                dt,
+                timing_lp[T.delay_open],
+                timing_lp[T.move_open],
+                timing_lp[T.delay_close],
+                timing_lp[T.move_close],
+                timing_lp[T.stick],
+            )
             p_s = ps[i] + (ps[i + 1] - ps[i]) * (j / n_sub)
-            q_hp = oh * orifice_q(kvh, p_s, pa, ptr) if oh > 0.0 else 0.0
-            q_lp = ol * orifice_q(kvl, pa, p_tank, ptr) if ol > 0.0 else 0.0
-            va, pa, idx = actuator_node(va, pa, idx, q_hp, q_lp, dt, aV, aP)
+            q_hp = oh * orifice_q(kv_hp, p_s, pa, p_tr) if oh > 0.0 else 0.0
+            q_lp = ol * orifice_q(kv_lp, pa, p_tank, p_tr) if ol > 0.0 else 0.0
+            va, pa, idx = actuator_node(va, pa, idx, q_hp, q_lp, dt, table_volume, table_pressure)
             k += 1
         out[i] = pa
     return out

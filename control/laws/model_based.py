@@ -15,7 +15,9 @@ volume are estimated in order to be used during the next time step." With the co
     c* = 0 if |p_ref - p_hat| <= tol, else argmin_c |p_ref - p_pred(c)| (ties keep the earlier: closed first)
     V_hat <- V_hat + dV_c*,   p_hat <- f(V_hat)
 
-The controller never measures the pressure; ``p_hat`` is its estimate.
+The controller never measures the pressure; ``p_hat`` is its estimate. Its settings and state, as the
+compiled loop holds them (:func:`control.plant.loop.mbc_decide`), are declared in :data:`PARAMETERS` and
+:data:`STATE`.
 """
 
 from __future__ import annotations
@@ -24,7 +26,35 @@ from numba import njit
 
 from control.components.actuator import actuator_node, actuator_pressure
 from control.components.orifice import orifice_q
+from control.layout import Field, Layout
+from hea_core import paper
 from hea_core.numbacache import dependency_cache
+
+#: the controller's model and settings (the defaults of :class:`control.controllers.mbc.MBCParams`)
+PARAMETERS = Layout(
+    "model-based controller",
+    [
+        Field("kv_hp", "m^3/(s sqrt(Pa))", None, "HP flow factor the controller presumes"),
+        Field("kv_lp", "m^3/(s sqrt(Pa))", None, "LP flow factor the controller presumes"),
+        Field("p_tr", "Pa", 1000.0, "transition pressure of the controller's eq. (1)"),
+        Field("supply", "Pa", 575e3, "supply pressure it assumes (the middle of the switch's band)"),
+        Field("tank", "Pa", 0.0, "tank pressure it assumes"),
+        Field("tolerance", "Pa", paper.MBC_TOLERANCE_PA, "hold tolerance tol, 10 kPa (paper)"),
+        Field("use_measured_supply", "1", 0.0, "1: use the plant's supply pressure instead of the assumed"),
+        Field("period", "s", paper.MIN_VALVE_COMMAND_S, "decision period T, 5 ms (paper)"),
+    ],
+)
+#: the controller's state between decisions
+STATE = Layout(
+    "model-based controller state",
+    [
+        Field("v_hat", "m^3", 0.0, "the volume it believes the actuator holds"),
+        Field("p_hat", "Pa", 0.0, "its pressure estimate f(V_hat)"),
+        Field("u_hp", "1", 0.0, "HP command of the current decision"),
+        Field("u_lp", "1", 0.0, "LP command of the current decision"),
+        Field("tick", "1", 0.0, "ticks since the start (decides when tick % decim == 0)"),
+    ],
+)
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
 CACHE = dependency_cache(__name__, ("control", "hea_core"))

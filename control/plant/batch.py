@@ -30,7 +30,7 @@ from control.controllers.mbc import MBCParams, chirp_reference
 from control.models.actuator import paper_actuator
 from control.plant import loop
 from control.plant.drive import Drive, ticks_per
-from control.plant.params import P_SIZE, RHO_WATER, DriveParams, ValveTiming
+from control.plant.params import PARAMS, RHO_WATER, DriveParams, ValveTiming
 from hea_core.errors import InputError, ParameterError
 
 TICK_S = 1e-3
@@ -68,9 +68,34 @@ def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2
     return out, c_a
 
 
-def _run_chunk(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim):
+def _run_chunk(
+    params_rows,
+    x0s,
+    table_volumes,
+    table_pressures,
+    settings,
+    model_volume,
+    model_pressure,
+    mbc_state0,
+    ref,
+    spt,
+    decim,
+):
     """One task: the compiled batch over a chunk of variants (module level, so Dask can ship it)."""
-    return loop.batch_mbc(prms, x0s, aVs, aPs, C, cV, cP, cs0, ref, spt, decim, 0)
+    return loop.batch_mbc(
+        params_rows,
+        x0s,
+        table_volumes,
+        table_pressures,
+        settings,
+        model_volume,
+        model_pressure,
+        mbc_state0,
+        ref,
+        spt,
+        decim,
+        0,
+    )
 
 
 def _client(executor, workers):
@@ -122,24 +147,36 @@ def monte_carlo(
     mbc = (mbc or MBCParams()).validate()
     nt = ticks_per(duration_s, TICK_S, "duration_s")
     ref = chirp_reference((np.arange(nt) + 1) * TICK_S, duration_s=duration_s)
-    prms = np.empty((n, P_SIZE))
+    params_rows = np.empty((n, PARAMS.size))
     x0s = np.empty((n, loop.X_SIZE))
-    aVs = np.empty((n, 2))
-    aPs = np.empty((n, 2))
+    table_volumes = np.empty((n, 2))
+    table_pressures = np.empty((n, 2))
     for j, (v, c) in enumerate(zip(variants, c_a)):
         d = Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=p0_Pa)
-        prms[j] = d.prm
+        params_rows[j] = d.packed_params
         x0s[j] = d.x
-        aVs[j] = d.aV
-        aPs[j] = d.aP
-    C, cV, cP, decim = mbc.arrays(TICK_S)
-    cs0 = mbc.initial_state(p0_Pa)
+        table_volumes[j] = d.table_volume
+        table_pressures[j] = d.table_pressure
+    settings, model_volume, model_pressure, decim = mbc.arrays(TICK_S)
+    mbc_state0 = mbc.initial_state(p0_Pa)
     spt = ticks_per(TICK_S, variants[0].dt_s, "dt_s")
-    args = (C, cV, cP, cs0, ref, spt, decim)
+    args = (settings, model_volume, model_pressure, mbc_state0, ref, spt, decim)
     if executor == "serial":
-        _run_chunk(prms[:1], x0s[:1], aVs[:1], aPs[:1], C, cV, cP, cs0, ref[:2], spt, decim)  # compile
+        _run_chunk(
+            params_rows[:1],
+            x0s[:1],
+            table_volumes[:1],
+            table_pressures[:1],
+            settings,
+            model_volume,
+            model_pressure,
+            mbc_state0,
+            ref[:2],
+            spt,
+            decim,
+        )  # compile
         w0 = time.perf_counter()
-        res = _run_chunk(prms, x0s, aVs, aPs, *args)
+        res = _run_chunk(params_rows, x0s, table_volumes, table_pressures, *args)
         wall = time.perf_counter() - w0
         n_workers = 1
     else:
@@ -150,12 +187,25 @@ def monte_carlo(
             if size < 1:
                 raise ParameterError("chunk", chunk, ">= 1")
             # compile on every worker before the clock starts
-            client.run(_run_chunk, prms[:1], x0s[:1], aVs[:1], aPs[:1], C, cV, cP, cs0, ref[:2], spt, decim)
+            client.run(
+                _run_chunk,
+                params_rows[:1],
+                x0s[:1],
+                table_volumes[:1],
+                table_pressures[:1],
+                settings,
+                model_volume,
+                model_pressure,
+                mbc_state0,
+                ref[:2],
+                spt,
+                decim,
+            )
             w0 = time.perf_counter()
             shared = client.scatter(args, broadcast=True)
             futs = [
-                client.submit(_run_chunk, prms[i : i + size], x0s[i : i + size], aVs[i : i + size],
-                              aPs[i : i + size], *shared, pure=False)
+                client.submit(_run_chunk, params_rows[i : i + size], x0s[i : i + size], table_volumes[i : i + size],
+                              table_pressures[i : i + size], *shared, pure=False)
                 for i in range(0, n, size)
             ]  # fmt: skip
             res = np.vstack(client.gather(futs))

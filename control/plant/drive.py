@@ -14,7 +14,7 @@ import pandas as pd
 
 from control.models.actuator import Actuator, paper_actuator
 from control.plant import loop
-from control.plant.params import DriveParams
+from control.plant.params import DriveParams, P
 from hea_core.errors import ParameterError
 
 
@@ -28,7 +28,12 @@ def ticks_per(period_s: float, tick_s: float, name: str) -> int:
 
 
 class Drive:
-    """The plant with its state. ``p_A0``/``p_S0``: initial actuator and supply pressures (Pa)."""
+    """The plant with its state. ``p_A0``/``p_S0``: initial actuator and supply pressures (Pa).
+
+    Attributes: ``params`` (:class:`DriveParams`), ``packed_params`` (packed by
+    :data:`control.plant.params.PARAMS`), ``table_volume`` / ``table_pressure`` (the actuator's p(V) table),
+    ``x`` (the state, laid out by :data:`control.plant.loop.STATE`).
+    """
 
     def __init__(
         self,
@@ -40,9 +45,9 @@ class Drive:
     ):
         self.params = (params or DriveParams()).validate()
         self.actuator = actuator or paper_actuator()
-        self.prm = self.params.pack()
-        self.aV = np.ascontiguousarray(self.actuator.volume_m3, dtype=float)
-        self.aP = np.ascontiguousarray(self.actuator.pressure_Pa, dtype=float)
+        self.packed_params = self.params.pack()
+        self.table_volume = np.ascontiguousarray(self.actuator.volume_m3, dtype=float)
+        self.table_pressure = np.ascontiguousarray(self.actuator.pressure_Pa, dtype=float)
         if p_S0 is None:
             p_S0 = self.params.switch_off_Pa - 0.5 * self.params.switch_band_Pa
         for name, v in (("p_A0", p_A0), ("p_S0", p_S0)):
@@ -51,10 +56,12 @@ class Drive:
         if not (self.params.acc_precharge_Pa < p_S0 <= self.params.switch_off_Pa):
             raise ParameterError("p_S0", p_S0, "between the accumulator precharge and the switch limit")
         self.x = np.zeros(loop.X_SIZE)
-        self.x[loop.X_VT] = self.params.tank_fill_m3
-        loop.init_state(self.x, self.prm, self.aV, self.aP, float(p_A0), float(p_S0), float(t0))
-        self._empty_c = np.zeros(loop.C_SIZE)
-        self._empty_cs = np.zeros(loop.CS_SIZE)
+        self.x[loop.X.tank_volume] = self.params.tank_fill_m3
+        loop.init_state(
+            self.x, self.packed_params, self.table_volume, self.table_pressure, float(p_A0), float(p_S0), float(t0)
+        )
+        self._no_mbc = np.zeros(loop.C_SIZE)
+        self._no_mbc_state = np.zeros(loop.CS_SIZE)
         self._no_cmd = np.zeros((1, 2))
         self._zero = np.zeros(128)
         self._tick_s = None
@@ -62,15 +69,15 @@ class Drive:
 
     @property
     def t(self) -> float:
-        return float(self.x[loop.X_T0] + self.x[loop.X_STEP] * self.prm[0])
+        return float(self.x[loop.X.t0] + self.x[loop.X.step] * self.packed_params[P.dt])
 
     @property
     def pressure_Pa(self) -> float:
-        return float(self.x[loop.X_PA])
+        return float(self.x[loop.X.actuator_pressure])
 
     @property
     def supply_Pa(self) -> float:
-        return float(self.x[loop.X_PS])
+        return float(self.x[loop.X.supply_pressure])
 
     def steps_per_tick(self, tick_s: float) -> int:
         if tick_s != self._tick_s:
@@ -95,15 +102,15 @@ class Drive:
         log = np.empty((cmd.shape[0], loop.L_SIZE)) if out is None else out
         loop.run_ticks(
             self.x,
-            self.prm,
-            self.aV,
-            self.aP,
+            self.packed_params,
+            self.table_volume,
+            self.table_pressure,
             0,
             cmd,
-            self._empty_c,
-            self.aV,
-            self.aP,
-            self._empty_cs,
+            self._no_mbc,
+            self.table_volume,
+            self.table_pressure,
+            self._no_mbc_state,
             self._zeros(cmd.shape[0]),
             self.steps_per_tick(tick_s),
             1,
@@ -111,24 +118,25 @@ class Drive:
         )
         return log
 
-    def run_mbc(self, mbc_arrays, cs, ref, tick_s: float, out: np.ndarray | None = None) -> np.ndarray:
-        """Run the compiled model-based controller over per-tick references ``ref`` (Pa)."""
-        C, cV, cP, decim = mbc_arrays
+    def run_mbc(self, mbc_arrays, mbc_state, ref, tick_s: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Run the compiled model-based controller over per-tick references ``ref`` (Pa); ``mbc_arrays`` from
+        :meth:`control.controllers.mbc.MBCParams.arrays`, ``mbc_state`` (updated) from its ``initial_state``."""
+        settings, model_volume, model_pressure, decim = mbc_arrays
         ref = np.ascontiguousarray(ref, dtype=float)
         if ref.ndim != 1 or not np.all(np.isfinite(ref)):
             raise ParameterError("ref", "non-finite", "finite pressure references (Pa)")
         log = np.empty((ref.shape[0], loop.L_SIZE)) if out is None else out
         loop.run_ticks(
             self.x,
-            self.prm,
-            self.aV,
-            self.aP,
+            self.packed_params,
+            self.table_volume,
+            self.table_pressure,
             1,
             self._no_cmd,
-            C,
-            cV,
-            cP,
-            cs,
+            settings,
+            model_volume,
+            model_pressure,
+            mbc_state,
             ref,
             self.steps_per_tick(tick_s),
             decim,
@@ -146,21 +154,21 @@ def log_frame(log: np.ndarray) -> pd.DataFrame:
     """Tidy DataFrame of a plant log with units in the column names (kPa, ml for readability)."""
     df = pd.DataFrame(
         {
-            "time_s": log[:, loop.L_T],
-            "pressure_kPa": log[:, loop.L_PA] / 1e3,
-            "supply_kPa": log[:, loop.L_PS] / 1e3,
-            "volume_ml": log[:, loop.L_VA] * 1e6,
-            "op_hp": log[:, loop.L_OPHP],
-            "op_lp": log[:, loop.L_OPLP],
-            "u_hp": log[:, loop.L_UHP].astype(int),
-            "u_lp": log[:, loop.L_ULP].astype(int),
-            "motor_on": log[:, loop.L_SW].astype(int),
-            "pump_flow_l_per_min": log[:, loop.L_QP] * 60e3,
+            "time_s": log[:, loop.L.time_s],
+            "pressure_kPa": log[:, loop.L.pressure_Pa] / 1e3,
+            "supply_kPa": log[:, loop.L.supply_Pa] / 1e3,
+            "volume_ml": log[:, loop.L.volume_m3] * 1e6,
+            "op_hp": log[:, loop.L.op_hp],
+            "op_lp": log[:, loop.L.op_lp],
+            "u_hp": log[:, loop.L.u_hp].astype(int),
+            "u_lp": log[:, loop.L.u_lp].astype(int),
+            "motor_on": log[:, loop.L.motor_on].astype(int),
+            "pump_flow_l_per_min": log[:, loop.L.pump_flow_m3_per_s] * 60e3,
         }
     )
-    if np.all(np.isfinite(log[:, loop.L_PREF])):
-        df["p_ref_kPa"] = log[:, loop.L_PREF] / 1e3
-        df["p_hat_kPa"] = log[:, loop.L_PHAT] / 1e3
+    if np.all(np.isfinite(log[:, loop.L.p_ref_Pa])):
+        df["p_ref_kPa"] = log[:, loop.L.p_ref_Pa] / 1e3
+        df["p_hat_kPa"] = log[:, loop.L.p_hat_Pa] / 1e3
     return df
 
 

@@ -7,7 +7,9 @@ on/off valves with about 0.7 mm orifices, water. Section III: actuator ``p_A = C
 are marked "assumed" below; pressures are gauge (Pa above atmosphere) except where named ``_abs``.
 
 :func:`DriveParams.validate` raises :class:`hea_core.errors.ParameterError` naming the first bad parameter.
-:func:`DriveParams.pack` gives the flat float array the compiled loop reads (offsets ``P_*``).
+:func:`DriveParams.pack` gives the flat float array the compiled loop reads, laid out by :data:`PARAMS`: the
+blocks the components declare beside their equations (:mod:`control.layout`; offsets by name in ``P``, e.g.
+``P.pump_q_max``). A default the compiled block declares is the default of the field here that fills it.
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from control.components import accumulator, orifice, pressure_switch, pump, tank, valve
 from control.components.orifice import CD_MAX, cd_from_kv, kv_from_orifice
+from control.layout import Field, Layout
 from hea_core import paper
 from hea_core.errors import ParameterError
 
@@ -29,27 +33,53 @@ RHO_WATER = 998.0
 KV_PAPER = kv_from_orifice(paper.ORIFICE_DIAMETER_M, CD_VALVE, RHO_WATER)
 #: the paper's linear actuator compliance inverse, Pa/m^3
 C_A_PAPER = paper.C_A_PA_PER_M3
-P_ATM = 101325.0
+P_ATM = accumulator.PARAMETERS.default("p_atm")
+
+#: the compiled drive's parameter block, assembled from the components' declarations
+PARAMS = Layout(
+    "drive parameters",
+    [
+        Field("dt", "s", 1e-4, "simulation step of the explicit fixed-step loop"),
+        ("orifice", orifice.PARAMETERS),
+        ("valve_hp", valve.TIMING),
+        ("valve_lp", valve.TIMING),
+        ("pump", pump.PARAMETERS),
+        ("switch", pressure_switch.PARAMETERS),
+        ("supply", accumulator.PARAMETERS),
+        ("tank", tank.PARAMETERS),
+    ],
+)
+#: offsets of :data:`PARAMS` by name
+P = PARAMS.at
 
 
 @dataclass(frozen=True)
 class ValveTiming:
     """Armature timings of one on/off valve (s); see :mod:`control.components.valve` for the model (assumed values)."""
 
-    delay_open_s: float = 1.5e-3
-    move_open_s: float = 2.0e-3
-    delay_close_s: float = 1.0e-3
-    move_close_s: float = 1.5e-3
-    stick_s: float = 0.5e-3
+    delay_open_s: float = valve.TIMING.default("delay_open")
+    move_open_s: float = valve.TIMING.default("move_open")
+    delay_close_s: float = valve.TIMING.default("delay_close")
+    move_close_s: float = valve.TIMING.default("move_close")
+    stick_s: float = valve.TIMING.default("stick")
 
     @classmethod
     def ideal(cls) -> ValveTiming:
         return cls(0.0, 0.0, 0.0, 0.0, 0.0)
 
+    def as_dict(self) -> dict[str, float]:
+        """The timings by the names of :data:`control.components.valve.TIMING`."""
+        return {
+            "delay_open": self.delay_open_s,
+            "move_open": self.move_open_s,
+            "delay_close": self.delay_close_s,
+            "move_close": self.move_close_s,
+            "stick": self.stick_s,
+        }
+
     def as_array(self) -> np.ndarray:
-        return np.array(
-            [self.delay_open_s, self.move_open_s, self.delay_close_s, self.move_close_s, self.stick_s], dtype=float
-        )
+        """The timings packed by :data:`control.components.valve.TIMING`."""
+        return valve.TIMING.pack(self.as_dict())
 
     def validate(self, prefix: str) -> None:
         for k, v in asdict(self).items():
@@ -86,28 +116,28 @@ class DriveParams:
     p_tank_Pa : tank (return) pressure, atmospheric (0 gauge).
     """
 
-    dt_s: float = 1e-4
+    dt_s: float = PARAMS.default("dt")
     kv_hp: float = KV_PAPER
     kv_lp: float = KV_PAPER
     orifice_diameter_m: float = paper.ORIFICE_DIAMETER_M
-    p_tr_Pa: float = 1000.0
+    p_tr_Pa: float = orifice.PARAMETERS.default("p_tr")
     valve_hp: ValveTiming = field(default_factory=ValveTiming)
     valve_lp: ValveTiming = field(default_factory=ValveTiming)
-    pump_q_max_m3_per_s: float = paper.PUMP_Q_MAX_M3_PER_S
-    pump_p_stall_Pa: float = 1.2e6
+    pump_q_max_m3_per_s: float = pump.PARAMETERS.default("q_max")
+    pump_p_stall_Pa: float = pump.PARAMETERS.default("p_stall")
     motor_power_W: float = paper.MOTOR_POWER_W
     pump_efficiency: float = 0.6
-    motor_tau_s: float = 0.05
-    switch_off_Pa: float = paper.SUPPLY_MAX_PA
+    motor_tau_s: float = pump.PARAMETERS.default("motor_tau")
+    switch_off_Pa: float = pressure_switch.PARAMETERS.default("p_off")
     switch_band_Pa: float = 50e3
-    acc_gas_volume_m3: float = 0.16e-3
+    acc_gas_volume_m3: float = accumulator.PARAMETERS.default("gas_volume")
     acc_precharge_Pa: float = 250e3
-    acc_polytropic_n: float = 1.4
+    acc_polytropic_n: float = accumulator.PARAMETERS.default("polytropic_n")
     line_volume_m3: float = 20e-6
     line_bulk_modulus_Pa: float = 0.3e9
     tank_volume_m3: float = paper.TANK_VOLUME_M3
     tank_fill_m3: float = 0.4e-3
-    p_tank_Pa: float = 0.0
+    p_tank_Pa: float = tank.PARAMETERS.default("pressure")
 
     def with_(self, **kw) -> DriveParams:
         return replace(self, **kw)
@@ -168,34 +198,25 @@ class DriveParams:
         return self
 
     def pack(self) -> np.ndarray:
-        """Flat float64 array for the compiled loop (offsets ``P_*`` of this module)."""
+        """Flat float64 array for the compiled loop, laid out by :data:`PARAMS` (offsets ``P``)."""
         self.validate()
-        a = np.zeros(P_SIZE)
-        a[P_DT] = self.dt_s
-        a[P_KV_HP] = self.kv_hp
-        a[P_KV_LP] = self.kv_lp
-        a[P_PTR] = self.p_tr_Pa
-        a[P_VHP : P_VHP + 5] = self.valve_hp.as_array()
-        a[P_VLP : P_VLP + 5] = self.valve_lp.as_array()
-        a[P_QMAX] = self.pump_q_max_m3_per_s
-        a[P_PSTALL] = self.pump_p_stall_Pa
-        a[P_PHYD] = self.motor_power_W * self.pump_efficiency
-        a[P_MTAU] = self.motor_tau_s
-        a[P_SWOFF] = self.switch_off_Pa
-        a[P_SWON] = self.switch_off_Pa - self.switch_band_Pa
-        a[P_VGAS] = self.acc_gas_volume_m3
-        a[P_PRE_ABS] = self.acc_precharge_Pa + P_ATM
-        a[P_NPOLY] = self.acc_polytropic_n
-        a[P_CLINE] = self.line_volume_m3 / self.line_bulk_modulus_Pa
-        a[P_PATM] = P_ATM
-        a[P_PTANK] = self.p_tank_Pa
-        return a
-
-
-(P_DT, P_KV_HP, P_KV_LP, P_PTR) = range(4)
-P_VHP = 4  # 5 timings of the HP valve
-P_VLP = 9  # 5 timings of the LP valve
-(P_QMAX, P_PSTALL, P_PHYD, P_MTAU, P_SWOFF, P_SWON, P_VGAS, P_PRE_ABS, P_NPOLY, P_CLINE, P_PATM, P_PTANK) = range(
-    14, 26
-)
-P_SIZE = 26
+        return PARAMS.pack(
+            dt=self.dt_s,
+            orifice_kv_hp=self.kv_hp,
+            orifice_kv_lp=self.kv_lp,
+            orifice_p_tr=self.p_tr_Pa,
+            **{f"valve_hp_{k}": v for k, v in self.valve_hp.as_dict().items()},
+            **{f"valve_lp_{k}": v for k, v in self.valve_lp.as_dict().items()},
+            pump_q_max=self.pump_q_max_m3_per_s,
+            pump_p_stall=self.pump_p_stall_Pa,
+            pump_p_hyd=self.motor_power_W * self.pump_efficiency,
+            pump_motor_tau=self.motor_tau_s,
+            switch_p_off=self.switch_off_Pa,
+            switch_p_on=self.switch_off_Pa - self.switch_band_Pa,
+            supply_gas_volume=self.acc_gas_volume_m3,
+            supply_precharge_abs=self.acc_precharge_Pa + P_ATM,
+            supply_polytropic_n=self.acc_polytropic_n,
+            supply_line_compliance=self.line_volume_m3 / self.line_bulk_modulus_Pa,
+            supply_p_atm=P_ATM,
+            tank_pressure=self.p_tank_Pa,
+        )

@@ -44,7 +44,7 @@ def run(
     wall = time.perf_counter() - w0
     df = log_frame(log)
     hy = default_pi()
-    p_eff, _ = hy.apply(log[:, loop.L_PA])
+    p_eff, _ = hy.apply(log[:, loop.L.pressure_Pa])
     ang, tx, ty = act.tip(p_eff, payload_kg)
     df["tip_y_mm"] = ty * 1e3
     df["angle_deg"] = np.degrees(ang)

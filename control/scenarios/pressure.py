@@ -48,16 +48,16 @@ def chirp_run(act, duration, plant_params, mbc, p0=200e3, sensor: PressureSensor
     t = (np.arange(int(round(duration / TICK_S))) + 1) * TICK_S
     ref = chirp_reference(t, duration_s=duration)
     arrs = mbc.arrays(TICK_S)
-    cs = mbc.initial_state(p0)
+    mbc_state = mbc.initial_state(p0)
     warm_up()
     w0 = time.perf_counter()
-    log = drive.run_mbc(arrs, cs, ref, TICK_S)
+    log = drive.run_mbc(arrs, mbc_state, ref, TICK_S)
     wall = time.perf_counter() - w0
     df = log_frame(log)
     if sensor is not None:
         rng = np.random.default_rng(sensor.seed)
-        df["pressure_sensor_kPa"] = sensor.read(log[:, loop.L_PA], rng) / 1e3
-        df["supply_sensor_kPa"] = sensor.read(log[:, loop.L_PS], rng) / 1e3
+        df["pressure_sensor_kPa"] = sensor.read(log[:, loop.L.pressure_Pa], rng) / 1e3
+        df["supply_sensor_kPa"] = sensor.read(log[:, loop.L.supply_Pa], rng) / 1e3
     return df, wall
 
 

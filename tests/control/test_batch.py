@@ -21,10 +21,10 @@ def test_batch_equals_single_runs():
     C, cV, cP, decim = m.arrays(1e-3)
     drives = [Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=200e3) for v, c in zip(variants, c_a)]
     out = loop.batch_mbc(
-        np.array([d.prm for d in drives]),
+        np.array([d.packed_params for d in drives]),
         np.array([d.x for d in drives]),
-        np.array([d.aV for d in drives]),
-        np.array([d.aP for d in drives]),
+        np.array([d.table_volume for d in drives]),
+        np.array([d.table_pressure for d in drives]),
         C,
         cV,
         cP,
@@ -36,7 +36,7 @@ def test_batch_equals_single_runs():
     )
     for j, d in enumerate(drives):
         log = d.run_mbc((C, cV, cP, decim), m.initial_state(200e3), ref, 1e-3)
-        e = ref - log[:, loop.L_PA]
+        e = ref - log[:, loop.L.pressure_Pa]
         assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
         assert out[j, 1] == pytest.approx(np.max(np.abs(e)), rel=1e-12)
 

@@ -15,7 +15,7 @@ from control.components.orifice import kv_from_orifice, orifice_dflow_ddp, orifi
 from control.components.pressure_switch import switch_state
 from control.components.pump import motor_alpha, motor_speed, pump_flow
 from control.components.tank import tank_step, tank_supplies
-from control.components.valve import V_OP, V_SIZE, pulse_open_integral, valve_at_rest, valve_init, valve_step
+from control.components.valve import V_SIZE, V, pulse_open_integral, valve_at_rest, valve_init, valve_step
 from control.plant.params import DriveParams, ValveTiming
 from hea_core.errors import ParameterError
 
@@ -119,7 +119,7 @@ def _run_valve(cmd, dt, tim: ValveTiming):
     mean, end = [], []
     for k, u in enumerate(cmd):
         mean.append(valve_step(vs, 0, float(u), k * dt, dt, *t_arr))
-        end.append(vs[V_OP])
+        end.append(vs[V.opening])
     return np.array(mean), np.array(end)
 
 

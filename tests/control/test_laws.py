@@ -56,8 +56,8 @@ def test_plant_schedules_the_law_every_period():
     cs = m.initial_state(150e3)
     x = np.zeros(loop.X_SIZE)
     loop.mbc_decide(x, C, cV, cP, cs, 170e3)
-    assert (cs[loop.CS_UHP], cs[loop.CS_ULP]) == (1.0, 0.0)
-    assert cs[loop.CS_PHAT] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
+    assert (cs[loop.CS.u_hp], cs[loop.CS.u_lp]) == (1.0, 0.0)
+    assert cs[loop.CS.p_hat] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
 
 
 # -------------------------------------------------------------------------------- switching law, eq. (2)

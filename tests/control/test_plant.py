@@ -32,7 +32,7 @@ def _pulse(params):
     cmd = np.zeros((20, 2))
     cmd[:5, 0] = 1
     log = d.run_commands(cmd, 1e-3)
-    return log[-1, loop.L_PA] - 150e3, d
+    return log[-1, loop.L.pressure_Pa] - 150e3, d
 
 
 def test_single_ideal_pulse_matches_eq1():
@@ -65,14 +65,18 @@ def test_volume_is_conserved():
     cmd[u > 0, 0] = 1
     cmd[u < 0, 1] = 1
     x0 = d.x.copy()
-    total0 = x0[loop.X_VA] + x0[loop.X_VS] + x0[loop.X_VT]
+    total0 = x0[loop.X.actuator_volume] + x0[loop.X.supply_volume] + x0[loop.X.tank_volume]
     d.run_commands(cmd, 1e-3)
     x = d.x
-    dva = x[loop.X_VA] - x0[loop.X_VA]
-    assert dva == pytest.approx(x[loop.X_CUM_HP] - x[loop.X_CUM_LP], rel=1e-9, abs=1e-18)
-    assert x[loop.X_VS] - x0[loop.X_VS] == pytest.approx(x[loop.X_CUM_P] - x[loop.X_CUM_HP], rel=1e-9, abs=1e-18)
-    assert (x[loop.X_VA] + x[loop.X_VS] + x[loop.X_VT]) == pytest.approx(total0, rel=1e-12)
-    assert x[loop.X_CUM_P] > 0  # the pump ran
+    dva = x[loop.X.actuator_volume] - x0[loop.X.actuator_volume]
+    assert dva == pytest.approx(x[loop.X.passed_hp] - x[loop.X.passed_lp], rel=1e-9, abs=1e-18)
+    assert x[loop.X.supply_volume] - x0[loop.X.supply_volume] == pytest.approx(
+        x[loop.X.passed_pump] - x[loop.X.passed_hp], rel=1e-9, abs=1e-18
+    )
+    assert (x[loop.X.actuator_volume] + x[loop.X.supply_volume] + x[loop.X.tank_volume]) == pytest.approx(
+        total0, rel=1e-12
+    )
+    assert x[loop.X.passed_pump] > 0  # the pump ran
 
 
 def _random_params(r):
@@ -103,27 +107,35 @@ def _check_invariants(params, cmd, p0):
     d = Drive(params, p_A0=p0)
     x0 = d.x.copy()
     log = d.run_commands(cmd, 1e-3)
-    finite_cols = [c for c in range(loop.L_SIZE) if c not in (loop.L_PREF, loop.L_PHAT)]  # NaN by design here
+    finite_cols = [c for c in range(loop.L_SIZE) if c not in (loop.L.p_ref_Pa, loop.L.p_hat_Pa)]  # NaN by design here
     assert np.all(np.isfinite(log[:, finite_cols]))
-    assert np.all((log[:, loop.L_OPHP] >= 0) & (log[:, loop.L_OPHP] <= 1))
-    assert np.all((log[:, loop.L_OPLP] >= 0) & (log[:, loop.L_OPLP] <= 1))
+    assert np.all((log[:, loop.L.op_hp] >= 0) & (log[:, loop.L.op_hp] <= 1))
+    assert np.all((log[:, loop.L.op_lp] >= 0) & (log[:, loop.L.op_lp] <= 1))
     # The switch stops the motor at p_off but the motor coasts (time constant tau), pushing about
     # Q_max tau more into the accumulator: overshoot <= Q_max tau / C_acc(p_off). When that fits inside
     # the band (the default drive: 3.6e-3 m^3 / 0.05 s -> 20 kPa < 50 kPa) the supply stays below p_off + band.
     _, c_acc = supply_volume(params.switch_off_Pa, *_acc(params))
     coast = params.pump_q_max_m3_per_s * params.motor_tau_s / c_acc
-    p_max = log[:, loop.L_PS].max()
+    p_max = log[:, loop.L.supply_Pa].max()
     assert p_max <= params.switch_off_Pa + coast + 100.0
     if coast < params.switch_band_Pa:
         assert p_max <= params.switch_off_Pa + params.switch_band_Pa
     x = d.x
-    assert x[loop.X_VA] - x0[loop.X_VA] == pytest.approx(x[loop.X_CUM_HP] - x[loop.X_CUM_LP], rel=1e-9, abs=1e-18)
+    assert x[loop.X.actuator_volume] - x0[loop.X.actuator_volume] == pytest.approx(
+        x[loop.X.passed_hp] - x[loop.X.passed_lp], rel=1e-9, abs=1e-18
+    )
     # every node's volume from the flows through its ports, and the fluid in the circuit conserved
     # (the line above alone only checks V_A against the same flows it was integrated from)
-    assert x[loop.X_VS] - x0[loop.X_VS] == pytest.approx(x[loop.X_CUM_P] - x[loop.X_CUM_HP], rel=1e-9, abs=1e-15)
-    assert x[loop.X_VT] - x0[loop.X_VT] == pytest.approx(x[loop.X_CUM_LP] - x[loop.X_CUM_P], rel=1e-9, abs=1e-15)
-    total0 = x0[loop.X_VA] + x0[loop.X_VS] + x0[loop.X_VT]
-    assert x[loop.X_VA] + x[loop.X_VS] + x[loop.X_VT] == pytest.approx(total0, rel=1e-12)
+    assert x[loop.X.supply_volume] - x0[loop.X.supply_volume] == pytest.approx(
+        x[loop.X.passed_pump] - x[loop.X.passed_hp], rel=1e-9, abs=1e-15
+    )
+    assert x[loop.X.tank_volume] - x0[loop.X.tank_volume] == pytest.approx(
+        x[loop.X.passed_lp] - x[loop.X.passed_pump], rel=1e-9, abs=1e-15
+    )
+    total0 = x0[loop.X.actuator_volume] + x0[loop.X.supply_volume] + x0[loop.X.tank_volume]
+    assert x[loop.X.actuator_volume] + x[loop.X.supply_volume] + x[loop.X.tank_volume] == pytest.approx(
+        total0, rel=1e-12
+    )
 
 
 def test_invariants_over_a_thousand_random_parameter_sets():
@@ -156,9 +168,9 @@ def test_supply_recharges_inside_the_switch_band():
     cmd[:1500, 0] = 1
     cmd[1500:, 1] = 1
     log = d.run_commands(cmd, 1e-3)
-    assert log[:, loop.L_SW].min() == 0 and log[:, loop.L_SW].max() == 1
-    assert log[:, loop.L_PS].max() < p.switch_off_Pa + p.switch_band_Pa
-    assert log[:, loop.L_PS].min() > p.acc_precharge_Pa
+    assert log[:, loop.L.motor_on].min() == 0 and log[:, loop.L.motor_on].max() == 1
+    assert log[:, loop.L.supply_Pa].max() < p.switch_off_Pa + p.switch_band_Pa
+    assert log[:, loop.L.supply_Pa].min() > p.acc_precharge_Pa
 
 
 def test_fixed_step_agrees_with_solve_ivp():
@@ -169,12 +181,12 @@ def test_fixed_step_agrees_with_solve_ivp():
     ref = chirp_reference(t, duration_s=1.5, f1_Hz=2.0)
     d = Drive(DriveParams(), p_A0=200e3)
     log = d.run_mbc(m.arrays(1e-3), m.initial_state(200e3), ref, 1e-3)
-    assert log[:, loop.L_UHP].sum() > 10 and log[:, loop.L_ULP].sum() > 10
-    r = simulate_reference(log[:, [loop.L_UHP, loop.L_ULP]], 1e-3, DriveParams(), p_A0=200e3)
+    assert log[:, loop.L.u_hp].sum() > 10 and log[:, loop.L.u_lp].sum() > 10
+    r = simulate_reference(log[:, [loop.L.u_hp, loop.L.u_lp]], 1e-3, DriveParams(), p_A0=200e3)
     # the reference shares no code with the plant (its own orifice, armature, pump, switch, accumulator)
-    assert np.max(np.abs(r["pressure_Pa"] - log[:, loop.L_PA])) < 500.0
-    assert np.max(np.abs(r["supply_Pa"] - log[:, loop.L_PS])) < 500.0
-    assert log[:, loop.L_SW].min() == 0 or log[:, loop.L_PS].min() < DriveParams().switch_off_Pa
+    assert np.max(np.abs(r["pressure_Pa"] - log[:, loop.L.pressure_Pa])) < 500.0
+    assert np.max(np.abs(r["supply_Pa"] - log[:, loop.L.supply_Pa])) < 500.0
+    assert log[:, loop.L.motor_on].min() == 0 or log[:, loop.L.supply_Pa].min() < DriveParams().switch_off_Pa
 
 
 def test_nonlinear_design_table_drives_the_plant(design_json):
@@ -182,15 +194,15 @@ def test_nonlinear_design_table_drives_the_plant(design_json):
 
     act = load_actuator(design_json)
     d = Drive(DriveParams(**STIFF), act, p_A0=200e3, p_S0=600e3)
-    v0 = d.x[loop.X_VA]
+    v0 = d.x[loop.X.actuator_volume]
     assert v0 == pytest.approx(200e3 / 3.3e11 * 1.5, rel=1e-9)  # the table at 200 kPa
     cmd = np.zeros((10, 2))
     cmd[:5, 0] = 1
     log = d.run_commands(cmd, 1e-3)
-    assert log[-1, loop.L_PA] == pytest.approx(float(act.pressure(d.x[loop.X_VA])), rel=1e-12)
+    assert log[-1, loop.L.pressure_Pa] == pytest.approx(float(act.pressure(d.x[loop.X.actuator_volume])), rel=1e-12)
     # softer than the paper's linear C_A at 200 kPa: the same pulse raises the pressure less
     lin, _ = _pulse(DriveParams(**STIFF))
-    assert 0 < log[-1, loop.L_PA] - 200e3 < lin
+    assert 0 < log[-1, loop.L.pressure_Pa] - 200e3 < lin
 
 
 def test_batch_equals_single_runs():
@@ -204,10 +216,10 @@ def test_batch_equals_single_runs():
     C, cV, cP, decim = m.arrays(1e-3)
     drives = [Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=200e3) for v, c in zip(variants, c_a)]
     out = loop.batch_mbc(
-        np.array([d.prm for d in drives]),
+        np.array([d.packed_params for d in drives]),
         np.array([d.x for d in drives]),
-        np.array([d.aV for d in drives]),
-        np.array([d.aP for d in drives]),
+        np.array([d.table_volume for d in drives]),
+        np.array([d.table_pressure for d in drives]),
         C,
         cV,
         cP,
@@ -219,6 +231,6 @@ def test_batch_equals_single_runs():
     )
     for j, d in enumerate(drives):
         log = d.run_mbc((C, cV, cP, decim), m.initial_state(200e3), ref, 1e-3)
-        e = ref - log[:, loop.L_PA]
+        e = ref - log[:, loop.L.pressure_Pa]
         assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
         assert out[j, 1] == pytest.approx(np.max(np.abs(e)), rel=1e-12)
