@@ -1,4 +1,4 @@
-"""The pipeline's configuration file (TOML): schema, defaults, validation, and the stages' dependency graph.
+"""The pipeline's configuration file (TOML): schema, defaults and validation; the stages' names.
 
 Every key is known; an unknown key is an :class:`hea_core.errors.InputError` naming it (``[design].turnz``), a
 wrong type names the key and the type expected. Paths in the file are relative to the file itself.
@@ -44,34 +44,8 @@ from pathlib import Path
 from control.scenarios.registry import SCENARIOS
 from hea_core.errors import InputError
 
+#: the pipeline's stages in order (their modules and dependency graph: :mod:`hea.stages`)
 STAGES = ("bench", "materials", "design", "control", "loop", "report")
-
-#: The pipeline's dependency graph: what each stage reads from the stages before it. A stage run alone
-#: (``--stages``) reuses those stages' files in the output folder. When a stage runs, every stage that
-#: depends on it (directly or not) and is not run with it is marked stale in summary.json and in the page
-#: until it is run again; the report, which only assembles the folder, is rebuilt after every run.
-DEPENDS_ON: dict[str, tuple[str, ...]] = {
-    "bench": (),  # the bench files of [bench]
-    "materials": ("bench",),  # the bench store
-    "design": (),  # library materials (Shore A models) and [design]
-    "control": ("design",),  # design/design.json
-    "loop": ("design",),  # design/design.json, [loop] and [camera]
-    "report": ("bench", "materials", "design", "control", "loop"),  # everything in the folder
-}
-
-
-def dependants(stage: str) -> tuple[str, ...]:
-    """The stages that read, directly or through others, what ``stage`` writes (pipeline order)."""
-    found: set[str] = set()
-    frontier = [stage]
-    while frontier:
-        s = frontier.pop()
-        for other, deps in DEPENDS_ON.items():
-            if s in deps and other not in found:
-                found.add(other)
-                frontier.append(other)
-    return tuple(s for s in STAGES if s in found)
-
 
 DEFAULTS: dict[str, dict] = {
     "bench": {"data": None, "srmd_dir": None},

@@ -8,7 +8,7 @@ collects each stage's headline figures into ``out/summary.json`` and its figures
 
 Partial runs stay honest: each stage's record in ``summary.json["stages"]`` holds a token of its output
 (the sha256 of ``design.json`` for the design stage, a unique run token for the others) and the tokens of
-the stages it read (:data:`hea.config.DEPENDS_ON`). A stage whose inputs changed since it ran is listed in
+the stages it read (:data:`hea.stages.DEPENDS_ON`). A stage whose inputs changed since it ran is listed in
 ``summary.json["stale"]`` with the reason, and its section of the page says so, until it is run again.
 The page is rebuilt after every run.
 """
@@ -25,10 +25,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from hea import __version__
-from hea.config import DEPENDS_ON, STAGES
+from hea.config import STAGES
 from hea.context import Context, write_json
 from hea.report import write_report
-from hea.stages import STAGE_MODULES
+from hea.stages import DEPENDS_ON, STAGE_MODULES
 
 
 def _stderr(msg: str) -> None:
@@ -168,7 +168,7 @@ def _design_label(ctx) -> str | None:
 
 
 def stale_stages(records: dict, design_now: str | None = None) -> dict[str, str]:
-    """Stages whose inputs changed since they ran: ``{stage: reason}`` (see :data:`hea.config.DEPENDS_ON`).
+    """Stages whose inputs changed since they ran: ``{stage: reason}`` (see :data:`hea.stages.DEPENDS_ON`).
 
     ``records`` is ``summary.json["stages"]``; a stage is stale when a stage it depends on has run since
     (its output token differs from the one recorded) or is stale itself.

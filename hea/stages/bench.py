@@ -12,6 +12,9 @@ from hea.context import Section
 from hea_core.errors import InputError
 from hea_core.paths import data_path, shared_dir
 
+#: the earlier stages whose files this stage reads (it reads the bench files of [bench])
+DEPENDS_ON: tuple[str, ...] = ()
+
 
 def bench_inputs(cfg: dict) -> list[Path]:
     """The bench files the config names (globs expanded), or the bundled synthetic reference set."""

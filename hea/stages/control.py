@@ -7,6 +7,9 @@ from hea.stages.design import design_file
 from hea_core.atomic import write_table, write_text
 from hea_core.output import dumps
 
+#: the earlier stages whose files this stage reads (it reads design/design.json)
+DEPENDS_ON: tuple[str, ...] = ("design",)
+
 SCENARIO_CAPTIONS = {
     "chirp": "Model-based open-loop pressure control of a 150-250 kPa chirp 0 -> 1 Hz (no pressure feedback; "
     "paper Fig. 'Open-loop pressure control response', simulation)",

@@ -13,6 +13,9 @@ from hea_core import paper
 from hea_core.atomic import write_table
 from hea_core.paths import data_path
 
+#: the earlier stages whose files this stage reads (it reads library materials (Shore A models) and [design])
+DEPENDS_ON: tuple[str, ...] = ()
+
 
 def design_file(ctx) -> Path:
     """The chosen design of this run if the design stage ran, else the bundled one."""

@@ -31,6 +31,9 @@ from vision.calibration import load_calibration
 from vision.measure import draw_overlay
 from vision.rig import synthetic_rig
 
+#: the earlier stages whose files this stage reads (it reads design/design.json, [loop] and [camera])
+DEPENDS_ON: tuple[str, ...] = ("design",)
+
 
 @dataclass
 class _Setup:

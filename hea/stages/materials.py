@@ -9,6 +9,9 @@ from hea.context import Section
 from hea_core.errors import InputError
 from hea_core.html import read_meta
 
+#: the earlier stages whose files this stage reads (it reads the bench store)
+DEPENDS_ON: tuple[str, ...] = ("bench",)
+
 
 def run(ctx) -> None:
     """The material comparison report (bench figures, Shore A table, real tensile fits)."""

@@ -15,8 +15,9 @@ import pandas as pd
 import pytest
 
 from hea.cli import COMMANDS, build_parser, main
-from hea.config import DEFAULTS, DEPENDS_ON, STAGES, default_config, dependants, load_config
+from hea.config import DEFAULTS, STAGES, default_config, load_config
 from hea.pipeline import stale_stages
+from hea.stages import DEPENDS_ON, dependants
 from hea_core import progress
 from hea_core.html import NA_TEXT, Page, inline, read_meta, table_html
 from hea_core.paths import data_path
