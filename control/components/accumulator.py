@@ -42,7 +42,20 @@ STATE = Layout(
 @njit(cache=True, inline="always")
 def supply_volume(p, c_line, v_gas, p_pre_abs, n, p_atm):
     """Fluid stored at gauge pressure ``p`` (m^3) and its derivative dV/dp (m^3/Pa); ``c_line = V_line/beta``
-    (m^3/Pa), ``v_gas`` the gas volume at the absolute precharge ``p_pre_abs`` (Pa), exponent ``n``."""
+    (m^3/Pa), ``v_gas`` the gas volume at the absolute precharge ``p_pre_abs`` (Pa), exponent ``n``.
+
+    Examples
+    --------
+    The default node (line 20 ml / 0.3 GPa, 0.16 l of gas precharged to 250 kPa gauge): at the precharge
+    only the line holds fluid, 6.67e-14 x 2.5e5 = 1.67e-8 m^3; at 600 kPa the gas adds
+    0.16e-3 (1 - (351325 / 701325)^(1/1.4)) = 6.23e-5 m^3:
+
+    >>> c_line = 20e-6 / 0.3e9
+    >>> print(f"{supply_volume(250e3, c_line, 0.16e-3, 351325.0, 1.4, 101325.0)[0]:.4g}")
+    1.667e-08
+    >>> print(f"{supply_volume(600e3, c_line, 0.16e-3, 351325.0, 1.4, 101325.0)[0]:.4g}")
+    6.239e-05
+    """
     v = c_line * p
     dv = c_line
     pa = p + p_atm
@@ -59,7 +72,17 @@ def supply_pressure(v_s, p_guess, c_line, v_gas, p_pre_abs, n, p_atm):
     """Gauge pressure (Pa) at which the node stores ``v_s`` (inverse of :func:`supply_volume`), by Newton from
     ``p_guess``. From the previous step's pressure one iteration leaves an error of about 1.2e-6 dp^2 / Pa
     (< 0.05 Pa for dp < 200 Pa), which the next step's iteration removes (the volume, not the pressure, is
-    the state), so it stops once the correction is below 200 Pa."""
+    the state), so it stops once the correction is below 200 Pa.
+
+    Examples
+    --------
+    The inverse of :func:`supply_volume` from a guess 100 kPa off (to well below a pascal):
+
+    >>> c_line = 20e-6 / 0.3e9
+    >>> v, _ = supply_volume(600e3, c_line, 0.16e-3, 351325.0, 1.4, 101325.0)
+    >>> round(supply_pressure(v, 5e5, c_line, 0.16e-3, 351325.0, 1.4, 101325.0))
+    600000
+    """
     p = p_guess
     for _ in range(12):
         v, dv = supply_volume(p, c_line, v_gas, p_pre_abs, n, p_atm)
@@ -72,7 +95,19 @@ def supply_pressure(v_s, p_guess, c_line, v_gas, p_pre_abs, n, p_atm):
 
 @njit(cache=True, inline="always")
 def supply_node(v_s, p_s, q_p, q_hp, dt, c_line, v_gas, p_pre_abs, n, p_atm):
-    """One Euler step of ``dV_S/dt = Q_P - Q_HP``; returns the new (volume, pressure). No flow, no change."""
+    """One Euler step of ``dV_S/dt = Q_P - Q_HP``; returns the new (volume, pressure). No flow, no change.
+
+    Examples
+    --------
+    At 500 kPa the node stores dV/dp = 1.3e-10 m^3/Pa, so 1e-9 m^3 more (1e-5 m^3/s for 0.1 ms) raises its
+    pressure by about 1e-9 / 1.3e-10 = 7.7 Pa:
+
+    >>> c_line = 20e-6 / 0.3e9
+    >>> v, dv = supply_volume(5e5, c_line, 0.16e-3, 351325.0, 1.4, 101325.0)
+    >>> v1, p1 = supply_node(v, 5e5, 1e-5, 0.0, 1e-4, c_line, 0.16e-3, 351325.0, 1.4, 101325.0)
+    >>> print(f"{dv:.2g} {p1 - 5e5:.2f}")
+    1.3e-10 7.72
+    """
     if q_p == 0.0 and q_hp == 0.0:
         return v_s, p_s
     v_s += (q_p - q_hp) * dt

@@ -63,6 +63,15 @@ def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 
         Discharge coefficient, in (0, 0.8] (:data:`CD_MAX`; see the module docstring).
     rho_kg_per_m3 : float
         Fluid density (kg/m^3), > 0.
+
+    Examples
+    --------
+    The paper's 0.7 mm seat with Cd = 0.65 and water: 0.65 pi (0.7e-3)^2 / 4 sqrt(2 / 998) = 1.12e-8, and
+    :func:`cd_from_kv` takes it back:
+
+    >>> kv = kv_from_orifice(0.7e-3, 0.65, 998.0)
+    >>> print(f"{kv:.4g}", round(cd_from_kv(kv, 0.7e-3), 12))
+    1.12e-08 0.65
     """
     if not (math.isfinite(diameter_m) and diameter_m > 0):
         raise ParameterError("diameter_m", diameter_m, "> 0")
@@ -75,7 +84,15 @@ def kv_from_orifice(diameter_m: float, cd: float = 0.65, rho_kg_per_m3: float = 
 
 def cd_from_kv(kv: float, diameter_m: float, rho_kg_per_m3: float = 998.0) -> float:
     """The discharge coefficient a flow factor implies for an orifice of ``diameter_m`` (inverse of
-    :func:`kv_from_orifice`, without its range check: used to say whether a fitted Kv is physical)."""
+    :func:`kv_from_orifice`, without its range check: used to say whether a fitted Kv is physical).
+
+    Examples
+    --------
+    The paper's +58 % on the LP path's Kv, put on the 0.7 mm seat, would need Cd = 0.65 x 1.58 = 1.03:
+
+    >>> round(cd_from_kv(1.58 * kv_from_orifice(0.7e-3, 0.65), 0.7e-3), 3)
+    1.027
+    """
     return kv / (math.pi * diameter_m**2 / 4.0 * math.sqrt(2.0 / rho_kg_per_m3))
 
 
@@ -84,6 +101,16 @@ def orifice_q(kv, p1, p2, p_tr):
     """Eq. (1) with ``op = 1``: volume flow (m^3/s) from port 1 to port 2 (compiled; no argument checks).
 
     ``Q = Kv sgn(dp) sqrt(|dp|)`` for ``|dp| > p_tr``, else ``Q = Kv dp (3 - |dp|/p_tr) / (2 sqrt(p_tr))``.
+
+    Examples
+    --------
+    40 kPa across Kv = 1e-8 passes 1e-8 sqrt(4e4) = 2e-6 m^3/s, the other way round -2e-6; 500 Pa (half of
+    p_tr = 1 kPa) passes 1e-8 500 (3 - 0.5) / (2 sqrt(1000)) = 1.976e-7:
+
+    >>> orifice_q(1e-8, 140e3, 100e3, 1e3), orifice_q(1e-8, 100e3, 140e3, 1e3)
+    (2e-06, -2e-06)
+    >>> print(f"{orifice_q(1e-8, 100.5e3, 100e3, 1e3):.4g}")
+    1.976e-07
     """
     dp = p1 - p2
     adp = abs(dp)
@@ -114,6 +141,11 @@ def orifice_flow(kv, p1, p2, p_tr, op=1.0):
         Laminar-turbulent transition pressure (Pa), > 0.
     op : float or array
         Valve opening in [0, 1].
+
+    Examples
+    --------
+    >>> orifice_flow(1e-8, np.array([140e3, 100e3]), 100e3, 1e3).tolist()
+    [2e-06, 0.0]
     """
     if not (np.isfinite(p_tr) and p_tr > 0):
         raise ParameterError("p_tr", p_tr, "> 0 (Pa)")
@@ -132,7 +164,15 @@ def orifice_flow(kv, p1, p2, p_tr, op=1.0):
 
 
 def orifice_dflow_ddp(kv, dp, p_tr):
-    """Analytic derivative dQ/d(dp) of eq. (1) with op = 1 (m^3 / (s Pa)); used by the C1 test."""
+    """Analytic derivative dQ/d(dp) of eq. (1) with op = 1 (m^3 / (s Pa)); used by the C1 test.
+
+    Examples
+    --------
+    Both branches give Kv / (2 sqrt(p_tr)) at the transition, and 1.5 Kv / sqrt(p_tr) at dp = 0:
+
+    >>> (orifice_dflow_ddp(1e-8, [0.0, 1e3], 1e3) * 1e3**0.5 / 1e-8).round(12).tolist()
+    [1.5, 0.5]
+    """
     dp = np.asarray(dp, dtype=float)
     adp = np.abs(dp)
     with np.errstate(divide="ignore"):

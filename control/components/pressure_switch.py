@@ -34,7 +34,16 @@ STATE = Layout("pressure switch state", [Field("on", "1", 1.0, "1 motor circuit 
 @njit(cache=True, inline="always")
 def switch_state(sw, p_s, p_off, p_on):
     """Switch state (1.0 motor on, 0.0 off) after seeing supply pressure ``p_s`` (Pa); hysteresis band
-    ``[p_on, p_off]`` (module docstring)."""
+    ``[p_on, p_off]`` (module docstring).
+
+    Examples
+    --------
+    Band 550-600 kPa: the running motor stops at 600 kPa; a stopped one stays off inside the band and
+    restarts at 550 kPa:
+
+    >>> switch_state(1.0, 6e5, 6e5, 5.5e5), switch_state(0.0, 5.7e5, 6e5, 5.5e5), switch_state(0.0, 5.5e5, 6e5, 5.5e5)
+    (0.0, 0.0, 1.0)
+    """
     if sw > 0.5:
         if p_s >= p_off:
             return 0.0

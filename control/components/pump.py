@@ -38,7 +38,16 @@ STATE = Layout("motor", [Field("speed", "1", 0.0, "motor speed s relative to ful
 
 @njit(cache=True, inline="always")
 def pump_flow(speed, p_s, q_max, p_stall, p_hyd):
-    """Delivery ``Q_P = s max(0, min(Q_max (1 - p_S/p_stall), P_hyd / p_S))`` (m^3/s), ``P_hyd = eta P_max``."""
+    """Delivery ``Q_P = s max(0, min(Q_max (1 - p_S/p_stall), P_hyd / p_S))`` (m^3/s), ``P_hyd = eta P_max``.
+
+    Examples
+    --------
+    At 500 kPa the pump line gives 6e-5 (1 - 5/12) = 3.5e-5 m^3/s, below the 21.6 W cap (4.32e-5); with a
+    10 W cap the power limits it to 10 / 5e5 = 2e-5:
+
+    >>> pump_flow(1.0, 5e5, 6e-5, 1.2e6, 21.6), pump_flow(1.0, 5e5, 6e-5, 1.2e6, 10.0)
+    (3.5e-05, 2e-05)
+    """
     q1 = q_max * (1.0 - p_s / p_stall)
     q2 = p_hyd / max(p_s, 1.0)
     return speed * max(0.0, min(q1, q2))
@@ -50,6 +59,11 @@ def motor_speed(speed, sw, alpha):
 
     Within 1e-4 of its end speed the motor is taken as there (a coasting pump at 0.01 % of full delivery
     moves < 0.1 kPa in the accumulator), which lets the plant stop updating the supply node sooner.
+
+    Examples
+    --------
+    >>> round(motor_speed(0.5, 1.0, 0.99), 12)  # 1 + (0.5 - 1) 0.99
+    0.505
     """
     if speed == sw:
         return speed
@@ -60,5 +74,11 @@ def motor_speed(speed, sw, alpha):
 
 
 def motor_alpha(dt_s: float, tau_s: float) -> float:
-    """Decay factor ``exp(-dt/tau)`` of the motor speed over one step."""
+    """Decay factor ``exp(-dt/tau)`` of the motor speed over one step.
+
+    Examples
+    --------
+    >>> round(motor_alpha(1e-4, 0.05), 9)  # exp(-0.002)
+    0.998001999
+    """
     return math.exp(-dt_s / tau_s)

@@ -22,11 +22,23 @@ STATE = Layout("tank state", [Field("volume", "m^3", None, "fluid in the tank V_
 
 @njit(cache=True, inline="always")
 def tank_step(v_t, q_lp, q_p, dt):
-    """Tank volume (m^3) after one Euler step of ``dV_T/dt = Q_LP - Q_P``."""
+    """Tank volume (m^3) after one Euler step of ``dV_T/dt = Q_LP - Q_P``.
+
+    Examples
+    --------
+    >>> print(f"{tank_step(1e-4, 0.0, 1e-6, 1e-4):.6g}")  # 1e-4 - 1e-6 x 1e-4
+    9.99999e-05
+    """
     return v_t + (q_lp - q_p) * dt
 
 
 @njit(cache=True, inline="always")
 def tank_supplies(v_t):
-    """Whether the pump can draw from the tank (it holds fluid)."""
+    """Whether the pump can draw from the tank (it holds fluid).
+
+    Examples
+    --------
+    >>> tank_supplies(1e-4), tank_supplies(0.0)
+    (True, False)
+    """
     return v_t > 0.0

@@ -79,6 +79,13 @@ def pulse_open_integral(T_s, delay_open_s, move_open_s, delay_close_s, move_clos
     ``((T + t_d,close - t_d,open)^2 / t_m,open) / 2 * (1 + t_m,close / t_m,open)``. A pulse that ends
     within the opening delay (``T <= t_d,open``) never moves the armature: the closing edge replaces the
     pending opening, as in :func:`valve_step`.
+
+    Examples
+    --------
+    The paper's shortest command, 5 ms, with the default timings: 5 + 1.0 - 1.5 - 2.0 / 2 + 1.5 / 2 = 4.25 ms:
+
+    >>> round(pulse_open_integral(5e-3, 1.5e-3, 2e-3, 1e-3, 1.5e-3, 0.5e-3) * 1e3, 12)
+    4.25
     """
     if T_s <= delay_open_s:
         return 0.0
@@ -94,7 +101,18 @@ def pulse_open_integral(T_s, delay_open_s, move_open_s, delay_close_s, move_clos
 
 @njit(cache=True)
 def valve_init(vs, o, op):
-    """Put a valve at rest: fully closed (op = 0) or fully open (op = 1), no pending movement."""
+    """Put a valve at rest: fully closed (op = 0) or fully open (op = 1), no pending movement.
+
+    Examples
+    --------
+    Closed at rest is the block's declared defaults (:data:`STATE`):
+
+    >>> import numpy as np
+    >>> vs = np.zeros(V_SIZE)
+    >>> valve_init(vs, 0, 0.0)
+    >>> vs.tolist() == STATE.pack().tolist()
+    True
+    """
     vs[o + V.opening] = op
     vs[o + V.target] = op
     vs[o + V.pending] = -1.0
@@ -105,7 +123,16 @@ def valve_init(vs, o, op):
 
 @njit(cache=True, inline="always")
 def valve_at_rest(vs, o, u):
-    """True when the valve sits at the end stop of its held command ``u`` with nothing pending."""
+    """True when the valve sits at the end stop of its held command ``u`` with nothing pending.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> vs = np.zeros(V_SIZE)
+    >>> valve_init(vs, 0, 0.0)
+    >>> valve_at_rest(vs, 0, 0.0), valve_at_rest(vs, 0, 1.0)
+    (True, False)
+    """
     return (
         vs[o + V.last_command] == u
         and vs[o + V.pending] < 0.0
@@ -124,6 +151,20 @@ def valve_step(vs, o, u, t, dt, d_open, m_open, d_close, m_close, stick):
     each (0.6 s apiece).
     Returns the exact mean opening over the step (the opening is piecewise linear in time), so the
     volume passed is ``mean_op * Q(op=1) * dt`` to the accuracy of the pressures.
+
+    Examples
+    --------
+    Opening from rest over one 5 ms step with the default timings: closed for the 1.5 ms delay, the 2 ms
+    ramp (mean 1/2), then open for 1.5 ms, so the mean opening is (0 + 1 + 1.5) / 5 = 0.5, and the valve
+    has arrived at the open stop at 3.5 ms:
+
+    >>> import numpy as np
+    >>> vs = np.zeros(V_SIZE)
+    >>> valve_init(vs, 0, 0.0)
+    >>> valve_step(vs, 0, 1.0, 0.0, 5e-3, 1.5e-3, 2e-3, 1e-3, 1.5e-3, 0.5e-3)
+    0.5
+    >>> float(vs[V.opening]), round(float(vs[V.arrival]), 12)
+    (1.0, 0.0035)
     """
     if u != vs[o + V.last_command]:
         vs[o + V.last_command] = u

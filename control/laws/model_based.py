@@ -66,6 +66,22 @@ def model_based_step(p_ref, v_hat, p_hat, p_s, p_t, kv_hp, kv_lp, p_tr, T, tol, 
 
     It inlines the orifice and actuator laws of other modules, so its disk cache is stamped by every
     source file of ``control`` and ``hea_core`` (:func:`hea_core.numbacache.dependency_cache`).
+
+    Examples
+    --------
+    The paper's C_A, both Kv = 1.12e-8, supply 575 kPa, T = 5 ms, tol = 10 kPa, estimate at 200 kPa. Toward
+    250 kPa the HP valve opens: 1.12e-8 sqrt(375e3) 5e-3 = 3.43e-8 m^3 raise the estimate by 11.3 kPa.
+    Toward 205 kPa (inside the tolerance) both stay closed; toward 150 kPa the LP valve opens:
+
+    >>> from control.components.actuator import linear_table
+    >>> v_tab, p_tab = linear_table(3.3e11)
+    >>> v0 = 200e3 / 3.3e11
+    >>> choice, v, p = model_based_step(250e3, v0, 200e3, 575e3, 0.0, 1.12e-8, 1.12e-8, 1e3, 5e-3, 10e3, v_tab, p_tab)
+    >>> choice, round(p)
+    (1, 211317)
+    >>> args = (v0, 200e3, 575e3, 0.0, 1.12e-8, 1.12e-8, 1e3, 5e-3, 10e3, v_tab, p_tab)
+    >>> model_based_step(205e3, *args)[0], model_based_step(150e3, *args)[0]
+    (0, 2)
     """
     q_hp = kv_hp * orifice_q(1.0, p_s, p_hat, p_tr)
     q_lp = kv_lp * orifice_q(1.0, p_hat, p_t, p_tr)

@@ -20,7 +20,15 @@ from numba import njit
 @njit(cache=True)
 def switching_law(error_m, threshold_m):
     """Decision in {-1, 0, 1} for position error ``error_m`` (m) and dead band ``threshold_m`` (m)
-    (compiled: the Python loop and the compiled loop of :mod:`control.controllers.position_kernel` call this one)."""
+    (compiled: the Python loop and the compiled loop of :mod:`control.controllers.position_kernel` call this one).
+
+    Examples
+    --------
+    Dead band 0.5 mm: 0.6 mm below the target fills, 0.6 mm above drains, 0.2 mm off holds:
+
+    >>> switching_law(0.6e-3, 0.5e-3), switching_law(-0.6e-3, 0.5e-3), switching_law(0.2e-3, 0.5e-3)
+    (1, -1, 0)
+    """
     if error_m > threshold_m:
         return 1
     if error_m < -threshold_m:
