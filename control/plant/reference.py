@@ -195,10 +195,11 @@ def simulate_reference(
     hyd = params.motor_power_W * params.pump_efficiency
 
     def rhs(t, yy, swv, seg):
-        a, b, h0, h1, l0, l1 = seg
-        f = (t - a) / (b - a)
-        op_h = h0 + (h1 - h0) * f
-        op_l = l0 + (l1 - l0) * f
+        # a segment of piecewise-linear openings: its start and end times and the openings there
+        t_start, t_end, hp_start, hp_end, lp_start, lp_end = seg
+        f = (t - t_start) / (t_end - t_start)
+        op_h = hp_start + (hp_end - hp_start) * f
+        op_l = lp_start + (lp_end - lp_start) * f
         pa = float(actuator_pressure(yy[0], act))
         ps = supply_pressure(yy[1], params)
         qh = op_h * orifice(params.kv_hp, ps, pa, params.p_tr_Pa)

@@ -52,12 +52,12 @@ def test_model_based_choice_by_hand():
 def test_plant_schedules_the_law_every_period():
     # the compiled plant's scheduler stores the law's decision and estimate in the controller state
     m = MBCParams(tol_Pa=10e3)
-    C, cV, cP, _ = m.arrays(1e-3)
-    cs = m.initial_state(150e3)
+    settings, model_volume, model_pressure, _ = m.arrays(1e-3)
+    mbc_state = m.initial_state(150e3)
     x = np.zeros(loop.X_SIZE)
-    loop.mbc_decide(x, C, cV, cP, cs, 170e3)
-    assert (cs[loop.CS.u_hp], cs[loop.CS.u_lp]) == (1.0, 0.0)
-    assert cs[loop.CS.p_hat] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
+    loop.mbc_decide(x, settings, model_volume, model_pressure, mbc_state, 170e3)
+    assert (mbc_state[loop.CS.u_hp], mbc_state[loop.CS.u_lp]) == (1.0, 0.0)
+    assert mbc_state[loop.CS.p_hat] == pytest.approx(_decide(150e3, 170e3)[1], rel=1e-12)
 
 
 # -------------------------------------------------------------------------------- switching law, eq. (2)

@@ -213,16 +213,16 @@ def test_batch_equals_single_runs():
     variants, c_a = draw_variants(3, seed=5)
     m = MBCParams()
     ref = chirp_reference((np.arange(1000) + 1) * 1e-3, duration_s=1.0)
-    C, cV, cP, decim = m.arrays(1e-3)
+    settings, model_volume, model_pressure, decim = m.arrays(1e-3)
     drives = [Drive(v, paper_actuator(C_A_Pa_per_m3=float(c)), p_A0=200e3) for v, c in zip(variants, c_a)]
     out = loop.batch_mbc(
         np.array([d.packed_params for d in drives]),
         np.array([d.x for d in drives]),
         np.array([d.table_volume for d in drives]),
         np.array([d.table_pressure for d in drives]),
-        C,
-        cV,
-        cP,
+        settings,
+        model_volume,
+        model_pressure,
         m.initial_state(200e3),
         ref,
         10,
@@ -230,7 +230,7 @@ def test_batch_equals_single_runs():
         0,
     )
     for j, d in enumerate(drives):
-        log = d.run_mbc((C, cV, cP, decim), m.initial_state(200e3), ref, 1e-3)
+        log = d.run_mbc((settings, model_volume, model_pressure, decim), m.initial_state(200e3), ref, 1e-3)
         e = ref - log[:, loop.L.pressure_Pa]
         assert out[j, 0] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-12)
         assert out[j, 1] == pytest.approx(np.max(np.abs(e)), rel=1e-12)
