@@ -68,34 +68,10 @@ def draw_variants(n: int, seed: int = 0, kv_rel=0.1, c_a_rel=0.1, timing_rel=0.2
     return out, c_a
 
 
-def _run_chunk(
-    params_rows,
-    x0s,
-    table_volumes,
-    table_pressures,
-    settings,
-    model_volume,
-    model_pressure,
-    mbc_state0,
-    ref,
-    spt,
-    decim,
-):
-    """One task: the compiled batch over a chunk of variants (module level, so Dask can ship it)."""
-    return loop.batch_mbc(
-        params_rows,
-        x0s,
-        table_volumes,
-        table_pressures,
-        settings,
-        model_volume,
-        model_pressure,
-        mbc_state0,
-        ref,
-        spt,
-        decim,
-        0,
-    )
+def _run_chunk(*args):
+    """One task: the compiled batch over a chunk of variants (module level, so Dask can ship it); ``args``
+    are :func:`control.plant.loop.batch_mbc`'s but ``skip`` (0: errors over every tick)."""
+    return loop.batch_mbc(*args, 0)
 
 
 def _client(executor, workers):
