@@ -62,24 +62,27 @@ class PlantState:
 
     @property
     def actuator_Pa(self) -> float:
-        return float(self.drive.x[plant.X_PA])
+        return float(self.drive.x[plant.X.actuator_pressure])
 
     @property
     def supply_Pa(self) -> float:
-        return float(self.drive.x[plant.X_PS])
+        return float(self.drive.x[plant.X.supply_pressure])
 
     def add_volume(self, dv_m3: float) -> None:
         """Add (or, negative, remove) fluid from the actuator outside the valves, keeping p = f(V)."""
         x = self.drive.x
-        x[plant.X_VA] += dv_m3
-        x[plant.X_PA], x[plant.X_AIDX] = actuator_pressure(x[plant.X_VA], self.drive.aV, self.drive.aP, x[plant.X_AIDX])
+        X, d = plant.X, self.drive
+        x[X.actuator_volume] += dv_m3
+        x[X.actuator_pressure], x[X.actuator_table_index] = actuator_pressure(
+            x[X.actuator_volume], d.table_volume, d.table_pressure, x[X.actuator_table_index]
+        )
 
     def volume_at(self, p_Pa: float) -> float:
-        return float(np.interp(p_Pa, self.drive.aP, self.drive.aV))
+        return float(np.interp(p_Pa, self.drive.table_pressure, self.drive.table_volume))
 
     @property
     def volume_m3(self) -> float:
-        return float(self.drive.x[plant.X_VA])
+        return float(self.drive.x[plant.X.actuator_volume])
 
     def run(self, bits_hp: int, bits_lp: int, n: int, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """``n`` sub-steps of ``dt_s`` with the valve commands held: (actuator Pa, supply Pa) at each end."""
@@ -87,4 +90,4 @@ class PlantState:
         cmd[:, 0] = bits_hp
         cmd[:, 1] = bits_lp
         log = self.drive.run_commands(cmd, dt_s, check=False)
-        return log[:, plant.L_PA].copy(), log[:, plant.L_PS].copy()
+        return log[:, plant.L.pressure_Pa].copy(), log[:, plant.L.supply_Pa].copy()
