@@ -75,7 +75,8 @@ def _clicks(host: Host) -> dict:
     rest = host.idle(0.02)
     k = rest[-1].tick if rest else 0
     plan = {}
-    start = k + 1 + host.cfg.lead
+    # a self-test is not a latency test: the clicks start 100 ms ahead, so a slow host still makes them
+    start = k + 1 + max(host.cfg.lead, int(0.1 / host.cfg.tick_s))
     for name, bits in (("HP", P.HP), ("LP", P.LP)):
         ticks = list(range(start, start + CLICK_TICKS))
         host.send(*(P.Valves(t, bits) for t in ticks), P.Valves(start + CLICK_TICKS, 0))

@@ -154,7 +154,7 @@ class Host:
         """Round trip time (s) of a PING, or None."""
         t0 = time.perf_counter()
         self.send(P.Ping(nonce))
-        pong = self.wait_for(P.Pong, 0.5, lambda m: m.nonce == nonce)
+        pong = self.wait_for(P.Pong, 1.0, lambda m: m.nonce == nonce)
         return None if pong is None else time.perf_counter() - t0
 
     def counters(self, tries: int = 3) -> P.Counters | None:

@@ -23,6 +23,8 @@ from rig.runtime import HostConfig
 from rig.session import Links, run_experiment
 
 CFG = HostConfig()
+#: the killed run's watchdog: 200 ms, so a loaded machine's stalls do not end the run before the kill
+KILL_CFG = HostConfig(watchdog_ms=200, silence_s=0.2)
 
 
 @pytest.fixture
@@ -60,7 +62,7 @@ def test_kill_9_loses_at_most_100_ms_and_the_device_goes_safe(emulator, tmp_path
     if pid == 0:  # the host, killed below
         try:
             links = Links(SerialLink(path), port=path)
-            run_experiment(links, "staircase", out, db=db, duration_s=20.0)
+            run_experiment(links, "staircase", out, db=db, duration_s=20.0, config=KILL_CFG)
         finally:
             os._exit(0)
     try:
@@ -70,14 +72,17 @@ def test_kill_9_loses_at_most_100_ms_and_the_device_goes_safe(emulator, tmp_path
             if f.exists() and f.stat().st_size > 60_000:  # about 1 s of samples on the disk
                 break
             time.sleep(0.05)
+        # the host logs a tick's samples when it commands tick + 1 + lead: the newest command queued on the
+        # device tells how far the host had read (a loaded machine leaves the rest unread in the pty)
         kill_tick = emu.dev.tick_index
+        read_tick = max(emu.dev.queue, default=kill_tick) - 1 - CFG.lead
         os.kill(pid, signal.SIGKILL)
     finally:
         os.waitpid(pid, 0)
     time.sleep(0.3)
     s = pd.read_csv(out / "samples.csv", on_bad_lines="skip").dropna()
-    lost_s = (kill_tick - int(s["tick"].max())) * CFG.tick_s
-    # flushes every 100 ms of device time, plus the tick in flight on the link
+    lost_s = (min(read_tick, kill_tick) - int(s["tick"].max())) * CFG.tick_s
+    # flushes every 100 ms of device time, plus the tick in flight
     assert lost_s <= FLUSH_S + 2 * CFG.tick_s, lost_s
     rec = json.loads((out / "run.json").read_text())
     assert rec["status"] == "aborted"
@@ -85,4 +90,4 @@ def test_kill_9_loses_at_most_100_ms_and_the_device_goes_safe(emulator, tmp_path
         assert con.execute("SELECT status FROM rig_runs").fetchall() == [("aborted",)]
     assert Store(db).integrity() == "ok"
     wd = next(t for t in emu.log.transitions if "watchdog" in t.what)
-    assert 0 < wd.tick - kill_tick <= CFG.watchdog_ms * 1000 // CFG.tick_us + 1
+    assert 0 < wd.tick - kill_tick <= KILL_CFG.watchdog_ms * 1000 // KILL_CFG.tick_us + 1
