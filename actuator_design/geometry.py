@@ -18,6 +18,13 @@ standard Technora count) of density 1390 kg/m^3 (Teijin's published fibre densit
 ``d_f = sqrt(4 * 1.67e-4 / (1390 * 0.75 * pi)) = 0.452 mm``; :data:`FIBER_DIAMETER_M` is 0.45 mm. With it,
 170 mm holds at most L/d_f = 377 close-packed turns in one layer, so N = 400 needs a second layer
 (flagged by :attr:`Design.winding_fits`).
+
+Segments in series (Connolly, Walsh & Bertoldi 2017, PNAS 114(1) 51-56: segments of different fibre
+reinforcement along one tube): the tube may be 1-4 :class:`Segment` s from base to tip, each with its own
+turns and either **bending** (the axial fibre runs along it: it curves toward the layer) or **extending**
+(no axial fibre: it lengthens). Section, material and cap are the tube's. A uniform tube is one bending
+segment; ``Design.segments`` always lists the segments (:meth:`Design.from_segments` builds a segmented
+design). The responses are :func:`actuator_design.evaluate.evaluate`.
 """
 
 from __future__ import annotations
@@ -47,6 +54,69 @@ WATER_DENSITY_KG_PER_M3 = 998.2
 PDMS_DENSITY_FALLBACK = 1030.0
 
 CAPS = {"VHB4910": 1.5e-3, "NR": 15e-3}
+#: segment kinds: with the axial fibre (bends toward it) or without (extends)
+SEGMENT_KINDS = ("bending", "extending")
+#: at most this many segments in series
+MAX_SEGMENTS = 4
+
+
+def _length(name, v) -> float:
+    # numbers.Real: numpy scalars (float32, int64) are lengths too; bools and strings are not
+    if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v <= 0:
+        raise ParameterError(name, v, "a finite length > 0 m")
+    return float(v)
+
+
+def _turns(name, n) -> int:
+    if isinstance(n, bool) or not isinstance(n, numbers.Real) or not float(n).is_integer() or n < 0:
+        raise ParameterError(name, n, "an integer >= 0")
+    return int(n)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of a tube in series (SI).
+
+    Parameters
+    ----------
+    length_m : float
+        Its length along the tube (m), > 0.
+    fiber_turns : int
+        Hoop turns over the segment, >= 0.
+    kind : str
+        ``"bending"`` (the axial fibre runs along this segment) or ``"extending"`` (no axial fibre).
+    """
+
+    length_m: float
+    fiber_turns: int
+    kind: str = "bending"
+
+    def __post_init__(self):
+        object.__setattr__(self, "length_m", _length("segment length_m", self.length_m))
+        object.__setattr__(self, "fiber_turns", _turns("segment fiber_turns", self.fiber_turns))
+        if self.kind not in SEGMENT_KINDS:
+            raise ParameterError("segment kind", self.kind, " or ".join(SEGMENT_KINDS))
+
+    @property
+    def bending(self) -> bool:
+        return self.kind == "bending"
+
+    @property
+    def pitch_m(self) -> float:
+        return math.inf if self.fiber_turns == 0 else self.length_m / self.fiber_turns
+
+
+def _segment(s, i) -> Segment:
+    if isinstance(s, Segment):
+        return s
+    if isinstance(s, dict):
+        try:
+            return Segment(s["length_m"], s["fiber_turns"], s.get("kind", "bending"))
+        except KeyError as exc:
+            raise ParameterError(
+                f"segments[{i}]", s, f"an object with length_m and fiber_turns (missing {exc})"
+            ) from None
+    raise ParameterError(f"segments[{i}]", s, "a Segment or an object with length_m, fiber_turns, kind")
 
 
 @dataclass(frozen=True)
@@ -75,6 +145,10 @@ class Design:
     material_model : elastomers.hyperelastic.Hyperelastic or None
         A fitted model; None uses ``elastomers.hardness.default_model(material)`` (neo-Hookean from Shore A,
         method stated in :meth:`model_source`).
+    segments : tuple of Segment
+        The segments from base to tip; empty (the default) is one bending segment of ``length_m`` and
+        ``fiber_turns``. Given, their lengths must sum to ``length_m`` and their turns to ``fiber_turns``
+        (:meth:`from_segments` sets both). Always filled after construction.
     """
 
     length_m: float = paper.LENGTH_M
@@ -87,24 +161,19 @@ class Design:
     cap_length_m: float | None = None
     winding_stiffening: bool = False
     material_model: object = field(default=None, compare=False, repr=False)
+    segments: tuple = ()
 
     def __post_init__(self):
         for name in ("length_m", "r_out_m", "r_in_m", "fiber_diameter_m"):
-            v = getattr(self, name)
-            # numbers.Real: numpy scalars (float32, int64) are lengths too; bools and strings are not
-            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v <= 0:
-                raise ParameterError(name, v, "a finite length > 0 m")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, _length(name, getattr(self, name)))
         if self.r_in_m >= self.r_out_m:
             raise ParameterError("r_in_m", self.r_in_m, f"< r_out_m = {self.r_out_m} m")
         if self.fiber_diameter_m >= self.r_out_m - self.r_in_m:
             raise ParameterError(
                 "fiber_diameter_m", self.fiber_diameter_m, f"< wall thickness {self.r_out_m - self.r_in_m} m"
             )
-        n = self.fiber_turns
-        if isinstance(n, bool) or not isinstance(n, numbers.Real) or not float(n).is_integer() or n < 0:
-            raise ParameterError("fiber_turns", n, "an integer >= 0")
-        object.__setattr__(self, "fiber_turns", int(n))
+        object.__setattr__(self, "fiber_turns", _turns("fiber_turns", self.fiber_turns))
+        self._check_segments()
         if self.cap_material not in CAPS:
             raise ParameterError("cap_material", self.cap_material, f"one of {', '.join(CAPS)}")
         if self.cap_length_m is None:
@@ -119,6 +188,54 @@ class Design:
         if not isinstance(self.material, str) or not self.material.strip():
             raise ParameterError("material", self.material, "a material name")
 
+    def _check_segments(self):
+        segs = self.segments
+        if isinstance(segs, (str, bytes, dict)) or not hasattr(segs, "__len__"):
+            raise ParameterError("segments", segs, "a list of segments")
+        if len(segs) == 0:
+            segs = (Segment(self.length_m, self.fiber_turns, "bending"),)
+        segs = tuple(_segment(s, i) for i, s in enumerate(segs))
+        if len(segs) > MAX_SEGMENTS:
+            raise ParameterError("segments", len(segs), f"1 to {MAX_SEGMENTS} segments")
+        total = sum(s.length_m for s in segs)
+        if abs(total - self.length_m) > 1e-9 * self.length_m:
+            raise ParameterError(
+                "length_m", self.length_m, f"the segments' total {total:g} m (Design.from_segments sets it)"
+            )
+        turns = sum(s.fiber_turns for s in segs)
+        if turns != self.fiber_turns:
+            raise ParameterError(
+                "fiber_turns", self.fiber_turns, f"the segments' total {turns} (Design.from_segments sets it)"
+            )
+        object.__setattr__(self, "segments", segs)
+
+    @classmethod
+    def from_segments(cls, segments, **fields) -> Design:
+        """A design of ``segments`` (Segment or dicts with ``length_m``, ``fiber_turns``, ``kind``), base
+        to tip; ``length_m`` and ``fiber_turns`` are their sums, the other ``fields`` as in :class:`Design`."""
+        if isinstance(segments, (str, bytes, dict)) or not hasattr(segments, "__len__") or len(segments) == 0:
+            raise ParameterError("segments", segments, f"a list of 1 to {MAX_SEGMENTS} segments")
+        segs = tuple(_segment(s, i) for i, s in enumerate(segments))
+        for k in ("length_m", "fiber_turns", "segments"):
+            if k in fields:
+                raise ParameterError(k, fields[k], "not given with from_segments (the segments set it)")
+        return cls(
+            length_m=sum(s.length_m for s in segs),
+            fiber_turns=sum(s.fiber_turns for s in segs),
+            segments=segs,
+            **fields,
+        )
+
+    @property
+    def uniform(self) -> bool:
+        """True for the plain tube: one bending segment over the whole length."""
+        return len(self.segments) == 1 and self.segments[0].bending
+
+    @property
+    def bending_length_m(self) -> float:
+        """Length carrying the axial fibre (m): the bending segments'."""
+        return sum(s.length_m for s in self.segments if s.bending)
+
     # --- geometry ---------------------------------------------------------------------------------
     @property
     def wall_thickness_m(self) -> float:
@@ -131,13 +248,13 @@ class Design:
 
     @property
     def winding_angle_rad(self) -> float:
-        """``atan(2 pi r_o N / L)`` (rad from the tube axis)."""
+        """``atan(2 pi r_o N / L)`` (rad from the tube axis; segmented: over the whole tube)."""
         return math.atan(2.0 * math.pi * self.r_out_m * self.fiber_turns / self.length_m)
 
     @property
     def winding_fits(self) -> bool:
-        """True when N turns of diameter d_f fit side by side in one layer (N d_f <= L)."""
-        return self.fiber_turns * self.fiber_diameter_m <= self.length_m
+        """True when every segment's turns fit side by side in one layer (N d_f <= L)."""
+        return all(s.fiber_turns * self.fiber_diameter_m <= s.length_m for s in self.segments)
 
     @property
     def bore_area_m2(self) -> float:
@@ -194,7 +311,7 @@ class Design:
     @property
     def fiber_mass_kg(self) -> float:
         turn = 2.0 * math.pi * (self.r_out_m + self.fiber_diameter_m / 2.0)
-        return self.fiber_linear_density_kg_per_m * (self.fiber_turns * turn + self.length_m)
+        return self.fiber_linear_density_kg_per_m * (self.fiber_turns * turn + self.bending_length_m)
 
     @property
     def water_mass_kg(self) -> float:
@@ -223,6 +340,7 @@ class Design:
         """The design fields (SI) plus derived winding data, for design.json and CLI output."""
         d = asdict(self)
         d.pop("material_model")
+        d["segments"] = [asdict(s) for s in self.segments]
         d["cap"] = f"{self.cap_material} {self.cap_length_m * 1e3:g} mm"
         d["winding_angle_deg"] = math.degrees(self.winding_angle_rad)
         d["pitch_m"] = None if self.fiber_turns == 0 else self.pitch_m
@@ -232,8 +350,18 @@ class Design:
         return d
 
     def replace(self, **changes) -> Design:
+        """A copy with ``changes``; on a uniform tube a new ``length_m`` or ``fiber_turns`` carries its one
+        segment along (a segmented design takes new ``segments`` instead)."""
         import dataclasses
 
+        if "segments" not in changes and ("length_m" in changes or "fiber_turns" in changes):
+            if not self.uniform:
+                raise ParameterError(
+                    "length_m" if "length_m" in changes else "fiber_turns",
+                    changes.get("length_m", changes.get("fiber_turns")),
+                    "new segments for a segmented design (its segments set length and turns)",
+                )
+            changes["segments"] = ()
         return dataclasses.replace(self, **changes)
 
 
@@ -280,4 +408,9 @@ def design_from_dict(d: dict, material_model=None) -> Design:
         "winding_stiffening",
     )
     kw = {k: d[k] for k in keys if k in d}
+    segs = d.get("segments")
+    if segs:
+        if not isinstance(segs, list):
+            raise ParameterError("segments", segs, "a list of segments")
+        return Design(**kw, segments=tuple(_segment(s, i) for i, s in enumerate(segs)), material_model=material_model)
     return Design(**kw, material_model=material_model)

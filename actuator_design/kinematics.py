@@ -179,3 +179,38 @@ def added_bore_volume(r_out, length, kappa, lam2=1.0, layer_strain=0.0):
     k = np.asarray(kappa, float)
     l2 = np.asarray(lam2, float)
     return np.pi * r_out * r_out * length * (l2 * l2 * (1.0 + layer_strain + k * l2 * r_out) - 1.0)
+
+
+def pose_from_segments(lengths_m, angles_rad):
+    """Tip pose ``(x, y, theta)`` (m, m, rad) of planar segments in series: piecewise constant curvature.
+
+    Segment i is an arc of current length ``lengths_m[i]`` (m) turning through ``angles_rad[i]`` (rad; 0: a
+    straight piece, as an extending segment is), tangent to the previous one's end; the base is the origin,
+    tangent to x. Composition of the planar arcs of :func:`tip_from_angle` (Webster & Jones 2010, IJRR 29(13),
+    piecewise constant curvature)::
+
+        x_{i+1} = x_i + R(theta_i) (L_i sin(t_i)/t_i, L_i (1 - cos t_i)/t_i),   theta_{i+1} = theta_i + t_i
+
+    with R the rotation by the heading so far. Arrays ``(n_seg, ...)``: every further axis is broadcast
+    (pressures); a single segment gives :func:`tip_from_angle` and ``theta = t``.
+    """
+    Ls = np.asarray(lengths_m, float)
+    ts = np.asarray(angles_rad, float)
+    Ls, ts = np.broadcast_arrays(Ls, ts)
+    if Ls.ndim == 0 or Ls.shape[0] == 0:
+        raise InputError("at least one segment is needed", column="segments")
+    if np.any(~np.isfinite(Ls)) or np.any(Ls <= 0) or np.any(~np.isfinite(ts)):
+        raise InputError("segment lengths must be finite and > 0 m, angles finite", column="segments")
+    x = np.zeros(Ls.shape[1:])
+    y = np.zeros(Ls.shape[1:])
+    th = np.zeros(Ls.shape[1:])
+    for L, t in zip(Ls, ts):
+        a, b = _sinc_terms(t)
+        dx, dy = L * a, L * b
+        c, s = np.cos(th), np.sin(th)
+        x = x + c * dx - s * dy
+        y = y + s * dx + c * dy
+        th = th + t
+    if x.ndim == 0:
+        return float(x), float(y), float(th)
+    return x, y, th

@@ -1,0 +1,168 @@
+"""A design's responses at pressures: bending angle, tip pose, blocked force, fill volume, largest stretch.
+
+One call for any design, uniform or segmented (:class:`actuator_design.geometry.Segment`). The bore pressure
+is the same in every segment, and the moment (bending) or force (extension) a cross-section must carry is
+the pressure on the closed cavity beyond it, which depends only on the section there, not on the segments
+distal to it. So each segment takes its own free response:
+
+- **bending** (with the axial fibre): uniform curvature ``kappa_i`` from the moment balance of
+  :func:`actuator_design.bending.solve`, with the segment's pitch. The FEM factor of
+  :mod:`actuator_design.calibration` applies where the *whole tube* has the calibrated section and
+  slenderness, read at the segment's pitch (turns ``N_i L / L_i``: the turn count of the calibrated tube at
+  that pitch); this is an assumption the FEM of segmented tubes checks (``hea design validate``). Angle
+  ``t_i = kappa_i L_i``, added volume the solve's over the segment's length.
+- **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`.
+
+Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.kinematics.pose_from_segments`)
+of the layer line (the tip frame of CONTRIBUTING.md): bending segments are arcs of their length L_i (the
+layer is inextensible), extending segments straight pieces of length ``lambda_i L_i``.
+
+Blocked force (the tube held straight by a stop at the tip, pushing along -y): the moment balance of
+:mod:`actuator_design.force` about the base of the first bending segment, ``F = (M_p + M_q - M_w(0)) / a``
+with the arm ``a`` from there to the tip along the straight tube (extending segments distal to it count
+with their stretched length). A uniform tube gives ``F = (M_p + M_q - M_w(0)) / L``, the design file's
+``blocked_force_N``. A tube without a bending segment pushes no tip sideways: 0.
+
+Largest wall stretch (for the strength margin against the elongation at break): the largest principal
+stretch in the wall, over the segments, of the model's fields: the axial stretch of the fibre farthest from
+the layer ``1 + 2 kappa lambda_2 r_o`` (extending: lambda), the hoop stretch at the bore of the held tube
+``lambda_theta(r_i) = sqrt(lambda_2^2 r_o^2 - (r_o^2 - r_i^2)/lambda_a) / r_i`` (:mod:`actuator_design.wall`;
+lambda_a the axial stretch of the bore's farthest fibre, ``1 + kappa lambda_2 (r_o + r_i)``), and the
+mid-span ballooning ``1 + eps_mid`` (:mod:`actuator_design.turns`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve
+from actuator_design.extension import extend
+from actuator_design.kinematics import pose_from_segments
+
+
+@dataclass
+class Response:
+    """Responses at each pressure (arrays of the pressure's shape; ``segment_*`` have a leading segment axis).
+
+    ``volume_m3`` is the volume added over the unpressurised bore (the drive's p(V)); ``fill_volume_m3`` the
+    water in the bore at that pressure, ``V0 + dV``. ``status`` is the worst segment's code of
+    :data:`actuator_design.bending.STATUS_NAMES`; :attr:`ok` is False where some segment is outside the model.
+    """
+
+    pressure_Pa: np.ndarray
+    angle_rad: np.ndarray  # total bending angle: the tip tangent's angle, = tip_theta_rad
+    tip_x_m: np.ndarray
+    tip_y_m: np.ndarray
+    tip_theta_rad: np.ndarray
+    blocked_force_N: np.ndarray
+    volume_m3: np.ndarray
+    fill_volume_m3: np.ndarray
+    max_stretch: np.ndarray
+    status: np.ndarray
+    segment_angle_rad: np.ndarray  # (n_seg, ...)
+    segment_stretch: np.ndarray  # (n_seg, ...) axial stretch of the layer line: 1 bending, lambda extending
+    segment_length_m: np.ndarray  # (n_seg, ...) current length of the layer line
+    calibrated: bool
+
+    @property
+    def ok(self) -> np.ndarray:
+        return (self.status != OVERSTRETCH) & (self.status != BALLOONING)
+
+    def to_dict(self) -> dict:
+        """Lists with units in the keys (``angle_deg`` added), status names."""
+        out = {
+            k: np.asarray(getattr(self, k)).tolist()
+            for k in (
+                "pressure_Pa",
+                "angle_rad",
+                "tip_x_m",
+                "tip_y_m",
+                "tip_theta_rad",
+                "blocked_force_N",
+                "volume_m3",
+                "fill_volume_m3",
+                "max_stretch",
+                "segment_angle_rad",
+                "segment_stretch",
+            )
+        }
+        out["angle_deg"] = np.degrees(self.angle_rad).tolist()
+        out["status"] = np.vectorize(STATUS_NAMES.get, otypes=[object])(self.status).tolist()
+        out["fem_calibrated"] = bool(self.calibrated)
+        return out
+
+
+def _bore_hoop(design, lam_axial, lam2):
+    """Hoop stretch at the bore of the held tube at axial stretch ``lam_axial`` (module docstring)."""
+    ro2, ri2 = design.r_out_m**2, design.r_in_m**2
+    return np.sqrt(np.maximum(lam2 * lam2 * ro2 - (ro2 - ri2) / lam_axial, ri2)) / design.r_in_m
+
+
+def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
+    """Responses of ``design`` at ``pressure_Pa`` (Pa, >= 0, any shape); see the module docstring.
+
+    A status per point instead of raising (an optimiser reads :attr:`Response.ok`); ``model`` overrides the
+    design's material model, ``fem_correction=False`` gives the closed forms alone.
+    """
+    model = design.model() if model is None else model
+    p = np.asarray(pressure_Pa, float)
+    L = design.length_m
+    uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
+    angles, stretch, lengths, vols, stats, stretch_max = [], [], [], [], [], []
+    moment = None  # net pressure moment at the first bending segment's base
+    calibrated = False
+    for seg in design.segments:
+        if seg.bending:
+            sol = solve(
+                uniform, p, fiber_turns=seg.fiber_turns * L / seg.length_m, model=model, fem_correction=fem_correction
+            )
+            calibrated = calibrated or sol.calibrated
+            k, l2 = sol.kappa_1_per_m, sol.lam2
+            angles.append(k * seg.length_m)
+            stretch.append(np.ones(p.shape))
+            lengths.append(np.full(p.shape, seg.length_m))
+            vols.append(sol.volume_m3 * seg.length_m / L)
+            stats.append(sol.status)
+            far = 1.0 + 2.0 * k * l2 * design.r_out_m
+            bore = _bore_hoop(design, 1.0 + k * l2 * (design.r_out_m + design.r_in_m), l2)
+            stretch_max.append(np.maximum(np.maximum(far, bore), 1.0 + sol.hoop_strain_mid))
+            if moment is None:
+                moment = np.maximum(sol.pressure_moment_Nm - sol.wall_moment_straight_Nm, 0.0)
+                first = len(angles) - 1
+        else:
+            ext = extend(design, seg.length_m, seg.fiber_turns, p, model)
+            angles.append(np.zeros(p.shape))
+            stretch.append(ext.stretch)
+            lengths.append(ext.stretch * seg.length_m)
+            vols.append(ext.volume_m3)
+            stats.append(ext.status)
+            bore = _bore_hoop(design, ext.stretch, ext.lam2)
+            stretch_max.append(np.maximum(np.maximum(ext.stretch, bore), 1.0 + ext.hoop_strain_mid))
+    angles, lengths = np.array(angles), np.array(lengths)
+    x, y, th = pose_from_segments(lengths, angles)
+    dV = np.sum(vols, axis=0)
+    if moment is None:
+        force = np.zeros(p.shape)
+    else:
+        force = moment / np.sum(lengths[first:], axis=0)
+    status = np.max(np.array(stats), axis=0)
+    # a bending tube whose every bending segment stays straight is "no bending"; extension alone is not
+    status = np.where((status == NO_BENDING) & np.any(angles > 0, axis=0), 0, status)
+    return Response(
+        p,
+        np.asarray(th, float),
+        np.asarray(x, float),
+        np.asarray(y, float),
+        np.asarray(th, float),
+        np.asarray(force, float),
+        dV,
+        design.bore_volume_m3 + dV,
+        np.max(np.array(stretch_max), axis=0),
+        status.astype(int),
+        angles,
+        np.array(stretch),
+        lengths,
+        calibrated,
+    )

@@ -1,0 +1,82 @@
+"""Segmented tubes: the Segment API, the extension law, piecewise kinematics and the series evaluation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from actuator_design.bending import solve
+from actuator_design.evaluate import evaluate
+from actuator_design.extension import extend
+from actuator_design.geometry import Design, Segment, design_from_dict
+from actuator_design.kinematics import pose_from_segments, tip_from_angle
+from elastomers.hyperelastic import NeoHookean
+from hea_core.errors import InputError
+
+P = np.array([0.0, 5e4, 2e5, 4e5])
+
+
+def test_uniform_design_is_one_bending_segment():
+    d = Design()
+    assert d.segments == (Segment(0.17, 240, "bending"),)
+    assert d.uniform and d.replace(fiber_turns=60).segments == (Segment(0.17, 60, "bending"),)
+    assert Design.from_segments([Segment(0.17, 240)]) == d
+
+
+def test_segment_checks_name_the_field():
+    with pytest.raises(InputError, match="segment kind"):
+        Segment(0.1, 10, "twisting")
+    with pytest.raises(InputError, match="length_m"):
+        Design(segments=(Segment(0.1, 240),))
+    with pytest.raises(InputError, match="segments"):
+        Design.from_segments([Segment(0.03, 10)] * 5)
+    seg = Design.from_segments([Segment(0.1, 100, "extending"), Segment(0.07, 70)])
+    with pytest.raises(InputError, match="fiber_turns"):
+        seg.replace(fiber_turns=3)
+    assert seg.length_m == pytest.approx(0.17) and seg.fiber_turns == 170 and not seg.uniform
+    assert design_from_dict(seg.to_dict()) == seg
+
+
+def test_evaluate_of_a_uniform_tube_is_the_bending_solve():
+    d = Design()
+    r, s = evaluate(d, P), solve(d, P)
+    np.testing.assert_allclose(r.angle_rad, s.angle_rad, rtol=1e-12)
+    np.testing.assert_allclose(r.blocked_force_N, s.blocked_force_straight_N, rtol=1e-12)
+    np.testing.assert_allclose(r.volume_m3, s.volume_m3, rtol=1e-12)
+    x, y = tip_from_angle(s.angle_rad, d.length_m)
+    np.testing.assert_allclose([r.tip_x_m, r.tip_y_m], [x, y], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(r.fill_volume_m3, d.bore_volume_m3 + s.volume_m3)
+
+
+def test_extension_small_strain_hand_worked():
+    """lambda - 1 = p r_o^2 / (mu (3 + rho^2)(r_o^2 - r_i^2)): 2.94 % for the paper's tube, mu 0.502 MPa at
+    50 kPa, worked by hand (6.4e-5 / 3.9e-5 = 1.641, 3 + 1.6^2 = 5.56); at 1 kPa the linear law holds."""
+    d = Design(material_model=NeoHookean(0.502e6))
+    lin = 5e4 * 0.008**2 / (0.502e6 * (3 + 1.6**2) * (0.008**2 - 0.005**2))
+    assert lin == pytest.approx(0.02940, rel=1e-3)
+    # dense turns (no ballooning): at 1 kPa the stretch is the linear one to 1e-3
+    e = extend(d, 0.1, 10_000, 1e3, NeoHookean(0.502e6))
+    assert float(e.stretch) - 1 == pytest.approx(lin / 50, rel=2e-3)
+
+
+def test_pose_from_segments():
+    # one arc is tip_from_angle; two straight pieces add; two half arcs make the whole arc
+    x, y, th = pose_from_segments([0.17], [1.2])
+    assert (x, y) == pytest.approx(tip_from_angle(1.2, 0.17)) and th == 1.2
+    assert pose_from_segments([0.1, 0.05], [0.0, 0.0]) == pytest.approx((0.15, 0.0, 0.0))
+    assert pose_from_segments([0.085, 0.085], [0.6, 0.6]) == pytest.approx((*tip_from_angle(1.2, 0.17), 1.2))
+    # a quarter circle then a straight piece: (R, R) then R along +y
+    R = 0.1
+    assert pose_from_segments([math.pi / 2 * R, R], [math.pi / 2, 0.0]) == pytest.approx((R, 2 * R, math.pi / 2))
+
+
+def test_extend_then_bend():
+    d = Design.from_segments([Segment(0.085, 120, "extending"), Segment(0.085, 120, "bending")])
+    r = evaluate(d, P)
+    assert r.ok.all() and r.calibrated
+    assert np.all(np.diff(r.segment_stretch[0]) > 0) and np.all(r.segment_stretch[1] == 1)
+    # the bending half bends as the whole uniform tube's curvature over half the length
+    full = solve(Design(), P)
+    np.testing.assert_allclose(r.angle_rad, full.angle_rad / 2, rtol=1e-9)
+    # blocked force: the moment about the bending segment's base over its length
+    np.testing.assert_allclose(r.blocked_force_N, 2 * full.blocked_force_straight_N, rtol=1e-9)
