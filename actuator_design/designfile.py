@@ -1,7 +1,14 @@
-"""``design.json`` (schema ``hea-design/1``): a design and its model tables, read by the drive and the camera.
+"""``design.json`` (schema ``hea-design/2``): a design and its model tables, read by the drive and the camera.
 
 The schema (layout, checks) is :mod:`hea_core.designschema`; this module computes the document of a
-``Design`` (:func:`design_document`) and reads one back (:func:`load_design`).
+``Design`` (:func:`design_document`) and reads one back (:func:`load_design`; version-1 files too, as
+uniform tubes).
+
+Tables come from :func:`actuator_design.evaluate.evaluate` (for a uniform tube exactly the moment balance of
+:func:`actuator_design.bending.solve`); a segmented tube's ``angle_rad`` is its tip angle and
+``curvature_1_per_m`` the mean (angle over length), with ``max_stretch`` and ``tip_theta_rad`` beside them.
+The elastica of :mod:`actuator_design.elastica` is of the uniform tube: a segmented design carries no payload
+tables and no payload limit (``payload_note`` says so), and the drive then has no model for a tip mass.
 
 Tip tables are the strain-limiting layer's arc of length L (kinematics frame: origin at the layer's base,
 x along the straight tube, y toward the bending side); the payload tables come from the elastica with
@@ -17,10 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from actuator_design import __name__ as pkg
-from actuator_design.bending import OK, STATUS_NAMES, solve
+from actuator_design.bending import STATUS_NAMES
 from actuator_design.elastica import payload_limit, payload_shapes
+from actuator_design.evaluate import evaluate
 from actuator_design.geometry import design_from_dict
-from actuator_design.kinematics import tip_from_angle
 from actuator_design.volume import compliance
 from elastomers.hyperelastic import model_from_dict
 from hea_core import paper
@@ -48,22 +55,19 @@ def design_document(
 
     model = design.model() if model is None else model
     p = np.linspace(0.0, float(p_max_Pa), int(n_pressures))
-    sol = solve(design, p, model=model)
-    good = (sol.status == OK) | (p == 0)
+    sol = evaluate(design, p, model=model)
+    good = (sol.status == 0) | (p == 0)
     limit = "supply limit"
     if not good.all():
         first_bad = int(np.argmin(good))
         limit = f"{STATUS_NAMES[int(sol.status[first_bad])]} above {p[first_bad - 1]:g} Pa"
         p = p[:first_bad]
-        sol = solve(design, p, model=model)
+        sol = evaluate(design, p, model=model)
     if p.size < 3:
         raise ModelError(
             f"{design.material} with {design.fiber_turns} turns leaves the model below "
             f"{p[-1] if p.size else 0:g} Pa: no usable table"
         )
-    l2 = sol.lam2
-    dV = sol.volume_m3
-    x, y = tip_from_angle(sol.angle_rad, design.length_m)
     p_op = float(operating_pressure_Pa)
     if not (0 < p_op <= p[-1]):
         raise InputError(
@@ -72,15 +76,20 @@ def design_document(
     tables = {
         "pressure_Pa": p,
         "angle_rad": sol.angle_rad,
-        "curvature_1_per_m": sol.kappa_1_per_m,
-        "blocked_force_N": sol.blocked_force_straight_N,
-        "volume_m3": dV,
-        "tip_x_m": x,
-        "tip_y_m": y,
-        "hoop_stretch": l2,
+        "curvature_1_per_m": sol.angle_rad / design.length_m,
+        "blocked_force_N": sol.blocked_force_N,
+        "volume_m3": sol.volume_m3,
+        "tip_x_m": sol.tip_x_m,
+        "tip_y_m": sol.tip_y_m,
+        "max_stretch": sol.max_stretch,
     }
+    if design.uniform:
+        tables["hoop_stretch"] = _hoop_stretch(design, p, model)
+    else:
+        tables["tip_theta_rad"] = sol.tip_theta_rad
     payload_tables = {}
-    for m, (got, ok) in zip(payloads_kg, payload_shapes(design, p, list(payloads_kg), gravity, True, model)):
+    masses = list(payloads_kg) if design.uniform else []
+    for m, (got, ok) in zip(masses, payload_shapes(design, p, masses, gravity, True, model)):
         got, ok = got[: p.size], ok[: p.size]  # an earlier payload may have cut the tables
         if not ok.all():
             # control needs payload tables aligned with the main table: cut everything at the first failure
@@ -117,7 +126,7 @@ def design_document(
         "operating_pressure_Pa": p_op,
         "compliance_Pa_per_m3": compliance(design, p_op, "secant", model),
         "compliance_tangent_Pa_per_m3": compliance(design, p_op, "tangent", model),
-        "payload_limit": payload_limit(design, p_op, gravity, model),
+        "payload_limit": payload_limit(design, p_op, gravity, model) if design.uniform else None,
         "gravity": list(gravity),
         "choice": choice or {"rule": "given", "rule_text": "design given directly, not chosen from a sweep"},
         "tip_frame": "layer arc of length L: origin at the strain-limiting layer's base, x along the straight "
@@ -130,7 +139,18 @@ def design_document(
         "elastica with self-weight",
         "fem_calibrated": bool(sol.calibrated),
     }
+    if not design.uniform:
+        doc["payload_note"] = (
+            "segmented tube: the elastica (payload tables, payload limit) is of the uniform tube, so none here"
+        )
+        doc["notes"] += "; segments in series: piecewise constant curvature plus extension (actuator_design.evaluate)"
     return doc
+
+
+def _hoop_stretch(design, p, model):
+    from actuator_design.bending import solve
+
+    return solve(design, p, model=model).lam2
 
 
 def write_design(path, design, **kw) -> dict:

@@ -11,7 +11,8 @@ With perfect turns (lambda_2 = 1) this is ``dV = pi r_o^3 theta``, so ``p dV = p
 work of the small-strain pressure moment M_p + M_q = p pi r_o^3 of :mod:`actuator_design.bending` through
 the bending angle (virtual work; the consistency test): the bore grows from the inside as the wall, held
 at its outer radius, stretches and thins. Ballooning adds the lambda_2 terms. The FEM factor
-``c_V(N, p/mu0)`` (:mod:`actuator_design.calibration`) multiplies dV where it applies.
+``c_V(N, p/mu0)`` (:mod:`actuator_design.calibration`) multiplies dV where it applies. A segmented tube's
+dV is the sum of its segments' (:mod:`actuator_design.evaluate`).
 
 Compliance: the paper's drive model is ``p_A = C_A V_A`` with ``C_A = 3.3e11 Pa/m^3`` (Section III-C),
 V_A the fluid volume added. Here ``compliance(..., kind="secant")`` is ``p / dV(p)`` (the paper's linear
@@ -25,10 +26,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from actuator_design.bending import _raise_bad, solve
+from actuator_design.bending import STATUS_NAMES, _raise_bad, solve
+from actuator_design.evaluate import evaluate
 from actuator_design.kinematics import added_bore_volume
 from hea_core import paper
-from hea_core.errors import InputError
+from hea_core.errors import InputError, ModelError
 
 #: the paper's actuator constant (Pa/m^3), Section III-C
 PAPER_C_A = paper.C_A_PA_PER_M3
@@ -49,9 +51,19 @@ def closed_form_volume(design, kappa_1_per_m, lam2=1.0):
 
 def volume_added(design, pressure_Pa, model=None, fem_correction=True):
     """Fluid volume added over V0 (m^3) at ``pressure_Pa`` (Pa), vectorised; raises ModelError out of range."""
-    sol = solve(design, pressure_Pa, model=model, fem_correction=fem_correction)
-    _raise_bad(design, sol)
-    dV = sol.volume_m3
+    if design.uniform:
+        sol = solve(design, pressure_Pa, model=model, fem_correction=fem_correction)
+        _raise_bad(design, sol)
+        dV = sol.volume_m3
+    else:
+        res = evaluate(design, pressure_Pa, model=model, fem_correction=fem_correction)
+        if not np.all(res.ok):
+            i = int(np.flatnonzero(~np.ravel(res.ok))[0])
+            raise ModelError(
+                f"segmented {design.material} tube at pressure {float(np.ravel(res.pressure_Pa)[i]):g} Pa: "
+                f"{STATUS_NAMES[int(np.ravel(res.status)[i])]}, outside the model"
+            )
+        dV = res.volume_m3
     return float(dV) if np.ndim(dV) == 0 else dV
 
 

@@ -1,12 +1,15 @@
-"""The ``design.json`` schema (``hea-design/1``), checked in one place.
+"""The ``design.json`` schema (``hea-design/2``; ``hea-design/1`` still read), checked in one place.
 
 ``actuator_design`` writes the file and reads it back as a ``Design``; ``control`` and the application read
 the tables the drive and the camera need. Both call :func:`check_design_document`, so a file one accepts the
-other accepts too. Layout (all SI)::
+other accepts too. The schema is declared as pydantic models (:class:`DesignDocument`, and
+:class:`DriveDocument` for the drive's subset): pydantic checks types, ranges and presence and reports every
+problem with its path; this module only turns them into :class:`hea_core.errors.Problem` s. Layout (all SI)::
 
-    {"schema": "hea-design/1",
+    {"schema": "hea-design/2",
      "design": {"material", "length_m", "r_out_m", "r_in_m", "fiber_turns", "fiber_diameter_m",
-                "winding_angle_deg", "cap", ...},
+                "winding_angle_deg", "cap",
+                "segments": [{"length_m", "fiber_turns", "kind": "bending" | "extending"}, ...], ...},
      "material_model": {"model", "params", "source"}, "mass_kg", "bore_volume_m3",
      "tables": {"pressure_Pa" (0 first, increasing), "angle_rad", "curvature_1_per_m", "blocked_force_N",
                 "volume_m3" (added over V0; 0 first, increasing: the drive's p(V)), "tip_x_m", "tip_y_m", ...},
@@ -14,19 +17,28 @@ other accepts too. Layout (all SI)::
                                             "angle_rad", "tip_x_m", "tip_y_m"}},
      "operating_pressure_Pa", "compliance_Pa_per_m3", "choice", "tip_frame", "generator", ...}
 
-Tips are the strain-limiting layer's (CONTRIBUTING.md, "Tip frame").
+Version 2 adds ``design.segments`` (1-4 segments base to tip, lengths summing to ``length_m`` and turns to
+``fiber_turns``; :class:`actuator_design.geometry.Segment`); for a segmented tube ``angle_rad`` is the tip's
+angle (the sum of the segments') and ``curvature_1_per_m`` the mean, angle over length. A version-1 file has
+no segments: one bending segment, the uniform tube. Tips are the strain-limiting layer's (CONTRIBUTING.md,
+"Tip frame").
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ValidationError as PydanticValidationError
 
 from hea_core.errors import Problem, ValidationError
 
-SCHEMA = "hea-design/1"
+SCHEMA = "hea-design/2"
+#: every version this reader accepts (a version-1 file is a uniform tube)
+SCHEMAS_READ = ("hea-design/1", "hea-design/2")
 #: tables every design file carries, all on ``tables.pressure_Pa``
 TABLE_KEYS = ("pressure_Pa", "angle_rad", "curvature_1_per_m", "blocked_force_N", "volume_m3", "tip_x_m", "tip_y_m")
 #: the subset the drive and the camera read
@@ -51,6 +63,129 @@ TOP_KEYS = (
     "compliance_Pa_per_m3",
 )
 PAYLOAD_KEYS = ("angle_rad", "tip_x_m", "tip_y_m")
+MAX_SEGMENTS = 4
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Length = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Table = Annotated[list[Finite], Field(min_length=2)]
+_OPEN = ConfigDict(extra="allow")
+
+
+def _rising_from_zero(values, why=""):
+    if values[0] != 0 or np.any(np.diff(values) <= 0):
+        raise ValueError(f"must start at 0 and increase strictly{why}")
+    return values
+
+
+class Segment(BaseModel):
+    """One segment of ``design.segments``."""
+
+    model_config = _OPEN
+    length_m: Length
+    fiber_turns: Annotated[int, Field(ge=0)]
+    kind: Literal["bending", "extending"] = "bending"
+
+
+class DriveDesign(BaseModel):
+    """What the drive reads of ``design``: the length (and the segments, when given)."""
+
+    model_config = _OPEN
+    length_m: Length
+    segments: Annotated[list[Segment], Field(min_length=1, max_length=MAX_SEGMENTS)] | None = None
+
+    @model_validator(mode="after")
+    def _segments_fill_the_length(self):
+        if self.segments:
+            total = sum(s.length_m for s in self.segments)
+            if not math.isclose(total, self.length_m, rel_tol=1e-9):
+                raise ValueError(f"the segments' lengths sum to {total:g} m, design.length_m is {self.length_m:g} m")
+        return self
+
+
+class Design(DriveDesign):
+    """``design`` of a complete file."""
+
+    material: str
+    r_out_m: Length
+    r_in_m: Length
+    fiber_turns: Annotated[int, Field(ge=0)]
+    fiber_diameter_m: Length
+    winding_angle_deg: Finite
+    cap: str
+
+    @model_validator(mode="after")
+    def _segments_hold_the_turns(self):
+        if self.segments and sum(s.fiber_turns for s in self.segments) != self.fiber_turns:
+            raise ValueError(f"the segments' turns do not sum to design.fiber_turns = {self.fiber_turns}")
+        return self
+
+
+class DriveTables(BaseModel):
+    """The drive's tables, on one pressure grid."""
+
+    model_config = _OPEN
+    pressure_Pa: Table
+    volume_m3: Table
+    angle_rad: Table
+    tip_x_m: Table
+    tip_y_m: Table
+
+    @field_validator("pressure_Pa")
+    @classmethod
+    def _pressure_rises(cls, v):
+        return _rising_from_zero(v)
+
+    @field_validator("volume_m3")
+    @classmethod
+    def _volume_rises(cls, v):
+        return _rising_from_zero(v, " (p(V) is used by the drive)")
+
+    @model_validator(mode="after")
+    def _one_grid(self):
+        n = len(self.pressure_Pa)
+        for k in type(self).model_fields:
+            if len(getattr(self, k)) != n:
+                raise ValueError(f"tables.{k} has {len(getattr(self, k))} values, tables.pressure_Pa has {n}")
+        return self
+
+
+class Tables(DriveTables):
+    """The tables of a complete file."""
+
+    curvature_1_per_m: Table
+    blocked_force_N: Table
+
+
+class PayloadTable(BaseModel):
+    """One tip mass's table; its own pressure grid, or ``tables.pressure_Pa``."""
+
+    model_config = _OPEN
+    pressure_Pa: Table | None = None
+    angle_rad: list[Finite]
+    tip_x_m: list[Finite]
+    tip_y_m: list[Finite]
+
+
+class DriveDocument(BaseModel):
+    """The drive's subset of a design file (``complete=False``)."""
+
+    model_config = _OPEN
+    schema_: Literal[SCHEMAS_READ] = Field(alias="schema")
+    design: DriveDesign
+    tables: DriveTables
+    payload_tables: dict[str, PayloadTable] | None = None
+
+
+class DesignDocument(DriveDocument):
+    """A complete design file, as ``actuator_design`` writes it."""
+
+    design: Design
+    tables: Tables
+    material_model: dict
+    mass_kg: Finite
+    bore_volume_m3: Length
+    operating_pressure_Pa: Finite
+    compliance_Pa_per_m3: Finite
 
 
 @dataclass
@@ -60,6 +195,37 @@ class DesignTables:
     length_m: float
     tables: dict[str, np.ndarray]
     payload_tables: dict[float, dict[str, np.ndarray]] = field(default_factory=dict)
+    #: ``design.segments`` as dicts (None: a uniform tube, as every version-1 file)
+    segments: list | None = None
+
+
+def _where(loc) -> str:
+    """pydantic's location as the field's dotted path (list positions as ``[i]``)."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + ("schema" if part == "schema_" else str(part))
+    return out
+
+
+def _problems(exc: PydanticValidationError, f) -> list[Problem]:
+    probs = []
+    for e in exc.errors(include_url=False):
+        col = _where(e["loc"])
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "missing":
+            msg = f"missing {col}"
+        elif e["type"] == "literal_error" and col == "schema":
+            msg = f"schema is {e.get('input')!r}, expected one of {', '.join(SCHEMAS_READ)}"
+        elif msg.startswith("tables."):  # a model check names its field first
+            col = msg.split()[0]
+        elif col:
+            msg = f"{col}: {msg}"
+        # a list position belongs to its list: tables.angle_rad[3] -> tables.angle_rad
+        probs.append(Problem(msg, file=f, column=col.split("[")[0] or None))
+    return probs
 
 
 def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTables:
@@ -72,8 +238,8 @@ def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTab
     file : path, optional
         Named in every problem.
     complete : bool
-        True: everything ``actuator_design`` writes must be there (``TOP_KEYS``, ``DESIGN_KEYS``,
-        ``TABLE_KEYS``). False: only what the drive reads (``design.length_m`` and ``DRIVE_TABLE_KEYS``).
+        True: everything ``actuator_design`` writes must be there (:class:`DesignDocument`). False: only what
+        the drive reads (:class:`DriveDocument`: ``design.length_m`` and ``DRIVE_TABLE_KEYS``).
 
     Raises
     ------
@@ -81,106 +247,60 @@ def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTab
         With one :class:`~hea_core.errors.Problem` per bad field (column = the field's dotted path).
     """
     f = None if file is None else str(file)
-    probs: list[Problem] = []
-
-    def bad(msg, col):
-        probs.append(Problem(msg, file=f, column=col))
-
     if not isinstance(doc, dict):
         raise ValidationError([Problem("top level must be a JSON object", file=f)], file=file)
-    if doc.get("schema") != SCHEMA:
-        bad(f"schema is {doc.get('schema')!r}, expected {SCHEMA!r}", "schema")
-    for k in TOP_KEYS if complete else ("design", "tables"):
-        if k not in doc:
-            bad(f"missing {k}", k)
-    for k in ("design", "material_model", "tables"):
-        if k in doc and not isinstance(doc[k], dict):
-            bad(f"{k} must be a JSON object, got a {type(doc[k]).__name__}", k)
-    design = doc.get("design") if isinstance(doc.get("design"), dict) else {}
-    if complete and isinstance(doc.get("design"), dict):
-        for k in DESIGN_KEYS:
-            if k not in design and k != "length_m":
-                bad(f"missing design.{k}", f"design.{k}")
-    length = design.get("length_m")
-    if not (isinstance(length, (int, float)) and not isinstance(length, bool) and math.isfinite(length) and length > 0):
-        bad(f"design.length_m is {length!r}, expected a number > 0 (m)", "design.length_m")
-    tables_in = doc.get("tables") if isinstance(doc.get("tables"), dict) else {}
-    arrs: dict[str, np.ndarray] = {}
-    for k in TABLE_KEYS if complete else DRIVE_TABLE_KEYS:
-        if k not in tables_in:
-            if isinstance(doc.get("tables"), dict):
-                bad(f"missing tables.{k}", f"tables.{k}")
-            continue
-        a = _floats(tables_in[k])
-        if a is None or a.ndim != 1 or a.size < 2 or not np.all(np.isfinite(a)):
-            bad(f"tables.{k} must be a list of at least 2 finite numbers", f"tables.{k}")
-        else:
-            arrs[k] = a
-    if "pressure_Pa" in arrs:
-        n = arrs["pressure_Pa"].size
-        for k, a in arrs.items():
-            if a.size != n:
-                bad(f"tables.{k} has {a.size} values, tables.pressure_Pa has {n}", f"tables.{k}")
-    for k in ("pressure_Pa", "volume_m3"):
-        a = arrs.get(k)
-        if a is not None and (a[0] != 0 or np.any(np.diff(a) <= 0)):
-            bad(
-                f"tables.{k} must start at 0 and increase strictly"
-                + (" (p(V) is used by the drive)" if k == "volume_m3" else ""),
-                f"tables.{k}",
-            )
-    payload = _payload_tables(doc.get("payload_tables"), arrs.get("pressure_Pa"), bad)
+    probs: list[Problem] = []
+    try:
+        (DesignDocument if complete else DriveDocument).model_validate(doc)
+    except PydanticValidationError as exc:
+        probs = _problems(exc, f)
+    payload = _payload_tables(doc.get("payload_tables"), doc.get("tables"), probs, f)
     if probs:
         raise ValidationError(probs, file=file)
+    arrs = {}
     # tables beyond the schema's (e.g. hoop_stretch) pass through as arrays when numeric
-    for k, v in tables_in.items():
-        if k not in arrs:
-            a = _floats(v)
-            if a is not None:
-                arrs[k] = a
-    return DesignTables(float(length), arrs, payload)
+    for k, v in doc["tables"].items():
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            continue
+        arrs[k] = a
+    segs = doc["design"].get("segments")
+    return DesignTables(float(doc["design"]["length_m"]), arrs, payload, segs or None)
 
 
-def _floats(v):
-    try:
-        return np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        return None
-
-
-def _payload_tables(pt, shared_grid, bad) -> dict[float, dict[str, np.ndarray]]:
+def _payload_tables(pt, tables, probs, f) -> dict[float, dict[str, np.ndarray]]:
+    """Payload tables keyed by mass (kg); keys and grid lengths are checked here (pydantic has the types)."""
     out: dict[float, dict[str, np.ndarray]] = {}
-    if pt is None:
-        return out
     if not isinstance(pt, dict):
-        bad("payload_tables must be an object keyed by mass in kg", "payload_tables")
         return out
+    shared = tables.get("pressure_Pa") if isinstance(tables, dict) else None
     for key, tab in pt.items():
         try:
             m = float(key)
         except ValueError:
-            bad(f"payload_tables key {key!r} is not a mass in kg", "payload_tables")
+            probs.append(Problem(f"payload_tables key {key!r} is not a mass in kg", file=f, column="payload_tables"))
             continue
         if not isinstance(tab, dict) or any(k not in tab for k in PAYLOAD_KEYS):
-            bad(f"payload_tables[{key!r}] needs angle_rad, tip_x_m, tip_y_m lists", f"payload_tables.{key}")
-            continue
-        cols = {k: _floats(tab[k]) for k in PAYLOAD_KEYS}
-        # a table may carry its own pressure grid; otherwise it shares tables.pressure_Pa
-        grid = _floats(tab["pressure_Pa"]) if "pressure_Pa" in tab else shared_grid
-        if grid is None:
-            if "pressure_Pa" in tab:
-                bad(f"payload_tables[{key!r}].pressure_Pa is not a list of numbers", f"payload_tables.{key}")
-            continue
+            continue  # pydantic named it
+        try:
+            grid = np.asarray(tab.get("pressure_Pa", shared), dtype=float)
+            cols = {k: np.asarray(tab[k], dtype=float) for k in PAYLOAD_KEYS}
+        except (TypeError, ValueError):
+            continue  # pydantic named it
         if (
             grid.ndim != 1
             or grid.size < 2
             or np.any(np.diff(grid) <= 0)
-            or any(a is None or a.shape != grid.shape or not np.all(np.isfinite(a)) for a in cols.values())
+            or any(a.shape != grid.shape or not np.all(np.isfinite(a)) for a in cols.values())
         ):
-            bad(
-                f"payload_tables[{key!r}]: its lists must be finite, as long as its pressure grid "
-                f"({grid.size} entries), and the grid increasing",
-                f"payload_tables.{key}",
+            probs.append(
+                Problem(
+                    f"payload_tables[{key!r}]: its lists must be finite, as long as its pressure grid "
+                    f"({grid.size} entries), and the grid increasing",
+                    file=f,
+                    column=f"payload_tables.{key}",
+                )
             )
             continue
         out[m] = {"pressure_Pa": grid, **cols}

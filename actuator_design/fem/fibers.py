@@ -11,7 +11,8 @@ A = 0.119 mm^2), so ``EA = 8.35 kN``. Linear elastic in the Biot strain, geometr
   force of a turn at 200 kPa is about ``p r_i pitch`` = 0.7 N (strain 1e-4): the rings are stiff, and they
   bend freely (a yarn has no bending stiffness), so a section may ovalise but not grow in circumference.
 - Strain-limiting layer: chords along the outer-wall line on the symmetry plane (phi = 0) over the
-  active length; in the half model it carries half the yarn (EA/2), its mirror image the other half.
+  bending segments' length (``TubeMesh.layer_fiber``; an extending segment has none); in the half model it
+  carries half the yarn (EA/2), its mirror image the other half.
 """
 
 from __future__ import annotations
@@ -58,8 +59,10 @@ def truss_bodies(tmesh, field, fiber_diameter_m, half=True, layer=True, modulus_
     groups = []
     if len(cells):
         groups.append((cells, ea * turns))
-    if layer and tmesh.layer.size >= 2:
+    if layer and tmesh.layer.size >= 2 and (tmesh.layer_fiber is None or tmesh.layer_fiber.any()):
         lc = np.column_stack([tmesh.layer[:-1], tmesh.layer[1:]])
+        if tmesh.layer_fiber is not None:
+            lc = lc[tmesh.layer_fiber]
         groups.append((lc, np.full(len(lc), ea * (0.5 if half else 1.0))))
     for c, ea_cells in groups:
         m = fem.Mesh(points, c, "line")

@@ -20,6 +20,12 @@ limit**: when the pitch is below h, the turns are lumped onto uniformly spaced n
 clear span between rows goes to zero against the shell decay length ``1/beta = (a^2 t^2 / (3 (1 -
 nu^2)))^(1/4)`` (3.6 mm for the paper's tube): the linear bulge between rings scales as ``(beta h)^4`` (mean
 growth ``~ (beta h)^4 / 720`` of the free shell's), below 1e-4 of it at h = 2 mm.
+
+Segments (:class:`actuator_design.geometry.Segment`): each segment's rows are placed by :func:`ring_rows`
+over its own length and turns, and every segment boundary is a node row (rows that fall on one boundary
+from both sides are merged, their turns added). The strain-limiting layer's chords run only over the
+bending segments (:attr:`TubeMesh.layer_fiber`); the layer line itself (the tip frame's reference line)
+runs over the whole tube.
 """
 
 from __future__ import annotations
@@ -65,6 +71,8 @@ class TubeMesh:
     n_phi: int = 12
     h_m: float = 2e-3
     element: str = "linear"  # or "quadratic" (20-node hexahedra)
+    #: per chord of ``layer`` (len(layer) - 1): True where the axial fibre runs (bending segments)
+    layer_fiber: np.ndarray = None
 
     @property
     def n_points(self) -> int:
@@ -118,6 +126,38 @@ def ring_rows(length_m, fiber_turns, h_m):
     w[0] = w[-1] = 0.5
     turns = N * w / w.sum()
     return x, x.copy(), turns, True
+
+
+def segment_rows(design, h_m, quadratic=False):
+    """:func:`ring_rows` over each of ``design.segments``, joined: ``(x_nodes, ring_x, turns_per_row,
+    lumped)`` of the whole tube (module docstring). ``quadratic``: in a lumped segment the mid-side rows
+    carry rings too, with Simpson's weights (consistent lumping of a uniform line load on a quadratic edge,
+    1/6, 4/6, 1/6); a mid-side row left free would balloon like a tube with turns only every h."""
+    xs, rx, rt, lumped, x0 = [np.zeros(1)], [], [], False, 0.0
+    for seg in design.segments:
+        x, ring_x, turns, lump = ring_rows(seg.length_m, seg.fiber_turns, h_m)
+        if quadratic and lump:
+            mid = 0.5 * (x[:-1] + x[1:])
+            ring_x = np.sort(np.concatenate([x, mid]))
+            w = np.full(ring_x.size, 2.0)
+            w[1::2] = 4.0
+            w[0] = w[-1] = 1.0
+            turns = seg.fiber_turns * w / w.sum()
+        xs.append(x[1:] + x0)
+        rx.append(ring_x + x0)
+        rt.append(turns)
+        lumped = lumped or lump
+        x0 += seg.length_m
+    xs = np.concatenate(xs)
+    xs[-1] = design.length_m
+    ring_x, turns = np.concatenate(rx), np.concatenate(rt)
+    if ring_x.size:
+        # a row on a boundary between two lumped segments comes from both: one row with both shares
+        key = np.round(ring_x, 12)
+        u, inv = np.unique(key, return_inverse=True)
+        ring_x = np.array([ring_x[inv == k][0] for k in range(u.size)])
+        turns = np.bincount(inv, weights=turns)
+    return xs, ring_x, turns, lumped
 
 
 def _ring_section(r_in, r_out, n_r, n_phi, phi_max=math.pi):
@@ -212,7 +252,7 @@ def tube_mesh(design, resolution="default", half=True, element="linear") -> Tube
 
     n_r, n_phi, h, n_cap = _resolution(resolution)
     L, ro, ri, c = design.length_m, design.r_out_m, design.r_in_m, float(design.cap_length_m)
-    xs, ring_x, turns, lumped = ring_rows(L, design.fiber_turns, h)
+    xs, ring_x, turns, lumped = segment_rows(design, h, quadratic=element == "quadratic")
     ring2, rq = _ring_section(ri, ro, n_r, n_phi)
     pts_t, cells_t = _extrude(ring2, rq, xs)
     parts = [(pts_t, cells_t)]
@@ -233,16 +273,6 @@ def tube_mesh(design, resolution="default", half=True, element="linear") -> Tube
     mesh = mesh.sweep(decimals=9)  # drop points no cell uses (the O-grid's internal duplicates)
     if element == "quadratic":
         mesh = quadratic(mesh)
-        if lumped:
-            # dense-winding limit: the mid-side rows are node rows too and carry their share of the
-            # winding (consistent lumping of a uniform line load on a quadratic edge, Simpson's 1/6, 4/6,
-            # 1/6); a mid-side row left free would balloon like a tube with turns only every h
-            mid = 0.5 * (xs[:-1] + xs[1:])
-            ring_x = np.sort(np.concatenate([xs, mid]))
-            w = np.full(ring_x.size, 2.0)
-            w[1::2] = 4.0
-            w[0] = w[-1] = 1.0
-            turns = design.fiber_turns * w / w.sum()
     elif element != "linear":
         raise ParameterError("element", element, "linear or quadratic")
     X = np.asarray(mesh.points)
@@ -264,6 +294,14 @@ def tube_mesh(design, resolution="default", half=True, element="linear") -> Tube
         ang = np.arctan2(z[i], y[i])
         rings.append((float(xr), float(nt), i[np.argsort(ang)]))
     tip = np.flatnonzero((np.abs(x - (L + c)) < tol) & (r < tol))
+    layer = line(0.0)
+    mids = 0.5 * (x[layer[:-1]] + x[layer[1:]])
+    layer_fiber = np.zeros(mids.size, bool)
+    x0 = 0.0
+    for seg in design.segments:
+        if seg.bending:
+            layer_fiber |= (mids > x0) & (mids < x0 + seg.length_m)
+        x0 += seg.length_m
     faces, outward = boundary_faces(X, np.asarray(mesh.cells)[:, :8])
     on_sym = np.all(np.abs(z[faces]) < tol, axis=1)
     on_base = np.all(np.abs(x[faces]) < tol, axis=1)
@@ -272,7 +310,7 @@ def tube_mesh(design, resolution="default", half=True, element="linear") -> Tube
         mesh=mesh,
         base=np.flatnonzero(np.abs(x) < tol),
         symmetry=np.flatnonzero(np.abs(z) < tol),
-        layer=line(0.0),
+        layer=layer,
         far_side=line(math.pi),
         side=line(math.pi / 2),
         end_face=np.flatnonzero((np.abs(x - L) < tol) & (r >= ri - tol)),
@@ -290,6 +328,7 @@ def tube_mesh(design, resolution="default", half=True, element="linear") -> Tube
         n_phi=n_phi,
         h_m=h,
         element=element,
+        layer_fiber=layer_fiber,
     )
 
 

@@ -36,10 +36,11 @@ def default_cache_dir() -> Path:
 def make_task(design, pressures_Pa, mesh="default", blocked_force=False, model=None, element="linear") -> dict:
     """A task (plain values) for ``design`` (its model: ``model`` or ``design.model()``). ``element``
     ``"quadratic"`` (20-node hexahedra) enters the task, and so its key, only when it is not the default
-    linear one, so the keys of linear tasks are those cached before the option existed."""
+    linear one, so the keys of linear tasks are those cached before the option existed; likewise a uniform
+    tube's one segment stays out of its design (segmented designs carry their ``segments``)."""
     m = design.model() if model is None else model
     task = {
-        "design": {k: v for k, v in design.to_dict().items()},
+        "design": {k: v for k, v in design.to_dict().items() if k != "segments" or not design.uniform},
         "material_model": {k: v for k, v in m.to_dict().items() if k in ("model", "params", "convention")},
         "mesh": mesh if isinstance(mesh, str) else list(mesh),
         "pressures_Pa": [float(p) for p in pressures_Pa],

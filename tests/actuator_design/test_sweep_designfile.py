@@ -101,7 +101,9 @@ def design_json(tmp_path_factory):
 def test_design_json_round_trip(design_json):
     df = load_design(design_json)
     raw = json.loads(design_json.read_text())
-    assert raw["schema"] == "hea-design/1"
+    assert raw["schema"] == "hea-design/2" and raw["design"]["segments"] == [
+        {"length_m": 0.17, "fiber_turns": 240, "kind": "bending"}
+    ]
     for k in (
         "material",
         "length_m",
