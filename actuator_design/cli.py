@@ -30,6 +30,36 @@ def _design_options(p, with_turns=True):
         default=None,
         help='fitted material model file {"model": ..., "params": {...}} replacing the Shore-A default',
     )
+    p.add_argument(
+        "--segments",
+        default=None,
+        help="segments in series, base to tip: KIND:LENGTH_MM:TURNS,... with KIND bending (axial fiber) or "
+        "extending (none), e.g. extending:85:120,bending:85:120 (replaces --length-mm and --turns)",
+    )
+
+
+def _segments(text):
+    """``--segments`` as Segment objects; errors name the flag, the item and the unit."""
+    from actuator_design.geometry import Segment
+    from hea_core.errors import InputError
+
+    out = []
+    for i, item in enumerate(t for t in text.split(",") if t.strip()):
+        parts = [x.strip() for x in item.split(":")]
+        try:
+            kind, length_mm, turns = parts
+            length, n = float(length_mm), float(turns)
+        except ValueError:
+            raise InputError(
+                f"--segments item {i + 1} {item!r}: expected KIND:LENGTH_MM:TURNS, e.g. bending:85:120"
+            ) from None
+        try:
+            out.append(Segment(length * 1e-3, n, kind))
+        except InputError as exc:
+            raise InputError(f"--segments item {i + 1} {item!r}: {exc}") from None
+    if not out:
+        raise InputError("--segments: no segment given (KIND:LENGTH_MM:TURNS,...)")
+    return out
 
 
 def _design_from_args(args):
@@ -38,6 +68,11 @@ def _design_from_args(args):
     from actuator_design.geometry import FIBER_DIAMETER_M, Design
     from hea_core.cliargs import check_number
     from hea_core.errors import InputError
+
+    if getattr(args, "design", None):
+        from actuator_design.designfile import load_design
+
+        return load_design(args.design).design
 
     # checked here so a message names the flag and its unit, not the SI field it becomes (length_m)
     for flag, v in (("--length-mm", args.length_mm), ("--r-out-mm", args.r_out_mm), ("--r-in-mm", args.r_in_mm)):
@@ -56,6 +91,17 @@ def _design_from_args(args):
         model = model_from_dict(d.get("material_model", d))
         model.source = d.get("source") or f"fitted model from {path}"
     fd = FIBER_DIAMETER_M if args.fiber_diameter_mm is None else args.fiber_diameter_mm * 1e-3
+    if getattr(args, "segments", None):
+        return Design.from_segments(
+            _segments(args.segments),
+            r_out_m=args.r_out_mm * 1e-3,
+            r_in_m=args.r_in_mm * 1e-3,
+            material=args.material,
+            fiber_diameter_m=fd,
+            cap_material=args.cap,
+            winding_stiffening=args.winding_stiffening,
+            material_model=model,
+        )
     return Design(
         length_m=args.length_mm * 1e-3,
         r_out_m=args.r_out_mm * 1e-3,
@@ -81,6 +127,7 @@ def register(subparsers) -> None:
     sub = p.add_subparsers(dest="design_command", metavar="SUBCOMMAND")
 
     e = sub.add_parser("evaluate", help="bending, force, tip and volume of one design at given pressures")
+    e.add_argument("--design", default=None, help="design.json of any design (else the design options below)")
     _design_options(e)
     e.add_argument("--pressure-kPa", default="50,100,200", help="pressures (kPa): list or start:stop:step")
     e.add_argument("--payload-g", type=float, default=None, help="tip payload (g): adds the elastica tip")
@@ -128,13 +175,17 @@ def register(subparsers) -> None:
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_choose)
 
-    m = sub.add_parser("mesh", help="trimesh meshes of a design, straight or bent, and its casting mould")
+    m = sub.add_parser(
+        "mesh",
+        help="meshes of a design, straight or bent, and its casting mould: STL, OBJ and PLY in millimetres "
+        "(as slicers read them), GLB in metres (glTF's unit)",
+    )
     m.add_argument("--design", default=None, help="design.json (else the design options below)")
     _design_options(m)
     m.add_argument("--pressure-kPa", type=float, default=None, help="bend to the free shape at this pressure")
     m.add_argument("--payload-g", type=float, default=None, help="with --pressure-kPa: elastica shape with payload")
     m.add_argument("--mould", action="store_true", help="also write the two mould halves and the core")
-    m.add_argument("--out", required=True, help="output mesh (.stl, .obj, .ply or .glb)")
+    m.add_argument("--out", required=True, help="output mesh: .stl, .obj, .ply (millimetres) or .glb (metres)")
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_mesh)
 
@@ -148,11 +199,17 @@ def register(subparsers) -> None:
   hea design fem --material NR --turns 240 --model-json nr_yeoh.json --pressure-kPa 0:400:50 --out fem/
   hea design fem --materials PDMS,NR --turns 20,40,240 --pressure-kPa 0:300:25 --out sweep/ --json
   hea design fem --materials PDMS --turns 20,240 --pressure-kPa 0:200:25 --scheduler tcp://10.0.0.5:8786 --out sweep/
+  hea design fem --design design.json --pressure-kPa 0:300:50 --mesh coarse --out fem/
+  hea design fem --segments extending:85:120,bending:85:120 --pressure-kPa 0:200:50 --out fem/
+
+With --design the file's design (segmented too) runs and the answer states the file's tables' error
+against this FEM (angle, volume, tip).
 
 One design writes fem.json, fem.vtu (last state) and fem.xdmf (+ .h5, every pressure) for ParaView.
 Several (turns x materials) run as a sweep on Dask (a LocalCluster unless --scheduler is given), one
 JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inputs (--cache).""",
     )
+    f.add_argument("--design", default=None, help="design.json of any design (else the design options below)")
     _design_options(f, with_turns=False)
     f.add_argument("--turns", default="240", help="hoop turns, or a list/range for a sweep (default 240)")
     f.add_argument("--materials", default=None, help="comma list of materials for a sweep (overrides --material)")
@@ -201,10 +258,10 @@ def cmd_evaluate(args) -> int:
     import numpy as np
 
     from actuator_design.bending import STATUS_NAMES, solve
-    from actuator_design.kinematics import tip_from_angle
+    from actuator_design.evaluate import evaluate
     from actuator_design.volume import compliance
     from hea_core.cliargs import check_number
-    from hea_core.errors import ModelError
+    from hea_core.errors import InputError, ModelError
     from hea_core.output import info, print_json
 
     d = _design_from_args(args)
@@ -212,27 +269,34 @@ def cmd_evaluate(args) -> int:
     p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
-    sol = solve(d, p, model=model)
+    if args.payload_g is not None and not d.uniform:
+        raise InputError("--payload-g: the elastica is of the uniform tube; a segmented design takes no payload")
+    res = evaluate(d, p, model=model)
+    lam2 = solve(d, p, model=model).lam2 if d.uniform else None
     points = []
     for i, pi in enumerate(p):
-        st = STATUS_NAMES[int(sol.status[i])]
+        st = STATUS_NAMES[int(res.status[i])]
         pt = {"pressure_kPa": pi / 1e3, "status": st}
         if st in ("ok", "no-bending"):
-            th = float(sol.angle_rad[i])
-            x, y = tip_from_angle(th, d.length_m)
-            l2 = float(sol.lam2[i])
-            dV = float(sol.volume_m3[i])
+            th = float(res.angle_rad[i])
             pt.update(
                 {
                     "angle_deg": float(np.degrees(th)),
-                    "curvature_1_per_m": float(sol.kappa_1_per_m[i]),
-                    "tip_x_mm": x * 1e3,
-                    "tip_y_mm": y * 1e3,
-                    "blocked_force_N": float(sol.blocked_force_straight_N[i]),
-                    "volume_m3": float(dV),
-                    "hoop_stretch": l2,
+                    "curvature_1_per_m": th / d.length_m,
+                    "tip_x_mm": float(res.tip_x_m[i]) * 1e3,
+                    "tip_y_mm": float(res.tip_y_m[i]) * 1e3,
+                    "tip_theta_deg": float(np.degrees(res.tip_theta_rad[i])),
+                    "blocked_force_N": float(res.blocked_force_N[i]),
+                    "volume_m3": float(res.volume_m3[i]),
+                    "fill_volume_m3": float(res.fill_volume_m3[i]),
+                    "max_stretch": float(res.max_stretch[i]),
                 }
             )
+            if lam2 is not None:
+                pt["hoop_stretch"] = float(lam2[i])
+            else:
+                pt["segment_angle_deg"] = [float(v) for v in np.degrees(res.segment_angle_rad[:, i])]
+                pt["segment_stretch"] = [float(v) for v in res.segment_stretch[:, i]]
             if args.payload_g is not None:
                 from actuator_design.elastica import shape
 
@@ -267,7 +331,12 @@ def cmd_evaluate(args) -> int:
     if args.json:
         print_json(doc)
     else:
-        info(f"{d.material}, {d.fiber_turns} turns, model: {d.model_source()}")
+        what = (
+            f"{d.fiber_turns} turns"
+            if d.uniform
+            else " + ".join(f"{sg.kind} {sg.length_m * 1e3:g} mm/{sg.fiber_turns} turns" for sg in d.segments)
+        )
+        info(f"{d.material}, {what}, model: {d.model_source()}")
         sys.stdout.write("pressure_kPa  angle_deg  tip_x_mm  tip_y_mm  blocked_force_N  volume_ml  status\n")
         for pt in points:
             if pt.get("angle_deg") is None:
@@ -457,26 +526,20 @@ def cmd_mesh(args) -> int:
             f"unknown mesh format {Path(args.out).suffix!r}; expected one of .{', .'.join(meshes.EXPORT_TYPES)}",
             file=args.out,
         )
-    if args.design:
-        from actuator_design.designfile import load_design
-
-        d = load_design(args.design).design
-    else:
-        d = _design_from_args(args)
+    d = _design_from_args(args)
     from hea_core.cliargs import check_number
 
     check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
     check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
-    theta = shape = None
-    if args.pressure_kPa is not None:
-        if args.payload_g is not None:
-            from actuator_design.elastica import shape as elastica_shape
+    if args.payload_g is not None and args.pressure_kPa is None:
+        from hea_core.errors import InputError
 
-            shape = elastica_shape(d, args.pressure_kPa * 1e3, args.payload_g * 1e-3)
-        else:
-            from actuator_design.bending import bending_angle
-
-            theta = bending_angle(d, args.pressure_kPa * 1e3)
+        raise InputError("--payload-g needs --pressure-kPa (the shape under pressure and payload)")
+    theta, shape = meshes.bent_by(
+        d,
+        None if args.pressure_kPa is None else args.pressure_kPa * 1e3,
+        None if args.payload_g is None else args.payload_g * 1e-3,
+    )
     parts = meshes.actuator_meshes(d, theta=theta, shape=shape)
     out = Path(args.out)
     written = meshes.export(parts, out)
@@ -490,6 +553,7 @@ def cmd_mesh(args) -> int:
     checks["ok"] = bool(checks["ok"] and checks["files_watertight"])
     doc = {
         "written": [str(w) for w in written],
+        "unit": meshes.FILE_UNITS[ext],
         "checks": checks,
         "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0),
     }
@@ -499,7 +563,8 @@ def cmd_mesh(args) -> int:
         info(
             "wrote "
             + ", ".join(f"{w} ({_bodies(checks['files'][str(w)]['bodies'])})" for w in written)
-            + f"; every file read back watertight: {checks['files_watertight']}; checks ok: {checks['ok']}"
+            + f" in {meshes.FILE_UNITS[ext]}; every file read back watertight: {checks['files_watertight']}; "
+            f"checks ok: {checks['ok']}"
         )
     return 0 if checks["ok"] else 1
 
@@ -539,6 +604,10 @@ def cmd_fem(args) -> int:
         get_material(m)
     out = Path(args.out)
     cache = False if args.no_cache else (args.cache or sweep.default_cache_dir())
+    if args.design or args.segments:
+        if len(materials) > 1:
+            raise InputError("--materials: a sweep takes --turns, not --design or --segments", column="--materials")
+        return _fem_one(args, None, None, p, out, cache)
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
     designs = []
@@ -599,7 +668,8 @@ def _fem_one(args, material, turns, p, out, cache):
     from hea_core.atomic import write_text
     from hea_core.output import dumps, info, print_json
 
-    args.material, args.turns = material, turns
+    if material is not None:
+        args.material, args.turns = material, turns
     d = _design_from_args(args)
     from tqdm import tqdm
 
@@ -654,6 +724,12 @@ def _fem_one(args, material, turns, p, out, cache):
         "points": doc["points"],
         "compliance_at_200kPa_Pa_per_m3": c_a,
     }
+    if args.design:
+        from actuator_design.designfile import load_design
+        from actuator_design.validation import against_fem
+
+        summary["design_file"] = str(args.design)
+        summary["design_file_against_fem"] = against_fem(load_design(args.design), doc)
     if args.json:
         print_json(summary)
     else:
@@ -667,8 +743,18 @@ def _fem_one(args, material, turns, p, out, cache):
             )
         if c_a is not None:
             sys.stdout.write(f"C_A at 200 kPa (secant): {c_a:.4g} Pa/m^3 (paper 3.3e11)\n")
+        if args.design:
+            a = summary["design_file_against_fem"]
+            sys.stdout.write(
+                f"{args.design} against this FEM: largest |error| angle {_pct(a['max_abs_err_angle'])}, volume "
+                f"{_pct(a['max_abs_err_volume'])}, tip RMS {a['tip_rms_mm']:.2f} mm over {a['n_points']} pressures\n"
+            )
         info(f"wrote {out}/fem.json, fem.vtu, fem.xdmf in {res.elapsed_s:.1f} s")
     return 0
+
+
+def _pct(v) -> str:
+    return "-" if v is None else f"{100 * v:.1f} %"
 
 
 def cmd_validate(args) -> int:
@@ -689,5 +775,16 @@ def cmd_validate(args) -> int:
                     f"{100 * r['max_abs_err_volume_closed_form']:.1f} %)\n"
                 )
         sys.stdout.write(f"points beyond the 5 % goal: {len(s['beyond_goal'])}\n")
-        info(f"wrote {s['table']} and {s['figure']}")
+        seg = s.get("segmented")
+        if seg:
+            for role in ("calibration", "held-out"):
+                if role in seg:
+                    r = seg[role]
+                    sys.stdout.write(
+                        f"segmented {role}: {r['n_designs']} tubes, {r['n_points']} points, largest |error| angle "
+                        f"{100 * r['max_abs_err_angle']:.1f} %, volume {100 * r['max_abs_err_volume']:.1f} %, tip "
+                        f"{r['max_tip_error_mm']:.1f} mm\n"
+                    )
+            sys.stdout.write(f"segmented points beyond the 5 % goal: {len(seg['beyond_goal'])}\n")
+        info(f"wrote {s['table']} and {s['figure']}" + (f", {seg['table']} and {seg['figure']}" if seg else ""))
     return 0

@@ -10,7 +10,10 @@ distal to it. So each segment takes its own free response:
   :mod:`actuator_design.calibration` applies where the *whole tube* has the calibrated section and
   slenderness, read at the segment's pitch (turns ``N_i L / L_i``: the turn count of the calibrated tube at
   that pitch); this is an assumption the FEM of segmented tubes checks (``hea design validate``). Angle
-  ``t_i = kappa_i L_i``, added volume the solve's over the segment's length.
+  ``t_i = kappa_i L_i``, less the end zone of a fibre end that meets an extending segment
+  (:mod:`actuator_design.junction`, applied with the FEM factor); added volume the solve's over the
+  segment's length, less ``c_V pi r_o^2 lambda_2^3 kappa r_o dL`` over the lost length dL (the bending part of
+  the volume of :mod:`actuator_design.volume`).
 - **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`.
 
 Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.kinematics.pose_from_segments`)
@@ -37,8 +40,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve
+from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve, volume_factor
 from actuator_design.extension import extend
+from actuator_design.junction import end_loss, free_ends
 from actuator_design.kinematics import pose_from_segments
 
 
@@ -65,6 +69,8 @@ class Response:
     segment_stretch: np.ndarray  # (n_seg, ...) axial stretch of the layer line: 1 bending, lambda extending
     segment_length_m: np.ndarray  # (n_seg, ...) current length of the layer line
     calibrated: bool
+    #: (n_seg, ...) curvature of each bending segment before the fibre's end zones (0 for extending ones)
+    segment_curvature_1_per_m: np.ndarray = None
 
     @property
     def ok(self) -> np.ndarray:
@@ -110,20 +116,25 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
     p = np.asarray(pressure_Pa, float)
     L = design.length_m
     uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
-    angles, stretch, lengths, vols, stats, stretch_max = [], [], [], [], [], []
+    angles, stretch, lengths, vols, stats, stretch_max, kappas = [], [], [], [], [], [], []
     moment = None  # net pressure moment at the first bending segment's base
     calibrated = False
-    for seg in design.segments:
+    ro = design.r_out_m
+    for i, seg in enumerate(design.segments):
         if seg.bending:
-            sol = solve(
-                uniform, p, fiber_turns=seg.fiber_turns * L / seg.length_m, model=model, fem_correction=fem_correction
-            )
+            n_eq = seg.fiber_turns * L / seg.length_m
+            sol = solve(uniform, p, fiber_turns=n_eq, model=model, fem_correction=fem_correction)
             calibrated = calibrated or sol.calibrated
             k, l2 = sol.kappa_1_per_m, sol.lam2
-            angles.append(k * seg.length_m)
+            lost = np.zeros(p.shape)
+            if sol.calibrated:
+                lost = np.minimum(end_loss(p / model.mu0, *free_ends(design.segments, i)) * ro, seg.length_m)
+            kappas.append(k)
+            angles.append(k * (seg.length_m - lost))
             stretch.append(np.ones(p.shape))
             lengths.append(np.full(p.shape, seg.length_m))
-            vols.append(sol.volume_m3 * seg.length_m / L)
+            c_v = volume_factor(uniform, n_eq, p, model, fem_correction)
+            vols.append(sol.volume_m3 * seg.length_m / L - c_v * np.pi * ro**3 * l2**3 * k * lost)
             stats.append(sol.status)
             far = 1.0 + 2.0 * k * l2 * design.r_out_m
             bore = _bore_hoop(design, 1.0 + k * l2 * (design.r_out_m + design.r_in_m), l2)
@@ -133,6 +144,7 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
                 first = len(angles) - 1
         else:
             ext = extend(design, seg.length_m, seg.fiber_turns, p, model)
+            kappas.append(np.zeros(p.shape))
             angles.append(np.zeros(p.shape))
             stretch.append(ext.stretch)
             lengths.append(ext.stretch * seg.length_m)
@@ -165,4 +177,5 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
         np.array(stretch),
         lengths,
         calibrated,
+        np.array(kappas),
     )

@@ -1,9 +1,19 @@
 """Triangle meshes (trimesh) of the actuator, its fibers, its bent shape and a two-part casting mould.
 
 Frame: x along the straight tube's axis from its base, y toward the bending side, z out of the bending
-plane (right-handed); units metres. The strain-limiting fiber lies on the outer wall at y = +r_o (the
-inside of the bend); the base frame of :mod:`actuator_design.kinematics` has its origin at the layer's
+plane (right-handed); units metres in memory. The strain-limiting fiber lies on the outer wall at y = +r_o
+(the inside of the bend); the base frame of :mod:`actuator_design.kinematics` has its origin at the layer's
 base point (0, r_o, 0) of this frame.
+
+Files (:func:`export`): STL, OBJ and PLY are written in **millimetres**, the unit slicers and CAD assume for
+these unit-less formats (a file in metres prints 1000x too small), and say so in their header; GLB stays in
+metres, the unit glTF 2.0 prescribes.
+
+Segments (:class:`actuator_design.geometry.Segment`): the hoop yarn is one helix per segment with its own
+pitch, the strain-limiting fiber runs over the bending segments only, and :func:`segment_shape` gives the
+bent shape of a segmented tube (piecewise constant curvature plus extension, from
+:func:`actuator_design.evaluate.evaluate`) for :func:`bend`. The wall and the mould are the same for any
+segments (one section over the whole length).
 
 Parts (each a closed, consistently wound surface, built here from structured grids; no boolean engine):
 
@@ -128,25 +138,56 @@ def _closed_tube(points, radius, sides):
     return _trimesh(verts, np.concatenate(faces))
 
 
-def helix_mesh(design, per_turn: int = 24, sides: int = 8):
-    """The N hoop turns as one swept yarn (trimesh.Trimesh), or None for N = 0."""
-    n = design.fiber_turns
-    if n == 0:
+def _spans(design, bending=None):
+    """(x0, x1, turns) of the segments (only the bending ones, or only the extending, when asked), with
+    neighbouring bending segments joined when ``bending`` is True (the fiber runs on)."""
+    out, x0 = [], 0.0
+    for seg in design.segments:
+        x1 = x0 + seg.length_m
+        if bending is None or seg.bending == bending:
+            if bending and out and abs(out[-1][1] - x0) < 1e-12:
+                out[-1] = (out[-1][0], x1, out[-1][2] + seg.fiber_turns)
+            else:
+                out.append((x0, x1, seg.fiber_turns))
+        x0 = x1
+    return out
+
+
+def _joined(meshes):
+    import trimesh
+
+    meshes = [m for m in meshes if m is not None]
+    if not meshes:
         return None
+    return meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)
+
+
+def helix_mesh(design, per_turn: int = 24, sides: int = 8):
+    """The hoop turns as swept yarns, one helix per segment with turns (trimesh.Trimesh), or None for none."""
     r = design.r_out_m + design.fiber_diameter_m / 2.0
-    u = np.linspace(0.0, 1.0, n * per_turn + 1)
-    ang = 2.0 * np.pi * n * u
-    x = design.fiber_diameter_m / 2.0 + u * (design.length_m - design.fiber_diameter_m)
-    pts = np.stack([x, r * np.cos(ang), r * np.sin(ang)], axis=1)
-    return _closed_tube(pts, design.fiber_diameter_m / 2.0 * 0.98, sides)
+    df = design.fiber_diameter_m
+    parts = []
+    for x0, x1, n in _spans(design):
+        if n == 0:
+            continue
+        u = np.linspace(0.0, 1.0, n * per_turn + 1)
+        ang = 2.0 * np.pi * n * u
+        x = x0 + df / 2.0 + u * (x1 - x0 - df)
+        pts = np.stack([x, r * np.cos(ang), r * np.sin(ang)], axis=1)
+        parts.append(_closed_tube(pts, df / 2.0 * 0.98, sides))
+    return _joined(parts)
 
 
 def layer_mesh(design, sides: int = 12):
-    """The strain-limiting fiber along the outer wall at y = +r_o (trimesh.Trimesh)."""
-    k = max(int(round(design.length_m * AXIAL_PER_M)), 8)
-    x = np.linspace(0.0, design.length_m, k + 1)
-    y = np.full_like(x, design.r_out_m + design.fiber_diameter_m / 2.0)
-    return _closed_tube(np.stack([x, y, np.zeros_like(x)], axis=1), design.fiber_diameter_m / 2.0, sides)
+    """The strain-limiting fiber along the outer wall at y = +r_o over the bending segments (trimesh.Trimesh),
+    or None for a tube without one."""
+    parts = []
+    for x0, x1, _n in _spans(design, bending=True):
+        k = max(int(round((x1 - x0) * AXIAL_PER_M)), 8)
+        x = np.linspace(x0, x1, k + 1)
+        y = np.full_like(x, design.r_out_m + design.fiber_diameter_m / 2.0)
+        parts.append(_closed_tube(np.stack([x, y, np.zeros_like(x)], axis=1), design.fiber_diameter_m / 2.0, sides))
+    return _joined(parts)
 
 
 def bore_mesh(design, sides: int = SIDES):
@@ -167,14 +208,88 @@ def _centreline_arc(theta, L, n=2001):
     return s, x, y, phi, np.full_like(s, kap)
 
 
+class SegmentShape:
+    """The layer line of a segmented tube at one pressure, on the reference coordinate s (0..L): current
+    position (x, y), tangent angle phi, curvature kappa (1/m of current length) and axial stretch of the
+    line; the duck type of :class:`actuator_design.elastica.Shape` that :func:`bend` reads."""
+
+    def __init__(self, s, x, y, phi, kappa, stretch, angle_rad):
+        self.s, self.x, self.y, self.phi, self.kappa, self.stretch = s, x, y, phi, kappa, stretch
+        self.angle_rad = angle_rad
+        self.tip_x_m, self.tip_y_m = float(x[-1]), float(y[-1])
+
+
+def segment_shape(design, pressure_Pa, model=None, per_m: int = 2000) -> SegmentShape:
+    """The free shape of ``design`` (any segments) at ``pressure_Pa`` (Pa): each bending segment an arc of
+    its angle, each extending segment a straight piece stretched by its lambda
+    (:func:`actuator_design.evaluate.evaluate`; raises ModelError outside the model)."""
+    from actuator_design.bending import STATUS_NAMES
+    from actuator_design.evaluate import evaluate
+    from hea_core.errors import ModelError
+
+    r = evaluate(design, float(pressure_Pa), model=model)
+    if not bool(r.ok):
+        raise ModelError(
+            f"{design.material} at {float(pressure_Pa):g} Pa: {STATUS_NAMES[int(r.status)]}, outside the model"
+        )
+    ss, xs, ys, ph, ks, ls = [], [], [], [], [], []
+    x0 = px = py = th = 0.0
+    for i, seg in enumerate(design.segments):
+        n = max(int(round(seg.length_m * per_m)), 8)
+        u = np.linspace(0.0, 1.0, n + 1)[(1 if i else 0) :]
+        lam = float(r.segment_stretch[i])
+        t = float(r.segment_angle_rad[i])
+        Lc = lam * seg.length_m
+        a = th + t * u
+        if abs(t) < 1e-9:
+            x, y = px + Lc * u * math.cos(th), py + Lc * u * math.sin(th)
+        else:
+            R = Lc / t
+            x, y = px + R * (np.sin(a) - math.sin(th)), py - R * (np.cos(a) - math.cos(th))
+        ss.append(x0 + seg.length_m * u)
+        xs.append(np.broadcast_to(x, u.shape))
+        ys.append(np.broadcast_to(y, u.shape))
+        ph.append(a)
+        ks.append(np.full(u.shape, t / Lc))
+        ls.append(np.full(u.shape, lam))
+        x0, px, py, th = x0 + seg.length_m, float(np.ravel(x)[-1]), float(np.ravel(y)[-1]), th + t
+    cat = np.concatenate
+    return SegmentShape(cat(ss), cat(xs), cat(ys), cat(ph), cat(ks), cat(ls), float(r.angle_rad))
+
+
+def bent_by(design, pressure_Pa=None, payload_kg=None, model=None):
+    """``(theta, shape)`` for :func:`bend` of the free shape at ``pressure_Pa`` (Pa): a uniform tube's angle
+    (:func:`actuator_design.bending.bending_angle`) or its elastica with ``payload_kg`` (kg), a segmented
+    tube's :func:`segment_shape`; ``(None, None)`` for no pressure (straight)."""
+    if pressure_Pa is None or float(pressure_Pa) <= 0:
+        if payload_kg is None:
+            return None, None
+    if payload_kg is not None:
+        if not design.uniform:
+            raise InputError("the payload elastica is of the uniform tube; a segmented design takes no payload")
+        from actuator_design.elastica import shape
+
+        return None, shape(design, float(pressure_Pa or 0.0), float(payload_kg), model=model)
+    if design.uniform:
+        from actuator_design.bending import bending_angle
+
+        return float(bending_angle(design, float(pressure_Pa), model=model)), None
+    return None, segment_shape(design, pressure_Pa, model=model)
+
+
 def bend(mesh, design, theta=None, shape=None):
-    """A copy of ``mesh`` (straight, frame of this module) bent to angle ``theta`` (rad) or an elastica
-    :class:`~actuator_design.elastica.Shape` (its layer line), with radial thinning of the wall."""
+    """A copy of ``mesh`` (straight, frame of this module) bent to angle ``theta`` (rad) or a shape of its
+    layer line (an elastica :class:`~actuator_design.elastica.Shape` or a :class:`SegmentShape`), with
+    radial thinning of the wall (by the fibre's axial stretch ``lambda_s (1 + kappa d)``)."""
     if (theta is None) == (shape is None):
         raise InputError("give exactly one of theta or shape", column="theta")
     L, ro, ri = design.length_m, design.r_out_m, design.r_in_m
+    if theta is not None and not design.uniform:
+        raise InputError("a segmented tube bends by its shape (segment_shape), not by one angle", column="theta")
+    stretch = None
     if shape is not None:
         s, px, py, phi, kap = shape.s, shape.x, shape.y, shape.phi, shape.kappa
+        stretch = getattr(shape, "stretch", None)
     else:
         s, px, py, phi, kap = _centreline_arc(float(theta), L)
     v = np.array(mesh.vertices, float)
@@ -183,7 +298,8 @@ def bend(mesh, design, theta=None, shape=None):
     k_at = np.interp(sa, s, kap)
     r = np.hypot(y, z)
     d_ref = ro - y
-    lam1 = np.maximum(1.0 + k_at * d_ref, 1e-6)
+    lam_s = 1.0 if stretch is None else np.interp(sa, s, stretch)
+    lam1 = np.maximum(lam_s * (1.0 + k_at * d_ref), 1e-6)
     in_wall = (r <= ro + 1e-12) & (r >= ri - 1e-12) & (x <= L)
     beyond = r > ro + 1e-12
     r_outer_new = np.sqrt(ri**2 + (ro**2 - ri**2) / lam1)
@@ -314,14 +430,42 @@ def check_meshes(design, theta=None, shape=None) -> dict:
 
 
 EXPORT_TYPES = ("stl", "obj", "ply", "glb")
+#: the length unit of each file format as written: millimetres for the unit-less print formats (what
+#: slicers assume), metres for glTF (its specification's unit)
+FILE_UNITS = {"stl": "mm", "obj": "mm", "ply": "mm", "glb": "m"}
+_SCALE = {"mm": 1e3, "m": 1.0}
+
+
+def _header(name: str, unit: str) -> str:
+    return f"hea-toolkit actuator_design.meshes {name}, units: {unit}"
+
+
+def _encode(m, ext: str, name: str) -> bytes:
+    """One mesh in a print format, scaled to its unit (:data:`FILE_UNITS`), the unit in its header."""
+    import trimesh
+
+    unit = FILE_UNITS[ext]
+    m = m.copy()
+    m.apply_scale(_SCALE[unit])
+    head = _header(name, unit)
+    if ext == "stl":
+        data = trimesh.exchange.stl.export_stl(m)
+        # the 80-byte header of binary STL; not starting with "solid" (readers would take it for ASCII STL)
+        return head.encode("ascii")[:80].ljust(80, b" ") + data[80:]
+    if ext == "obj":
+        return trimesh.exchange.obj.export_obj(m, header=head).encode()
+    data = trimesh.exchange.ply.export_ply(m)
+    fmt_end = data.index(b"\n", data.index(b"format")) + 1
+    return data[:fmt_end] + f"comment {head}\n".encode("ascii") + data[fmt_end:]
 
 
 def export(parts: dict, path) -> list[Path]:
-    """Write ``parts`` (name -> closed mesh); returns the files written, ``path`` first.
+    """Write ``parts`` (name -> closed mesh, metres in memory); returns the files written, ``path`` first.
 
-    GLB: one scene, each part a separate named node. STL, OBJ, PLY hold one body a file, so each file is
-    one watertight solid: the first part (the tube) goes to ``path``, every other part to
-    ``<stem>_<name><suffix>`` beside it. (Concatenated into one file, the bodies touch, and a reader that
+    STL, OBJ and PLY in millimetres, GLB in metres (:data:`FILE_UNITS`, module docstring); the unit is in each
+    print file's header. GLB: one scene, each part a separate named node. STL, OBJ, PLY hold one body a
+    file, so each file is one watertight solid: the first part (the tube) goes to ``path``, every other part
+    to ``<stem>_<name><suffix>`` beside it. (Concatenated into one file, the bodies touch, and a reader that
     merges coincident vertices finds edges shared by four faces; a boolean union is no better here, since
     the fibres lie tangent to the wall and the union's sliver edges collapse in 32-bit STL.) Each file is
     written to a temporary file and renamed (nothing half-written).
@@ -342,23 +486,27 @@ def export(parts: dict, path) -> list[Path]:
     written = []
     for i, (name, m) in enumerate(parts.items()):
         target = path if i == 0 else path.with_name(f"{path.stem}_{name}{path.suffix}")
-        data = m.export(file_type=ext)
-        written.append(write_bytes(target, data.encode() if isinstance(data, str) else data))
+        written.append(write_bytes(target, _encode(m, ext, name)))
     return written
 
 
 def reload_checks(paths) -> dict:
-    """Read back each written mesh file and report whether what is on disk is watertight:
-    ``{file: {"bodies": n, "watertight": bool, "volume_m3": float}}`` (a GLB: every node of its scene)."""
+    """Read back each written mesh file and report what is on disk: ``{file: {"bodies": n, "watertight":
+    bool, "unit": "mm" | "m", "extents_m": [dx, dy, dz], "volume_m3": float}}`` (read in the file's unit,
+    :data:`FILE_UNITS`, and converted to SI; a GLB: every node of its scene)."""
     import trimesh
 
     out = {}
     for p in map(Path, paths):
         loaded = trimesh.load(p, force=None)
         geoms = list(loaded.geometry.values()) if isinstance(loaded, trimesh.Scene) else [loaded]
+        unit = FILE_UNITS.get(p.suffix.lower().lstrip("."), "m")
+        k = 1.0 / _SCALE[unit]
         out[str(p)] = {
             "bodies": len(geoms),
             "watertight": bool(geoms) and all(g.is_watertight and g.is_winding_consistent for g in geoms),
-            "volume_m3": float(sum(g.volume for g in geoms)),
+            "unit": unit,
+            "extents_m": [float(e) * k for e in loaded.extents],
+            "volume_m3": float(sum(g.volume for g in geoms)) * k**3,
         }
     return out

@@ -14,6 +14,16 @@ up to interpolation in p/mu0, so they are a self-consistency check; ``held-out``
 turns, NR/TPE/PUR) were never used by the calibration. The goal is ``|err| <= 5 %`` over 20-400 turns and
 0-500 kPa wherever the FEM converged; the summary says where it is missed and by how much. The closed form
 alone (``fem_correction=False``) is in the table too, to show what the correction does.
+
+Segmented tubes (:func:`compare_segments`): ``data/design/fem_segments_reference.csv``
+(``scripts/make_fem_segments.py``: coarse mesh, free bending, 1-4 segments of the paper's section, PDMS, NR,
+TPE, PUR) against :func:`actuator_design.evaluate.evaluate`, the same errors and the same 5 % goal (for a
+tube without a bending segment the extension ``err_extension = (x_tip - L)_reduced / (x_tip - L)_FEM - 1``
+takes the angle's place), plus the tip's distance between the two (mm). The two ``calibration`` tubes carry
+the end-zone losses of :mod:`actuator_design.junction` (self-consistency); the ``held-out`` ones do not.
+
+:func:`against_fem` states a design file's error against a FEM run of its design (``hea design fem
+--design``): the file's tables interpolated at the FEM's pressures.
 """
 
 from __future__ import annotations
@@ -80,6 +90,138 @@ def compare(ref):
     return pd.concat(out, ignore_index=True)
 
 
+def load_segment_reference(path=None):
+    """The segmented FEM reference points (SI) as a DataFrame."""
+    return load_reference(path if path is not None else _data("fem_segments_reference.csv"))
+
+
+def _data(name):
+    from hea_core.paths import data_path
+
+    return data_path("design", name)
+
+
+def segmented_design(material, spec):
+    """The Design of a reference row: ``spec`` is ``kind:length_mm:turns,...`` base to tip."""
+    from actuator_design.geometry import Design, Segment
+
+    segs = []
+    for item in str(spec).split(","):
+        kind, length_mm, turns = item.split(":")
+        segs.append(Segment(float(length_mm) * 1e-3, int(turns), kind))
+    return Design.from_segments(segs, material=str(material))
+
+
+def compare_segments(ref):
+    """One row per segmented FEM point with p > 0 against :func:`actuator_design.evaluate.evaluate`."""
+    import pandas as pd
+
+    from actuator_design.bending import STATUS_NAMES
+    from actuator_design.evaluate import evaluate
+
+    out = []
+    for (name, mat, spec), g in ref[ref["pressure_Pa"] > 0].groupby(["name", "material", "segments"], sort=False):
+        d = segmented_design(mat, spec)
+        p = g["pressure_Pa"].to_numpy(float)
+        r = evaluate(d, p)
+        f = g.reset_index(drop=True)
+        bends = any(s.bending for s in d.segments)
+        fem_ext = f["tip_x_m"].to_numpy(float) - d.length_m
+        err_ext = (r.tip_x_m - d.length_m) / np.where(fem_ext != 0, fem_ext, np.nan) - 1.0
+        err_angle = r.angle_rad / f["angle_rad"].to_numpy(float) - 1.0 if bends else np.full(p.size, np.nan)
+        out.append(
+            pd.DataFrame(
+                {
+                    "role": f["role"],
+                    "name": name,
+                    "material": mat,
+                    "segments": spec,
+                    "pressure_kPa": p / 1e3,
+                    "p_over_mu0": f["p_over_mu0"],
+                    "fem_angle_deg": np.degrees(f["angle_rad"]),
+                    "reduced_angle_deg": np.degrees(r.angle_rad),
+                    "err_angle": err_angle,
+                    "err_extension": err_ext,
+                    "err_shape": err_angle if bends else err_ext,
+                    "fem_volume_ml": f["volume_m3"] * 1e6,
+                    "reduced_volume_ml": r.volume_m3 * 1e6,
+                    "err_volume": r.volume_m3 / f["volume_m3"] - 1.0,
+                    "fem_tip_x_mm": f["tip_x_m"] * 1e3,
+                    "fem_tip_y_mm": f["tip_y_m"] * 1e3,
+                    "tip_error_mm": np.hypot(r.tip_x_m - f["tip_x_m"], r.tip_y_m - f["tip_y_m"]) * 1e3,
+                    "fem_wall_stretch_max": f["wall_stretch_far_side_max"],
+                    "reduced_max_stretch": r.max_stretch,
+                    "reduced_status": [STATUS_NAMES[int(s)] for s in r.status],
+                    "fem_complete": f["complete"],
+                    "beyond_full_turn": np.degrees(f["angle_rad"]) > FULL_TURN_DEG,
+                }
+            )
+        )
+    return pd.concat(out, ignore_index=True)
+
+
+def segment_summary(table) -> dict:
+    """Largest errors per role of the segmented points, and those beyond the goal."""
+    res = {"goal": GOAL, "n_points": int(len(table)), "n_beyond_full_turn": int(table["beyond_full_turn"].sum())}
+    inside = table[~table["beyond_full_turn"] & (table["reduced_status"] == "ok")]
+    for role in ("calibration", "held-out"):
+        t = inside[inside["role"] == role]
+        if t.empty:
+            continue
+        res[role] = {
+            "n_points": int(len(t)),
+            "n_designs": int(t["name"].nunique()),
+            "max_abs_err_angle": float(np.nanmax(np.abs(t["err_shape"]))),
+            "max_abs_err_volume": float(np.max(np.abs(t["err_volume"]))),
+            "median_abs_err_angle": float(np.nanmedian(np.abs(t["err_shape"]))),
+            "median_abs_err_volume": float(np.median(np.abs(t["err_volume"]))),
+            "max_tip_error_mm": float(np.max(t["tip_error_mm"])),
+        }
+    bad = inside[(np.abs(inside["err_shape"]) > GOAL) | (np.abs(inside["err_volume"]) > GOAL)]
+    res["beyond_goal"] = [
+        {
+            "role": r.role,
+            "name": r.name,
+            "pressure_kPa": float(r.pressure_kPa),
+            "err_angle": float(r.err_shape),
+            "err_volume": float(r.err_volume),
+        }
+        for r in bad.itertuples()
+    ]
+    res["reduced_out_of_model"] = int((~table["beyond_full_turn"] & (table["reduced_status"] != "ok")).sum())
+    return res
+
+
+def against_fem(design_file, fem_doc) -> dict:
+    """A design file's tables against a FEM run of its design: largest relative errors of the angle and the
+    added volume (FEM points with p > 0 inside the tables' range) and the tip's RMS distance (mm)."""
+    t = design_file.tables
+    pts = [pt for pt in fem_doc["points"] if 0 < pt["pressure_kPa"] * 1e3 <= t["pressure_Pa"][-1]]
+    if not pts:
+        return {"n_points": 0, "max_abs_err_angle": None, "max_abs_err_volume": None, "tip_rms_mm": None}
+    p = np.array([pt["pressure_kPa"] * 1e3 for pt in pts])
+
+    def at(key):
+        return np.interp(p, t["pressure_Pa"], t[key])
+
+    a_fem = np.radians([pt["angle_deg"] for pt in pts])
+    v_fem = np.array([pt["volume_added_m3"] for pt in pts])
+    dx = at("tip_x_m") * 1e3 - np.array([pt["tip_x_mm"] for pt in pts])
+    dy = at("tip_y_m") * 1e3 - np.array([pt["tip_y_mm"] for pt in pts])
+    bends = np.abs(a_fem) > 1e-6
+    return {
+        "n_points": int(p.size),
+        "pressure_kPa": (p / 1e3).tolist(),
+        "err_angle": [float(e) if b else None for e, b in zip(at("angle_rad") / np.where(bends, a_fem, 1) - 1, bends)],
+        "err_volume": (at("volume_m3") / v_fem - 1.0).tolist(),
+        "max_abs_err_angle": float(np.max(np.abs(at("angle_rad")[bends] / a_fem[bends] - 1))) if bends.any() else None,
+        "max_abs_err_volume": float(np.max(np.abs(at("volume_m3") / v_fem - 1.0))),
+        "tip_rms_mm": float(np.sqrt(np.mean(dx**2 + dy**2))),
+        "goal": GOAL,
+        "note": "the file's model tables against this FEM run (agreement with the project's own FEM)",
+    }
+
+
 def summary(table) -> dict:
     """Largest errors per role and the points beyond the goal (for the report and ``--json``)."""
     res = {"goal": GOAL, "n_points": int(len(table)), "n_beyond_full_turn": int(table["beyond_full_turn"].sum())}
@@ -115,8 +257,8 @@ def summary(table) -> dict:
     return res
 
 
-def figure(table, path):
-    """Angle and volume, reduced vs FEM, per material and turns, with the +-5 % band."""
+def figure(table, path, title=None):
+    """Angle and volume, reduced vs FEM, per role and material (segmented: per design), with the +-5 % band."""
     from hea_core import plotting
 
     fig, axes = plotting.new_figure(1, 2, size=(10.0, 4.2))
@@ -126,7 +268,7 @@ def figure(table, path):
         top = float(np.nanmax(np.concatenate([fem, red]))) * 1.05
         ax.fill_between([0, top], [0, top * (1 - GOAL)], [0, top * (1 + GOAL)], color="0.9", label="+-5 %")
         ax.plot([0, top], [0, top], color="0.5", lw=0.8)
-        for (role, mat), g in table.groupby(["role", "material"]):
+        for (role, mat), g in table.groupby(["role", "name" if "name" in table else "material"]):
             past = g["beyond_full_turn"].to_numpy(bool)
             marker = "o" if role == "held-out" else "x"
             (line,) = ax.plot(
@@ -147,10 +289,12 @@ def figure(table, path):
         ax.set_xlim(0, top)
         ax.set_ylim(0, top)
     axes[0].legend(loc="upper left", fontsize=7)
-    n, pk = table["fiber_turns"], table["pressure_kPa"]
+    pk = table["pressure_kPa"]
+    if title is None:
+        n = table["fiber_turns"]
+        title = f"Reduced model (FEM-corrected) against the FEM: paper's tube, {n.min():.0f}-{n.max():.0f} turns"
     fig.suptitle(
-        f"Reduced model (FEM-corrected) against the FEM: paper's tube, {n.min():.0f}-{n.max():.0f} turns, "
-        f"{pk.min():.0f}-{pk.max():.0f} kPa\n"
+        f"{title}, {pk.min():.0f}-{pk.max():.0f} kPa\n"
         "(hollow: past a full turn, where the FEM has no contact; outside the 5 % goal)",
         fontsize=10,
     )
@@ -169,4 +313,11 @@ def write(out_dir, reference=None) -> dict:
     s = summary(table)
     s["table"] = str(out / "validation.csv")
     s["figure"] = str(out / "validation.png")
+    if reference is None:  # the bundled set has segmented tubes beside it
+        seg = compare_segments(load_segment_reference())
+        write_table(seg, out / "validation_segments.csv")
+        figure(seg, out / "validation_segments.png", "Segmented tubes (1-4 segments), reduced model against the FEM")
+        s["segmented"] = segment_summary(seg)
+        s["segmented"]["table"] = str(out / "validation_segments.csv")
+        s["segmented"]["figure"] = str(out / "validation_segments.png")
     return s

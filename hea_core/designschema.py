@@ -27,6 +27,7 @@ no segments: one bending segment, the uniform tube. Tips are the strain-limiting
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Annotated, Literal
 
@@ -140,14 +141,6 @@ class DriveTables(BaseModel):
     def _volume_rises(cls, v):
         return _rising_from_zero(v, " (p(V) is used by the drive)")
 
-    @model_validator(mode="after")
-    def _one_grid(self):
-        n = len(self.pressure_Pa)
-        for k in type(self).model_fields:
-            if len(getattr(self, k)) != n:
-                raise ValueError(f"tables.{k} has {len(getattr(self, k))} values, tables.pressure_Pa has {n}")
-        return self
-
 
 class Tables(DriveTables):
     """The tables of a complete file."""
@@ -219,12 +212,10 @@ def _problems(exc: PydanticValidationError, f) -> list[Problem]:
             msg = f"missing {col}"
         elif e["type"] == "literal_error" and col == "schema":
             msg = f"schema is {e.get('input')!r}, expected one of {', '.join(SCHEMAS_READ)}"
-        elif msg.startswith("tables."):  # a model check names its field first
-            col = msg.split()[0]
         elif col:
             msg = f"{col}: {msg}"
-        # a list position belongs to its list: tables.angle_rad[3] -> tables.angle_rad
-        probs.append(Problem(msg, file=f, column=col.split("[")[0] or None))
+        # a number's position belongs to its list: tables.angle_rad[3] -> tables.angle_rad
+        probs.append(Problem(msg, file=f, column=re.sub(r"\[\d+\]$", "", col) or None))
     return probs
 
 
@@ -254,6 +245,7 @@ def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTab
         (DesignDocument if complete else DriveDocument).model_validate(doc)
     except PydanticValidationError as exc:
         probs = _problems(exc, f)
+    _one_grid(doc.get("tables"), TABLE_KEYS if complete else DRIVE_TABLE_KEYS, probs, f)
     payload = _payload_tables(doc.get("payload_tables"), doc.get("tables"), probs, f)
     if probs:
         raise ValidationError(probs, file=file)
@@ -267,6 +259,19 @@ def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTab
         arrs[k] = a
     segs = doc["design"].get("segments")
     return DesignTables(float(doc["design"]["length_m"]), arrs, payload, segs or None)
+
+
+def _one_grid(tables, keys, probs, f) -> None:
+    """Every table as long as ``tables.pressure_Pa`` (beside pydantic, so it is reported with the rest)."""
+    if not isinstance(tables, dict) or not isinstance(tables.get("pressure_Pa"), list):
+        return
+    n = len(tables["pressure_Pa"])
+    for k in keys:
+        v = tables.get(k)
+        if isinstance(v, list) and len(v) != n:
+            probs.append(
+                Problem(f"tables.{k} has {len(v)} values, tables.pressure_Pa has {n}", file=f, column=f"tables.{k}")
+            )
 
 
 def _payload_tables(pt, tables, probs, f) -> dict[float, dict[str, np.ndarray]]:

@@ -80,3 +80,23 @@ def test_unsupported_outputs_are_named_before_any_work(tmp_path, monkeypatch, ca
     assert main(["design", *argv]) == 2
     assert needle in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_print_files_are_in_millimetres_and_glb_in_metres(tmp_path, capsys):
+    """A slicer reads STL as millimetres: the straight paper tube is 171.5 x 16 x 16 mm on disk (170 mm plus
+    the 1.5 mm cap, 2 r_o = 16 mm; the 96-gon's extent is exact at its vertices), the GLB 0.1715 m long."""
+    doc = _mesh(capsys, tmp_path / "a.stl")
+    assert doc["unit"] == "mm"
+    raw = trimesh.load(tmp_path / "a.stl", force="mesh")
+    np.testing.assert_allclose(raw.extents, [171.5, 16.0, 16.0], rtol=1e-6)
+    assert (tmp_path / "a.stl").read_bytes()[:80].rstrip().endswith(b"units: mm")
+    glb = trimesh.load(_mesh(capsys, tmp_path / "a.glb")["written"][0])
+    assert glb.geometry["tube"].extents[0] == pytest.approx(0.1715, rel=1e-6)
+    obj = _mesh(capsys, tmp_path / "a.obj")["written"][0]
+    assert "units: mm" in open(obj).read(200)
+    ply = _mesh(capsys, tmp_path / "a.ply")["written"][0]
+    assert b"comment hea-toolkit" in open(ply, "rb").read(300)
+    np.testing.assert_allclose(trimesh.load(ply, force="mesh").extents, [171.5, 16.0, 16.0], rtol=1e-6)
+    # read back in SI by the checks, whatever the file's unit
+    files = doc["checks"]["files"]
+    np.testing.assert_allclose(files[str(tmp_path / "a.stl")]["extents_m"], [0.1715, 0.016, 0.016], rtol=1e-6)

@@ -231,7 +231,7 @@ def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):
         capsys, "design", "mesh", "--design", str(dj), "--pressure-kPa", "200", "--mould", "--out", str(stl), "--json"
     )
     name, data = design_services.mesh_file(d, "stl", 200e3)
-    assert name == "actuator_stl.zip"
+    assert name == "actuator_stl_mm.zip"  # STL in millimetres, as slicers read it
     parts = [Path(w).name for w in doc["written"] if "mould" not in w and "core" not in w]
     with zipfile.ZipFile(BytesIO(data)) as z:
         assert sorted(z.namelist()) == sorted(parts)

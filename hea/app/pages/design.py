@@ -113,9 +113,11 @@ def layout(state):
                 html.Div(
                     [
                         html.Button("design.json", id="des-dl-json", disabled=True),
-                        html.Button("STL (bent at the 3-D view's pressure; zip, one body a file)", id="des-dl-stl"),
-                        html.Button("GLB (named parts)", id="des-dl-glb"),
-                        html.Button("Casting mould (STL, zip)", id="des-dl-mould"),
+                        html.Button(
+                            "STL in mm (bent at the 3-D view's pressure; zip, one body a file)", id="des-dl-stl"
+                        ),
+                        html.Button("GLB in metres (glTF's unit; named parts)", id="des-dl-glb"),
+                        html.Button("Casting mould (STL in mm, zip)", id="des-dl-mould"),
                     ],
                     className="row buttons",
                 ),

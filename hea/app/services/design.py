@@ -12,7 +12,6 @@ import numpy as np
 import pandas as pd
 
 from actuator_design import meshes, sweep
-from actuator_design.bending import bending_angle
 from actuator_design.designfile import design_document
 from actuator_design.geometry import Design
 from elastomers.library import get_material, load_materials
@@ -110,18 +109,17 @@ VIEW_SIDES, VIEW_HELIX = 32, (8, 4)
 
 def mesh_view(design: Design, pressure_Pa: float) -> dict:
     """The bent actuator at ``pressure_Pa`` for the 3-D view: parts as (vertices in mm, faces), angle."""
-    p = float(pressure_Pa)
-    theta = float(bending_angle(design, p)) if p > 0 else 0.0
+    theta, shape = meshes.bent_by(design, float(pressure_Pa))
     parts = {
         "tube": meshes.tube_mesh(design, sides=VIEW_SIDES),
         "hoop fiber": meshes.helix_mesh(design, per_turn=VIEW_HELIX[0], sides=VIEW_HELIX[1]),
         "strain-limiting fiber": meshes.layer_mesh(design, sides=6),
     }
     parts = {k: v for k, v in parts.items() if v is not None}
-    if theta != 0.0:
-        parts = {k: meshes.bend(v, design, theta=theta) for k, v in parts.items()}
+    if theta is not None or shape is not None:
+        parts = {k: meshes.bend(v, design, theta=theta, shape=shape) for k, v in parts.items()}
     return {
-        "angle_rad": theta,
+        "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0),
         "parts": {k: (np.asarray(m.vertices) * 1e3, np.asarray(m.faces)) for k, m in parts.items()},
     }
 
@@ -130,8 +128,9 @@ def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould:
     """``hea design mesh [--pressure-kPa P] [--mould] --out actuator.<fmt>`` as one download.
 
     Without ``mould``: the actuator (straight, or bent to the free shape at ``pressure_Pa``): a GLB scene of
-    named parts, or for STL/OBJ/PLY (one body a file, :func:`actuator_design.meshes.export`) a zip of the
-    files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a ``<fmt>`` file.
+    named parts (metres), or for STL/OBJ/PLY (one body a file, millimetres, :func:`actuator_design.meshes.export`)
+    a zip of the files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a
+    ``<fmt>`` file.
     """
     fmt = fmt.lower().lstrip(".")
     if fmt not in meshes.EXPORT_TYPES:
@@ -142,14 +141,12 @@ def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould:
             written = []
             for name, m in meshes.mould_meshes(design).items():
                 written += meshes.export({name: m}, tmp / f"actuator_{name}.{fmt}")
-            return "actuator_mould.zip", _zip(written)
-        theta = None
-        if pressure_Pa is not None and pressure_Pa > 0:
-            theta = bending_angle(design, float(pressure_Pa))
-        written = meshes.export(meshes.actuator_meshes(design, theta=theta), tmp / f"actuator.{fmt}")
+            return f"actuator_mould_{meshes.FILE_UNITS[fmt]}.zip", _zip(written)
+        theta, shape = meshes.bent_by(design, pressure_Pa)
+        written = meshes.export(meshes.actuator_meshes(design, theta=theta, shape=shape), tmp / f"actuator.{fmt}")
         if len(written) == 1:
             return written[0].name, written[0].read_bytes()
-        return f"actuator_{fmt}.zip", _zip(written)
+        return f"actuator_{fmt}_{meshes.FILE_UNITS[fmt]}.zip", _zip(written)
 
 
 def _zip(paths) -> bytes:
