@@ -106,3 +106,22 @@ def test_fem_mesh_of_segments():
     assert tm.turns_per_row.sum() == pytest.approx(250)
     mids = 0.5 * (x[:-1] + x[1:])
     assert np.array_equal(tm.layer_fiber, mids < 0.05)
+
+
+def test_bent_segmented_meshes_follow_the_segments(tmp_path):
+    """segment_shape ends at evaluate's tip; the bent wall stays watertight and keeps its volume; the hoop
+    yarn is one helix per segment and the layer fiber covers the bending segment only."""
+    from actuator_design import meshes
+
+    theta, shape = meshes.bent_by(SEG, 2e5)
+    assert theta is None
+    r = evaluate(SEG, 2e5)
+    assert (shape.tip_x_m, shape.tip_y_m) == pytest.approx((float(r.tip_x_m), float(r.tip_y_m)), abs=1e-9)
+    checks = meshes.check_meshes(SEG, shape=shape)
+    assert checks["ok"] and abs(checks["bent_wall_volume_change"]) < 0.01
+    parts = meshes.actuator_meshes(SEG)
+    assert parts["hoop_fiber"].body_count == 2
+    lx = parts["layer_fiber"].bounds[:, 0]
+    assert lx[0] == pytest.approx(0.085, abs=1e-9) and lx[1] == pytest.approx(0.17, abs=1e-9)
+    [stl, *_] = meshes.export(meshes.actuator_meshes(SEG, shape=shape), tmp_path / "seg.stl")
+    assert meshes.reload_checks([stl])[str(stl)]["watertight"]
