@@ -4,7 +4,9 @@ The file is checked by the one schema, :mod:`hea_core.designschema` (the drive's
 ``tables.pressure_Pa``, ``volume_m3``, ``angle_rad``, ``tip_x_m``, ``tip_y_m``, optional ``payload_tables``);
 all problems are reported together as one :class:`hea_core.errors.ValidationError` naming file and field.
 A tip mass without a payload table is solved by the elastica of the design's tube
-(:func:`control.models.payload.direct_table`) when the file describes the tube completely.
+(:func:`control.models.payload.direct_table`) when the file describes the tube completely and the tube is
+uniform (the elastica is of the uniform tube; a segmented design, ``design.segments`` of schema version 2,
+carries no payload model and a tip mass needs its payload table).
 """
 
 from __future__ import annotations
@@ -27,13 +29,14 @@ def load_actuator(path) -> Actuator:
 
 
 def _tube(doc: dict, file):
-    """The design's tube for the elastica, or None when the file does not describe it completely."""
+    """The design's uniform tube for the elastica, or None when the file does not describe one completely."""
     try:
         mm = doc.get("material_model")
         model = model_from_dict({k: v for k, v in mm.items() if k in ("model", "params", "convention")}) if mm else None
-        return design_from_dict(doc["design"], material_model=model)
+        tube = design_from_dict(doc["design"], material_model=model)
     except (InputError, KeyError, TypeError, AttributeError):
         return None
+    return tube if tube.uniform else None
 
 
 def actuator_from_dict(doc: dict, file=None) -> Actuator:

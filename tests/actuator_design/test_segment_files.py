@@ -35,7 +35,7 @@ def test_segmented_design_json_round_trip(seg_json):
     np.testing.assert_allclose(df.tables["tip_x_m"], r.tip_x_m, rtol=1e-12)
     np.testing.assert_allclose(df.tables["angle_rad"], r.angle_rad, rtol=1e-12)
     # the drive reads it like any other: p(V) from the segments' summed volume
-    from control.designfile import load_actuator
+    from control.formats.designfile import load_actuator
 
     act = load_actuator(seg_json)
     assert act.pressure(float(df.tables["volume_m3"][3])) == pytest.approx(df.tables["pressure_Pa"][3], rel=1e-9)
@@ -51,7 +51,7 @@ def test_version_1_files_still_read(tmp_path):
     df = load_design(path)
     assert df.design == Design() and df.design.uniform
     assert check_design_document(doc).segments is None
-    from control.designfile import load_actuator
+    from control.formats.designfile import load_actuator
 
     assert load_actuator(path).length_m == pytest.approx(0.17)
 
@@ -125,3 +125,10 @@ def test_bent_segmented_meshes_follow_the_segments(tmp_path):
     assert lx[0] == pytest.approx(0.085, abs=1e-9) and lx[1] == pytest.approx(0.17, abs=1e-9)
     [stl, *_] = meshes.export(meshes.actuator_meshes(SEG, shape=shape), tmp_path / "seg.stl")
     assert meshes.reload_checks([stl])[str(stl)]["watertight"]
+
+
+def test_drive_has_no_elastica_for_a_segmented_tube(seg_json):
+    """The payload elastica is of the uniform tube: the drive of a segmented file has no payload model."""
+    from control.formats.designfile import load_actuator
+
+    assert load_actuator(seg_json).payload_model is None
