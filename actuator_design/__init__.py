@@ -3,7 +3,7 @@ p(V) compliance, kinematics, payload elastica), its trimesh meshes, design sweep
 
 Modules (one concept each):
 
-- :mod:`~actuator_design.geometry` ``Design`` (SI fields, validation, masses, Shore-A default model)
+- :mod:`~actuator_design.geometry` ``Design`` (SI fields, validation, masses, Shore-A default model), ``Segment``
 - :mod:`~actuator_design.section` quadrature over the wall section about the strain-limiting layer
 - :mod:`~actuator_design.wall` the axial law of the wall held at its outer radius by the turns
 - :mod:`~actuator_design.turns` what the hoop turns do: ballooning between turns, (optional) skin stiffening
@@ -11,11 +11,14 @@ Modules (one concept each):
 - :mod:`~actuator_design.bending` free bending by moment balance: ``bending_angle``, ``curvature``, ``solve``
 - :mod:`~actuator_design.force` ``blocked_force(design, p, angle_rad)``
 - :mod:`~actuator_design.volume` p(V) and the compliance C_A
+- :mod:`~actuator_design.extension` free extension of a segment without the axial fiber
+- :mod:`~actuator_design.junction` the end zone of a fiber end beside an extending segment (FEM correction)
+- :mod:`~actuator_design.evaluate` any design's responses (segments in series): ``evaluate``
 - :mod:`~actuator_design.kinematics` ``tip_from_angle``, ``angle_from_tip`` (``UnreachableTip``), bore volume
 - :mod:`~actuator_design.elastica` shape under payload and self-weight, payload limits
 - :mod:`~actuator_design.meshes` watertight meshes, bent shapes, the casting mould, export
 - :mod:`~actuator_design.sweep` sweeps through serial / process / Dask executors, Pareto front, rules
-- :mod:`~actuator_design.designfile` ``design.json`` (schema ``hea-design/1``) writer and loader
+- :mod:`~actuator_design.designfile` ``design.json`` (schema ``hea-design/2``) writer and loader
 - :mod:`~actuator_design.validation` the reduced model against the FEM reference points
 - :mod:`~actuator_design.report` the pressure-unit question, the turns effect, C_A, validation
 - :mod:`~actuator_design.fem` the nonlinear FEM reference (felupe), its verification and sweeps

@@ -58,7 +58,7 @@ def register(subparsers) -> None:
         "simulate", help="run one of the paper's experiments in simulation", epilog=SIMULATE_EPILOG, formatter_class=fmt
     )
     s.add_argument("--scenario", required=True, choices=SCENARIOS)
-    s.add_argument("--design", help="design.json (schema hea-design/1); default the paper's linear C_A")
+    s.add_argument("--design", help="design.json (schema hea-design/2 or /1); default the paper's linear C_A")
     s.add_argument("--duration-s", type=float, dest="duration_s", help="simulated time per run (s)")
     s.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     s.add_argument("--plot", help="write the scenario's figure (.png, .svg or .pdf)")

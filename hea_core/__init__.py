@@ -8,6 +8,6 @@
 - :mod:`hea_core.output` JSON output of results
 - :mod:`hea_core.plotting` figures (Agg backend)
 - :mod:`hea_core.html` self-contained report pages
-- :mod:`hea_core.designschema` the ``design.json`` schema (``hea-design/1``), checked once
+- :mod:`hea_core.designschema` the ``design.json`` schema (``hea-design/2``; version 1 read), checked once
 - :mod:`hea_core.paper` the paper's numbers (geometry, drive, controllers, Shore A table)
 """
