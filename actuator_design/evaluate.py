@@ -28,10 +28,11 @@ with their stretched length). A uniform tube gives ``F = (M_p + M_q - M_w(0)) / 
 
 Largest wall stretch (for the strength margin against the elongation at break): the largest principal
 stretch in the wall, over the segments, of the model's fields: the axial stretch of the fibre farthest from
-the layer ``1 + 2 kappa lambda_2 r_o`` (extending: lambda), the hoop stretch at the bore of the held tube
-``lambda_theta(r_i) = sqrt(lambda_2^2 r_o^2 - (r_o^2 - r_i^2)/lambda_a) / r_i`` (:mod:`actuator_design.wall`;
-lambda_a the axial stretch of the bore's farthest fibre, ``1 + kappa lambda_2 (r_o + r_i)``), and the
-mid-span ballooning ``1 + eps_mid`` (:mod:`actuator_design.turns`).
+the layer ``1 + 2 kappa lambda_2 r_o`` (extending: lambda), or the mid-span ballooning ``1 + eps_mid``
+between sparse turns (:mod:`actuator_design.turns`), whichever is larger. The held tube's hoop stretch at the
+bore (:mod:`actuator_design.wall`: ``lambda_theta(r_i)^2 = (lambda_2^2 r_o^2 - (r_o^2 - r_i^2)/lambda_a) /
+r_i^2``) is never the larger: at small strain it is ``1 + (r_o^2 - r_i^2)/(2 r_i^2) eps_a``, 0.78 eps_a for
+the paper's section, against the far fibre's ``2 kappa r_o`` > eps_a, and it stays below r_o / r_i = 1.6.
 """
 
 from __future__ import annotations
@@ -100,12 +101,6 @@ class Response:
         return out
 
 
-def _bore_hoop(design, lam_axial, lam2):
-    """Hoop stretch at the bore of the held tube at axial stretch ``lam_axial`` (module docstring)."""
-    ro2, ri2 = design.r_out_m**2, design.r_in_m**2
-    return np.sqrt(np.maximum(lam2 * lam2 * ro2 - (ro2 - ri2) / lam_axial, ri2)) / design.r_in_m
-
-
 def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
     """Responses of ``design`` at ``pressure_Pa`` (Pa, >= 0, any shape); see the module docstring.
 
@@ -136,9 +131,7 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
             c_v = volume_factor(uniform, n_eq, p, model, fem_correction)
             vols.append(sol.volume_m3 * seg.length_m / L - c_v * np.pi * ro**3 * l2**3 * k * lost)
             stats.append(sol.status)
-            far = 1.0 + 2.0 * k * l2 * design.r_out_m
-            bore = _bore_hoop(design, 1.0 + k * l2 * (design.r_out_m + design.r_in_m), l2)
-            stretch_max.append(np.maximum(np.maximum(far, bore), 1.0 + sol.hoop_strain_mid))
+            stretch_max.append(np.maximum(1.0 + 2.0 * k * l2 * ro, 1.0 + sol.hoop_strain_mid))
             if moment is None:
                 moment = np.maximum(sol.pressure_moment_Nm - sol.wall_moment_straight_Nm, 0.0)
                 first = len(angles) - 1
@@ -150,8 +143,7 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
             lengths.append(ext.stretch * seg.length_m)
             vols.append(ext.volume_m3)
             stats.append(ext.status)
-            bore = _bore_hoop(design, ext.stretch, ext.lam2)
-            stretch_max.append(np.maximum(np.maximum(ext.stretch, bore), 1.0 + ext.hoop_strain_mid))
+            stretch_max.append(np.maximum(ext.stretch, 1.0 + ext.hoop_strain_mid))
     angles, lengths = np.array(angles), np.array(lengths)
     x, y, th = pose_from_segments(lengths, angles)
     dV = np.sum(vols, axis=0)

@@ -80,3 +80,15 @@ def test_extend_then_bend():
     np.testing.assert_allclose(r.angle_rad, full.angle_rad / 2, rtol=1e-9)
     # blocked force: the moment about the bending segment's base over its length
     np.testing.assert_allclose(r.blocked_force_N, 2 * full.blocked_force_straight_N, rtol=1e-9)
+
+
+def test_largest_stretch_is_the_far_fibre_or_the_extension():
+    """Dense turns (no ballooning): the far fibre's 1 + 2 kappa lambda_2 r_o on a bending segment (the paper's
+    tube at 200 kPa: kappa = 2.459 rad / 0.17 m, so 1.231), the axial stretch on an extending one."""
+    d = Design()
+    r, s = evaluate(d, 2e5), solve(d, 2e5)
+    assert float(r.max_stretch) == pytest.approx(1 + 2 * 0.008 * float(s.lam2) * float(s.angle_rad) / 0.17, rel=1e-12)
+    assert float(r.max_stretch) == pytest.approx(1.231, abs=1e-3)
+    e = evaluate(Design.from_segments([Segment(0.17, 240, "extending")]), 2e5)
+    assert float(e.max_stretch) == pytest.approx(float(e.segment_stretch[0]), rel=1e-12)
+    assert float(e.angle_rad) == 0 and float(e.blocked_force_N) == 0
