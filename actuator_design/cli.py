@@ -765,26 +765,23 @@ def cmd_validate(args) -> int:
     if args.json:
         print_json(s)
     else:
-        for role in ("calibration", "held-out"):
-            if role in s:
-                r = s[role]
-                sys.stdout.write(
-                    f"{role:11s}: {r['n_points']} points, largest |error| angle {100 * r['max_abs_err_angle']:.1f} %, "
-                    f"volume {100 * r['max_abs_err_volume']:.1f} % (closed form alone: "
-                    f"{100 * r['max_abs_err_angle_closed_form']:.1f} %, "
-                    f"{100 * r['max_abs_err_volume_closed_form']:.1f} %)\n"
-                )
-        sys.stdout.write(f"points beyond the 5 % goal: {len(s['beyond_goal'])}\n")
         seg = s.get("segmented")
-        if seg:
+        for label, part in (("", s), ("segmented ", seg or {})):
             for role in ("calibration", "held-out"):
-                if role in seg:
-                    r = seg[role]
-                    sys.stdout.write(
-                        f"segmented {role}: {r['n_designs']} tubes, {r['n_points']} points, largest |error| angle "
-                        f"{100 * r['max_abs_err_angle']:.1f} %, volume {100 * r['max_abs_err_volume']:.1f} %, tip "
-                        f"{r['max_tip_error_mm']:.1f} mm\n"
-                    )
-            sys.stdout.write(f"segmented points beyond the 5 % goal: {len(seg['beyond_goal'])}\n")
+                if role not in part:
+                    continue
+                r = part[role]
+                extra = (
+                    f" (closed form alone: {_pct(r['max_abs_err_angle_closed_form'])}, "
+                    f"{_pct(r['max_abs_err_volume_closed_form'])})"
+                    if "max_abs_err_angle_closed_form" in r
+                    else f", tip {r['max_tip_error_mm']:.1f} mm ({r['n_designs']} tubes)"
+                )
+                sys.stdout.write(
+                    f"{label}{role}: {r['n_points']} points, largest |error| angle {_pct(r['max_abs_err_angle'])}, "
+                    f"volume {_pct(r['max_abs_err_volume'])}{extra}\n"
+                )
+            if part:
+                sys.stdout.write(f"{label}points beyond the 5 % goal: {len(part['beyond_goal'])}\n")
         info(f"wrote {s['table']} and {s['figure']}" + (f", {seg['table']} and {seg['figure']}" if seg else ""))
     return 0

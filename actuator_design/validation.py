@@ -19,8 +19,9 @@ Segmented tubes (:func:`compare_segments`): ``data/design/fem_segments_reference
 (``scripts/make_fem_segments.py``: coarse mesh, free bending, 1-4 segments of the paper's section, PDMS, NR,
 TPE, PUR) against :func:`actuator_design.evaluate.evaluate`, the same errors and the same 5 % goal (for a
 tube without a bending segment the extension ``err_extension = (x_tip - L)_reduced / (x_tip - L)_FEM - 1``
-takes the angle's place), plus the tip's distance between the two (mm). The two ``calibration`` tubes carry
-the end-zone losses of :mod:`actuator_design.junction` (self-consistency); the ``held-out`` ones do not.
+takes the angle's place in ``err_angle``), plus the tip's distance between the two (mm). The two
+``calibration`` tubes carry the end-zone losses of :mod:`actuator_design.junction` (self-consistency); the
+``held-out`` ones do not.
 
 :func:`against_fem` states a design file's error against a FEM run of its design (``hea design fem
 --design``): the file's tables interpolated at the FEM's pressures.
@@ -128,7 +129,7 @@ def compare_segments(ref):
         bends = any(s.bending for s in d.segments)
         fem_ext = f["tip_x_m"].to_numpy(float) - d.length_m
         err_ext = (r.tip_x_m - d.length_m) / np.where(fem_ext != 0, fem_ext, np.nan) - 1.0
-        err_angle = r.angle_rad / f["angle_rad"].to_numpy(float) - 1.0 if bends else np.full(p.size, np.nan)
+        err_angle = r.angle_rad / f["angle_rad"].to_numpy(float) - 1.0 if bends else err_ext
         out.append(
             pd.DataFrame(
                 {
@@ -140,9 +141,9 @@ def compare_segments(ref):
                     "p_over_mu0": f["p_over_mu0"],
                     "fem_angle_deg": np.degrees(f["angle_rad"]),
                     "reduced_angle_deg": np.degrees(r.angle_rad),
-                    "err_angle": err_angle,
+                    # a tube without a bending segment: its extension takes the angle's place
+                    "err_angle": err_angle if bends else err_ext,
                     "err_extension": err_ext,
-                    "err_shape": err_angle if bends else err_ext,
                     "fem_volume_ml": f["volume_m3"] * 1e6,
                     "reduced_volume_ml": r.volume_m3 * 1e6,
                     "err_volume": r.volume_m3 / f["volume_m3"] - 1.0,
@@ -158,38 +159,6 @@ def compare_segments(ref):
             )
         )
     return pd.concat(out, ignore_index=True)
-
-
-def segment_summary(table) -> dict:
-    """Largest errors per role of the segmented points, and those beyond the goal."""
-    res = {"goal": GOAL, "n_points": int(len(table)), "n_beyond_full_turn": int(table["beyond_full_turn"].sum())}
-    inside = table[~table["beyond_full_turn"] & (table["reduced_status"] == "ok")]
-    for role in ("calibration", "held-out"):
-        t = inside[inside["role"] == role]
-        if t.empty:
-            continue
-        res[role] = {
-            "n_points": int(len(t)),
-            "n_designs": int(t["name"].nunique()),
-            "max_abs_err_angle": float(np.nanmax(np.abs(t["err_shape"]))),
-            "max_abs_err_volume": float(np.max(np.abs(t["err_volume"]))),
-            "median_abs_err_angle": float(np.nanmedian(np.abs(t["err_shape"]))),
-            "median_abs_err_volume": float(np.median(np.abs(t["err_volume"]))),
-            "max_tip_error_mm": float(np.max(t["tip_error_mm"])),
-        }
-    bad = inside[(np.abs(inside["err_shape"]) > GOAL) | (np.abs(inside["err_volume"]) > GOAL)]
-    res["beyond_goal"] = [
-        {
-            "role": r.role,
-            "name": r.name,
-            "pressure_kPa": float(r.pressure_kPa),
-            "err_angle": float(r.err_shape),
-            "err_volume": float(r.err_volume),
-        }
-        for r in bad.itertuples()
-    ]
-    res["reduced_out_of_model"] = int((~table["beyond_full_turn"] & (table["reduced_status"] != "ok")).sum())
-    return res
 
 
 def against_fem(design_file, fem_doc) -> dict:
@@ -223,37 +192,33 @@ def against_fem(design_file, fem_doc) -> dict:
 
 
 def summary(table) -> dict:
-    """Largest errors per role and the points beyond the goal (for the report and ``--json``)."""
+    """Largest errors per role and the points beyond the goal (for the report and ``--json``); the uniform
+    table's closed-form errors and the segmented table's tip distance where the table has them."""
     res = {"goal": GOAL, "n_points": int(len(table)), "n_beyond_full_turn": int(table["beyond_full_turn"].sum())}
     inside = table[~table["beyond_full_turn"]]
+    ok = inside[inside["reduced_status"] == "ok"]
     for role in ("calibration", "held-out"):
-        t = inside[(inside["role"] == role) & (inside["reduced_status"] == "ok")]
+        t = ok[ok["role"] == role]
         if t.empty:
             continue
-        res[role] = {
-            "n_points": int(len(t)),
-            "max_abs_err_angle": float(np.max(np.abs(t["err_angle"]))),
-            "max_abs_err_volume": float(np.max(np.abs(t["err_volume"]))),
-            "median_abs_err_angle": float(np.median(np.abs(t["err_angle"]))),
-            "median_abs_err_volume": float(np.median(np.abs(t["err_volume"]))),
-            "max_abs_err_angle_closed_form": float(np.max(np.abs(t["err_angle_closed_form"]))),
-            "max_abs_err_volume_closed_form": float(np.max(np.abs(t["err_volume_closed_form"]))),
-        }
-    bad = inside[(np.abs(inside["err_angle"]) > GOAL) | (np.abs(inside["err_volume"]) > GOAL)]
-    res["beyond_goal"] = [
-        {
-            "role": r.role,
-            "material": r.material,
-            "fiber_turns": int(r.fiber_turns),
-            "pressure_kPa": float(r.pressure_kPa),
-            "err_angle": float(r.err_angle),
-            "err_volume": float(r.err_volume),
-            "reduced_status": r.reduced_status,
-        }
-        for r in bad.itertuples()
+        r = res[role] = {"n_points": int(len(t))}
+        if "name" in t:
+            r["n_designs"] = int(t["name"].nunique())
+        for col in ("err_angle", "err_volume", "err_angle_closed_form", "err_volume_closed_form"):
+            if col in t:
+                r[f"max_abs_{col}"] = float(np.max(np.abs(t[col])))
+                if "closed_form" not in col:
+                    r[f"median_abs_{col}"] = float(np.median(np.abs(t[col])))
+        if "tip_error_mm" in t:
+            r["max_tip_error_mm"] = float(np.max(t["tip_error_mm"]))
+    bad = ok[(np.abs(ok["err_angle"]) > GOAL) | (np.abs(ok["err_volume"]) > GOAL)]
+    keys = [
+        k for k in ("role", "name", "material", "fiber_turns", "pressure_kPa", "err_angle", "err_volume") if k in bad
     ]
-    out_of_model = inside[inside["reduced_status"] != "ok"]
-    res["reduced_out_of_model"] = int(len(out_of_model))
+    res["beyond_goal"] = [
+        {k: (v.item() if hasattr(v, "item") else v) for k, v in row.items()} for row in bad[keys].to_dict("records")
+    ]
+    res["reduced_out_of_model"] = int(len(inside) - len(ok))
     return res
 
 
@@ -317,7 +282,7 @@ def write(out_dir, reference=None) -> dict:
         seg = compare_segments(load_segment_reference())
         write_table(seg, out / "validation_segments.csv")
         figure(seg, out / "validation_segments.png", "Segmented tubes (1-4 segments), reduced model against the FEM")
-        s["segmented"] = segment_summary(seg)
+        s["segmented"] = summary(seg)
         s["segmented"]["table"] = str(out / "validation_segments.csv")
         s["segmented"]["figure"] = str(out / "validation_segments.png")
     return s
