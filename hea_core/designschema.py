@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 from pydantic import ValidationError as PydanticValidationError
 
 from hea_core.errors import Problem, ValidationError
@@ -40,29 +40,6 @@ from hea_core.errors import Problem, ValidationError
 SCHEMA = "hea-design/2"
 #: every version this reader accepts (a version-1 file is a uniform tube)
 SCHEMAS_READ = ("hea-design/1", "hea-design/2")
-#: tables every design file carries, all on ``tables.pressure_Pa``
-TABLE_KEYS = ("pressure_Pa", "angle_rad", "curvature_1_per_m", "blocked_force_N", "volume_m3", "tip_x_m", "tip_y_m")
-#: the subset the drive and the camera read
-DRIVE_TABLE_KEYS = ("pressure_Pa", "volume_m3", "angle_rad", "tip_x_m", "tip_y_m")
-DESIGN_KEYS = (
-    "material",
-    "length_m",
-    "r_out_m",
-    "r_in_m",
-    "fiber_turns",
-    "fiber_diameter_m",
-    "winding_angle_deg",
-    "cap",
-)
-TOP_KEYS = (
-    "design",
-    "material_model",
-    "mass_kg",
-    "bore_volume_m3",
-    "tables",
-    "operating_pressure_Pa",
-    "compliance_Pa_per_m3",
-)
 PAYLOAD_KEYS = ("angle_rad", "tip_x_m", "tip_y_m")
 MAX_SEGMENTS = 4
 
@@ -149,14 +126,37 @@ class Tables(DriveTables):
     blocked_force_N: Table
 
 
+def _mass(key: str) -> str:
+    try:
+        float(key)
+    except ValueError:
+        raise ValueError(f"key {key!r} is not a mass in kg") from None
+    return key
+
+
 class PayloadTable(BaseModel):
-    """One tip mass's table; its own pressure grid, or ``tables.pressure_Pa``."""
+    """One tip mass's table; its own pressure grid, or ``tables.pressure_Pa`` (the validation context)."""
 
     model_config = _OPEN
     pressure_Pa: Table | None = None
     angle_rad: list[Finite]
     tip_x_m: list[Finite]
     tip_y_m: list[Finite]
+
+    @field_validator("pressure_Pa")
+    @classmethod
+    def _grid_rises(cls, v):
+        if v is not None and np.any(np.diff(v) <= 0):
+            raise ValueError("must increase strictly")
+        return v
+
+    @model_validator(mode="after")
+    def _on_its_grid(self, info: ValidationInfo):
+        grid = self.pressure_Pa if self.pressure_Pa is not None else (info.context or {}).get("grid")
+        for k in PAYLOAD_KEYS if isinstance(grid, list) else ():
+            if len(getattr(self, k)) != len(grid):
+                raise ValueError(f"{k} has {len(getattr(self, k))} values, its pressure grid {len(grid)}")
+        return self
 
 
 class DriveDocument(BaseModel):
@@ -166,7 +166,7 @@ class DriveDocument(BaseModel):
     schema_: Literal[SCHEMAS_READ] = Field(alias="schema")
     design: DriveDesign
     tables: DriveTables
-    payload_tables: dict[str, PayloadTable] | None = None
+    payload_tables: dict[Annotated[str, AfterValidator(_mass)], PayloadTable] | None = None
 
 
 class DesignDocument(DriveDocument):
@@ -179,6 +179,10 @@ class DesignDocument(DriveDocument):
     bore_volume_m3: Length
     operating_pressure_Pa: Finite
     compliance_Pa_per_m3: Finite
+
+
+#: tables every design file carries, all on ``tables.pressure_Pa``, and the subset the drive and the camera read
+TABLE_KEYS, DRIVE_TABLE_KEYS = tuple(Tables.model_fields), tuple(DriveTables.model_fields)
 
 
 @dataclass
@@ -241,22 +245,28 @@ def check_design_document(doc, file=None, *, complete: bool = True) -> DesignTab
     if not isinstance(doc, dict):
         raise ValidationError([Problem("top level must be a JSON object", file=f)], file=file)
     probs: list[Problem] = []
+    tables = doc.get("tables")
+    grid = tables.get("pressure_Pa") if isinstance(tables, dict) else None
+    checked = None
     try:
-        (DesignDocument if complete else DriveDocument).model_validate(doc)
+        checked = (DesignDocument if complete else DriveDocument).model_validate(doc, context={"grid": grid})
     except PydanticValidationError as exc:
         probs = _problems(exc, f)
-    _one_grid(doc.get("tables"), TABLE_KEYS if complete else DRIVE_TABLE_KEYS, probs, f)
-    payload = _payload_tables(doc.get("payload_tables"), doc.get("tables"), probs, f)
+    _one_grid(tables, TABLE_KEYS if complete else DRIVE_TABLE_KEYS, probs, f)
     if probs:
         raise ValidationError(probs, file=file)
     arrs = {}
     # tables beyond the schema's (e.g. hoop_stretch) pass through as arrays when numeric
-    for k, v in doc["tables"].items():
+    for k, v in tables.items():
         try:
-            a = np.asarray(v, dtype=float)
+            arrs[k] = np.asarray(v, dtype=float)
         except (TypeError, ValueError):
             continue
-        arrs[k] = a
+    payload = {
+        float(m): {"pressure_Pa": np.asarray(tab.pressure_Pa if tab.pressure_Pa is not None else grid, float)}
+        | {k: np.asarray(getattr(tab, k), float) for k in PAYLOAD_KEYS}
+        for m, tab in (checked.payload_tables or {}).items()
+    }
     segs = doc["design"].get("segments")
     return DesignTables(float(doc["design"]["length_m"]), arrs, payload, segs or None)
 
@@ -272,41 +282,3 @@ def _one_grid(tables, keys, probs, f) -> None:
             probs.append(
                 Problem(f"tables.{k} has {len(v)} values, tables.pressure_Pa has {n}", file=f, column=f"tables.{k}")
             )
-
-
-def _payload_tables(pt, tables, probs, f) -> dict[float, dict[str, np.ndarray]]:
-    """Payload tables keyed by mass (kg); keys and grid lengths are checked here (pydantic has the types)."""
-    out: dict[float, dict[str, np.ndarray]] = {}
-    if not isinstance(pt, dict):
-        return out
-    shared = tables.get("pressure_Pa") if isinstance(tables, dict) else None
-    for key, tab in pt.items():
-        try:
-            m = float(key)
-        except ValueError:
-            probs.append(Problem(f"payload_tables key {key!r} is not a mass in kg", file=f, column="payload_tables"))
-            continue
-        if not isinstance(tab, dict) or any(k not in tab for k in PAYLOAD_KEYS):
-            continue  # pydantic named it
-        try:
-            grid = np.asarray(tab.get("pressure_Pa", shared), dtype=float)
-            cols = {k: np.asarray(tab[k], dtype=float) for k in PAYLOAD_KEYS}
-        except (TypeError, ValueError):
-            continue  # pydantic named it
-        if (
-            grid.ndim != 1
-            or grid.size < 2
-            or np.any(np.diff(grid) <= 0)
-            or any(a.shape != grid.shape or not np.all(np.isfinite(a)) for a in cols.values())
-        ):
-            probs.append(
-                Problem(
-                    f"payload_tables[{key!r}]: its lists must be finite, as long as its pressure grid "
-                    f"({grid.size} entries), and the grid increasing",
-                    file=f,
-                    column=f"payload_tables.{key}",
-                )
-            )
-            continue
-        out[m] = {"pressure_Pa": grid, **cols}
-    return out
