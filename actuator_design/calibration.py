@@ -24,7 +24,6 @@ validation table shows how far it holds).
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 
 import numpy as np
@@ -129,11 +128,3 @@ def provenance() -> dict:
     """The calibration file's header (mesh, felupe version, inputs), or {} without a table."""
     t = table()
     return {} if t is None else {k: v for k, v in t[4].items()}
-
-
-def closest_turns(n: int) -> float:
-    """Nearest calibrated turn count (for reports); nan without a table."""
-    t = table()
-    if t is None:
-        return math.nan
-    return float(t[0][np.argmin(np.abs(np.log(t[0]) - math.log(max(n, 1))))])

@@ -83,33 +83,6 @@ def turns_effect(material="PDMS", pressures_Pa=(5e3, *TURNS_PRESSURES_PA), turns
     return pd.concat(frames, ignore_index=True)
 
 
-def turns_summary(df) -> list[dict]:
-    """Where the reduced model's angle and force peak over N, per pressure (in-model points only)."""
-    out = []
-    for p, g in df.groupby("pressure_kPa"):
-        ok = g[g["status"].isin(["ok", "no-bending"])]
-        if ok.empty:
-            continue
-        ia = ok["angle_deg"].idxmax()
-        row240 = ok[ok["fiber_turns"] == 240]
-        fmax = ok["force_straight_N"].max()
-        # force saturates: report the fewest turns reaching 99 % of the best
-        n99 = int(ok[ok["force_straight_N"] >= 0.99 * fmax]["fiber_turns"].min())
-        out.append(
-            {
-                "pressure_kPa": float(p),
-                "best_angle_turns": int(ok.loc[ia, "fiber_turns"]),
-                "best_angle_deg": float(ok.loc[ia, "angle_deg"]),
-                "angle_at_240_deg": float(row240["angle_deg"].iloc[0]) if len(row240) else None,
-                "force_max_N": float(fmax),
-                "force_99pct_from_turns": n99,
-                "force_at_240_N": float(row240["force_straight_N"].iloc[0]) if len(row240) else None,
-                "min_turns_in_model": int(ok["fiber_turns"].min()),
-            }
-        )
-    return out
-
-
 def fem_turns_answer(reference=None, material="PDMS", pressures_Pa=TURNS_PRESSURES_PA):
     """The FEM's angle and blocked force over turns at each pressure, and where each peaks.
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 import numpy as np
 
 from actuator_design.bending import _raise_bad, solve
-from actuator_design.kinematics import added_bore_volume
 from hea_core import paper
 from hea_core.errors import InputError
 
@@ -40,11 +39,6 @@ def _number(v) -> float:
         return float(v)
     except (TypeError, ValueError):
         return float("nan")
-
-
-def closed_form_volume(design, kappa_1_per_m, lam2=1.0):
-    """dV (m^3) of the closed form (module docstring) at curvature kappa (1/m) and hoop stretch lambda_2."""
-    return added_bore_volume(design.r_out_m, design.length_m, kappa_1_per_m, lam2)
 
 
 def volume_added(design, pressure_Pa, model=None, fem_correction=True):

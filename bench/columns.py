@@ -60,13 +60,6 @@ class ColumnSpec:
     unit: str | None
     factor: float
 
-    @property
-    def si_name(self) -> str:
-        if self.quantity in PLAIN:
-            return self.quantity
-        si_unit = {"pressure": "Pa", "force": "N", "angle": "rad", "length": "m", "time": "s"}
-        return f"{self.quantity}_{si_unit[MEASURED[self.quantity]]}"
-
 
 def parse_column(header: str, column_map: dict[str, str] | None = None):
     """Map one header to a :class:`ColumnSpec`, or return an error message (str).

@@ -36,15 +36,6 @@ class Section:
             "links": self.links,
         }
 
-    @classmethod
-    def from_dict(cls, d: dict) -> Section:
-        return cls(
-            **{
-                k: d.get(k, [] if k != "title" else "")
-                for k in ("title", "paragraphs", "notes", "tables", "figures", "links")
-            }
-        )
-
 
 @dataclass
 class Context:

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import ParameterError
 
 #: K / mu0 of the nearly incompressible wall (nu = (3 K/mu - 2) / (6 K/mu + 2) = 0.4999)
@@ -58,16 +57,3 @@ def isochoric_umat(model):
 def bulk_modulus(model) -> float:
     """K = :data:`BULK_RATIO` mu0 (Pa)."""
     return BULK_RATIO * float(model.mu0)
-
-
-def scaled(model, factor):
-    """The same law with every modulus times ``factor`` (the stiff cap of :mod:`.model`)."""
-
-    d = model.to_dict()
-    name = d["model"]
-    params = dict(d["params"])
-    for k in params:
-        if name == "ogden" and k.startswith("alpha"):
-            continue
-        params[k] = params[k] * factor
-    return model_from_dict({**d, "params": params})

@@ -135,6 +135,12 @@ def test_design_json_round_trip(design_json):
     # p(V) inverts volume(p)
     assert df.pressure_from_volume(df.volume_from_pressure(1.5e5)) == pytest.approx(1.5e5, rel=1e-9)
     assert df.compliance_Pa_per_m3 == pytest.approx(2e5 / df.volume_from_pressure(2e5), rel=0.02)
+    # the angle table is the model's bending angle, read back by pressure (the drive's interface)
+    k = len(t["pressure_Pa"]) // 3
+    pk = float(t["pressure_Pa"][k])
+    assert df.angle_from_pressure(pk) == pytest.approx(bending_angle(df.design, pk), rel=1e-9)
+    with pytest.raises(InputError, match="pressure outside the table"):
+        df.angle_from_pressure(-1.0)
     pl = df.payload_tables["0.01"]
     assert np.array_equal(pl["pressure_Pa"], t["pressure_Pa"])  # aligned, as control requires
     assert np.all(pl["tip_y_m"] < t["tip_y_m"])  # the payload and self-weight lower the tip

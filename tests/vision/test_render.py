@@ -90,6 +90,15 @@ def test_straight_tube_silhouette_is_the_true_perspective_one(rig, scene):
     assert abs(np.mean(errs)) < 0.03
 
 
+def test_render_tube_is_the_scene_render_with_a_given_scene(rig, scene):
+    from vision.render import render_tube
+
+    P, T = rig.arc_centreline(0.7)
+    a, ta = render_tube(rig.calib, P, 8.0, scene=scene, tangents=T, seed=5)
+    b, tb = scene.render(P, 8.0, tangents=T, seed=5)
+    assert np.array_equal(a, b) and ta == tb
+
+
 def test_tube_behind_the_board_is_refused(rig, scene):
     P, T = rig.arc_centreline(0.0)
     P[:, 2] = -5.0
