@@ -1,7 +1,7 @@
 """Supply node: the hydro-pneumatic accumulator (5 of the paper's Fig. 1b) and the supply line.
 
 Paper (Section II-B): "The hydro-pneumatic accumulator 5 is attached to the supply line to store the
-hydraulic energy." Model (assumed sizes, :class:`control.params.DriveParams`): a gas-charged accumulator of
+hydraulic energy." Model (assumed sizes, :class:`control.plant.params.DriveParams`): a gas-charged accumulator of
 gas volume ``V_gas0`` at precharge ``p0``, polytropic gas ``p V^n = const`` (absolute pressures; n = 1.4
 adiabatic for fast pulses, 1 isothermal for slow charging), and the line's own compliance ``V_line / beta``.
 Fluid enters the accumulator only above its precharge, so the fluid stored at gauge pressure ``p`` is::
@@ -18,6 +18,25 @@ flows, pump in and HP valve out (:func:`supply_node`)::
 from __future__ import annotations
 
 from numba import njit
+
+from control.layout import Field, Layout
+
+#: the supply node's compiled parameters (assumed sizes)
+PARAMETERS = Layout(
+    "supply node",
+    [
+        Field("gas_volume", "m^3", 0.16e-3, "accumulator gas volume V_gas0 at precharge (assumed 0.16 l)"),
+        Field("precharge_abs", "Pa", None, "absolute precharge p0 + p_atm (DriveParams: acc_precharge_Pa + p_atm)"),
+        Field("polytropic_n", "1", 1.4, "polytropic exponent n of the gas (1.4 adiabatic)"),
+        Field("line_compliance", "m^3/Pa", None, "V_line / beta (DriveParams: line_volume_m3 / line_bulk_modulus_Pa)"),
+        Field("p_atm", "Pa", 101325.0, "atmospheric pressure"),
+    ],
+)
+#: the supply node's state: the stored volume, and its pressure (the inverse of ``V_S(p)``)
+STATE = Layout(
+    "supply node state",
+    [Field("volume", "m^3", None, "fluid stored V_S"), Field("pressure", "Pa", None, "supply pressure p_S, gauge")],
+)
 
 
 @njit(cache=True, inline="always")
