@@ -80,21 +80,18 @@ def calibration_from_file(path):
     return load_calibration(path)
 
 
+def _placement(base_mm, axis_deg, plane_offset_mm, length_mm, radius_mm) -> tuple:
+    """The actuator's placement and size as the measurement takes them (the CLI's --base-mm ... --radius-mm)."""
+    return tuple(base_mm), float(axis_deg), float(plane_offset_mm), float(length_mm), float(radius_mm)
+
+
 def measure_image(image, calib, base_mm, axis_deg, plane_offset_mm, length_mm=170.0, radius_mm=8.0, where="image"):
     """``hea vision measure IMAGE --json`` for an image (path or BGR array): (Measurement, overlay image)."""
     img = read_image(image) if isinstance(image, (str, Path)) else image
     m = measure(
-        img,
-        calib,
-        tuple(base_mm),
-        float(axis_deg),
-        float(plane_offset_mm),
-        float(length_mm),
-        float(radius_mm),
-        color=None,
-        background=None,
-        where=str(where),
-    )
+        img, calib, *_placement(base_mm, axis_deg, plane_offset_mm, length_mm, radius_mm),
+        color=None, background=None, where=str(where),
+    )  # fmt: skip
     return m, draw_overlay(img, m, calib, float(plane_offset_mm))
 
 
@@ -110,11 +107,7 @@ def track_video(
     df, ms, stats = track(
         path,
         calib,
-        tuple(base_mm),
-        float(axis_deg),
-        float(plane_offset_mm),
-        float(length_mm),
-        float(radius_mm),
+        *_placement(base_mm, axis_deg, plane_offset_mm, length_mm, radius_mm),
         fps=float(fps),
         progress=False,
         on_frame=on_frame,
