@@ -36,6 +36,7 @@ def test_one_point_re_run_matches_the_bundled_table(tmp_path, capsys):
     table's angle, tip and volume, and the design file's error against this FEM stated."""
     import json
 
+    pytest.importorskip("felupe")  # the FEM is the optional extra hea-toolkit[fem]
     from actuator_design.designfile import write_design
     from hea.cli import main
 

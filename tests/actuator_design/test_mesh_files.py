@@ -26,6 +26,7 @@ def _mesh(capsys, out, *extra):
 @pytest.mark.parametrize("ext", ["stl", "ply"])
 def test_each_written_file_reloads_as_one_watertight_solid(tmp_path, capsys, ext):
     doc = _mesh(capsys, tmp_path / f"actuator.{ext}", "--pressure-kPa", "200", "--mould")
+    assert doc["unit"] == "mm"
     names = [p.split("/")[-1] for p in doc["written"]]
     assert names[:3] == [f"actuator.{ext}", f"actuator_hoop_fiber.{ext}", f"actuator_layer_fiber.{ext}"]
     assert {f"actuator_{m}.{ext}" for m in ("mould_top", "mould_bottom", "core")} <= set(names)
@@ -82,21 +83,19 @@ def test_unsupported_outputs_are_named_before_any_work(tmp_path, monkeypatch, ca
     assert list(tmp_path.iterdir()) == []
 
 
-def test_print_files_are_in_millimetres_and_glb_in_metres(tmp_path, capsys):
+def test_print_files_are_in_millimetres_and_glb_in_metres(tmp_path):
     """A slicer reads STL as millimetres: the straight paper tube is 171.5 x 16 x 16 mm on disk (170 mm plus
-    the 1.5 mm cap, 2 r_o = 16 mm; the 96-gon's extent is exact at its vertices), the GLB 0.1715 m long."""
-    doc = _mesh(capsys, tmp_path / "a.stl")
-    assert doc["unit"] == "mm"
-    raw = trimesh.load(tmp_path / "a.stl", force="mesh")
-    np.testing.assert_allclose(raw.extents, [171.5, 16.0, 16.0], rtol=1e-6)
-    assert (tmp_path / "a.stl").read_bytes()[:80].rstrip().endswith(b"units: mm")
-    glb = trimesh.load(_mesh(capsys, tmp_path / "a.glb")["written"][0])
-    assert glb.geometry["tube"].extents[0] == pytest.approx(0.1715, rel=1e-6)
-    obj = _mesh(capsys, tmp_path / "a.obj")["written"][0]
-    assert "units: mm" in open(obj).read(200)
-    ply = _mesh(capsys, tmp_path / "a.ply")["written"][0]
-    assert b"comment hea-toolkit" in open(ply, "rb").read(300)
-    np.testing.assert_allclose(trimesh.load(ply, force="mesh").extents, [171.5, 16.0, 16.0], rtol=1e-6)
-    # read back in SI by the checks, whatever the file's unit
-    files = doc["checks"]["files"]
-    np.testing.assert_allclose(files[str(tmp_path / "a.stl")]["extents_m"], [0.1715, 0.016, 0.016], rtol=1e-6)
+    the 1.5 mm cap, 2 r_o = 16 mm; the 96-gon's extent is exact at its vertices), OBJ and PLY too, each with
+    the unit in its header; the GLB is 0.1715 m long. The checks read every file back in SI."""
+    tube = {"tube": actuator_meshes(Design())["tube"]}
+    files = {ext: export(tube, tmp_path / f"a.{ext}")[0] for ext in ("stl", "obj", "ply", "glb")}
+    for ext in ("stl", "obj", "ply"):
+        np.testing.assert_allclose(trimesh.load(files[ext], force="mesh").extents, [171.5, 16.0, 16.0], rtol=1e-6)
+    assert files["stl"].read_bytes()[:80].rstrip().endswith(b"units: mm")
+    assert "units: mm" in files["obj"].read_text()[:200]
+    assert b"comment hea-toolkit actuator_design.meshes tube, units: mm" in files["ply"].read_bytes()[:300]
+    assert trimesh.load(files["glb"]).geometry["tube"].extents[0] == pytest.approx(0.1715, rel=1e-6)
+    back = reload_checks(files.values())
+    for ext, f in files.items():
+        assert back[str(f)]["unit"] == ("m" if ext == "glb" else "mm")
+        np.testing.assert_allclose(back[str(f)]["extents_m"], [0.1715, 0.016, 0.016], rtol=1e-6)

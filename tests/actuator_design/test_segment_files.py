@@ -95,6 +95,7 @@ def test_cli_segments_bad_item_exit_2(capsys):
 
 def test_fem_mesh_of_segments():
     """Each segment's rows from its own pitch, a node row at the boundary, the fibre only where it bends."""
+    pytest.importorskip("felupe")  # the FEM is the optional extra hea-toolkit[fem]
     from actuator_design.fem.mesh import tube_mesh
 
     d = Design.from_segments([Segment(0.05, 10, "bending"), Segment(0.12, 240, "extending")])

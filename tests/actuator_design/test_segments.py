@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from actuator_design import junction
 from actuator_design.bending import solve
 from actuator_design.evaluate import evaluate
 from actuator_design.extension import extend
@@ -75,9 +76,13 @@ def test_extend_then_bend():
     r = evaluate(d, P)
     assert r.ok.all() and r.calibrated
     assert np.all(np.diff(r.segment_stretch[0]) > 0) and np.all(r.segment_stretch[1] == 1)
-    # the bending half bends as the whole uniform tube's curvature over half the length
+    # the bending half takes the uniform tube's curvature (same pitch), over its length less the end zone of
+    # its free fibre end beside the extending half (actuator_design.junction)
     full = solve(Design(), P)
-    np.testing.assert_allclose(r.angle_rad, full.angle_rad / 2, rtol=1e-9)
+    np.testing.assert_allclose(r.segment_curvature_1_per_m[1], full.kappa_1_per_m, rtol=1e-12)
+    lost = junction.end_loss(P / Design().model().mu0, True, False) * 0.008
+    np.testing.assert_allclose(r.angle_rad, full.kappa_1_per_m * (0.085 - lost), rtol=1e-12)
+    assert np.all(lost[1:] > 0.002) and np.all(lost < 0.012)
     # blocked force: the moment about the bending segment's base over its length
     np.testing.assert_allclose(r.blocked_force_N, 2 * full.blocked_force_straight_N, rtol=1e-9)
 
