@@ -288,7 +288,7 @@ def cmd_evaluate(args) -> int:
                     "tip_theta_deg": float(np.degrees(res.tip_theta_rad[i])),
                     "blocked_force_N": float(res.blocked_force_N[i]),
                     "volume_m3": float(res.volume_m3[i]),
-                    "fill_volume_m3": float(res.fill_volume_m3[i]),
+                    "water_volume_m3": float(res.water_volume_m3[i]),
                     "max_stretch": float(res.max_stretch[i]),
                 }
             )

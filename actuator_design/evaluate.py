@@ -52,8 +52,8 @@ from actuator_design.kinematics import pose_from_segments
 class Response:
     """Responses at each pressure (arrays of the pressure's shape; ``segment_*`` have a leading segment axis).
 
-    ``volume_m3`` is the volume added over the unpressurised bore (the drive's p(V)); ``fill_volume_m3`` the
-    water in the bore at that pressure, ``V0 + dV``. ``status`` is the worst segment's code of
+    ``volume_m3`` is the volume added over the unpressurised bore, the fill volume dV the drive pumps in (its
+    p(V); the sweep's "fill volume"); ``water_volume_m3`` the water in the bore at that pressure, ``V0 + dV``. ``status`` is the worst segment's code of
     :data:`actuator_design.bending.STATUS_NAMES`; :attr:`ok` is False where some segment is outside the model.
     """
 
@@ -64,7 +64,7 @@ class Response:
     tip_theta_rad: np.ndarray
     blocked_force_N: np.ndarray
     volume_m3: np.ndarray
-    fill_volume_m3: np.ndarray
+    water_volume_m3: np.ndarray
     max_stretch: np.ndarray
     status: np.ndarray
     segment_angle_rad: np.ndarray  # (n_seg, ...)
@@ -90,7 +90,7 @@ class Response:
                 "tip_theta_rad",
                 "blocked_force_N",
                 "volume_m3",
-                "fill_volume_m3",
+                "water_volume_m3",
                 "max_stretch",
                 "segment_angle_rad",
                 "segment_stretch",

@@ -46,7 +46,7 @@ def test_evaluate_of_a_uniform_tube_is_the_bending_solve():
     np.testing.assert_allclose(r.volume_m3, s.volume_m3, rtol=1e-12)
     x, y = tip_from_angle(s.angle_rad, d.length_m)
     np.testing.assert_allclose([r.tip_x_m, r.tip_y_m], [x, y], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(r.fill_volume_m3, d.bore_volume_m3 + s.volume_m3)
+    np.testing.assert_allclose(r.water_volume_m3, d.bore_volume_m3 + s.volume_m3)
 
 
 def test_extension_small_strain_hand_worked():
