@@ -53,7 +53,8 @@ class Response:
     """Responses at each pressure (arrays of the pressure's shape; ``segment_*`` have a leading segment axis).
 
     ``volume_m3`` is the volume added over the unpressurised bore, the fill volume dV the drive pumps in (its
-    p(V); the sweep's "fill volume"); ``water_volume_m3`` the water in the bore at that pressure, ``V0 + dV``. ``status`` is the worst segment's code of
+    p(V); the sweep's "fill volume"); ``water_volume_m3`` the water in the bore at that pressure, ``V0 + dV``.
+    ``status`` is the worst segment's code of
     :data:`actuator_design.bending.STATUS_NAMES`; :attr:`ok` is False where some segment is outside the model.
     """
 
