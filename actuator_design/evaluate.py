@@ -11,10 +11,10 @@ distal to it. So each segment takes its own free response:
   slenderness, read at the segment's pitch (turns ``N_i L / L_i``: the turn count of the calibrated tube at
   that pitch); this is an assumption the FEM of segmented tubes checks (``hea design validate``). Angle
   ``t_i = kappa_i L_i``, less the end zone dL of a fibre end that meets an extending segment
-  (:mod:`actuator_design.junction`, applied with the FEM factor); added volume the solve's over ``L_i - dL``
-  plus an extending segment's (:mod:`actuator_design.extension`) over dL: there the fibre does not yet hold
-  the layer line. The zone's extension is left out of the pose (it would move the tip by about
-  ``(lambda - 1) dL``, 1 mm; the FEM tips agree better without it: ``hea design validate``).
+  (:mod:`actuator_design.junction`, applied with the FEM factor); added volume the solve's over the whole
+  ``L_i``: the zone takes about as much volume as it would bent (measured against the segmented FEM set:
+  volume within 3.2 % this way; taking the lost length's bending volume out gave 10 %, filling it as an
+  extending segment 4.2 %).
 - **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`.
 
 Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.kinematics.pose_from_segments`)
@@ -128,11 +128,9 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
                 lost = np.minimum(end_loss(p / model.mu0, *free_ends(design.segments, i)) * ro, seg.length_m)
             kappas.append(k)
             angles.append(k * (seg.length_m - lost))
-            # the end zone, where the fibre does not yet hold the layer line, fills as a segment without it
-            zone = extend(design, seg.length_m, seg.fiber_turns, p, model)
             lengths.append(np.full(p.shape, seg.length_m))
             stretch.append(np.ones(p.shape))
-            vols.append(sol.volume_m3 * (seg.length_m - lost) / L + zone.volume_m3 * lost / seg.length_m)
+            vols.append(sol.volume_m3 * seg.length_m / L)
             stats.append(sol.status)
             stretch_max.append(np.maximum(1.0 + 2.0 * k * l2 * ro, 1.0 + sol.hoop_strain_mid))
             if moment is None:

@@ -57,15 +57,16 @@ def test_one_point_re_run_matches_the_bundled_table(tmp_path, capsys):
 
 
 def test_reduced_model_within_the_goal_on_held_out_segmented_tubes(table):
-    """Angle within 5 % on all seven held-out tubes, volume on all but the tube without a bending segment;
-    that one checks the extension law alone: its extension within 3.1 %, its volume 5.4 % high (the clamp
-    and the cap's plug keep the wall from thinning near the ends; the law has no end correction)."""
+    """Angle within 5 % on all seven held-out tubes (3.0 %), volume within 2.5 % on all but the tube without
+    a bending segment; that one checks the extension law alone: its extension within 3.1 %, its volume 5.4 %
+    high (the clamp and the cap's plug keep the wall from thinning near the ends; the law has no end
+    correction)."""
     s = validation.summary(table)
     held = s["held-out"]
     assert held["n_designs"] == 7 and held["max_abs_err_angle"] <= validation.GOAL
     ext = table["name"] == "PDMS extending"
     ok = ~table["beyond_full_turn"] & (table["role"] == "held-out")
-    assert np.max(np.abs(table.loc[ok & ~ext, "err_volume"])) <= validation.GOAL
+    assert np.max(np.abs(table.loc[ok & ~ext, "err_volume"])) <= 0.025  # 2.4 % measured
     assert np.max(np.abs(table.loc[ext, "err_extension"])) <= 0.031
     assert 0.045 < np.max(table.loc[ext, "err_volume"]) <= 0.055
     assert {b["name"] for b in s["beyond_goal"]} == {"PDMS extending"}
@@ -75,7 +76,7 @@ def test_end_zone_losses_reproduce_their_calibration_tubes(table):
     """Self-consistency: the two calibration tubes agree within the table's interpolation; without the loss
     they would not (the end zone is doing work)."""
     cal = table[(table["role"] == "calibration") & ~table["beyond_full_turn"]]
-    assert np.max(np.abs(cal["err_angle"])) < 1e-6 and np.max(np.abs(cal["err_volume"])) <= validation.GOAL
+    assert np.max(np.abs(cal["err_angle"])) < 1e-6 and np.max(np.abs(cal["err_volume"])) <= 0.033  # 3.2 %
     q, dp, dd, _ = junction.table()
     assert np.all(dp > 0) and np.all(dd > 0)
     assert junction.end_loss(q[3], True, True) == pytest.approx(dp[3] + dd[3], rel=1e-12)
