@@ -70,25 +70,14 @@ def tasks():
 
 
 def reference_rows(role, name, segs, design, doc):
-    mu0 = float(design.model().mu0)
-    return [
-        {
-            "role": role,
-            "name": name,
-            "material": design.material,
-            "segments": spec(segs),
-            "mu0_Pa": mu0,
-            "pressure_Pa": pt["pressure_kPa"] * 1e3,
-            "p_over_mu0": pt["pressure_kPa"] * 1e3 / mu0,
-            "angle_rad": np.radians(pt["angle_deg"]),
-            "tip_x_m": pt["tip_x_mm"] / 1e3,
-            "tip_y_m": pt["tip_y_mm"] / 1e3,
-            "volume_m3": pt["volume_added_m3"],
-            "wall_stretch_far_side_max": pt["wall_stretch_far_side_max"],
-            "complete": doc["complete"],
-        }
-        for pt in doc["points"]
-    ]
+    """The rows of :mod:`make_fem_calibration`'s reference, named by tube and segments instead of turns."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from make_fem_calibration import reference_rows as uniform_rows
+
+    keep = ("mu0_Pa", "pressure_Pa", "p_over_mu0", "angle_rad", "tip_x_m", "tip_y_m", "volume_m3")
+    keep += ("wall_stretch_far_side_max", "complete")
+    first = {"role": role, "name": name, "material": design.material, "segments": spec(segs)}
+    return [first | {k: r[k] for k in keep} for r in uniform_rows(role, design, doc)]
 
 
 def end_losses(design, doc):
