@@ -6,7 +6,7 @@
 - :mod:`~actuator_design.fem.fibers` Technora rings and strain-limiting layer as trusses
 - :mod:`~actuator_design.fem.model` the felupe items: three-field wall, stiff cap, follower pressure,
   supports, the tip stop
-- :mod:`~actuator_design.fem.stepping` Newton ramp with predictor and automatic cut-back
+- :mod:`~actuator_design.fem.stepping` the pressure ramp on felupe's Step, Job and cut-back
 - :mod:`~actuator_design.fem.measures` tip angle and position, centreline, cavity volume, stretches, bulge,
   stop reaction, stored energy
 - :mod:`~actuator_design.fem.simulate` ``simulate(design, pressures_Pa, mesh=...) -> FemResult`` (JSON)

@@ -72,22 +72,11 @@ def bore_stretch_fem(r_in_m, r_out_m, mu_Pa, pressures_Pa, n_r=8, n_phi=6, eleme
         "y0": fem.Boundary(field[0], mask=np.abs(X[:, 1]) < 1e-12, skip=(1, 0, 1)),
         "z0": fem.Boundary(field[0], mask=np.abs(X[:, 2]) < 1e-12, skip=(1, 1, 0)),
     }
-    dof0, dof1 = fem.dof.partition(field, bounds)
     out = []
 
     def record(p, f, _):
         x = X + field[0].values
         out.append(float(np.mean(np.hypot(x[bore, 1], x[bore, 2]))) / r_in_m)
 
-    ramp(
-        [solid, load],
-        field,
-        load.update,
-        np.asarray(pressures_Pa, float),
-        dof1,
-        dof0,
-        record,
-        tol=tol,
-        solid=None if element == "displacement" else solid,
-    )
+    ramp([solid, load], field, load, np.asarray(pressures_Pa, float), bounds, record, tol=tol)
     return np.asarray(out)

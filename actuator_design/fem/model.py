@@ -39,16 +39,20 @@ class FemModel:
     pressure: object
     items: list
     solids: list  # the wall, and the cap if there is one (their element states are checkpointed together)
-    dof0: np.ndarray
-    dof1: np.ndarray
     blocked: bool
     half: bool
     model: object
-    #: (dof0, dof1) without the stop (a blocked model's free stage before contact; same as dof0, dof1 otherwise)
-    free_dofs: tuple = ()
+    #: the supports as felupe Boundaries (with the stop when blocked), and without the stop (a blocked
+    #: model's free stage before contact; the same supports otherwise)
+    bounds: dict
+    free_bounds: dict
 
     def set_pressure(self, p_Pa: float) -> None:
         self.pressure.update(float(p_Pa))
+
+    def hold_stop(self) -> None:
+        """Switch the stop on where the tip is now: it holds the tip point's current u_y."""
+        self.bounds["stop"].value = float(self.field[0].values[self.tmesh.tip_point, 1])
 
     @property
     def stop_dof(self) -> int:
@@ -101,8 +105,7 @@ def build(
     bounds = {"base": fem.Boundary(field[0], mask=np.isin(np.arange(n), tm.base))}
     if half:
         bounds["symmetry"] = fem.Boundary(field[0], mask=np.isin(np.arange(n), tm.symmetry), skip=(1, 1, 0))
-    free = fem.dof.partition(field, bounds)
+    free_bounds = dict(bounds)
     if blocked:
         bounds["stop"] = fem.Boundary(field[0], mask=np.arange(n) == tm.tip_point, skip=(1, 0, 1))
-    dof0, dof1 = fem.dof.partition(field, bounds) if blocked else free
-    return FemModel(design, tm, field, solid, pressure, items, solids, dof0, dof1, blocked, half, model, free)
+    return FemModel(design, tm, field, solid, pressure, items, solids, blocked, half, model, bounds, free_bounds)

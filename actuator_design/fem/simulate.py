@@ -275,13 +275,11 @@ def simulate(
         stats = ramp(
             fm.items,
             fm.field,
-            fm.set_pressure,
+            fm.pressure,
             p,
-            fm.dof1,
-            fm.dof0,
+            fm.bounds,
             record,
             progress=progress,
-            solid=fm.solids,
             tol=_tolerance(design, p),
             **_steps(fm.model, p),
         )
@@ -345,10 +343,10 @@ RTOL = 1e-7
 
 
 def _steps(model, p):
-    """First and largest pressure increments: 2 % and 5 % of mu0 (the nonlinearity scales with p/mu0),
-    never more than the ramp; the smallest 1/2000 of the ramp."""
+    """Largest pressure increment 5 % of mu0 (the nonlinearity scales with p/mu0), never more than the
+    ramp; the smallest the cut-back may reach 1/2000 of the ramp."""
     mu, top = float(model.mu0), float(np.max(p))
-    return {"first_step_Pa": min(0.02 * mu, top), "max_step_Pa": min(0.05 * mu, top), "min_step_Pa": top / 2000.0}
+    return {"max_step_Pa": min(0.05 * mu, top), "min_step_Pa": top / 2000.0}
 
 
 def _tolerance(design, p):
@@ -391,7 +389,6 @@ def _blocked(design, mesh, half, model, p, reached, theta_c, path, fiber_modulus
         if above.size == 0:  # the free tube never reaches the load cell inside the ramp
             contact.update(pressure_Pa=None, angle_rad=None, stop_y_m=None, stop_drift_m=None)
             return np.where(np.isfinite(reached), 0.0, np.nan), contact
-        free0, free1 = fm.free_dofs
         k = int(above[0])
         lo, hi = (float(pf[k - 1]), float(af[k - 1])), (float(pf[k]), float(af[k]))
         a_now = 0.0
@@ -402,12 +399,10 @@ def _blocked(design, mesh, half, model, p, reached, theta_c, path, fiber_modulus
                     ramp(
                         fm.items,
                         fm.field,
-                        fm.set_pressure,
+                        fm.pressure,
                         [p_next],
-                        free1,
-                        free0,
+                        fm.free_bounds,
                         lambda *a: None,
-                        solid=fm.solids,
                         tol=tol,
                         start_Pa=p_c,
                         **steps,
@@ -439,19 +434,8 @@ def _blocked(design, mesh, half, model, p, reached, theta_c, path, fiber_modulus
     later = p[p > p_c * (1 + 1e-12)]
     if later.size:
         try:
-            ramp(
-                fm.items,
-                fm.field,
-                fm.set_pressure,
-                later,
-                fm.dof1,
-                fm.dof0,
-                record,
-                solid=fm.solids,
-                tol=tol,
-                start_Pa=p_c,
-                **steps,
-            )
+            fm.hold_stop()
+            ramp(fm.items, fm.field, fm.pressure, later, fm.bounds, record, tol=tol, start_Pa=p_c, **steps)
         except ModelError as exc:
             contact["stop_reason"] = str(exc)
     forces = np.array([0.0 if q <= p_c else out.get(float(q), np.nan) for q in reached])

@@ -25,7 +25,7 @@ from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
-FEM_VERSION = "hea-fem/3"
+FEM_VERSION = "hea-fem/4"  # 4: felupe's Job and cut-back step the ramp (same answers within the Newton tolerance)
 
 
 def default_cache_dir() -> Path:

@@ -90,12 +90,12 @@ def test_a_tube_that_never_reaches_the_cell_pushes_nothing():
 def test_ramp_continues_from_a_converged_state_and_keeps_its_prescribed_values():
     fm = build(tube(), "tiny", blocked=True)
     tip = fm.tmesh.tip_point
-    free0, free1 = fm.free_dofs
-    ramp(fm.items, fm.field, fm.set_pressure, [2e3], free1, free0, lambda *a: None, solid=fm.solids)
+    ramp(fm.items, fm.field, fm.pressure, [2e3], fm.free_bounds, lambda *a: None)
     y = float(fm.field[0].values[tip, 1])
     assert y > 1e-3  # bent freely toward +y
-    ramp(fm.items, fm.field, fm.set_pressure, [4e3], fm.dof1, fm.dof0, lambda *a: None, solid=fm.solids, start_Pa=2e3)
-    assert fm.field[0].values[tip, 1] == y  # the stop, switched on at 2 kPa, held (felupe's ext0)
+    fm.hold_stop()
+    ramp(fm.items, fm.field, fm.pressure, [4e3], fm.bounds, lambda *a: None, start_Pa=2e3)
+    assert fm.field[0].values[tip, 1] == y  # the stop, switched on at 2 kPa, held (its Boundary value)
     # global equilibrium in y: the pressure on the cavity (closed but for the clamped, flat base port) has
     # no net y force, so the clamp takes exactly the stop's force (tests the reaction and its half factor)
     r = measures.residual(fm)
@@ -103,4 +103,4 @@ def test_ramp_continues_from_a_converged_state_and_keeps_its_prescribed_values()
     F = measures.stop_reaction_N(fm)
     assert F > 0.0 and clamp_y == pytest.approx(-F, rel=1e-4)
     with pytest.raises(ParameterError, match="start pressure"):
-        ramp(fm.items, fm.field, fm.set_pressure, [3e3], fm.dof1, fm.dof0, lambda *a: None, start_Pa=4e3)
+        ramp(fm.items, fm.field, fm.pressure, [3e3], fm.bounds, lambda *a: None, start_Pa=4e3)

@@ -174,20 +174,32 @@ def test_small_pressure_limit_matches_the_hand_worked_closed_form():
 def test_non_convergence_is_a_model_error_naming_the_pressure_reached(monkeypatch):
     # Newton stops converging above 10 kPa (as it does where a tube balloons): the ramp cuts back to its
     # smallest step and raises, naming the last pressure it reached; partial=True keeps what converged
-    real = fem.newtonraphson
+    from felupe.mechanics import _step
+
+    real = _step.newtonraphson
 
     def failing(items, **kw):
         if items[1].results.pressure > 10e3:
             raise fem.NewtonConvergenceError("forced")
         return real(items=items, **kw)
 
-    monkeypatch.setattr(fem, "newtonraphson", failing)
+    monkeypatch.setattr(_step, "newtonraphson", failing)  # the Newton solve of felupe's Step
     d = tube()
     with pytest.raises(ModelError, match="beyond 10000 Pa.*reached 10000 Pa"):
         simulate(d, [10e3, 20e3], mesh="tiny")
     r = simulate(d, [10e3, 20e3], mesh="tiny", partial=True)
     assert not r.complete and r.stopped_at_Pa == pytest.approx(10e3)
     assert r.to_dict()["complete"] is False and len(r.to_dict()["points"]) == 1
+
+
+def test_ramp_substeps_hit_every_output_pressure_in_equal_increments():
+    from actuator_design.fem.stepping import substeps
+
+    # 0 -> 25 kPa in 10 kPa at most: 3 increments of 8.33 kPa; 25 -> 30 kPa: one; the start first
+    g = substeps(0.0, [25e3, 30e3], 10e3)
+    assert g.tolist() == pytest.approx([0.0, 25e3 / 3, 50e3 / 3, 25e3, 30e3], rel=1e-12)
+    assert g[3] == 25e3 and g[-1] == 30e3  # the outputs exactly, not to round-off
+    assert substeps(2e3, [4e3], 10e3).tolist() == [2e3, 4e3]
 
 
 def test_bad_pressures_are_input_errors():
