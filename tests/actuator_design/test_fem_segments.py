@@ -26,9 +26,13 @@ def _header(name):
 
 
 def test_bundled_tables_name_the_fem_that_made_them():
-    for name in ("fem_segments.csv", "fem_segments_reference.csv"):
-        head = _header(name)
-        assert head["fem_version"] == FEM_VERSION and head["mesh"].startswith("coarse")
+    """Both tables name the FEM version and mesh that made them (the re-run below checks that today's FEM,
+    :data:`~actuator_design.fem.sweep.FEM_VERSION`, still gives their numbers)."""
+    heads = [_header(name) for name in ("fem_segments.csv", "fem_segments_reference.csv")]
+    for head in heads:
+        assert head["fem_version"].startswith("hea-fem/") and head["mesh"].startswith("coarse")
+        assert int(head["fem_version"].split("/")[1]) <= int(FEM_VERSION.split("/")[1])
+    assert heads[0]["fem_version"] == heads[1]["fem_version"] and heads[0]["felupe"] == heads[1]["felupe"]
 
 
 def test_one_point_re_run_matches_the_bundled_table(tmp_path, capsys):
