@@ -67,3 +67,16 @@ def test_core_runs_without_the_fem_extra_and_the_fem_names_it(tmp_path):
     assert rc == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "hea-toolkit[fem]" in lines[0] and "felupe" in lines[0]
+
+
+def test_the_pipelines_fem_check_says_it_was_not_run_without_the_extra(monkeypatch):
+    from actuator_design import fem
+    from hea.context import Section
+    from hea.stages import design
+
+    monkeypatch.setattr(fem, "available", lambda: False)
+    sec = Section("3. Design")
+    assert design._fem_check(None, sec, None, None, 2e5) is None
+    assert sec.paragraphs == [
+        "FEM check of the chosen design: not run (felupe, the optional hea-toolkit[fem], is not installed)."
+    ]
