@@ -1,7 +1,7 @@
 """Canonical bench columns, a lab's column map, and unit conversion of columns to SI.
 
 A bench file's measured columns carry their unit in the name (``pressure_kPa``, ``force_N``,
-``tip_x_mm``, ``angle_deg``); :func:`canonical_columns` maps each header (after applying the lab's
+``tip_x_mm``, ``angle_deg``); :func:`parse_column` maps each header (after applying the lab's
 column map, e.g. ``{"Pressure (kPa)": "pressure_kPa"}``) to a canonical quantity and its SI factor.
 
 Canonical quantities (SI name in the store -> hea_core.units quantity):

@@ -34,7 +34,7 @@ P_ATM = 101325.0
 
 @dataclass(frozen=True)
 class ValveTiming:
-    """Armature timings of one on/off valve (s); see :mod:`control.valve` for the model (assumed values)."""
+    """Armature timings of one on/off valve (s); see :mod:`control.components.valve` for the model (assumed values)."""
 
     delay_open_s: float = 1.5e-3
     move_open_s: float = 2.0e-3
@@ -64,7 +64,7 @@ class DriveParams:
     Attributes
     ----------
     dt_s : simulation step (s); default 0.1 ms resolves the fastest plant time constant (~5.7 ms for the
-        laminar orifice region at p_tr = 1 kPa and the paper's C_A, see :mod:`control.orifice`) with margin.
+        laminar orifice region at p_tr = 1 kPa and the paper's C_A, see :mod:`control.components.orifice`) with margin.
     kv_hp, kv_lp : flow factors of the HP (supply -> actuator) and LP (actuator -> tank) valves; each must
         be one a real seat of ``orifice_diameter_m`` can have (discharge coefficient <= 0.8,
         :data:`control.components.orifice.CD_MAX`).

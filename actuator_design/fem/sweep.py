@@ -25,6 +25,11 @@ from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
 FEM_VERSION = "hea-fem/3"
+#: earlier versions whose free ramps and straight point stop this version reproduces unchanged (the bundled
+#: tables of ``data/design`` name the version that made them; ``tests/actuator_design/test_fem_tables.py``
+#: re-runs one of their points): hea-fem/3 changed only the stop at a contact angle (free ramp to the
+#: contact, then the stop switched on in that converged state), which no bundled table holds
+REPRODUCES = ("hea-fem/2",)
 
 
 def default_cache_dir() -> Path:

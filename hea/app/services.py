@@ -731,7 +731,7 @@ def render_frame(angle_deg: float, seed: int = 0, supersample: int = 3) -> tuple
 
 
 def calibrate(paths, pattern=(9, 6), square_mm=25.0, display_root=None, progress=_noop):
-    """``hea vision calibrate IMAGES --pattern CxR --square-mm S``: the :class:`Calibration`."""
+    """``hea vision calibrate IMAGES --pattern CxR --square-mm S``: the :class:`vision.calibration.Calibration`."""
     paths = [Path(p) for p in paths]
     if not paths:
         raise InputError("no chessboard images uploaded", column="images")

@@ -18,11 +18,11 @@ import pytest
 
 pytest.importorskip("felupe")
 
-from actuator_design.fem import measures  # noqa: E402
-from actuator_design.fem.mesh import boundary_faces, tube_mesh  # noqa: E402
-from actuator_design.fem.simulate import simulate  # noqa: E402
-from actuator_design.geometry import Design  # noqa: E402
-from elastomers.hyperelastic import NeoHookean  # noqa: E402
+from actuator_design.fem import measures
+from actuator_design.fem.mesh import boundary_faces, tube_mesh
+from actuator_design.fem.simulate import simulate
+from actuator_design.geometry import Design
+from elastomers.hyperelastic import NeoHookean
 
 P_TEST = 50e3
 
