@@ -16,8 +16,9 @@ Modules (one concept each):
 - :mod:`~actuator_design.meshes` watertight meshes, bent shapes, the casting mould, export
 - :mod:`~actuator_design.sweep` sweeps through serial / process / Dask executors, Pareto front, rules
 - :mod:`~actuator_design.designfile` ``design.json`` (schema ``hea-design/1``) writer and loader
-- :mod:`~actuator_design.validation` the reduced model against the FEM reference points
-- :mod:`~actuator_design.report` the pressure-unit question, the turns effect, C_A, validation
+- :mod:`~actuator_design.validation` the reduced model's agreement with the FEM reference points
+  (the project's own reference model, not measurements)
+- :mod:`~actuator_design.report` the pressure-unit question, the turns effect, C_A, agreement with the FEM
 - :mod:`~actuator_design.fem` the nonlinear FEM reference (felupe), its verification and sweeps
 
 Findings (model output; numbers and sources in ``data/design/README.md``):

@@ -19,7 +19,7 @@ closed form is exact to first order anyway).
 The factors apply to the geometry they were computed for: the paper's section (r_o / r_i = 1.6) and
 slenderness (L / r_o = 21.25), within :data:`GEOMETRY_TOL`; :func:`applies` says whether a design is
 inside. For other materials models than neo-Hookean the factor is read at p/mu0 (an approximation; the
-validation table shows how far it holds).
+agreement table of ``hea design validate`` shows how far it holds).
 """
 
 from __future__ import annotations

@@ -177,7 +177,10 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
 
     v = sub.add_parser(
         "validate",
-        help="the reduced model against the FEM reference set: error table and figure",
+        help=(
+            "the reduced model's agreement with the project's FEM reference set (its own reference, "
+            "not measurements): error table and figure"
+        ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="""examples:
   hea design validate

@@ -1,4 +1,7 @@
-"""The reduced model against the FEM reference: a table of errors and a figure (``hea design validate``).
+"""The reduced model's agreement with the FEM reference: a table of errors and a figure (``hea design validate``).
+
+The FEM is the project's own reference model, so this is agreement between two models of the project,
+not a validation against measurements (the name of the command and files is kept for compatibility).
 
 Reference: ``data/design/fem_reference.csv`` (``scripts/make_fem_calibration.py``: the FEM of
 :mod:`actuator_design.fem`, coarse mesh, paper's tube, Shore-A neo-Hookean PDMS, NR, TPE, PUR, 20-400
