@@ -137,3 +137,57 @@ def closest_turns(n: int) -> float:
     if t is None:
         return math.nan
     return float(t[0][np.argmin(np.abs(np.log(t[0]) - math.log(max(n, 1))))])
+
+
+#: the coarse calibration mesh against the mesh-converged FEM (``scripts/make_fem_mesh_convergence.py``)
+MESH_FILE = ("design", "fem_mesh_convergence.csv")
+
+
+@lru_cache(maxsize=1)
+def mesh_convergence():
+    """``(p_over_mu0 (n,), angle_error (n,), volume_error (n,), meta dict)`` of the calibration's mesh, or None.
+
+    The errors are the coarse mesh's angle and added volume over their Richardson limit from the coarse,
+    default and fine meshes, minus 1 (PDMS, 240 turns, free bending; ``data/design/fem_mesh_convergence.csv``).
+    The factors of :func:`factors` were taken on the coarse mesh, so the reduced model inherits these errors:
+    its volume is low (stiff) by about ``volume_error`` and its compliance ``p / dV`` high by as much. They are
+    carried and stated (:func:`volume_mesh_error`, the reports), not corrected: one design's convergence is
+    measured, not every turn count's.
+    """
+    from hea_core.paths import data_path
+
+    path = data_path(*MESH_FILE)
+    if not path.exists():  # pragma: no cover - the file ships with the package
+        return None
+    import pandas as pd
+
+    meta = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        k, _, v = line[1:].partition(":")
+        if v:
+            meta[k.strip()] = v.strip()
+    df = pd.read_csv(path, comment="#").sort_values("p_over_mu0")
+    return (
+        df["p_over_mu0"].to_numpy(),
+        df["coarse_angle_rad_error"].to_numpy(),
+        df["coarse_volume_m3_error"].to_numpy(),
+        meta,
+    )
+
+
+def volume_mesh_error(p_over_mu):
+    """Relative error of the FEM-corrected volume at p/mu0 inherited from the calibration mesh (negative: the
+    model's volume is low), linear in p/mu0 and clamped to the measured range; nan without the table.
+
+    Examples
+    --------
+    >>> -0.06 < float(volume_mesh_error(0.4)) < -0.03
+    True
+    """
+    t = mesh_convergence()
+    x = np.asarray(p_over_mu, float)
+    if t is None:
+        return np.full(x.shape, np.nan)
+    return np.interp(x, t[0], t[2])

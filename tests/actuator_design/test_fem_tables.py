@@ -17,7 +17,7 @@ from actuator_design.geometry import Design
 from actuator_design.validation import load_reference
 from hea_core.paths import data_path
 
-TABLES = ("fem_reference.csv", "fem_calibration.csv")
+TABLES = ("fem_reference.csv", "fem_calibration.csv", "fem_mesh_convergence.csv")
 
 
 def _header(name) -> dict:
@@ -38,6 +38,7 @@ def test_tables_name_the_fem_and_felupe_that_made_them(name):
     # another felupe may run the tests; the re-run point below says whether it still gives the tables' answers
     assert h["felupe"].split(".")[0].isdigit()
     assert h["mesh"].startswith("coarse") and "actuator_design.fem" in h["generator"]
+    assert "not a measurement" in h["generator"]
 
 
 def test_the_fem_reproduces_a_bundled_reference_point():
@@ -52,3 +53,27 @@ def test_the_fem_reproduces_a_bundled_reference_point():
     assert r.volume_m3[-1] == pytest.approx(row["volume_m3"], rel=1e-5)
     assert r.tip_x_m[-1] == pytest.approx(row["tip_x_m"], rel=1e-6)
     assert r.tip_y_m[-1] == pytest.approx(row["tip_y_m"], rel=1e-5)
+
+
+def test_the_mesh_convergence_table_is_its_own_richardson_limit_and_is_carried():
+    import pandas as pd
+
+    from actuator_design.calibration import volume_mesh_error
+    from actuator_design.fem.convergence import richardson
+
+    h = _header("fem_mesh_convergence.csv")
+    assert h["fem_version"] in (FEM_VERSION, *REPRODUCES)
+    sizes = [float(part.split("h=")[1].split()[0]) for part in h["mesh"].split(" (")[0].split(", ")]
+    df = pd.read_csv(data_path("design", "fem_mesh_convergence.csv"), comment="#")
+    for _, row in df.iterrows():
+        for q in ("angle_rad", "volume_m3"):
+            vals = [row[f"{m}_{q}"] for m in ("coarse", "default", "fine")]
+            if q == "volume_m3":
+                assert vals[0] < vals[1] < vals[2]  # refining softens the tube: the volume converges from below
+            lim = richardson(sizes, vals)["limit"]
+            assert row[f"limit_{q}"] == pytest.approx(lim, rel=1e-4)  # h is printed to 1 um
+            assert row[f"coarse_{q}_error"] == pytest.approx(vals[0] / lim - 1.0, rel=1e-3)
+    # the coarse mesh's angle is within 1.3 % of the limit, its volume 3.7-4.5 % low (what the reports state)
+    assert df["coarse_angle_rad_error"].between(-0.013, 0).all()
+    assert df["coarse_volume_m3_error"].between(-0.046, -0.036).all()
+    assert float(volume_mesh_error(df["p_over_mu0"].iloc[-1])) == pytest.approx(df["coarse_volume_m3_error"].iloc[-1])
