@@ -115,6 +115,10 @@ def wall_pressure_moment(design, pressure_Pa, lam2=1.0):
     return np.asarray(pressure_Pa, float) * design.wall_area_m2 * design.r_out_m * np.asarray(lam2, float) ** 3
 
 
+#: largest yarn compliance delta the first-order factor 1 - delta is used for (:func:`layer_compliance`)
+DELTA_MAX = 0.5
+
+
 def layer_compliance(design, model=None) -> float:
     """delta: the fraction of the curvature the yarn's stretch takes back (linear theory, hand-worked).
 
@@ -126,6 +130,14 @@ def layer_compliance(design, model=None) -> float:
 
     (E_f A_f: Technora EA of :mod:`actuator_design.geometry`'s yarn, 8.35 kN). 0.011 for PDMS, 0.092 for PUR
     (the paper's tube, Shore-A moduli): the stiffer the wall, the more the yarn's compliance shows.
+
+    Valid range: ``0 <= delta <= DELTA_MAX`` (0.5: the yarn takes back at most half the curvature). The
+    factor ``1 - delta`` is the first order of the layer's stretch, meant for a layer that limits strain, a
+    yarn stiffer axially than the wall it holds; the library's materials on the paper's tube give 0.003-0.09,
+    0.3 on a 6 mm PUR wall. At delta = 0.5 the first order differs from the next, ``1 / (1 + delta)``, by a
+    quarter; at delta >= 1 it would bend the tube the other way (a thin yarn on a stiff wall: the layer no
+    longer limits anything).
+    Outside the range an :class:`~hea_core.errors.InputError` names the yarn, the wall and the ratio.
     """
     model = design.model() if model is None else model
     from actuator_design.geometry import FIBER_MODULUS_PA, FIBER_PACKING
@@ -133,7 +145,16 @@ def layer_compliance(design, model=None) -> float:
     ea = FIBER_MODULUS_PA * FIBER_PACKING * np.pi * design.fiber_diameter_m**2 / 4.0
     aw, ro = design.wall_area_m2, design.r_out_m
     ew = float(model.mu0) * (3.0 + (ro / design.r_in_m) ** 2)
-    return (1.0 - aw * ro * ro / design.I_layer_m4) * ew * aw / ea
+    delta = (1.0 - aw * ro * ro / design.I_layer_m4) * ew * aw / ea
+    if not 0.0 <= delta <= DELTA_MAX:
+        raise InputError(
+            f"the strain-limiting layer is too compliant for the bending model: its yarn (diameter "
+            f"{design.fiber_diameter_m * 1e3:.3g} mm, axial stiffness E_f A_f = {ea:.3g} N) against the "
+            f"{design.material} wall (E_w A_w = {ew * aw:.3g} N) would take back delta = {delta:.3g} of the "
+            f"curvature; the model holds for 0 <= delta <= {DELTA_MAX:g} (a yarn that limits the strain): "
+            "use a thicker yarn, a thinner wall or a softer material"
+        )
+    return delta
 
 
 def layer_strain(design, kappa_1_per_m, model=None):

@@ -5,17 +5,33 @@ from __future__ import annotations
 import argparse
 import sys
 
+from hea_core.cliargs import bounded, output_file, output_folder
+
 
 def _design_options(p, with_turns=True):
     p.add_argument("--material", default="PDMS", help="library material name (default PDMS)")
     if with_turns:
-        p.add_argument("--turns", type=int, default=240, help="hoop fiber turns over the length (default 240)")
-    p.add_argument("--length-mm", type=float, default=170.0, help="active length (mm, default 170)")
-    p.add_argument("--r-out-mm", type=float, default=8.0, help="outer radius (mm, default 8)")
-    p.add_argument("--r-in-mm", type=float, default=5.0, help="inner radius (mm, default 5)")
+        p.add_argument(
+            "--turns",
+            type=bounded(int, minimum=0, maximum=20000),
+            default=240,
+            help="hoop fiber turns over the length (default 240)",
+        )
+    p.add_argument(
+        "--length-mm",
+        type=bounded(above=0, maximum=2000, unit="mm"),
+        default=170.0,
+        help="active length (mm, default 170)",
+    )
+    p.add_argument(
+        "--r-out-mm", type=bounded(above=0, maximum=200, unit="mm"), default=8.0, help="outer radius (mm, default 8)"
+    )
+    p.add_argument(
+        "--r-in-mm", type=bounded(above=0, maximum=200, unit="mm"), default=5.0, help="inner radius (mm, default 5)"
+    )
     p.add_argument(
         "--fiber-diameter-mm",
-        type=float,
+        type=bounded(above=0, maximum=10, unit="mm"),
         default=None,
         help="yarn diameter (mm; default 0.45, the stated Technora T-240 assumption)",
     )
@@ -83,8 +99,18 @@ def register(subparsers) -> None:
     e = sub.add_parser("evaluate", help="bending, force, tip and volume of one design at given pressures")
     _design_options(e)
     e.add_argument("--pressure-kPa", default="50,100,200", help="pressures (kPa): list or start:stop:step")
-    e.add_argument("--payload-g", type=float, default=None, help="tip payload (g): adds the elastica tip")
-    e.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="where C_A is taken (kPa)")
+    e.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=None,
+        help="tip payload (g): adds the elastica tip",
+    )
+    e.add_argument(
+        "--operating-pressure-kPa",
+        type=bounded(above=0, maximum=600, unit="kPa"),
+        default=200.0,
+        help="where C_A is taken (kPa)",
+    )
     e.add_argument("--json", action="store_true", help="print one JSON document")
     e.set_defaults(func=cmd_evaluate)
 
@@ -107,8 +133,10 @@ def register(subparsers) -> None:
         default="processes",
         help="local executor when no --scheduler is given",
     )
-    s.add_argument("--figure", default=None, help="also write the turns-effect figure (PNG) here")
-    s.add_argument("--out", required=True, help="output table (.parquet or .csv)")
+    s.add_argument(
+        "--figure", type=output_file(".png"), default=None, help="also write the turns-effect figure (PNG) here"
+    )
+    s.add_argument("--out", type=output_file(".parquet", ".csv"), required=True, help="output table (.parquet or .csv)")
     s.add_argument("--json", action="store_true", help="print one JSON summary")
     s.set_defaults(func=cmd_sweep)
 
@@ -121,20 +149,50 @@ def register(subparsers) -> None:
         help="max-angle (default): largest bending at the operating pressure among feasible designs; max-force: "
         "largest blocked force; paper: PDMS with 240 turns",
     )
-    c.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="objectives taken here (kPa)")
-    c.add_argument("--payload-g", type=float, default=30.0, help="required buckling payload (g, paper: 30)")
-    c.add_argument("--n-pressures", type=int, default=61, help="table pressures 0..600 kPa (default 61: 10 kPa)")
-    c.add_argument("--out", required=True, help="design.json to write")
+    c.add_argument(
+        "--operating-pressure-kPa",
+        type=bounded(above=0, maximum=600, unit="kPa"),
+        default=200.0,
+        help="objectives taken here (kPa)",
+    )
+    c.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=30.0,
+        help="required buckling payload (g, paper: 30)",
+    )
+    c.add_argument(
+        "--n-pressures",
+        type=bounded(int, minimum=2, maximum=6001, unit="pressures", why="a 0.1 kPa grid"),
+        default=61,
+        help="table pressures 0..600 kPa (default 61: 10 kPa)",
+    )
+    c.add_argument("--out", type=output_file(".json"), required=True, help="design.json to write")
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_choose)
 
     m = sub.add_parser("mesh", help="trimesh meshes of a design, straight or bent, and its casting mould")
     m.add_argument("--design", default=None, help="design.json (else the design options below)")
     _design_options(m)
-    m.add_argument("--pressure-kPa", type=float, default=None, help="bend to the free shape at this pressure")
-    m.add_argument("--payload-g", type=float, default=None, help="with --pressure-kPa: elastica shape with payload")
+    m.add_argument(
+        "--pressure-kPa",
+        type=bounded(minimum=0, maximum=600, unit="kPa"),
+        default=None,
+        help="bend to the free shape at this pressure",
+    )
+    m.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=None,
+        help="with --pressure-kPa: elastica shape with payload",
+    )
     m.add_argument("--mould", action="store_true", help="also write the two mould halves and the core")
-    m.add_argument("--out", required=True, help="output mesh (.stl, .obj, .ply or .glb)")
+    m.add_argument(
+        "--out",
+        type=output_file(".stl", ".obj", ".ply", ".glb"),
+        required=True,
+        help="output mesh (.stl, .obj, .ply or .glb)",
+    )
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_mesh)
 
@@ -171,7 +229,7 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
         "--cache", default=None, help="FEM cache folder (default $HEA_FEM_CACHE or ~/.cache/hea-toolkit/fem)"
     )
     f.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
-    f.add_argument("--out", required=True, help="output folder")
+    f.add_argument("--out", type=output_folder(), required=True, help="output folder")
     f.add_argument("--json", action="store_true", help="print one JSON document (no progress bar)")
     f.set_defaults(func=cmd_fem)
 
@@ -185,12 +243,14 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
   hea design validate --reference my_fem_points.csv --out validation/""",
     )
     v.add_argument("--reference", default=None, help="FEM reference CSV (default data/design/fem_reference.csv)")
-    v.add_argument("--out", default="fem_validation", help="output folder (default fem_validation/)")
+    v.add_argument(
+        "--out", type=output_folder(), default="fem_validation", help="output folder (default fem_validation/)"
+    )
     v.add_argument("--json", action="store_true", help="print one JSON document")
     v.set_defaults(func=cmd_validate)
 
     r = sub.add_parser("report", help="HTML report: pressure-unit question and fiber-turns effect")
-    r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--out", type=output_folder(), required=True, help="output folder")
     r.add_argument("--json", action="store_true", help="print one JSON document")
     r.set_defaults(func=cmd_report)
 

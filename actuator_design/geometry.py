@@ -48,6 +48,16 @@ PDMS_DENSITY_FALLBACK = 1030.0
 
 CAPS = {"VHB4910": 1.5e-3, "NR": 15e-3}
 
+#: most layers of close-packed turns a winding may have: N d_f <= MAX_WINDING_LAYERS L. The paper's
+#: winding is one layer (240 turns of 0.45 mm on 170 mm); ten is far beyond any wound tube, and refuses
+#: the typo (1e9 turns) before a mesh or a sweep sizes itself by it
+MAX_WINDING_LAYERS = 10
+
+
+def max_turns(length_m: float, fiber_diameter_m: float = FIBER_DIAMETER_M) -> int:
+    """Most hoop turns ``MAX_WINDING_LAYERS L / d_f`` a tube of length ``length_m`` (m) can carry."""
+    return int(MAX_WINDING_LAYERS * length_m / fiber_diameter_m)
+
 
 @dataclass(frozen=True)
 class Design:
@@ -104,6 +114,13 @@ class Design:
         n = self.fiber_turns
         if isinstance(n, bool) or not isinstance(n, numbers.Real) or not float(n).is_integer() or n < 0:
             raise ParameterError("fiber_turns", n, "an integer >= 0")
+        if n > max_turns(self.length_m, self.fiber_diameter_m):
+            raise ParameterError(
+                "fiber_turns",
+                n,
+                f"<= {max_turns(self.length_m, self.fiber_diameter_m)} ({MAX_WINDING_LAYERS} layers of "
+                f"{self.fiber_diameter_m * 1e3:g} mm yarn over {self.length_m * 1e3:g} mm)",
+            )
         object.__setattr__(self, "fiber_turns", int(n))
         if self.cap_material not in CAPS:
             raise ParameterError("cap_material", self.cap_material, f"one of {', '.join(CAPS)}")

@@ -148,6 +148,7 @@ def make_tasks(
     t = np.asarray(turns)
     if t.size == 0 or np.any(t < 0) or np.any(t != np.round(t)):
         raise InputError("turns must be integers >= 0", column="turns")
+    from actuator_design.bending import layer_compliance
     from actuator_design.geometry import Design
 
     fd = FIBER_DIAMETER_M if fiber_diameter_m is None else float(fiber_diameter_m)
@@ -158,14 +159,15 @@ def make_tasks(
                 for L in length_m:
                     # validate here, in the caller's process: a bad group fails before any work with a
                     # project error naming the parameter (exceptions raised in workers lose their type)
-                    Design(
+                    probe = Design(
                         length_m=float(L),
                         r_out_m=float(ri) + float(w),
                         r_in_m=float(ri),
                         fiber_turns=0,
                         material=str(m),
                         fiber_diameter_m=fd,
-                    ).model()
+                    )
+                    layer_compliance(probe)  # the model's range (a yarn that limits strain), before any work
                     tasks.append(
                         {
                             "material": str(m),

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import yaml
 
+from actuator_design.geometry import FIBER_DIAMETER_M, max_turns
 from hea_core import paper
 from hea_core.errors import DataFormatError, Problem
 from hea_core.units import FACTORS, split_unit
@@ -331,6 +332,14 @@ def check_ranges(meta: dict, file) -> list[Problem]:
         if bad_lo or bad_hi:
             want = (f"> {lo:g}" if open_ else f">= {lo:g}") + (f" and < {hi:g}" if hi is not None else "")
             problems.append(Problem(f"metadata {k}={v!r} out of range: expected {want}", file=file))
+    n, length = meta.get("fiber_turns"), meta.get("length_m", paper.LENGTH_M)
+    if n is not None and length and length > 0:
+        fd = meta.get("fiber_diameter_m")
+        most = max_turns(length, fd if fd is not None and fd > 0 else FIBER_DIAMETER_M)
+        if n > most:
+            problems.append(
+                Problem(f"metadata fiber_turns={n!r} out of range: expected <= {most} (ten layers of yarn)", file=file)
+            )
     ri, ro = meta.get("r_in_m"), meta.get("r_out_m")
     if ri is not None and ro is not None and ri > 0 and ro > 0 and ri >= ro:
         problems.append(Problem(f"metadata r_in_m={ri:g} must be below r_out_m={ro:g}", file=file))

@@ -14,6 +14,7 @@ import argparse
 import functools
 import importlib
 import os
+import re
 import sys
 import warnings
 
@@ -48,6 +49,13 @@ class OneLineParser(argparse.ArgumentParser):
     """argparse parser whose usage errors are one line on stderr and exit code 2."""
 
     def error(self, message: str):
+        # "argument --turns: -3: ..." (a declared bound, hea_core.cliargs) reads "--turns -3: ...", the form
+        # of every other message naming an option as typed; argparse's own ("argument --rule: invalid
+        # choice ...") reads "--rule: invalid choice ..."
+        m = re.match(r"argument (--[\w-]+)(?:/-\w)?: (.*)$", message, re.S)
+        if m:
+            flag, rest = m.groups()
+            message = f"{flag} {rest}" if re.match(r"\S+: ", rest) else f"{flag}: {rest}"
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
     def _parse_optional(self, arg_string):
@@ -124,7 +132,12 @@ def _parser() -> argparse.ArgumentParser:
 
 def _main(argv: list[str] | None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        if exc.code in (0, None):
+            raise  # --help, --version: argparse's own ending
+        return int(exc.code)  # a usage error or a declared bound (hea_core.cliargs): its one line is written
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2
@@ -143,10 +156,15 @@ def _main(argv: list[str] | None) -> int:
             raise
         sys.stderr.write(f"hea {args.command}: failed: {_one_line(exc)}\n")
         return 1
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except BrokenPipeError:
+        raise  # main() ends a closed stdout quietly
+    except OSError as exc:
+        # any operating-system failure (a missing, unreadable or damaged file, a full or read-only disk) is
+        # the user's to fix: one line naming the file (writes already come as OutputError, hea_core.outpath)
         if args.traceback:
             raise
-        sys.stderr.write(f"hea {args.command}: error: {exc.filename or ''}: {exc.strerror}\n")
+        where = f"{exc.filename}: " if exc.filename else ""
+        sys.stderr.write(f"hea {args.command}: error: {where}{_one_line(exc.strerror or exc)}\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write("interrupted\n")

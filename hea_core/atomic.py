@@ -30,6 +30,8 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from hea_core.outpath import os_errors
+
 #: a temporary file older than this (s, by modification time) is stale whoever owns it
 STALE_AFTER_S = 3600.0
 
@@ -104,27 +106,32 @@ def atomic_path(path, mode: int = 0o644, durable: bool = False):
     ``durable``: fsync the file before the rename and the folder after it (see the module docstring).
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    key = os.path.abspath(path.parent)
-    if key not in _cleaned:
-        # once per folder and process: a folder of many outputs is scanned once, not once per file
-        _cleaned.add(key)
-        clean_stale(path.parent)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{_HOST}-{os.getpid()}.", suffix=".tmp")
-    os.close(fd)
+    with os_errors(path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        key = os.path.abspath(path.parent)
+        if key not in _cleaned:
+            # once per folder and process: a folder of many outputs is scanned once, not once per file
+            _cleaned.add(key)
+            clean_stale(path.parent)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{_HOST}-{os.getpid()}.", suffix=".tmp")
+        os.close(fd)
     tmp = Path(tmp)
+    # the user typed `path`: a failure while writing (full disk, read-only) names it, not the hidden file
     try:
-        yield tmp
-        os.chmod(tmp, mode)
-        if durable:
-            with open(tmp, "rb+") as f:
-                os.fsync(f.fileno())
-        os.replace(tmp, path)
-        if durable:
-            _fsync_dir(path.parent)
+        with os_errors(path, hidden=(tmp,)):
+            yield tmp
+            os.chmod(tmp, mode)
+            if durable:
+                with open(tmp, "rb+") as f:
+                    os.fsync(f.fileno())
+            os.replace(tmp, path)
+            if durable:
+                _fsync_dir(path.parent)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:  # the folder became unwritable meanwhile: the next write's clean_stale removes it
+            pass
 
 
 def write_text(path, text: str, encoding: str = "utf-8", durable: bool = False) -> Path:

@@ -11,10 +11,13 @@ token is a value, not an option (argparse before Python 3.13 reads ``-50,100`` a
 
 from __future__ import annotations
 
+import argparse
 import math
 import re
+from pathlib import Path
 
-from hea_core.errors import InputError
+from hea_core.errors import InputError, OutputError
+from hea_core.outpath import check_output
 
 #: a token that starts like a negative number: ``-50``, ``-.5``, ``-50,100``, ``-1e3:0:100``
 NEGATIVE_VALUE = re.compile(r"^-\.?\d[0-9eE.+\-,:]*$")
@@ -120,3 +123,97 @@ def check_number(
     if maximum is not None and value > maximum:
         raise InputError(f"{where}: {value:g}{u} is above the largest allowed, {maximum:g}{u}")
     return value
+
+
+class Bounded:
+    """An option's type with its bounds declared beside it: ``type=bounded(int, minimum=1, maximum=5000)``.
+
+    argparse calls it while parsing, so a value out of bounds ends the command before any work, in one line
+    that names the option as typed (argparse prefixes ``argument --turns:``) and its unit. ``memory(value)``
+    (bytes) states what the largest values would take, so the message says why the bound is there, as
+    ``--duration-s`` does. A whole-number option reads ``1e3`` as 1000 and refuses ``2.5``.
+    """
+
+    def __init__(self, kind, *, minimum=None, above=None, maximum=None, unit=None, memory=None, why=None):
+        self.kind = kind
+        self.minimum, self.above, self.maximum = minimum, above, maximum
+        self.unit = unit
+        self.memory = memory
+        self.why = why
+        self.__name__ = "whole number" if kind is int else "number"  # argparse names the type by it
+
+    def describe(self) -> str:
+        """The accepted range in words, e.g. ``1 to 5000 turns``."""
+        u = f" {self.unit}" if self.unit else ""
+        low = None
+        if self.minimum is not None:
+            low = f">= {self.minimum:g}"
+        elif self.above is not None:
+            low = f"> {self.above:g}"
+        high = f"<= {self.maximum:g}" if self.maximum is not None else None
+        return " and ".join(x for x in (low, high) if x) + u if (low or high) else "any finite value"
+
+    def __call__(self, text):
+        u = f" {self.unit}" if self.unit else ""
+        try:
+            v = float(str(text).strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text}: not a {self.__name__}") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{text}: not a finite number; expected {self.describe()}")
+        if self.kind is int:
+            if v != round(v):
+                raise argparse.ArgumentTypeError(f"{text}: not a whole number")
+            v = int(round(v))
+        if self.minimum is not None and v < self.minimum:
+            raise argparse.ArgumentTypeError(f"{text}: {v:g}{u} is below the smallest allowed, {self.minimum:g}{u}")
+        if self.above is not None and v <= self.above:
+            raise argparse.ArgumentTypeError(f"{text}: {v:g}{u} must be above {self.above:g}{u}")
+        if self.maximum is not None and v > self.maximum:
+            why = f" ({self.why})" if self.why else ""
+            if self.memory is not None:
+                why = f" ({self.why + ': ' if self.why else ''}it would take about {_gib(self.memory(v))})"
+            raise argparse.ArgumentTypeError(f"{text}: {v:g}{u} is above the largest allowed, {self.maximum:g}{u}{why}")
+        return v
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.3g} GiB" if n_bytes >= 2**30 else f"{n_bytes / 2**20:.3g} MiB"
+
+
+def bounded(kind=float, **bounds) -> Bounded:
+    """Declare a numeric option's bounds (see :class:`Bounded`): ``minimum``, ``above``, ``maximum``,
+    ``unit``, ``memory`` (bytes as a function of the value) and ``why`` (the reason for the maximum)."""
+    return Bounded(kind, **bounds)
+
+
+class OutputPlace:
+    """An output option's type: the suffix is one the writer supports and the place can be written, both
+    checked while parsing, before any work (:func:`hea_core.outpath.check_output`)."""
+
+    def __init__(self, suffixes=(), *, folder: bool = False):
+        self.suffixes = tuple(s.lower() for s in suffixes)
+        self.folder = folder
+        self.__name__ = "output folder" if folder else "output file"
+
+    def __call__(self, text):
+        path = Path(text)
+        if self.suffixes and path.suffix.lower() not in self.suffixes:
+            raise argparse.ArgumentTypeError(
+                f"unsupported format {path.suffix or '(no suffix)'!r}; expected one of {', '.join(self.suffixes)}"
+            )
+        try:
+            check_output(path, folder=self.folder)
+        except OutputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return str(text)
+
+
+def output_file(*suffixes: str) -> OutputPlace:
+    """Type of an output-file option: ``type=output_file(".csv", ".parquet")`` (no suffixes: any)."""
+    return OutputPlace(suffixes)
+
+
+def output_folder() -> OutputPlace:
+    """Type of an output-folder option."""
+    return OutputPlace(folder=True)

@@ -8,7 +8,9 @@ can name them.
     ├── InputError            bad input from a user (exit 2)
     │   ├── ParameterError    a parameter value out of its domain (also a ValueError)
     │   ├── DataFormatError   a file that cannot be read as the format it claims
-    │   └── ValidationError   a file that reads but breaks rules; carries every problem at once
+    │   ├── ValidationError   a file that reads but breaks rules; carries every problem at once
+    │   └── OutputError       an output place that cannot be written (a file where a folder is wanted,
+    │                         read-only, full); names the user's path, never a temporary file
     ├── ModelError            a model could not be evaluated or solved (no equilibrium, no convergence)
     └── StoreError            the bench database refused an operation
 
@@ -121,6 +123,11 @@ class ValidationError(InputError):
         self.message = msg
 
 
+class OutputError(InputError):
+    """An output place that cannot be written: see :mod:`hea_core.outpath` (checked before work, and
+    every ``OSError`` of a write reported under the user's path)."""
+
+
 class ModelError(HEAError):
     """A model could not be evaluated: no equilibrium, no convergence, out of its physical range."""
 
@@ -143,6 +150,7 @@ __all__ = [
     "ParameterError",
     "DataFormatError",
     "ValidationError",
+    "OutputError",
     "Problem",
     "ModelError",
     "StoreError",

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError, ParameterError
+from vision.imagefile import MAX_PIXELS, read_image
 
 SCHEMA = "hea-camera/1"
 MAX_RMS_PX = 1.0  # px
@@ -172,7 +173,7 @@ def load_calibration(path) -> Calibration:
         for name, ok in [
             ("camera_matrix", np.all(np.isfinite(K)) and K[0, 0] > 0 and K[1, 1] > 0 and K[2, 2] == 1),
             ("dist_coeffs", np.all(np.isfinite(c.dist_coeffs))),
-            ("image_size", c.image_size[0] > 0 and c.image_size[1] > 0),
+            ("image_size", c.image_size[0] > 0 and c.image_size[1] > 0 and np.prod(c.image_size) <= MAX_PIXELS),
             ("tvec_mm", np.all(np.isfinite(c.tvec_mm)) and c.tvec_mm[2] > 0),
             ("rvec", np.all(np.isfinite(c.rvec))),
             ("square_mm", c.square_mm > 0),
@@ -247,15 +248,12 @@ def find_corners(image, pattern) -> tuple[np.ndarray | None, str]:
     return None, "none"
 
 
-def _read(path) -> np.ndarray:
-    import cv2
+#: smallest side (px) of a calibration image: a chessboard's corners need some pixels each
+MIN_IMAGE_PX = 32
 
-    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if img is None:
-        if not Path(path).exists():
-            raise InputError("image not found", file=path)
-        raise DataFormatError("unreadable image", file=path)
-    return img
+
+def _read(path) -> np.ndarray:
+    return read_image(path, min_px=MIN_IMAGE_PX)
 
 
 def _view_rms(obj, img_pts, rvec, tvec, K, dist) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from hea_core.cliargs import bounded, output_file
 from hea_core.errors import InputError, ParameterError
 
 
@@ -19,6 +20,8 @@ def _pair(text: str, name: str, typ=float):
 IMAGE_OUT = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 TABLE_OUT = (".csv", ".parquet")
 JSON_OUT = (".json",)
+#: the renderer's peak memory per supersampled ray (vision.render.BYTES_PER_RAY; not imported: fast --help)
+BYTES_PER_RAY = 120
 
 
 def _check_suffix(path, allowed, option: str) -> None:
@@ -82,12 +85,14 @@ def register(subparsers) -> None:
     )
     c.add_argument("images", nargs="+", help="chessboard images")
     c.add_argument("--pattern", default="9x6", help="inner corners COLSxROWS (default 9x6)")
-    c.add_argument("--square-mm", type=float, default=25.0, help="square side, mm (default 25)")
+    c.add_argument(
+        "--square-mm", type=bounded(above=0, maximum=1000, unit="mm"), default=25.0, help="square side, mm (default 25)"
+    )
     c.add_argument("--reference", help="image giving the board pose (default: the first used view)")
-    c.add_argument("--out", required=True, help="calibration JSON to write")
+    c.add_argument("--out", type=output_file(*JSON_OUT), required=True, help="calibration JSON to write")
     c.add_argument(
         "--reject-px",
-        type=float,
+        type=bounded(above=0, maximum=1000, unit="px"),
         default=1.0,
         help="drop views whose RMS reprojection error exceeds max(this, 3 x median) px",
     )
@@ -110,23 +115,47 @@ def register(subparsers) -> None:
     m.add_argument("source", help="image, video file or folder of images")
     m.add_argument("--calib", required=True, help="calibration JSON (hea vision calibrate)")
     m.add_argument("--base-mm", required=True, help="clamp position X,Y in board mm")
-    m.add_argument("--axis-deg", type=float, required=True, help="straight tube's direction, deg from board +x")
+    m.add_argument(
+        "--axis-deg",
+        type=bounded(minimum=-360, maximum=360, unit="deg"),
+        required=True,
+        help="straight tube's direction, deg from board +x",
+    )
     m.add_argument(
         "--plane-offset-mm",
-        type=float,
+        type=bounded(minimum=-1000, maximum=1000, unit="mm"),
         required=True,
         help="D: the tube's axis lies D mm in front of the board (plane z = -D)",
     )
-    m.add_argument("--length-mm", type=float, default=170.0, help="tube length, mm (default 170)")
-    m.add_argument("--radius-mm", type=float, default=8.0, help="tube outer radius, mm (default 8)")
+    m.add_argument(
+        "--length-mm",
+        type=bounded(above=0, maximum=2000, unit="mm"),
+        default=170.0,
+        help="tube length, mm (default 170)",
+    )
+    m.add_argument(
+        "--radius-mm",
+        type=bounded(above=0, maximum=200, unit="mm"),
+        default=8.0,
+        help="tube outer radius, mm (default 8)",
+    )
     g = m.add_mutually_exclusive_group()
     g.add_argument(
         "--color", help="tube HSV range H1,S1,V1:H2,S2,V2 (OpenCV: H 0-179); default: any strongly coloured pixel"
     )
     g.add_argument("--background", help="a frame without the tube; segment by difference from it")
-    m.add_argument("--fps", type=float, default=30.0, help="frame rate of a folder of images (default 30)")
-    m.add_argument("--out", help="track file for videos/folders: .csv or .parquet")
-    m.add_argument("--overlay", help="PNG with centreline, arc and tip drawn (first frame for videos)")
+    m.add_argument(
+        "--fps",
+        type=bounded(above=0, maximum=10000, unit="frames/s"),
+        default=30.0,
+        help="frame rate of a folder of images (default 30)",
+    )
+    m.add_argument("--out", type=output_file(*TABLE_OUT), help="track file for videos/folders: .csv or .parquet")
+    m.add_argument(
+        "--overlay",
+        type=output_file(*IMAGE_OUT),
+        help="PNG with centreline, arc and tip drawn (first frame for videos)",
+    )
     m.add_argument("--json", action="store_true", help="print one JSON document (object or list)")
     m.set_defaults(func=_measure)
 
@@ -137,24 +166,65 @@ def register(subparsers) -> None:
         formatter_class=raw,
     )
     r.add_argument("--calib", help="calibration JSON; default: the synthetic rig's camera (vision.rig)")
-    r.add_argument("--angle-deg", type=float, help="constant-curvature bending angle, deg")
+    r.add_argument(
+        "--angle-deg",
+        type=bounded(unit="deg"),  # its range is the tube's (check_bend_angle, with the length)
+        help="constant-curvature bending angle, deg",
+    )
     r.add_argument(
         "--centreline", help="CSV centreline from clamp to tip: x_m,y_m (base frame) or x_mm,y_mm[,z_mm] (board frame)"
     )
     r.add_argument("--base-mm", help="clamp X,Y in board mm (default: the rig's 70,50)")
-    r.add_argument("--axis-deg", type=float, help="straight tube's direction (default: the rig's 0)")
-    r.add_argument("--plane-offset-mm", type=float, help="D (default: the rig's 20)")
-    r.add_argument("--length-mm", type=float, default=170.0)
-    r.add_argument("--radius-mm", type=float, default=8.0)
+    r.add_argument(
+        "--axis-deg",
+        type=bounded(minimum=-360, maximum=360, unit="deg"),
+        help="straight tube's direction (default: the rig's 0)",
+    )
+    r.add_argument(
+        "--plane-offset-mm", type=bounded(minimum=-1000, maximum=1000, unit="mm"), help="D (default: the rig's 20)"
+    )
+    r.add_argument("--length-mm", type=bounded(above=0, maximum=2000, unit="mm"), default=170.0)
+    r.add_argument("--radius-mm", type=bounded(above=0, maximum=200, unit="mm"), default=8.0)
     r.add_argument("--color-bgr", default="40,110,230", help="tube albedo B,G,R 0-255")
-    r.add_argument("--blur-px", type=float, default=0.8, help="Gaussian blur sigma, px (default 0.8)")
-    r.add_argument("--noise-dn", type=float, default=2.0, help="noise sigma, DN (default 2)")
-    r.add_argument("--jpeg-quality", type=int, default=92, help="JPEG quality, 0 for none (default 92)")
-    r.add_argument("--supersample", type=int, default=3, help="rays per pixel per axis (default 3)")
+    r.add_argument(
+        "--blur-px",
+        type=bounded(minimum=0, maximum=50, unit="px"),
+        default=0.8,
+        help="Gaussian blur sigma, px (default 0.8)",
+    )
+    r.add_argument(
+        "--noise-dn", type=bounded(minimum=0, maximum=255, unit="DN"), default=2.0, help="noise sigma, DN (default 2)"
+    )
+    r.add_argument(
+        "--jpeg-quality",
+        type=bounded(int, minimum=0, maximum=100),
+        default=92,
+        help="JPEG quality, 0 for none (default 92)",
+    )
+    r.add_argument(
+        "--supersample",
+        type=bounded(
+            int,
+            minimum=1,
+            maximum=6,
+            unit="rays per pixel per axis",
+            memory=lambda n: 800 * 600 * n * n * BYTES_PER_RAY,
+            why="for the rig's 800x600 image",
+        ),
+        default=3,
+        help="rays per pixel per axis (default 3)",
+    )
     r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--out", required=True, help="image to write (PNG keeps the JPEG round trip's pixels)")
-    r.add_argument("--truth", help="ground-truth JSON to write")
-    r.add_argument("--write-calib", help="also write the calibration used (e.g. the rig's) as JSON")
+    r.add_argument(
+        "--out",
+        type=output_file(*IMAGE_OUT),
+        required=True,
+        help="image to write (PNG keeps the JPEG round trip's pixels)",
+    )
+    r.add_argument("--truth", type=output_file(*JSON_OUT), help="ground-truth JSON to write")
+    r.add_argument(
+        "--write-calib", type=output_file(*JSON_OUT), help="also write the calibration used (e.g. the rig's) as JSON"
+    )
     r.add_argument("--json", action="store_true", help="print the ground truth as one JSON document")
     r.set_defaults(func=_render)
     p.set_defaults(func=lambda args: (p.print_help(sys.stderr), 2)[1])

@@ -149,6 +149,13 @@ def _raycast(dirs, ox, oy, oz, kind, pa, pb, rad, bbox, planes, use_plane, x_off
                         nbuf[yy, xx, 2] = sg * planes[face - 3, 5]
 
 
+#: peak memory of building a Scene, per supersampled ray (bytes; about fifteen float64 per ray: the ray
+#: grid, its directions, the board hits and their shading)
+BYTES_PER_RAY = 120
+#: most rays a Scene builds (about 2.2 GiB at BYTES_PER_RAY): an 800x600 image up to 6x6 rays a pixel
+MAX_RAYS = 2e7
+
+
 @dataclass
 class Lighting:
     """Shading constants: ``I = albedo (ambient + diffuse max(0, n.l)) + specular max(0, n.h)^shininess``.
@@ -200,6 +207,14 @@ class Scene:
         self.ss = ss = int(supersample)
         self.lighting = lighting or Lighting()
         W, H = calib.image_size
+        rays = int(W) * int(H) * ss * ss
+        if rays > MAX_RAYS:
+            raise ParameterError(
+                "supersample",
+                ss,
+                f"at most {MAX_RAYS:.3g} rays: a {W}x{H} image with {ss}x{ss} rays a pixel is {rays:.3g} rays, "
+                f"about {rays * BYTES_PER_RAY / 2**30:.3g} GiB",
+            )
         self.W, self.H = W, H
         # stratified jittered samples (pixel centres at integer coordinates, OpenCV's convention): a regular
         # ss x ss grid would quantise every edge's coverage to 1/ss of a pixel, a periodic error of up to

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError
+from vision import imagefile
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm"}
 COLUMNS = [
@@ -37,16 +38,9 @@ def is_image_path(path) -> bool:
 
 
 def read_image(path) -> np.ndarray:
-    """BGR uint8 image; raises InputError (missing) or DataFormatError (unreadable) naming the file."""
-    import cv2
-
-    p = Path(path)
-    if not p.exists():
-        raise InputError("image not found", file=p)
-    img = cv2.imread(str(p), cv2.IMREAD_COLOR)
-    if img is None:
-        raise DataFormatError("unreadable image (not a format OpenCV can decode)", file=p)
-    return img
+    """BGR uint8 image; raises InputError (missing) or DataFormatError (unreadable, or a header declaring
+    more than :data:`vision.imagefile.MAX_PIXELS`) naming the file."""
+    return imagefile.read_image(path)
 
 
 def frames(source, fps: float = 30.0):
@@ -71,6 +65,12 @@ def frames(source, fps: float = 30.0):
             cap = cv2.VideoCapture(str(src))
             if not cap.isOpened():
                 raise DataFormatError("cannot open as a video", file=src)
+            w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
+            if w * h > imagefile.MAX_PIXELS:
+                cap.release()
+                raise DataFormatError(
+                    f"the video's frames are {w}x{h} px; at most {imagefile.MAX_PIXELS / 1e6:g} megapixels", file=src
+                )
             vfps = cap.get(cv2.CAP_PROP_FPS) or fps
             i = 0
             try:

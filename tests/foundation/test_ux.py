@@ -62,9 +62,8 @@ def test_rule_takes_its_choices(capsys):
     sub = next(a for a in group._actions if a.__class__.__name__ == "_SubParsersAction")
     rule = next(a for a in sub.choices["choose"]._actions if a.dest == "rule")
     assert tuple(rule.choices) == RULES
-    with pytest.raises(SystemExit) as e:
-        main(["design", "choose", "s.parquet", "--out", "d.json", "--rule", "max-angel"])
-    assert e.value.code == 2 and "max-angle" in capsys.readouterr().err
+    assert main(["design", "choose", "s.parquet", "--out", "d.json", "--rule", "max-angel"]) == 2
+    assert "max-angle" in capsys.readouterr().err
 
 
 # --- the example configuration --------------------------------------------------------------------------
