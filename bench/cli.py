@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from hea_core.cliargs import output_file
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("bench", help="ingest, validate, store and fit load-cell and bending tests")
@@ -54,7 +56,7 @@ def register(subparsers) -> None:
 
     sp = command("export", "write all actuator points to CSV or Parquet", EXAMPLES["export"])
     sp.add_argument("--format", choices=["csv", "parquet"], default="csv")
-    sp.add_argument("--out", required=True, help="output file")
+    sp.add_argument("--out", type=output_file(".csv", ".parquet"), required=True, help="output file (.csv or .parquet)")
     common(sp)
     sp.set_defaults(func=_export)
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 
+from hea_core.cliargs import bounded, output_file
+
 MODEL_NAMES = ("neo-hookean", "mooney-rivlin", "yeoh", "ogden", "gent", "arruda-boyce")
 
 
@@ -33,7 +35,7 @@ def register(subparsers) -> None:
 
     q = sub.add_parser("modulus", help="Young's and shear modulus from Shore A hardness")
     g = q.add_mutually_exclusive_group(required=True)
-    g.add_argument("--shore-a", type=float, help="Shore A hardness (0-100)")
+    g.add_argument("--shore-a", type=bounded(minimum=0, maximum=100), help="Shore A hardness (0-100)")
     g.add_argument("--material", help="a library material name (its Shore A is used)")
     q.add_argument("--method", default="all", choices=("gent", "loglinear", "bs903", "all"))
     q.add_argument("--json", action="store_true", help="print one JSON document")
@@ -46,17 +48,26 @@ def register(subparsers) -> None:
         q = sub.add_parser(name, help=helptext)
         q.add_argument("data", help="tidy CSV or SRMD tensile file")
         q.add_argument("--model", default="ogden", choices=MODEL_NAMES)
-        q.add_argument("--terms", type=int, default=3, help="terms of yeoh / ogden (default 3)")
+        q.add_argument(
+            "--terms", type=bounded(int, minimum=1, maximum=6), default=3, help="terms of yeoh / ogden (default 3)"
+        )
         q.add_argument("--modes", help="comma-separated subset of uniaxial,equibiaxial,planar")
         q.add_argument("--residual", default="relative", choices=("relative", "absolute"))
-        q.add_argument("--starts", type=int, default=None, help="Ogden starts (default 4)")
+        q.add_argument(
+            "--starts",
+            type=bounded(int, minimum=1, maximum=1000, why="each start is a full fit"),
+            default=None,
+            help="Ogden starts (default 4)",
+        )
         q.add_argument("--seed", type=int, default=0, help="seed of the Ogden start screening")
         if name == "fit":
             q.add_argument("--json", action="store_true", help="print one JSON document")
-            q.add_argument("--save", help="also write the fitted model as JSON ({model, params}) here")
+            q.add_argument(
+                "--save", type=output_file(".json"), help="also write the fitted model as JSON ({model, params}) here"
+            )
             q.set_defaults(func=_fit)
         else:
-            q.add_argument("--out", required=True, help="figure file (.png or .svg)")
+            q.add_argument("--out", type=output_file(".png", ".svg"), required=True, help="figure file (.png or .svg)")
             q.set_defaults(func=_plot)
 
     q = sub.add_parser("report", help="moved: the material pages are `hea report materials`")

@@ -35,8 +35,10 @@ import numpy as np
 
 from elastomers import hyperelastic as hy
 from elastomers.stability import StabilityReport, drucker_stability
-from hea_core.errors import InputError, ModelError
+from hea_core.errors import InputError, ModelError, ParameterError
 
+#: most Ogden starts a fit refines (each is a full Levenberg-Marquardt solve; the default is 4)
+MAX_STARTS = 1000
 _FLOOR = 0.01
 _ILL = 1e8
 
@@ -219,6 +221,10 @@ def fit(
     FitResult
     """
     cls, terms = _check_options(model, residual, terms)
+    if starts is not None and (
+        isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS
+    ):
+        raise ParameterError("starts", starts, f"a whole number of Ogden starts, 1 to {MAX_STARTS}")
     use, mode, l1, l2, l3, P, w, attrs = _prepare(data, modes)
     if residual == "absolute":
         w = np.full_like(P, np.max(np.abs(P)))

@@ -44,6 +44,9 @@ _ALIASES = {
     "pure shear": "planar",
     "shear": "planar",
 }
+#: largest stretch accepted (20): elastomers break below about 10 (Ecoflex 00-30: 900 % elongation), so more is
+#: a unit slip, and the fits' exponentials overflow on it (a stretch of 1e9 kept a fit running for minutes)
+MAX_STRETCH = 20.0
 STRESS_COLUMNS = {"nominal_stress_Pa": "Pa", "nominal_stress_kPa": "kPa", "nominal_stress_MPa": "MPa"}
 SRMD_COLUMNS = ("Time (s)", "True Strain", "True Stress (MPa)", "Engineering Strain", "Engineering Stress (MPa)")
 
@@ -112,6 +115,18 @@ def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
         raise InputError(
             f"missing column 'mode' (have {', '.join(cols)})", file=path, row=header_line + 1, column="mode"
         )
+    for name in ("mode", "stretch", "strain", *STRESS_COLUMNS):
+        if cols.count(name) > 1:  # one of two same-named columns would be read and the other ignored
+            raise InputError(
+                f"column {name!r} appears {cols.count(name)} times; expected it once",
+                file=path,
+                row=header_line + 1,
+                column=name,
+            )
+    if "stretch" in cols and "strain" in cols:
+        raise InputError(
+            "both 'stretch' and 'strain' columns; expected one of them", file=path, row=header_line + 1, column="strain"
+        )
     if "stretch" in cols:
         xcol = "stretch"
     elif "strain" in cols:
@@ -163,6 +178,16 @@ def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
                 problems.append(
                     Problem(
                         f"stretch {lam:g} <= 0 (expected > 0" + ("" if xcol == "stretch" else "; strain > -1") + ")",
+                        file=str(path),
+                        row=line,
+                        column=xcol,
+                    )
+                )
+            elif lam > MAX_STRETCH:
+                problems.append(
+                    Problem(
+                        f"stretch {lam:g} above {MAX_STRETCH:g} (no elastomer here stretches past about 10 before "
+                        "breaking; a strain in percent given as a fraction?)",
                         file=str(path),
                         row=line,
                         column=xcol,
@@ -404,8 +429,10 @@ def as_tidy(data):
                     f"unknown mode {df['mode'].iloc[k]!r}; expected one of {', '.join(MODES)}", row=k + 1, column="mode"
                 )
             )
-        if not np.isfinite(l) or l <= 0:
-            problems.append(Problem(f"stretch {l} must be finite and > 0", row=k + 1, column="stretch"))
+        if not np.isfinite(l) or l <= 0 or l > MAX_STRETCH:
+            problems.append(
+                Problem(f"stretch {l} must be finite, > 0 and <= {MAX_STRETCH:g}", row=k + 1, column="stretch")
+            )
         if not np.isfinite(p):
             problems.append(Problem(f"stress {p} is not finite", row=k + 1, column=scols[0]))
     if problems:

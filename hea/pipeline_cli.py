@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from hea_core.cliargs import output_folder
+
 EPILOG = """examples:
   hea pipeline --out out/                                   everything (what `make demo` runs)
   hea pipeline --config examples/pipeline.toml --out out/   every key of the file is its default
@@ -25,7 +27,7 @@ def register(sub) -> None:
     )
     p.add_argument("--config", help="pipeline TOML file (every key optional; unknown keys are an error)")
     p.add_argument("--db", help="bench database (default OUT/hea.db)")
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--out", type=output_folder(), default="out", help="output folder (default: out)")
     p.add_argument(
         "--stages",
         help="comma-separated subset of bench,materials,design,control,loop,report; others are reused from OUT",

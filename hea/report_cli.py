@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import argparse
 
+from hea_core.cliargs import output_folder
+
 EPILOG = """examples:
   hea report materials --db hea.db --out materials/       bench store -> materials/materials.html
   hea report materials --out library/                     library and real tensile fits, no store
@@ -42,7 +44,7 @@ def register(sub) -> None:
     )
     m.add_argument("--db", help="bench database (`hea bench ingest`); without it, the library page")
     m.add_argument("--srmd-dir", help="without --db: folder of SRMD tensile files (default ../shared's copy)")
-    m.add_argument("--out", default="out/materials", help="output folder (default out/materials)")
+    m.add_argument("--out", type=output_folder(), default="out/materials", help="output folder (default out/materials)")
     m.add_argument("--force", action="store_true", help="replace a page another command or source wrote there")
     m.add_argument("--json", action="store_true", help="print {'report': path} on stdout")
     m.set_defaults(func=_materials)

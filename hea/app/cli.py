@@ -8,6 +8,8 @@ bundled reference data (synthetic bench set) and the real SRMD tensile tests, an
 
 from __future__ import annotations
 
+from hea_core.cliargs import bounded, output_folder
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -17,12 +19,27 @@ def register(subparsers) -> None:
     )
     p.add_argument("--db", default="hea.db", help="bench store (default hea.db; created and filled on first start)")
     p.add_argument(
-        "--out", default="out", help="output folder: make demo's results, the app's design.json (default out)"
+        "--out",
+        type=output_folder(),
+        default="out",
+        help="output folder: make demo's results, the app's design.json (default out)",
     )
-    p.add_argument("--port", type=int, default=8050, help="TCP port (default 8050; 0 picks a free one)")
+    p.add_argument(
+        "--port",
+        type=bounded(int, minimum=0, maximum=65535),
+        default=8050,
+        help="TCP port (default 8050; 0 picks a free one)",
+    )
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
-    p.add_argument("--max-upload-mb", type=float, default=200.0, help="upload size limit per upload (MB, default 200)")
-    p.add_argument("--workers", type=int, default=2, help="background job threads (default 2)")
+    p.add_argument(
+        "--max-upload-mb",
+        type=bounded(above=0, maximum=10000, unit="MB"),
+        default=200.0,
+        help="upload size limit per upload (MB, default 200)",
+    )
+    p.add_argument(
+        "--workers", type=bounded(int, minimum=1, maximum=64), default=2, help="background job threads (default 2)"
+    )
     p.set_defaults(func=_app)
 
 

@@ -112,21 +112,26 @@ def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
     except OSError as exc:
         hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
         raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
-    except SystemExit:  # werkzeug exits when the port is taken on some platforms
-        raise InputError(f"cannot serve on {host}:{port}: address in use") from None
+    except SystemExit:  # werkzeug prints and exits on any bind failure: ask the address for the reason
+        raise InputError(_bind_problem(host, port) or f"cannot serve on {host}:{port}: the address refused") from None
 
 
 def check_address(host: str, port: int) -> None:
     """Fail before any work when ``host:port`` cannot be bound (InputError, as :func:`make_server` says it):
     creating the store and building the app take seconds to minutes."""
+    problem = _bind_problem(host, port)
+    if problem:
+        raise InputError(problem)
+
+
+def _bind_problem(host: str, port: int) -> str | None:
+    """Why ``host:port`` cannot be bound, in the operating system's words, or None (port 0 binds a free one)."""
     import socket
 
-    if int(port) == 0:
-        return
     try:
         infos = socket.getaddrinfo(host, int(port), type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
-    except socket.gaierror as exc:
-        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}") from None
+    except (socket.gaierror, UnicodeError) as exc:
+        return f"cannot serve on {host}:{port}: --host is not an address of this machine ({getattr(exc, 'strerror', None) or exc})"
     family, kind, proto, _, addr = infos[0]
     with socket.socket(family, kind, proto) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as werkzeug binds
@@ -134,7 +139,8 @@ def check_address(host: str, port: int) -> None:
             s.bind(addr)
         except OSError as exc:
             hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
-            raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
+            return f"cannot serve on {host}:{port}: {exc.strerror}{hint}"
+    return None
 
 
 def url_of(server) -> str:
