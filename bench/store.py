@@ -41,7 +41,14 @@ import pandas as pd
 
 from hea_core.errors import HEAWarning, InputError, Problem, StoreError, ValidationError
 
-SCHEMA_VERSION = 1
+#: the store's schema, kept in SQLite's own ``PRAGMA user_version`` (and in ``meta.schema_version`` for a
+#: person reading the file). 1: the tables above, written before the version went into ``user_version``
+#: (the file reads 0 there, and its first stores lack ``fit_cache``, ``material_points`` and two columns of
+#: ``tests``); 2: the same tables, ``user_version`` and ``application_id`` set. :data:`MIGRATIONS` takes a
+#: store from each version to the next, in the transaction that opens it.
+SCHEMA_VERSION = 2
+#: ``PRAGMA application_id`` of a bench store ("HEAb"): another application's SQLite file is told apart
+APPLICATION_ID = 0x48454162
 BUSY_TIMEOUT_S = 60.0
 
 _SCHEMA = """
@@ -69,6 +76,31 @@ CREATE TABLE IF NOT EXISTS material_points(
     test_id TEXT NOT NULL REFERENCES tests(test_id), seq INTEGER NOT NULL, row INTEGER NOT NULL,
     time_s REAL, strain REAL NOT NULL, stress_Pa REAL NOT NULL, PRIMARY KEY(test_id, seq));
 """
+
+_TEST_COLS = (
+    "test_id",
+    "source_id",
+    "sample_id",
+    "kind",
+    "material",
+    "fiber_turns",
+    "date",
+    "operator",
+    "instrument",
+    "synthetic",
+    "generator",
+    "seed",
+    "load_cell_noise_N",
+    "load_cell_capacity_N",
+    "step_start_Pa",
+    "step_stop_Pa",
+    "step_Pa",
+    "contact_angle_rad",
+    "true_mu_Pa",
+    "meta_json",
+)
+#: columns version 1 added to ``tests`` after its first stores
+_LATE_TEST_COLS = {"contact_angle_rad": "REAL", "true_mu_Pa": "REAL"}
 
 _POINT_COLS = (
     "test_id",
@@ -138,6 +170,78 @@ class IngestReport:
             "duplicates": len(self.duplicates),
             "rejected": len(self.rejected),
         }
+
+
+def _create_tables(con: sqlite3.Connection) -> None:
+    """Every table of :data:`_SCHEMA` that is missing (CREATE ... IF NOT EXISTS), in the open transaction."""
+    # statement by statement: executescript would commit outside the caller's transaction
+    for stmt in _SCHEMA.split(";"):
+        if stmt.strip():
+            con.execute(stmt)
+
+
+def _migrate_1_to_2(con: sqlite3.Connection) -> None:
+    """Version 1 -> 2: the tables and columns version 1 added late (``fit_cache``, ``material_points``,
+    ``tests.contact_angle_rad``, ``tests.true_mu_Pa``) where they lack; the version itself moves into
+    ``user_version`` (the caller sets it)."""
+    _create_tables(con)
+    have = {r[1] for r in con.execute("PRAGMA table_info(tests)")}
+    for col, kind in _LATE_TEST_COLS.items():
+        if col not in have:
+            con.execute(f"ALTER TABLE tests ADD COLUMN {col} {kind}")
+
+
+#: ``{version: step to version + 1}``, each run inside the transaction that opens the store
+MIGRATIONS = {1: _migrate_1_to_2}
+
+
+def store_version(con: sqlite3.Connection, path) -> int | None:
+    """The schema version of the database open in ``con``: None for a file with no tables (a new store),
+    else its version; :class:`InputError` (naming ``path``) for another application's database or a store
+    newer than this toolkit reads. Reads only."""
+    have = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+    user_version = con.execute("PRAGMA user_version").fetchone()[0]
+    app_id = con.execute("PRAGMA application_id").fetchone()[0]
+    if not have and user_version == 0 and app_id == 0:
+        return None
+    if app_id == APPLICATION_ID and user_version > SCHEMA_VERSION:
+        raise InputError(
+            f"a bench store of schema version {user_version}, written by a newer hea-toolkit; this one reads "
+            f"versions up to {SCHEMA_VERSION} (update hea-toolkit)",
+            file=path,
+        )
+    if app_id == APPLICATION_ID and user_version >= 2:
+        return user_version
+    # before user_version: a store is told by its tables and the version in its meta table
+    row = None
+    if {"meta", "sources", "tests"} <= have:
+        row = con.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
+    if app_id != 0 or user_version != 0 or row is None or row[0] != "1":
+        tables = ", ".join(sorted(have)[:6]) + (", ..." if len(have) > 6 else "")
+        raise InputError(
+            f"not a bench store: another application's SQLite database (tables {tables}), left unchanged; "
+            "give the --db that `hea bench ingest` wrote, or a new file name",
+            file=path,
+        )
+    return 1
+
+
+def check_store_file(path) -> None:
+    """Refuse, before any work and without changing it, a ``--db`` that is not a bench store or absent: a
+    folder, another file, another application's database, a newer store (:class:`InputError`)."""
+    path = Path(path)
+    if not path.exists():
+        return
+    if path.is_dir():
+        raise InputError("the store path is a folder, expected a database file", file=path)
+    try:
+        con = sqlite3.connect(path.absolute().as_uri() + "?mode=ro", uri=True, timeout=BUSY_TIMEOUT_S)
+        try:
+            store_version(con, path)
+        finally:
+            con.close()
+    except sqlite3.DatabaseError as exc:
+        raise InputError(f"not a bench store ({exc}); give the --db that `hea bench ingest` wrote", file=path) from None
 
 
 def _json_default(o):
@@ -220,8 +324,15 @@ class Store:
             con = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S, isolation_level=None)
         self._conn = con
         con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
-        have = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        if not self._create and not {"sources", "tests"} <= have:
+        # what the file is, before anything changes it (the WAL switch below rewrites its header): another
+        # application's database is refused unchanged
+        try:
+            version = store_version(con, self.path)
+        except InputError:
+            con.close()
+            self._conn = None
+            raise
+        if version is None and not self._create:
             con.close()
             self._conn = None
             raise InputError(
@@ -231,15 +342,19 @@ class Store:
         mode = con.execute("PRAGMA journal_mode = WAL").fetchone()[0]
         con.execute("PRAGMA foreign_keys = ON")
         con.execute("PRAGMA synchronous = NORMAL")
-        if not {"meta", "sources", "samples", "tests", "points", "material_points", "fit_cache"} <= have:
-            # a new file, or one from before a table was added: CREATE ... IF NOT EXISTS adds what lacks
+        if version != SCHEMA_VERSION:
             con.execute("BEGIN IMMEDIATE")
             try:
-                # statement by statement: executescript would commit outside this transaction
-                for stmt in _SCHEMA.split(";"):
-                    if stmt.strip():
-                        con.execute(stmt)
-                con.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+                # read again inside the write lock: another process may have created or migrated it meanwhile
+                version = store_version(con, self.path)
+                if version is None:
+                    _create_tables(con)
+                else:
+                    for v in range(version, SCHEMA_VERSION):
+                        MIGRATIONS[v](con)
+                con.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+                con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+                con.execute("INSERT OR REPLACE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
                 con.execute("COMMIT")
             except BaseException:
                 con.execute("ROLLBACK")
@@ -391,7 +506,8 @@ class Store:
             (m["sample_id"], m["material"], m["fiber_turns"], m["length_m"], m["r_out_m"], m["r_in_m"]),
         )
         con.execute(
-            "INSERT INTO tests VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+            # columns named: a store migrated from version 1 has its later columns at the end
+            f"INSERT INTO tests({', '.join(_TEST_COLS)}) VALUES ({','.join('?' * len(_TEST_COLS))})",
             (
                 t.test_id,
                 sid,

@@ -1,7 +1,11 @@
 """The pipeline's configuration file (TOML): schema, defaults, validation, and the stages' dependency graph.
 
-Every key is known; an unknown key is an :class:`hea_core.errors.InputError` naming it (``[design].turnz``), a
-wrong type names the key and the type expected. Paths in the file are relative to the file itself.
+The file is checked whole against one schema (:class:`PipelineConfig`, pydantic: each key's type, default
+description and bounds declared once) before any stage runs, and every problem is reported at once
+(:class:`hea_core.errors.ValidationError`): an unknown key names it (``[design].turnz``), a wrong type or a
+value out of bounds names the key, the value and what is expected. Paths in the file are relative to the
+file itself. What needs the library (material names, files that must exist, a calibration that loads) is
+checked by :func:`hea.preflight.check` before the first stage.
 ``examples/pipeline.toml`` lists every key with its default and what it means (a test keeps it in step
 with :data:`DEFAULTS`).
 
@@ -40,8 +44,12 @@ from __future__ import annotations
 import copy
 import tomllib
 from pathlib import Path
+from typing import Annotated, Literal
 
-from hea_core.errors import InputError
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ValidationError as PydanticError
+
+from hea_core.errors import InputError, Problem, ValidationError
 
 STAGES = ("bench", "materials", "design", "control", "loop", "report")
 
@@ -100,42 +108,90 @@ DEFAULTS: dict[str, dict] = {
     "camera": {"calibration": None},
 }
 
-# key -> (accepted python types, description for messages, is_path)
-_TYPES: dict[str, dict[str, tuple]] = {
-    "bench": {
-        "data": ((list, str, type(None)), "a path, glob or list of them", True),
-        "srmd_dir": ((str, type(None)), "a folder path", True),
-    },
-    "design": {
-        "materials": ((list,), "a list of material names", False),
-        "turns": ((list,), "[start, stop, step] fiber turns", False),
-        "max_pressure_kPa": ((int, float), "a number (kPa)", False),
-        "operating_pressure_kPa": ((int, float), "a number (kPa)", False),
-        "payload_g": ((int, float), "a number (g)", False),
-        "rule": ((str,), "max-angle, max-force or paper", False),
-        "fem_check": ((bool,), "true or false", False),
-        "fem_mesh": ((str,), "tiny, coarse, default or fine", False),
-    },
-    "control": {
-        "scenarios": ((list,), "a list of scenario names", False),
-        "duration_s": ((int, float), "a number (s)", False),
-        "repeats": ((int,), "an integer number of runs", False),
-    },
-    "loop": {
-        "enabled": ((bool,), "true or false", False),
-        "fps": ((int, float), "a number (frames per second)", False),
-        "latency_ms": ((int, float), "a number (ms)", False),
-        "can_delay_ms": ((int, float), "a number (ms)", False),
-        "duration_s": ((int, float), "a number (s)", False),
-        "targets_mm": ((list,), "a list of tip-y targets (mm)", False),
-    },
-    "camera": {"calibration": ((str, type(None)), "a calibration JSON path", True)},
-}
-
 #: the FEM check's mesh presets (actuator_design.fem.mesh.PRESETS; a test keeps them in step)
 FEM_MESHES = ("tiny", "coarse", "default", "fine")
 
 SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
+
+#: keys holding paths (relative to the file they are written in)
+PATH_KEYS = {("bench", "data"), ("bench", "srmd_dir"), ("camera", "calibration")}
+
+
+def _field(default, expected: str, **bounds):
+    """A key's default, what a message says is expected, and its bounds (pydantic's ``Field``)."""
+    return Field(default, description=expected, **bounds)
+
+
+class _Section(BaseModel):
+    # strict: TOML's 1 is not true, 2.5 is not a count; extra: a misspelt key is an error, never ignored
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+Count = Annotated[int, Field(ge=0, le=20000)]
+Millimetres = Annotated[float, Field(ge=-2000, le=2000)]
+
+
+class BenchSection(_Section):
+    data: str | list[str] | None = _field(None, "a path, glob or list of them")
+    srmd_dir: str | None = _field(None, "a folder path")
+
+
+class DesignSection(_Section):
+    materials: list[str] = _field(..., "a non-empty list of material names", min_length=1, max_length=100)
+    # at most 20000 turns (actuator_design.geometry bounds each design by its winding layers), 2000 designs
+    turns: list[Count] = _field(
+        ..., "[start, stop, step] fiber turns, 0 <= start <= stop, step > 0", min_length=3, max_length=3
+    )
+    max_pressure_kPa: float = _field(..., "a number (kPa) above 0, at most the 600 kPa supply", gt=0, le=600)
+    operating_pressure_kPa: float = _field(..., "a number (kPa) above 0", gt=0, le=600)
+    payload_g: float = _field(..., "a number (g), 0 to 5000", ge=0, le=5000)
+    rule: Literal["max-angle", "max-force", "paper"] = _field(..., "max-angle, max-force or paper")
+    fem_check: bool = _field(..., "true or false")
+    fem_mesh: Literal[FEM_MESHES] = _field(..., "tiny, coarse, default or fine")
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        start, stop, step = self.turns
+        if stop < start or step <= 0:
+            raise ValueError("turns: expected [start, stop, step] integers with 0 <= start <= stop and step > 0")
+        if (stop - start) // step + 1 > 2000:
+            raise ValueError(f"turns: {(stop - start) // step + 1} values; at most 2000 (use a larger step)")
+        if self.operating_pressure_kPa > self.max_pressure_kPa:
+            raise ValueError("operating_pressure_kPa exceeds [design].max_pressure_kPa")
+        return self
+
+
+class ControlSection(_Section):
+    scenarios: list[Literal[SCENARIOS]] = _field(..., f"a list of scenario names ({', '.join(SCENARIOS)})")
+    # control.experiments.MAX_DURATION_S bounds a run's log; the pipeline checks it too before any stage
+    duration_s: float = _field(..., "a number (s) above 0, at most 3600", gt=0, le=3600)
+    repeats: int = _field(..., "an integer number of runs, 2 to 10000", ge=2, le=10000)
+
+
+class LoopSection(_Section):
+    enabled: bool = _field(..., "true or false")
+    fps: float = _field(..., "a number (frames per second), above 0 and at most 1000", gt=0, le=1000)
+    latency_ms: float = _field(..., "a number (ms), 0 to 10000", ge=0, le=10000)
+    can_delay_ms: float = _field(..., "a number (ms), 0 to 1000", ge=0, le=1000)
+    duration_s: float = _field(..., "a number (s) above 0, at most 600", gt=0, le=600)
+    targets_mm: list[Millimetres] = _field(..., "a list of tip-y targets (mm)", max_length=100)
+
+
+class CameraSection(_Section):
+    calibration: str | None = _field(None, "a calibration JSON path")
+
+
+class PipelineConfig(_Section):
+    """The whole file: every section and key, its type, default and bounds, checked at once."""
+
+    bench: BenchSection
+    design: DesignSection
+    control: ControlSection
+    loop: LoopSection
+    camera: CameraSection
+
+
+SECTIONS = {name: f.annotation for name, f in PipelineConfig.model_fields.items()}
 
 
 def default_config() -> dict:
@@ -149,7 +205,8 @@ def load_config(path: str | Path | None) -> dict:
     Raises
     ------
     InputError
-        Unreadable TOML (with its line), unknown section or key, wrong type or value.
+        Unreadable TOML (with its line), unknown section or key, wrong type or value: every problem of the
+        file at once (:class:`hea_core.errors.ValidationError`).
     """
     cfg = default_config()
     if path is None:
@@ -159,90 +216,61 @@ def load_config(path: str | Path | None) -> dict:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError("configuration file not found", file=path) from None
+    except UnicodeDecodeError:
+        raise InputError("not UTF-8 text (a TOML file is UTF-8; saved as UTF-16?)", file=path) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", file=path) from None
     return merge_config(cfg, raw, base_dir=path.parent, file=path)
 
 
 def merge_config(cfg: dict, raw: dict, *, base_dir: Path | None = None, file=None) -> dict:
-    """Validate ``raw`` (a parsed TOML mapping) and merge it over ``cfg``."""
+    """Validate ``raw`` (a parsed TOML mapping) merged over ``cfg``, whole (:class:`PipelineConfig`)."""
+    merged = copy.deepcopy(cfg)
+    problems = []
     for section, values in raw.items():
-        if section not in _TYPES:
-            raise InputError(f"unknown section [{section}]; expected one of {', '.join(_TYPES)}", file=file)
-        if not isinstance(values, dict):
-            raise InputError(f"[{section}] must be a table", file=file)
-        for key, value in values.items():
-            spec = _TYPES[section].get(key)
-            if spec is None:
-                raise InputError(
-                    f"unknown key [{section}].{key}; expected one of {', '.join(_TYPES[section])}", file=file
+        if section not in SECTIONS:
+            problems.append(Problem(f"unknown section [{section}]; expected one of {', '.join(SECTIONS)}", file=file))
+        elif not isinstance(values, dict):
+            problems.append(Problem(f"[{section}] must be a table", file=file))
+        else:
+            merged[section].update(values)
+    if problems:
+        raise ValidationError(problems, file=file)
+    extra = {k: v for k, v in merged.items() if k not in SECTIONS}  # quick_overrides' own marks
+    try:
+        checked = PipelineConfig.model_validate({k: v for k, v in merged.items() if k in SECTIONS})
+    except PydanticError as exc:
+        raise ValidationError([_problem(e, merged, file) for e in exc.errors()], file=file) from None
+    out = {**checked.model_dump(), **extra}
+    if base_dir is not None:
+        for section, key in PATH_KEYS:
+            if section in raw and key in raw[section] and out[section][key] is not None:
+                v = out[section][key]
+                out[section][key] = (
+                    [str(_resolve(x, base_dir)) for x in v] if isinstance(v, list) else str(_resolve(v, base_dir))
                 )
-            types, desc, is_path = spec
-            if isinstance(value, bool) and bool not in types:
-                raise InputError(f"[{section}].{key} = {value!r}: expected {desc}", file=file)
-            if not isinstance(value, types):
-                raise InputError(f"[{section}].{key} = {value!r}: expected {desc}", file=file)
-            if is_path and value is not None and base_dir is not None:
-                value = (
-                    [str(_resolve(v, base_dir)) for v in value]
-                    if isinstance(value, list)
-                    else str(_resolve(value, base_dir))
-                )
-            cfg[section][key] = value
-    _check_values(cfg, file)
-    return cfg
+    return out
+
+
+def _problem(err: dict, merged: dict, file) -> Problem:
+    """One pydantic error as a line naming ``[section].key``, the value written and what is expected."""
+    loc = [str(x) for x in err["loc"] if not isinstance(x, int)]
+    section = loc[0]
+    if len(loc) == 1:  # a check across keys of the section
+        return Problem(f"[{section}].{err['msg'].removeprefix('Value error, ')}", file=file)
+    key = loc[1]
+    fields = SECTIONS[section].model_fields
+    if err["type"] == "extra_forbidden":
+        return Problem(f"unknown key [{section}].{key}; expected one of {', '.join(fields)}", file=file)
+    value = merged[section].get(key)
+    expected = fields[key].description
+    why = err["msg"][0].lower() + err["msg"][1:]
+    return Problem(f"[{section}].{key} = {value!r}: {why}; expected {expected}", file=file)
 
 
 def _resolve(p: str, base: Path) -> Path:
     q = Path(p).expanduser()
     return q if q.is_absolute() else base / q
-
-
-def _check_values(cfg: dict, file) -> None:
-    d = cfg["design"]
-    t = d["turns"]
-    if (
-        len(t) != 3
-        or not all(isinstance(v, int) and not isinstance(v, bool) for v in t)
-        or t[0] < 0
-        or t[1] < t[0]
-        or t[2] <= 0
-    ):
-        raise InputError(
-            f"[design].turns = {t!r}: expected [start, stop, step] integers with 0 <= start <= stop and step > 0",
-            file=file,
-        )
-    for key in ("max_pressure_kPa", "operating_pressure_kPa"):
-        if not d[key] > 0:
-            raise InputError(f"[design].{key} = {d[key]!r}: expected > 0", file=file)
-    if d["operating_pressure_kPa"] > d["max_pressure_kPa"]:
-        raise InputError("[design].operating_pressure_kPa exceeds [design].max_pressure_kPa", file=file)
-    if d["payload_g"] < 0:
-        raise InputError(f"[design].payload_g = {d['payload_g']!r}: expected >= 0", file=file)
-    if d["fem_mesh"] not in FEM_MESHES:
-        raise InputError(f"[design].fem_mesh = {d['fem_mesh']!r}: expected {', '.join(FEM_MESHES)}", file=file)
-    if d["rule"] not in ("max-angle", "max-force", "paper"):
-        raise InputError(f"[design].rule = {d['rule']!r}: expected max-angle, max-force or paper", file=file)
-    if not d["materials"] or not all(isinstance(m, str) for m in d["materials"]):
-        raise InputError("[design].materials: expected a non-empty list of names", file=file)
-    for s in cfg["control"]["scenarios"]:
-        if s not in SCENARIOS:
-            raise InputError(
-                f"[control].scenarios: unknown scenario {s!r}; expected any of {', '.join(SCENARIOS)}", file=file
-            )
-    if not cfg["control"]["duration_s"] > 0:
-        raise InputError("[control].duration_s: expected > 0", file=file)
-    if isinstance(cfg["control"]["repeats"], bool) or not cfg["control"]["repeats"] >= 2:
-        raise InputError(f"[control].repeats = {cfg['control']['repeats']!r}: expected an integer >= 2", file=file)
-    lp = cfg["loop"]
-    for key in ("fps", "duration_s"):
-        if not lp[key] > 0:
-            raise InputError(f"[loop].{key} = {lp[key]!r}: expected > 0", file=file)
-    for key in ("latency_ms", "can_delay_ms"):
-        if lp[key] < 0:
-            raise InputError(f"[loop].{key} = {lp[key]!r}: expected >= 0", file=file)
-    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in lp["targets_mm"]):
-        raise InputError("[loop].targets_mm: expected a list of numbers (mm)", file=file)
 
 
 def parse_stages(text: str | None) -> tuple[str, ...]:
