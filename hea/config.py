@@ -278,6 +278,8 @@ def parse_stages(text: str | None) -> tuple[str, ...]:
     if text is None:
         return STAGES
     wanted = [s.strip() for s in text.split(",") if s.strip()]
+    if not wanted:
+        raise InputError(f"--stages {text!r}: no stage named; expected a comma list of {', '.join(STAGES)}")
     for s in wanted:
         if s not in STAGES:
             raise InputError(f"--stages: unknown stage {s!r}; expected any of {', '.join(STAGES)}")

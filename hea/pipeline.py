@@ -11,12 +11,17 @@ Partial runs stay honest: each stage's record in ``summary.json["stages"]`` hold
 the stages it read (:data:`hea.config.DEPENDS_ON`). A stage whose inputs changed since it ran is listed in
 ``summary.json["stale"]`` with the reason, and its section of the page says so, until it is run again.
 The page is rebuilt after every run.
+
+Nothing half done: the configuration is checked whole before any stage (:func:`hea.config.load_config`,
+:func:`hea.preflight.check`), and while the stages run ``summary.json["in_progress"]`` names the run (start,
+pid, stages, those done) and the page says "run in progress" above everything, until the run finishes.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 import subprocess
 import sys
@@ -24,11 +29,12 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from hea import __version__
+from hea import __version__, preflight
 from hea.config import DEPENDS_ON, STAGES
 from hea.context import Context, write_json
 from hea.report import write_report
 from hea.stages import STAGE_MODULES
+from hea_core.outpath import os_errors
 
 
 def _stderr(msg: str) -> None:
@@ -101,8 +107,12 @@ def run_pipeline(
         ``HEA_PROGRESS=1`` (:mod:`hea_core.progress`), True always.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    ctx = Context(cfg=cfg, out=out, db=Path(db) if db else out / "hea.db", progress=progress, bars=bars)
+    db = Path(db) if db else out / "hea.db"
+    # every check that needs no stage's work, before the first file is written
+    preflight.check(cfg, out, db, stages)
+    with os_errors(out):
+        out.mkdir(parents=True, exist_ok=True)
+    ctx = Context(cfg=cfg, out=out, db=db, progress=progress, bars=bars)
     previous = out / "summary.json"
     if previous.exists() and set(stages) != set(STAGES):
         # stages run alone keep the other stages' figures from the earlier run
@@ -113,6 +123,18 @@ def run_pipeline(
     records = ctx.summary.setdefault("stages", {})
     t_all = time.perf_counter()
     todo = [s for s in stages if s != "report"]
+    # until the last stage finishes, summary.json and the page say a run is under way, and which of its
+    # stages are done: a killed run leaves that mark, never a summary claiming a complete run
+    ctx.summary.pop("run", None)
+    ctx.summary["in_progress"] = {
+        "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+        "pid": os.getpid(),
+        "stages": todo,
+        "done": [],
+    }
+    if todo:
+        write_json(out / "summary.json", ctx.summary)
+        write_report(ctx)
     for i, name in enumerate(todo, 1):
         progress(f"[{i}/{len(todo)}] {name}: running")
         t0 = time.perf_counter()
@@ -127,7 +149,10 @@ def run_pipeline(
             "inputs": inputs,
             **({"design_used": _design_label(ctx)} if "design" in DEPENDS_ON[name] else {}),
         }
+        ctx.summary["in_progress"]["done"].append(name)
+        write_json(out / "summary.json", ctx.summary)
         progress(f"[{i}/{len(todo)}] {name}: done in {dt:.1f} s")
+    del ctx.summary["in_progress"]
     ctx.summary["stale"] = stale_stages(records, _design_label(ctx) if "design" in records else None)
     for name, why in ctx.summary["stale"].items():
         progress(f"{name}: STALE ({why})")

@@ -125,6 +125,15 @@ def write_report(ctx) -> Path:
         "(generator and seed named where it is used); the paper's figures carry no numbers.",
         cls="note",
     )
+    running = summary.get("in_progress")
+    if running:
+        done = ", ".join(running.get("done", [])) or "none yet"
+        page.p(
+            f"RUN IN PROGRESS: `hea pipeline` (process {running.get('pid')}) started {running.get('started')} to run "
+            f"{', '.join(running.get('stages', []))}; finished: {done}. Until it ends, this folder mixes its files "
+            "with the previous run's. If that process is no longer running, the run was interrupted: run it again.",
+            cls="stale",
+        )
     if stale:
         page.p(
             "STALE SECTIONS: "

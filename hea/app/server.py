@@ -131,7 +131,8 @@ def _bind_problem(host: str, port: int) -> str | None:
     try:
         infos = socket.getaddrinfo(host, int(port), type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
     except (socket.gaierror, UnicodeError) as exc:
-        return f"cannot serve on {host}:{port}: --host is not an address of this machine ({getattr(exc, 'strerror', None) or exc})"
+        why = getattr(exc, "strerror", None) or exc
+        return f"cannot serve on {host}:{port}: --host is not an address of this machine ({why})"
     family, kind, proto, _, addr = infos[0]
     with socket.socket(family, kind, proto) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as werkzeug binds
