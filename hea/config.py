@@ -49,6 +49,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from pydantic import ValidationError as PydanticError
 
+from control.scenarios.registry import SCENARIOS
 from hea_core.errors import InputError, Problem, ValidationError
 
 STAGES = ("bench", "materials", "design", "control", "loop", "report")
@@ -93,7 +94,7 @@ DEFAULTS: dict[str, dict] = {
         "fem_mesh": "coarse",
     },
     "control": {
-        "scenarios": ["chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion"],
+        "scenarios": list(SCENARIOS),
         "duration_s": 20.0,
         "repeats": 50,
     },
@@ -110,8 +111,6 @@ DEFAULTS: dict[str, dict] = {
 
 #: the FEM check's mesh presets (actuator_design.fem.mesh.PRESETS; a test keeps them in step)
 FEM_MESHES = ("tiny", "coarse", "default", "fine")
-
-SCENARIOS = ("chirp", "chirp-mismatch", "position", "loaded", "hysteresis", "cascade", "fusion")
 
 #: keys holding paths (relative to the file they are written in)
 PATH_KEYS = {("bench", "data"), ("bench", "srmd_dir"), ("camera", "calibration")}
