@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.store import check_store_file
-from control.experiments import check_duration
+from control.scenarios.common import check_duration
 from elastomers.hardness import default_model
 from hea.stages.bench import bench_inputs, srmd_folder
 from hea_core.errors import InputError, Problem, ValidationError
