@@ -139,22 +139,33 @@ def layer_compliance(design, model=None) -> float:
     longer limits anything).
     Outside the range an :class:`~hea_core.errors.InputError` names the yarn, the wall and the ratio.
     """
+    delta, ea, ew_aw = _compliance(design, model)
+    if not 0.0 <= delta <= DELTA_MAX:
+        raise InputError(
+            f"the strain-limiting layer is too compliant for the bending model: its yarn (diameter "
+            f"{design.fiber_diameter_m * 1e3:.3g} mm, axial stiffness E_f A_f = {ea:.3g} N) against the "
+            f"{design.material} wall (E_w A_w = {ew_aw:.3g} N) would take back delta = {delta:.3g} of the "
+            f"curvature; the model holds for 0 <= delta <= {DELTA_MAX:g} (a yarn that limits the strain): "
+            "use a thicker yarn, a thinner wall or a softer material"
+        )
+    return delta
+
+
+def _compliance(design, model=None) -> tuple[float, float, float]:
+    """``(delta, E_f A_f, E_w A_w)`` of :func:`layer_compliance`, unchecked."""
     model = design.model() if model is None else model
     from actuator_design.geometry import FIBER_MODULUS_PA, FIBER_PACKING
 
     ea = FIBER_MODULUS_PA * FIBER_PACKING * np.pi * design.fiber_diameter_m**2 / 4.0
     aw, ro = design.wall_area_m2, design.r_out_m
     ew = float(model.mu0) * (3.0 + (ro / design.r_in_m) ** 2)
-    delta = (1.0 - aw * ro * ro / design.I_layer_m4) * ew * aw / ea
-    if not 0.0 <= delta <= DELTA_MAX:
-        raise InputError(
-            f"the strain-limiting layer is too compliant for the bending model: its yarn (diameter "
-            f"{design.fiber_diameter_m * 1e3:.3g} mm, axial stiffness E_f A_f = {ea:.3g} N) against the "
-            f"{design.material} wall (E_w A_w = {ew * aw:.3g} N) would take back delta = {delta:.3g} of the "
-            f"curvature; the model holds for 0 <= delta <= {DELTA_MAX:g} (a yarn that limits the strain): "
-            "use a thicker yarn, a thinner wall or a softer material"
-        )
-    return delta
+    return (1.0 - aw * ro * ro / design.I_layer_m4) * ew * aw / ea, ea, ew * aw
+
+
+def layer_compliance_in_range(design, model=None) -> bool:
+    """Whether the yarn compliance of ``design`` (with ``model``) is in the range :func:`layer_compliance`
+    holds for (a fit trying moduli treats a modulus outside it as outside the model's range)."""
+    return 0.0 <= _compliance(design, model)[0] <= DELTA_MAX
 
 
 def layer_strain(design, kappa_1_per_m, model=None):

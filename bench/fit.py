@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from actuator_design.bending import NO_BENDING, OK, solve
+from actuator_design.bending import NO_BENDING, OK, layer_compliance_in_range, solve
 from actuator_design.force import blocked_force
 from actuator_design.geometry import Design
 from elastomers.hardness import default_model
@@ -126,6 +126,8 @@ def _predict(design, kind, p, theta_c, mu):
     """Model values at pressures ``p`` and a mask of points inside the model's range."""
 
     model = NeoHookean(mu)
+    if not layer_compliance_in_range(design, model):  # a modulus so stiff the yarn no longer limits strain
+        return np.full(len(p), np.nan), np.zeros(len(p), bool)
     sol = solve(design, p, model=model)
     ok = (sol.status == OK) | (sol.status == NO_BENDING)
     if kind == "bending":
@@ -239,7 +241,8 @@ def fit_group(points: pd.DataFrame, kind: str, true_mu: float | None = None) -> 
 
 #: bump when the fitting method changes, so results cached in a store are recomputed
 FIT_VERSION = (
-    "bench.fit/4 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-ln10 nh-wall-closed-form"
+    "bench.fit/5 loading-plateaus grid7+brent xatol3e-3 cluster-robust-ci max-ln-half-width-ln10 nh-wall-closed-form"
+    " yarn-delta<=0.5"
 )
 
 
