@@ -6,6 +6,10 @@ import argparse
 import sys
 
 from hea_core.cliargs import bounded, output_file, output_folder
+from hea_core.outpath import check_output
+
+#: most pressures of one FEM ramp (each is a load step)
+MAX_FEM_PRESSURES = 1000
 
 
 def _design_options(p, with_turns=True):
@@ -583,12 +587,19 @@ def cmd_fem(args) -> int:
     p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     if p.size == 0 or np.any(p > 600e3):
         raise InputError("pressures must be given and at most the 600 kPa supply", column="--pressure-kPa")
-    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, integer=True)]
+    if p.size > MAX_FEM_PRESSURES:
+        raise InputError(
+            f"--pressure-kPa {args.pressure_kPa!r}: {p.size} pressures; at most {MAX_FEM_PRESSURES} (each is a "
+            "load step of the FEM ramp)"
+        )
+    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=20000, integer=True)]
     materials = [m.strip() for m in (args.materials or args.material).split(",") if m.strip()]
     for m in materials:
         get_material(m)
     out = Path(args.out)
     cache = False if args.no_cache else (args.cache or sweep.default_cache_dir())
+    if cache is not False:  # before any FEM work or fem.json: a cache that cannot be written fails now
+        check_output(cache, folder=True, what="--cache")
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
     designs = []

@@ -70,8 +70,9 @@ def run_task(task: dict, cache_dir=None) -> dict:
     path = None
     if cache_dir is not None:
         path = Path(cache_dir) / f"{key}.json"
-        if path.exists():
-            return json.loads(path.read_text(encoding="utf-8"))
+        doc = read_cached(path, key)
+        if doc is not None:
+            return doc
     model = model_from_dict(task["material_model"])
     design = design_from_dict(task["design"], material_model=model)
     mesh = task["mesh"] if isinstance(task["mesh"], str) else tuple(task["mesh"])
@@ -92,6 +93,25 @@ def run_task(task: dict, cache_dir=None) -> dict:
     return doc
 
 
+def read_cached(path: Path, key: str) -> dict | None:
+    """The cached document at ``path``, or None when there is none or it is damaged (truncated, not JSON,
+    another task's, an older layout): a damaged entry is removed and its task computed again, never
+    allowed to break every later sweep of that design."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        doc = None
+    if isinstance(doc, dict) and doc.get("task_key") == key and isinstance(doc.get("task"), dict):
+        return doc
+    try:
+        path.unlink()
+    except OSError:  # a read-only cache: computed again each time, still correct
+        pass
+    return None
+
+
 def run(tasks, executor="serial", cache_dir=None, progress=True, n_workers=None) -> list[dict]:
     """Documents of ``tasks`` in order (cached ones read, the rest computed by ``executor``)."""
     from tqdm import tqdm
@@ -100,8 +120,9 @@ def run(tasks, executor="serial", cache_dir=None, progress=True, n_workers=None)
     out = [None] * len(tasks)
     todo = []
     for i, t in enumerate(tasks):
-        if cache is not None and (cache / f"{task_key(t)}.json").exists():
-            out[i] = run_task(t, cache)
+        doc = None if cache is None else read_cached(cache / f"{task_key(t)}.json", task_key(t))
+        if doc is not None:
+            out[i] = doc
         else:
             todo.append(i)
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc="fem", file=sys.stderr, disable=not progress)
