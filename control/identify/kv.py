@@ -120,6 +120,39 @@ def _arrays(log: pd.DataFrame, file) -> dict:
             "ps": arr[cols[4]] * 1e3, "pressure_column": cols[3]}  # fmt: skip
 
 
+#: smallest share of the logged pressure's variance the fitted model must explain (R^2): below it the model
+#: does not follow the log (pressures unrelated to the valve commands) and its factors mean nothing
+MIN_R2 = 0.9
+#: widest 95 % interval of ln(factor) accepted (+- ln 2: the factor known within a factor 2 either way);
+#: wider, the log does not bound the factor (as bench.fit refuses a modulus it does not bound)
+MAX_LN_HALF_WIDTH = math.log(2.0)
+
+
+def check_identified(y_Pa, resid_kPa, se, file=None) -> None:
+    """Refuse flow factors the log does not identify (:class:`InputError` naming the log): the model explains
+    less than :data:`MIN_R2` of the logged pressure's variance, or a 95 % interval of ln(factor) is wider
+    than +- :data:`MAX_LN_HALF_WIDTH` (``se``: standard errors of ln f_HP, ln f_LP, ...)."""
+    dev = (np.asarray(y_Pa, float) - np.mean(y_Pa)) / 1e3
+    sst = float(dev @ dev)
+    r2 = 1.0 - float(resid_kPa @ resid_kPa) / sst if sst > 0 else -math.inf
+    half = 1.96 * np.asarray(se[:2], float)
+    problems = []
+    if not r2 >= MIN_R2:
+        problems.append(f"the model explains R^2 = {r2:.3g} of the logged pressure's variance (at least {MIN_R2:g})")
+    for name, h in zip(("HP", "LP"), half):
+        if not h <= MAX_LN_HALF_WIDTH:
+            width = "unbounded" if not math.isfinite(h) else f"a factor {math.exp(h):.3g} either way"
+            problems.append(f"the {name} factor's 95 % interval is {width} (at most a factor 2)")
+    if problems:
+        raise InputError(
+            "the log does not identify the flow factors: "
+            + "; ".join(problems)
+            + ". It needs a pressure response to the logged valve commands (e.g. the chirp-mismatch log of "
+            "`hea control simulate`)",
+            file=file,
+        )
+
+
 def identify_kv(
     log: pd.DataFrame,
     params: DriveParams | None = None,
@@ -190,6 +223,7 @@ def identify_kv(
     except np.linalg.LinAlgError:
         se = np.full(3, np.inf)
     f = np.exp(sol.x[:2])
+    check_identified(y, r, se, file)
     ci = [(float(np.exp(sol.x[i] - 1.96 * se[i])), float(np.exp(sol.x[i] + 1.96 * se[i]))) for i in range(2)]
     return IdentResult(
         float(kv0[0] * f[0]),
