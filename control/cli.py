@@ -21,6 +21,7 @@ import math
 from pathlib import Path
 
 from control.scenarios.registry import POSITION_SCENARIOS, SCENARIOS
+from hea_core.cliargs import bounded, output_file
 from hea_core.output import nan_to_none
 
 PLOT_FORMATS = (".png", ".svg", ".pdf")
@@ -59,19 +60,49 @@ def register(subparsers) -> None:
     )
     s.add_argument("--scenario", required=True, choices=SCENARIOS)
     s.add_argument("--design", help="design.json (schema hea-design/1); default the paper's linear C_A")
-    s.add_argument("--duration-s", type=float, dest="duration_s", help="simulated time per run (s)")
+    s.add_argument(
+        "--duration-s", type=bounded(unit="s"), dest="duration_s", help="simulated time per run (s)"
+    )
     s.add_argument("--json", action="store_true", help="print one JSON document on stdout")
-    s.add_argument("--plot", help="write the scenario's figure (.png, .svg or .pdf)")
-    s.add_argument("--out", help="write the tidy log as CSV with its provenance header (.csv)")
+    s.add_argument("--plot", type=output_file(*PLOT_FORMATS), help="write the scenario's figure (.png, .svg or .pdf)")
+    s.add_argument(
+        "--out", type=output_file(".csv"), help="write the tidy log as CSV with its provenance header (.csv)"
+    )
     g = s.add_argument_group("position control (position, loaded)")
-    g.add_argument("--repeats", type=int, help="runs over random targets and seeds (statistics; position only)")
-    g.add_argument("--seed", type=int, default=0, help="seed of the targets and the camera noise (default 0)")
+    g.add_argument(
+        "--repeats",
+        type=bounded(int, minimum=1, maximum=10000),
+        help="runs over random targets and seeds (statistics; position only)",
+    )
+    g.add_argument(
+        "--seed",
+        type=bounded(int, minimum=0, maximum=2**32 - 1),
+        default=0,
+        help="seed of the targets and the camera noise (default 0)",
+    )
     g.add_argument("--schedule", choices=("block", "spread", "pwm"), help="valve modulation schedule (default block)")
-    g.add_argument("--duty", type=float, help="commanded fraction of each 100 ms period (default 0.2)")
-    g.add_argument("--dead-band-mm", type=float, dest="dead_band_mm", help="switching dead band (default 0.5)")
-    g.add_argument("--noise-mm", type=float, dest="noise_mm", help="camera noise, RMS at the tip (default 0.1)")
-    g.add_argument("--fps", type=float, help="camera frame rate (default 30)")
-    g.add_argument("--latency-ms", type=float, dest="latency_ms", help="image processing latency (default 40)")
+    g.add_argument(
+        "--duty", type=bounded(above=0, maximum=1), help="commanded fraction of each 100 ms period (default 0.2)"
+    )
+    g.add_argument(
+        "--dead-band-mm",
+        type=bounded(minimum=0, maximum=100, unit="mm"),
+        dest="dead_band_mm",
+        help="switching dead band (default 0.5)",
+    )
+    g.add_argument(
+        "--noise-mm",
+        type=bounded(minimum=0, maximum=100, unit="mm"),
+        dest="noise_mm",
+        help="camera noise, RMS at the tip (default 0.1)",
+    )
+    g.add_argument("--fps", type=bounded(above=0, maximum=1000, unit="frames/s"), help="camera frame rate (default 30)")
+    g.add_argument(
+        "--latency-ms",
+        type=bounded(minimum=0, maximum=10000, unit="ms"),
+        dest="latency_ms",
+        help="image processing latency (default 40)",
+    )
     g.add_argument(
         "--targets-mm", dest="targets_mm", help="fixed tip-y targets, one run each, e.g. 30,60 (default: 100, 200 kPa)"
     )
@@ -89,11 +120,20 @@ def register(subparsers) -> None:
     )
     i.add_argument("log", help="CSV with time_s, u_hp, u_lp and the actuator and supply pressures (kPa)")
     i.add_argument("--phase", help="use only rows whose 'phase' column equals this (default: the first phase)")
-    i.add_argument("--kv-hp", type=float, dest="kv_hp", help="presumed HP flow factor, m^3/(s sqrt(Pa))")
-    i.add_argument("--kv-lp", type=float, dest="kv_lp", help="presumed LP flow factor, m^3/(s sqrt(Pa))")
+    i.add_argument(
+        "--kv-hp", type=bounded(above=0, maximum=1e-5), dest="kv_hp", help="presumed HP flow factor, m^3/(s sqrt(Pa))"
+    )
+    i.add_argument(
+        "--kv-lp", type=bounded(above=0, maximum=1e-5), dest="kv_lp", help="presumed LP flow factor, m^3/(s sqrt(Pa))"
+    )
     m = i.add_mutually_exclusive_group()
     m.add_argument("--design", help="design.json for the actuator's p(V) (default: the log's provenance)")
-    m.add_argument("--c-a", type=float, dest="c_a", help="identify with a linear actuator p = C_A V (Pa/m^3)")
+    m.add_argument(
+        "--c-a",
+        type=bounded(above=0, maximum=1e15, unit="Pa/m^3"),
+        dest="c_a",
+        help="identify with a linear actuator p = C_A V (Pa/m^3)",
+    )
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=_identify)
     b = sub.add_parser(
@@ -102,12 +142,24 @@ def register(subparsers) -> None:
         epilog=BATCH_EPILOG,
         formatter_class=fmt,
     )
-    b.add_argument("--variants", type=int, required=True, help="number of plant variants")
-    b.add_argument("--duration-s", type=float, dest="duration_s", default=10.0, help="chirp per variant (s)")
-    b.add_argument("--seed", type=int, default=0)
+    b.add_argument(
+        "--variants", type=bounded(int, minimum=1, maximum=1_000_000), required=True, help="number of plant variants"
+    )
+    b.add_argument(
+        "--duration-s",
+        type=bounded(above=0, maximum=2000, unit="s"),
+        dest="duration_s",
+        default=10.0,
+        help="chirp per variant (s)",
+    )
+    b.add_argument("--seed", type=bounded(int, minimum=0, maximum=2**32 - 1), default=0)
     b.add_argument("--dask", help="'local' for a LocalCluster on this machine, or a scheduler address tcp://host:port")
-    b.add_argument("--workers", type=int, help="worker processes of --dask local (default: 2 or the cores)")
-    b.add_argument("--out", help="write one row per variant as CSV")
+    b.add_argument(
+        "--workers",
+        type=bounded(int, minimum=1, maximum=256),
+        help="worker processes of --dask local (default: 2 or the cores)",
+    )
+    b.add_argument("--out", type=output_file(".csv"), help="write one row per variant as CSV")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_batch)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

@@ -163,7 +163,7 @@ class DesignSection(_Section):
 class ControlSection(_Section):
     scenarios: list[Literal[SCENARIOS]] = _field(..., f"a list of scenario names ({', '.join(SCENARIOS)})")
     # control.scenarios.common.MAX_DURATION_S bounds a run's log; the pipeline checks it too before any stage
-    duration_s: float = _field(..., "a number (s) above 0, at most 3600", gt=0, le=3600)
+    duration_s: float = _field(..., "a number (s) above 0, at most 2000", gt=0, le=2000)
     repeats: int = _field(..., "an integer number of runs, 2 to 10000", ge=2, le=10000)
 
 

@@ -200,7 +200,8 @@ class OutputPlace:
         path = Path(text)
         if self.suffixes and path.suffix.lower() not in self.suffixes:
             raise argparse.ArgumentTypeError(
-                f"unsupported format {path.suffix or '(no suffix)'!r}; expected one of {', '.join(self.suffixes)}"
+                f"unsupported format {path.suffix or '(no suffix)'!r}; expected one of {', '.join(self.suffixes)} "
+                f"(given: {text})"
             )
         try:
             check_output(path, folder=self.folder)
