@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import ipaddress
 import logging
+import signal
 import socket
 import sys
+import threading
 from pathlib import Path
 
 from dash import Dash, Input, Output, dcc, html
 
-from hea.app import ui
+from hea.app import ui, uploads
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
 from hea.app.pages import bench, design, drive, materials, vision
@@ -50,6 +52,16 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
     if not db.is_file():
         raise InputError("the bench store does not exist (hea app creates it on first start)", file=db)
     state = AppState(db=db, out=out, jobs=JobRunner(workers=workers), uploads=Uploads(max_upload_mb))
+    try:
+        app = _build(db, state)
+    except BaseException:  # a start that fails leaves no upload folder behind
+        state.close()
+        raise
+    return app, state
+
+
+def _build(db, state: AppState) -> Dash:
+    """The Dash app, its layout and its pages' callbacks, over ``state``."""
     app = Dash(
         __name__,
         title="hea-toolkit",
@@ -58,8 +70,8 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
         update_title=None,
         serve_locally=True,
     )
-    # the data URL of a batch at the limit, its JSON wrapping and the page state fit within this
-    app.server.config["MAX_CONTENT_LENGTH"] = int(state.uploads.limit_bytes * 4 / 3) + 16 * 2**20
+    # a request larger than a batch at the limit is refused by its length, before it is read and parsed
+    uploads.guard(app.server, state.uploads)
     app.layout = html.Div(
         [
             dcc.Location(id="url"),
@@ -99,7 +111,7 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
     state.jobs.submit("comparison", fn, **kw)
     # the rig camera's ray map, used by the Vision page's first render
     state.jobs.submit("camera ray map", lambda progress: rig_scene(), cache_key=("rig scene",))
-    return app, state
+    return app
 
 
 def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
@@ -152,15 +164,28 @@ def url_of(server) -> str:
 
 
 def serve(app: Dash, state: AppState, host: str = "127.0.0.1", port: int = 8050, say=None) -> None:
-    """Serve until Ctrl-C, then stop the workers and remove the uploads."""
+    """Serve until Ctrl-C or SIGTERM, then stop the workers and remove the uploads; a server that cannot
+    start removes them too."""
     say = say or (lambda m: (sys.stderr.write(m + "\n"), sys.stderr.flush()))
-    srv = make_server(app, host, port)
+    srv = None
+    previous = signal.getsignal(signal.SIGTERM)
     try:
+        srv = make_server(app, host, port)
+        # SIGTERM (a service manager, `kill`) ends the server as Ctrl-C does, so the cleanup below runs
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, _interrupt)
         print(url_of(srv), flush=True)
         say("serving until Ctrl-C")
         srv.serve_forever()
     except KeyboardInterrupt:
         say("stopping")
     finally:
-        srv.server_close()
+        if srv is not None:
+            srv.server_close()
         state.close()
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt

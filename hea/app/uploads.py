@@ -21,17 +21,31 @@ import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from flask import jsonify, request
+from werkzeug.exceptions import RequestEntityTooLarge
+
 from hea_core.errors import InputError
 
 DEFAULT_LIMIT_MB = 200.0
 _SAFE = re.compile(r"[^A-Za-z0-9._+() -]")
 
 
+#: longest saved file name (characters); a longer one is shortened in its stem, keeping its suffix
+MAX_NAME = 120
+
+
 def safe_name(name) -> str:
-    """The last path component of a browser-given file name, in a safe alphabet (never empty)."""
+    """The last path component of a browser-given file name, in a safe alphabet (never empty), at most
+    :data:`MAX_NAME` characters with its suffix kept (the readers choose the format by it)."""
     base = str(name or "").replace("\\", "/").rsplit("/", 1)[-1]
     base = _SAFE.sub("_", base).strip().lstrip(".").strip()
-    return base[:120] or "upload"
+    if len(base) > MAX_NAME:
+        stem, dot, suffix = base.rpartition(".")
+        if dot and 0 < len(suffix) <= 16:
+            base = stem[: MAX_NAME - len(suffix) - 1].rstrip() + "." + suffix
+        else:
+            base = base[:MAX_NAME]
+    return base or "upload"
 
 
 def original_name(name) -> str:
@@ -56,6 +70,104 @@ def _decode(data_url: str, name: str) -> bytes:
         return base64.b64decode(b64, validate=True)
     except (binascii.Error, ValueError):
         raise InputError("the upload's base64 data is corrupt", file=name) from None
+
+
+def _batch_lists(contents, names) -> tuple[list[str], list[str]]:
+    """``contents`` and ``names`` of a batch as lists of strings, or InputError: a script can send anything
+    (a number, a list of objects), and the answer is then one line, not a server error."""
+    contents = [contents] if isinstance(contents, str) else contents
+    names = [names] if isinstance(names, str) else names
+    contents = [] if contents is None else contents
+    names = [] if names is None else names
+    if not isinstance(contents, list) or not all(isinstance(c, str) for c in contents):
+        raise InputError("malformed upload: 'contents' must be a list of base64 data URLs")
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise InputError("malformed upload: 'names' must be a list of file names")
+    return contents, names
+
+
+def batch_problem(value) -> str | None:
+    """Why the value an upload store sends (``{"contents": [...], "names": [...]}`` or null) is malformed,
+    or None when it is well formed."""
+    if value is None:
+        return None
+    if not isinstance(value, dict) or not {"contents", "names"} <= set(value):
+        return "malformed upload: expected {'contents': [...], 'names': [...]}"
+    try:
+        contents, names = _batch_lists(value["contents"], value["names"])
+    except InputError as exc:
+        return str(exc)
+    if len(contents) != len(names):
+        return f"malformed upload: {len(contents)} files but {len(names)} names"
+    return None
+
+
+#: bytes of a Dash request around an upload batch's data URLs (ids, names, the other inputs: a few kB)
+REQUEST_OVERHEAD_BYTES = 1 << 20
+#: the Dash endpoint every callback posts to
+DASH_UPDATE = "/_dash-update-component"
+
+
+class CountingStream:
+    """A request body read through a count: past ``limit`` bytes it raises (413) instead of reading on,
+    so a body without Content-Length (chunked) is refused at the limit, not after it was all held."""
+
+    def __init__(self, stream, limit: int, message: str):
+        self._stream, self._left, self._message = stream, limit, message
+
+    def _count(self, data: bytes) -> bytes:
+        self._left -= len(data)
+        if self._left < 0:
+            raise RequestEntityTooLarge(self._message)
+        return data
+
+    def read(self, size=-1):
+        return self._count(self._stream.read(size))
+
+    def readline(self, size=-1):
+        return self._count(self._stream.readline(size))
+
+    def __iter__(self):
+        return iter(self.readline, b"")
+
+
+def guard(server, uploads: Uploads) -> None:
+    """Refuse, before the body is parsed, a request larger than an upload at the limit (by Content-Length,
+    or by counting a chunked body as it streams), and answer a malformed upload batch with HTTP 400 and
+    its one line: the Flask ``server`` of the Dash app."""
+    limit = uploads.request_limit_bytes
+    server.config["MAX_CONTENT_LENGTH"] = limit
+    too_big = (
+        f"upload over the {uploads.limit_bytes / 1e6:g} MB limit (a request of at most {limit / 1e6:.4g} MB is "
+        "read; hea app --max-upload-mb raises it)"
+    )
+
+    def refuse(status: int, message: str):
+        response = jsonify({"message": message})
+        response.status_code = status
+        return response
+
+    @server.before_request
+    def _guard():
+        n = request.content_length
+        if n is not None and n > limit:
+            return refuse(413, too_big)
+        if n is None and request.method == "POST":
+            request.environ["wsgi.input"] = CountingStream(request.environ["wsgi.input"], limit, too_big)
+        if request.path != DASH_UPDATE or request.method != "POST":
+            return None
+        try:
+            body = request.get_json(silent=True)
+        except RequestEntityTooLarge:
+            return refuse(413, too_big)
+        if not isinstance(body, dict) or not isinstance(body.get("inputs", []), list):
+            return refuse(400, "malformed request: expected a Dash callback's JSON object")
+        for item in body.get("inputs", []):
+            if isinstance(item, dict) and str(item.get("id", "")).endswith("upload-batch"):
+                why = batch_problem(item.get("value"))
+                if why:
+                    return refuse(400, why)
+        return None
 
 
 @dataclass
@@ -89,9 +201,15 @@ class Uploads:
         self._batches: dict[str, Batch] = {}
         self._lock = threading.Lock()
 
+    @property
+    def request_limit_bytes(self) -> int:
+        """Largest HTTP body the server reads: a batch at the limit as base64 data URLs (4/3 of its bytes)
+        plus :data:`REQUEST_OVERHEAD_BYTES` for the request's JSON around it."""
+        return int(self.limit_bytes * 4 / 3) + REQUEST_OVERHEAD_BYTES
+
     def check_size(self, contents, names=None) -> None:
         """InputError when the batch is over the limit, naming the largest file."""
-        contents = [contents] if isinstance(contents, str) else list(contents or [])
+        contents, names = _batch_lists(contents, names)
         sizes = [decoded_size(c) for c in contents]
         if sum(sizes) > self.limit_bytes:
             names = list(names or [f"file {i + 1}" for i in range(len(sizes))])
@@ -103,8 +221,7 @@ class Uploads:
 
     def save(self, contents, names) -> Batch:
         """Check, decode and write one batch; returns it (its token is what a page keeps)."""
-        contents = [contents] if isinstance(contents, str) else list(contents or [])
-        names = [names] if isinstance(names, str) else list(names or [])
+        contents, names = _batch_lists(contents, names)
         if not contents:
             raise InputError("no file in the upload")
         if len(names) != len(contents):
