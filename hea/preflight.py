@@ -31,7 +31,7 @@ def check(cfg: dict, out, db, stages) -> None:
         except InputError as exc:
             problems.append(Problem(f"{where}: {exc}" if where else str(exc)))
 
-    attempt(check_output, Path(out), where="--out")
+    attempt(lambda: check_output(Path(out), folder=True), where="--out")
     if "bench" in stages or "materials" in stages:
         attempt(check_store_file, Path(db))
     if "bench" in stages:
