@@ -172,7 +172,7 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     ``mu = p_op / q`` with ``dV_ref(q mu_ref) = p_op / C_A,paper``, interpolated on the FEM curve of PDMS at
     ``turns`` turns. Cross-checked with the reduced model (FEM-corrected), solved for mu by bisection.
     """
-    from actuator_design.bending import solve
+    from actuator_design.bending import DELTA_MAX, layer_compliance, solve
     from actuator_design.geometry import Design
     from actuator_design.validation import load_reference
 
@@ -192,8 +192,10 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     def gap(x):
         return np.log(p_op_Pa / float(solve(d, p_op_Pa, model=NeoHookean(np.exp(x))).volume_m3) / paper.C_A_PA_PER_M3)
 
-    # a few evaluations (each builds a moment table): Brent on ln mu, to 0.1 %
-    mu_red = float(np.exp(brentq(gap, np.log(mu_ref), np.log(100 * mu_ref), xtol=1e-3)))
+    # a few evaluations (each builds a moment table): Brent on ln mu, to 0.1 %, up to 100 x the Shore modulus
+    # or the stiffest wall whose yarn compliance the model holds for (delta is proportional to mu)
+    mu_top = min(100 * mu_ref, 0.99 * DELTA_MAX / layer_compliance(d, NeoHookean(mu_ref)) * mu_ref)
+    mu_red = float(np.exp(brentq(gap, np.log(mu_ref), np.log(mu_top), xtol=1e-3)))
     return {
         "operating_pressure_kPa": p_op_Pa / 1e3,
         "fiber_turns": turns,
