@@ -273,7 +273,7 @@ def cmd_evaluate(args) -> int:
 
     d = _design_from_args(args)
     model = d.model()
-    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0, maximum=600.0)) * 1e3
     check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     sol = solve(d, p, model=model)

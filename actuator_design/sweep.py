@@ -176,8 +176,11 @@ def make_tasks(
                     }
                     # validate here, in the caller's process: a bad group fails before any work with a
                     # project error naming the parameter (exceptions raised in workers lose their type)
-                    # the model's range (a yarn that limits strain: bending.DELTA_MAX) before any work
-                    layer_compliance(task_design(task))
+                    # the model's range (a yarn that limits strain: bending.DELTA_MAX) and the winding's
+                    # (geometry.max_turns) before any work
+                    probe = task_design(task)
+                    layer_compliance(probe)
+                    probe.replace(fiber_turns=int(t.max()))
                     tasks.append(task)
     return tasks
 
@@ -196,12 +199,12 @@ def tasks_from_options(
         get_material(m)
 
     def mm(text, flag):
-        return [x * 1e-3 for x in number_list(text, flag, "mm", above=0.0)]
+        return [x * 1e-3 for x in number_list(text, flag, "mm", above=0.0, maximum=2000.0)]
 
     return make_tasks(
         names,
-        number_list(turns, "--turns", None, minimum=0, integer=True),
-        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3,
+        number_list(turns, "--turns", None, minimum=0, maximum=20000, integer=True),
+        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0, maximum=600.0)) * 1e3,
         r_in_m=mm(r_in_mm, "--r-in-mm"),
         wall_thickness_m=mm(wall_mm, "--wall-mm"),
         length_m=mm(length_mm, "--length-mm"),

@@ -27,14 +27,28 @@ GOAL = 0.05
 FULL_TURN_DEG = 360.0
 
 
+#: the columns of a FEM reference file that the comparison reads
+REFERENCE_COLUMNS = (
+    "role",
+    "material",
+    "fiber_turns",
+    "pressure_Pa",
+    "p_over_mu0",
+    "angle_rad",
+    "volume_m3",
+    "blocked_force_N",
+    "bulge_between_turns_per_r_out",
+    "complete",
+)
+
+
 def load_reference(path=None):
     """The FEM reference points as a DataFrame (SI; ``#`` header lines hold the provenance)."""
-    import pandas as pd
-
     from hea_core.paths import data_path
+    from hea_core.tablefile import read_csv_table
 
     path = Path(path) if path is not None else data_path("design", "fem_reference.csv")
-    return pd.read_csv(path, comment="#")
+    return read_csv_table(path, "FEM reference", REFERENCE_COLUMNS)
 
 
 def compare(ref):
@@ -162,8 +176,8 @@ def write(out_dir, reference=None) -> dict:
     from hea_core.atomic import write_table
 
     out = Path(out_dir)
+    table = compare(load_reference(reference))  # read and compared before the folder appears
     out.mkdir(parents=True, exist_ok=True)
-    table = compare(load_reference(reference))
     write_table(table, out / "validation.csv")
     figure(table, out / "validation.png")
     s = summary(table)

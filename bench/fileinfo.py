@@ -27,8 +27,6 @@ ingest, and if not, its first problems.
 
 from __future__ import annotations
 
-import csv
-import io
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -42,6 +40,7 @@ from bench.readers import FORMATS, decode_text, parse_lvm
 from bench.validate import load_file
 from elastomers.readers import is_srmd, read_srmd_file
 from hea_core.errors import DataFormatError, HEAWarning, InputError
+from hea_core.tablefile import csv_rows
 from hea_core.units import FACTORS, split_unit
 
 _PAREN_UNIT = re.compile(r"\(([^()]+)\)\s*$")
@@ -263,7 +262,7 @@ def _inspect_csv(path: Path) -> FileInfo:
     header = parse_header_yaml(meta, path, 1)
     head = lines[i]
     delim = max([",", ";", "\t"], key=head.count)
-    recs = [r for r in csv.reader(io.StringIO("\n".join(lines[i:])), delimiter=delim) if any(c.strip() for c in r)]
+    recs = [r for r in csv_rows("\n".join(lines[i:]), path, i + 1, delimiter=delim) if any(c.strip() for c in r)]
     names = [n.strip() for n in recs[0]]
     body = recs[1:]
     notes = []

@@ -30,9 +30,7 @@ TDMS
 
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,6 +38,7 @@ import numpy as np
 
 from bench.metadata import parse_header_yaml, yaml_key_rows
 from hea_core.errors import DataFormatError
+from hea_core.tablefile import csv_rows
 
 FORMATS = {".csv": "csv", ".lvm": "lvm", ".tdms": "tdms"}
 
@@ -110,7 +109,7 @@ def read_csv_raw(path: Path) -> RawFile:
         raise DataFormatError("no header row", file=path)
     header = parse_header_yaml(meta_lines, path, first_meta or 1)
     header_rows = yaml_key_rows(meta_lines, meta_rows)
-    names = next(csv.reader([lines[i]]))
+    names = csv_rows(lines[i], path, i + 1)[0]
     names = [n.strip() for n in names]
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
@@ -123,8 +122,7 @@ def read_csv_raw(path: Path) -> RawFile:
             return RawFile(path, "csv", columns, rows, header, header_row=i + 1, encoding=enc, header_rows=header_rows)
     columns: dict[str, list] = {n: [] for n in names}
     rows: list[int] = []
-    reader = csv.reader(io.StringIO("\n".join(body)))
-    for k, rec in enumerate(reader):
+    for k, rec in enumerate(csv_rows("\n".join(body), path, i + 2)):
         lineno = i + 2 + k
         if not rec or all(not c.strip() for c in rec):
             continue

@@ -60,9 +60,7 @@ def register(subparsers) -> None:
     )
     s.add_argument("--scenario", required=True, choices=SCENARIOS)
     s.add_argument("--design", help="design.json (schema hea-design/1); default the paper's linear C_A")
-    s.add_argument(
-        "--duration-s", type=bounded(unit="s"), dest="duration_s", help="simulated time per run (s)"
-    )
+    s.add_argument("--duration-s", type=bounded(unit="s"), dest="duration_s", help="simulated time per run (s)")
     s.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     s.add_argument("--plot", type=output_file(*PLOT_FORMATS), help="write the scenario's figure (.png, .svg or .pdf)")
     s.add_argument(

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError, Problem, ValidationError
+from hea_core.tablefile import csv_rows
 from hea_core.units import to_si
 
 MODES = ("uniaxial", "equibiaxial", "planar")
@@ -85,8 +86,6 @@ def _frame(mode, stretch, stress, attrs):
 # --- tidy CSV --------------------------------------------------------------------------------------------
 def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
     """Read a tidy tensile CSV (see the module docstring) into the tidy SI DataFrame."""
-    import csv
-    import io
 
     path = Path(path)
     text = _read_text(path)
@@ -108,7 +107,7 @@ def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
                     file=path,
                     row=header_line + 1,
                 )
-    rows = list(csv.reader(io.StringIO("\n".join(lines[header_line:]))))
+    rows = csv_rows("\n".join(lines[header_line:]), path, header_line + 1)
     cols = [c.strip() for c in rows[0]]
     problems: list[Problem] = []
     if "mode" not in cols:

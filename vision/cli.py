@@ -7,6 +7,7 @@ from pathlib import Path
 
 from hea_core.cliargs import bounded, output_file
 from hea_core.errors import InputError, ParameterError
+from hea_core.tablefile import read_csv_table
 
 
 def _pair(text: str, name: str, typ=float):
@@ -400,12 +401,13 @@ def _render(args) -> int:
         seed=args.seed,
         color_bgr=rig.color_bgr,
     )
+    # the centreline file is read before the scene's ray map (seconds) is built
+    P = None if args.centreline is None else _read_centreline(args.centreline, rig)
     scene = Scene(calib, args.supersample)
     if args.angle_deg is not None:
         P, T = rig.arc_centreline(np.radians(args.angle_deg))
         img, truth = scene.render(P, rig.radius_mm, tangents=T, **opts)
     else:
-        P = _read_centreline(args.centreline, rig)
         img, truth = scene.render(P, rig.radius_mm, **opts)
     truth.update(
         {
@@ -451,12 +453,7 @@ def _read_centreline(path, rig):
     import numpy as np
     import pandas as pd
 
-    try:
-        df = pd.read_csv(path)
-    except FileNotFoundError:
-        raise InputError("centreline file not found", file=path) from None
-    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-        raise InputError(f"not a CSV file ({exc})", file=path) from None
+    df = read_csv_table(path, "centreline", comment=None)
     for c in ("x_m", "y_m", "x_mm", "y_mm", "z_mm"):
         if c in df:
             v = pd.to_numeric(df[c], errors="coerce")

@@ -95,12 +95,13 @@ class IdentResult:
 
 
 def _columns(log: pd.DataFrame, file):
-    for pcol, scol in PRESSURE_COLUMNS:
-        if pcol in log.columns and scol in log.columns:
-            return (*COMMAND_COLUMNS, pcol, scol)
+    missing = [c for c in COMMAND_COLUMNS if c not in log.columns]
+    if not missing:
+        for pcol, scol in PRESSURE_COLUMNS:
+            if pcol in log.columns and scol in log.columns:
+                return (*COMMAND_COLUMNS, pcol, scol)
     need = ", ".join(COMMAND_COLUMNS) + " and pressure_kPa, supply_kPa (or pressure_sensor_kPa, supply_sensor_kPa)"
-    missing = [c for c in COMMAND_COLUMNS if c not in log.columns] or ["pressure columns"]
-    raise InputError(f"missing column(s) {', '.join(missing)}; expected {need}", file=file)
+    raise InputError(f"missing column(s) {', '.join(missing or ['pressure columns'])}; expected {need}", file=file)
 
 
 def _arrays(log: pd.DataFrame, file) -> dict:

@@ -47,10 +47,27 @@ def default_targets(act: Actuator, payload_kg: float = 0.0):
     return [float(act.tip(50e3, payload_kg)[2]), float(act.tip(100e3, payload_kg)[2])]
 
 
+def check_reachable(targets, act: Actuator, payload_kg: float = 0.0) -> None:
+    """Refuse tip-y targets (m) outside the actuator's rising branch (0 kPa to the tip-y maximum,
+    :meth:`Actuator.max_tip_y_pressure`): a loop never reaches them, and its final error would only say how
+    far away they are."""
+    p_top = act.max_tip_y_pressure(payload_kg)
+    y_lo, y_hi = float(act.tip(0.0, payload_kg)[2]), float(act.tip(p_top, payload_kg)[2])
+    bad = [round(t * 1e3, 3) for t in targets if not y_lo <= t <= y_hi]
+    if bad:
+        raise ParameterError(
+            "targets_mm",
+            bad,
+            f"tip y between {y_lo * 1e3:.1f} and {y_hi * 1e3:.1f} mm (0 kPa and the tip-y maximum at "
+            f"{p_top / 1e3:.0f} kPa of this actuator)",
+        )
+
+
 def position_runs(
     act, duration, controller, payload_kg, targets, camera, sensor, name, kalman_r_m2=None, hysteresis=None
 ):
     targets = targets or default_targets(act)
+    check_reachable(targets, act, payload_kg)
     runs, rows, frames = [], [], []
     warm_up()
     wall = 0.0

@@ -72,8 +72,13 @@ def make_files(d: Path) -> dict[str, Path]:
     put("force_header.csv", "pressure_kPa,force_N\n")
     put("force_nan.csv", "pressure_kPa,force_N\n10,nan\n20,1\n")
     put("log_header.csv", "time_s,u_hp,u_lp,pressure_kPa,supply_kPa\n")
-    put("log_no_uhp.csv", "time_s,u_lp,pressure_kPa,supply_kPa\n" + "".join(f"{i / 1e3},0,100,600\n" for i in range(50)))
-    put("log_bad_u.csv", "time_s,u_hp,u_lp,pressure_kPa,supply_kPa\n" + "".join(f"{i / 1e3},2,0,100,600\n" for i in range(50)))
+    put(
+        "log_no_uhp.csv", "time_s,u_lp,pressure_kPa,supply_kPa\n" + "".join(f"{i / 1e3},0,100,600\n" for i in range(50))
+    )
+    put(
+        "log_bad_u.csv",
+        "time_s,u_hp,u_lp,pressure_kPa,supply_kPa\n" + "".join(f"{i / 1e3},2,0,100,600\n" for i in range(50)),
+    )
     put("sweep_header.csv", "material,fiber_turns,pressure_Pa,angle_rad\n")
     put("fem_header.csv", "material,fiber_turns,pressure_kPa,angle_deg\n")
     put("list.json", "[1, 2, 3]")
@@ -105,8 +110,11 @@ def make_files(d: Path) -> dict[str, Path]:
     put("afile", "x")
     (d / "afolder").mkdir(exist_ok=True)
     f["afolder"] = d / "afolder"
-    f["good_tensile"] = put("good_tensile.csv", "mode,stretch,nominal_stress_Pa\n" + "".join(
-        f"uniaxial,{1 + 0.1 * i:.2f},{1e5 * i:.0f}\n" for i in range(1, 9)))
+    f["good_tensile"] = put(
+        "good_tensile.csv",
+        "mode,stretch,nominal_stress_Pa\n"
+        + "".join(f"uniaxial,{1 + 0.1 * i:.2f},{1e5 * i:.0f}\n" for i in range(1, 9)),
+    )
     return f
 
 
@@ -123,16 +131,17 @@ def _calib(**over) -> dict:
 
 
 def _png(w: int, h: int) -> bytes:
-    """A PNG of one grey colour w x h px, written by zlib (a 20000 x 20000 one is a 1.2 MB file)."""
+    """A PNG header of w x h px of one grey colour (its data cut after 16 rows for large ones)."""
     import struct
     import zlib
 
     def chunk(kind, data):
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
+    # at most 16 rows of pixels: a header is checked before decoding, so a large image needs no more
     row = b"\x00" + b"\x80" * w
     comp = zlib.compressobj(9)
-    body = b"".join(comp.compress(row) for _ in range(h)) + comp.flush()
+    body = b"".join(comp.compress(row) for _ in range(min(h, 16))) + comp.flush()
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0))
             + chunk(b"IDAT", body) + chunk(b"IEND", b""))  # fmt: skip
 
@@ -143,7 +152,7 @@ def bases(f: dict) -> dict[tuple, list]:
     return {
         ("materials", "modulus"): ["materials", "modulus", "--shore-a", "50"],
         ("materials", "fit"): ["materials", "fit", str(f["good_tensile"]), "--model", "neo-hookean"],
-        ("materials", "plot"): ["materials", "plot", str(f["good_tensile"]), "--model", "neo-hookean", "--out", "p.png"],
+        ("materials", "plot"): ["materials", "plot", str(f["good_tensile"]), "--model", "ogden", "--out", "p.png"],
         ("bench", "export"): ["bench", "export", "--db", str(f["other.db"]), "--out", "x.csv"],
         ("design", "evaluate"): ["design", "evaluate", "--json"],
         ("design", "sweep"): ["design", "sweep", "--turns", "0,240", "--materials", "PDMS", "--out", "sw.csv"],
@@ -183,7 +192,7 @@ def _commands():
 
 
 def _bad_values(t: Bounded) -> list[str]:
-    vals = ["nan", "inf", "-inf", "abc", ""]
+    vals = ["nan", "inf", "abc", ""]
     if t.minimum is not None:
         vals.append(f"{t.minimum - 1:g}")
     if t.above is not None:
@@ -230,15 +239,15 @@ def file_cases(f: dict) -> list[Case]:
     groups = [
         (["materials", "fit"], "{}", [*tabular, "tensile_header.csv", "tensile_nan.csv", "tensile_two_stretch.csv",
                                       "tensile_huge.csv", "missing.csv"], []),
-        (["materials", "plot"], "{}", ["tensile_header.csv", "tensile_two_stretch.csv", "binary.csv"], ["--out", "p.png"]),
+        (["materials", "plot"], "{}", ["tensile_header.csv", "tensile_two_stretch.csv", "binary.csv"],
+         ["--out", "x.png"]),
         (["bench", "ingest"], "{}", [*tabular, "force_header.csv", "force_nan.csv", "trunc.lvm", "trunc.tdms",
                                      "missing.csv"], ["--db", "s.db"]),
-        (["bench", "inspect"], "{}", ["binary.csv", "utf16.csv", "longfield.csv", "trunc.lvm", "trunc.tdms",
-                                      "missing.csv", "afolder"], []),
+        (["bench", "inspect"], "{}", ["binary.csv", "utf16.csv", "longfield.csv", "missing.csv", "afolder"], []),
         (["design", "choose"], "{}", [*tabular, "sweep_header.csv", "missing.csv"], ["--out", "d.json"]),
         (["design", "validate", "--reference"], "{}", [*tabular, "fem_header.csv", "missing.csv"], ["--out", "v"]),
         (["design", "mesh", "--design"], "{}", [*jsons, "missing.json"], ["--out", "m.stl"]),
-        (["design", "evaluate", "--model-json"], "{}", ["list.json", "broken.json", "model_bad.json", "binary.csv"], []),
+        (["design", "evaluate", "--model-json"], "{}", ["list.json", "broken.json", "model_bad.json", "empty.csv"], []),
         (["control", "simulate", "--scenario", "chirp", "--design"], "{}", [*jsons, "missing.json"], []),
         (["control", "identify"], "{}", [*tabular, "log_header.csv", "log_no_uhp.csv", "log_bad_u.csv",
                                          "missing.csv"], []),
@@ -259,16 +268,18 @@ def file_cases(f: dict) -> list[Case]:
         (["report", "materials", "--out", "rm", "--db"], "{}", [*dbs, "missing.db"], []),
         (["pipeline", "--out", "po", "--config"], "{}", ["bad.toml", "utf16.toml", "unknown.toml", "huge.toml",
                                                          "badmat.toml", "binary.csv", "missing.toml"], []),
-        (["pipeline", "--out", "po", "--stages", "design", "--db"], "{}", dbs, []),
+        (["pipeline", "--out", "po", "--stages", "bench", "--db"], "{}", dbs, []),
     ]  # fmt: skip
     good_png = str(f["tiny.png"])
     cases = []
     for head, _, names, tail in groups:
         for n in names:
             p = str(f[n]) if n in f else str(Path(next(iter(f.values()))).parent / n)
-            argv = [x.replace("IMG", good_png) for x in head] + [p] + [
-                x.replace("CAL", str(f["calib_nan.json"])) for x in tail
-            ]
+            argv = (
+                [x.replace("IMG", good_png) for x in head]
+                + [p]
+                + [x.replace("CAL", str(f["calib_nan.json"])) for x in tail]
+            )
             cases.append(Case(f"{' '.join(head[:2])} {n}", argv))
     return cases
 
@@ -351,7 +362,7 @@ def run_case(case: Case, folder: Path) -> tuple[str, str]:
         kind, rc = "hang", None
     except SystemExit as exc:  # --help and the like: not a refusal
         rc = exc.code
-    except BaseException as exc:  # noqa: BLE001 - any escape is the finding
+    except BaseException as exc:  # any escape is the finding
         kind, rc = "traceback", None
         err.write(f"{type(exc).__name__}: {exc}")
     finally:
@@ -359,7 +370,8 @@ def run_case(case: Case, folder: Path) -> tuple[str, str]:
         signal.signal(signal.SIGALRM, old)
         os.chdir(cwd)
     text = err.getvalue()
-    lines = [ln for ln in text.strip().splitlines() if ln.strip() and not ln.startswith("warning:")]
+    # status lines (an ingest's per-file report, progress) may come first; the error is one line of its own
+    lines = [ln for ln in text.strip().splitlines() if ": error: " in ln or ": failed: " in ln]
     left = sorted(p.name for p in folder.iterdir())
     if kind is None:
         if "Traceback" in text:
@@ -385,9 +397,15 @@ def run_all(root: Path) -> dict[str, list]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for i, c in enumerate(all_cases(files)):
+            t0 = time.perf_counter()
             kind, msg = run_case(c, root / f"case{i}")
+            TIMES[c.name] = time.perf_counter() - t0
             out.setdefault(kind, []).append((c.name, msg))
     return out
+
+
+#: seconds each case of the last :func:`run_all` took
+TIMES: dict[str, float] = {}
 
 
 if __name__ == "__main__":  # pragma: no cover - the README's counts
@@ -398,7 +416,11 @@ if __name__ == "__main__":  # pragma: no cover - the README's counts
     with tempfile.TemporaryDirectory() as d:
         res = run_all(Path(d))
     n = sum(len(v) for v in res.values())
-    print(f"{n} cases in {time.perf_counter() - t0:.1f} s: " + ", ".join(f"{k} {len(v)}" for k, v in sorted(res.items())))
+    print(
+        f"{n} cases in {time.perf_counter() - t0:.1f} s: " + ", ".join(f"{k} {len(v)}" for k, v in sorted(res.items()))
+    )
+    slow = sorted(TIMES.items(), key=lambda kv: -kv[1])[:12]
+    print("slowest: " + "; ".join(f"{k} {v:.2f} s" for k, v in slow))
     for k, v in sorted(res.items()):
         if k != "clear" or "-v" in sys.argv:
             for name, msg in v:

@@ -37,7 +37,9 @@ def client(tmp_path):
 
 
 def body(batch):
-    return json.dumps({"output": "x.data", "inputs": [{"id": "bench-upload-batch", "property": "data", "value": batch}]})
+    return json.dumps(
+        {"output": "x.data", "inputs": [{"id": "bench-upload-batch", "property": "data", "value": batch}]}
+    )
 
 
 def test_a_request_over_the_limit_is_refused_by_its_length_before_it_is_read(client):
