@@ -59,7 +59,12 @@ def register(subparsers) -> None:
             default=None,
             help="Ogden starts (default 4)",
         )
-        q.add_argument("--seed", type=int, default=0, help="seed of the Ogden start screening")
+        q.add_argument(
+            "--seed",
+            type=bounded(int, minimum=0, maximum=2**32 - 1),
+            default=0,
+            help="seed of the Ogden start screening",
+        )
         if name == "fit":
             q.add_argument("--json", action="store_true", help="print one JSON document")
             q.add_argument(

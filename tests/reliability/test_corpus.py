@@ -22,3 +22,15 @@ def test_every_bad_input_gets_one_clear_line_and_leaves_nothing(tmp_path):
     bad = {k: v for k, v in res.items() if k != "clear"}
     report = "\n".join(f"{k}: {name}: {msg}" for k, v in bad.items() for name, msg in v[:20])
     assert not bad, f"{sum(len(v) for v in bad.values())} cases not clear:\n{report}"
+
+
+def test_every_numeric_option_declares_its_bounds():
+    from tests.reliability.corpus import _commands
+
+    bare = [
+        f"{' '.join(path)} {a.option_strings[-1]}"
+        for path, p in _commands().items()
+        for a in p._actions
+        if a.type in (int, float)
+    ]
+    assert not bare, f"numeric options without declared bounds (hea_core.cliargs.bounded): {bare}"
