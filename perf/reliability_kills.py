@@ -1,14 +1,15 @@
 """Kills and concurrency: what a `kill -9` mid-ingest or mid-pipeline, concurrent writers and a SIGTERM to
 the app leave behind (counts; no timing is asserted anywhere).
 
-    .venv/bin/python perf/reliability_kills.py [--kills 20] [--pipeline-kills 3] [--writers 4]
+    .venv/bin/python perf/reliability_kills.py [--kills 20] [--pipeline-kills 3] [--writers 4] [--parts ...]
 
 1. ingest: ``hea bench ingest data/bench`` killed (SIGKILL) after a random 0.1-2 s, N times on one store;
    after each, ``PRAGMA integrity_check`` is ok and every source's recorded point count equals its stored
    points (one transaction per file: a file is all in or not in).
-2. pipeline: ``hea pipeline --quick --stages design`` killed after a random 1-6 s into a folder that holds a
-   finished run; after each, summary.json either still describes the finished run (the kill came before
-   the first write) or carries ``in_progress`` (never a complete-looking summary over replaced files).
+2. pipeline: ``hea pipeline --quick --stages design`` killed after a random 20-95 % of a whole run's time,
+   into a folder that holds a finished run; after each, summary.json either still describes the finished
+   run (the kill came before the first write) or carries ``in_progress`` (never a complete-looking summary
+   over replaced files).
 3. writers: W processes ingest different files into one new store at once; all succeed, integrity ok.
 4. app: ``hea app`` on a free port, SIGTERM once it serves: exit code and whether its upload folder is gone.
 
@@ -68,14 +69,16 @@ def ingest_kills(n: int, rng, tmp: Path) -> dict:
 
 def pipeline_kills(n: int, rng, tmp: Path) -> dict:
     out = tmp / "pipe"
+    t0 = time.perf_counter()
     subprocess.run([*HEA, "pipeline", "--quick", "--stages", "design", "--out", str(out), "--json"], env=ENV,
                    check=True, capture_output=True)  # fmt: skip
+    t_run = time.perf_counter() - t0  # kills fall within 20-95 % of a whole run's time
     finished = (out / "summary.json").read_text()
     lying = marked = unchanged = 0
     for _ in range(n):
         p = subprocess.Popen([*HEA, "pipeline", "--quick", "--stages", "design", "--out", str(out)], env=ENV,
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-        time.sleep(float(rng.uniform(1.0, 6.0)))
+        time.sleep(float(rng.uniform(0.2, 0.95)) * t_run)
         p.send_signal(signal.SIGKILL)
         p.wait()
         text = (out / "summary.json").read_text()
@@ -89,7 +92,13 @@ def pipeline_kills(n: int, rng, tmp: Path) -> dict:
         subprocess.run([*HEA, "pipeline", "--quick", "--stages", "design", "--out", str(out), "--json"], env=ENV,
                        check=True, capture_output=True)  # fmt: skip
         finished = (out / "summary.json").read_text()
-    return {"kills": n, "marked_in_progress": marked, "unchanged": unchanged, "claiming_a_complete_run": lying}
+    return {
+        "kills": n,
+        "run_s": round(t_run, 1),
+        "marked_in_progress": marked,
+        "unchanged": unchanged,
+        "claiming_a_complete_run": lying,
+    }
 
 
 def writers(w: int, tmp: Path) -> dict:
@@ -127,18 +136,19 @@ def main() -> None:
     ap.add_argument("--pipeline-kills", type=int, default=3)
     ap.add_argument("--writers", type=int, default=4)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--parts", default="ingest,pipeline,writers,app", help="comma list of the parts to run")
     a = ap.parse_args()
     rng = np.random.default_rng(a.seed)
+    parts = {
+        "ingest": lambda tmp: ingest_kills(a.kills, rng, tmp),
+        "pipeline": lambda tmp: pipeline_kills(a.pipeline_kills, rng, tmp),
+        "writers": lambda tmp: writers(a.writers, tmp),
+        "app": app_sigterm,
+    }
     with tempfile.TemporaryDirectory() as d:
-        tmp = Path(d)
-        res = {
-            "ingest": ingest_kills(a.kills, rng, tmp),
-            "pipeline": pipeline_kills(a.pipeline_kills, rng, tmp),
-            "writers": writers(a.writers, tmp),
-            "app": app_sigterm(tmp),
-            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-            "load": os.getloadavg(),
-        }
+        res = {k: fn(Path(d)) for k, fn in parts.items() if k in a.parts.split(",")}
+        res["date"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+        res["load"] = os.getloadavg()
     print(json.dumps(res, indent=2))
 
 
