@@ -204,7 +204,7 @@ def tasks_from_options(
     return make_tasks(
         names,
         number_list(turns, "--turns", None, minimum=0, maximum=20000, integer=True),
-        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0, maximum=600.0)) * 1e3,
+        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3,  # <= supply: make_tasks
         r_in_m=mm(r_in_mm, "--r-in-mm"),
         wall_thickness_m=mm(wall_mm, "--wall-mm"),
         length_m=mm(length_mm, "--length-mm"),

@@ -215,7 +215,7 @@ def register(subparsers) -> None:
         default=3,
         help="rays per pixel per axis (default 3)",
     )
-    r.add_argument("--seed", type=bounded(int, minimum=0, maximum=2**32 - 1), default=0)
+    r.add_argument("--seed", type=bounded(int, maximum=2**32 - 1), default=0)  # >= 0: vision.render.check_seed
     r.add_argument(
         "--out",
         type=output_file(*IMAGE_OUT),

@@ -287,7 +287,9 @@ def test_design_report_leaves_nothing_half_written(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(pd.DataFrame, "to_csv", dying_to_csv)
-    with pytest.raises(OSError, match="disk full"):
+    from hea_core.errors import OutputError
+
+    with pytest.raises(OutputError, match="units_question.csv: cannot write: disk full"):  # the user's path
         report.write_report(tmp_path)
     assert not (tmp_path / "units_question.csv").exists()
     assert list(tmp_path.iterdir()) == []

@@ -53,7 +53,9 @@ def test_pipeline_tables_are_written_atomically(tmp_path):
     (tmp_path / "control").mkdir()
     (tmp_path / "control" / "t.csv").write_text("a,b\n1,2\n")
     sec = Section("s")
-    with pytest.raises(OSError):
+    from hea_core.errors import OutputError
+
+    with pytest.raises(OutputError, match="t.csv: cannot write: disk full"):  # the user's path, one line
         ctx.add_table(sec, "control", "t", FailsMidWrite(), "caption")
     assert (tmp_path / "control" / "t.csv").read_text() == "a,b\n1,2\n"
     assert sorted(p.name for p in (tmp_path / "control").iterdir()) == ["t.csv"]
