@@ -169,6 +169,7 @@ SLOW_FIRST = (
     "tests/actuator_design/test_fem_exact.py",
     "tests/bench/test_report.py",
     "tests/foundation/test_readme_tour.py",
+    "tests/reliability/test_corpus.py",
     "tests/app/test_browser.py",
     "tests/foundation/test_wheel_data.py",
     "tests/app/test_services.py",
