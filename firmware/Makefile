@@ -15,7 +15,7 @@ HOST_CC  ?= gcc
 HOST_FLAGS := -O2 -shared -fPIC -fvisibility=hidden
 PORT     ?= /dev/ttyACM0
 
-.PHONY: all avr host size flash clean
+.PHONY: all avr host size flash clean simbench
 
 all: avr host
 
@@ -44,3 +44,10 @@ flash: $(BUILD)/hea-fw.hex
 
 clean:
 	rm -rf $(BUILD)
+
+# simavr harness for the edge-timing benchmark (perf/bench_firmware.py): needs libsimavr-dev
+SIMAVR_INC ?= /usr/include/simavr
+$(BUILD)/simbench: sim/simbench.c src/cobs.c src/crc32.c $(HDRS) | $(BUILD)
+	$(HOST_CC) -std=gnu99 -O2 -Wall -Wextra -I$(SIMAVR_INC) -o $@ sim/simbench.c src/cobs.c src/crc32.c -lsimavr
+
+simbench: $(BUILD)/simbench

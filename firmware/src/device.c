@@ -3,10 +3,14 @@
  * - HELLO passes the sequence check (it resets both counters); empty frames (00 00) are idle fill; a run
  *   of more than COBS_MAX_ENCODED(250) bytes without a delimiter is one malformed frame.
  * - HELLO enters the safe state (queue flushed, not armed, no EVENT: HELLO_ACK answers) and restarts the
- *   tick counter at 0: tick 0 begins when the HELLO is handled. An out-of-range HELLO changes nothing and
- *   HELLO_ACK reports the configuration in force.
- * - ARM is refused (EVENT 8) before the first HELLO: the tube's pressure limit is not known yet.
- * - The watchdog runs while armed; the trip bits of the status stay set until the next ARM.
+ *   running tick, same number, at the moment it is handled, with the new tick length (the rows taken so
+ *   far in that tick are dropped). A HELLO outside the spec's ranges is ignored (no HELLO_ACK).
+ * - Without a HELLO the power-up defaults hold (p_trip 400 kPa).
+ * - The watchdog runs while armed (EVENT 1 once, value: microseconds since the last valid host frame); the
+ *   trip bits of the status stay set until the next ARM.
+ * - SAMPLES.valves are the bits applied at the tick's start; entering the safe state within the tick shows
+ *   in its status bits (and the EVENT), the safe bits in the next tick's valves.
+ * - EVENT 4/5 carry the command's tick, or -1 if it does not fit an i32.
  * - A frame that does not fit the transmit queue is dropped but still takes its sequence number, so the
  *   host counts it as lost. */
 #include "device.h"
@@ -38,7 +42,8 @@ static const dev_config_t defaults = {5000, 50, 400000u, VALVE_LP, 5};
 
 typedef struct {
     uint32_t tick, t_us;
-    uint8_t valves, status, n;
+    uint8_t valves; /* applied at the tick's start */
+    uint8_t status, n;
     uint16_t rows[MAX_SAMPLES_PER_TICK][N_CHANNELS];
 } tick_buf_t;
 
@@ -57,7 +62,6 @@ volatile uint8_t dev_next_bits;
 
 static dev_config_t cfg;
 static dev_counters_t counters;
-static uint8_t configured;
 
 /* shared with the interrupts */
 static volatile uint8_t status;
@@ -240,6 +244,7 @@ static void send_counters(void)
 
 static void start_tick_locked(uint32_t tick, uint32_t t_us)
 {
+    cur_buf->valves = applied;
     cur_buf->tick = tick;
     cur_buf->t_us = t_us;
     cur_buf->n = 0;
@@ -249,7 +254,6 @@ static void start_tick_locked(uint32_t tick, uint32_t t_us)
 void dev_tick_isr(uint32_t boundary_us)
 {
     tick_buf_t *ended = cur_buf;
-    ended->valves = applied;
     ended->status = status;
     applied = dev_next_bits;
     next_from_cmd = 0;
@@ -286,16 +290,14 @@ static uint8_t hello_valid(const dev_config_t *c)
 static void on_hello(const uint8_t *p)
 {
     dev_config_t want = {get_u16(p), get_u16(p + 2), get_u32(p + 4), p[8], p[9]};
+    if (!hello_valid(&want))
+        return;
     uint8_t s = hal_irq_save();
-    if (hello_valid(&want)) {
-        cfg = want;
-        trip_counts = counts_at_most(CH_ACTUATOR, cfg.p_trip_Pa);
-        configured = 1;
-    }
+    cfg = want;
+    trip_counts = counts_at_most(CH_ACTUATOR, cfg.p_trip_Pa);
     enter_safe_locked(0, 0, 0);
     q_n = 0;
-    done_pending = 0;
-    start_tick_locked(0, hal_micros());
+    start_tick_locked(cur_tick, hal_micros());
     hal_timer_start(cfg.tick_us, cfg.samples_per_tick);
     hal_irq_restore(s);
     tx_seq = 0;
@@ -306,7 +308,7 @@ static void on_arm(void)
 {
     uint8_t s = hal_irq_save();
     uint16_t c = last_actuator;
-    if (!configured || c > trip_counts) {
+    if (c > trip_counts) {
         push_event(EV_ARM_REFUSED, to_si(CH_ACTUATOR, c));
     } else {
         status = ST_ARMED;
@@ -314,6 +316,8 @@ static void on_arm(void)
     }
     hal_irq_restore(s);
 }
+
+static int32_t tick_value(uint32_t tick) { return tick < 0x80000000u ? (int32_t)tick : -1; }
 
 static void on_valves(uint32_t tick, uint8_t bits)
 {
@@ -327,7 +331,7 @@ static void on_valves(uint32_t tick, uint8_t bits)
     }
     int32_t ahead = (int32_t)(tick - cur_tick);
     if (ahead <= 0) {
-        push_event(EV_LATE, (int32_t)tick);
+        push_event(EV_LATE, tick_value(tick));
         hal_irq_restore(s);
         counters.late++;
         return;
@@ -344,7 +348,7 @@ static void on_valves(uint32_t tick, uint8_t bits)
     if (k < q_n && queue[k].tick == tick) { /* replaces a queued command */
         queue[k].bits = bits;
     } else if (depth >= QUEUE_DEPTH) {
-        push_event(EV_QUEUE_FULL, (int32_t)tick);
+        push_event(EV_QUEUE_FULL, tick_value(tick));
     } else if (ahead == 1) {
         dev_next_bits = bits;
         next_from_cmd = 1;
@@ -464,7 +468,7 @@ void dev_poll(void)
         send_samples(done); /* the interrupt writes the other buffer until the next boundary */
     refill();
     if (!(status & ST_SAFE) && (uint32_t)(hal_micros() - last_rx_us) >= (uint32_t)cfg.watchdog_ms * 1000u)
-        enter_safe(ST_WATCHDOG, EV_WATCHDOG, (int32_t)((hal_micros() - last_rx_us) / 1000u));
+        enter_safe(ST_WATCHDOG, EV_WATCHDOG, (int32_t)(hal_micros() - last_rx_us));
     while (ev_n) {
         event_t e;
         s = hal_irq_save();
@@ -481,7 +485,6 @@ void dev_init(void)
     uint8_t s = hal_irq_save();
     cfg = defaults;
     memset(&counters, 0, sizeof counters);
-    configured = 0;
     trip_counts = counts_at_most(CH_ACTUATOR, cfg.p_trip_Pa);
     status = 0;
     last_actuator = 0;

@@ -7,7 +7,7 @@
  *   D0 / D1    UART0 through the board's USB bridge, 1 000 000 baud 8N1
  *
  * Timer 1 in CTC mode at 2 MHz (prescaler 8) makes the tick: its compare-A interrupt writes the valve bits
- * first, then runs the core; compare B, moved along the tick, starts the sample rows. A row is three
+ * first, then runs the core; timer 3 starts the sample rows within the tick. A row is three
  * conversions chained by the ADC interrupt at a 500 kHz ADC clock (26 us each). The hardware watchdog
  * resets the board (and so enters the safe state) if the main loop stops. */
 #include <avr/interrupt.h>
@@ -73,7 +73,6 @@ void hal_irq_restore(uint8_t saved) { SREG = saved; }
 static volatile uint32_t base_us; /* device time at the last tick boundary */
 static volatile uint16_t tick_us;
 static volatile uint8_t spt, row;
-static volatile uint16_t row_step; /* timer counts between rows */
 
 uint32_t hal_micros(void)
 {
@@ -112,28 +111,27 @@ ISR(ADC_vect)
     }
 }
 
+/* The tick: timer 1 runs undisturbed (its compare register is written only at a start), so the boundaries
+ * are exact multiples of the tick. Timer 3 paces the rows within the tick and is put back to zero at each
+ * boundary, so a row period rounded to the timer's 0.5 us cannot drift against the tick. */
 ISR(TIMER1_COMPA_vect)
 {
     VALVE_PORT = (uint8_t)((VALVE_PORT & ~PINS) | pin_bits(dev_next_bits)); /* the edge, first */
+    TCNT3 = 0;
+    TIFR3 = _BV(OCF3A);
+    row = 1;
     uint32_t b = base_us + tick_us;
     base_us = b;
-    row = 1;
-    if (spt > 1) {
-        OCR1B = row_step;
-        TIFR1 = _BV(OCF1B);
-        TIMSK1 |= _BV(OCIE1B);
-    }
     adc_start_row();
     dev_tick_isr(b);
 }
 
-ISR(TIMER1_COMPB_vect)
+ISR(TIMER3_COMPA_vect)
 {
-    adc_start_row();
-    if (++row < spt)
-        OCR1B = (uint16_t)(OCR1B + row_step);
-    else
-        TIMSK1 &= (uint8_t)~_BV(OCIE1B);
+    if (row < spt) {
+        row++;
+        adc_start_row();
+    }
 }
 
 void hal_timer_start(uint16_t tick, uint8_t samples_per_tick)
@@ -143,21 +141,22 @@ void hal_timer_start(uint16_t tick, uint8_t samples_per_tick)
     base_us = hal_micros();
     tick_us = tick;
     spt = samples_per_tick;
-    row_step = (uint16_t)(2u * tick / samples_per_tick);
-    TCCR1B = 0;
-    TCNT1 = 0;
-    OCR1A = (uint16_t)(2u * tick - 1u);
-    TIFR1 = _BV(OCF1A) | _BV(OCF1B);
     row = 1;
-    if (spt > 1) {
-        OCR1B = row_step;
-        TIMSK1 |= _BV(OCIE1B);
-    } else {
-        TIMSK1 &= (uint8_t)~_BV(OCIE1B);
-    }
-    TIMSK1 |= _BV(OCIE1A);
-    TCCR1A = _BV(COM1A0);             /* OC1A toggles at each boundary */
+    TCCR1B = 0;
+    TCCR3B = 0;
+    TCNT1 = 0;
+    TCNT3 = 0;
+    OCR1A = (uint16_t)(2u * tick - 1u);
+    OCR3A = (uint16_t)(2u * tick / samples_per_tick - 1u);
+    TIFR1 = _BV(OCF1A);
+    TIFR3 = _BV(OCF3A);
+    TIMSK1 = _BV(OCIE1A);
+    TIMSK3 = samples_per_tick > 1 ? _BV(OCIE3A) : 0;
+    TCCR1A = _BV(COM1A0); /* OC1A toggles at each boundary */
+    TCCR3A = 0;
     TCCR1B = _BV(WGM12) | _BV(CS11); /* CTC, clk/8 */
+    if (samples_per_tick > 1)
+        TCCR3B = _BV(WGM32) | _BV(CS31);
     adc_start_row();
     SREG = s;
 }

@@ -13,6 +13,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "cobs.h"
+#include "crc32.h"
 #include "device.h"
 #include "hal.h"
 #include "proto.h"
@@ -32,6 +34,9 @@ static uint64_t tick0_us; /* start of tick 0 of the running schedule */
 static uint64_t ticks;    /* boundaries since then */
 static uint8_t row;       /* next sample row within the tick */
 static uint16_t adc[N_CHANNELS];
+#define MAX_ROWS 256u
+static uint16_t rows[MAX_ROWS][N_CHANNELS]; /* queued rows, taken before adc[] (fw_queue_rows) */
+static uint32_t rows_next, rows_n;
 
 static uint8_t pins;
 static uint8_t tx[TX_SIZE];
@@ -89,8 +94,7 @@ void hal_timer_start(uint16_t tick, uint8_t samples_per_tick)
     spt = samples_per_tick;
     tick0_us = now_us();
     ticks = 0;
-    row = 1;
-    dev_sample_isr(adc);
+    row = 0; /* the tick's first row is due now: taken by the scheduler, after the caller is done */
 }
 
 /* ---- the scheduler ------------------------------------------------------------------------------------- */
@@ -102,7 +106,16 @@ static uint64_t next_row(void)
     return row < spt ? tick0_us + ticks * tick_us + (uint64_t)row * tick_us / spt : NEVER;
 }
 
-/* The tick interrupt as hal_avr.c has it: the pins first, then the core, then the tick's first sample. */
+static void sample(void)
+{
+    if (rows_next < rows_n)
+        dev_sample_isr(rows[rows_next++]);
+    else
+        dev_sample_isr(adc);
+}
+
+/* The tick interrupt as hal_avr.c has it: the pins first, then the core. The tick's first row is a
+ * separate event at the same time (on the board: an ADC conversion started there, done 80 us later). */
 static void tick_interrupt(void)
 {
     uint64_t boundary = next_boundary();
@@ -110,21 +123,21 @@ static void tick_interrupt(void)
     hal_set_valves(dev_next_bits);
     boundary_sched_ns = 0;
     ticks++;
-    row = 1;
+    row = 0;
     dev_tick_isr((uint32_t)boundary);
-    dev_sample_isr(adc);
 }
 
-/* Runs the interrupt due first if its time t <= now; returns 1 if one ran. */
-static int fire_due(uint64_t now)
+/* Runs the interrupt due first: a row due before `before`, or a boundary due at or before it; returns 1 if
+ * one ran. A row due exactly at `before` waits, so a tick's rows all belong to the next call. */
+static int fire_due(uint64_t before)
 {
     uint64_t tb = next_boundary(), tr = next_row();
-    if (tr < tb && tr <= now) {
+    if (tr < tb && tr < before) {
         row++;
-        dev_sample_isr(adc);
+        sample();
         return 1;
     }
-    if (tb <= now) {
+    if (tr >= tb && tb <= before) {
         tick_interrupt();
         return 1;
     }
@@ -139,6 +152,7 @@ EXPORT void fw_power_up(void)
     sim_us = 0;
     memset(adc, 0, sizeof adc);
     tx_head = tx_n = 0;
+    rows_n = rows_next = 0;
     tx_cap = TX_SIZE - 1;
     n_edges = 0;
     pins = 0;
@@ -151,6 +165,15 @@ EXPORT void fw_set_adc(uint8_t ch, uint16_t counts)
 {
     if (ch < N_CHANNELS)
         adc[ch] = counts;
+}
+
+/* The next n rows to sample (n x 3 counts, row-major), before the constant fw_set_adc values; replaces rows
+ * still queued. */
+EXPORT void fw_queue_rows(const uint16_t *counts, uint32_t n)
+{
+    rows_n = n < MAX_ROWS ? n : MAX_ROWS;
+    rows_next = 0;
+    memcpy(rows, counts, rows_n * sizeof rows[0]);
 }
 
 EXPORT void fw_write(const uint8_t *p, uint32_t n)
@@ -181,7 +204,8 @@ EXPORT void fw_advance_us(uint64_t dt_us)
         if (t > end)
             break;
         sim_us = t;
-        fire_due(t);
+        if (!fire_due(end))
+            break;
         dev_poll();
     }
     sim_us = end;
@@ -192,6 +216,8 @@ EXPORT uint64_t fw_now_us(void) { return now_us(); }
 EXPORT uint8_t fw_valves(void) { return pins; }
 EXPORT uint8_t fw_status(void) { return dev_status(); }
 EXPORT uint32_t fw_tick(void) { return dev_tick(); }
+EXPORT uint16_t fw_tick_us(void) { return dev_config()->tick_us; }
+EXPORT uint8_t fw_samples_per_tick(void) { return dev_config()->samples_per_tick; }
 EXPORT uint8_t fw_queue_depth(void) { return dev_queue_depth(); }
 EXPORT void fw_counters(uint32_t out[7]) { memcpy(out, dev_counters(), 7 * sizeof(uint32_t)); }
 EXPORT const char *fw_version(void) { return FW_VERSION; }
@@ -225,7 +251,7 @@ EXPORT void fw_realtime_run(uint32_t n_ticks, const uint8_t *bytes, const uint32
     uint64_t start_ticks = ticks;
     while (ticks - start_ticks < n_ticks) {
         uint64_t before = ticks;
-        if (fire_due(now_us()) && ticks != before) {
+        if (fire_due(now_us() + 1) && ticks != before) {
             uint32_t k = (uint32_t)(ticks - start_ticks);
             if (k < n_ticks)
                 fw_write(bytes + offsets[k], offsets[k + 1] - offsets[k]);
@@ -237,3 +263,8 @@ EXPORT void fw_realtime_run(uint32_t n_ticks, const uint8_t *bytes, const uint32
     sim_us = now_us();
     realtime = 0;
 }
+
+/* The framing primitives, for the tests against zlib.crc32 and the cobs package. */
+EXPORT uint32_t fw_crc32(const uint8_t *p, uint32_t n) { return crc32(p, n); }
+EXPORT uint32_t fw_cobs_encode(const uint8_t *src, uint32_t n, uint8_t *dst) { return (uint32_t)cobs_encode(src, n, dst); }
+EXPORT int fw_cobs_decode(const uint8_t *src, uint32_t n, uint8_t *dst) { return cobs_decode(src, n, dst); }
