@@ -21,7 +21,7 @@
 
 #define EXPORT __attribute__((visibility("default")))
 #define TX_SIZE 65536u
-#define MAX_EDGES 65536u
+#define MAX_EDGES 16384u
 #define NEVER UINT64_MAX
 
 static int realtime;
@@ -159,6 +159,7 @@ EXPORT void fw_power_up(void)
     hal_set_valves(VALVE_LP); /* the reset default, before anything else */
     n_edges = 0;
     dev_init();
+    dev_poll(); /* the main loop's first pass: EVENT 7 goes out */
 }
 
 EXPORT void fw_set_adc(uint8_t ch, uint16_t counts)
@@ -213,6 +214,7 @@ EXPORT void fw_advance_us(uint64_t dt_us)
 }
 
 EXPORT uint64_t fw_now_us(void) { return now_us(); }
+EXPORT uint64_t fw_next_boundary_us(void) { return next_boundary(); }
 EXPORT uint8_t fw_valves(void) { return pins; }
 EXPORT uint8_t fw_status(void) { return dev_status(); }
 EXPORT uint32_t fw_tick(void) { return dev_tick(); }

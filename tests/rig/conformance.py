@@ -13,8 +13,10 @@ from __future__ import annotations
 
 from rig import protocol as P
 from rig.device import PAPER_CHANNELS, EmulatedDevice
+from tests.firmware.fwhost import FirmwareDevice
 
-IMPLEMENTATIONS = {"python": EmulatedDevice}
+#: "firmware": the C sources of firmware/ built for the host (tests/firmware/fwhost.py)
+IMPLEMENTATIONS = {"python": EmulatedDevice, "firmware": FirmwareDevice}
 
 GAIN, OFFSET = PAPER_CHANNELS[1].gain, PAPER_CHANNELS[1].offset
 
