@@ -184,3 +184,36 @@ def cobs_decode(data: bytes) -> bytes | None:
     out = (C.c_uint8 * max(1, len(data)))()
     n = library().fw_cobs_decode(data, len(data), out)
     return None if n < 0 else bytes(out[:n])
+
+
+def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -> dict:
+    """The AVR image in simavr, driven as the host would (``firmware/sim/simbench.c``): tick boundaries
+    (timer-1 compare cycles), valve pin edges ``(cycle, pin, value)`` (pin 0 HP, 1 LP), the cycle at which
+    the actuator input was raised above the trip limit. 16 cycles a microsecond."""
+    elf = build("avr") / "hea-fw.elf"
+    exe = build("simbench") / "simbench"
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "events.txt"
+        subprocess.run(
+            [str(exe), str(elf), str(out), str(n_ticks), str(tick_us), str(samples_per_tick)],
+            check=True,
+            capture_output=True,
+            timeout=600,
+        )
+        lines = out.read_text().split("\n")
+    res = {"boundaries": [], "edges": [], "trip": None, "ack": None, "done": False}
+    for line in lines:
+        f = line.split()
+        if not f:
+            continue
+        if f[0] == "boundary":
+            res["boundaries"].append(int(f[1]))
+        elif f[0] == "edge":
+            res["edges"].append((int(f[1]), int(f[2]), int(f[3])))
+        elif f[0] == "trip":
+            res["trip"] = int(f[1])
+        elif f[0] == "ack":
+            res["ack"] = len(res["boundaries"])
+        elif f[0] == "done":
+            res["done"] = True
+    return res
