@@ -17,6 +17,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 FIRMWARE = ROOT / "firmware"
 _built: dict[str, Path] = {}
@@ -29,6 +31,10 @@ def build(target: str) -> Path:
     or ``simbench`` (the simavr harness, needs libsimavr-dev).
     """
     if target not in _built:
+        tool = {"host": "gcc", "avr": "avr-gcc", "simbench": "gcc"}[target]
+        for exe in ("make", tool):
+            if shutil.which(exe) is None:
+                pytest.skip(f"{exe} not installed: the firmware's {target} build needs it (.ci/run installs it)")
         out = Path(tempfile.mkdtemp(prefix=f"hea-fw-{target}-"))
         atexit.register(shutil.rmtree, out, True)
         subprocess.run(
