@@ -10,7 +10,12 @@
  * After N_TICKS commanded ticks the actuator channel (A1) is raised to 4.9 V (above p_trip) at a point
  * inside a tick, and the time to the safe state's edge is stamped too.
  *
- * OUT gets one line an event: "boundary CYCLE", "edge CYCLE PIN VALUE", "trip CYCLE", "ack", "done". */
+ * OUT gets one line an event: "boundary CYCLE", "edge CYCLE PIN VALUE", "trip CYCLE", "event CODE CYCLE"
+ * (the device's EVENT frames), "ack", "done".
+ *
+ * simavr 1.6 times UART0 without the U2X bit, at about 20 us a byte instead of the board's 10 us, so the
+ * configurations run here keep each tick's SAMPLES frame well inside that (tick 5000 us with 5 rows, 2000 us
+ * with 5 rows); at 1 ms ticks with 10 rows it would need twice the simulated link. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -91,6 +96,8 @@ static void on_frame(const uint8_t *raw, int n)
         return;
     uint8_t type = raw[1];
     const uint8_t *p = raw + PROTO_HEADER;
+    if (type == MSG_EVENT)
+        fprintf(out, "event %u %llu\n", p[0], (unsigned long long)avr->cycle);
     if (type == MSG_HELLO_ACK && !acked) {
         acked = 1;
         fprintf(out, "ack\n");
@@ -179,7 +186,7 @@ int main(int argc, char **argv)
 
     uint32_t flags = 0;
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
-    flags &= ~(uint32_t)AVR_UART_FLAG_STDIO;
+    flags &= ~(uint32_t)(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
     avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
     uart_in = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), on_uart_byte, 0);

@@ -224,8 +224,8 @@ static int rx_get(void)
 
 int main(void)
 {
+    UCSR0A = _BV(U2X0); /* before the rate: simavr derives the baud rate when UBRR is written */
     UBRR0 = BAUD_UBRR;
-    UCSR0A = _BV(U2X0);
     UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);
     UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
     DDRB |= _BV(PB5);

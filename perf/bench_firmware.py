@@ -1,0 +1,113 @@
+"""Valve edge timing of the firmware against its tick (issue 19; goal <= 50 us), where it can be measured here.
+
+    .venv/bin/python perf/bench_firmware.py [--ticks N]
+
+1. The host build on its simulated clock: the logic alone (an edge is due exactly at its boundary).
+2. The host build on the real clock (CLOCK_MONOTONIC, busy loop, this machine's load): how late the tick
+   "interrupt" and its pin write run behind the scheduled boundary in a Linux process.
+3. The AVR image in simavr (Debian's AVR simulator) at 16 MHz: the cycles from timer 1's compare match (the
+   boundary, what OC1A shows on the board) to the valve pin write, with the UART and ADC interrupts running
+   (host traffic every tick, 5 or 10 sample rows a tick); and the overpressure trip's reaction, from raising
+   the actuator input above the limit to the safe state's edge.
+
+Every tick the host commands a change (HP, LP, none, both, ...), two ticks ahead, so each boundary has an
+edge. The pin-level figure of the real board needs a logic analyser (README, "Running on the real bench").
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from rig import protocol as P
+from tests.firmware import fwhost
+
+PATTERN = (P.HP, P.LP, 0, P.HP | P.LP)
+CYCLES_PER_US = 16
+
+
+def stats(us) -> str:
+    a = np.asarray(us, float)
+    return f"n={a.size} p50={np.percentile(a, 50):.2f} p99={np.percentile(a, 99):.2f} max={a.max():.2f} us"
+
+
+def host_simulated(n_ticks: int, tick_us: int) -> list[float]:
+    dev = fwhost.FirmwareDevice()
+    tx = P.Sender()
+    dev.feed(tx.encode(P.Hello(tick_us=tick_us)) + tx.encode(P.Arm()))
+    k0 = dev.tick_index
+    dev.edges()
+    for k in range(n_ticks):
+        t = k0 + k + 2
+        dev.feed(tx.encode(P.Valves(t, PATTERN[t % 4])) + tx.encode(P.Heartbeat()))
+        dev.advance_us(tick_us)
+        dev.read()
+    return [(t - s) / 1000 for t, s, _ in dev.edges() if s]
+
+
+def host_realtime(n_ticks: int, tick_us: int) -> list[float]:
+    dev = fwhost.FirmwareDevice()
+    tx = P.Sender()
+    k0 = dev.tick_index
+    chunks = [tx.encode(P.Hello(tick_us=tick_us)) + tx.encode(P.Arm())]
+    for k in range(1, n_ticks):
+        t = k0 + k + 2
+        chunks.append(tx.encode(P.Valves(t, PATTERN[t % 4])) + tx.encode(P.Heartbeat()))
+    dev.realtime_run(chunks)
+    return [(t - s) / 1000 for t, s, _ in dev.edges() if s]
+
+
+def simavr(n_ticks: int, tick_us: int, spt: int):
+    t = time.perf_counter()
+    r = fwhost.run_simbench(n_ticks, tick_us, spt)
+    wall = time.perf_counter() - t
+    bounds = np.asarray(r["boundaries"])
+    lat = []
+    trip = r["trip"]
+    # both pins change in one port write: one figure a write (a cycle), not a pin
+    for c in sorted({c for c, _, _ in r["edges"]}):
+        i = np.searchsorted(bounds, c, side="right") - 1
+        if i >= 0 and (trip is None or c < trip):
+            lat.append((c - bounds[i]) / CYCLES_PER_US)
+    reaction = None
+    if trip is not None:
+        after = [c for c, _, _ in r["edges"] if c >= trip]
+        reaction = (after[0] - trip) / CYCLES_PER_US if after else None
+    simulated_s = (bounds[-1] if len(bounds) else 0) / (CYCLES_PER_US * 1e6)
+    late = sum(code == P.EventCode.LATE for code, _ in r["events"])
+    return lat, reaction, simulated_s / wall, late
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ticks", type=int, default=2000, help="ticks per run (default 2000)")
+    n = ap.parse_args().ticks
+    print(
+        f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average {os.getloadavg()[0]:.1f}, "
+        f"{os.cpu_count()} cores"
+    )
+    for tick_us in (5000, 1000):
+        print(f"host build, simulated clock, tick {tick_us} us: edge - boundary {stats(host_simulated(n, tick_us))}")
+    for tick_us in (5000, 1000):
+        lat = host_realtime(min(n, 2_000_000 // tick_us), tick_us)  # 2 s of a busy loop at most
+        print(f"host build, real clock (this machine), tick {tick_us} us: edge - boundary {stats(lat)}")
+    for tick_us, spt in ((5000, 5), (2000, 5)):
+        lat, reaction, speed, late = simavr(n, tick_us, spt)
+        print(
+            f"simavr ATmega2560 16 MHz, tick {tick_us} us, {spt} rows a tick: edge - timer compare {stats(lat)}; "
+            f"overpressure input -> safe edge {reaction:.0f} us (row period {tick_us // spt} us); "
+            f"late commands {late}; "
+            f"simulation {speed:.1f}x real time"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
