@@ -14,6 +14,8 @@ AVR_FLAGS := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -ffunction-sections -fdata-
 HOST_CC  ?= gcc
 HOST_FLAGS := -O2 -shared -fPIC -fvisibility=hidden
 PORT     ?= /dev/ttyACM0
+# board options, e.g. AVR_DEFS=-DLP_NORMALLY_OPEN=1 (README.md, Pins)
+AVR_DEFS ?=
 
 .PHONY: all avr host size flash clean simbench
 
@@ -27,7 +29,7 @@ $(BUILD):
 	mkdir -p $@
 
 $(BUILD)/hea-fw.elf: $(CORE) src/hal_avr.c $(HDRS) | $(BUILD)
-	$(AVR_CC) $(WARN) $(AVR_FLAGS) -o $@ $(CORE) src/hal_avr.c
+	$(AVR_CC) $(WARN) $(AVR_FLAGS) $(AVR_DEFS) -o $@ $(CORE) src/hal_avr.c
 
 $(BUILD)/hea-fw.hex: $(BUILD)/hea-fw.elf
 	avr-objcopy -O ihex -R .eeprom $< $@
