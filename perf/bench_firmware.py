@@ -11,7 +11,8 @@
    the actuator input above the limit to the safe state's edge.
 
 Every tick the host commands a change (HP, LP, none, both, ...), two ticks ahead, so each boundary has an
-edge. The pin-level figure of the real board needs a logic analyser (README, "Running on the real bench").
+edge. The pin-level figure of the real board needs a logic analyser (README, "Running on the real bench");
+``--vcd FILE`` computes the same figures from its VCD export.
 """
 
 from __future__ import annotations
@@ -85,10 +86,60 @@ def simavr(n_ticks: int, tick_us: int, spt: int):
     return lat, reaction, simulated_s / wall, late
 
 
+_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9, "ps": 1e-12}
+
+
+def read_vcd(path: Path) -> dict[str, list[tuple[float, int]]]:
+    """Value changes of a VCD file (a logic analyser's export, e.g. ``sigrok-cli ... -O vcd``):
+    ``{signal name: [(time_s, value), ...]}``."""
+    text = path.read_text()
+    head, _, body = text.partition("$enddefinitions")
+    scale = head.split("$timescale", 1)[1].split("$end", 1)[0].split() if "$timescale" in head else ["1", "ns"]
+    num = "".join(c for c in scale[0] if c.isdigit()) or "1"
+    unit = scale[-1] if len(scale) > 1 else scale[0].lstrip("0123456789")
+    step = float(num) * _UNITS[unit]
+    ids = {}
+    for decl in head.split("$var")[1:]:
+        f = decl.split("$end")[0].split()
+        ids[f[2]] = f[3]  # type size id name
+    out = {name: [] for name in ids.values()}
+    t = 0.0
+    for tok in body.split()[1:]:
+        if tok.startswith("#"):
+            t = int(tok[1:]) * step
+        elif tok[0] in "01" and tok[1:] in ids:
+            out[ids[tok[1:]]].append((t, int(tok[0])))
+    return out
+
+
+def edges_from_vcd(path: Path, tick: str, valves: list[str]) -> list[float]:
+    """Each valve edge's delay (us) behind the tick strobe's last edge (D11 toggles at every boundary)."""
+    sig = read_vcd(path)
+    for name in (tick, *valves):
+        if name not in sig:
+            raise SystemExit(f"--vcd {path}: no signal {name!r} (signals: {', '.join(sorted(sig))})")
+    bounds = np.array([t for t, _ in sig[tick][1:]])  # the first entry is the initial value
+    lat = []
+    for ch in valves:
+        for t, _ in sig[ch][1:]:
+            i = np.searchsorted(bounds, t, side="right") - 1
+            if i >= 0:
+                lat.append((t - bounds[i]) * 1e6)
+    return lat
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=2000, help="ticks per run (default 2000)")
-    n = ap.parse_args().ticks
+    ap.add_argument("--vcd", type=Path, help="instead: a logic analyser's VCD of the real board (README)")
+    ap.add_argument("--tick-signal", default="D11", help="the VCD's signal on the tick strobe (default D11)")
+    ap.add_argument("--valve-signals", default="D22,D23", help="the VCD's valve pin signals (default D22,D23)")
+    args = ap.parse_args()
+    if args.vcd:
+        lat = edges_from_vcd(args.vcd, args.tick_signal, args.valve_signals.split(","))
+        print(f"real board ({args.vcd}): valve edge - tick strobe edge {stats(lat)}")
+        return 0
+    n = args.ticks
     print(
         f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average {os.getloadavg()[0]:.1f}, "
         f"{os.cpu_count()} cores"
