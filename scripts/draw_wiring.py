@@ -162,11 +162,19 @@ def electrical(ax):
     dot(ax, sx, 8.6)
     ax.text(sx + 0.08, 8.95, "−", fontsize=9)
     wire(ax, [(2.9, 0.9), (3.3, 0.9), (3.3, -0.3), (sx, -0.3), (sx, sy)])
-    ax.text(6.0, -0.25, "signal ground: board GND, transducers, amplifier, filter capacitors (ground symbols), to the star point only",
-            fontsize=7, va="bottom")
+    ax.text(
+        6.0,
+        -0.25,
+        "signal ground: board GND, transducers, amplifier, filter capacitors (ground symbols), to the star point only",
+        fontsize=7,
+        va="bottom",
+    )
     # sensors: RC filters (1 kOhm, 330 nF: 480 Hz) into A0-A2, boxes, +5 V feed
-    sens = [(4.4, "supply pressure\n0-10 bar, 0.5-4.5 V"), (3.2, "actuator pressure\n0-10 bar, 0.5-4.5 V"),
-            (2.0, "load-cell amplifier\n0-5 V = -10..+10 N")]
+    sens = [
+        (4.4, "supply pressure\n0-10 bar, 0.5-4.5 V"),
+        (3.2, "actuator pressure\n0-10 bar, 0.5-4.5 V"),
+        (2.0, "load-cell amplifier\n0-5 V = -10..+10 N"),
+    ]
     for y, text in sens:
         resistor(ax, y, 2.9, 3.9, "1 kΩ", SIG, horizontal=True)
         wire(ax, [(3.9, y), (5.3, y)], SIG)
