@@ -196,8 +196,7 @@ EXPORT uint32_t fw_read(uint8_t *p, uint32_t max)
 
 EXPORT void fw_set_tx_capacity(uint32_t n) { tx_cap = n < TX_SIZE - 1 ? n : TX_SIZE - 1; }
 
-/* Simulated clock: moves time on by dt_us, running every interrupt due on the way at its own time. */
-EXPORT void fw_advance_us(uint64_t dt_us)
+static void advance(uint64_t dt_us, int main_loop)
 {
     uint64_t end = sim_us + dt_us;
     for (;;) {
@@ -207,11 +206,20 @@ EXPORT void fw_advance_us(uint64_t dt_us)
         sim_us = t;
         if (!fire_due(end))
             break;
-        dev_poll();
+        if (main_loop)
+            dev_poll();
     }
     sim_us = end;
-    dev_poll();
+    if (main_loop)
+        dev_poll();
 }
+
+/* Simulated clock: moves time on by dt_us, running every interrupt due on the way at its own time, and the
+ * main loop after each. */
+EXPORT void fw_advance_us(uint64_t dt_us) { advance(dt_us, 1); }
+
+/* The same with the main loop stalled (a long frame, a slow handler): only the interrupts run. */
+EXPORT void fw_stall_us(uint64_t dt_us) { advance(dt_us, 0); }
 
 EXPORT uint64_t fw_now_us(void) { return now_us(); }
 EXPORT uint64_t fw_next_boundary_us(void) { return next_boundary(); }

@@ -62,6 +62,7 @@ def library() -> C.CDLL:
             "fw_read": (C.c_uint32, [u8p, C.c_uint32]),
             "fw_set_tx_capacity": (None, [C.c_uint32]),
             "fw_advance_us": (None, [C.c_uint64]),
+            "fw_stall_us": (None, [C.c_uint64]),
             "fw_now_us": (C.c_uint64, []),
             "fw_next_boundary_us": (C.c_uint64, []),
             "fw_valves": (C.c_uint8, []),
@@ -131,6 +132,10 @@ class FirmwareDevice:
 
     def advance_us(self, dt_us: int) -> None:
         self._l().fw_advance_us(int(dt_us))
+
+    def stall_us(self, dt_us: int) -> None:
+        """Moves the clock on with the main loop stalled: only the interrupts run."""
+        self._l().fw_stall_us(int(dt_us))
 
     def set_adc(self, ch: int, counts: int) -> None:
         self._l().fw_set_adc(ch, counts)

@@ -214,3 +214,18 @@ def test_an_older_frame_is_out_of_order_and_dropped():
     assert c.out_of_order == 2 and c.lost == 0 and h.of(P.Pong, msgs) == []
     h.dev.advance_us(3 * TICK)
     assert h.dev.valves == P.LP and h.dev.queue_depth == 0
+
+
+def test_a_stalled_main_loop_counts_overruns_and_applies_its_command_late():
+    h = Host()
+    h.arm()
+    k = h.dev.tick_index
+    h.send(P.Valves(k + 2, P.HP))  # still queued: the main loop moves it to the pins' next bits in tick k+1
+    h.dev.stall_us(3 * TICK)  # boundaries k+1, k+2, k+3 pass with only the interrupts running
+    assert h.dev.valves == P.LP
+    h.dev.advance_us(TICK)  # the main loop runs again: the overdue command goes out at the next boundary
+    assert h.dev.valves == P.HP
+    h.send(P.CountersReq())
+    (c,) = h.of(P.Counters, h.collect())
+    assert c.overruns == 2  # the SAMPLES of ticks k and k+1 were replaced before they were sent
+    assert sorted(s.tick for s in h.of(P.Samples))[-2:] == [k + 2, k + 3]
