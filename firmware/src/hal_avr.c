@@ -30,6 +30,12 @@
 #define LP_NORMALLY_OPEN 0
 #endif
 
+/* The hardware watchdog resets a stuck main loop into the safe state. Some old Mega 2560 bootloaders do not
+ * clear it after such a reset and hang: build those boards with HW_WATCHDOG=0 (firmware/README.md). */
+#ifndef HW_WATCHDOG
+#define HW_WATCHDOG 1
+#endif
+
 #define BAUD_UBRR 1 /* 16 MHz / (8 * (1 + 1)) = 1 Mbaud exactly, with U2X */
 #define RX_SIZE 256u
 #define TX_SIZE 512u
@@ -232,13 +238,15 @@ int main(void)
     DIDR0 = 0x07;                                                   /* A0-A2: analog only */
     ADCSRA = _BV(ADEN) | _BV(ADIE) | _BV(ADPS2) | _BV(ADPS0);      /* 16 MHz / 32 = 500 kHz */
     dev_init();
-    wdt_enable(WDTO_60MS);
+    if (HW_WATCHDOG)
+        wdt_enable(WDTO_60MS);
     sei();
     for (;;) {
         int b;
         while ((b = rx_get()) >= 0)
             dev_rx_byte((uint8_t)b);
         dev_poll();
-        wdt_reset();
+        if (HW_WATCHDOG)
+            wdt_reset();
     }
 }
