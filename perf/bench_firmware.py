@@ -10,6 +10,8 @@
    (host traffic every tick, 5 or 10 sample rows a tick); and the overpressure trip's reaction, from raising
    the actuator input above the limit to the safe state's edge.
 
+And the C receiver under 10^6 frames with injected corruption and loss (all detected, counted, none used).
+
 Every tick the host commands a change (HP, LP, none, both, ...), two ticks ahead, so each boundary has an
 edge. The pin-level figure of the real board needs a logic analyser (README, "Running on the real bench");
 ``--vcd FILE`` computes the same figures from its VCD export.
@@ -86,6 +88,72 @@ def simavr(n_ticks: int, tick_us: int, spt: int):
     return lat, reaction, simulated_s / wall, late
 
 
+def corruption(n_frames: int, seed: int = 19) -> str:
+    """n_frames host frames into the C receiver, 10 % lost, 20 % with 1-3 bytes replaced (seeded): every bad
+    frame must be counted, none used. Half are PINGs (an accepted one is answered with its nonce, so a
+    corrupted PING used would show as a PONG with a nonce never sent intact), half VALVES (the device is
+    not armed: every good one is counted as ignored, and a used corrupted one would be too)."""
+    import random
+
+    rng = random.Random(seed)
+    dev = fwhost.FirmwareDevice()
+    tx, rx = P.Sender(), P.Receiver("device")
+    good_pings: set[int] = set()
+    n_lost = n_bad = n_good_valves = n_good_pings = 0
+    pongs = 0
+    bad_pongs = 0
+    t = time.perf_counter()
+    chunk = bytearray()
+    for i in range(n_frames):
+        msg = P.Ping(rng.getrandbits(32)) if i % 2 else P.Valves(i, P.HP)
+        wire = bytearray(tx.encode(msg))
+        r = rng.random()
+        if r < 0.1:
+            n_lost += 1
+            continue
+        if r < 0.3:
+            for _ in range(rng.randint(1, 3)):
+                j = rng.randrange(len(wire) - 1)
+                wire[j] = (wire[j] + rng.randint(1, 254)) % 256 or 1
+            n_bad += 1
+        elif isinstance(msg, P.Ping):
+            good_pings.add(msg.nonce)
+            n_good_pings += 1
+        else:
+            n_good_valves += 1
+        chunk += wire
+        if len(chunk) > 16384:
+            dev.feed(bytes(chunk))
+            chunk.clear()
+            for _, m in rx.feed(dev.read()):
+                if isinstance(m, P.Pong):
+                    pongs += 1
+                    bad_pongs += m.nonce not in good_pings
+    dev.feed(bytes(chunk) + tx.encode(P.CountersReq()))
+    c = None
+    for _, m in rx.feed(dev.read()):
+        if isinstance(m, P.Pong):
+            pongs += 1
+            bad_pongs += m.nonce not in good_pings
+        elif isinstance(m, P.Counters):
+            c = m
+    dt = time.perf_counter() - t
+    ok = (
+        c.crc + c.malformed == n_bad
+        and c.lost == n_lost + n_bad
+        and c.ignored == n_good_valves
+        and pongs == n_good_pings
+        and bad_pongs == 0
+        and dev.edges() == []
+    )
+    return (
+        f"{n_frames} frames ({n_lost} lost, {n_bad} corrupted): device counted crc {c.crc} + malformed "
+        f"{c.malformed} = {c.crc + c.malformed}, lost {c.lost}, ignored {c.ignored} of {n_good_valves} good "
+        f"VALVES, {pongs} PONGs for {n_good_pings} good PINGs, {bad_pongs} from a bad frame; "
+        f"{'100 % detected and counted, none used' if ok else 'MISMATCH'} ({dt:.1f} s, Python side included)"
+    )
+
+
 _UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9, "ps": 1e-12}
 
 
@@ -131,6 +199,7 @@ def edges_from_vcd(path: Path, tick: str, valves: list[str]) -> list[float]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=2000, help="ticks per run (default 2000)")
+    ap.add_argument("--frames", type=int, default=10**6, help="frames for the corruption run (default 1e6)")
     ap.add_argument("--vcd", type=Path, help="instead: a logic analyser's VCD of the real board (README)")
     ap.add_argument("--tick-signal", default="D11", help="the VCD's signal on the tick strobe (default D11)")
     ap.add_argument("--valve-signals", default="D22,D23", help="the VCD's valve pin signals (default D22,D23)")
@@ -140,6 +209,7 @@ def main() -> int:
         print(f"real board ({args.vcd}): valve edge - tick strobe edge {stats(lat)}")
         return 0
     n = args.ticks
+    print(f"firmware receiver, corruption and loss: {corruption(args.frames)}")
     print(
         f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average {os.getloadavg()[0]:.1f}, "
         f"{os.cpu_count()} cores"
