@@ -112,9 +112,8 @@ def corruption(n_frames: int, seed: int = 19) -> str:
             n_lost += 1
             continue
         if r < 0.3:
-            for _ in range(rng.randint(1, 3)):
-                j = rng.randrange(len(wire) - 1)
-                wire[j] = (wire[j] + rng.randint(1, 254)) % 256 or 1
+            for j in rng.sample(range(len(wire) - 1), rng.randint(1, 3)):  # distinct bytes: no hit undoes another
+                wire[j] = rng.choice([v for v in range(1, 256) if v != wire[j]])
             n_bad += 1
         elif isinstance(msg, P.Ping):
             good_pings.add(msg.nonce)

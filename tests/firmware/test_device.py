@@ -117,8 +117,7 @@ def test_random_corruption_is_counted_and_never_used():
             lost += 1
             continue
         if r < 0.3:  # one to three bytes hit, the delimiter kept
-            for _ in range(rng.randint(1, 3)):
-                j = rng.randrange(len(wire) - 1)
+            for j in rng.sample(range(len(wire) - 1), rng.randint(1, 3)):  # distinct bytes: no hit undoes another
                 wire[j] = rng.choice([b for b in range(1, 256) if b != wire[j]])
             corrupt += 1
         else:
