@@ -1,5 +1,5 @@
 /* The device core (protocol version 1, docs/rig/protocol.md). Decisions the spec leaves open, shared with
- * the host side (rig/protocol.py):
+ * the host side (rig/protocol.py, rig/device.py):
  * - HELLO passes the sequence check (it resets both counters); empty frames (00 00) are idle fill; a run
  *   of more than COBS_MAX_ENCODED(250) bytes without a delimiter is one malformed frame.
  * - HELLO enters the safe state (queue flushed, not armed, no EVENT: HELLO_ACK answers) and restarts the
@@ -86,7 +86,8 @@ static uint8_t rx_wire[MAX_WIRE];
 static uint16_t rx_n;
 static uint8_t rx_overflow;
 
-/* Call with interrupts off (or from an interrupt). */
+/* Call with interrupts off (or from an interrupt). The main loop sends the queued events after each frame
+ * it handles and on every pass, so the queue holds at most a frame's or an interrupt's few events. */
 static void push_event(uint8_t code, int32_t value)
 {
     if (ev_n < N_EVENTS) {
@@ -229,6 +230,19 @@ static void send_hello_ack(void)
         p = put_u32(p, o);
     }
     send(MSG_HELLO_ACK, (uint8_t)(p - start));
+}
+
+static void flush_events(void)
+{
+    while (ev_n) {
+        event_t e;
+        uint8_t s = hal_irq_save();
+        e = events[ev_head];
+        ev_head = (uint8_t)((ev_head + 1u) % N_EVENTS);
+        ev_n--;
+        hal_irq_restore(s);
+        send_event(&e);
+    }
 }
 
 static void send_counters(void)
@@ -456,6 +470,7 @@ void dev_rx_byte(uint8_t b)
         handle_frame(rx_wire, rx_n);
     rx_n = 0;
     rx_overflow = 0;
+    flush_events();
 }
 
 void dev_poll(void)
@@ -469,15 +484,7 @@ void dev_poll(void)
     refill();
     if (!(status & ST_SAFE) && (uint32_t)(hal_micros() - last_rx_us) >= (uint32_t)cfg.watchdog_ms * 1000u)
         enter_safe(ST_WATCHDOG, EV_WATCHDOG, (int32_t)(hal_micros() - last_rx_us));
-    while (ev_n) {
-        event_t e;
-        s = hal_irq_save();
-        e = events[ev_head];
-        ev_head = (uint8_t)((ev_head + 1u) % N_EVENTS);
-        ev_n--;
-        hal_irq_restore(s);
-        send_event(&e);
-    }
+    flush_events();
 }
 
 void dev_init(void)

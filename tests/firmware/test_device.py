@@ -228,3 +228,13 @@ def test_a_stalled_main_loop_counts_overruns_and_applies_its_command_late():
     (c,) = h.of(P.Counters, h.collect())
     assert c.overruns == 2  # the SAMPLES of ticks k and k+1 were replaced before they were sent
     assert sorted(s.tick for s in h.of(P.Samples))[-2:] == [k + 2, k + 3]
+
+
+def test_every_late_command_of_a_burst_gets_its_event():
+    h = Host()
+    h.dev.advance_us(25 * TICK)
+    h.arm()
+    k = h.dev.tick_index
+    h.send(*(P.Valves(k - i, P.HP) for i in range(20)))  # one write: 20 late commands
+    late = h.events(P.EventCode.LATE, h.collect())
+    assert [e.value for e in late] == [k - i for i in range(20)]
