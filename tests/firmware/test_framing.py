@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import zlib
 
+import pytest
 from cobs import cobs
 from hypothesis import given
 from hypothesis import strategies as st
@@ -45,3 +46,13 @@ def test_cobs_decode_accepts_and_rejects_as_the_package(data):
     except cobs.DecodeError:
         want = None
     assert fwhost.cobs_decode(data) == want
+
+
+@given(st.binary(min_size=1, max_size=300), st.data())
+def test_cobs_decode_rejects_a_zero_inside_an_encoding(data, draw):
+    enc = bytearray(cobs.encode(data))
+    i = draw.draw(st.integers(0, len(enc) - 1))
+    enc[i] = 0  # a delimiter can never be inside a frame
+    assert fwhost.cobs_decode(bytes(enc)) is None
+    with pytest.raises(cobs.DecodeError):
+        cobs.decode(bytes(enc))
