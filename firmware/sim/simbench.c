@@ -11,7 +11,8 @@
  * inside a tick, and the time to the safe state's edge is stamped too.
  *
  * OUT gets one line an event: "boundary CYCLE", "edge CYCLE PIN VALUE", "trip CYCLE", "event CODE CYCLE"
- * (the device's EVENT frames), "ack", "done".
+ * (the device's EVENT frames), "samples TICK ROWS CH0 CH1 CH2" (a SAMPLES frame and its first row), "ack",
+ * "done". The inputs: A0 2.5 V, A1 0.6 V (then 4.9 V), A2 2.5 V.
  *
  * simavr 1.6 times UART0 without the U2X bit, at about 20 us a byte instead of the board's 10 us, so the
  * configurations run here keep each tick's SAMPLES frame well inside that (tick 5000 us with 5 rows, 2000 us
@@ -98,6 +99,8 @@ static void on_frame(const uint8_t *raw, int n)
     const uint8_t *p = raw + PROTO_HEADER;
     if (type == MSG_EVENT)
         fprintf(out, "event %u %llu\n", p[0], (unsigned long long)avr->cycle);
+    if (type == MSG_SAMPLES && p[12] > 0) /* tick, rows, the first row's counts */
+        fprintf(out, "samples %u %u %u %u %u\n", get_u32(p), p[12], get_u16(p + 13), get_u16(p + 15), get_u16(p + 17));
     if (type == MSG_HELLO_ACK && !acked) {
         acked = 1;
         fprintf(out, "ack\n");

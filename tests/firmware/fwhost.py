@@ -200,8 +200,8 @@ def cobs_decode(data: bytes) -> bytes | None:
 def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -> dict:
     """The AVR image in simavr, driven as the host would (``firmware/sim/simbench.c``): tick boundaries
     (timer-1 compare cycles), valve pin edges ``(cycle, pin, value)`` (pin 0 HP, 1 LP), the device's EVENT
-    frames ``(code, cycle)``, the cycle at which the actuator input was raised above the trip limit. 16 cycles
-    a microsecond."""
+    frames ``(code, cycle)``, the SAMPLES frames ``(tick, rows, ch0, ch1, ch2 of the first row)``, the cycle
+    at which the actuator input was raised above the trip limit. 16 cycles a microsecond."""
     elf = build("avr") / "hea-fw.elf"
     exe = build("simbench") / "simbench"
     with tempfile.TemporaryDirectory() as tmp:
@@ -213,7 +213,7 @@ def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -
             timeout=600,
         )
         lines = out.read_text().split("\n")
-    res = {"boundaries": [], "edges": [], "events": [], "trip": None, "ack": None, "done": False}
+    res = {"boundaries": [], "edges": [], "events": [], "samples": [], "trip": None, "ack": None, "done": False}
     for line in lines:
         f = line.split()
         if not f:
@@ -222,6 +222,8 @@ def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -
             res["boundaries"].append(int(f[1]))
         elif f[0] == "edge":
             res["edges"].append((int(f[1]), int(f[2]), int(f[3])))
+        elif f[0] == "samples":
+            res["samples"].append(tuple(int(x) for x in f[1:]))
         elif f[0] == "event":
             res["events"].append((int(f[1]), int(f[2])))
         elif f[0] == "trip":

@@ -57,6 +57,11 @@ def test_avr_image_in_simavr_follows_the_commands_and_trips():
     assert len(seen) >= n - 2
     order = [0b01, 0b10, 0b00, 0b11]
     assert all(order[(order.index(a) + 1) % 4] == b for a, b in zip(seen, seen[1:]))
+    # the ADC chain: 5 rows a tick; 2.5 V and 0.6 V of the 5 V reference are 511.5 and 122.8 counts
+    rows = [x for x in r["samples"] if x[0] > 1]
+    assert rows and all(x[1] == 5 for x in rows)
+    before_trip = rows[: n // 2]
+    assert all(abs(x[2] - 511.5) <= 1.5 and abs(x[3] - 122.8) <= 1.5 and abs(x[4] - 511.5) <= 1.5 for x in before_trip)
     # overpressure: the safe bits (HP closed, LP open) after the trip, then nothing moves
     after = [e for e in r["edges"] if e[0] >= r["trip"]]
     for _, p, v in after:
