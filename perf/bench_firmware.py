@@ -226,6 +226,9 @@ def main() -> int:
             f"late commands {late}; "
             f"simulation {speed:.1f}x real time"
         )
+    r = fwhost.run_simbench(50, 5000, 5, fault="silence")
+    safe_us = (r["edges"][-1][0] - r["quiet"]) / CYCLES_PER_US
+    print(f"simavr, host silent after its last byte: safe state's edge after {safe_us:.0f} us (watchdog 50 ms)")
     return 0
 
 

@@ -2,16 +2,19 @@
  * every valve pin edge and every timer-1 compare match (the tick boundary, as the OC1A pin shows it on the
  * board) with the simulated CPU cycle.
  *
- *   simbench ELF OUT N_TICKS TICK_US SPT
+ *   simbench ELF OUT N_TICKS TICK_US SPT [pressure|silence]
  *
  * The host side: HELLO (TICK_US, watchdog 50 ms, p_trip 400 kPa, safe bits LP, SPT), ARM, then for every
  * SAMPLES frame of tick k a VALVES command for tick k+3 (two ticks ahead of the running tick k+1) with bits
  * that change every tick, and a HEARTBEAT; bytes go in at most one per 12.5 us (1 Mbaud with gaps).
- * After N_TICKS commanded ticks the actuator channel (A1) is raised to 4.9 V (above p_trip) at a point
- * inside a tick, and the time to the safe state's edge is stamped too.
+ * The last command opens HP. Then, "pressure" (the default): 4 ticks later the actuator channel (A1) is
+ * raised to 4.9 V (above p_trip) inside a tick ("trip CYCLE"); "silence": the host stops sending after
+ * that command ("quiet CYCLE" at its last byte) and the watchdog (50 ms) must act. Either way the safe
+ * state's edge is stamped too.
  *
  * OUT gets one line an event: "boundary CYCLE", "edge CYCLE PIN VALUE", "trip CYCLE", "event CODE CYCLE"
- * (the device's EVENT frames), "samples TICK ROWS CH0 CH1 CH2" (a SAMPLES frame and its first row), "ack",
+ * (the device's EVENT frames), "samples TICK ROWS CH0 CH1 CH2" (a SAMPLES frame and its first row),
+ * "quiet CYCLE", "ack",
  * "done". The inputs: A0 2.5 V, A1 0.6 V (then 4.9 V), A2 2.5 V.
  *
  * simavr 1.6 times UART0 without the U2X bit, at about 20 us a byte instead of the board's 10 us, so the
@@ -41,7 +44,7 @@ static FILE *out;
 static uint8_t txq[1 << 16];
 static uint32_t txq_head, txq_n;
 static uint16_t host_seq;
-static int armed, acked, tripped, done;
+static int armed, acked, tripped, done, silence, quiet;
 static uint32_t n_ticks, tick_us, spt, commanded;
 static avr_irq_t *uart_in, *adc_act;
 
@@ -68,6 +71,10 @@ static avr_cycle_count_t pump(avr_t *a, avr_cycle_count_t when, void *param)
         avr_raise_irq(uart_in, txq[txq_head]);
         txq_head = (txq_head + 1) % sizeof txq;
         txq_n--;
+        if (!txq_n && silence && commanded >= n_ticks && !quiet) {
+            quiet = 1; /* the host's last byte, then nothing: the watchdog's turn */
+            fprintf(out, "quiet %llu\n", (unsigned long long)when);
+        }
     }
     return when + BYTE_CYCLES;
 }
@@ -107,20 +114,22 @@ static void on_frame(const uint8_t *raw, int n)
         host_send(MSG_ARM, 0, 0);
         armed = 1;
     } else if (type == MSG_SAMPLES && armed && commanded >= n_ticks) {
-        host_send(MSG_HEARTBEAT, 0, 0); /* the watchdog stays fed: only the overpressure trips */
+        if (!silence)
+            host_send(MSG_HEARTBEAT, 0, 0); /* the watchdog stays fed: only the overpressure trips */
     } else if (type == MSG_SAMPLES && armed) {
         static const uint8_t pattern[4] = {VALVE_HP, VALVE_LP, 0, VALVE_HP | VALVE_LP};
         uint32_t k = get_u32(p) + 3;
         uint8_t v[5];
         put_u32(v, k);
-        v[4] = pattern[k % 4];
+        v[4] = ++commanded == n_ticks ? VALVE_HP : pattern[k % 4]; /* HP open at the end: the safe state is an edge */
         host_send(MSG_VALVES, v, 5);
         host_send(MSG_HEARTBEAT, 0, 0);
-        if (++commanded == n_ticks) {
-            /* HP open from tick k on (k % 4 == 0 or 3 leaves it open), so the safe state is an edge */
-            avr_cycle_timer_register(avr, (avr_cycle_count_t)(F_CPU / 1000000u) * tick_us * 4 + 1234,
-                                     trip, 0);
-            avr_cycle_timer_register(avr, (avr_cycle_count_t)(F_CPU / 1000000u) * tick_us * 8, finish, 0);
+        if (commanded == n_ticks) {
+            avr_cycle_timer_t stop = silence ? 0 : trip;
+            avr_cycle_count_t us = F_CPU / 1000000u;
+            if (stop)
+                avr_cycle_timer_register(avr, us * tick_us * 4 + 1234, stop, 0);
+            avr_cycle_timer_register(avr, us * (tick_us * 8 + (silence ? 60000u : 0u)), finish, 0);
         }
     }
 }
@@ -158,8 +167,8 @@ static void on_compare(struct avr_irq_t *irq, uint32_t value, void *param)
 
 int main(int argc, char **argv)
 {
-    if (argc != 6) {
-        fprintf(stderr, "usage: simbench ELF OUT N_TICKS TICK_US SPT\n");
+    if (argc != 6 && argc != 7) {
+        fprintf(stderr, "usage: simbench ELF OUT N_TICKS TICK_US SPT [pressure|silence]\n");
         return 2;
     }
     elf_firmware_t fw;
@@ -172,6 +181,7 @@ int main(int argc, char **argv)
     n_ticks = (uint32_t)atoi(argv[3]);
     tick_us = (uint32_t)atoi(argv[4]);
     spt = (uint32_t)atoi(argv[5]);
+    silence = argc == 7 && strcmp(argv[6], "silence") == 0;
     if (!out || n_ticks < 1 || tick_us < 1000 || tick_us > 10000 || spt < 1) {
         fprintf(stderr, "simbench: bad arguments\n");
         return 2;

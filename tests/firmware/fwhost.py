@@ -197,23 +197,25 @@ def cobs_decode(data: bytes) -> bytes | None:
     return None if n < 0 else bytes(out[:n])
 
 
-def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -> dict:
+def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5, fault: str = "pressure") -> dict:
     """The AVR image in simavr, driven as the host would (``firmware/sim/simbench.c``): tick boundaries
     (timer-1 compare cycles), valve pin edges ``(cycle, pin, value)`` (pin 0 HP, 1 LP), the device's EVENT
     frames ``(code, cycle)``, the SAMPLES frames ``(tick, rows, ch0, ch1, ch2 of the first row)``, the cycle
-    at which the actuator input was raised above the trip limit. 16 cycles a microsecond."""
+    at which the actuator input was raised above the trip limit (``fault="pressure"``) or the host's last byte
+    (``"silence"``: the watchdog's case). 16 cycles a microsecond."""
     elf = build("avr") / "hea-fw.elf"
     exe = build("simbench") / "simbench"
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "events.txt"
         subprocess.run(
-            [str(exe), str(elf), str(out), str(n_ticks), str(tick_us), str(samples_per_tick)],
+            [str(exe), str(elf), str(out), str(n_ticks), str(tick_us), str(samples_per_tick), fault],
             check=True,
             capture_output=True,
             timeout=600,
         )
         lines = out.read_text().split("\n")
-    res = {"boundaries": [], "edges": [], "events": [], "samples": [], "trip": None, "ack": None, "done": False}
+    res = {"boundaries": [], "edges": [], "events": [], "samples": [], "trip": None, "quiet": None, "ack": None}
+    res["done"] = False
     for line in lines:
         f = line.split()
         if not f:
@@ -226,6 +228,8 @@ def run_simbench(n_ticks: int, tick_us: int = 5000, samples_per_tick: int = 5) -
             res["samples"].append(tuple(int(x) for x in f[1:]))
         elif f[0] == "event":
             res["events"].append((int(f[1]), int(f[2])))
+        elif f[0] == "quiet":
+            res["quiet"] = int(f[1])
         elif f[0] == "trip":
             res["trip"] = int(f[1])
         elif f[0] == "ack":

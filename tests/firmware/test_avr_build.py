@@ -56,7 +56,8 @@ def test_avr_image_in_simavr_follows_the_commands_and_trips():
             seen.append(state[0] | state[1] << 1)
     assert len(seen) >= n - 2
     order = [0b01, 0b10, 0b00, 0b11]
-    assert all(order[(order.index(a) + 1) % 4] == b for a, b in zip(seen, seen[1:]))
+    body = seen[:-1]  # the last command opens HP whatever the pattern says
+    assert all(order[(order.index(a) + 1) % 4] == b for a, b in zip(body, body[1:]))
     # the ADC chain: 5 rows a tick; 2.5 V and 0.6 V of the 5 V reference are 511.5 and 122.8 counts
     rows = [x for x in r["samples"] if x[0] > 1]
     assert rows and all(x[1] == 5 for x in rows)
@@ -67,3 +68,18 @@ def test_avr_image_in_simavr_follows_the_commands_and_trips():
     for _, p, v in after:
         state[p] = v
     assert after and state == {0: 0, 1: 1}
+
+
+@needs_avr
+@needs_simavr
+def test_avr_image_in_simavr_goes_safe_when_the_host_falls_silent():
+    r = fwhost.run_simbench(12, tick_us=5000, samples_per_tick=5, fault="silence")
+    assert r["done"] and r["quiet"] is not None
+    after = [e for e in r["edges"] if e[0] > r["quiet"]]  # the last commands' ticks, then the watchdog
+    state = {}
+    for _, p, v in after:
+        state[p] = v
+    safe_at = after[-1][0]
+    assert state == {0: 0, 1: 1} and [code for code, _ in r["events"]][-1] == 1  # safe bits; EVENT 1, watchdog
+    # on the simulated clock: after the watchdog's 50 ms, within one more tick (16 cycles a microsecond)
+    assert 50_000 <= (safe_at - r["quiet"]) / 16 <= 50_000 + 5_000
