@@ -37,9 +37,9 @@ def build(target: str) -> Path:
                 pytest.skip(f"{exe} not installed: the firmware's {target} build needs it (.ci/run installs it)")
         out = Path(tempfile.mkdtemp(prefix=f"hea-fw-{target}-"))
         atexit.register(shutil.rmtree, out, True)
-        subprocess.run(
-            ["make", "-s", "-C", str(FIRMWARE), f"BUILD={out}", target], check=True, capture_output=True, text=True
-        )
+        r = subprocess.run(["make", "-s", "-C", str(FIRMWARE), f"BUILD={out}", target], capture_output=True, text=True)
+        if r.returncode:
+            raise RuntimeError(f"make -C firmware {target} failed (exit {r.returncode}):\n{r.stderr[-3000:]}")
         _built[target] = out
     return _built[target]
 
