@@ -1,6 +1,6 @@
 """The switching position loop with the ideal camera, compiled: the statistics' workhorse.
 
-:func:`control.position.run_position` schedules the loop from Python so that any ``sensor(t, state)`` (the
+:func:`control.controllers.position.run_position` schedules the loop from Python so that any ``sensor(t, state)`` (the
 vision pipeline itself) can be called at frame times. With the ideal sensor (true tip plus Gaussian noise,
 drawn beforehand in frame order from the run's seeded generator) nothing needs Python between events, so
 :func:`switching_loop` runs the same schedule tick by tick in one compiled call, about ten times faster:
@@ -10,8 +10,8 @@ drawn beforehand in frame order from the run's seeded generator) nothing needs P
 * every ``period`` ticks: the measurements that have arrived are delivered, the switching law (eq. 2 with
   dead band, :func:`control.laws.switching.switching_law`) picks -1, 0 or 1 on the latest one, and the
   modulation pattern of that decision is played over the period;
-* every tick: the plant (:func:`control.plant.plant_steps`) and the Prandtl-Ishlinskii hysteresis
-  (:func:`control.hysteresis.effective_pressure`) on the tick's end pressure.
+* every tick: the plant (:func:`control.plant.loop.plant_steps`) and the Prandtl-Ishlinskii hysteresis
+  (:func:`control.models.hysteresis.effective_pressure`) on the tick's end pressure.
 
 A test runs both loops on the same seeds and requires the same logs. Cached with a stamp over
 ``control`` and ``hea_core`` (it assembles kernels of other modules; :mod:`hea_core.numbacache`).
@@ -24,15 +24,10 @@ import math
 import numpy as np
 from numba import njit
 
-from control.hysteresis import effective_pressure
 from control.laws.switching import switching_law
-from control.params import P_DT, P_MTAU
-from control.plant import (
-    L_SIZE,
-    X_PA,
-    log_row,
-    plant_steps,
-)
+from control.models.hysteresis import effective_pressure
+from control.plant.loop import L_SIZE, X, log_row, plant_steps
+from control.plant.params import P
 from hea_core.numbacache import dependency_cache
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
@@ -60,12 +55,12 @@ def _tip_y(p, tip_p, tip_y):
 
 @njit(cache=CACHE)
 def switching_loop(
-    x, prm, aV, aP, steps_per_tick, n_ticks, period, patterns, threshold, target, frames, noise, delay,
-    tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,
+    x, params, table_volume, table_pressure, steps_per_tick, n_ticks, period, patterns, threshold, target, frames,
+    noise, delay, tip_p, tip_y, w0, r, w, play, log, p_eff_out, decision_out,
 ):  # fmt: skip
     """Run ``n_ticks`` ticks of switching control (module docstring); fills ``log`` (plant log columns),
     ``p_eff_out`` and ``decision_out``; ``play`` (hysteresis state) and ``x`` (plant state) are updated."""
-    alpha = math.exp(-prm[P_DT] / prm[P_MTAU])
+    alpha = math.exp(-params[P.dt] / params[P.pump_motor_tau])
     nf = frames.shape[0]
     q_arrival = np.empty(nf, dtype=np.int64)
     q_z = np.empty(nf)
@@ -76,7 +71,7 @@ def switching_loop(
     have = False
     u = 0
     start = 0
-    p_eff = effective_pressure(x[X_PA], w0, r, w, play)
+    p_eff = effective_pressure(x[X.actuator_pressure], w0, r, w, play)
     for k in range(n_ticks):
         if fi < nf and frames[fi] == k:
             q_arrival[q_tail] = k + delay
@@ -93,9 +88,9 @@ def switching_loop(
         j = k - start
         u_hp = patterns[u + 1, j, 0]
         u_lp = patterns[u + 1, j, 1]
-        ohp, olp, qp = plant_steps(x, prm, aV, aP, u_hp, u_lp, steps_per_tick, alpha)
-        log_row(log, k, x, prm, ohp, olp, u_hp, u_lp, math.nan, math.nan, qp)
-        p_eff = effective_pressure(x[X_PA], w0, r, w, play)
+        ohp, olp, qp = plant_steps(x, params, table_volume, table_pressure, u_hp, u_lp, steps_per_tick, alpha)
+        log_row(log, k, x, params, ohp, olp, u_hp, u_lp, math.nan, math.nan, qp)
+        p_eff = effective_pressure(x[X.actuator_pressure], w0, r, w, play)
         p_eff_out[k] = p_eff
         decision_out[k] = u
 
