@@ -16,9 +16,10 @@ import numpy as np
 import pandas as pd
 
 from actuator_design.designfile import load_design
-from control.designfile import load_actuator
-from control.experiments import default_targets, run_scenario, tip_step_mm
-from control.position import Camera
+from control.controllers.position import Camera
+from control.formats.designfile import load_actuator
+from control.scenarios.position import default_targets, tip_step_mm
+from control.scenarios.run import run_scenario
 from hea.context import Section
 from hea.stages.design import design_file
 from hea.vision_loop import ShapeLibrary, VisionSensor
@@ -29,6 +30,9 @@ from hea_core.imagetext import mark_synthetic
 from vision.calibration import load_calibration
 from vision.measure import draw_overlay
 from vision.rig import synthetic_rig
+
+#: the earlier stages whose files this stage reads (it reads design/design.json, [loop] and [camera])
+DEPENDS_ON: tuple[str, ...] = ("design",)
 
 
 @dataclass

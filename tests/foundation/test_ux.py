@@ -15,8 +15,9 @@ import pandas as pd
 import pytest
 
 from hea.cli import COMMANDS, build_parser, main
-from hea.config import DEFAULTS, DEPENDS_ON, STAGES, default_config, dependants, load_config
+from hea.config import DEFAULTS, STAGES, default_config, load_config
 from hea.pipeline import stale_stages
+from hea.stages import DEPENDS_ON, dependants
 from hea_core import progress
 from hea_core.html import NA_TEXT, Page, inline, read_meta, table_html
 from hea_core.paths import data_path
@@ -62,9 +63,8 @@ def test_rule_takes_its_choices(capsys):
     sub = next(a for a in group._actions if a.__class__.__name__ == "_SubParsersAction")
     rule = next(a for a in sub.choices["choose"]._actions if a.dest == "rule")
     assert tuple(rule.choices) == RULES
-    with pytest.raises(SystemExit) as e:
-        main(["design", "choose", "s.parquet", "--out", "d.json", "--rule", "max-angel"])
-    assert e.value.code == 2 and "max-angle" in capsys.readouterr().err
+    assert main(["design", "choose", "s.parquet", "--out", "d.json", "--rule", "max-angel"]) == 2
+    assert "max-angle" in capsys.readouterr().err
 
 
 # --- the example configuration --------------------------------------------------------------------------
