@@ -102,7 +102,7 @@ class Layout:
         return d
 
     def pack(self, values: Mapping[str, float] | None = None, /, **named: float) -> np.ndarray:
-        """A ``float64`` array of :attr:`size` with each field's value (given by name) or its default.
+        """A ``float64`` array of ``size`` values with each field's value (given by name) or its default.
 
         Raises :class:`hea_core.errors.ParameterError` naming an unknown field or one without a value."""
         given = {**(values or {}), **named}

@@ -35,6 +35,7 @@ HEADLINES: tuple[tuple[str, str, str], ...] = (
     ("design", "angle_at_operating_deg", "bending at the operating pressure (deg)"),
     ("design", "blocked_force_at_operating_N", "blocked force at the operating pressure (N)"),
     ("design", "compliance_Pa_per_m3", "model compliance C_A (Pa/m^3; paper 3.3e11)"),
+    ("design", "compliance_mesh_bias_pct", "C_A too stiff by (%): the calibration mesh's volume, mesh-converged FEM"),
     ("design", "fem_check_max_abs_err_angle_pct", "chosen design against the FEM: largest angle error (%)"),
     ("design", "fem_check_max_abs_err_volume_pct", "chosen design against the FEM: largest volume error (%)"),
     ("control", "chirp.rms_error_kPa", "chirp, open-loop pressure RMS error (kPa)"),

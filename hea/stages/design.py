@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from actuator_design.calibration import volume_mesh_error
 from hea.context import Section
 from hea_core import paper
 from hea_core.atomic import write_table
@@ -92,6 +93,8 @@ def run(ctx) -> None:
         # [design].fem_mesh (the quick configuration: tiny, same code path, seconds not tens)
         fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3, d["fem_mesh"])
     doc = json.loads((out / "design.json").read_text())
+    # the FEM factors were taken on the coarse mesh, whose volume is a few % low: C_A inherits it (stated)
+    e_volume = float(volume_mesh_error(d["operating_pressure_kPa"] * 1e3 / float(design.model().mu0)))
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),
         "n_feasible": int(choice["n_feasible"]),
@@ -101,6 +104,7 @@ def run(ctx) -> None:
         "blocked_force_at_operating_N": round(float(choice["force_op_N"]), 3),
         "compliance_Pa_per_m3": float(doc.get("compliance_Pa_per_m3", float("nan"))),
         "paper_compliance_Pa_per_m3": paper.C_A_PA_PER_M3,
+        "compliance_mesh_bias_pct": round(100.0 * (1.0 / (1.0 + e_volume) - 1.0), 1),
         **(fem or {}),
     }
     ctx.save_section("design", sec)

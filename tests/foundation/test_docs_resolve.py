@@ -87,14 +87,12 @@ def _candidates(ref: str, module: str) -> list[str]:
         base = module.split(".")
         base = base[: len(base) - dots] if module.rsplit(".", 1)[-1] != "__init__" else base
         return [".".join([*base, ref.lstrip(".")])]
-    if ref.split(".")[0] in PACKAGES:
-        return [ref]
-    # a bare name: in the module itself, a class of it (a method named in the class's own docstrings), its
-    # package, or a standard/third-party module (numpy.ndarray)
+    # absolute; or relative to the module, a class of it (a method named in the class's own docstrings) or
+    # its package; or a builtin (OSError)
     pkg = module.rsplit(".", 1)[0]
     mod = importlib.import_module(module)
     classes = [f"{module}.{k}.{ref}" for k, v in vars(mod).items() if isinstance(v, type) and v.__module__ == module]
-    return [f"{module}.{ref}", *classes, f"{pkg}.{ref}", ref]
+    return [ref, f"{module}.{ref}", *classes, f"{pkg}.{ref}", f"builtins.{ref}"]
 
 
 def test_every_docstring_cross_reference_resolves():

@@ -22,7 +22,16 @@ from pathlib import Path
 
 import pytest
 
-LAYER = {"hea_core": 0, "elastomers": 1, "vision": 1, "actuator_design": 2, "bench": 3, "control": 3, "rig": 4, "hea": 5}
+LAYER = {
+    "hea_core": 0,
+    "elastomers": 1,
+    "vision": 1,
+    "actuator_design": 2,
+    "bench": 3,
+    "control": 3,
+    "rig": 4,
+    "hea": 5,
+}
 PACKAGES = tuple(LAYER)
 ROOT = Path(__file__).resolve().parents[2]
 
