@@ -118,6 +118,16 @@ def _segment(s, i) -> Segment:
             ) from None
     raise ParameterError(f"segments[{i}]", s, "a Segment or an object with length_m, fiber_turns, kind")
 
+#: most layers of close-packed turns a winding may have: N d_f <= MAX_WINDING_LAYERS L. The paper's
+#: winding is one layer (240 turns of 0.45 mm on 170 mm); ten is far beyond any wound tube, and refuses
+#: the typo (1e9 turns) before a mesh or a sweep sizes itself by it
+MAX_WINDING_LAYERS = 10
+
+
+def max_turns(length_m: float, fiber_diameter_m: float = FIBER_DIAMETER_M) -> int:
+    """Most hoop turns ``MAX_WINDING_LAYERS L / d_f`` a tube of length ``length_m`` (m) can carry."""
+    return int(MAX_WINDING_LAYERS * length_m / fiber_diameter_m)
+
 
 @dataclass(frozen=True)
 class Design:
@@ -172,7 +182,15 @@ class Design:
             raise ParameterError(
                 "fiber_diameter_m", self.fiber_diameter_m, f"< wall thickness {self.r_out_m - self.r_in_m} m"
             )
-        object.__setattr__(self, "fiber_turns", _turns("fiber_turns", self.fiber_turns))
+        n = _turns("fiber_turns", self.fiber_turns)
+        if n > max_turns(self.length_m, self.fiber_diameter_m):
+            raise ParameterError(
+                "fiber_turns",
+                n,
+                f"<= {max_turns(self.length_m, self.fiber_diameter_m)} ({MAX_WINDING_LAYERS} layers of "
+                f"{self.fiber_diameter_m * 1e3:g} mm yarn over {self.length_m * 1e3:g} mm)",
+            )
+        object.__setattr__(self, "fiber_turns", n)
         self._check_segments()
         if self.cap_material not in CAPS:
             raise ParameterError("cap_material", self.cap_material, f"one of {', '.join(CAPS)}")
@@ -195,6 +213,14 @@ class Design:
         if len(segs) == 0:
             segs = (Segment(self.length_m, self.fiber_turns, "bending"),)
         segs = tuple(_segment(s, i) for i, s in enumerate(segs))
+        for i, seg in enumerate(segs):
+            if seg.fiber_turns > max_turns(seg.length_m, self.fiber_diameter_m):
+                raise ParameterError(
+                    f"segments[{i}].fiber_turns",
+                    seg.fiber_turns,
+                    f"<= {max_turns(seg.length_m, self.fiber_diameter_m)} ({MAX_WINDING_LAYERS} layers over "
+                    f"{seg.length_m * 1e3:g} mm)",
+                )
         if len(segs) > MAX_SEGMENTS:
             raise ParameterError("segments", len(segs), f"1 to {MAX_SEGMENTS} segments")
         total = sum(s.length_m for s in segs)
