@@ -118,6 +118,7 @@ def _segment(s, i) -> Segment:
             ) from None
     raise ParameterError(f"segments[{i}]", s, "a Segment or an object with length_m, fiber_turns, kind")
 
+
 #: most layers of close-packed turns a winding may have: N d_f <= MAX_WINDING_LAYERS L. The paper's
 #: winding is one layer (240 turns of 0.45 mm on 170 mm); ten is far beyond any wound tube, and refuses
 #: the typo (1e9 turns) before a mesh or a sweep sizes itself by it

@@ -108,9 +108,29 @@ def compare(ref):
     return pd.concat(out, ignore_index=True)
 
 
+#: what compare_segments reads of a segmented reference table
+SEGMENT_COLUMNS = (
+    "role",
+    "name",
+    "material",
+    "segments",
+    "pressure_Pa",
+    "p_over_mu0",
+    "angle_rad",
+    "tip_x_m",
+    "tip_y_m",
+    "volume_m3",
+    "wall_stretch_far_side_max",
+    "complete",
+)
+
+
 def load_segment_reference(path=None):
     """The segmented FEM reference points (SI) as a DataFrame."""
-    return load_reference(path if path is not None else _data("fem_segments_reference.csv"))
+    from hea_core.tablefile import read_csv_table
+
+    path = Path(path) if path is not None else _data("fem_segments_reference.csv")
+    return read_csv_table(path, "segmented FEM reference", SEGMENT_COLUMNS)
 
 
 def _data(name):
