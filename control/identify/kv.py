@@ -95,12 +95,13 @@ class IdentResult:
 
 
 def _columns(log: pd.DataFrame, file):
-    for pcol, scol in PRESSURE_COLUMNS:
-        if pcol in log.columns and scol in log.columns:
-            return (*COMMAND_COLUMNS, pcol, scol)
+    missing = [c for c in COMMAND_COLUMNS if c not in log.columns]
+    if not missing:
+        for pcol, scol in PRESSURE_COLUMNS:
+            if pcol in log.columns and scol in log.columns:
+                return (*COMMAND_COLUMNS, pcol, scol)
     need = ", ".join(COMMAND_COLUMNS) + " and pressure_kPa, supply_kPa (or pressure_sensor_kPa, supply_sensor_kPa)"
-    missing = [c for c in COMMAND_COLUMNS if c not in log.columns] or ["pressure columns"]
-    raise InputError(f"missing column(s) {', '.join(missing)}; expected {need}", file=file)
+    raise InputError(f"missing column(s) {', '.join(missing or ['pressure columns'])}; expected {need}", file=file)
 
 
 def _arrays(log: pd.DataFrame, file) -> dict:
@@ -118,6 +119,39 @@ def _arrays(log: pd.DataFrame, file) -> dict:
             raise InputError("valve command must be 0 or 1", file=file, row=int(bad[0]) + 2, column=c)
     return {"t": arr["time_s"], "cmd": np.column_stack([arr["u_hp"], arr["u_lp"]]), "p": arr[cols[3]] * 1e3,
             "ps": arr[cols[4]] * 1e3, "pressure_column": cols[3]}  # fmt: skip
+
+
+#: smallest share of the logged pressure's variance the fitted model must explain (R^2): below it the model
+#: does not follow the log (pressures unrelated to the valve commands) and its factors mean nothing
+MIN_R2 = 0.9
+#: widest 95 % interval of ln(factor) accepted (+- ln 2: the factor known within a factor 2 either way);
+#: wider, the log does not bound the factor (as bench.fit refuses a modulus it does not bound)
+MAX_LN_HALF_WIDTH = math.log(2.0)
+
+
+def check_identified(y_Pa, resid_kPa, se, file=None) -> None:
+    """Refuse flow factors the log does not identify (:class:`InputError` naming the log): the model explains
+    less than :data:`MIN_R2` of the logged pressure's variance, or a 95 % interval of ln(factor) is wider
+    than +- :data:`MAX_LN_HALF_WIDTH` (``se``: standard errors of ln f_HP, ln f_LP, ...)."""
+    dev = (np.asarray(y_Pa, float) - np.mean(y_Pa)) / 1e3
+    sst = float(dev @ dev)
+    r2 = 1.0 - float(resid_kPa @ resid_kPa) / sst if sst > 0 else -math.inf
+    half = 1.96 * np.asarray(se[:2], float)
+    problems = []
+    if not r2 >= MIN_R2:
+        problems.append(f"the model explains R^2 = {r2:.3g} of the logged pressure's variance (at least {MIN_R2:g})")
+    for name, h in zip(("HP", "LP"), half):
+        if not h <= MAX_LN_HALF_WIDTH:
+            width = "unbounded" if not math.isfinite(h) else f"a factor {math.exp(h):.3g} either way"
+            problems.append(f"the {name} factor's 95 % interval is {width} (at most a factor 2)")
+    if problems:
+        raise InputError(
+            "the log does not identify the flow factors: "
+            + "; ".join(problems)
+            + ". It needs a pressure response to the logged valve commands (e.g. the chirp-mismatch log of "
+            "`hea control simulate`)",
+            file=file,
+        )
 
 
 def identify_kv(
@@ -190,6 +224,7 @@ def identify_kv(
     except np.linalg.LinAlgError:
         se = np.full(3, np.inf)
     f = np.exp(sol.x[:2])
+    check_identified(y, r, se, file)
     ci = [(float(np.exp(sol.x[i] - 1.96 * se[i])), float(np.exp(sol.x[i] + 1.96 * se[i]))) for i in range(2)]
     return IdentResult(
         float(kv0[0] * f[0]),
