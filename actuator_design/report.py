@@ -83,33 +83,6 @@ def turns_effect(material="PDMS", pressures_Pa=(5e3, *TURNS_PRESSURES_PA), turns
     return pd.concat(frames, ignore_index=True)
 
 
-def turns_summary(df) -> list[dict]:
-    """Where the reduced model's angle and force peak over N, per pressure (in-model points only)."""
-    out = []
-    for p, g in df.groupby("pressure_kPa"):
-        ok = g[g["status"].isin(["ok", "no-bending"])]
-        if ok.empty:
-            continue
-        ia = ok["angle_deg"].idxmax()
-        row240 = ok[ok["fiber_turns"] == 240]
-        fmax = ok["force_straight_N"].max()
-        # force saturates: report the fewest turns reaching 99 % of the best
-        n99 = int(ok[ok["force_straight_N"] >= 0.99 * fmax]["fiber_turns"].min())
-        out.append(
-            {
-                "pressure_kPa": float(p),
-                "best_angle_turns": int(ok.loc[ia, "fiber_turns"]),
-                "best_angle_deg": float(ok.loc[ia, "angle_deg"]),
-                "angle_at_240_deg": float(row240["angle_deg"].iloc[0]) if len(row240) else None,
-                "force_max_N": float(fmax),
-                "force_99pct_from_turns": n99,
-                "force_at_240_N": float(row240["force_straight_N"].iloc[0]) if len(row240) else None,
-                "min_turns_in_model": int(ok["fiber_turns"].min()),
-            }
-        )
-    return out
-
-
 def fem_turns_answer(reference=None, material="PDMS", pressures_Pa=TURNS_PRESSURES_PA):
     """The FEM's angle and blocked force over turns at each pressure, and where each peaks.
 
@@ -172,7 +145,7 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     ``mu = p_op / q`` with ``dV_ref(q mu_ref) = p_op / C_A,paper``, interpolated on the FEM curve of PDMS at
     ``turns`` turns. Cross-checked with the reduced model (FEM-corrected), solved for mu by bisection.
     """
-    from actuator_design.bending import solve
+    from actuator_design.bending import DELTA_MAX, layer_compliance, solve
     from actuator_design.geometry import Design
     from actuator_design.validation import load_reference
 
@@ -192,8 +165,10 @@ def compliance_question(reference=None, p_op_Pa=OPERATING_PRESSURE_PA, turns=240
     def gap(x):
         return np.log(p_op_Pa / float(solve(d, p_op_Pa, model=NeoHookean(np.exp(x))).volume_m3) / paper.C_A_PA_PER_M3)
 
-    # a few evaluations (each builds a moment table): Brent on ln mu, to 0.1 %
-    mu_red = float(np.exp(brentq(gap, np.log(mu_ref), np.log(100 * mu_ref), xtol=1e-3)))
+    # a few evaluations (each builds a moment table): Brent on ln mu, to 0.1 %, up to 100 x the Shore modulus
+    # or the stiffest wall whose yarn compliance the model holds for (delta is proportional to mu)
+    mu_top = min(100 * mu_ref, 0.99 * DELTA_MAX / layer_compliance(d, NeoHookean(mu_ref)) * mu_ref)
+    mu_red = float(np.exp(brentq(gap, np.log(mu_ref), np.log(mu_top), xtol=1e-3)))
     return {
         "operating_pressure_kPa": p_op_Pa / 1e3,
         "fiber_turns": turns,
