@@ -20,6 +20,7 @@ import warnings
 from hea import __version__
 from hea_core.cliargs import NEGATIVE_VALUE
 from hea_core.errors import HEAError, InputError, ParameterError
+from hea_core.numbacache import set_default_cache_dir
 
 #: command -> (module providing register(), one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -97,10 +98,15 @@ EXIT_BROKEN_PIPE = 128 + 13
 def main(argv: list[str] | None = None) -> int:
     """Run ``hea``; returns the exit code.
 
+    numba's compiled kernels are cached on disk wherever ``hea`` is run from: ``NUMBA_CACHE_DIR`` defaults
+    to the checkout's ``.numba-cache/`` (or the user's cache folder for a wheel install;
+    :func:`hea_core.numbacache.default_cache_dir`), set here before any command imports numba.
+
     A closed stdout (the reader exited, as ``head`` does) ends the command quietly with
     :data:`EXIT_BROKEN_PIPE`: no traceback, and stdout pointed at the null device so that the interpreter's
     final flush cannot complain either (Python's own recipe, "Note on SIGPIPE" in the ``signal`` docs).
     """
+    set_default_cache_dir()
     try:
         try:
             return _main(argv)

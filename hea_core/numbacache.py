@@ -145,3 +145,37 @@ def dependency_cache(module_name: str, packages: tuple[str, ...]) -> bool:
         return False
     _DEPENDENCIES[module_name] = packages
     return True
+
+
+#: environment variable numba reads, once, when it is first imported
+CACHE_ENV = "NUMBA_CACHE_DIR"
+
+
+def default_cache_dir(package_root: Path | None = None, environ=None) -> Path:
+    """Where ``hea`` keeps numba's compiled kernels when ``NUMBA_CACHE_DIR`` is not set.
+
+    A checkout (the packages installed editable from a folder with ``pyproject.toml`` and ``Makefile``)
+    uses ``.numba-cache/`` in that folder: the same cache ``make demo``, ``make test`` and the tests use,
+    so a kernel compiled by any of them is loaded by ``hea`` run from a shell, and ``make clean`` removes
+    it. Any other install (a wheel in site-packages, whose folder may not be writable and is shared by
+    unrelated programs) uses the user's cache folder, ``$XDG_CACHE_HOME/hea-toolkit/numba`` (default
+    ``~/.cache/hea-toolkit/numba``). Without a cache folder numba writes into ``__pycache__`` beside the
+    sources when it can and otherwise recompiles every run (24-43 s for some commands).
+    """
+    env = os.environ if environ is None else environ
+    root = Path(__file__).resolve().parent.parent if package_root is None else Path(package_root)
+    if (root / "pyproject.toml").is_file() and (root / "Makefile").is_file() and os.access(root, os.W_OK):
+        return root / ".numba-cache"
+    base = env.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "hea-toolkit" / "numba"
+
+
+def set_default_cache_dir(environ=None) -> str:
+    """Set ``NUMBA_CACHE_DIR`` to :func:`default_cache_dir` unless it is set; returns the value in force.
+
+    Must run before numba is first imported (numba reads the variable once, at import).
+    """
+    env = os.environ if environ is None else environ
+    if not env.get(CACHE_ENV):
+        env[CACHE_ENV] = str(default_cache_dir(environ=env))
+    return env[CACHE_ENV]

@@ -135,3 +135,39 @@ def test_the_stamped_modules_import_project_code_only_from_their_stamped_package
                 if top in ("hea_core", "elastomers", "actuator_design", "bench", "control", "vision", "hea"):
                     assert top in packages, f"{name} imports {m}, outside its cache stamp {packages}"
         importlib.import_module(name)
+
+
+def test_hea_defaults_the_numba_cache_to_the_checkout_or_the_user_cache(tmp_path):
+    from hea_core.numbacache import default_cache_dir, set_default_cache_dir
+
+    checkout = tmp_path / "checkout"
+    checkout.mkdir()
+    (checkout / "pyproject.toml").write_text("")
+    (checkout / "Makefile").write_text("")
+    assert default_cache_dir(checkout, environ={}) == checkout / ".numba-cache"
+    wheel = tmp_path / "site-packages"
+    wheel.mkdir()
+    env = {"XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    assert default_cache_dir(wheel, environ=env) == tmp_path / "xdg" / "hea-toolkit" / "numba"
+    # a value already set (make, CI, the user) is kept
+    env = {"NUMBA_CACHE_DIR": "/somewhere"}
+    assert set_default_cache_dir(env) == "/somewhere"
+    env = {}
+    assert set_default_cache_dir(env) == env["NUMBA_CACHE_DIR"] != ""
+
+
+def test_hea_run_from_a_shell_uses_the_checkout_cache(tmp_path):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    code = (
+        "import os, hea.cli\ntry:\n    hea.cli.main(['--version'])\nexcept SystemExit:\n    pass\n"
+        "print(os.environ['NUMBA_CACHE_DIR'])"
+    )
+    r = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    root = Path(__file__).resolve().parents[2]
+    assert Path(r.stdout.split()[-1]) == root / ".numba-cache"
