@@ -39,8 +39,36 @@ def register(subparsers) -> None:
         EXAMPLES["inspect"],
     )
     sp.add_argument("file", help="a .csv, .lvm or .tdms file (need not be a bench test)")
+    sp.add_argument(
+        "--rows", type=int, default=5, help="first data lines shown as written (decimal separator; default 5)"
+    )
     sp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     sp.set_defaults(func=_inspect)
+
+    sp = command(
+        "sidecar",
+        "write the sidecar <stem>.yaml that maps a file's channels to bench columns (then ingest the file)",
+        EXAMPLES["sidecar"],
+    )
+    sp.add_argument("file", help="the .lvm, .tdms or .csv file the sidecar describes")
+    sp.add_argument(
+        "--map",
+        action="append",
+        default=[],
+        metavar="CHANNEL=COLUMN",
+        help="a channel and its bench column (quantity_unit: pressure_kPa, force_N, tip_x_mm, angle_deg, ...; "
+        "'CHANNEL=-' ignores it); repeat per channel",
+    )
+    sp.add_argument("--material", help="the elastomer (hea materials list)")
+    sp.add_argument("--turns", type=int, help="fiber turns")
+    sp.add_argument("--steps", help="the declared pressure steps START:STOP:STEP (unit: --steps-unit)")
+    sp.add_argument("--steps-unit", default="kPa", help="unit of --steps (default kPa; bar, MPa, Pa, psi)")
+    sp.add_argument("--test-id", help="the test's id (default: from the file name)")
+    sp.add_argument("--kind", choices=["force", "bending"], help="the test's kind (default: from the columns)")
+    sp.add_argument("--out", help="where to write (default <stem>.yaml beside the file)")
+    sp.add_argument("--force", action="store_true", help="replace an existing sidecar")
+    sp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    sp.set_defaults(func=_sidecar)
 
     sp = command("list", "list the stored tests", EXAMPLES["list"])
     common(sp)
@@ -73,6 +101,11 @@ EXAMPLES = {
     "inspect": [
         "hea bench inspect ../shared/data/labview-lvm/with_comments.lvm",
         "hea bench inspect data/bench/force_PDMS_turns.tdms --json",
+    ],
+    "sidecar": [
+        "hea bench sidecar run1.lvm --map 'Pressure (bar)=pressure_bar' --map 'Load (N)=force_N' "
+        "--material PDMS --turns 240",
+        "hea bench sidecar run2.tdms --map 'Load=force_N' --map 'P=pressure_kPa' --steps 50:500:50 --json",
     ],
     "list": ["hea bench list --db hea.db", "hea bench list --db hea.db --kind force --json"],
     "show": ["hea bench show PDMS-240-force --db hea.db", "hea bench show NR-240-bending --db hea.db --json"],
@@ -235,7 +268,11 @@ def _inspect(args) -> int:
     from bench.fileinfo import inspect_file
     from hea_core.output import print_json
 
-    info = inspect_file(args.file)
+    if args.rows < 0:
+        from hea_core.errors import ParameterError
+
+        raise ParameterError("--rows", args.rows, ">= 0")
+    info = inspect_file(args.file, rows=args.rows)
     if args.json:
         print_json(info.to_dict())
         return 0
@@ -246,6 +283,8 @@ def _inspect(args) -> int:
 def _inspect_text(info) -> str:
     """The inspect report as a person reads it: header, a channel table, comments, notes, bench verdict."""
     import pandas as pd
+
+    from bench.columns import GUIDE
 
     lines = [f"{info.path}: {info.format.upper()}" + (f", {info.encoding} text" if info.encoding else "")]
     if info.sidecar:
@@ -277,6 +316,9 @@ def _inspect_text(info) -> str:
         vals = ", ".join(f"{k!r} x{v}" for k, v in info.comments["values"].items())
         lines.append(f"comments: {info.comments['rows_with_comment']} of {info.comments['rows']} rows: {vals}")
     lines += [f"note: {n}" for n in info.notes]
+    if info.first_rows:
+        lines.append("first rows as written:" if info.format != "tdms" else "first values:")
+        lines += [f"  {r}" for r in info.first_rows]
     b = info.bench or {}
     if b.get("ingestible"):
         what = b.get("as") or ", ".join(f"{t['test_id']} ({t['kind']}, {t['n_points']} points)" for t in b["tests"])
@@ -284,4 +326,29 @@ def _inspect_text(info) -> str:
         lines += [f"  warning: {w}" for w in b.get("warnings", [])]
     elif b:
         lines.append(f"as a bench test: not ingestible ({b['n_problems']} problem(s)); first: {b['problems'][0]}")
+        lines.append(f"  map its channels: hea bench sidecar {info.path} --map 'CHANNEL=force_N' ... ({GUIDE})")
     return "\n".join(lines)
+
+
+def _sidecar(args) -> int:
+    from bench.fileinfo import inspect_file
+    from bench.sidecar import parse_map, parse_steps, sidecar_doc, sidecar_text, write_sidecar
+    from hea_core.output import info, print_json
+
+    cmap = parse_map(args.map)
+    steps = None if args.steps is None else parse_steps(args.steps, args.steps_unit)
+    found = inspect_file(args.file, bench_check=False, rows=0)
+    doc = sidecar_doc(
+        found, cmap, material=args.material, fiber_turns=args.turns, steps=steps, test_id=args.test_id, kind=args.kind
+    )
+    out = write_sidecar(args.file, sidecar_text(found, doc), out=args.out, force=args.force)
+    info(f"wrote {out}")
+    checked = inspect_file(args.file, rows=0).bench if args.out is None else None
+    if checked is not None:
+        if checked.get("ingestible"):
+            info(f"{args.file}: ingestible with it (hea bench ingest {args.file})")
+        else:
+            info(f"{args.file}: not ingestible yet; first problem: {checked['problems'][0]}")
+    if args.json:
+        print_json({"sidecar": str(out), "keys": doc, "bench": checked})
+    return 0

@@ -42,6 +42,9 @@ MEASURED: dict[str, str] = {
 #: columns without a unit
 PLAIN = ("test_id", "material", "sample_id", "direction", "repeat", "fiber_turns")
 
+#: the guide to bringing a lab's own files in (a sidecar that maps their channels), named by the messages
+GUIDE = "docs/bench_files.md"
+
 #: LabVIEW writes the time axis as X_Value; a column map may name it otherwise
 DEFAULT_MAP = {"X_Value": "time_s"}
 
@@ -99,4 +102,7 @@ def parse_column(header: str, column_map: dict[str, str] | None = None):
 def _unknown(header: str, name: str) -> str:
     known = ", ".join(list(PLAIN) + [f"{q}_<unit>" for q in MEASURED])
     shown = header if header == name else f"{header} (mapped to {name})"
-    return f"unknown column {shown!r}; expected one of {known}, or map it with column_map"
+    return (
+        f"unknown column {shown!r}; expected one of {known}, or map it with column_map in a sidecar "
+        f"(hea bench sidecar FILE --map 'CHANNEL=force_N'; guide: {GUIDE})"
+    )

@@ -21,6 +21,9 @@ CSV
     has most of. Units from the column names (``pressure_kPa``; ``Load (N)``). The Soft Robotics Materials
     Database's semicolon files are read with ``elastomers.readers`` (their metadata block is the header).
 
+``first_rows`` holds the file's first data lines as written (with the heading line above them), so the
+decimal separator and the delimiter can be checked by eye; for TDMS (binary) each channel's first values.
+
 A file is also tried as a bench test (:func:`bench.validate.load_file`): ``bench`` says whether it would
 ingest, and if not, its first problems.
 """
@@ -103,6 +106,7 @@ class FileInfo:
     sidecar: str | None = None
     notes: list[str] = field(default_factory=list)
     bench: dict | None = None
+    first_rows: list[str] = field(default_factory=list)
 
     def channel(self, name: str, group: str | None = None) -> Channel:
         """The first channel called ``name`` (in ``group``, if given)."""
@@ -123,11 +127,17 @@ class FileInfo:
             "sidecar": self.sidecar,
             "notes": self.notes,
             "bench": self.bench,
+            "first_rows": self.first_rows,
         }
 
 
-def inspect_file(path, bench_check: bool = True) -> FileInfo:
-    """Channels, units, sample counts and header metadata of a CSV, LVM or TDMS file.
+#: data lines shown by default (``hea bench inspect --rows``)
+FIRST_ROWS = 5
+
+
+def inspect_file(path, bench_check: bool = True, rows: int = FIRST_ROWS) -> FileInfo:
+    """Channels, units, sample counts and header metadata of a CSV, LVM or TDMS file, and its first
+    ``rows`` data lines.
 
     Raises :class:`DataFormatError` for a path that does not exist, an unknown suffix, or a file that is
     not the format its suffix claims (an LVM header without data included).
@@ -146,6 +156,7 @@ def inspect_file(path, bench_check: bool = True) -> FileInfo:
         info = _inspect_tdms(path)
     else:
         info = _inspect_srmd(path) if is_srmd(path) else _inspect_csv(path)
+    info.first_rows = _first_rows(path, info, rows)
     side = sidecar_path(path)
     info.sidecar = None if side is None else str(side)
     if bench_check:
@@ -303,6 +314,30 @@ def _inspect_srmd(path: Path) -> FileInfo:
             channels.append(Channel(c, None, int(pd.notna(v).sum()), len(v), "text", values=v))
     note = "Soft Robotics Materials Database tensile file (read with elastomers.readers; data cut after rupture)"
     return FileInfo(path, "srmd-csv", channels, dict(df.attrs), notes=[note])
+
+
+# --- first rows --------------------------------------------------------------------------------------------
+def _first_rows(path: Path, info: FileInfo, n: int) -> list[str]:
+    """The heading line and the first ``n`` data lines as the file has them (TDMS: first values a channel)."""
+    if n <= 0:
+        return []
+    if info.format == "tdms":
+        return [
+            f"{c.group}/{c.name}: " + ", ".join(str(v) for v in list(c.values[:n]))
+            for c in info.channels
+            if c.values is not None
+        ]
+    lines = decode_text(path)[0].splitlines()
+    if info.format == "lvm":
+        ends = [i for i, line in enumerate(lines) if line.startswith("***End_of_Header***")]
+        start = ends[-1] + 1 if ends else 0
+    elif info.format == "srmd-csv":
+        first = info.channels[0].name if info.channels else ""
+        start = next((i for i, line in enumerate(lines) if first and line.startswith(first)), 0)
+    else:
+        start = next((i for i, line in enumerate(lines) if line.strip() and not line.startswith("#")), 0)
+    body = [line for line in lines[start:] if line.strip()]
+    return body[: n + 1]
 
 
 # --- as a bench test ---------------------------------------------------------------------------------------
