@@ -92,7 +92,10 @@ def test_readme_tour_runs_in_order(clone_like):
         assert r.returncode == 0, f"README tour line failed (exit {r.returncode}): {line}\n{r.stderr[-2000:]}"
         if " --json" in line:  # one JSON document on stdout, whatever went to stderr
             json.loads(r.stdout)
-    assert (clone_like / "out" / "index.html").exists() or not any(x.startswith("hea pipeline") for x in lines)
+    assert (clone_like / "tour" / "out" / "index.html").exists() or not any(x.startswith("hea pipeline") for x in lines)
+    # the tour writes into tour/ only: nothing new beside the clone's own entries (make demo's out/, the
+    # app's hea.db are left as they were)
+    assert sorted(p.name for p in clone_like.iterdir() if not p.is_symlink()) == ["tour"]
 
 
 def _start_and_stop(cmd: str, cwd: Path, env: dict, wait_s: float = 8.0) -> None:
