@@ -27,7 +27,8 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/hea pipeline --out $(OUT)
 
-# The interactive app on http://127.0.0.1:8050/ (store hea.db, created and filled on first start); Ctrl-C stops it.
+# The interactive app on http://127.0.0.1:8050/ (store hea.db: created and filled on first start, the bundled
+# files it lacks added on later starts); Ctrl-C stops it.
 app: $(STAMP)
 	$(VENV)/bin/hea app --out $(OUT)
 

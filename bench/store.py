@@ -528,6 +528,24 @@ class Store:
     def sources(self) -> pd.DataFrame:
         return pd.read_sql_query("SELECT * FROM sources ORDER BY source_id", self._con)
 
+    def missing(self, paths) -> list[Path]:
+        """The data files among ``paths`` (folders expanded as :meth:`ingest` does) whose source key is not
+        in the store: what an ingest would add. Cheap (file hashes, no parsing), for "does this store hold
+        the bundled set?" at every start of the app."""
+        from bench.metadata import sidecar_path
+        from bench.readers import sha256_of
+        from bench.validate import source_key
+
+        have = set(self.sources()["sha256"])
+        out = []
+        for p in expand_paths(paths):
+            if isinstance(p, FileResult):
+                continue
+            side = sidecar_path(p)
+            if source_key(sha256_of(p), side.read_bytes() if side else None) not in have:
+                out.append(p)
+        return out
+
     def integrity(self) -> str:
         """``PRAGMA integrity_check`` result (``"ok"`` when the file is intact)."""
         return "; ".join(r[0] for r in self._con.execute("PRAGMA integrity_check").fetchall())

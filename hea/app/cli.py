@@ -3,7 +3,9 @@
     hea app [--db hea.db] [--out out/] [--port 8050] [--host 127.0.0.1] [--max-upload-mb 200]
 
 Prints the URL and serves until Ctrl-C. A store that does not exist yet is created and filled with the
-bundled reference data (synthetic bench set) and the real SRMD tensile tests, and the app says so.
+bundled reference data (synthetic bench set) and the real SRMD tensile tests, and the app says so. An
+existing store that lacks some of them (one a tour or a lab filled) gets the missing files added, and the
+app says what it held and what it added; ``--no-bundled`` leaves it as it is and says how to fill it.
 """
 
 from __future__ import annotations
@@ -23,6 +25,11 @@ def register(subparsers) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
     p.add_argument("--max-upload-mb", type=float, default=200.0, help="upload size limit per upload (MB, default 200)")
     p.add_argument("--workers", type=int, default=2, help="background job threads (default 2)")
+    p.add_argument(
+        "--no-bundled",
+        action="store_true",
+        help="leave an existing store as it is (by default the bundled data and SRMD tests it lacks are added)",
+    )
     p.set_defaults(func=_app)
 
 
@@ -53,11 +60,36 @@ def _app(args) -> int:
             "and the real SRMD tensile tests"
         )
         rep = services.create_store(db)
-        c = services.store_counts(db)
-        info(
-            f"{db}: {rep['ingested']} files ingested: {c['force']} force and {c['bending']} bending tests "
-            f"(synthetic), {c['tensile']} tensile tests (real)"
-        )
+        info(f"{db}: {rep['ingested']} files ingested: {_held(services.store_counts(db))}")
+    else:
+        _fill(db, services, info, add=not args.no_bundled)
     app, state = server.create_app(db, args.out, max_upload_mb=args.max_upload_mb, workers=args.workers)
     server.serve(app, state, args.host, args.port, say=info)
     return 0
+
+
+def _held(c: dict) -> str:
+    return f"{c['force']} force and {c['bending']} bending tests, {c['tensile']} tensile tests"
+
+
+def _fill(db, services, info, add: bool) -> None:
+    """Say what an existing store holds; add the bundled files it lacks (unless ``add`` is False)."""
+    from bench.store import Store
+
+    with Store(db, create=False) as st:
+        missing = st.missing(services.bundled_inputs())
+    held = _held(services.store_counts(db))
+    if not missing:
+        info(f"{db}: {held} (the bundled set and the SRMD tests included)")
+        return
+    if not add:
+        info(
+            f"{db}: {held}; it lacks {len(missing)} of the bundled files (data/bench, SRMD): start without "
+            f"--no-bundled to add them, or give another --db for a new, full store"
+        )
+        return
+    info(f"{db}: {held}; adding the {len(missing)} bundled files it lacks (data/bench SYNTHETIC, SRMD real)")
+    rep = services.ingest(db, missing)
+    if rep["message"]:
+        info(f"{db}: {rep['message']}")
+    info(f"{db}: now {_held(services.store_counts(db))}")
