@@ -45,7 +45,8 @@ def _app(args) -> int:
         raise ParameterError("--max-upload-mb", args.max_upload_mb, "> 0")
     if args.workers < 1:
         raise ParameterError("--workers", args.workers, ">= 1")
-    from hea.app import server, services
+    from hea.app import server
+    from hea.app.services.store import create_store, store_counts
 
     if not server.is_loopback(args.host):
         info(
@@ -59,26 +60,26 @@ def _app(args) -> int:
             f"{db} does not exist: creating it with the bundled reference data (data/bench, SYNTHETIC) "
             "and the real SRMD tensile tests"
         )
-        rep = services.create_store(db)
-        info(f"{db}: {rep['ingested']} files ingested: {_held(services.store_counts(db))}")
+        rep = create_store(db)
+        info(f"{db}: {rep['ingested']} files ingested: {_held(store_counts(db))}")
     else:
-        _fill(db, services, info, add=not args.no_bundled)
+        _fill(db, info, add=not args.no_bundled)
     app, state = server.create_app(db, args.out, max_upload_mb=args.max_upload_mb, workers=args.workers)
     server.serve(app, state, args.host, args.port, say=info)
     return 0
 
 
 def _held(c: dict) -> str:
-    return f"{c['force']} force and {c['bending']} bending tests, {c['tensile']} tensile tests"
+    return f"{c['force']} force and {c['bending']} bending tests (synthetic), {c['tensile']} tensile tests (real)"
 
 
-def _fill(db, services, info, add: bool) -> None:
+def _fill(db, info, add: bool) -> None:
     """Say what an existing store holds; add the bundled files it lacks (unless ``add`` is False)."""
-    from bench.store import Store
+    from hea.app.services.bench import ingest
+    from hea.app.services.store import missing_bundled, store_counts
 
-    with Store(db, create=False) as st:
-        missing = st.missing(services.bundled_inputs())
-    held = _held(services.store_counts(db))
+    missing = missing_bundled(db)
+    held = _held(store_counts(db))
     if not missing:
         info(f"{db}: {held} (the bundled set and the SRMD tests included)")
         return
@@ -89,7 +90,7 @@ def _fill(db, services, info, add: bool) -> None:
         )
         return
     info(f"{db}: {held}; adding the {len(missing)} bundled files it lacks (data/bench SYNTHETIC, SRMD real)")
-    rep = services.ingest(db, missing)
+    rep = ingest(db, missing)
     if rep["message"]:
         info(f"{db}: {rep['message']}")
-    info(f"{db}: now {_held(services.store_counts(db))}")
+    info(f"{db}: now {_held(store_counts(db))}")
