@@ -131,17 +131,22 @@ def ramp(
             # when ext0 is None (which would drag a stop switched on away from the origin back to it)
             ext0 = hist_u[-1].ravel()[dof0]
             try:
-                res = fem.newtonraphson(
-                    items=items,
-                    x0=field,
-                    dof1=dof1,
-                    dof0=dof0,
-                    ext0=ext0,
-                    tol=tol,
-                    maxiter=maxiter,
-                    solver=_solver,
-                    verbose=0,
-                )
+                # a trial that inverts an element (a predictor or Newton step too large, J < 0 somewhere)
+                # makes felupe's J**(-2/3) NaN with numpy's "invalid value encountered in power"; that NaN
+                # is what fails the increment here (the solver's and the result's finiteness checks), which
+                # is then cut back: an expected event of the step control, not a fault to print
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    res = fem.newtonraphson(
+                        items=items,
+                        x0=field,
+                        dof1=dof1,
+                        dof0=dof0,
+                        ext0=ext0,
+                        tol=tol,
+                        maxiter=maxiter,
+                        solver=_solver,
+                        verbose=0,
+                    )
                 ok = bool(res.success) and np.all(np.isfinite(res.x[0].values))
             except (fem.NewtonConvergenceError, ValueError, FloatingPointError, np.linalg.LinAlgError):
                 ok, res = False, None

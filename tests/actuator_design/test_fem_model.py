@@ -3,6 +3,7 @@ cavity volume), material conversions, the small-pressure limit against the hand-
 dense-winding rows, the error on non-convergence, and the mesh-convergence estimate."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -171,6 +172,28 @@ def test_non_convergence_is_a_model_error_naming_the_pressure_reached(monkeypatc
     r = simulate(d, [10e3, 20e3], mesh="tiny", partial=True)
     assert not r.complete and r.stopped_at_Pa == pytest.approx(10e3)
     assert r.to_dict()["complete"] is False and len(r.to_dict()["points"]) == 1
+
+
+def test_an_inverted_trial_is_cut_back_without_numpy_warnings(monkeypatch):
+    # felupe's J**(-2/3) on an inverted element (J < 0) of a too-large trial is NaN with numpy's
+    # "invalid value encountered in power" (the two lines the first `make demo` printed); the ramp cuts
+    # that increment back, so the warning is noise and must not reach the user. The first trial here
+    # evaluates that power as felupe does and fails.
+    real = fem.newtonraphson
+    calls = []
+
+    def inverting(items, **kw):
+        calls.append(1)
+        if len(calls) == 1:
+            np.power(np.array([-0.2]), -2 / 3)
+            raise ValueError("non-finite tangent or residual (an element inverted)")
+        return real(items=items, **kw)
+
+    monkeypatch.setattr(fem, "newtonraphson", inverting)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        r = simulate(tube(), [0.0, 25e3], mesh="tiny")
+    assert r.complete and r.angle_rad[-1] > 0 and len(calls) > 2
 
 
 def test_bad_pressures_are_input_errors():
