@@ -229,7 +229,7 @@ def _write_materials_report(db_path: Path, out: Path, generator: str, progress) 
             page.image_file(
                 fig4,
                 "PDMS force and bending at the top pressure vs fiber turns; open markers: the test "
-                "stopped below the declared top pressure (value at its own top step).",
+                "stopped below the declared top pressure (value at its own top step, the pressure written under it).",
             )
         else:
             page.p("Fewer than two PDMS turn counts in the store.", cls="note")
@@ -356,6 +356,9 @@ def _fig_bending(bend_top, out):
 
 
 def _fig_turns(force_top, bend_top, out):
+    """Force and bending of the PDMS tubes vs turns, one panel each (on twin axes the two curves sat on
+    each other and hid the markers); a test that stopped before its declared top pressure is an open marker
+    with the pressure it reached written under it, centred, so labels of neighbours do not overlap."""
     from hea_core import plotting
 
     def pdms(df):
@@ -364,42 +367,59 @@ def _fig_turns(force_top, bend_top, out):
     f, b = pdms(force_top), pdms(bend_top)
     if len(f) < 2 and len(b) < 2:
         return None
-    fig, ax = plotting.new_figure(size=(6.4, 4.0))
-    ax2 = ax.twinx()
+    fig, axes = plotting.new_figure(nrows=2, size=(6.4, 5.2), sharex=True)
+    stopped_any = False
     for df, axis, color, label, scale in (
-        (f, ax, "#c44e52", "force (N)", 1.0),
-        (b, ax2, "#4878a8", "bending (deg)", 180 / math.pi),
+        (f, axes[0], "#c44e52", "force (N)", 1.0),
+        (b, axes[1], "#4878a8", "bending (deg)", 180 / math.pi),
     ):
+        axis.set_ylabel(label, color=color)
         if df.empty:
+            axis.text(0.5, 0.5, "no test", transform=axis.transAxes, ha="center", va="center")
             continue
         full = np.isclose(df["top_Pa"], df["declared_top_Pa"]).astype(bool)
+        axis.plot(df["fiber_turns"], df["mean"] * scale, "-", color=color, lw=1, alpha=0.6, zorder=1)
         d1, d0 = df[full], df[~full]
-        axis.errorbar(
-            d1["fiber_turns"],
-            d1["mean"] * scale,
-            yerr=d1["std"] * scale,
-            color=color,
-            marker="o",
-            capsize=3,
-            label=label,
-        )
-        axis.plot(d0["fiber_turns"], d0["mean"] * scale, "o", mfc="white", color=color, ms=7)
-        for _, r in d0.iterrows():
-            axis.annotate(
-                f"stopped at {r['top_Pa'] / 1e3:g} kPa",
-                (r["fiber_turns"], r["mean"] * scale),
-                textcoords="offset points",
-                xytext=(6, 4),
-                fontsize=7,
+        if len(d1):
+            axis.errorbar(
+                d1["fiber_turns"],
+                d1["mean"] * scale,
+                yerr=d1["std"] * scale,
                 color=color,
+                fmt="o",
+                capsize=3,
+                zorder=3,
+                label="at the declared top pressure",
             )
-        axis.set_ylabel(label, color=color)
-    ax.set_xlabel("fiber turns over the length")
-    ax.set_title("PDMS: effect of fiber turns at the top pressure")
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="best")
-    ax2.grid(False)
+        if len(d0):
+            stopped_any = True
+            axis.plot(
+                d0["fiber_turns"],
+                d0["mean"] * scale,
+                "o",
+                mfc="white",
+                mew=1.5,
+                color=color,
+                ms=7,
+                zorder=3,
+                label="stopped earlier (pressure reached below)",
+            )
+            for _, r in d0.iterrows():
+                axis.annotate(
+                    f"{r['top_Pa'] / 1e3:g} kPa",
+                    (r["fiber_turns"], r["mean"] * scale),
+                    textcoords="offset points",
+                    xytext=(0, -14),
+                    ha="center",
+                    fontsize=7,
+                    color=color,
+                )
+        lo, hi = float((df["mean"] * scale).min()), float((df["mean"] * scale).max())
+        pad = 0.12 * (hi - lo if hi > lo else abs(hi) or 1.0)
+        axis.set_ylim(lo - 2 * pad, hi + pad)  # room under the lowest marker for its label
+        axis.legend(loc="lower right", fontsize=7)
+    axes[1].set_xlabel("fiber turns over the length")
+    axes[0].set_title("PDMS: effect of fiber turns at the top pressure" + (" each test reached" if stopped_any else ""))
     return _save(fig, out, "fig4_turns")
 
 

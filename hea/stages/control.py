@@ -42,10 +42,12 @@ def _position_statistics(ctx, sec, out, act, summary) -> None:
     repeats = int(ctx.cfg["control"]["repeats"])
     ctx.progress(f"      control: position statistics ({repeats} runs per setting)")
     table, stats, sentences, runs = position_findings(act, repeats=repeats, duration_s=4.0 if quick else 8.0)
+    # the targets' range is the one the runs used (the design's own limit may cut the default 100-250 kPa)
+    lo, hi = next(iter(stats.values()))["target_pressure_range_kPa"] if stats else (float("nan"),) * 2
     ctx.add_figure(
         sec,
         plot_findings(runs, stats, out / "position_statistics.png"),
-        f"Final position errors of {repeats} runs per setting (random targets in 100-250 kPa, camera noise "
+        f"Final position errors of {repeats} runs per setting (random targets in {lo:g}-{hi:g} kPa, camera noise "
         "seeds), settled runs and runs still switching, with each setting's dead band and the paper's errors",
     )
     ctx.add_table(sec, "control", "position_statistics", table, "Switching position control: statistics per setting")

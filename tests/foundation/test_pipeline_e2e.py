@@ -86,6 +86,9 @@ def test_control_headlines(run):
     assert set(st) >= {"block", "spread"}
     assert "too few for findings" in c["conclusions"][0]
     assert any("0.30" in s for s in c["conclusions"])
+    # the figure's caption names the targets' range the runs used (it said 100-250 kPa for a 100-200 run)
+    lo, hi = st["block"]["target_pressure_range_kPa"]
+    assert f"random targets in {lo:g}-{hi:g} kPa" in (run[0] / "index.html").read_text()
 
 
 def test_loop_headlines(run):
