@@ -27,6 +27,7 @@ PLOT_FORMATS = (".png", ".svg", ".pdf")
 
 SIMULATE_EPILOG = """examples:
   hea control simulate --scenario chirp --json
+  hea control simulate --scenario chirp --design design.json --controller-model design --tol-kPa 5 --ideal-valves
   hea control simulate --scenario chirp-mismatch --design design.json --out log.csv --plot chirp.png
   hea control simulate --scenario position --repeats 50 --json
   hea control simulate --scenario position --schedule spread --dead-band-mm 0.3 --noise-mm 0.2 --repeats 50
@@ -79,6 +80,19 @@ def register(subparsers) -> None:
         "--target-range-kPa",
         dest="target_range_kPa",
         help="with --repeats: target pressures drawn uniformly from LOW,HIGH (default 100,250)",
+    )
+    c = s.add_argument_group("model-based pressure control (chirp)")
+    c.add_argument(
+        "--tol-kPa", type=float, dest="tol_kPa", help="controller's error tolerance (kPa, default the paper's 10)"
+    )
+    c.add_argument(
+        "--ideal-valves", action="store_true", dest="ideal_valves", help="valves without armature delay and movement"
+    )
+    c.add_argument(
+        "--controller-model",
+        choices=("linear", "design"),
+        dest="controller_model",
+        help="the controller's actuator p(V): linear (the paper's p = C_A V; default) or the design's own",
     )
     s.set_defaults(func=_simulate)
     i = sub.add_parser(
@@ -168,6 +182,22 @@ def _position_options(args) -> dict:
     return given
 
 
+#: the chirp's controller options: dest -> flag
+CHIRP_FLAGS = {"tol_kPa": "--tol-kPa", "ideal_valves": "--ideal-valves", "controller_model": "--controller-model"}
+
+
+def _chirp_options(args) -> dict:
+    """The chirp controller's options given (the Drive page's three fields for the chirp)."""
+    from hea_core.errors import ParameterError
+
+    given = {k: getattr(args, k) for k in CHIRP_FLAGS if getattr(args, k) not in (None, False)}
+    if given and args.scenario != "chirp":
+        raise ParameterError("scenario", args.scenario, f"chirp for {', '.join(CHIRP_FLAGS[k] for k in given)}")
+    if "tol_kPa" in given and not (math.isfinite(given["tol_kPa"]) and given["tol_kPa"] > 0):
+        raise ParameterError("--tol-kPa", given["tol_kPa"], "> 0 kPa")
+    return given
+
+
 def _simulate(args) -> int:
     from control.formats.logfile import write_log
     from control.scenarios.common import check_duration
@@ -177,7 +207,7 @@ def _simulate(args) -> int:
     # refuse bad options before minutes of simulation
     _check_suffix(args.plot, PLOT_FORMATS, "plot")
     _check_suffix(args.out, (".csv",), "out")
-    options = _position_options(args)
+    options = {**_position_options(args), **_chirp_options(args)}
     check_duration(args.duration_s, options.get("repeats") or 1)
     res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s, **options)
     doc = res.document()

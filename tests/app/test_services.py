@@ -354,6 +354,19 @@ def test_drive_statistics_match_cli_and_state_the_noise_model(capsys):
     assert shown["settled fraction (no valve switch in the last 0.5 s)"] == doc["settled_fraction"]
 
 
+def test_drive_chirp_controller_options_match_the_cli_flags(capsys):
+    # the page's three chirp fields have CLI flags: the same numbers either way
+    argv = ["--scenario", "chirp", "--duration-s", "2", "--tol-kPa", "20", "--ideal-valves", "--json"]
+    rc, cli, _ = cli_json(capsys, "control", "simulate", *argv)
+    opts = drive_services.scenario_options("chirp", {"tol_kPa": "20", "ideal_valves": True}, duration_s=2.0)
+    doc, _ = drive_services.simulate("chirp", None, 2.0, opts)
+    assert rc == 0 and drop(plain(doc)) == drop(cli)
+    default = cli_json(capsys, "control", "simulate", "--scenario", "chirp", "--duration-s", "2", "--json")[1]
+    assert default["rms_error_kPa"] != cli["rms_error_kPa"]  # the flags reach the controller
+    rc, _, err = cli_json(capsys, "control", "simulate", "--scenario", "position", "--tol-kPa", "5")
+    assert rc == 2 and "--tol-kPa" in err
+
+
 def test_render_and_measure_match_cli(tmp_path, capsys):
     png = tmp_path / "f.png"
     rc, truth, _ = cli_json(capsys, "vision", "render", "--angle-deg", "45", "--seed", "3", "--out", str(png), "--json")
