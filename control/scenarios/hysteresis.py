@@ -74,9 +74,11 @@ def run(
 
 def plot(res, plotting, path):
     fig, ax = plotting.new_figure(1, 1, size=(5.5, 4.2))
-    ax.plot(res.log["pressure_kPa"], res.log["tip_y_mm"], lw=0.8)
+    ax.plot(res.log["pressure_kPa"], res.log["tip_y_mm"], lw=0.8, label="tip along the staircase")
     h = res.tables["holds"]
-    ax.plot(h["pressure_kPa"], h["tip_y_mm"], "o", ms=4)
+    levels = ", ".join(f"{v:g}" for v in h["level_kPa"])
+    ax.plot(h["pressure_kPa"], h["tip_y_mm"], "o", ms=4, label=f"end of each hold ({levels} kPa)")
+    ax.legend(loc="best", fontsize=7)
     ax.set_xlabel("tube pressure (kPa)")
     ax.set_ylabel("tip y (mm)")
     ax.set_title("System hysteresis (simulation, Prandtl-Ishlinskii, assumed weights)")
