@@ -179,3 +179,44 @@ def added_bore_volume(r_out, length, kappa, lam2=1.0, layer_strain=0.0):
     k = np.asarray(kappa, float)
     l2 = np.asarray(lam2, float)
     return np.pi * r_out * r_out * length * (l2 * l2 * (1.0 + layer_strain + k * l2 * r_out) - 1.0)
+
+
+#: bending angle at which the constant-curvature tube meets itself (rad)
+SELF_CONTACT_ANGLE_RAD = 2.0 * np.pi
+
+
+def self_contact_pressure(pressure_Pa, angle_rad) -> float | None:
+    """The pressure at which the bent tube begins to touch itself, from a pressure-angle curve (Pa).
+
+    On a constant-curvature arc the tube's section spans the radii ``L/theta`` (the layer, on the inside
+    of the bend) to ``L/theta + 2 r_o`` about the centre of curvature, and its end faces lie on radial
+    lines ``theta`` apart; the tip's face meets the base's when the arc closes, ``theta = 2 pi``
+    (:data:`SELF_CONTACT_ANGLE_RAD`). Beyond it the planar model (and the FEM, which has no contact)
+    passes the tube through itself: nothing it says there is physical. (A clamp or mount beside the base
+    is met earlier; it is not part of the model.) The crossing is interpolated linearly between the
+    curve's samples.
+
+    Parameters
+    ----------
+    pressure_Pa, angle_rad : array_like
+        The curve, pressures increasing (Pa; rad).
+
+    Returns
+    -------
+    float or None
+        The first pressure at which the angle reaches ``2 pi`` (Pa), or None when it never does.
+    """
+    p = np.asarray(pressure_Pa, dtype=float)
+    a = np.asarray(angle_rad, dtype=float)
+    if p.shape != a.shape or p.ndim != 1:
+        raise ParameterError("angle_rad", a.shape, f"one angle per pressure ({p.shape})")
+    ok = np.isfinite(a) & np.isfinite(p)
+    p, a = p[ok], a[ok]
+    above = np.flatnonzero(a >= SELF_CONTACT_ANGLE_RAD)
+    if above.size == 0:
+        return None
+    i = int(above[0])
+    if i == 0:
+        return float(p[0])
+    f = (SELF_CONTACT_ANGLE_RAD - a[i - 1]) / (a[i] - a[i - 1])
+    return float(p[i - 1] + f * (p[i] - p[i - 1]))

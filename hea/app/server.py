@@ -14,9 +14,9 @@ import socket
 import sys
 from pathlib import Path
 
-from dash import Dash, Input, Output, dcc, html
+from dash import Dash, Input, Output, State, dcc, html, no_update
 
-from hea.app import ui
+from hea.app import compression, ui
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
 from hea.app.pages import bench, design, drive, materials, vision
@@ -26,7 +26,21 @@ from hea.app.uploads import DEFAULT_LIMIT_MB, Uploads
 from hea_core.errors import HEAError, InputError
 
 PAGES = (bench, materials, design, drive, vision)
+SHOWN: dict = {}
+HIDDEN = {"display": "none"}
 ASSETS = Path(__file__).resolve().parent / "assets"
+
+
+def _slot(page) -> str:
+    return f"page-{page.TITLE.lower()}"
+
+
+#: class of a page that failed to build (its slot is built again on the next visit)
+PAGE_ERROR = "page-error"
+
+
+def _is_error(children) -> bool:
+    return isinstance(children, dict) and (children.get("props") or {}).get("className") == PAGE_ERROR
 
 
 def is_loopback(host: str) -> bool:
@@ -58,6 +72,7 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
         update_title=None,
         serve_locally=True,
     )
+    compression.enable(app.server)
     # the data URL of a batch at the limit, its JSON wrapping and the page state fit within this
     app.server.config["MAX_CONTENT_LENGTH"] = int(state.uploads.limit_bytes * 4 / 3) + 16 * 2**20
     app.layout = html.Div(
@@ -70,24 +85,43 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
                 + [html.Span(f"store: {db}", className="store")],
                 className="nav",
             ),
-            html.Main(id="page"),
+            html.Main(
+                [html.Div(id=_slot(p), style=HIDDEN) for p in PAGES] + [html.Div(id="page-none", style=HIDDEN)],
+                id="page",
+            ),
         ]
     )
 
+    # Every page has its own slot, filled on its first visit and then only shown or hidden: a page keeps
+    # its inputs, uploads and last results when the user goes to another page and back (rebuilding the
+    # layout on each visit lost them), and a visit after the first costs no server work.
     @app.callback(
-        Output("page", "children"),
+        *[Output(_slot(p), "children") for p in PAGES],
+        *[Output(_slot(p), "style") for p in PAGES],
+        Output("page-none", "children"),
+        Output("page-none", "style"),
         *[Output(f"nav-{p.TITLE.lower()}", "className") for p in PAGES],
         Input("url", "pathname"),
+        *[State(_slot(p), "children") for p in PAGES],
     )
-    def _route(path):
+    def _route(path, *filled):
         page = next((p for p in PAGES if p.PATH == path), bench if path in (None, "", "/") else None)
+        children = [no_update] * len(PAGES)
+        styles = [SHOWN if p is page else HIDDEN for p in PAGES]
         classes = ["active" if p is page else "" for p in PAGES]
         if page is None:
-            return html.Div([html.H1("No such page"), html.P(f"{path}: the pages are listed above.")]), *classes
-        try:
-            return page.layout(state), *classes
-        except HEAError as exc:
-            return html.Div([html.H1(page.TITLE), html.P(error_line(exc), className="msg")]), *classes
+            none = html.Div([html.H1("No such page"), html.P(f"{path}: the pages are listed above.")])
+            return *children, *styles, none, SHOWN, *classes
+        i = PAGES.index(page)
+        if not filled[i] or _is_error(filled[i]):
+            try:
+                children[i] = page.layout(state)
+            except HEAError as exc:
+                # not kept: the next visit tries again (the store may have been fixed meanwhile)
+                children[i] = html.Div(
+                    [html.H1(page.TITLE), html.P(error_line(exc), className="msg")], className=PAGE_ERROR
+                )
+        return *children, *styles, [], HIDDEN, *classes
 
     ui.register_tables(app)
     ui.warm_up()

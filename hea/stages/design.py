@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from actuator_design.kinematics import self_contact_pressure
 from hea.context import Section
 from hea_core import paper
 from hea_core.atomic import write_table
@@ -89,6 +90,15 @@ def run(ctx) -> None:
         # [design].fem_mesh (the quick configuration: tiny, same code path, seconds not tens)
         fem = _fem_check(ctx, sec, design, out, d["operating_pressure_kPa"] * 1e3, d["fem_mesh"])
     doc = json.loads((out / "design.json").read_text())
+    contact = self_contact_pressure(doc["tables"]["pressure_Pa"], doc["tables"]["angle_rad"])
+    sec.paragraphs.append(
+        "Self-contact: the chosen design's bend stays below a full turn up to "
+        f"{doc['tables']['pressure_Pa'][-1] / 1e3:g} kPa."
+        if contact is None
+        else f"Self-contact: the chosen design bends a full turn (360 deg) at {contact / 1e3:.0f} kPa, where its "
+        "tip meets its base; above it a real tube touches itself, and the model's (and the FEM's, which has no "
+        "contact) angles and meshes pass the tube through itself: not physical."
+    )
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),
         "n_feasible": int(choice["n_feasible"]),
@@ -97,6 +107,7 @@ def run(ctx) -> None:
         "angle_at_operating_deg": round(float(np.degrees(choice["angle_op_rad"])), 2),
         "blocked_force_at_operating_N": round(float(choice["force_op_N"]), 3),
         "compliance_Pa_per_m3": float(doc.get("compliance_Pa_per_m3", float("nan"))),
+        "self_contact_from_kPa": None if contact is None else round(contact / 1e3, 1),
         "paper_compliance_Pa_per_m3": paper.C_A_PA_PER_M3,
         **(fem or {}),
     }

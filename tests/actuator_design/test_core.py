@@ -388,3 +388,16 @@ def test_docstring_small_angle_number():
     old = math.degrees(5e3 * d.Q_m3 * d.length_m / (4 * d.model().mu0 * d.I_layer_m4))
     assert round(hand, 2) == 2.65 and round(old, 2) == 1.44 and round(hand / old, 2) == 1.84
     assert bending_angle(d, 5e3, fem_correction=False) == pytest.approx(math.radians(hand), rel=1e-2)
+
+
+def test_self_contact_begins_where_the_arc_closes():
+    from actuator_design.kinematics import self_contact_pressure, tip_from_angle
+
+    # theta = k p with k = 1 deg/kPa: the arc closes (360 deg) at 360 kPa, between samples 350 and 400
+    p = np.arange(0.0, 601e3, 50e3)
+    theta = np.radians(p / 1e3)
+    assert self_contact_pressure(p, theta) == pytest.approx(360e3, rel=1e-12)
+    assert self_contact_pressure(p[:7], theta[:7]) is None  # up to 300 kPa: never closes
+    # at 2 pi the layer's tip is back at its base (the end faces meet)
+    x, y = tip_from_angle(2 * np.pi, 0.17)
+    assert abs(x) < 1e-12 and abs(y) < 1e-12

@@ -70,6 +70,12 @@ def test_design_headlines(run):
     assert d["n_designs"] == 6 and d["chosen_material"] in ("TPE", "PDMS")
     assert 0 < d["angle_at_operating_deg"] < 180 and 0 < d["blocked_force_at_operating_N"] < 10
     assert 1e10 < d["compliance_Pa_per_m3"] < 1e13
+    # where the chosen tube's bend reaches a full turn (None when it stays below one), said in the report
+    html = (run[0] / "index.html").read_text()
+    if d["self_contact_from_kPa"] is None:
+        assert "stays below a full turn" in html
+    else:
+        assert f"bends a full turn (360 deg) at {d['self_contact_from_kPa']:.0f} kPa" in html
     assert (run[0] / "design" / "design.json").exists()
     # the FEM check ran (on the tiny mesh of this config: its error says little)
     assert np.isfinite(d["fem_check_max_abs_err_angle_pct"]) and (run[0] / "design" / "fem_check.csv").exists()

@@ -40,3 +40,11 @@ dagfuncs.heaSig = function (v, digits) {
     }
     return String(parseFloat(v.toPrecision(digits)));
 };
+
+/* Enter applies the number typed in a slider's box (Dash's slider takes it on blur only). */
+document.addEventListener("keydown", function (e) {
+    var t = e.target;
+    if (e.key === "Enter" && t && t.tagName === "INPUT" && t.closest && t.closest(".dash-slider-container, .dash-slider, [class*='slider']")) {
+        t.blur();
+    }
+}, true);

@@ -193,6 +193,11 @@ def register(app, state):
         ok = curves["status"].isin(["ok", "no-bending"])
         p_max = float(curves["pressure_Pa"][ok].max()) / 1e3 if ok.any() else 0.0
         p0 = min(float(choice["operating_pressure_Pa"]) / 1e3, p_max)
+        contact = services.self_contact_Pa(curves)
+        marks = {int(v): f"{v:g}" for v in np.linspace(0, p_max, 5).round(-1)}
+        if contact is not None:
+            marks = {k: v for k, v in marks.items() if abs(k - contact / 1e3) > 0.08 * p_max}
+            marks[round(contact / 1e3, 1)] = {"label": "self-contact", "style": {"color": "#b30000"}}
         slider = ui.field(
             "pressure of the 3-D view",
             dcc.Slider(
@@ -201,12 +206,12 @@ def register(app, state):
                 max=p_max,
                 value=p0,
                 step=10,
-                marks={int(v): f"{v:g}" for v in np.linspace(0, p_max, 5).round(-1)},
+                marks=marks,
                 tooltip={"placement": "bottom", "always_visible": False},
             ),
             "kPa",
         )
-        return _choice_box(choice), _fig_curves(curves, choice), slider, [], True
+        return _choice_box(choice), _fig_curves(curves, choice, contact), slider, [], True
 
     @app.callback(
         Output("des-json-job", "data"),
@@ -448,7 +453,9 @@ def _choice_box(choice):
     return [html.P(choice["rule_text"], className="note"), ui.table("des-choice-table", df, page_size=20)]
 
 
-def _fig_curves(curves, choice):
+def _fig_curves(curves, choice, contact_Pa=None):
+    """Bending and blocked force against pressure; where the bend reaches a full turn (the tube touches
+    itself, and the model beyond passes it through itself) a dashed line and the shaded rest say so."""
     from plotly.subplots import make_subplots
 
     ok = curves["status"].isin(["ok", "no-bending"])
@@ -472,6 +479,21 @@ def _fig_curves(curves, choice):
         ),
         secondary_y=True,
     )
+    if contact_Pa is not None:
+        pc = contact_Pa / 1e3
+        fig.add_vrect(x0=pc, x1=float(c["pressure_Pa"].max()) / 1e3, fillcolor="#b30000", opacity=0.07, line_width=0)
+        fig.add_vline(x=pc, line={"color": "#b30000", "dash": "dash", "width": 1.5})
+        fig.add_annotation(
+            x=pc,
+            y=1.0,
+            yref="paper",
+            text=f"self-contact from {pc:.0f} kPa (360 deg):<br>beyond, the model passes the tube through itself",
+            showarrow=False,
+            xanchor="right",
+            yanchor="top",
+            align="right",
+            font={"color": "#b30000", "size": 11},
+        )
     bad = curves[~ok]
     title = f"{choice['material']}, {choice['fiber_turns']} turns: bending and force vs pressure"
     if len(bad):
@@ -502,11 +524,14 @@ def _fig_mesh(view, design, p_kPa):
             )
         )
     title = f"Bent at {p_kPa:g} kPa: {math.degrees(view['angle_rad']):.1f} deg (mesh)"
+    if view.get("self_contact"):
+        # the mesh bends past a full turn: drawn as the model gives it, said plainly
+        title += "<br><span style='color:#b30000'>past a full turn: a real tube touches itself here</span>"
     fig.update_layout(
         template="plotly_white",
         title={"text": title, "x": 0.01, "font": {"size": 15}},
         height=440,
-        margin={"l": 0, "r": 0, "t": 50, "b": 0},
+        margin={"l": 0, "r": 0, "t": 70 if view.get("self_contact") else 50, "b": 0},
         legend={"orientation": "h", "y": -0.02},
         scene={
             "aspectmode": "data",

@@ -15,6 +15,7 @@ from actuator_design import meshes, sweep
 from actuator_design.bending import bending_angle
 from actuator_design.designfile import design_document
 from actuator_design.geometry import Design
+from actuator_design.kinematics import SELF_CONTACT_ANGLE_RAD, self_contact_pressure
 from elastomers.library import get_material, load_materials
 from hea.app.services.common import noop
 from hea_core.atomic import write_text
@@ -88,6 +89,13 @@ def design_curves(df: pd.DataFrame, choice: dict) -> pd.DataFrame:
     return df[sel].sort_values("pressure_Pa").reset_index(drop=True)
 
 
+def self_contact_Pa(curves: pd.DataFrame) -> float | None:
+    """Where the chosen design's curve reaches a full turn and the tube touches itself (Pa), or None
+    (:func:`actuator_design.kinematics.self_contact_pressure`; rows the model covers only)."""
+    ok = curves["status"].isin(["ok", "no-bending"])
+    return self_contact_pressure(curves["pressure_Pa"][ok].to_numpy(), curves["angle_rad"][ok].to_numpy())
+
+
 def design_json(choice: dict, n_pressures=61, progress=noop) -> dict:
     """The ``design.json`` document ``hea design choose`` writes for this choice."""
     progress(None, "bending, force and volume tables; payload tables from the elastica")
@@ -122,6 +130,7 @@ def mesh_view(design: Design, pressure_Pa: float) -> dict:
         parts = {k: meshes.bend(v, design, theta=theta) for k, v in parts.items()}
     return {
         "angle_rad": theta,
+        "self_contact": bool(theta >= SELF_CONTACT_ANGLE_RAD),
         "parts": {k: (np.asarray(m.vertices) * 1e3, np.asarray(m.faces)) for k, m in parts.items()},
     }
 
