@@ -454,7 +454,9 @@ def draw_overlay(image, m: Measurement, calib=None, plane_offset_mm: float | Non
     out = image.copy()
     if m.centreline_px is not None and len(m.centreline_px) > 1:
         pts = np.round(m.centreline_px * 4).astype(np.int32).reshape(-1, 1, 2)
-        cv2.polylines(out, [pts], False, (0, 220, 0), 1, cv2.LINE_AA, shift=2)
+        # 3 px under the 1 px arc drawn next: the arc follows the centreline closely, and drawn at the same
+        # width it hid it entirely; the green shows on both sides of the blue
+        cv2.polylines(out, [pts], False, (0, 220, 0), 3, cv2.LINE_AA, shift=2)
     if m.circle is not None and calib is not None and plane_offset_mm is not None and m.centreline_mm is not None:
         Qp = np.column_stack(m.circle.project(m.centreline_mm[:, 0], m.centreline_mm[:, 1]))
         uv = camera.project(calib, np.column_stack([Qp, np.full(len(Qp), -plane_offset_mm)]))

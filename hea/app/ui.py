@@ -145,8 +145,10 @@ def image_figure(bgr: np.ndarray, title: str, height: int = 520) -> go.Figure:
     h, w = bgr.shape[:2]
     fig = go.Figure(go.Image(source=src, x0=0, y0=0, dx=1, dy=1, hovertemplate="x %{x} px, y %{y} px<extra></extra>"))
     layout(fig, title, "image x (px)", "image y (px)", height=height)
-    fig.update_xaxes(range=[0, w], constrain="domain")
-    fig.update_yaxes(range=[h, 0], scaleanchor="x", constrain="domain")
+    fig.update_xaxes(range=[0, w], autorange=False, constrain="domain")
+    fig.update_yaxes(range=[h, 0], autorange=False, scaleanchor="x", constrain="domain")
+    # a new image is a new view: without its own revision the graph kept the previous frame's zoom and axes
+    fig.update_layout(uirevision=f"{w}x{h}:{hash(src)}")
     return fig
 
 

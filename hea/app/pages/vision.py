@@ -169,6 +169,9 @@ def register(app, state):
         def job(progress):
             try:
                 c = services.calibrate(b.files, pat, square, display_root=b.folder, progress=progress)
+            except InputError as exc:
+                # named by the user's file names, not the server's temporary folder
+                raise InputError(_shown(one_line(exc), b)) from None
             finally:
                 state.uploads.discard(b.token)
             return state.objects.put(c)
@@ -247,6 +250,7 @@ def register(app, state):
         Output("vis-meas-job", "data"),
         Output("vis-meas-tick", "disabled"),
         Output("vis-msg", "children", allow_duplicate=True),
+        Output("vis-results", "children", allow_duplicate=True),
         Input("vis-frame", "data"),
         Input("vis-calib", "data"),
         Input("vis-measure", "n_clicks"),
@@ -271,15 +275,19 @@ def register(app, state):
             fps = _num(fps, "fps")
             batch = state.uploads.get(frame["upload"]) if frame and frame.get("kind") in ("image", "video") else None
         except InputError as exc:
-            return no_update, True, error_line(exc)
+            # the last result goes too: a "measurement ok" left beside this error would describe other inputs
+            return no_update, True, error_line(exc), []
         key = None
         if frame and frame.get("kind") == "render":
             key = ("vision", json.dumps(frame, sort_keys=True), token, json.dumps(params, sort_keys=True))
+        # a render uses the chosen camera (as `hea vision render --calib`), the rig's when none is uploaded
+        render_calib = None if token == RIG else calib
 
         def job(progress):
-            return _measure_job(progress, frame, batch, calib, params, fps)
+            return _measure_job(progress, frame, batch, calib, params, fps, render_calib)
 
-        return ui.start_job(state.jobs, "measurement", job, cache_key=key)
+        # the previous result is cleared while this one runs (and stays cleared if it fails)
+        return *ui.start_job(state.jobs, "measurement", job, cache_key=key), []
 
     @app.callback(Output("vis-results", "children"), Input("vis-meas-done", "data"), prevent_initial_call=True)
     def _done(job_id):
@@ -306,14 +314,20 @@ def _shown(line: str, batch) -> str:
     return line.replace(str(batch.folder) + os.sep, "")
 
 
-def _measure_job(progress, frame, batch, calib, params, fps):
+def _measure_job(progress, frame, batch, calib, params, fps, render_calib=None):
     kind = frame.get("kind") if frame else None
     out = {"kind": kind, "truth": None}
     if kind == "render":
-        progress(None, f"rendering the rig's tube at {frame['angle_deg']} deg (ray-cast, 3x3 supersampling)")
-        img, truth = services.render_frame(frame["angle_deg"], int(frame.get("seed") or 0))
+        camera = "the rig's camera" if render_calib is None else "the uploaded calibration's camera"
+        progress(None, f"rendering the tube at {frame['angle_deg']} deg with {camera} (ray-cast, 3x3 supersampling)")
+        img, truth = services.render_frame(
+            frame["angle_deg"], int(frame.get("seed") or 0), calib=render_calib, placement=params
+        )
         out["truth"] = truth
-        out["name"] = f"rendered at {float(frame['angle_deg']):g} deg, seed {int(frame.get('seed') or 0)}"
+        out["name"] = (
+            f"rendered at {float(frame['angle_deg']):g} deg, seed {int(frame.get('seed') or 0)}, {camera} "
+            f"({img.shape[1]}x{img.shape[0]} px)"
+        )
         progress(None, "measuring")
         m, overlay = services.measure_image(img, calib, where="rendered frame", **params)
         out.update(measurement=m.to_dict(), overlay=overlay)

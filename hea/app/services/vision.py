@@ -15,7 +15,7 @@ from vision.calibration import calibrate as find_calibration
 from vision.calibration import load_calibration
 from vision.measure import draw_overlay, measure
 from vision.render import Scene
-from vision.rig import synthetic_rig
+from vision.rig import Rig, check_bend_angle, synthetic_rig
 from vision.video import frames, read_image, track
 
 
@@ -38,17 +38,36 @@ def rig_scene(supersample: int = 3) -> Scene:
     return sc
 
 
-def render_frame(angle_deg: float, seed: int = 0, supersample: int = 3) -> tuple[np.ndarray, dict]:
-    """``hea vision render --angle-deg A [--seed S] --json`` on the synthetic rig: (BGR image, truth)."""
+def render_frame(
+    angle_deg: float, seed: int = 0, supersample: int = 3, calib=None, placement: dict | None = None
+) -> tuple[np.ndarray, dict]:
+    """``hea vision render --angle-deg A [--seed S] [--calib CAM] [--base-mm ...] --json``: (BGR image, truth).
+
+    Without ``calib`` the synthetic rig's camera (800x600); with one (an uploaded calibration) its camera,
+    as the CLI's ``--calib`` does, so the frame has the size and lens the measurement then assumes.
+    ``placement`` (``base_mm``, ``axis_deg``, ``plane_offset_mm``, ``length_mm``, ``radius_mm``) overrides
+    the rig's actuator placement, as the CLI's options of those names.
+    """
     try:
         a = float(angle_deg)
     except (TypeError, ValueError):
         raise ParameterError("angle_deg", angle_deg, "a number of degrees") from None
     if not math.isfinite(a):
         raise ParameterError("angle_deg", angle_deg, "a finite number of degrees")
-    r = rig()
+    r0 = rig()
+    pl = dict(placement or {})
+    r = Rig(
+        r0.calib if calib is None else calib,
+        tuple(pl.get("base_mm", r0.base_mm)),
+        float(pl.get("axis_deg", r0.axis_deg)),
+        float(pl.get("plane_offset_mm", r0.plane_offset_mm)),
+        float(pl.get("length_mm", r0.length_mm)),
+        float(pl.get("radius_mm", r0.radius_mm)),
+        r0.color_bgr,
+    )
+    check_bend_angle(np.radians(a), r.length_mm, r.radius_mm, name="angle_deg")
     opts = dict(blur_px=0.8, noise_dn=2.0, jpeg_quality=92, seed=int(seed), color_bgr=r.color_bgr)
-    scene = rig_scene(supersample)
+    scene = rig_scene(supersample) if calib is None else _scene_of(calib, supersample)
     P, T = r.arc_centreline(np.radians(a))
     img, truth = scene.render(P, r.radius_mm, tangents=T, **opts)
     truth.update(
@@ -59,6 +78,20 @@ def render_frame(angle_deg: float, seed: int = 0, supersample: int = 3) -> tuple
         }
     )
     return img, truth
+
+
+def _scene_of(calib, supersample: int) -> Scene:
+    """The :class:`Scene` of an uploaded calibration, built once per calibration content."""
+    import json
+
+    key = (json.dumps(calib.to_dict(), sort_keys=True, default=str), int(supersample))
+    with _SCENE_LOCK:
+        sc = _SCENES.get(key)
+        if sc is None:
+            if len(_SCENES) > 8:  # a few calibrations per session; each holds a ray map
+                _SCENES.pop(next(k for k in _SCENES if isinstance(k, tuple)), None)
+            sc = _SCENES[key] = Scene(calib, int(supersample))
+    return sc
 
 
 def calibrate(paths, pattern=(9, 6), square_mm=25.0, display_root=None, progress=noop):
