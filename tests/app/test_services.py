@@ -29,6 +29,7 @@ from hea.app.services import vision as vision_services
 from hea.cli import main
 from hea_core.errors import InputError
 from hea_core.output import to_jsonable
+from hea_core.paths import data_path
 from tests.app.helpers import write_bad, write_good
 
 TIMINGS = {"sim_wall_s", "realtime_factor", "elapsed_s"}
@@ -365,6 +366,24 @@ def test_drive_chirp_controller_options_match_the_cli_flags(capsys):
     assert default["rms_error_kPa"] != cli["rms_error_kPa"]  # the flags reach the controller
     rc, _, err = cli_json(capsys, "control", "simulate", "--scenario", "position", "--tol-kPa", "5")
     assert rc == 2 and "--tol-kPa" in err
+
+
+def test_bench_map_form_writes_the_sidecar_the_cli_writes(tmp_path, capsys):
+    # the page's channel -> (quantity, unit) choices give the sidecar `hea bench sidecar --map` writes
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        d.mkdir()
+        shutil.copy(data_path("bench", "bending_PDMS.lvm"), d / "run.lvm")
+    mapping = {"Pressure (bar)": ("pressure", "bar"), "Tip X (mm)": ("tip_x", "mm"), "Tip Y (mm)": ("tip_y", "mm")}
+    res = bench_services.map_channels(a / "run.lvm", mapping, "PDMS", "240", ("0.5:5:0.5", "bar"), display_root=a)
+    argv = ["bench", "sidecar", str(b / "run.lvm"), "--material", "PDMS", "--turns", "240", "--steps", "0.5:5:0.5"]
+    argv += ["--steps-unit", "bar", "--map", "Pressure (bar)=pressure_bar", "--map", "Tip X (mm)=tip_x_mm"]
+    rc, cli, _ = cli_json(capsys, *argv, "--map", "Tip Y (mm)=tip_y_mm", "--json")
+    assert rc == 0 and res["keys"] == cli["keys"] and res["bench"]["ingestible"] is True
+    assert (a / "run.yaml").read_text() == (b / "run.yaml").read_text() == res["yaml"]
+    assert str(a) not in json.dumps(res)  # the upload folder is not shown
+    doc = bench_services.inspect(a / "run.lvm", display_root=a)
+    assert doc["first_rows"][1].startswith("0\t0.499376")
 
 
 def test_render_and_measure_match_cli(tmp_path, capsys):

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+import threading
 from pathlib import Path
 
 import pandas as pd
 import plotly.graph_objects as go
-from dash import Input, Output, dcc, html, no_update
+from dash import ALL, Input, Output, State, dcc, html, no_update
 
 from hea.app import ui
 from hea.app.messages import error_line
@@ -17,6 +18,11 @@ from hea_core.errors import InputError
 
 PATH = "/bench"
 TITLE = "Bench"
+#: ingests of this page run one at a time, in the order they were uploaded, so when the last of several
+#: quick uploads is done the earlier ones are too and all of them are shown
+_INGEST_LOCK = threading.Lock()
+#: earlier uploads listed under the last one
+MAX_EARLIER = 10
 
 
 def layout(state):
@@ -44,9 +50,37 @@ def layout(state):
                     "any problem stores nothing.",
                 ),
                 dcc.Store(id="bench-upload-batch"),
+                dcc.Store(id="bench-ingest-jobs", data=[]),
                 ui.job_panel("bench-ingest"),
                 ui.message("bench-msg"),
                 html.Div(id="bench-ingest-result"),
+            ),
+            ui.section(
+                "Map a lab file's channels (sidecar)",
+                html.P(
+                    [
+                        "A LabVIEW LVM/TDMS or CSV file whose channels are not bench columns (",
+                        html.Code("Pressure (bar)"),
+                        ", ",
+                        html.Code("Load"),
+                        ") is refused until a sidecar maps them. Upload the file here, pick a quantity and unit "
+                        "for each channel, the material, turns and steps: the page writes the sidecar ",
+                        html.Code("<name>.yaml"),
+                        " (as ",
+                        html.Code("hea bench sidecar FILE --map CHANNEL=COLUMN ..."),
+                        ") and checks the file with it. Guide: ",
+                        html.Code("docs/bench_files.md"),
+                        ".",
+                    ],
+                    className="note",
+                ),
+                ui.upload_box("bench-map-upload", "one .lvm, .tdms or .csv file", multiple=False),
+                dcc.Store(id="bench-map-batch"),
+                dcc.Store(id="bench-map-file"),
+                ui.message("bench-map-msg"),
+                html.Div(id="bench-map-form"),
+                html.Div(id="bench-map-preview"),
+                dcc.Download(id="bench-map-download"),
             ),
             ui.section(
                 "Tests in the store",
@@ -115,28 +149,33 @@ def register(app, state):
         Output("bench-ingest-job", "data"),
         Output("bench-ingest-tick", "disabled"),
         Output("bench-msg", "children", allow_duplicate=True),
+        Output("bench-ingest-jobs", "data"),
         Input("bench-upload-batch", "data"),
+        State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
     )
-    def _start(batch):
+    def _start(batch, jobs):
         if not batch:
-            return no_update, no_update, no_update
+            return no_update, no_update, no_update, no_update
         try:
             b = state.uploads.save(batch["contents"], batch["names"])
         except InputError as exc:
-            return no_update, True, error_line(exc)
-        return ui.start_job(state.jobs, "ingest", _ingest_job, state, b)
+            return no_update, True, error_line(exc), no_update
+        jid, tick, msg = ui.start_job(state.jobs, "ingest", _ingest_job, state, b)
+        return jid, tick, msg, ([*(jobs or []), jid])[-(MAX_EARLIER + 1) :]
 
     @app.callback(
         Output("bench-ingest-result", "children"),
         Output("bench-store-info", "children"),
         Input("bench-ingest-done", "data"),
+        State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
     )
-    def _ingested(job_id):
+    def _ingested(job_id, jobs):
         res = state.jobs.result(job_id)
         if res is None:
             return no_update, no_update
+        earlier = [_earlier(state, j) for j in reversed(jobs or []) if j != job_id]
         rep = res["report"]
         rows = [
             {
@@ -162,16 +201,27 @@ def register(app, state):
             out.append(html.P(res["message"], id="bench-ingest-message", className="error"))
         out.append(ui.table("bench-ingest-table", pd.DataFrame(rows)))
         if problems:
+            out.append(
+                html.P(
+                    "A file refused for its channel names gets in with a sidecar: map its channels in the next "
+                    "section (or hea bench sidecar; guide docs/bench_files.md).",
+                    className="note",
+                )
+            )
             out += [
                 html.H3("Every problem (file:row)"),
                 html.Ul([html.Li(p) for p in problems[:500]], id="bench-problems", className="problems"),
             ]
+        if any(earlier):
+            out += [html.H3("Earlier uploads"), html.Ul([e for e in earlier if e], id="bench-earlier")]
         counts = store_counts(state.db)
         info = (
             f"Store {state.db}: {counts['force']} force and {counts['bending']} bending tests, "
             f"{counts['tensile']} tensile tests."
         )
         return out, info
+
+    _register_map(app, state)
 
     @app.callback(
         Output("bench-tests-box", "children"),
@@ -273,8 +323,235 @@ def _actuator_tables(doc):
 
 def _ingest_job(progress, state, batch):
     try:
-        return services.ingest(
-            state.db, batch.files, display_root=batch.folder, source_names=batch.source_names, progress=progress
-        )
+        progress(None, "waiting for the previous upload")
+        with _INGEST_LOCK:
+            res = services.ingest(
+                state.db, batch.files, display_root=batch.folder, source_names=batch.source_names, progress=progress
+            )
+        res["names"] = [Path(f).name for f in batch.files]
+        return res
     finally:
         state.uploads.discard(batch.token)
+
+
+def _earlier(state, job_id):
+    """One line for an earlier upload of this page: its files and what became of them."""
+    st = state.jobs.status(job_id)
+    if st is None:
+        return None
+    if st["state"] == "error":
+        return html.Li(f"an upload stopped: {st['error']}", className="error")
+    res = state.jobs.result(job_id) if st["state"] == "done" else None
+    if res is None:
+        return html.Li("an upload still being ingested (shown when it is done)")
+    rep = res["report"]
+    names = ", ".join(res.get("names", []))
+    text = f"{names}: {rep['ingested']} ingested, {rep['duplicates']} already in the store, {rep['rejected']} rejected"
+    if res["message"]:
+        text += f" ({res['message']})"
+    return html.Li(text, className="error" if rep["rejected"] else "ok")
+
+
+def _register_map(app, state):
+    """The sidecar form: upload one file, map its channels, write and check the sidecar, ingest."""
+    ui.register_upload_check(app, "bench-map-upload", "bench-map-batch", "bench-map-msg")
+
+    @app.callback(
+        Output("bench-map-file", "data"),
+        Output("bench-map-form", "children"),
+        Output("bench-map-preview", "children", allow_duplicate=True),
+        Output("bench-map-msg", "children", allow_duplicate=True),
+        Input("bench-map-batch", "data"),
+        prevent_initial_call=True,
+    )
+    def _mapupload(batch):
+        if not batch:
+            return no_update, no_update, no_update, no_update
+        try:
+            b = state.uploads.save(batch["contents"], batch["names"])
+            info = services.inspect(b.files[0], display_root=b.folder)
+        except InputError as exc:
+            return None, [], [], error_line(exc)
+        return {"token": b.token, "name": b.files[0].name}, _map_form(info), _inspect_preview(info), ""
+
+    @app.callback(
+        Output("bench-map-preview", "children"),
+        Output("bench-map-msg", "children", allow_duplicate=True),
+        Input("bench-map-write", "n_clicks"),
+        State("bench-map-file", "data"),
+        State({"type": "bench-map-q", "index": ALL}, "value"),
+        State({"type": "bench-map-u", "index": ALL}, "value"),
+        State({"type": "bench-map-q", "index": ALL}, "id"),
+        State("bench-map-channels", "data"),
+        State("bench-map-material", "value"),
+        State("bench-map-turns", "value"),
+        State("bench-map-steps", "value"),
+        State("bench-map-steps-unit", "value"),
+        prevent_initial_call=True,
+    )
+    def _write(_n, f, quantities, units, ids, channels, material, turns, steps, steps_unit):
+        if not f:
+            return no_update, "error: upload a file first"
+        mapping = {}
+        for q, u, i in zip(quantities, units, ids):
+            ch = channels[i["index"]]
+            mapping[ch] = None if q in (None, "", "ignore") else (q, (u or "").strip())
+        try:
+            b = state.uploads.get(f["token"])
+            res = services.map_channels(
+                b.files[0],
+                mapping,
+                material=material,
+                fiber_turns=turns,
+                steps=(steps, steps_unit or "kPa") if steps else None,
+                display_root=b.folder,
+            )
+        except InputError as exc:
+            return no_update, error_line(exc)
+        return _map_preview(res, f["name"]), ""
+
+    @app.callback(
+        Output("bench-map-msg", "children", allow_duplicate=True),
+        Input("bench-map-ingest", "n_clicks"),
+        State("bench-map-file", "data"),
+        prevent_initial_call=True,
+    )
+    def _ingest(_n, f):
+        if not _n or not f:
+            return no_update
+        try:
+            b = state.uploads.get(f["token"])
+            with _INGEST_LOCK:
+                res = services.ingest(state.db, [b.files[0]], display_root=b.folder, source_names=b.source_names)
+        except InputError as exc:
+            return error_line(exc)
+        rep = res["report"]
+        line = (
+            f"{f['name']} with its sidecar: {rep['ingested']} ingested, {rep['duplicates']} already in the store "
+            "(the tests list shows it after a change of its filters or the next upload)"
+        )
+        return res["message"] or line
+
+    @app.callback(
+        Output("bench-map-download", "data"),
+        Input("bench-map-dl", "n_clicks"),
+        State("bench-map-file", "data"),
+        prevent_initial_call=True,
+    )
+    def _download(_n, f):
+        if not f:
+            return no_update
+        side = state.uploads.get(f["token"]).files[0].with_suffix(".yaml")
+        if not side.exists():
+            return no_update
+        return {"content": side.read_text(), "filename": Path(f["name"]).with_suffix(".yaml").name}
+
+
+def _guess(name: str, unit: str | None) -> tuple[str, str]:
+    """A first guess of a channel's quantity and unit from its name and unit (the user checks it)."""
+    low = name.lower()
+    for q, words in (
+        ("pressure", ("press", "druck", "pressão")),
+        ("force", ("force", "load", "kraft")),
+        ("angle", ("angle", "winkel")),
+        ("tip_x", ("tip x", "tip_x", " x ")),
+        ("tip_y", ("tip y", "tip_y", " y ")),
+        ("time", ("time", "zeit", "x_value")),
+    ):
+        if any(w in low for w in words):
+            units = services.MAP_QUANTITIES[q]
+            return q, unit if unit in units else units[0]
+    return "ignore", unit or ""
+
+
+def _map_form(info):
+    channels = [c["name"] for c in info["channels"]]
+    rows = []
+    steps_unit = "kPa"
+    for i, c in enumerate(info["channels"]):
+        q, u = _guess(c["name"], c.get("unit"))
+        if q == "pressure":
+            steps_unit = u  # the steps are usually declared in the pressure channel's unit
+        rows.append(
+            html.Div(
+                [
+                    html.Code(c["name"], className="flabel", style={"minWidth": "220px"}),
+                    dcc.Dropdown(
+                        id={"type": "bench-map-q", "index": i},
+                        options=["ignore", *services.MAP_QUANTITIES],
+                        value=q,
+                        clearable=False,
+                        style={"width": "140px"},
+                    ),
+                    ui.text_input({"type": "bench-map-u", "index": i}, u, width=80),
+                    html.Small(f"unit in the file: {c.get('unit') or '-'}; {c['samples']} samples", className="hint"),
+                ],
+                className="row",
+            )
+        )
+    return [
+        dcc.Store(id="bench-map-channels", data=channels),
+        html.H3(f"{Path(info['path']).name}: {len(channels)} channels -> quantity and unit"),
+        *rows,
+        html.Div(
+            [
+                ui.field("material", ui.text_input("bench-map-material", "", width=110)),
+                ui.field("fiber turns", ui.number_input("bench-map-turns", None, step=1, width=90)),
+                ui.field("steps START:STOP:STEP", ui.text_input("bench-map-steps", "", width=120)),
+                ui.field(
+                    "steps unit",
+                    dcc.Dropdown(
+                        id="bench-map-steps-unit",
+                        options=list(services.MAP_QUANTITIES["pressure"]),
+                        value=steps_unit,
+                        clearable=False,
+                        style={"width": "90px"},
+                    ),
+                ),
+                html.Button("Write sidecar and check", id="bench-map-write", className="primary"),
+            ],
+            className="row",
+        ),
+    ]
+
+
+def _inspect_preview(info):
+    b = info.get("bench") or {}
+    verdict = (
+        "ingestible as it is"
+        if b.get("ingestible")
+        else f"not ingestible as it is: {b['problems'][0]}"
+        if b.get("problems")
+        else ""
+    )
+    return [
+        html.H3("First rows as written (check the decimal separator)"),
+        html.Pre("\n".join(info.get("first_rows") or []), id="bench-map-rows"),
+        html.P(verdict, className="ok" if b.get("ingestible") else "error"),
+    ]
+
+
+def _map_preview(res, name):
+    b = res["bench"] or {}
+    ok = bool(b.get("ingestible"))
+    what = (
+        ", ".join(f"{t['test_id']} ({t['kind']}, {t['n_points']} points)" for t in b.get("tests", []))
+        if ok
+        else f"{b.get('n_problems', 0)} problem(s); first: {(b.get('problems') or [''])[0]}"
+    )
+    return [
+        html.H3(f"Sidecar of {name}"),
+        html.Pre(res["yaml"], id="bench-map-yaml"),
+        html.P(
+            ("ingestible with this sidecar: " if ok else "not ingestible yet: ") + what,
+            id="bench-map-verdict",
+            className="ok" if ok else "error",
+        ),
+        html.Div(
+            [
+                html.Button("Ingest with this sidecar", id="bench-map-ingest", className="primary", disabled=not ok),
+                html.Button("Download the sidecar (.yaml)", id="bench-map-dl"),
+            ],
+            className="row buttons",
+        ),
+    ]

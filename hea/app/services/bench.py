@@ -87,3 +87,43 @@ def bench_fits(db, material: str | None = None) -> dict:
     with Store(db, create=False) as st:
         df = fit_all(st, material=material)
     return {"fits": records(df)}
+
+
+#: the quantities a channel can be mapped to on the page, with the units offered first for each
+MAP_QUANTITIES = {
+    "pressure": ("kPa", "bar", "MPa", "Pa", "psi"),
+    "force": ("N", "mN", "kN", "gf", "kgf", "lbf"),
+    "angle": ("deg", "rad"),
+    "tip_x": ("mm", "m", "cm"),
+    "tip_y": ("mm", "m", "cm"),
+    "time": ("s", "ms", "min"),
+}
+
+
+def inspect(path, display_root=None) -> dict:
+    """``hea bench inspect FILE --json`` (channels, header, first rows, whether it would ingest)."""
+    from bench.fileinfo import inspect_file
+
+    doc = inspect_file(path).to_dict()
+    prefix = "" if display_root is None else str(Path(display_root)) + os.sep
+    return strip_prefix(doc, prefix)
+
+
+def map_channels(path, mapping: dict, material=None, fiber_turns=None, steps=None, display_root=None) -> dict:
+    """``hea bench sidecar FILE --map CHANNEL=COLUMN ... --force --json``: writes ``<stem>.yaml`` beside the
+    (uploaded copy of the) file and checks it. ``mapping`` is ``{channel: (quantity, unit) or None}``
+    (None: ignored). Returns ``{"yaml": text, "keys": the sidecar's keys, "bench": the check}``."""
+    from bench.fileinfo import inspect_file
+    from bench.sidecar import parse_map, parse_steps, sidecar_doc, sidecar_text, write_sidecar
+
+    items = [f"{ch}={'-' if qu is None else f'{qu[0]}_{qu[1]}'}" for ch, qu in mapping.items()]
+    cmap = parse_map(items, flag="map")
+    st = None if not steps else parse_steps(steps[0], steps[1], flag="steps")
+    turns = None if fiber_turns in (None, "") else int(fiber_turns)
+    info = inspect_file(path, bench_check=False, rows=0)
+    doc = sidecar_doc(info, cmap, material=material or None, fiber_turns=turns, steps=st)
+    text = sidecar_text(info, doc)
+    write_sidecar(path, text, force=True)
+    prefix = "" if display_root is None else str(Path(display_root)) + os.sep
+    check = inspect_file(path, rows=0).bench
+    return {"yaml": text, "keys": doc, "bench": strip_prefix(check, prefix)}
