@@ -187,6 +187,38 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     assert len(csv) == len(bench_services.list_tests(server["db"])["tests"])
 
 
+def test_bench_sidecar_form_quick_uploads_and_navigation_keep_the_page(page, server, tmp_path):
+    from hea_core.paths import data_path
+
+    go(page, server, "/bench", "#bench-upload")
+    # two uploads in quick succession: both results are shown (the earlier one listed under the last)
+    a, b = tmp_path / "quick_a.csv", tmp_path / "quick_b.csv"
+    shutil.copy(data_path("bench", "force_PUR.csv"), a)
+    shutil.copy(data_path("bench", "force_NR.csv"), b)
+    page.set_input_files("#bench-upload input[type=file]", str(a))
+    page.set_input_files("#bench-upload input[type=file]", str(b))
+    page.wait_for_selector("#bench-earlier:has-text('quick_a.csv')", timeout=60_000)
+    assert "quick_b.csv" in page.inner_text("#bench-ingest-table")
+    # a LabVIEW file without its sidecar: the form maps its channels and writes the sidecar
+    lvm = tmp_path / "lab_run.lvm"
+    shutil.copy(data_path("bench", "bending_PDMS.lvm"), lvm)
+    page.set_input_files("#bench-map-upload input[type=file]", str(lvm))
+    page.wait_for_selector("#bench-map-write")
+    assert "0.499376" in page.inner_text("#bench-map-rows")  # the first rows as written
+    page.fill("#bench-map-material", "PDMS")
+    page.fill("#bench-map-turns", "240")
+    page.click("#bench-map-write")
+    page.wait_for_selector("#bench-map-verdict:has-text('ingestible with this sidecar')")
+    assert "Pressure (bar): pressure_bar" in page.inner_text("#bench-map-yaml")
+    assert str(tmp_path) not in page.inner_text("#page-bench")
+    # the page keeps all of it through a visit of another page
+    page.click("#nav-drive")
+    page.wait_for_selector("#drv-run")
+    page.click("#nav-bench")
+    page.wait_for_selector("#bench-map-verdict:has-text('ingestible with this sidecar')")
+    assert page.input_value("#bench-map-material") == "PDMS"
+
+
 def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, shots):
     go(page, server, "/design", "#des-sweep-summary", timeout=60_000)
     page.wait_for_selector("#des-mesh .gtitle:has-text('Bent at')", timeout=60_000)

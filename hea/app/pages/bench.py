@@ -390,6 +390,8 @@ def _register_map(app, state):
         prevent_initial_call=True,
     )
     def _write(_n, f, quantities, units, ids, channels, material, turns, steps, steps_unit):
+        if not _n:  # Dash calls this when the form's button appears: only a click writes
+            return no_update, no_update
         if not f:
             return no_update, "error: upload a file first"
         mapping = {}
