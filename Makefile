@@ -1,4 +1,4 @@
-# Two-command quick start: `make demo` and `make test`. Everything else is here for developers.
+# Quick start: `make demo`, then `make app`; `make test` (the whole suite, longest) last. The rest is for developers.
 PYTHON ?= $(shell command -v python3.11 || command -v python3 || command -v python)
 VENV   := .venv
 PY     := $(VENV)/bin/python
