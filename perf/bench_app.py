@@ -1,6 +1,11 @@
 """Speed of ``hea app`` in headless Chromium: page loads, the default sweep, loads while a sweep runs.
 
     .venv/bin/python perf/bench_app.py [--loads 5]
+    .venv/bin/python perf/bench_app.py --cold [--loads 3]
+
+``--cold``: each load of each page in a new browser context (empty HTTP cache, as a first visit or a new
+browser), after one warm-up visit of every page so the server's caches hold their results: the time to the
+page's controls ("usable") and to its first results, and the bytes transferred (compressed) and decoded.
 
 Starts ``hea app --port 0`` on a new store in a temporary folder (its first start fills the store; the
 first visit of Materials fits every group, so each page is loaded once before timing) and drives Debian's
@@ -55,6 +60,7 @@ SPELLINGS = ["0:400:20", "0.0:400:20", "0:400.0:20", "0:400:20.0", "0.0:400.0:20
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--loads", type=int, default=7)
+    ap.add_argument("--cold", action="store_true", help="loads in new browser contexts (empty cache)")
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
@@ -80,6 +86,10 @@ def main() -> int:
                 for name, (_, content) in PAGES.items():  # warm-up: first visits compute and cache
                     page.goto(f"{url}/{name}")
                     page.wait_for_selector(content, timeout=300_000)
+                if args.cold:
+                    cold_loads(b, url, args.loads)
+                    b.close()
+                    return 0
                 print(
                     f"{'page':10s} {'full load: layout':>18s} {'content':>8s}   "
                     f"{'nav click: layout':>18s} {'content':>8s}   (median / max s)"
@@ -162,6 +172,37 @@ def main() -> int:
             proc.terminate()
             proc.wait(timeout=30)
     return 0
+
+
+_BYTES = (
+    "['resource','navigation'].flatMap(t => performance.getEntriesByType(t))"
+    ".reduce((a, e) => [a[0] + (e.transferSize || 0), a[1] + (e.decodedBodySize || 0)], [0, 0])"
+)
+
+
+def cold_loads(browser, url, loads):
+    """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds."""
+    print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+    print(f"{'page':10s} {'usable (controls)':>18s} {'first results':>14s} {'transferred':>12s} {'decoded':>9s}")
+    for name, (layout, content) in PAGES.items():
+        usable, done, sizes = [], [], None
+        for _ in range(loads):
+            ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            pg = ctx.new_page()
+            t = time.perf_counter()
+            pg.goto(f"{url}/{name}", wait_until="commit")
+            pg.wait_for_selector(layout, timeout=120_000)
+            usable.append(time.perf_counter() - t)
+            pg.wait_for_selector(content, timeout=120_000)
+            done.append(time.perf_counter() - t)
+            sizes = pg.evaluate(_BYTES)
+            ctx.close()
+
+        def mm(v):
+            return f"{statistics.median(v):.2f}/{max(v):.2f}"
+
+        print(f"{name:10s} {mm(usable):>18s} {mm(done):>14s} {sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB")
+    print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
 
 
 if __name__ == "__main__":

@@ -111,6 +111,16 @@ def register(app, state):
         return hit
 
     @app.callback(
+        Output("materials-figtab-body", "children"),
+        Input("materials-figtabs", "value"),
+        State("materials-cmp-done", "data"),
+        prevent_initial_call=True,
+    )
+    def _tab(key, job_id):
+        c = state.jobs.result(job_id)
+        return no_update if c is None else figure_tab(c, key)
+
+    @app.callback(
         Output("mat-fitjob-job", "data"),
         Output("mat-fitjob-tick", "disabled"),
         Output("mat-msg", "children"),
@@ -183,13 +193,20 @@ def _comparison_body(c):
             html.Ul([html.Li(s) for s in c.conclusions], id="materials-conclusions"),
         )
     )
-    figs = [
-        ui.graph("materials-fig2", _fig_force(c)),
-        ui.graph("materials-fig3", _fig_bending(c)),
-        ui.graph("materials-fig4", _fig_turns(c)),
-        ui.graph("materials-residuals", _fig_residuals(c)),
-    ]
-    parts.append(ui.section("The paper's Figs. 2-4 from the store", html.Div(figs, className="grid2")))
+    # one figure a tab, drawn when its tab is first shown (:func:`figure_tab`): four Plotly figures drawn
+    # at once were most of this page's load
+    tabs = dcc.Tabs(
+        id="materials-figtabs",
+        value=FIGURES[0][0],
+        children=[dcc.Tab(label=label, value=key) for key, label, _ in FIGURES],
+    )
+    parts.append(
+        ui.section(
+            "The paper's Figs. 2-4 from the store",
+            tabs,
+            html.Div(figure_tab(c, FIGURES[0][0]), id="materials-figtab-body"),
+        )
+    )
     shown = c.fit_table.copy()
     for col in ("mu_Pa", "mu_ci_low_Pa", "mu_ci_high_Pa", "shore_mu_Pa", "true_mu_Pa"):
         shown[col] = shown[col].astype(float) / 1e6
@@ -210,6 +227,20 @@ def _comparison_body(c):
         )
     )
     return parts
+
+
+def figure_tab(c, key):
+    """The graph of one figure tab of comparison ``c`` (built once a comparison and tab)."""
+    cache = _BODY.setdefault("tabs", {})
+    if cache.get("of") is not c:
+        cache.clear()
+        cache["of"] = c
+    if key not in cache:
+        make = next((f for k, _, f in FIGURES if k == key), None)
+        if make is None:
+            return html.P(f"no figure {key!r}", className="error")
+        cache[key] = ui.graph(f"materials-{key}", make(c))
+    return cache[key]
 
 
 def _stats_load(c, tid):
@@ -430,3 +461,12 @@ def _fit_body(r):
             className="grid2",
         ),
     ]
+
+
+#: the figure tabs: (key, tab label, builder); the first is drawn with the page
+FIGURES = (
+    ("fig2", "Fig. 2: force vs pressure", _fig_force),
+    ("fig3", "Fig. 3: bending at the top pressure", _fig_bending),
+    ("fig4", "Fig. 4: PDMS, effect of the turns", _fig_turns),
+    ("residuals", "fit residuals", _fig_residuals),
+)
