@@ -113,7 +113,9 @@ def layout(state):
                         clearable=False,
                     ),
                 ),
-                ui.graph("bench-curves"),
+                # the graph comes with its first figure: a Graph in the first layout makes the browser load and
+                # parse Plotly (4.8 MB) before it shows any of the page, the upload box included
+                html.Div(id="bench-curves-box"),
                 html.Div(id="bench-test-tables"),
             ),
         ]
@@ -243,13 +245,17 @@ def register(app, state):
         return _tests_box(df), list(df["test_id"]) if len(df) else []
 
     @app.callback(
-        Output("bench-curves", "figure"),
+        Output("bench-curves-box", "children"),
         Output("bench-test-tables", "children"),
         Output("bench-msg", "children", allow_duplicate=True),
         Input("bench-test", "value"),
         prevent_initial_call="initial_duplicate",
     )
     def _curves(test_id):
+        fig, tables, msg = _curves_of(test_id)
+        return ui.graph("bench-curves", fig), tables, msg
+
+    def _curves_of(test_id):
         if not test_id:
             return ui.empty_figure("No test selected."), [], ""
         try:
