@@ -16,11 +16,34 @@ from __future__ import annotations
 
 from numba import njit
 
+from control.layout import Field, Layout
+from hea_core import paper
+
+#: the switch's compiled parameters
+PARAMETERS = Layout(
+    "pressure switch",
+    [
+        Field("p_off", "Pa", paper.SUPPLY_MAX_PA, "supply pressure p_off that stops the motor, about 600 kPa (paper)"),
+        Field("p_on", "Pa", None, "supply pressure p_on that restarts it (DriveParams: p_off - switch_band_Pa)"),
+    ],
+)
+#: the switch's state
+STATE = Layout("pressure switch state", [Field("on", "1", 1.0, "1 motor circuit closed, 0 open")])
+
 
 @njit(cache=True, inline="always")
 def switch_state(sw, p_s, p_off, p_on):
     """Switch state (1.0 motor on, 0.0 off) after seeing supply pressure ``p_s`` (Pa); hysteresis band
-    ``[p_on, p_off]`` (module docstring)."""
+    ``[p_on, p_off]`` (module docstring).
+
+    Examples
+    --------
+    Band 550-600 kPa: the running motor stops at 600 kPa; a stopped one stays off inside the band and
+    restarts at 550 kPa:
+
+    >>> switch_state(1.0, 6e5, 6e5, 5.5e5), switch_state(0.0, 5.7e5, 6e5, 5.5e5), switch_state(0.0, 5.5e5, 6e5, 5.5e5)
+    (0.0, 0.0, 1.0)
+    """
     if sw > 0.5:
         if p_s >= p_off:
             return 0.0
