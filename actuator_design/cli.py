@@ -5,17 +5,37 @@ from __future__ import annotations
 import argparse
 import sys
 
+from hea_core.cliargs import bounded, output_file, output_folder
+from hea_core.outpath import check_output
+
+#: most pressures of one FEM ramp (each is a load step)
+MAX_FEM_PRESSURES = 1000
+
 
 def _design_options(p, with_turns=True):
     p.add_argument("--material", default="PDMS", help="library material name (default PDMS)")
     if with_turns:
-        p.add_argument("--turns", type=int, default=240, help="hoop fiber turns over the length (default 240)")
-    p.add_argument("--length-mm", type=float, default=170.0, help="active length (mm, default 170)")
-    p.add_argument("--r-out-mm", type=float, default=8.0, help="outer radius (mm, default 8)")
-    p.add_argument("--r-in-mm", type=float, default=5.0, help="inner radius (mm, default 5)")
+        p.add_argument(
+            "--turns",
+            type=bounded(int, minimum=0, maximum=20000),
+            default=240,
+            help="hoop fiber turns over the length (default 240)",
+        )
+    p.add_argument(
+        "--length-mm",
+        type=bounded(above=0, maximum=2000, unit="mm"),
+        default=170.0,
+        help="active length (mm, default 170)",
+    )
+    p.add_argument(
+        "--r-out-mm", type=bounded(above=0, maximum=200, unit="mm"), default=8.0, help="outer radius (mm, default 8)"
+    )
+    p.add_argument(
+        "--r-in-mm", type=bounded(above=0, maximum=200, unit="mm"), default=5.0, help="inner radius (mm, default 5)"
+    )
     p.add_argument(
         "--fiber-diameter-mm",
-        type=float,
+        type=bounded(above=0, maximum=10, unit="mm"),
         default=None,
         help="yarn diameter (mm; default 0.45, the stated Technora T-240 assumption)",
     )
@@ -83,8 +103,18 @@ def register(subparsers) -> None:
     e = sub.add_parser("evaluate", help="bending, force, tip and volume of one design at given pressures")
     _design_options(e)
     e.add_argument("--pressure-kPa", default="50,100,200", help="pressures (kPa): list or start:stop:step")
-    e.add_argument("--payload-g", type=float, default=None, help="tip payload (g): adds the elastica tip")
-    e.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="where C_A is taken (kPa)")
+    e.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=None,
+        help="tip payload (g): adds the elastica tip",
+    )
+    e.add_argument(
+        "--operating-pressure-kPa",
+        type=bounded(above=0, maximum=600, unit="kPa"),
+        default=200.0,
+        help="where C_A is taken (kPa)",
+    )
     e.add_argument("--json", action="store_true", help="print one JSON document")
     e.set_defaults(func=cmd_evaluate)
 
@@ -107,8 +137,10 @@ def register(subparsers) -> None:
         default="processes",
         help="local executor when no --scheduler is given",
     )
-    s.add_argument("--figure", default=None, help="also write the turns-effect figure (PNG) here")
-    s.add_argument("--out", required=True, help="output table (.parquet or .csv)")
+    s.add_argument(
+        "--figure", type=output_file(".png"), default=None, help="also write the turns-effect figure (PNG) here"
+    )
+    s.add_argument("--out", type=output_file(".parquet", ".csv"), required=True, help="output table (.parquet or .csv)")
     s.add_argument("--json", action="store_true", help="print one JSON summary")
     s.set_defaults(func=cmd_sweep)
 
@@ -121,20 +153,50 @@ def register(subparsers) -> None:
         help="max-angle (default): largest bending at the operating pressure among feasible designs; max-force: "
         "largest blocked force; paper: PDMS with 240 turns",
     )
-    c.add_argument("--operating-pressure-kPa", type=float, default=200.0, help="objectives taken here (kPa)")
-    c.add_argument("--payload-g", type=float, default=30.0, help="required buckling payload (g, paper: 30)")
-    c.add_argument("--n-pressures", type=int, default=61, help="table pressures 0..600 kPa (default 61: 10 kPa)")
-    c.add_argument("--out", required=True, help="design.json to write")
+    c.add_argument(
+        "--operating-pressure-kPa",
+        type=bounded(above=0, maximum=600, unit="kPa"),
+        default=200.0,
+        help="objectives taken here (kPa)",
+    )
+    c.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=30.0,
+        help="required buckling payload (g, paper: 30)",
+    )
+    c.add_argument(
+        "--n-pressures",
+        type=bounded(int, minimum=2, maximum=6001, unit="pressures", why="a 0.1 kPa grid"),
+        default=61,
+        help="table pressures 0..600 kPa (default 61: 10 kPa)",
+    )
+    c.add_argument("--out", type=output_file(".json"), required=True, help="design.json to write")
     c.add_argument("--json", action="store_true", help="print one JSON document")
     c.set_defaults(func=cmd_choose)
 
     m = sub.add_parser("mesh", help="trimesh meshes of a design, straight or bent, and its casting mould")
     m.add_argument("--design", default=None, help="design.json (else the design options below)")
     _design_options(m)
-    m.add_argument("--pressure-kPa", type=float, default=None, help="bend to the free shape at this pressure")
-    m.add_argument("--payload-g", type=float, default=None, help="with --pressure-kPa: elastica shape with payload")
+    m.add_argument(
+        "--pressure-kPa",
+        type=bounded(minimum=0, maximum=600, unit="kPa"),
+        default=None,
+        help="bend to the free shape at this pressure",
+    )
+    m.add_argument(
+        "--payload-g",
+        type=bounded(minimum=0, maximum=5000, unit="g"),
+        default=None,
+        help="with --pressure-kPa: elastica shape with payload",
+    )
     m.add_argument("--mould", action="store_true", help="also write the two mould halves and the core")
-    m.add_argument("--out", required=True, help="output mesh (.stl, .obj, .ply or .glb)")
+    m.add_argument(
+        "--out",
+        type=output_file(".stl", ".obj", ".ply", ".glb"),
+        required=True,
+        help="output mesh (.stl, .obj, .ply or .glb)",
+    )
     m.add_argument("--json", action="store_true", help="print one JSON document")
     m.set_defaults(func=cmd_mesh)
 
@@ -171,13 +233,16 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
         "--cache", default=None, help="FEM cache folder (default $HEA_FEM_CACHE or ~/.cache/hea-toolkit/fem)"
     )
     f.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
-    f.add_argument("--out", required=True, help="output folder")
+    f.add_argument("--out", type=output_folder(), required=True, help="output folder")
     f.add_argument("--json", action="store_true", help="print one JSON document (no progress bar)")
     f.set_defaults(func=cmd_fem)
 
     v = sub.add_parser(
         "validate",
-        help="the reduced model against the FEM reference set: error table and figure",
+        help=(
+            "the reduced model's agreement with the project's FEM reference set (its own reference, "
+            "not measurements): error table and figure"
+        ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="""examples:
   hea design validate
@@ -185,12 +250,14 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
   hea design validate --reference my_fem_points.csv --out validation/""",
     )
     v.add_argument("--reference", default=None, help="FEM reference CSV (default data/design/fem_reference.csv)")
-    v.add_argument("--out", default="fem_validation", help="output folder (default fem_validation/)")
+    v.add_argument(
+        "--out", type=output_folder(), default="fem_validation", help="output folder (default fem_validation/)"
+    )
     v.add_argument("--json", action="store_true", help="print one JSON document")
     v.set_defaults(func=cmd_validate)
 
     r = sub.add_parser("report", help="HTML report: pressure-unit question and fiber-turns effect")
-    r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--out", type=output_folder(), required=True, help="output folder")
     r.add_argument("--json", action="store_true", help="print one JSON document")
     r.set_defaults(func=cmd_report)
 
@@ -209,7 +276,7 @@ def cmd_evaluate(args) -> int:
 
     d = _design_from_args(args)
     model = d.model()
-    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
+    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0, maximum=600.0)) * 1e3
     check_number(args.payload_g, "--payload-g", "g", minimum=0.0)
     check_number(args.operating_pressure_kPa, "--operating-pressure-kPa", "kPa", above=0.0)
     sol = solve(d, p, model=model)
@@ -348,24 +415,14 @@ def cmd_sweep(args) -> int:
 
     _check_suffix(args.out, (".parquet", ".csv"), "--out")  # before any work, not after the sweep
     _check_suffix(args.figure, (".png", ".svg", ".pdf"), "--figure")
-    materials = [m.strip() for m in args.materials.split(",") if m.strip()]
-    from elastomers.library import get_material
-
-    for m in materials:
-        get_material(m)  # unknown names fail here, before any work
-    turns = _floats(args.turns, "--turns", None, minimum=0, integer=True)
-    p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
-    tasks = sweep.make_tasks(
-        materials,
-        turns,
-        p,
-        r_in_m=[x * 1e-3 for x in _floats(args.r_in_mm, "--r-in-mm", "mm", above=0.0)],
-        wall_thickness_m=[x * 1e-3 for x in _floats(args.wall_mm, "--wall-mm", "mm", above=0.0)],
-        length_m=[x * 1e-3 for x in _floats(args.length_mm, "--length-mm", "mm", above=0.0)],
-        winding_stiffening=args.winding_stiffening,
-    )
+    tasks = sweep.tasks_from_options(
+        args.materials, args.turns, args.pressure_kPa, args.r_in_mm, args.wall_mm, args.length_mm,
+        args.winding_stiffening,
+    )  # fmt: skip
+    materials = [t["material"] for t in tasks]
+    n_points = sum(len(t["turns"]) * len(t["pressures_Pa"]) for t in tasks)
     executor = args.scheduler or args.executor
-    info(f"sweep: {len(tasks)} task(s), {len(tasks) * len(turns) * p.size} points, executor {executor}")
+    info(f"sweep: {len(tasks)} task(s), {n_points} points, executor {executor}")
     t0 = time.perf_counter()
     df = sweep.run(tasks, executor, progress=False if args.json else None)
     dt = time.perf_counter() - t0
@@ -533,12 +590,19 @@ def cmd_fem(args) -> int:
     p = np.asarray(_floats(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
     if p.size == 0 or np.any(p > 600e3):
         raise InputError("pressures must be given and at most the 600 kPa supply", column="--pressure-kPa")
-    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, integer=True)]
+    if p.size > MAX_FEM_PRESSURES:
+        raise InputError(
+            f"--pressure-kPa {args.pressure_kPa!r}: {p.size} pressures; at most {MAX_FEM_PRESSURES} (each is a "
+            "load step of the FEM ramp)"
+        )
+    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=20000, integer=True)]
     materials = [m.strip() for m in (args.materials or args.material).split(",") if m.strip()]
     for m in materials:
         get_material(m)
     out = Path(args.out)
     cache = False if args.no_cache else (args.cache or sweep.default_cache_dir())
+    if cache is not False:  # before any FEM work or fem.json: a cache that cannot be written fails now
+        check_output(cache, folder=True, what="--cache")
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
     designs = []

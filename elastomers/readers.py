@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError, Problem, ValidationError
+from hea_core.tablefile import csv_rows
 from hea_core.units import to_si
 
 MODES = ("uniaxial", "equibiaxial", "planar")
@@ -44,6 +45,9 @@ _ALIASES = {
     "pure shear": "planar",
     "shear": "planar",
 }
+#: largest stretch accepted (20): elastomers break below about 10 (Ecoflex 00-30: 900 % elongation), so more is
+#: a unit slip, and the fits' exponentials overflow on it (a stretch of 1e9 kept a fit running for minutes)
+MAX_STRETCH = 20.0
 STRESS_COLUMNS = {"nominal_stress_Pa": "Pa", "nominal_stress_kPa": "kPa", "nominal_stress_MPa": "MPa"}
 SRMD_COLUMNS = ("Time (s)", "True Strain", "True Stress (MPa)", "Engineering Strain", "Engineering Stress (MPa)")
 
@@ -82,8 +86,6 @@ def _frame(mode, stretch, stress, attrs):
 # --- tidy CSV --------------------------------------------------------------------------------------------
 def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
     """Read a tidy tensile CSV (see the module docstring) into the tidy SI DataFrame."""
-    import csv
-    import io
 
     path = Path(path)
     text = _read_text(path)
@@ -105,12 +107,24 @@ def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
                     file=path,
                     row=header_line + 1,
                 )
-    rows = list(csv.reader(io.StringIO("\n".join(lines[header_line:]))))
+    rows = csv_rows("\n".join(lines[header_line:]), path, header_line + 1)
     cols = [c.strip() for c in rows[0]]
     problems: list[Problem] = []
     if "mode" not in cols:
         raise InputError(
             f"missing column 'mode' (have {', '.join(cols)})", file=path, row=header_line + 1, column="mode"
+        )
+    for name in ("mode", "stretch", "strain", *STRESS_COLUMNS):
+        if cols.count(name) > 1:  # one of two same-named columns would be read and the other ignored
+            raise InputError(
+                f"column {name!r} appears {cols.count(name)} times; expected it once",
+                file=path,
+                row=header_line + 1,
+                column=name,
+            )
+    if "stretch" in cols and "strain" in cols:
+        raise InputError(
+            "both 'stretch' and 'strain' columns; expected one of them", file=path, row=header_line + 1, column="strain"
         )
     if "stretch" in cols:
         xcol = "stretch"
@@ -163,6 +177,16 @@ def read_tidy_csv(path) -> pd.DataFrame:  # noqa: F821
                 problems.append(
                     Problem(
                         f"stretch {lam:g} <= 0 (expected > 0" + ("" if xcol == "stretch" else "; strain > -1") + ")",
+                        file=str(path),
+                        row=line,
+                        column=xcol,
+                    )
+                )
+            elif lam > MAX_STRETCH:
+                problems.append(
+                    Problem(
+                        f"stretch {lam:g} above {MAX_STRETCH:g} (no elastomer here stretches past about 10 before "
+                        "breaking; a strain in percent given as a fraction?)",
                         file=str(path),
                         row=line,
                         column=xcol,
@@ -404,8 +428,10 @@ def as_tidy(data):
                     f"unknown mode {df['mode'].iloc[k]!r}; expected one of {', '.join(MODES)}", row=k + 1, column="mode"
                 )
             )
-        if not np.isfinite(l) or l <= 0:
-            problems.append(Problem(f"stretch {l} must be finite and > 0", row=k + 1, column="stretch"))
+        if not np.isfinite(l) or l <= 0 or l > MAX_STRETCH:
+            problems.append(
+                Problem(f"stretch {l} must be finite, > 0 and <= {MAX_STRETCH:g}", row=k + 1, column="stretch")
+            )
         if not np.isfinite(p):
             problems.append(Problem(f"stress {p} is not finite", row=k + 1, column=scols[0]))
     if problems:

@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import ipaddress
 import logging
+import signal
 import socket
 import sys
+import threading
 from pathlib import Path
 
 from dash import Dash, Input, Output, State, dcc, html, no_update
 
-from hea.app import compression, ui
+from hea.app import compression, ui, uploads
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
 from hea.app.pages import bench, design, drive, materials, vision
@@ -64,6 +66,16 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
     if not db.is_file():
         raise InputError("the bench store does not exist (hea app creates it on first start)", file=db)
     state = AppState(db=db, out=out, jobs=JobRunner(workers=workers), uploads=Uploads(max_upload_mb))
+    try:
+        app = _build(db, state)
+    except BaseException:  # a start that fails leaves no upload folder behind
+        state.close()
+        raise
+    return app, state
+
+
+def _build(db, state: AppState) -> Dash:
+    """The Dash app, its layout and its pages' callbacks, over ``state``."""
     app = Dash(
         __name__,
         title="hea-toolkit",
@@ -73,8 +85,8 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
         serve_locally=True,
     )
     compression.enable(app.server)
-    # the data URL of a batch at the limit, its JSON wrapping and the page state fit within this
-    app.server.config["MAX_CONTENT_LENGTH"] = int(state.uploads.limit_bytes * 4 / 3) + 16 * 2**20
+    # a request larger than a batch at the limit is refused by its length, before it is read and parsed
+    uploads.guard(app.server, state.uploads)
     app.layout = html.Div(
         [
             dcc.Location(id="url"),
@@ -133,7 +145,7 @@ def create_app(db, out="out", max_upload_mb: float = DEFAULT_LIMIT_MB, workers: 
     state.jobs.submit("comparison", fn, **kw)
     # the rig camera's ray map, used by the Vision page's first render
     state.jobs.submit("camera ray map", lambda progress: rig_scene(), cache_key=("rig scene",))
-    return app, state
+    return app
 
 
 def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
@@ -147,21 +159,27 @@ def make_server(app: Dash, host: str = "127.0.0.1", port: int = 8050):
     except OSError as exc:
         hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
         raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
-    except SystemExit:  # werkzeug exits when the port is taken on some platforms
-        raise InputError(f"cannot serve on {host}:{port}: address in use") from None
+    except SystemExit:  # werkzeug prints and exits on any bind failure: ask the address for the reason
+        raise InputError(_bind_problem(host, port) or f"cannot serve on {host}:{port}: the address refused") from None
 
 
 def check_address(host: str, port: int) -> None:
     """Fail before any work when ``host:port`` cannot be bound (InputError, as :func:`make_server` says it):
     creating the store and building the app take seconds to minutes."""
+    problem = _bind_problem(host, port)
+    if problem:
+        raise InputError(problem)
+
+
+def _bind_problem(host: str, port: int) -> str | None:
+    """Why ``host:port`` cannot be bound, in the operating system's words, or None (port 0 binds a free one)."""
     import socket
 
-    if int(port) == 0:
-        return
     try:
         infos = socket.getaddrinfo(host, int(port), type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
-    except socket.gaierror as exc:
-        raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}") from None
+    except (socket.gaierror, UnicodeError) as exc:
+        why = getattr(exc, "strerror", None) or exc
+        return f"cannot serve on {host}:{port}: --host is not an address of this machine ({why})"
     family, kind, proto, _, addr = infos[0]
     with socket.socket(family, kind, proto) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as werkzeug binds
@@ -169,7 +187,8 @@ def check_address(host: str, port: int) -> None:
             s.bind(addr)
         except OSError as exc:
             hint = f" (try --port {int(port) + 1})" if exc.errno in (98, 48) else ""
-            raise InputError(f"cannot serve on {host}:{port}: {exc.strerror}{hint}") from None
+            return f"cannot serve on {host}:{port}: {exc.strerror}{hint}"
+    return None
 
 
 def url_of(server) -> str:
@@ -179,15 +198,28 @@ def url_of(server) -> str:
 
 
 def serve(app: Dash, state: AppState, host: str = "127.0.0.1", port: int = 8050, say=None) -> None:
-    """Serve until Ctrl-C, then stop the workers and remove the uploads."""
+    """Serve until Ctrl-C or SIGTERM, then stop the workers and remove the uploads; a server that cannot
+    start removes them too."""
     say = say or (lambda m: (sys.stderr.write(m + "\n"), sys.stderr.flush()))
-    srv = make_server(app, host, port)
+    srv = None
+    previous = signal.getsignal(signal.SIGTERM)
     try:
+        srv = make_server(app, host, port)
+        # SIGTERM (a service manager, `kill`) ends the server as Ctrl-C does, so the cleanup below runs
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, _interrupt)
         print(url_of(srv), flush=True)
         say("serving until Ctrl-C")
         srv.serve_forever()
     except KeyboardInterrupt:
         say("stopping")
     finally:
-        srv.server_close()
+        if srv is not None:
+            srv.server_close()
         state.close()
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from actuator_design.calibration import volume_mesh_error
 from actuator_design.kinematics import self_contact_pressure
 from hea.context import Section
 from hea_core import paper
@@ -102,6 +103,8 @@ def run(ctx) -> None:
         "tip meets its base; above it a real tube touches itself, and the model's (and the FEM's, which has no "
         "contact) angles and meshes pass the tube through itself: not physical."
     )
+    # the FEM factors were taken on the coarse mesh, whose volume is a few % low: C_A inherits it (stated)
+    e_volume = float(volume_mesh_error(d["operating_pressure_kPa"] * 1e3 / float(design.model().mu0)))
     ctx.summary["design"] = {
         "n_designs": int(len(summ)),
         "n_feasible": int(choice["n_feasible"]),
@@ -112,6 +115,7 @@ def run(ctx) -> None:
         "compliance_Pa_per_m3": float(doc.get("compliance_Pa_per_m3", float("nan"))),
         "self_contact_from_kPa": None if contact is None else round(contact / 1e3, 1),
         "paper_compliance_Pa_per_m3": paper.C_A_PA_PER_M3,
+        "compliance_mesh_bias_pct": round(100.0 * (1.0 / (1.0 + e_volume) - 1.0), 1),
         **(fem or {}),
     }
     ctx.save_section("design", sec)
