@@ -170,9 +170,13 @@ def ramp(
     step = fem.Step(items=items, ramp={load: grid}, boundaries=boundaries)
     failed = None
     try:
-        fem.Job(steps=[step], plugins=[Progress(), cut, after_substep]).evaluate(
-            x0=field, tol=tol, maxiter=maxiter, solver=solver, verbose=False
-        )
+        # a trial that inverts an element (a predictor or Newton step too large, J < 0 somewhere) makes
+        # felupe's J**(-2/3) NaN: the cut-back takes that trial back, so numpy's "invalid value" warning is
+        # expected there, not a fault (the NaN itself still fails the increment)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fem.Job(steps=[step], plugins=[Progress(), cut, after_substep]).evaluate(
+                x0=field, tol=tol, maxiter=maxiter, solver=solver, verbose=False
+            )
     except (fem.NewtonConvergenceError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         failed = exc
     stats["cutbacks"] = int(sum(cut.cutbacks))

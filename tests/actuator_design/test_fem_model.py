@@ -3,6 +3,7 @@ cavity volume), material conversions, the small-pressure limit against the hand-
 dense-winding rows, the error on non-convergence, and the mesh-convergence estimate."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -200,6 +201,30 @@ def test_ramp_substeps_hit_every_output_pressure_in_equal_increments():
     assert g.tolist() == pytest.approx([0.0, 25e3 / 3, 50e3 / 3, 25e3, 30e3], rel=1e-12)
     assert g[3] == 25e3 and g[-1] == 30e3  # the outputs exactly, not to round-off
     assert substeps(2e3, [4e3], 10e3).tolist() == [2e3, 4e3]
+
+
+def test_an_inverted_trial_is_cut_back_without_numpy_warnings(monkeypatch):
+    # felupe's J**(-2/3) on an inverted element (J < 0) of a too-large trial is NaN with numpy's
+    # "invalid value encountered in power" (the two lines the first `make demo` printed); the ramp cuts
+    # that increment back, so the warning is noise and must not reach the user. The first linear solve here
+    # evaluates that power as felupe does and fails, as an inverted element makes it.
+    from actuator_design.fem import stepping
+
+    real = stepping._solver
+    calls = []
+
+    def inverting(A, b):
+        calls.append(1)
+        if len(calls) == 1:
+            np.power(np.array([-0.2]), -2 / 3)
+            raise ValueError("non-finite tangent or residual (an element inverted)")
+        return real(A, b)
+
+    monkeypatch.setattr(stepping, "_solver", inverting)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        r = simulate(tube(), [0.0, 25e3], mesh="tiny")
+    assert r.complete and r.angle_rad[-1] > 0 and len(calls) > 2
 
 
 def test_bad_pressures_are_input_errors():
