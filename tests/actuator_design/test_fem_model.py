@@ -207,7 +207,8 @@ def test_an_inverted_trial_is_cut_back_without_numpy_warnings(monkeypatch):
     # felupe's J**(-2/3) on an inverted element (J < 0) of a too-large trial is NaN with numpy's
     # "invalid value encountered in power" (the two lines the first `make demo` printed); the ramp cuts
     # that increment back, so the warning is noise and must not reach the user. The first linear solve here
-    # evaluates that power as felupe does and fails, as an inverted element makes it.
+    # evaluates that power as felupe does and fails, as an inverted element makes it (the third solve: the
+    # first loaded substep's, which the cut-back can subdivide; the start state's own solve has no earlier one).
     from actuator_design.fem import stepping
 
     real = stepping._solver
@@ -215,7 +216,7 @@ def test_an_inverted_trial_is_cut_back_without_numpy_warnings(monkeypatch):
 
     def inverting(A, b):
         calls.append(1)
-        if len(calls) == 1:
+        if len(calls) == 3:
             np.power(np.array([-0.2]), -2 / 3)
             raise ValueError("non-finite tangent or residual (an element inverted)")
         return real(A, b)
@@ -224,7 +225,7 @@ def test_an_inverted_trial_is_cut_back_without_numpy_warnings(monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         r = simulate(tube(), [0.0, 25e3], mesh="tiny")
-    assert r.complete and r.angle_rad[-1] > 0 and len(calls) > 2
+    assert r.complete and r.angle_rad[-1] > 0 and r.to_dict()["solver"]["cutbacks"] >= 1
 
 
 def test_bad_pressures_are_input_errors():
