@@ -189,6 +189,8 @@ JSON per design plus fem_summary.csv; every ramp is cached by a hash of its inpu
     v.add_argument("--json", action="store_true", help="print one JSON document")
     v.set_defaults(func=cmd_validate)
 
+    _register_inverse(sub)
+
     r = sub.add_parser("report", help="HTML report: pressure-unit question and fiber-turns effect")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--json", action="store_true", help="print one JSON document")
@@ -706,3 +708,83 @@ def cmd_validate(args) -> int:
         sys.stdout.write(f"points beyond the 5 % goal: {len(s['beyond_goal'])}\n")
         info(f"wrote {s['table']} and {s['figure']}")
     return 0
+
+
+def _register_inverse(sub) -> None:
+    i = sub.add_parser(
+        "inverse",
+        help="inverse design: targets (angles, tips, a path, force, volume) -> a tube, checked by the FEM",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="""examples:
+  hea design inverse --target-angle-deg 90 --at-kPa 300 --min-force-N 1 --max-volume-ml 5 --out design.json
+  hea design inverse --path tip.csv --segments 1-3 --materials PDMS,NR --out design.json --json
+  hea design inverse --targets targets.toml --fits fits.json --out design.json
+
+Units at the edge (kPa, deg, mm, ml, g); a targets file (TOML) holds several angles, tips, poses, a path,
+strength and space bounds (actuator_design.inverse.targets). Flags replace the file's values.""",
+    )
+    a = i.add_argument
+    a("--targets", default=None, help="targets file (TOML)")
+    a("--target-angle-deg", default=None, help="bending angle(s) to reach (deg), comma list")
+    a("--at-kPa", default=None, help="pressure of each target angle (kPa), comma list")
+    a("--tip-mm", default=None, help="tip position x,y (mm) or pose x,y,angle_deg, with --tip-at-kPa")
+    a("--tip-at-kPa", default=None, help="pressure of --tip-mm (kPa)")
+    a("--path", default=None, help="tip path CSV: pressure_kPa, tip_x_mm, tip_y_mm")
+    a("--min-force-N", default=None, help="blocked force at least this (N)")
+    a("--force-at-kPa", default=None, help="pressure of --min-force-N (kPa; default the largest --at-kPa)")
+    a("--max-volume-ml", default=None, help="fill volume at the operating pressure at most this (ml)")
+    a("--operating-pressure-kPa", default=None, help="where the volume is taken (kPa; default the top target)")
+    a("--max-pressure-kPa", default=None, help="working pressure limit (kPa; default the top target pressure)")
+    a("--payload-g", default=None, help="tip payload to lift (g), with --payload-height-mm and --payload-at-kPa")
+    a("--payload-height-mm", default=None, help="tip height the payload must reach (mm)")
+    a("--payload-at-kPa", default=None, help="pressure of the payload lift (kPa)")
+    a("--strength-fraction", default=None, help="largest wall strain at most this fraction of elongation at break")
+    a("--objective", choices=("none", "max-force", "min-volume"), default=None, help="also optimise this")
+    a("--segments", default=None, help="segments in series: 1 (default), 2, or a range 1-3")
+    a("--materials", default=None, help="library materials to consider (default PUR,TPE,NR,PDMS)")
+    a("--fits", default=None, help="fitted materials: `hea bench fit --json` output (95 %% intervals)")
+    a("--model-json", action="append", default=[], help="a fitted model [NAME=]FILE (repeatable)")
+    a("--turns", default=None, help="turn bounds low:high (default 20:400)")
+    a("--wall-mm", default=None, help="wall bounds low:high (mm, default 1.5:4; never below 1.5)")
+    a("--r-in-mm", default=None, help="inner radius bounds low:high (mm, default 3:7)")
+    a("--length-mm", default=None, help="length bounds low:high (mm, default 80:250)")
+    a("--pop-size", type=int, default=30, help="population of the genetic search (default 30)")
+    a("--generations", type=int, default=30, help="generations (default 30)")
+    a("--seed", type=int, default=1, help="random seed of the search and the sampling (default 1)")
+    a("--samples", type=int, default=64, help="modulus samples for the probabilities (default 64)")
+    a("--fem-check", type=int, default=3, help="FEM-check this many of the best designs (0: none; default 3)")
+    a("--fem-mesh", choices=("tiny", "coarse", "default"), default="coarse", help="FEM mesh (default coarse)")
+    a("--fem-rounds", type=int, default=2, help="output-space-mapping rounds when the FEM misses (default 2)")
+    a("--scheduler", default=None, help="Dask scheduler tcp://host:port (default a LocalCluster)")
+    a("--serial", action="store_true", help="run the FEM checks in this process")
+    a("--cache", default=None, help="FEM cache folder (default $HEA_FEM_CACHE or ~/.cache/hea-toolkit/fem)")
+    a("--out", required=True, help="design.json to write (the chosen design)")
+    a("--json", action="store_true", help="print one JSON document")
+    i.set_defaults(func=cmd_inverse)
+
+
+def cmd_inverse(args) -> int:
+    from actuator_design.inverse.run import run_request
+    from hea_core.output import info, print_json
+
+    _check_suffix(args.out, (".json",), "--out")
+    opts = {k: getattr(args, k) for k in _INVERSE_OPTIONS}
+    doc = run_request(
+        opts, args.out, executor=args.scheduler or ("serial" if args.serial else "dask"), cache_dir=args.cache
+    )
+    if args.json:
+        print_json(doc)
+    else:
+        for line in doc["summary"]:
+            sys.stdout.write(line + "\n")
+        info(f"wrote {args.out}")
+    return 0
+
+
+_INVERSE_OPTIONS = (
+    "targets", "target_angle_deg", "at_kPa", "tip_mm", "tip_at_kPa", "path", "min_force_N", "force_at_kPa",
+    "max_volume_ml", "operating_pressure_kPa", "max_pressure_kPa", "payload_g", "payload_height_mm",
+    "payload_at_kPa", "strength_fraction", "objective", "segments", "materials", "fits", "model_json", "turns",
+    "wall_mm", "r_in_mm", "length_mm", "pop_size", "generations", "seed", "samples", "fem_check", "fem_mesh",
+    "fem_rounds",
+)  # fmt: skip

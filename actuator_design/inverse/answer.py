@@ -1,0 +1,240 @@
+"""The inverse design, end to end: search, robustness, FEM check, choice, and the answer document.
+
+:func:`design_inverse` runs the steps and says what it did in the answer:
+
+1. the search (:mod:`.search`: pymoo, then the scipy polish) proposes up to ``n_candidates`` designs;
+2. each is scored under its material's modulus uncertainty (:mod:`.robustness`);
+3. ranking: designs the model says meet every target and limit first, among them the **highest
+   probability of meeting them all** first (the rule stated in the answer), then the extra objective
+   (most force / least volume) or the smallest mismatch; then the designs that miss, by how far;
+4. the first ``n_fem`` are checked by the FEM in parallel (:mod:`.verify`); the chosen design is the first
+   in that order the FEM confirms; if none is confirmed, the best is corrected by output space mapping
+   (:func:`.verify.corrections`) for up to ``fem_rounds`` rounds, each checked by the FEM again;
+5. the answer states, for the chosen design, its targets' errors by the model and by the FEM, the model's
+   error against the FEM, the probabilities and the strength margin (or "unknown").
+
+``n_fem=0`` skips the FEM (the answer then says the design is unchecked).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from actuator_design.inverse import robustness, search, verify
+from actuator_design.inverse.space import variables_of
+from actuator_design.inverse.strength import strength_report
+
+RULE = (
+    "designs the reduced model says meet every target and limit, ranked by the probability of meeting them "
+    "all under the material's modulus uncertainty (highest first), then by {tie}; the chosen design is the "
+    "first of them the FEM confirms"
+)
+
+
+@dataclass
+class InverseResult:
+    """What :func:`design_inverse` found (``to_dict`` is the CLI's ``--json``)."""
+
+    targets: object
+    space: object
+    candidates: list
+    chosen: object
+    rounds: list = field(default_factory=list)
+    stats: dict = field(default_factory=dict)
+    fem_checked: bool = False
+
+    @property
+    def rule(self) -> str:
+        tie = {"max-force": "the largest blocked force", "min-volume": "the smallest fill volume"}.get(
+            self.targets.objective, "the smallest mismatch"
+        )
+        return RULE.format(tie=tie)
+
+    def candidate_dict(self, c) -> dict:
+        d = c.design
+        sc = c.score
+        out = {
+            "material": c.option.name,
+            "design": d.to_dict(),
+            "segments": [
+                {"kind": s.kind, "length_mm": s.length_m * 1e3, "fiber_turns": s.fiber_turns} for s in d.segments
+            ],
+            "length_mm": d.length_m * 1e3,
+            "wall_mm": d.wall_thickness_m * 1e3,
+            "r_in_mm": d.r_in_m * 1e3,
+            "r_out_mm": d.r_out_m * 1e3,
+            "fiber_turns": d.fiber_turns,
+            "model": {
+                "target_errors": [float(e) for e in sc.errors],
+                "limits": sc.limits,
+                "met": sc.met,
+                "mismatch": sc.mismatch,
+                "force_N": sc.force_N,
+                "volume_ml": sc.volume_m3 * 1e6,
+                "responses": _responses_out(sc.responses),
+            },
+            "strength": strength_report(sc.max_stretch, c.option, self.targets.strength_fraction),
+            "probabilities": c.robustness,
+            "fem": None if not c.fem else {k: v for k, v in c.fem.items() if k != "centrelines"},
+        }
+        return out
+
+    def to_dict(self) -> dict:
+        ch = self.chosen
+        fem_ok = bool(ch.fem.get("met")) if ch.fem else None
+        return {
+            "targets": self.targets.to_dict(),
+            "target_labels": self.targets.labels(),
+            "limit_labels": self.targets.limit_labels(),
+            "space": self.space.to_dict(),
+            "materials": [m.to_dict() for m in self.space.materials],
+            "rule": self.rule,
+            "chosen": self.candidate_dict(ch),
+            "chosen_fem_confirmed": fem_ok,
+            "verdict": _verdict(ch, fem_ok, self.fem_checked, sum(1 for r in self.rounds if r.get("round", 0) > 0)),
+            "candidates": [self.candidate_dict(c) for c in self.candidates],
+            "fem_rounds": self.rounds,
+            "search": self.stats,
+        }
+
+    def choice(self) -> dict:
+        """The ``choice`` entry of design.json: the rule, the targets and the checks."""
+        d = self.to_dict()
+        return {
+            "rule": "inverse",
+            "rule_text": self.rule,
+            "targets": d["targets"],
+            "probabilities": d["chosen"]["probabilities"],
+            "fem_check": d["chosen"]["fem"],
+            "strength": d["chosen"]["strength"],
+            "verdict": d["verdict"],
+        }
+
+
+def _responses_out(r: dict) -> dict:
+    out = {}
+    if "angle_rad" in r:
+        out["angle_deg"] = [math.degrees(a) for a in r["angle_rad"]]
+    if "tip_m" in r:
+        out["tip_mm"] = [[v[0] * 1e3, v[1] * 1e3, math.degrees(v[2])] for v in r["tip_m"]]
+    if "path_m" in r:
+        out["path_mm"] = [[v * 1e3 for v in r["path_m"][0]], [v * 1e3 for v in r["path_m"][1]]]
+    for k in ("force_N", "max_stretch", "payload_tip_y_m"):
+        if k in r:
+            out[k] = r[k]
+    out["volume_ml"] = r["volume_m3"] * 1e6
+    return out
+
+
+def _verdict(c, fem_ok, checked, mapped=0) -> str:
+    p = c.robustness.get("all") if c.robustness else None
+    prob = "" if p is None else f"; probability of meeting every target under the modulus uncertainty {p:.2f}"
+    if checked and fem_ok:
+        how = (
+            "in the reduced model and by the FEM"
+            if c.score.met
+            else f"by the FEM, the model aimed at targets corrected by output space mapping ({mapped} round(s))"
+        )
+        return f"meets every target and limit {how}" + prob
+    if not c.score.met:
+        return "no design found that meets every target and limit; the closest is shown" + prob
+    if not checked:
+        return "meets every target and limit in the reduced model; not checked by the FEM" + prob
+    return "meets every target and limit in the reduced model, but the FEM does not confirm it" + prob
+
+
+def _order(cands, targets):
+    def key(c):
+        sc = c.score
+        p = c.robustness.get("all", 0.0) if c.robustness else 0.0
+        if sc.met:
+            extra = c.objectives[1] if len(c.objectives) > 1 else sc.mismatch
+            return (0, -p, extra)
+        return (1, max(sc.constraint(), 0.0), sc.mismatch)
+
+    return sorted(cands, key=key)
+
+
+def design_inverse(
+    targets,
+    space,
+    *,
+    pop_size=search.POP_SIZE,
+    n_gen=search.N_GEN,
+    n_candidates=search.N_CANDIDATES,
+    seed=1,
+    n_samples=robustness.N_SAMPLES,
+    n_fem=3,
+    fem_rounds=2,
+    fem_mesh="coarse",
+    executor="dask",
+    cache_dir=None,
+    n_workers=None,
+    progress=None,
+) -> InverseResult:
+    """Inverse design of ``targets`` over ``space`` (module docstring). ``progress(fraction, text)``."""
+    say = progress or (lambda f, t: None)
+    t0 = time.perf_counter()
+    say(0.0, "searching")
+    cands, problem, stats = search.run(targets, space, pop_size, n_gen, n_candidates, seed)
+    stats["search_s"] = time.perf_counter() - t0
+    say(0.4, "modulus uncertainty")
+    for c in cands:
+        c.robustness = robustness.probabilities(c.design, c.option, targets, space, n_samples, seed)
+    cands = _order(cands, targets)
+    stats["robustness_s"] = time.perf_counter() - t0 - stats["search_s"]
+    chosen, rounds = cands[0], []
+    checked = n_fem > 0
+    if checked:
+        say(0.5, f"FEM check of {min(n_fem, len(cands))} design(s)")
+        t1 = time.perf_counter()
+        verify.check(cands[:n_fem], targets, fem_mesh, executor, cache_dir, n_workers)
+        confirmed = [c for c in cands[:n_fem] if c.fem.get("met")]
+        chosen = confirmed[0] if confirmed else cands[0]
+        rounds.append({"round": 0, "checked": min(n_fem, len(cands)), "confirmed": len(confirmed)})
+        base = chosen
+        for k in range(1, fem_rounds + 1):
+            if chosen.fem.get("met") or not base.score.met:
+                break
+            kw = verify.corrections(base.score, base.fem["responses"], targets)
+            if kw is None:
+                rounds.append({"round": k, "stopped": "the FEM did not reach every target pressure"})
+                break
+            say(0.5 + 0.4 * k / (fem_rounds + 1), f"output space mapping, round {k}")
+            shifted = targets.scaled(**kw)
+            start = variables_of(base.design, base.option.name)
+            new = _refine(shifted, space, start, seed, base)
+            new.robustness = robustness.probabilities(new.design, new.option, targets, space, n_samples, seed)
+            # the refined design is scored against the original targets for the report
+            new.score = problem.score_of(new.x)[2]
+            verify.check([new], targets, fem_mesh, "serial", cache_dir, n_workers)
+            rounds.append(
+                {
+                    "round": k,
+                    "corrections": {
+                        key: (v.tolist() if hasattr(v, "tolist") else v) for key, v in kw.items() if key != "path_shift"
+                    },
+                    "fem_met": bool(new.fem.get("met")),
+                    "model_error": new.fem.get("model_error"),
+                }
+            )
+            cands.insert(0, new)
+            chosen = base = new
+        stats["fem_s"] = time.perf_counter() - t1
+    stats["total_s"] = time.perf_counter() - t0
+    say(1.0, "done")
+    return InverseResult(targets, space, cands, chosen, rounds, stats, checked)
+
+
+def _refine(shifted, space, start: dict, seed, base):
+    """The base design re-aimed at the shifted targets: its material, kinds and turns fixed, the
+    continuous variables polished against the shifted targets, the grid values kept."""
+    from actuator_design.inverse.problem import InverseProblem, objectives
+
+    prob = InverseProblem(shifted, space)
+    design, opt, sc = prob.score_of(start)
+    c = search.Candidate(start, design, opt, sc, objectives(sc, shifted))
+    out = search.polish(prob, c, maxiter=400)
+    return search.Candidate(out.x, out.design, out.option, out.score, out.objectives)

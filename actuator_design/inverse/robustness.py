@@ -1,0 +1,61 @@
+"""Robustness: the probability that a design meets each target when its material's modulus is uncertain.
+
+The modulus is sampled as its :class:`~.materials.MaterialOption` states (the bench fit's 95 % interval
+as a log-normal, the spread of the Shore-A relations as a log-uniform); each sample scales every modulus of
+the nominal model by the factor f (Monte Carlo, ``n`` samples, seeded). The design is scored at each
+sample (:func:`.responses.score`), and for every target and limit the fraction of samples that meet it is
+its probability; ``all`` is the fraction meeting everything at once. With ``n`` samples a probability has
+a binomial standard error ``sqrt(P (1 - P) / n)`` (reported). The geometry is taken as exact: only the
+material is uncertain here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from actuator_design.inverse.responses import pressures_of, score
+from hea_core.errors import HEAError
+
+#: default number of modulus samples
+N_SAMPLES = 64
+
+
+def probabilities(design, option, targets, space=None, n=N_SAMPLES, seed=0) -> dict:
+    """Probability of meeting each target and limit under ``option``'s modulus uncertainty."""
+    rng = np.random.default_rng(seed)
+    factors = option.factors(n, rng)
+    labels = targets.labels()
+    p = pressures_of(targets)
+    met_t = np.zeros((factors.size, len(labels)), bool)
+    met_l: dict[str, list[bool]] = {}
+    met_all = np.zeros(factors.size, bool)
+    for i, f in enumerate(factors):
+        try:
+            sc = score(design, targets, space, option, model=option.sampled_model(f), pressures=p)
+        except HEAError:
+            for k in met_l:
+                met_l[k].append(False)
+            continue
+        met_t[i] = sc.errors <= 1.0
+        for k, v in sc.limits.items():
+            if v is not None:
+                met_l.setdefault(k, [False] * i).append(v <= 0)
+        met_all[i] = sc.met
+    n_s = max(factors.size, 1)
+    out_t = [{"target": lab, "probability": float(met_t[:, j].mean())} for j, lab in enumerate(labels)]
+    out_l = {k: float(np.mean(v)) for k, v in met_l.items()}
+    pa = float(met_all.mean())
+    return {
+        "targets": out_t,
+        "limits": out_l,
+        "all": pa,
+        "std_error": math.sqrt(pa * (1.0 - pa) / n_s),
+        "n_samples": int(factors.size),
+        "seed": seed,
+        "modulus_factor_range": [float(factors.min()), float(factors.max())] if factors.size else None,
+        "spread": option.spread,
+        "uncertainty_source": option.uncertainty_source,
+        "exact_modulus": option.mu_low_Pa is None,
+    }
