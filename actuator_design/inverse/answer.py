@@ -161,8 +161,8 @@ def design_inverse(
     targets,
     space,
     *,
-    pop_size=search.POP_SIZE,
-    n_gen=search.N_GEN,
+    pop_size=None,
+    n_gen=None,
     n_candidates=search.N_CANDIDATES,
     seed=1,
     n_samples=robustness.N_SAMPLES,
@@ -206,7 +206,9 @@ def design_inverse(
             shifted = targets.scaled(**kw)
             start = variables_of(base.design, base.option.name)
             new = _refine(shifted, space, start, seed, base)
-            new.robustness = robustness.probabilities(new.design, new.option, targets, space, n_samples, seed)
+            # the corrected model (the model times the FEM's factors) is what the shifted targets encode
+            new.robustness = robustness.probabilities(new.design, new.option, shifted, space, n_samples, seed)
+            new.robustness["model"] = "the reduced model corrected by the FEM (output space mapping)"
             # the refined design is scored against the original targets for the report
             new.score = problem.score_of(new.x)[2]
             verify.check([new], targets, fem_mesh, "serial", cache_dir, n_workers)

@@ -27,6 +27,8 @@ _SEARCH = {
 def _int(opts, key, minimum):
     v = opts.get(key)
     v = _SEARCH[key] if v is None else v
+    if v is None:
+        return None  # the search's default for the problem's kind
     if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
         raise InputError(f"--{key.replace('_', '-')} {v!r}: expected a whole number >= {minimum}")
     return v

@@ -28,10 +28,22 @@ from scipy.optimize import minimize as scipy_minimize
 
 from actuator_design.inverse.problem import InverseProblem, objectives
 
-#: defaults: population, generations, candidates kept
+#: defaults: population, generations, candidates kept; a path or segments in series take the larger budget
+#: (perf/bench_inverse.py: the extend-then-bend path needs about 5000 evaluations to find its kinds)
 POP_SIZE = 30
 N_GEN = 30
+POP_SIZE_LARGE = 60
+N_GEN_LARGE = 80
 N_CANDIDATES = 8
+
+
+def budget(targets, space, pop_size=None, n_gen=None) -> tuple[int, int]:
+    """Population and generations: the given ones, else the defaults of the problem's kind."""
+    large = targets.path is not None or space.segments[1] > 1
+    return (
+        pop_size if pop_size is not None else (POP_SIZE_LARGE if large else POP_SIZE),
+        n_gen if n_gen is not None else (N_GEN_LARGE if large else N_GEN),
+    )
 
 
 @dataclass
@@ -97,11 +109,12 @@ def polish(problem: InverseProblem, cand: Candidate, maxiter: int = 200) -> Cand
     return Candidate(best["x"], design, opt, sc, objectives(sc, problem.targets))
 
 
-def run(targets, space, pop_size=POP_SIZE, n_gen=N_GEN, n_candidates=N_CANDIDATES, seed=1, initial=None):
+def run(targets, space, pop_size=None, n_gen=None, n_candidates=N_CANDIDATES, seed=1, initial=None):
     """``(candidates, problem, stats)``: the ranked, polished candidates (module docstring).
 
     ``initial`` (optional): variable dicts put into the first population (e.g. a design to refine).
     """
+    pop_size, n_gen = budget(targets, space, pop_size, n_gen)
     problem = InverseProblem(targets, space)
     survival = RankAndCrowding() if problem.n_obj > 1 else None
     kw = {"survival": survival} if survival is not None else {}

@@ -1,0 +1,106 @@
+"""The inverse design's FEM check: reading the FEM's responses, the model's error, the output space mapping,
+and one end-to-end run on a minimal FEM mesh (the coarse-mesh numbers are perf/bench_inverse.py's)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from actuator_design.designfile import load_design
+from actuator_design.inverse import verify
+from actuator_design.inverse.materials import library_option
+from actuator_design.inverse.responses import Score
+from actuator_design.inverse.run import run_request
+from actuator_design.inverse.targets import AngleTarget, ForceLimit, Targets, TipTarget
+
+#: a minimal FEM mesh: one element through the wall, 8 around the half circumference, 10 mm rows
+MESH = (1, 8, 0.01, 1)
+
+
+def _doc():
+    pts = [
+        {"pressure_kPa": 0.0, "angle_deg": 0.0, "tip_x_mm": 100.0, "tip_y_mm": 0.0, "volume_added_m3": 0.0},
+        {
+            "pressure_kPa": 200.0,
+            "angle_deg": 60.0,
+            "tip_x_mm": 82.7,
+            "tip_y_mm": 47.7,
+            "volume_added_m3": 2e-6,
+            "wall_stretch_far_side_max": 1.4,
+            "blocked_force_N": 1.5,
+        },
+    ]
+    return {"points": pts, "complete": True}
+
+
+def test_fem_responses_scores_and_model_error_by_hand():
+    t = Targets(
+        angles=[AngleTarget(2e5, math.radians(61.2))],
+        tips=[TipTarget(2e5, 0.0827, 0.0480)],
+        force=ForceLimit(1.2, 2e5),
+        max_volume_m3=2.5e-6,
+    )
+    fr = verify.fem_responses(_doc(), t)
+    assert fr["angle_rad"] == [pytest.approx(math.radians(60.0))] and fr["force_N"] == 1.5
+    sc = verify.fem_score(fr, t, library_option("NR"))
+    # 60 against 61.2 deg: 1.2 deg off, the 2 % tolerance of 61.2 deg is 1.224 deg
+    assert sc["errors"][0] == pytest.approx(1.2 / 1.224)
+    assert sc["errors"][1] == pytest.approx(0.3)  # 0.3 mm off a 1 mm tolerance
+    assert sc["limits"]["force"] == pytest.approx(1 - 1.5 / 1.2) and sc["limits"]["volume"] == pytest.approx(-0.2)
+    assert sc["met"] and sc["limits"]["strength"] is None  # NR's elongation at break is not in the table
+    model = Score(
+        errors=None,
+        limits={},
+        mismatch=0.0,
+        force_N=1.2,
+        volume_m3=2.2e-6,
+        max_stretch=1.3,
+        responses={"angle_rad": [math.radians(63.0)], "tip_m": [[0.0830, 0.0481, 1.1]]},
+    )
+    me = verify.model_error(model, fr, t)
+    assert me["angle_rel"][0] == pytest.approx(0.05) and me["force_rel"] == pytest.approx(-0.2)
+    assert me["volume_rel"] == pytest.approx(0.1) and me["tip_mm"][0] == pytest.approx(0.5)
+    kw = verify.corrections(model, fr, t)
+    assert kw["angle_factors"][0] == pytest.approx(60 / 63) and kw["force_factor"] == pytest.approx(1.25)
+    assert kw["tip_shift"][0] == pytest.approx((-0.0003, -0.0004))
+
+
+def test_a_ramp_that_stops_short_is_not_met():
+    t = Targets(angles=[AngleTarget(3e5, 1.0)])
+    fr = verify.fem_responses({**_doc(), "complete": False}, t)
+    assert fr["angle_rad"] == [None]
+    assert not verify.fem_score(fr, t, library_option("NR"))["met"]
+    assert verify.corrections(None, fr, t) is None
+
+
+def test_output_space_mapping_meets_the_target_by_the_fem(tmp_path):
+    """The reduced model is off the FEM on a section it was not calibrated for; one round of output space
+    mapping aims it so that the FEM meets the angle within the 2 % tolerance."""
+    opts = {
+        "target_angle_deg": "18",
+        "at_kPa": "100",
+        "materials": "NR",
+        "wall_mm": "3:3",
+        "r_in_mm": "4.5:4.5",
+        "length_mm": "60:90",
+        "turns": "60:120",
+        "pop_size": 8,
+        "generations": 3,
+        "samples": 8,
+        "fem_check": 1,
+        "fem_rounds": 2,
+    }
+    out = tmp_path / "design.json"
+    doc = run_request({**opts, "fem_mesh": MESH}, out, executor="serial", cache_dir=tmp_path / "cache")
+    ch = doc["chosen"]
+    assert ch["fem"]["met"] and doc["chosen_fem_confirmed"]
+    assert abs(ch["fem"]["errors"][0]) <= 1.0
+    fem_angle = math.degrees(ch["fem"]["responses"]["angle_rad"][0])
+    assert fem_angle == pytest.approx(18.0, rel=0.02)
+    # the model's error against the FEM is stated for the chosen design
+    assert ch["fem"]["model_error"]["angle_rel"][0] is not None
+    assert doc["fem_rounds"][0]["checked"] == 1
+    df = load_design(out)
+    assert df.doc["choice"]["rule"] == "inverse" and df.design.material == "NR"
+    assert len(list((tmp_path / "cache").glob("*.json"))) == len(doc["fem_rounds"])
