@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from actuator_design.designfile import write_design
 from actuator_design.inverse.answer import design_inverse
+from actuator_design.inverse.curves import curves
 from actuator_design.inverse.request import request_from_options
 from hea_core.errors import InputError
 
@@ -64,6 +65,7 @@ def run_request(opts: dict, out, executor="dask", cache_dir=None, progress=None)
         choice=res.choice(),
         model=ch.option.model,
     )
+    doc["chosen"]["curves"] = curves(ch.design, max(targets.pressures_Pa()), ch.option.model)
     doc["out"] = str(out)
     doc["pressure_limit"] = design_doc.get("pressure_limit")
     doc["summary"] = summary_lines(doc)

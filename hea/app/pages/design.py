@@ -13,6 +13,7 @@ from dash import Input, Output, State, ctx, dcc, html, no_update
 from hea.app import ui
 from hea.app.messages import error_line
 from hea.app.services import design as services
+from hea.app.services import inverse as inverse_services
 from hea.app.services.common import records
 from hea_core.errors import HEAError, InputError
 from hea_core.output import dumps
@@ -122,11 +123,13 @@ def layout(state):
                 dcc.Download(id="des-download"),
                 ui.message("des-dl-msg"),
             ),
+            _inverse_section(names),
         ]
     )
 
 
 def register(app, state):
+    _register_inverse(app, state)
     ui.register_job_poll(app, state.jobs, "des-sweep", "des-msg")
     ui.register_job_poll(app, state.jobs, "des-json", "des-json-msg")
 
@@ -506,6 +509,301 @@ def _fig_mesh(view, design, p_kPa):
         template="plotly_white",
         title={"text": title, "x": 0.01, "font": {"size": 15}},
         height=440,
+        margin={"l": 0, "r": 0, "t": 50, "b": 0},
+        legend={"orientation": "h", "y": -0.02},
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x (mm)",
+            "yaxis_title": "y (mm)",
+            "zaxis_title": "z (mm)",
+            "camera": {"eye": {"x": 0.25, "y": -0.9, "z": 2.4}, "up": {"x": 0, "y": 1, "z": 0}},
+        },
+    )
+    return fig
+
+
+# --- the Inverse panel: targets in, candidate designs with their FEM check and probabilities out ------------
+INVERSE_DEFAULTS = {
+    "angle": "90",
+    "at": "300",
+    "force": "1",
+    "volume": "5",
+    "segments": "1",
+    "materials": ["TPE", "NR", "PDMS"],
+    "fem": 2,
+    "mesh": "coarse",
+    "length": "80:250",
+}
+
+
+def _inverse_section(names):
+    d = INVERSE_DEFAULTS
+    return ui.section(
+        "Inverse design: from targets to a tube",
+        html.P(
+            "Give what the tube must do; the search (pymoo's mixed-variable genetic algorithm, then a scipy "
+            "polish) proposes designs on the reduced model, scores them under the material's modulus "
+            "uncertainty (the spread of the Shore-A relations) and checks the best by the FEM, as "
+            "`hea design inverse` does. The chosen design's design.json goes to the Drive page.",
+            className="note",
+        ),
+        html.Div(
+            [
+                ui.field("target angle", ui.text_input("inv-angle", d["angle"], width=80), "deg", hint="list"),
+                ui.field("at", ui.text_input("inv-at", d["at"], width=80), "kPa", hint="one a target"),
+                ui.field("blocked force at least", ui.text_input("inv-force", d["force"], width=70), "N"),
+                ui.field("fill volume at most", ui.text_input("inv-volume", d["volume"], width=70), "ml"),
+                ui.field(
+                    "segments",
+                    dcc.RadioItems(id="inv-segments", options=["1", "1-2", "1-3"], value=d["segments"], inline=True),
+                ),
+                ui.field("length bounds", ui.text_input("inv-length", d["length"], width=90), "mm"),
+            ],
+            className="row",
+        ),
+        html.Div(
+            [
+                ui.field(
+                    "materials", dcc.Checklist(id="inv-materials", options=names, value=d["materials"], inline=True)
+                )
+            ],
+            className="row",
+        ),
+        html.Div(
+            [
+                ui.field(
+                    "tip path (optional)",
+                    dcc.Textarea(
+                        id="inv-path",
+                        placeholder="pressure_kPa, tip_x_mm, tip_y_mm (one point a line)",
+                        style={"width": "330px", "height": "64px"},
+                    ),
+                ),
+                ui.field("FEM check of the best", ui.number_input("inv-fem", d["fem"], step=1, width=70), "designs"),
+                ui.field(
+                    "FEM mesh",
+                    dcc.RadioItems(id="inv-mesh", options=["tiny", "coarse", "default"], value=d["mesh"], inline=True),
+                ),
+                html.Button("Find designs", id="inv-run", className="primary"),
+            ],
+            className="row",
+        ),
+        ui.job_panel("inv"),
+        ui.message("inv-msg"),
+        html.Div(id="inv-results"),
+    )
+
+
+def _register_inverse(app, state):
+    ui.register_job_poll(app, state.jobs, "inv", "inv-msg")
+
+    @app.callback(
+        Output("inv-job", "data"),
+        Output("inv-tick", "disabled"),
+        Output("inv-msg", "children"),
+        Input("inv-run", "n_clicks"),
+        State("inv-angle", "value"),
+        State("inv-at", "value"),
+        State("inv-force", "value"),
+        State("inv-volume", "value"),
+        State("inv-segments", "value"),
+        State("inv-length", "value"),
+        State("inv-materials", "value"),
+        State("inv-path", "value"),
+        State("inv-fem", "value"),
+        State("inv-mesh", "value"),
+        prevent_initial_call=True,
+    )
+    def _run(_n, angle, at, force, volume, segments, length, materials, path, fem, mesh):
+        if not materials:
+            return no_update, True, "error: choose at least one material"
+        opts = {
+            "target_angle_deg": angle or None,
+            "at_kPa": at or None,
+            "min_force_N": force or None,
+            "max_volume_ml": volume or None,
+            "segments": segments,
+            "length_mm": length or None,
+            "materials": list(materials),
+            "fem_check": int(fem or 0),
+            "fem_mesh": mesh,
+        }
+        out = state.app_design_path
+        executor = "dask" if opts["fem_check"] > 1 else "serial"
+
+        def job(progress):
+            return inverse_services.inverse(opts, out, path or "", executor=executor, progress=progress)
+
+        key = ("inverse", json.dumps(opts, sort_keys=True), path or "")
+        return ui.start_job(state.jobs, "inverse design", job, cache_key=key)
+
+    @app.callback(
+        Output("inv-results", "children"),
+        Input("inv-done", "data"),
+        prevent_initial_call=True,
+    )
+    def _done(job_id):
+        doc = state.jobs.result(job_id)
+        if doc is None:
+            return no_update
+        try:
+            view = inverse_services.chosen_view(doc["out"], max(t["pressure_kPa"] for t in _target_points(doc)) * 1e3)
+        except HEAError as exc:
+            view = {"error": error_line(exc)}
+        return _inverse_results(doc, view)
+
+
+def _target_points(doc):
+    """Every target point of the answer: (pressure_kPa, x_mm, y_mm) of tips and the path; angles alone
+    have no position and give (pressure_kPa, None, None)."""
+    t = doc["targets"]
+    pts = [{"pressure_kPa": a["pressure_kPa"], "x": None, "y": None} for a in t["angles"]]
+    pts += [{"pressure_kPa": a["pressure_kPa"], "x": a["tip_x_mm"], "y": a["tip_y_mm"]} for a in t["tips"]]
+    if t["path"]:
+        p = t["path"]
+        pts += [{"pressure_kPa": a, "x": b, "y": c} for a, b, c in zip(p["pressure_kPa"], p["tip_x_mm"], p["tip_y_mm"])]
+    if t.get("min_force"):
+        pts.append({"pressure_kPa": t["min_force"]["pressure_kPa"], "x": None, "y": None})
+    return pts
+
+
+def _inverse_results(doc, view):
+    ch = doc["chosen"]
+    fem = ch.get("fem") or {}
+    rows = []
+    for j, lab in enumerate(doc["target_labels"]):
+        fe = (fem.get("errors") or [None] * (j + 1))[j] if fem else None
+        rows.append(
+            {"target or limit": lab, "model (of tolerance)": ch["model"]["target_errors"][j], "FEM (of tolerance)": fe}
+        )
+    for lab in doc["limit_labels"]:
+        rows.append({"target or limit": lab, "model (of tolerance)": None, "FEM (of tolerance)": None})
+    probs = ch.get("probabilities") or {}
+    me = fem.get("model_error") or {}
+    facts = [
+        ("material", ch["material"], ""),
+        (
+            "segments",
+            " + ".join(f"{s['kind']} {s['length_mm']:.1f} mm, {s['fiber_turns']} turns" for s in ch["segments"]),
+            "",
+        ),
+        ("inner radius", ch["r_in_mm"], "mm"),
+        ("wall", ch["wall_mm"], "mm"),
+        ("blocked force (model)", ch["model"]["force_N"], "N"),
+        ("fill volume (model)", ch["model"]["volume_ml"], "ml"),
+        ("probability of meeting every target", probs.get("all"), f"{probs.get('n_samples', 0)} modulus samples"),
+        ("largest wall strain", ch["strength"]["max_wall_strain_pct"], "%"),
+        ("strength", ch["strength"]["verdict"], ""),
+        (
+            "model against the FEM, angle",
+            None if me.get("largest_angle_rel") is None else 100 * me["largest_angle_rel"],
+            "%",
+        ),
+        ("FEM mesh", fem.get("mesh"), ""),
+    ]
+    facts_df = pd.DataFrame(facts, columns=["quantity", "value", "unit"])
+    return ui.section(
+        "Inverse design: the answer",
+        html.P(doc["verdict"], id="inv-verdict", className="ok" if doc.get("chosen_fem_confirmed") else "note"),
+        html.P(f"Rule: {doc['rule']}.", className="note"),
+        html.Div(
+            [
+                html.Div(
+                    [ui.table("inv-chosen-targets", pd.DataFrame(rows)), ui.table("inv-chosen", facts_df, page_size=20)]
+                ),
+                ui.graph("inv-3d", _fig_inverse_3d(doc, view)),
+            ],
+            className="grid2",
+        ),
+        html.H3("Candidate designs (ranked: meeting every target in the model, then by probability)"),
+        ui.table("inv-candidates", pd.DataFrame(inverse_services.candidate_rows(doc)), page_size=10),
+        html.P(
+            [
+                "design.json written to ",
+                html.Code(doc["out"]),
+                "; the Drive page and ",
+                html.Code(f"hea control simulate --design {doc['out']}"),
+                " use it.",
+            ],
+            className="ok",
+        ),
+    )
+
+
+def _fig_inverse_3d(doc, view):
+    """The chosen design bent at the top target pressure, its model tip path over the ramp, the FEM's tips
+    and the target points, in the mesh frame (mm; tip-frame curves shifted by r_o)."""
+    fig = go.Figure()
+    off = view.get("layer_offset_mm", doc["chosen"]["r_out_mm"])
+    for name, (v, f) in (view.get("parts") or {}).items():
+        fig.add_trace(
+            go.Mesh3d(
+                x=v[:, 0],
+                y=v[:, 1],
+                z=v[:, 2],
+                i=f[:, 0],
+                j=f[:, 1],
+                k=f[:, 2],
+                name=name,
+                showlegend=True,
+                color="#e8893a" if name == "tube" else "#1f5fa8",
+                opacity=0.45 if name == "tube" else 1.0,
+                hoverinfo="name",
+            )
+        )
+    cur = doc["chosen"]["curves"]
+    tp = cur["tip_path"]
+    fig.add_trace(
+        go.Scatter3d(
+            x=tp["tip_x_mm"],
+            y=[y + off for y in tp["tip_y_mm"]],
+            z=[0.0] * len(tp["tip_x_mm"]),
+            mode="lines",
+            line={"color": "#4c72b0", "width": 6},
+            name="tip path, model (0 to the top target pressure)",
+        )
+    )
+    pts = [p for p in _target_points(doc) if p["x"] is not None]
+    if pts:
+        fig.add_trace(
+            go.Scatter3d(
+                x=[p["x"] for p in pts],
+                y=[p["y"] + off for p in pts],
+                z=[0.0] * len(pts),
+                mode="markers",
+                marker={"size": 5, "color": "#c44e52", "symbol": "diamond"},
+                name="target tip points",
+                text=[f"{p['pressure_kPa']:g} kPa" for p in pts],
+            )
+        )
+    fem = doc["chosen"].get("fem") or {}
+    fr = fem.get("responses") or {}
+    fx, fy = [], []
+    for r in fr.get("tip_m") or []:
+        if r is not None:
+            fx.append(r[0] * 1e3)
+            fy.append(r[1] * 1e3 + off)
+    if fr.get("path_m"):
+        fx += [v * 1e3 for v in fr["path_m"][0]]
+        fy += [v * 1e3 + off for v in fr["path_m"][1]]
+    if fx:
+        fig.add_trace(
+            go.Scatter3d(
+                x=fx,
+                y=fy,
+                z=[0.0] * len(fx),
+                mode="markers",
+                marker={"size": 4, "color": "#2ca02c"},
+                name=f"FEM tip ({fem.get('mesh')} mesh)",
+            )
+        )
+    title = f"Chosen: {doc['chosen']['material']} at {cur['layer_line']['pressure_kPa']:g} kPa, tip path on the targets"
+    if view.get("error"):
+        title += f" ({view['error']})"
+    fig.update_layout(
+        template="plotly_white",
+        title={"text": title, "x": 0.01, "font": {"size": 15}},
+        height=480,
         margin={"l": 0, "r": 0, "t": 50, "b": 0},
         legend={"orientation": "h", "y": -0.02},
         scene={
