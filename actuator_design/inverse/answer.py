@@ -56,6 +56,7 @@ class InverseResult:
         d = c.design
         sc = c.score
         out = {
+            "origin": c.origin,
             "material": c.option.name,
             "design": d.to_dict(),
             "segments": [
@@ -222,6 +223,7 @@ def design_inverse(
                     "model_error": new.fem.get("model_error"),
                 }
             )
+            new.origin = f"output space mapping, round {k}"
             cands.insert(0, new)
             chosen = base = new
         stats["fem_s"] = time.perf_counter() - t1

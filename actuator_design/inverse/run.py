@@ -62,6 +62,7 @@ def run_request(opts: dict, out, executor="dask", cache_dir=None, progress=None)
         ch.design,
         operating_pressure_Pa=targets.operating_pressure_Pa,
         p_max_Pa=max(top, 600e3),
+        n_pressures=31,  # 20 kPa steps: the tables control reads; the payload elastica costs per pressure
         choice=res.choice(),
         model=ch.option.model,
     )

@@ -57,6 +57,7 @@ class Candidate:
     objectives: list
     robustness: dict = field(default_factory=dict)
     fem: dict = field(default_factory=dict)
+    origin: str = "search"
 
     @property
     def key(self):

@@ -10,6 +10,8 @@ the session's temporary folder (``pytest --basetemp DIR`` keeps them).
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import re
 import shutil
@@ -321,4 +323,35 @@ def test_materials_page_shows_the_comparison(page, server, shots):
     shown = page.inner_text("#materials-conclusions")
     for sentence in c.conclusions:
         assert sentence in shown
+    assert page.errors == []
+
+
+def test_design_inverse_panel_shows_the_fem_checked_answer(page, server, shots):
+    """The Inverse panel: one angle target, NR, a short tube, one FEM check on the tiny mesh; what it shows
+    is the answer the server wrote into design.json (the Drive page's design)."""
+    go(page, server, "/design", "#inv-run", timeout=60_000)
+    for sel, v in (("#inv-angle", "18"), ("#inv-at", "100"), ("#inv-force", ""), ("#inv-volume", "")):
+        page.fill(sel, v)
+        page.press(sel, "Tab")
+    # one section (wall 3 mm, r_in 4.5 mm) keeps the search short: the FEM check is what this test is about
+    for sel, v in (("#inv-length", "60:90"), ("#inv-wall", "3:3"), ("#inv-rin", "4.5:4.5")):
+        page.fill(sel, v)
+        page.press(sel, "Tab")
+    for m in ("TPE", "PDMS"):
+        page.uncheck(f"#inv-materials input[value='{m}']")
+    page.fill("#inv-fem", "1")
+    page.press("#inv-fem", "Tab")
+    page.check("#inv-mesh input[value='tiny']")
+    page.click("#inv-run")
+    page.wait_for_selector("#inv-verdict", timeout=240_000)
+    page.wait_for_selector("#inv-3d .gtitle:has-text('Chosen: NR')", timeout=30_000)
+    time.sleep(0.5)
+    page.screenshot(path=shots / "app_design_inverse.png", full_page=True)
+    doc = json.loads((server["out"] / "app" / "design.json").read_text())
+    assert page.inner_text("#inv-verdict") == doc["choice"]["verdict"]
+    assert grid_value(page, "inv-chosen", "quantity", "material", "value") == doc["design"]["material"] == "NR"
+    assert close(grid_value(page, "inv-chosen", "quantity", "wall", "value"), doc["design"]["wall_thickness_m"] * 1e3)
+    fem = doc["choice"]["fem_check"]
+    assert fem["met"] and fem["mesh"] == "tiny"
+    assert math.degrees(fem["responses"]["angle_rad"][0]) == pytest.approx(18.0, rel=0.02)
     assert page.errors == []

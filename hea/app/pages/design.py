@@ -533,6 +533,8 @@ INVERSE_DEFAULTS = {
     "fem": 2,
     "mesh": "coarse",
     "length": "80:250",
+    "wall": "1.5:4",
+    "r_in": "3:7",
 }
 
 
@@ -558,6 +560,8 @@ def _inverse_section(names):
                     dcc.RadioItems(id="inv-segments", options=["1", "1-2", "1-3"], value=d["segments"], inline=True),
                 ),
                 ui.field("length bounds", ui.text_input("inv-length", d["length"], width=90), "mm"),
+                ui.field("wall bounds", ui.text_input("inv-wall", d["wall"], width=80), "mm", hint=">= 1.5"),
+                ui.field("inner radius bounds", ui.text_input("inv-rin", d["r_in"], width=80), "mm"),
             ],
             className="row",
         ),
@@ -608,13 +612,15 @@ def _register_inverse(app, state):
         State("inv-volume", "value"),
         State("inv-segments", "value"),
         State("inv-length", "value"),
+        State("inv-wall", "value"),
+        State("inv-rin", "value"),
         State("inv-materials", "value"),
         State("inv-path", "value"),
         State("inv-fem", "value"),
         State("inv-mesh", "value"),
         prevent_initial_call=True,
     )
-    def _run(_n, angle, at, force, volume, segments, length, materials, path, fem, mesh):
+    def _run(_n, angle, at, force, volume, segments, length, wall, r_in, materials, path, fem, mesh):
         if not materials:
             return no_update, True, "error: choose at least one material"
         opts = {
@@ -624,6 +630,8 @@ def _register_inverse(app, state):
             "max_volume_ml": volume or None,
             "segments": segments,
             "length_mm": length or None,
+            "wall_mm": wall or None,
+            "r_in_mm": r_in or None,
             "materials": list(materials),
             "fem_check": int(fem or 0),
             "fem_mesh": mesh,

@@ -35,6 +35,8 @@ OPTIONS = (
     "fem_check",
     "fem_mesh",
     "length_mm",
+    "wall_mm",
+    "r_in_mm",
 )
 
 
@@ -83,6 +85,7 @@ def candidate_rows(doc: dict) -> list[dict]:
         rows.append(
             {
                 "rank": i + 1,
+                "found_by": c.get("origin", "search"),
                 "material": c["material"],
                 "segments": " + ".join(
                     f"{s['kind'][0]} {s['length_mm']:.0f} mm/{s['fiber_turns']}" for s in c["segments"]
