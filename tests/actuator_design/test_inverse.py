@@ -181,6 +181,10 @@ def test_probability_is_the_share_of_the_modulus_interval_that_meets_the_target(
     got = robustness.probabilities(d, opt, t, n=200, seed=5)
     assert got["all"] == pytest.approx(expected, abs=3 * math.sqrt(expected * (1 - expected) / 200) + 0.01)
     assert got["targets"][0]["probability"] == got["all"]
+    # sample by sample: the same seeded factors, each tube's angle from bending_angle with mu0 f
+    f = opt.factors(200, np.random.default_rng(5))
+    met = [f1 <= fi <= f2 for fi in f]
+    assert got["all"] == pytest.approx(np.mean(met), abs=1e-12)
 
 
 def test_targets_file_and_path_csv(tmp_path):
