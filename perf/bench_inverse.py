@@ -18,8 +18,9 @@ path       a hidden two-segment extend-then-bend tube (NR, r_in 5 mm, wall 3.5 m
            turns, 100 mm bending with 150 turns); its FEM tip path at 8 pressures of 50-250 kPa is the target
            (RMS 1 mm); the inverse design (1-3 segments) checked by the FEM; reported: the FEM's RMS.
 paper      the design reaching 90 deg at 500 kPa with the most blocked force, per material (PUR, TPE, NR,
-           PDMS; Shore-A neo-Hookean, the spread of the three Shore-A relations as its uncertainty), FEM-checked
-           (free ramp and the straight stop).
+           PDMS, or ``--materials``; Shore-A neo-Hookean, the spread of the three Shore-A relations as its
+           uncertainty; length 40-250 mm, r_in 3-7 mm, wall 1.5-4 mm), FEM-checked (free ramp and the straight
+           stop) with up to 2 rounds of output space mapping.
 cluster    FEM checks of 8 candidates (the speed part's single-target problem) on a Dask LocalCluster of two
            single-threaded workers: wall time.
 
@@ -265,12 +266,12 @@ def part_paper(args, out):
     from actuator_design.inverse.space import Space
     from actuator_design.inverse.targets import AngleTarget, ForceLimit, Targets
 
-    rows = {}
-    for m in MATERIALS:
+    rows = out.get("paper", {})
+    for m in args.materials.split(","):
         targets = Targets(
             angles=[AngleTarget(500e3, math.radians(90.0))], force=ForceLimit(0.01, 500e3), objective="max-force"
         )
-        space = Space(tuple(materials_from([m])), length_m=(0.08, 0.25))
+        space = Space(tuple(materials_from([m])), length_m=(0.04, 0.25))
         t0 = time.perf_counter()
         res = design_inverse(
             targets, space, n_fem=1, fem_rounds=2, fem_mesh=args.mesh, executor="serial", cache_dir=args.cache
@@ -338,6 +339,7 @@ def main(argv=None) -> int:
     ap.add_argument("--mesh", default="coarse")
     ap.add_argument("--out", default="perf/out/inverse.json")
     ap.add_argument("--cache", default=None)
+    ap.add_argument("--materials", default=",".join(MATERIALS), help="materials of the paper part")
     args = ap.parse_args(argv)
     outp = Path(args.out)
     outp.parent.mkdir(parents=True, exist_ok=True)

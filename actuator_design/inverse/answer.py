@@ -146,18 +146,6 @@ def _verdict(c, fem_ok, checked, mapped=0) -> str:
     return "meets every target and limit in the reduced model, but the FEM does not confirm it" + prob
 
 
-def _order(cands, targets):
-    def key(c):
-        sc = c.score
-        p = c.robustness.get("all", 0.0) if c.robustness else 0.0
-        if sc.met:
-            extra = c.objectives[1] if len(c.objectives) > 1 else sc.mismatch
-            return (0, -p, extra)
-        return (1, max(sc.constraint(), 0.0), sc.mismatch)
-
-    return sorted(cands, key=key)
-
-
 def design_inverse(
     targets,
     space,
@@ -184,7 +172,7 @@ def design_inverse(
     say(0.4, "modulus uncertainty")
     for c in cands:
         c.robustness = robustness.probabilities(c.design, c.option, targets, space, n_samples, seed)
-    cands = _order(cands, targets)
+    cands = sorted(cands, key=lambda c: search.rank_key(c, by_probability=True))
     stats["robustness_s"] = time.perf_counter() - t0 - stats["search_s"]
     chosen, rounds = cands[0], []
     checked = n_fem > 0

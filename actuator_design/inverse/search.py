@@ -67,12 +67,16 @@ class Candidate:
         return (self.option.name, kinds, self.x["wall"], self.x["r_in"], tuple(t >= 60 for t in turns))
 
 
-def _rank_key(c: Candidate, targets):
+def rank_key(c: Candidate, by_probability: bool = False):
+    """Sort key: designs meeting every target and limit first (with ``by_probability`` the highest
+    probability of meeting them all first), then the extra objective, else the mismatch; the rest by how
+    far they break a limit, then by mismatch."""
     sc = c.score
     if sc.met:
         extra = c.objectives[1] if len(c.objectives) > 1 else sc.mismatch
-        return (0, extra, sc.mismatch)
-    return (1, max(sc.constraint(), 0.0), sc.mismatch)
+        p = -(c.robustness.get("all") or 0.0) if by_probability else 0.0
+        return (0, p, extra, sc.mismatch)
+    return (1, max(sc.constraint(), 0.0), sc.mismatch, 0.0)
 
 
 def _continuous(x: dict) -> list[str]:
@@ -132,11 +136,11 @@ def run(targets, space, pop_size=None, n_gen=None, n_candidates=N_CANDIDATES, se
         design, opt = space.design(x)
         c = Candidate(x, design, opt, sc, f)
         k = c.key
-        if k not in seen or _rank_key(c, targets) < _rank_key(seen[k], targets):
+        if k not in seen or rank_key(c) < rank_key(seen[k]):
             seen[k] = c
-    ranked = sorted(seen.values(), key=lambda c: _rank_key(c, targets))
+    ranked = sorted(seen.values(), key=rank_key)
     kept = [polish(problem, c) for c in ranked[: max(n_candidates, 1)]]
-    kept.sort(key=lambda c: _rank_key(c, targets))
+    kept.sort(key=rank_key)
     stats = {
         "algorithm": "pymoo MixedVariableGA" + (" with NSGA-II rank-and-crowding survival" if survival else ""),
         "pop_size": pop_size,

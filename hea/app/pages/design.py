@@ -505,10 +505,15 @@ def _fig_mesh(view, design, p_kPa):
             )
         )
     title = f"Bent at {p_kPa:g} kPa: {math.degrees(view['angle_rad']):.1f} deg (mesh)"
+    return _scene_layout(fig, title, 440)
+
+
+def _scene_layout(fig, title, height):
+    """The 3-D views' layout: the bending plane facing the viewer, equal axes in mm."""
     fig.update_layout(
         template="plotly_white",
         title={"text": title, "x": 0.01, "font": {"size": 15}},
-        height=440,
+        height=height,
         margin={"l": 0, "r": 0, "t": 50, "b": 0},
         legend={"orientation": "h", "y": -0.02},
         scene={
@@ -808,18 +813,4 @@ def _fig_inverse_3d(doc, view):
     title = f"Chosen: {doc['chosen']['material']} at {cur['layer_line']['pressure_kPa']:g} kPa, tip path on the targets"
     if view.get("error"):
         title += f" ({view['error']})"
-    fig.update_layout(
-        template="plotly_white",
-        title={"text": title, "x": 0.01, "font": {"size": 15}},
-        height=480,
-        margin={"l": 0, "r": 0, "t": 50, "b": 0},
-        legend={"orientation": "h", "y": -0.02},
-        scene={
-            "aspectmode": "data",
-            "xaxis_title": "x (mm)",
-            "yaxis_title": "y (mm)",
-            "zaxis_title": "z (mm)",
-            "camera": {"eye": {"x": 0.25, "y": -0.9, "z": 2.4}, "up": {"x": 0, "y": 1, "z": 0}},
-        },
-    )
-    return fig
+    return _scene_layout(fig, title, 480)
