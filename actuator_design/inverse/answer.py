@@ -77,6 +77,10 @@ class InverseResult:
                 "responses": _responses_out(sc.responses),
             },
             "strength": strength_report(sc.max_stretch, c.option, self.targets.strength_fraction),
+            # the FEM's largest far-side stretch of the checked design, against the same criterion
+            "strength_fem": None
+            if not c.fem or (c.fem.get("responses") or {}).get("max_stretch") is None
+            else strength_report(c.fem["responses"]["max_stretch"], c.option, self.targets.strength_fraction),
             "probabilities": c.robustness,
             "fem": None if not c.fem else {k: v for k, v in c.fem.items() if k != "centrelines"},
         }
