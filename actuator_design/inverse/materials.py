@@ -11,7 +11,8 @@ elongation at break where one is known. Three sources:
 - a **bench fit** (:func:`fit_options`): the rows of ``hea bench fit --json`` (``bench.fit.fit_all``): a
   neo-Hookean of the fitted mu with its **95 % confidence interval**, sampled log-normally with
   ``sigma = (ln hi - ln lo) / (2 x 1.96)`` (the fit's interval is symmetric in ln mu); of several rows of one
-  material the one with the smallest relative standard error is taken (said in ``source``);
+  material the one with the smallest relative standard error is taken (said in ``source``); named
+  ``"<material> (bench fit)"`` so it stands beside the library's Shore-A entry of the same material;
 - a **model JSON** (:func:`model_json_option`): ``{"model", "params"}`` (the ``--model-json`` form), with
   an optional ``"mu_ci_Pa": [lo, hi]`` (95 %) or ``"mu_range_Pa": [lo, hi]`` (log-uniform); without one
   the modulus is taken as exact and the answer says so.
@@ -177,7 +178,7 @@ def fit_options(path) -> list[MaterialOption]:
         eab, src = _library_elongation(name)
         out.append(
             MaterialOption(
-                name,
+                f"{name} (bench fit)",
                 model,
                 float(r["mu_ci_low_Pa"]),
                 float(r["mu_ci_high_Pa"]),

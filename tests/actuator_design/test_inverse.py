@@ -247,3 +247,38 @@ def test_cli_bad_input_is_one_line(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--at-kPa" in err[0]
     assert main(["design", "inverse", "--target-angle-deg", "90", "--at-kPa", "300", "--out", "x.csv"]) == 2
+
+
+def test_bench_fits_give_a_material_beside_the_library_one(tmp_path):
+    from actuator_design.inverse.materials import fit_options
+
+    f = tmp_path / "fits.json"
+    rows = [
+        {
+            "material": "TPE",
+            "kind": "force",
+            "mu_Pa": 1.1e6,
+            "mu_ci_low_Pa": 0.9e6,
+            "mu_ci_high_Pa": 1.3e6,
+            "rel_std_error": 0.1,
+        },
+        {
+            "material": "TPE",
+            "kind": "bending",
+            "mu_Pa": 1.0e6,
+            "mu_ci_low_Pa": 0.95e6,
+            "mu_ci_high_Pa": 1.05e6,
+            "rel_std_error": 0.02,
+        },
+        {"material": "NR", "kind": "force", "mu_Pa": None, "mu_ci_low_Pa": None, "mu_ci_high_Pa": None},
+    ]
+    f.write_text(json.dumps({"fits": rows}))
+    (opt,) = fit_options(f)
+    # the narrowest fit is taken; a group without a fitted mu is left out
+    assert opt.name == "TPE (bench fit)" and opt.library_name == "TPE" and opt.mu0_Pa == 1.0e6
+    assert (opt.mu_low_Pa, opt.mu_high_Pa, opt.spread) == (0.95e6, 1.05e6, "log-normal 95 %")
+    space = Space((library_option("TPE"), opt))
+    assert (
+        space.design({"material": "TPE (bench fit)", "wall": 6, "r_in": 10, "length": 0.1, "turns_0": 50})[0].material
+        == "TPE"
+    )

@@ -574,7 +574,13 @@ def _inverse_section(names):
             [
                 ui.field(
                     "materials", dcc.Checklist(id="inv-materials", options=names, value=d["materials"], inline=True)
-                )
+                ),
+                ui.field(
+                    "",
+                    dcc.Checklist(
+                        id="inv-fits", options=["also the store's bench fits (95 % intervals)"], value=[], inline=True
+                    ),
+                ),
             ],
             className="row",
         ),
@@ -620,12 +626,13 @@ def _register_inverse(app, state):
         State("inv-wall", "value"),
         State("inv-rin", "value"),
         State("inv-materials", "value"),
+        State("inv-fits", "value"),
         State("inv-path", "value"),
         State("inv-fem", "value"),
         State("inv-mesh", "value"),
         prevent_initial_call=True,
     )
-    def _run(_n, angle, at, force, volume, segments, length, wall, r_in, materials, path, fem, mesh):
+    def _run(_n, angle, at, force, volume, segments, length, wall, r_in, materials, fits, path, fem, mesh):
         if not materials:
             return no_update, True, "error: choose at least one material"
         opts = {
@@ -644,10 +651,12 @@ def _register_inverse(app, state):
         out = state.app_design_path
         executor = "dask" if opts["fem_check"] > 1 else "serial"
 
-        def job(progress):
-            return inverse_services.inverse(opts, out, path or "", executor=executor, progress=progress)
+        db = state.db if fits else None
 
-        key = ("inverse", json.dumps(opts, sort_keys=True), path or "")
+        def job(progress):
+            return inverse_services.inverse(opts, out, path or "", executor=executor, progress=progress, fits_db=db)
+
+        key = ("inverse", json.dumps(opts, sort_keys=True), path or "", bool(fits))
         return ui.start_job(state.jobs, "inverse design", job, cache_key=key)
 
     @app.callback(

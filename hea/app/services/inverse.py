@@ -20,9 +20,11 @@ from actuator_design import meshes
 from actuator_design.designfile import load_design
 from actuator_design.inverse.curves import layer_shape
 from actuator_design.inverse.run import run_request
+from hea.app.services.bench import bench_fits
 from hea.app.services.common import noop
 from hea_core.atomic import write_text
 from hea_core.errors import InputError
+from hea_core.output import dumps
 
 #: the form's option names, as the command's
 OPTIONS = (
@@ -60,8 +62,12 @@ def path_points(text: str, folder: Path) -> Path | None:
     return f
 
 
-def inverse(options: dict, design_path, path_text: str = "", executor="dask", cache_dir=None, progress=noop) -> dict:
-    """``hea design inverse ... --out design_path --json`` with the form's ``options``; the document."""
+def inverse(
+    options: dict, design_path, path_text: str = "", executor="dask", cache_dir=None, progress=noop, fits_db=None
+) -> dict:
+    """``hea design inverse ... --out design_path --json`` with the form's ``options``; the document.
+    ``fits_db``: also the store's fitted materials (``hea bench fit --db DB --json > fits.json`` then
+    ``--fits fits.json``)."""
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
         raise InputError(f"unknown inverse option(s) {', '.join(unknown)}")
@@ -72,6 +78,10 @@ def inverse(options: dict, design_path, path_text: str = "", executor="dask", ca
         path = path_points(path_text, Path(tmp))
         if path is not None:
             opts["path"] = str(path)
+        if fits_db is not None:
+            fits = Path(tmp) / "fits.json"
+            write_text(fits, dumps(bench_fits(fits_db)) + "\n")
+            opts["fits"] = str(fits)
         return run_request(opts, Path(design_path), executor=executor, cache_dir=cache_dir, progress=progress)
 
 
