@@ -21,6 +21,8 @@ paper      the design reaching 90 deg at 500 kPa with the most blocked force, pe
            PDMS, or ``--materials``; Shore-A neo-Hookean, the spread of the three Shore-A relations as its
            uncertainty; length 40-250 mm, r_in 3-7 mm, wall 1.5-4 mm), FEM-checked (free ramp and the straight
            stop) with up to 2 rounds of output space mapping.
+spread     the paper part's chosen designs under the Shore-A spread (200 samples): 5/50/95 % of the model's
+           angle and blocked force at 500 kPa.
 cluster    FEM checks of 8 candidates (the speed part's single-target problem) on a Dask LocalCluster of two
            single-threaded workers: wall time.
 
@@ -166,7 +168,10 @@ def part_roundtrip(args, out):
     print(f"roundtrip: FEM of {len(hidden)} hidden designs {time.perf_counter() - t0:.0f} s", flush=True)
     space = Space(tuple(materials_from(list(MATERIALS))))
     rows = []
+    only = None if not args.only else {int(v) for v in args.only.split(",")}
     for i, (d, p, doc) in enumerate(zip(hidden, ps, docs)):
+        if only is not None and i not in only:
+            continue
         pts = {round(pt["pressure_kPa"] * 1e3): pt for pt in doc["points"]}
         angles = [pts.get(round(pk), {}).get("angle_deg") for pk in p]
         row = {
@@ -323,7 +328,30 @@ def part_cluster(args, out):
     print(f"cluster: {json.dumps(out['cluster'])}", flush=True)
 
 
+def part_spread(args, out):
+    """The paper part's chosen designs under the Shore-A spread: 5/50/95 % of the model's angle and force."""
+    from actuator_design.geometry import Design
+    from actuator_design.inverse.materials import library_option
+    from actuator_design.inverse.robustness import probabilities
+    from actuator_design.inverse.targets import AngleTarget, ForceLimit, Targets
+
+    t = Targets(angles=[AngleTarget(500e3, math.radians(90.0))], force=ForceLimit(0.01, 500e3))
+    for m, row in out.get("paper", {}).items():
+        g = row["design"]
+        d = Design(
+            length_m=g["length_mm"] * 1e-3,
+            r_in_m=g["r_in_mm"] * 1e-3,
+            r_out_m=(g["r_in_mm"] + g["wall_mm"]) * 1e-3,
+            fiber_turns=g["turns"],
+            material=m,
+        )
+        pr = probabilities(d, library_option(m), t, n=200, seed=0)
+        row["shore_a_spread"] = {"n": 200, **pr["spread"], "p_angle_within_2pct": pr["targets"][0]["probability"]}
+        print(f"spread {m}: {row['shore_a_spread']}", flush=True)
+
+
 PARTS = {
+    "spread": part_spread,
     "speed": part_speed,
     "roundtrip": part_roundtrip,
     "path": part_path,
@@ -340,6 +368,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="perf/out/inverse.json")
     ap.add_argument("--cache", default=None)
     ap.add_argument("--materials", default=",".join(MATERIALS), help="materials of the paper part")
+    ap.add_argument("--only", default=None, help="roundtrip: only these hidden designs (0-based, comma list)")
     args = ap.parse_args(argv)
     outp = Path(args.out)
     outp.parent.mkdir(parents=True, exist_ok=True)

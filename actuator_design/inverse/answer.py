@@ -9,7 +9,8 @@
    (most force / least volume) or the smallest mismatch; then the designs that miss, by how far;
 4. the first ``n_fem`` are checked by the FEM in parallel (:mod:`.verify`); the chosen design is the first
    in that order the FEM confirms; if none is confirmed, the best is corrected by output space mapping
-   (:func:`.verify.corrections`) for up to ``fem_rounds`` rounds, each checked by the FEM again;
+   (:func:`.verify.corrections`) for up to ``fem_rounds`` rounds, each checked by the FEM again (also when
+   the model alone could not meet every target: the FEM's error is what the correction removes);
 5. the answer states, for the chosen design, its targets' errors by the model and by the FEM, the model's
    error against the FEM, the probabilities and the strength margin (or "unknown").
 
@@ -189,7 +190,7 @@ def design_inverse(
         rounds.append({"round": 0, "checked": min(n_fem, len(cands)), "confirmed": len(confirmed)})
         base = chosen
         for k in range(1, fem_rounds + 1):
-            if chosen.fem.get("met") or not base.score.met:
+            if chosen.fem.get("met"):
                 break
             kw = verify.corrections(base.score, base.fem["responses"], targets)
             if kw is None:
