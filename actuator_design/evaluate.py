@@ -10,7 +10,11 @@ distal to it. So each segment takes its own free response:
   :mod:`actuator_design.calibration` applies where the *whole tube* has the calibrated section and
   slenderness, read at the segment's pitch (turns ``N_i L / L_i``: the turn count of the calibrated tube at
   that pitch); this is an assumption the FEM of segmented tubes checks (``hea design validate``). Angle
-  ``t_i = kappa_i L_i``, added volume the solve's over the segment's length.
+  ``t_i = kappa_i L_i``, less the end zone dL of a fibre end that meets an extending segment
+  (:mod:`actuator_design.junction`, applied with the FEM factor); added volume the solve's over the whole
+  ``L_i``: the zone takes about as much volume as it would bent (measured against the segmented FEM set:
+  volume within 3.2 % this way; taking the lost length's bending volume out gave 10 %, filling it as an
+  extending segment 4.2 %).
 - **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`.
 
 Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.kinematics.pose_from_segments`)
@@ -25,10 +29,11 @@ with their stretched length). A uniform tube gives ``F = (M_p + M_q - M_w(0)) / 
 
 Largest wall stretch (for the strength margin against the elongation at break): the largest principal
 stretch in the wall, over the segments, of the model's fields: the axial stretch of the fibre farthest from
-the layer ``1 + 2 kappa lambda_2 r_o`` (extending: lambda), the hoop stretch at the bore of the held tube
-``lambda_theta(r_i) = sqrt(lambda_2^2 r_o^2 - (r_o^2 - r_i^2)/lambda_a) / r_i`` (:mod:`actuator_design.wall`;
-lambda_a the axial stretch of the bore's farthest fibre, ``1 + kappa lambda_2 (r_o + r_i)``), and the
-mid-span ballooning ``1 + eps_mid`` (:mod:`actuator_design.turns`).
+the layer ``1 + 2 kappa lambda_2 r_o`` (extending: lambda), or the mid-span ballooning ``1 + eps_mid``
+between sparse turns (:mod:`actuator_design.turns`), whichever is larger. The held tube's hoop stretch at the
+bore (:mod:`actuator_design.wall`: ``lambda_theta(r_i)^2 = (lambda_2^2 r_o^2 - (r_o^2 - r_i^2)/lambda_a) /
+r_i^2``) is never the larger: at small strain it is ``1 + (r_o^2 - r_i^2)/(2 r_i^2) eps_a``, 0.78 eps_a for
+the paper's section, against the far fibre's ``2 kappa r_o`` > eps_a, and it stays below r_o / r_i = 1.6.
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ import numpy as np
 
 from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve
 from actuator_design.extension import extend
+from actuator_design.junction import end_loss, free_ends
 from actuator_design.kinematics import pose_from_segments
 
 
@@ -46,8 +52,9 @@ from actuator_design.kinematics import pose_from_segments
 class Response:
     """Responses at each pressure (arrays of the pressure's shape; ``segment_*`` have a leading segment axis).
 
-    ``volume_m3`` is the volume added over the unpressurised bore (the drive's p(V)); ``fill_volume_m3`` the
-    water in the bore at that pressure, ``V0 + dV``. ``status`` is the worst segment's code of
+    ``volume_m3`` is the volume added over the unpressurised bore, the fill volume dV the drive pumps in (its
+    p(V); the sweep's "fill volume"); ``water_volume_m3`` the water in the bore at that pressure, ``V0 + dV``.
+    ``status`` is the worst segment's code of
     :data:`actuator_design.bending.STATUS_NAMES`; :attr:`ok` is False where some segment is outside the model.
     """
 
@@ -58,13 +65,15 @@ class Response:
     tip_theta_rad: np.ndarray
     blocked_force_N: np.ndarray
     volume_m3: np.ndarray
-    fill_volume_m3: np.ndarray
+    water_volume_m3: np.ndarray
     max_stretch: np.ndarray
     status: np.ndarray
     segment_angle_rad: np.ndarray  # (n_seg, ...)
     segment_stretch: np.ndarray  # (n_seg, ...) axial stretch of the layer line: 1 bending, lambda extending
     segment_length_m: np.ndarray  # (n_seg, ...) current length of the layer line
     calibrated: bool
+    #: (n_seg, ...) curvature of each bending segment before the fibre's end zones (0 for extending ones)
+    segment_curvature_1_per_m: np.ndarray = None
 
     @property
     def ok(self) -> np.ndarray:
@@ -82,7 +91,7 @@ class Response:
                 "tip_theta_rad",
                 "blocked_force_N",
                 "volume_m3",
-                "fill_volume_m3",
+                "water_volume_m3",
                 "max_stretch",
                 "segment_angle_rad",
                 "segment_stretch",
@@ -92,12 +101,6 @@ class Response:
         out["status"] = np.vectorize(STATUS_NAMES.get, otypes=[object])(self.status).tolist()
         out["fem_calibrated"] = bool(self.calibrated)
         return out
-
-
-def _bore_hoop(design, lam_axial, lam2):
-    """Hoop stretch at the bore of the held tube at axial stretch ``lam_axial`` (module docstring)."""
-    ro2, ri2 = design.r_out_m**2, design.r_in_m**2
-    return np.sqrt(np.maximum(lam2 * lam2 * ro2 - (ro2 - ri2) / lam_axial, ri2)) / design.r_in_m
 
 
 def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
@@ -110,36 +113,38 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
     p = np.asarray(pressure_Pa, float)
     L = design.length_m
     uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
-    angles, stretch, lengths, vols, stats, stretch_max = [], [], [], [], [], []
+    angles, stretch, lengths, vols, stats, stretch_max, kappas = [], [], [], [], [], [], []
     moment = None  # net pressure moment at the first bending segment's base
     calibrated = False
-    for seg in design.segments:
+    ro = design.r_out_m
+    for i, seg in enumerate(design.segments):
         if seg.bending:
-            sol = solve(
-                uniform, p, fiber_turns=seg.fiber_turns * L / seg.length_m, model=model, fem_correction=fem_correction
-            )
+            n_eq = seg.fiber_turns * L / seg.length_m
+            sol = solve(uniform, p, fiber_turns=n_eq, model=model, fem_correction=fem_correction)
             calibrated = calibrated or sol.calibrated
             k, l2 = sol.kappa_1_per_m, sol.lam2
-            angles.append(k * seg.length_m)
-            stretch.append(np.ones(p.shape))
+            lost = np.zeros(p.shape)
+            if sol.calibrated:
+                lost = np.minimum(end_loss(p / model.mu0, *free_ends(design.segments, i)) * ro, seg.length_m)
+            kappas.append(k)
+            angles.append(k * (seg.length_m - lost))
             lengths.append(np.full(p.shape, seg.length_m))
+            stretch.append(np.ones(p.shape))
             vols.append(sol.volume_m3 * seg.length_m / L)
             stats.append(sol.status)
-            far = 1.0 + 2.0 * k * l2 * design.r_out_m
-            bore = _bore_hoop(design, 1.0 + k * l2 * (design.r_out_m + design.r_in_m), l2)
-            stretch_max.append(np.maximum(np.maximum(far, bore), 1.0 + sol.hoop_strain_mid))
+            stretch_max.append(np.maximum(1.0 + 2.0 * k * l2 * ro, 1.0 + sol.hoop_strain_mid))
             if moment is None:
                 moment = np.maximum(sol.pressure_moment_Nm - sol.wall_moment_straight_Nm, 0.0)
                 first = len(angles) - 1
         else:
             ext = extend(design, seg.length_m, seg.fiber_turns, p, model)
+            kappas.append(np.zeros(p.shape))
             angles.append(np.zeros(p.shape))
             stretch.append(ext.stretch)
             lengths.append(ext.stretch * seg.length_m)
             vols.append(ext.volume_m3)
             stats.append(ext.status)
-            bore = _bore_hoop(design, ext.stretch, ext.lam2)
-            stretch_max.append(np.maximum(np.maximum(ext.stretch, bore), 1.0 + ext.hoop_strain_mid))
+            stretch_max.append(np.maximum(ext.stretch, 1.0 + ext.hoop_strain_mid))
     angles, lengths = np.array(angles), np.array(lengths)
     x, y, th = pose_from_segments(lengths, angles)
     dV = np.sum(vols, axis=0)
@@ -165,4 +170,5 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
         np.array(stretch),
         lengths,
         calibrated,
+        np.array(kappas),
     )

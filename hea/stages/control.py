@@ -7,6 +7,9 @@ from hea.stages.design import design_file
 from hea_core.atomic import write_table, write_text
 from hea_core.output import dumps
 
+#: the earlier stages whose files this stage reads (it reads design/design.json)
+DEPENDS_ON: tuple[str, ...] = ("design",)
+
 SCENARIO_CAPTIONS = {
     "chirp": "Model-based open-loop pressure control of a 150-250 kPa chirp 0 -> 1 Hz (no pressure feedback; "
     "paper Fig. 'Open-loop pressure control response', simulation)",
@@ -36,7 +39,7 @@ def _scalars(metrics: dict) -> dict:
 
 
 def _position_statistics(ctx, sec, out, act, summary) -> None:
-    from control.findings import MIN_REPEATS_FOR_FINDINGS, plot_findings, position_findings
+    from control.statistics.findings import MIN_REPEATS_FOR_FINDINGS, plot_findings, position_findings
 
     quick = bool(ctx.cfg.get("quick"))
     repeats = int(ctx.cfg["control"]["repeats"])
@@ -61,8 +64,8 @@ def _position_statistics(ctx, sec, out, act, summary) -> None:
 
 def run(ctx) -> None:
     """The drive simulation of the chosen design: the paper's experiments."""
-    from control.designfile import load_actuator
-    from control.experiments import run_scenario
+    from control.formats.designfile import load_actuator
+    from control.scenarios.run import run_scenario
 
     c = ctx.cfg["control"]
     out = ctx.stage_dir("control")

@@ -41,6 +41,23 @@ def test_zero_pressure_gives_zero_deflection(half_run):
     assert half_run.bore_volume_m3 == pytest.approx(math.pi * 0.005**2 * 0.17, rel=0.03)
 
 
+def test_every_output_is_an_array_over_the_ramp_and_a_json_point_key(half_run):
+    from actuator_design.fem.simulate import OUTPUTS
+
+    doc = half_run.to_dict()
+    keys = [key for o in OUTPUTS for key, _ in o.json]
+    assert [list(pt) for pt in doc["points"]] == [keys, keys]
+    for o in OUTPUTS:
+        assert getattr(half_run, o.name).shape == (2,)
+    # the JSON is the SI array converted (kPa, deg, mm, ml): checked by hand on the loaded point
+    pt = doc["points"][1]
+    assert pt["pressure_kPa"] == 25.0 and pt["angle_deg"] == pytest.approx(math.degrees(half_run.angle_rad[1]))
+    assert pt["tip_y_mm"] == pytest.approx(half_run.tip_y_m[1] * 1e3)
+    assert pt["volume_added_ml"] == pytest.approx(half_run.volume_m3[1] * 1e6) and pt["volume_added_ml"] > 0
+    with pytest.raises(AttributeError, match="no attribute 'angle_deg'"):
+        _ = half_run.angle_deg
+
+
 def test_mesh_point_sets():
     tm = tube_mesh(tube(), "coarse")
     X = tm.mesh.points
@@ -157,20 +174,32 @@ def test_small_pressure_limit_matches_the_hand_worked_closed_form():
 def test_non_convergence_is_a_model_error_naming_the_pressure_reached(monkeypatch):
     # Newton stops converging above 10 kPa (as it does where a tube balloons): the ramp cuts back to its
     # smallest step and raises, naming the last pressure it reached; partial=True keeps what converged
-    real = fem.newtonraphson
+    from felupe.mechanics import _step
+
+    real = _step.newtonraphson
 
     def failing(items, **kw):
         if items[1].results.pressure > 10e3:
             raise fem.NewtonConvergenceError("forced")
         return real(items=items, **kw)
 
-    monkeypatch.setattr(fem, "newtonraphson", failing)
+    monkeypatch.setattr(_step, "newtonraphson", failing)  # the Newton solve of felupe's Step
     d = tube()
     with pytest.raises(ModelError, match="beyond 10000 Pa.*reached 10000 Pa"):
         simulate(d, [10e3, 20e3], mesh="tiny")
     r = simulate(d, [10e3, 20e3], mesh="tiny", partial=True)
     assert not r.complete and r.stopped_at_Pa == pytest.approx(10e3)
     assert r.to_dict()["complete"] is False and len(r.to_dict()["points"]) == 1
+
+
+def test_ramp_substeps_hit_every_output_pressure_in_equal_increments():
+    from actuator_design.fem.stepping import substeps
+
+    # 0 -> 25 kPa in 10 kPa at most: 3 increments of 8.33 kPa; 25 -> 30 kPa: one; the start first
+    g = substeps(0.0, [25e3, 30e3], 10e3)
+    assert g.tolist() == pytest.approx([0.0, 25e3 / 3, 50e3 / 3, 25e3, 30e3], rel=1e-12)
+    assert g[3] == 25e3 and g[-1] == 30e3  # the outputs exactly, not to round-off
+    assert substeps(2e3, [4e3], 10e3).tolist() == [2e3, 4e3]
 
 
 def test_bad_pressures_are_input_errors():

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from actuator_design import junction
 from actuator_design.bending import solve
 from actuator_design.evaluate import evaluate
 from actuator_design.extension import extend
@@ -45,7 +46,7 @@ def test_evaluate_of_a_uniform_tube_is_the_bending_solve():
     np.testing.assert_allclose(r.volume_m3, s.volume_m3, rtol=1e-12)
     x, y = tip_from_angle(s.angle_rad, d.length_m)
     np.testing.assert_allclose([r.tip_x_m, r.tip_y_m], [x, y], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(r.fill_volume_m3, d.bore_volume_m3 + s.volume_m3)
+    np.testing.assert_allclose(r.water_volume_m3, d.bore_volume_m3 + s.volume_m3)
 
 
 def test_extension_small_strain_hand_worked():
@@ -75,8 +76,24 @@ def test_extend_then_bend():
     r = evaluate(d, P)
     assert r.ok.all() and r.calibrated
     assert np.all(np.diff(r.segment_stretch[0]) > 0) and np.all(r.segment_stretch[1] == 1)
-    # the bending half bends as the whole uniform tube's curvature over half the length
+    # the bending half takes the uniform tube's curvature (same pitch), over its length less the end zone of
+    # its free fibre end beside the extending half (actuator_design.junction)
     full = solve(Design(), P)
-    np.testing.assert_allclose(r.angle_rad, full.angle_rad / 2, rtol=1e-9)
+    np.testing.assert_allclose(r.segment_curvature_1_per_m[1], full.kappa_1_per_m, rtol=1e-12)
+    lost = junction.end_loss(P / Design().model().mu0, True, False) * 0.008
+    np.testing.assert_allclose(r.angle_rad, full.kappa_1_per_m * (0.085 - lost), rtol=1e-12)
+    assert np.all(lost[1:] > 0.002) and np.all(lost < 0.012)
     # blocked force: the moment about the bending segment's base over its length
     np.testing.assert_allclose(r.blocked_force_N, 2 * full.blocked_force_straight_N, rtol=1e-9)
+
+
+def test_largest_stretch_is_the_far_fibre_or_the_extension():
+    """Dense turns (no ballooning): the far fibre's 1 + 2 kappa lambda_2 r_o on a bending segment (the paper's
+    tube at 200 kPa: kappa = 2.459 rad / 0.17 m, so 1.231), the axial stretch on an extending one."""
+    d = Design()
+    r, s = evaluate(d, 2e5), solve(d, 2e5)
+    assert float(r.max_stretch) == pytest.approx(1 + 2 * 0.008 * float(s.lam2) * float(s.angle_rad) / 0.17, rel=1e-12)
+    assert float(r.max_stretch) == pytest.approx(1.231, abs=1e-3)
+    e = evaluate(Design.from_segments([Segment(0.17, 240, "extending")]), 2e5)
+    assert float(e.max_stretch) == pytest.approx(float(e.segment_stretch[0]), rel=1e-12)
+    assert float(e.angle_rad) == 0 and float(e.blocked_force_N) == 0

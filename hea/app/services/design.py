@@ -12,13 +12,12 @@ import numpy as np
 import pandas as pd
 
 from actuator_design import meshes, sweep
-from actuator_design.bending import bending_angle
 from actuator_design.designfile import design_document
 from actuator_design.geometry import Design
-from elastomers.library import get_material, load_materials
+from elastomers.library import load_materials
 from hea.app.services.common import noop
 from hea_core.atomic import write_text
-from hea_core.cliargs import check_number, number_list
+from hea_core.cliargs import check_number
 from hea_core.errors import InputError, ParameterError
 from hea_core.output import dumps
 
@@ -42,20 +41,7 @@ def run_sweep(
     Tasks are independent pure functions (``actuator_design.sweep``), so running them one by one gives
     the rows, in the same order, that the CLI's process pool gives.
     """
-    materials = [m.strip() for m in (materials.split(",") if isinstance(materials, str) else materials) if m.strip()]
-    for m in materials:
-        get_material(m)
-    t = number_list(turns, "--turns", None, minimum=0, integer=True)
-    p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3
-    tasks = sweep.make_tasks(
-        materials,
-        t,
-        p,
-        r_in_m=[x * 1e-3 for x in number_list(r_in_mm, "--r-in-mm", "mm", above=0.0)],
-        wall_thickness_m=[x * 1e-3 for x in number_list(wall_mm, "--wall-mm", "mm", above=0.0)],
-        length_m=[x * 1e-3 for x in number_list(length_mm, "--length-mm", "mm", above=0.0)],
-        winding_stiffening=bool(winding_stiffening),
-    )
+    tasks = sweep.tasks_from_options(materials, turns, pressure_kPa, r_in_mm, wall_mm, length_mm, winding_stiffening)
     frames = []
     for i, task in enumerate(tasks):
         progress(i / len(tasks), f"group {i + 1} of {len(tasks)}: {task['material']}")
@@ -110,18 +96,17 @@ VIEW_SIDES, VIEW_HELIX = 32, (8, 4)
 
 def mesh_view(design: Design, pressure_Pa: float) -> dict:
     """The bent actuator at ``pressure_Pa`` for the 3-D view: parts as (vertices in mm, faces), angle."""
-    p = float(pressure_Pa)
-    theta = float(bending_angle(design, p)) if p > 0 else 0.0
+    theta, shape = meshes.bent_by(design, float(pressure_Pa))
     parts = {
         "tube": meshes.tube_mesh(design, sides=VIEW_SIDES),
         "hoop fiber": meshes.helix_mesh(design, per_turn=VIEW_HELIX[0], sides=VIEW_HELIX[1]),
         "strain-limiting fiber": meshes.layer_mesh(design, sides=6),
     }
     parts = {k: v for k, v in parts.items() if v is not None}
-    if theta != 0.0:
-        parts = {k: meshes.bend(v, design, theta=theta) for k, v in parts.items()}
+    if theta is not None or shape is not None:
+        parts = {k: meshes.bend(v, design, theta=theta, shape=shape) for k, v in parts.items()}
     return {
-        "angle_rad": theta,
+        "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0),
         "parts": {k: (np.asarray(m.vertices) * 1e3, np.asarray(m.faces)) for k, m in parts.items()},
     }
 
@@ -130,8 +115,9 @@ def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould:
     """``hea design mesh [--pressure-kPa P] [--mould] --out actuator.<fmt>`` as one download.
 
     Without ``mould``: the actuator (straight, or bent to the free shape at ``pressure_Pa``): a GLB scene of
-    named parts, or for STL/OBJ/PLY (one body a file, :func:`actuator_design.meshes.export`) a zip of the
-    files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a ``<fmt>`` file.
+    named parts (metres), or for STL/OBJ/PLY (one body a file, millimetres, :func:`actuator_design.meshes.export`)
+    a zip of the files the CLI writes. With ``mould``: a zip of the two mould halves and the core, each a
+    ``<fmt>`` file.
     """
     fmt = fmt.lower().lstrip(".")
     if fmt not in meshes.EXPORT_TYPES:
@@ -142,14 +128,12 @@ def mesh_file(design: Design, fmt: str, pressure_Pa: float | None = None, mould:
             written = []
             for name, m in meshes.mould_meshes(design).items():
                 written += meshes.export({name: m}, tmp / f"actuator_{name}.{fmt}")
-            return "actuator_mould.zip", _zip(written)
-        theta = None
-        if pressure_Pa is not None and pressure_Pa > 0:
-            theta = bending_angle(design, float(pressure_Pa))
-        written = meshes.export(meshes.actuator_meshes(design, theta=theta), tmp / f"actuator.{fmt}")
+            return f"actuator_mould_{meshes.FILE_UNITS[fmt]}.zip", _zip(written)
+        theta, shape = meshes.bent_by(design, pressure_Pa)
+        written = meshes.export(meshes.actuator_meshes(design, theta=theta, shape=shape), tmp / f"actuator.{fmt}")
         if len(written) == 1:
             return written[0].name, written[0].read_bytes()
-        return f"actuator_{fmt}.zip", _zip(written)
+        return f"actuator_{fmt}_{meshes.FILE_UNITS[fmt]}.zip", _zip(written)
 
 
 def _zip(paths) -> bytes:
