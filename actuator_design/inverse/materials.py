@@ -17,8 +17,9 @@ elongation at break where one is known. Three sources:
   an optional ``"mu_ci_Pa": [lo, hi]`` (95 %) or ``"mu_range_Pa": [lo, hi]`` (log-uniform); without one
   the modulus is taken as exact and the answer says so.
 
-A sample is a factor f on every modulus of the model (:func:`actuator_design.fem.material.scaled`): for
-a neo-Hookean that is mu -> f mu; for a fitted Ogden/Yeoh the curve's shape is kept and its scale varied.
+A sample is a factor f on every modulus of the model (:func:`scaled`): for a neo-Hookean that is
+mu -> f mu; for a fitted Ogden/Yeoh the curve's shape is kept and its scale varied (Ogden's exponents and
+Gent's / Arruda-Boyce's limiting stretches stay).
 
 Elongation at break: from the materials table where it has a column ``elongation_at_break_pct`` for the
 material, or given by the user (targets file ``[strength.elongation_at_break_pct]``, a model JSON's
@@ -33,7 +34,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actuator_design.fem.material import scaled
 from elastomers.hardness import METHODS, default_model, shore_a_to_modulus
 from elastomers.hyperelastic import NeoHookean, model_from_dict
 from elastomers.library import get_material, load_materials
@@ -42,6 +42,19 @@ from hea_core.jsonfile import read_json_object
 
 #: the 95 % two-sided normal quantile
 Z95 = 1.959963984540054
+#: parameters that are not moduli (kept when a model is scaled)
+SHAPE_PARAMS = ("alpha", "Jm", "lambda_m")
+
+
+def scaled(model, factor: float):
+    """The same law with every modulus times ``factor`` (shape parameters kept, :data:`SHAPE_PARAMS`)."""
+    d = model.to_dict()
+    params = {
+        k: (v if any(k.startswith(s) for s in SHAPE_PARAMS) else v * float(factor)) for k, v in d["params"].items()
+    }
+    out = model_from_dict({**d, "params": params})
+    out.source = getattr(model, "source", "")
+    return out
 
 
 @dataclass

@@ -282,3 +282,14 @@ def test_bench_fits_give_a_material_beside_the_library_one(tmp_path):
         space.design({"material": "TPE (bench fit)", "wall": 6, "r_in": 10, "length": 0.1, "turns_0": 50})[0].material
         == "TPE"
     )
+
+
+def test_a_modulus_sample_scales_the_moduli_and_keeps_the_shape():
+    from actuator_design.inverse.materials import scaled
+    from elastomers.hyperelastic import Ogden
+
+    m = scaled(Ogden(mu=[1e5, 2e3], alpha=[2.0, -1.5]), 1.5)
+    assert m.to_dict()["params"] == {"mu1": 1.5e5, "alpha1": 2.0, "mu2": 3e3, "alpha2": -1.5}
+    # a nominal stress at any stretch scales by the same factor (the law is linear in the moduli)
+    base = Ogden(mu=[1e5, 2e3], alpha=[2.0, -1.5])
+    assert m.nominal_stress(1.7, "uniaxial") == pytest.approx(1.5 * base.nominal_stress(1.7, "uniaxial"))
