@@ -42,6 +42,19 @@ FULL_TURN_DEG = 360.0
 
 
 #: the columns of a FEM reference file that the comparison reads
+#: columns the segmented reference needs (it has no turns column: the segments say them; no blocked force)
+SEGMENT_COLUMNS = (
+    "role",
+    "material",
+    "segments",
+    "pressure_Pa",
+    "p_over_mu0",
+    "angle_rad",
+    "tip_x_m",
+    "tip_y_m",
+    "volume_m3",
+    "complete",
+)
 REFERENCE_COLUMNS = (
     "role",
     "material",
@@ -56,13 +69,13 @@ REFERENCE_COLUMNS = (
 )
 
 
-def load_reference(path=None):
+def load_reference(path=None, columns=None, what="FEM reference"):
     """The FEM reference points as a DataFrame (SI; ``#`` header lines hold the provenance)."""
     from hea_core.paths import data_path
     from hea_core.tablefile import read_csv_table
 
     path = Path(path) if path is not None else data_path("design", "fem_reference.csv")
-    return read_csv_table(path, "FEM reference", REFERENCE_COLUMNS)
+    return read_csv_table(path, what, REFERENCE_COLUMNS if columns is None else columns)
 
 
 def compare(ref):
@@ -110,7 +123,9 @@ def compare(ref):
 
 def load_segment_reference(path=None):
     """The segmented FEM reference points (SI) as a DataFrame."""
-    return load_reference(path if path is not None else _data("fem_segments_reference.csv"))
+    return load_reference(
+        path if path is not None else _data("fem_segments_reference.csv"), SEGMENT_COLUMNS, "segmented FEM reference"
+    )
 
 
 def _data(name):
