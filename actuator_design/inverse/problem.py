@@ -10,7 +10,7 @@ negative blocked force (``max-force``) or the fill volume (``min-volume``); seve
 NSGA-II problem (rank and crowding survival on mixed variables), one the plain mixed-variable GA.
 Constraint (``G <= 0``): the largest limit margin of :class:`~.responses.Score`.
 
-Every evaluation is kept in :attr:`InverseProblem.archive` (variables, objectives, score), so the answer
+Every evaluation is kept in the problem's ``archive`` list (variables, objectives, score), so the answer
 can rank all designs the search has seen, not only its last population.
 """
 
