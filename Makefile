@@ -1,4 +1,4 @@
-# Two-command quick start: `make demo` and `make test`. Everything else is here for developers.
+# Quick start: `make demo`, then `make app`; `make test` (the whole suite, longest) last. The rest is for developers.
 PYTHON ?= $(shell command -v python3.11 || command -v python3 || command -v python)
 VENV   := .venv
 PY     := $(VENV)/bin/python
@@ -27,7 +27,8 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/hea pipeline --out $(OUT)
 
-# The interactive app on http://127.0.0.1:8050/ (store hea.db, created and filled on first start); Ctrl-C stops it.
+# The interactive app on http://127.0.0.1:8050/ (store hea.db: created and filled on first start, the bundled
+# files it lacks added on later starts); Ctrl-C stops it.
 app: $(STAMP)
 	$(VENV)/bin/hea app --out $(OUT)
 

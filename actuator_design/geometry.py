@@ -183,8 +183,7 @@ class Design:
             raise ParameterError(
                 "fiber_diameter_m", self.fiber_diameter_m, f"< wall thickness {self.r_out_m - self.r_in_m} m"
             )
-        object.__setattr__(self, "fiber_turns", _turns("fiber_turns", self.fiber_turns))
-        n = self.fiber_turns
+        n = _turns("fiber_turns", self.fiber_turns)
         if n > max_turns(self.length_m, self.fiber_diameter_m):
             raise ParameterError(
                 "fiber_turns",
@@ -192,6 +191,7 @@ class Design:
                 f"<= {max_turns(self.length_m, self.fiber_diameter_m)} ({MAX_WINDING_LAYERS} layers of "
                 f"{self.fiber_diameter_m * 1e3:g} mm yarn over {self.length_m * 1e3:g} mm)",
             )
+        object.__setattr__(self, "fiber_turns", n)
         self._check_segments()
         if self.cap_material not in CAPS:
             raise ParameterError("cap_material", self.cap_material, f"one of {', '.join(CAPS)}")
@@ -214,6 +214,14 @@ class Design:
         if len(segs) == 0:
             segs = (Segment(self.length_m, self.fiber_turns, "bending"),)
         segs = tuple(_segment(s, i) for i, s in enumerate(segs))
+        for i, seg in enumerate(segs):
+            if seg.fiber_turns > max_turns(seg.length_m, self.fiber_diameter_m):
+                raise ParameterError(
+                    f"segments[{i}].fiber_turns",
+                    seg.fiber_turns,
+                    f"<= {max_turns(seg.length_m, self.fiber_diameter_m)} ({MAX_WINDING_LAYERS} layers over "
+                    f"{seg.length_m * 1e3:g} mm)",
+                )
         if len(segs) > MAX_SEGMENTS:
             raise ParameterError("segments", len(segs), f"1 to {MAX_SEGMENTS} segments")
         total = sum(s.length_m for s in segs)

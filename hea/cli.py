@@ -21,6 +21,7 @@ import warnings
 from hea import __version__
 from hea_core.cliargs import NEGATIVE_VALUE
 from hea_core.errors import HEAError, InputError, ParameterError
+from hea_core.numbacache import set_default_cache_dir
 
 #: command -> (module providing register(), one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -29,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "design": ("actuator_design.cli", "fiber-reinforced actuator model, sweeps, chosen design, meshes"),
     "control": ("control.cli", "digital hydraulic drive simulation and the paper's controllers"),
     "vision": ("vision.cli", "camera calibration, tube measurement, ground-truth renderer"),
+    "rig": ("rig.cli", "run the bench through its device (serial) or the emulator: experiments, self-test"),
     "report": ("hea.report_cli", "HTML reports (materials comparison)"),
     "pipeline": ("hea.pipeline_cli", "the main job: bench data -> design -> drive -> vision loop -> report"),
     "app": ("hea.app.cli", "interactive web app: bench, materials, design, drive, vision"),
@@ -105,10 +107,15 @@ EXIT_BROKEN_PIPE = 128 + 13
 def main(argv: list[str] | None = None) -> int:
     """Run ``hea``; returns the exit code.
 
+    numba's compiled kernels are cached on disk wherever ``hea`` is run from: ``NUMBA_CACHE_DIR`` defaults
+    to the checkout's ``.numba-cache/`` (or the user's cache folder for a wheel install;
+    :func:`hea_core.numbacache.default_cache_dir`), set here before any command imports numba.
+
     A closed stdout (the reader exited, as ``head`` does) ends the command quietly with
     :data:`EXIT_BROKEN_PIPE`: no traceback, and stdout pointed at the null device so that the interpreter's
     final flush cannot complain either (Python's own recipe, "Note on SIGPIPE" in the ``signal`` docs).
     """
+    set_default_cache_dir()
     try:
         try:
             return _main(argv)

@@ -25,13 +25,14 @@ from elastomers.hyperelastic import model_from_dict
 from hea_core.errors import InputError, ModelError
 
 #: version of the FEM model and its outputs; part of every cache key
-FEM_VERSION = "hea-fem/4"  # 4: felupe's Job and cut-back step the ramp (same answers within the Newton tolerance)
+FEM_VERSION = "hea-fem/4"
 #: earlier versions whose free ramps and straight point stop this version reproduces unchanged (the bundled
 #: tables of ``data/design`` name the version that made them; ``tests/actuator_design/test_fem_tables.py``
 #: re-runs one of their points): hea-fem/3 changed only the stop at a contact angle (free ramp to the
-#: contact, then the stop switched on in that converged state), which no bundled table holds; hea-fem/4 only
-#: the stepping of the ramp (felupe's Job and cut-back), same answers within the Newton tolerance
-REPRODUCES = ("hea-fem/2", "hea-fem/3")
+#: contact, then the stop switched on in that converged state), which no bundled table holds; hea-fem/4
+#: only the load stepping (felupe's Job and cut-back, :mod:`.stepping`): the same equilibria within the
+#: Newton tolerance (angles to 7e-5 relative, perf/RESULTS.md)
+REPRODUCES = ("hea-fem/3", "hea-fem/2")
 
 
 def default_cache_dir() -> Path:

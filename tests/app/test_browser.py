@@ -189,6 +189,38 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     assert len(csv) == len(bench_services.list_tests(server["db"])["tests"])
 
 
+def test_bench_sidecar_form_quick_uploads_and_navigation_keep_the_page(page, server, tmp_path):
+    from hea_core.paths import data_path
+
+    go(page, server, "/bench", "#bench-upload")
+    # two uploads in quick succession: both results are shown (the earlier one listed under the last)
+    a, b = tmp_path / "quick_a.csv", tmp_path / "quick_b.csv"
+    shutil.copy(data_path("bench", "force_PUR.csv"), a)
+    shutil.copy(data_path("bench", "force_NR.csv"), b)
+    page.set_input_files("#bench-upload input[type=file]", str(a))
+    page.set_input_files("#bench-upload input[type=file]", str(b))
+    page.wait_for_selector("#bench-earlier:has-text('quick_a.csv')", timeout=60_000)
+    assert "quick_b.csv" in page.inner_text("#bench-ingest-table")
+    # a LabVIEW file without its sidecar: the form maps its channels and writes the sidecar
+    lvm = tmp_path / "lab_run.lvm"
+    shutil.copy(data_path("bench", "bending_PDMS.lvm"), lvm)
+    page.set_input_files("#bench-map-upload input[type=file]", str(lvm))
+    page.wait_for_selector("#bench-map-write")
+    assert "0.499376" in page.inner_text("#bench-map-rows")  # the first rows as written
+    page.fill("#bench-map-material", "PDMS")
+    page.fill("#bench-map-turns", "240")
+    page.click("#bench-map-write")
+    page.wait_for_selector("#bench-map-verdict:has-text('ingestible with this sidecar')")
+    assert "Pressure (bar): pressure_bar" in page.inner_text("#bench-map-yaml")
+    assert str(tmp_path) not in page.inner_text("#page-bench")
+    # the page keeps all of it through a visit of another page
+    page.click("#nav-drive")
+    page.wait_for_selector("#drv-run")
+    page.click("#nav-bench")
+    page.wait_for_selector("#bench-map-verdict:has-text('ingestible with this sidecar')")
+    assert page.input_value("#bench-map-material") == "PDMS"
+
+
 def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, shots):
     go(page, server, "/design", "#des-sweep-summary", timeout=60_000)
     page.wait_for_selector("#des-mesh .gtitle:has-text('Bent at')", timeout=60_000)
@@ -355,3 +387,26 @@ def test_design_inverse_panel_shows_the_fem_checked_answer(page, server, shots):
     assert fem["met"] and fem["mesh"] == "tiny"
     assert math.degrees(fem["responses"]["angle_rad"][0]) == pytest.approx(18.0, rel=0.02)
     assert page.errors == []
+
+
+def test_rig_runs_on_the_emulator_live_and_stops(page, server, shots):
+    """Connect to the emulator, run a short chirp with live plots and counters, then the emergency stop."""
+    go(page, server, "/rig", "#rig-connect")
+    assert page.locator("#rig-estop").is_visible()
+    page.click("#rig-connect")
+    wait_until(lambda: "connected: emulator" in page.inner_text("#rig-msg"), 240)
+    page.fill("#rig-duration", "1")
+    page.click("#rig-start")
+    try:
+        wait_until(lambda: "chirp: complete" in page.inner_text("#rig-status"), 240)
+    except AssertionError:
+        raise AssertionError(page.inner_text("#rig-status") + " | " + page.inner_text("#rig-msg")) from None
+    assert "rms_error_kPa" in page.inner_text("#rig-status")
+    assert page.locator("#rig-fig-p .scatterlayer .trace").count() == 2
+    assert grid_value(page, "rig-counters-table", "name", "host crc", "value") == "0"
+    page.screenshot(path=shots / "app_rig.png", full_page=True)
+    from rig.store import runs
+
+    assert runs(server["db"])["status"].tolist() == ["complete"]
+    page.click("#rig-estop")
+    wait_until(lambda: "emergency stop" in page.inner_text("#rig-msg"), 30)

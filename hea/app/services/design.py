@@ -14,6 +14,7 @@ import pandas as pd
 from actuator_design import meshes, sweep
 from actuator_design.designfile import design_document
 from actuator_design.geometry import Design
+from actuator_design.kinematics import SELF_CONTACT_ANGLE_RAD, self_contact_pressure
 from elastomers.library import load_materials
 from hea.app.services.common import noop
 from hea_core.atomic import write_text
@@ -74,6 +75,13 @@ def design_curves(df: pd.DataFrame, choice: dict) -> pd.DataFrame:
     return df[sel].sort_values("pressure_Pa").reset_index(drop=True)
 
 
+def self_contact_Pa(curves: pd.DataFrame) -> float | None:
+    """Where the chosen design's curve reaches a full turn and the tube touches itself (Pa), or None
+    (:func:`actuator_design.kinematics.self_contact_pressure`; rows the model covers only)."""
+    ok = curves["status"].isin(["ok", "no-bending"])
+    return self_contact_pressure(curves["pressure_Pa"][ok].to_numpy(), curves["angle_rad"][ok].to_numpy())
+
+
 def design_json(choice: dict, n_pressures=61, progress=noop) -> dict:
     """The ``design.json`` document ``hea design choose`` writes for this choice."""
     progress(None, "bending, force and volume tables; payload tables from the elastica")
@@ -105,8 +113,10 @@ def mesh_view(design: Design, pressure_Pa: float) -> dict:
     parts = {k: v for k, v in parts.items() if v is not None}
     if theta is not None or shape is not None:
         parts = {k: meshes.bend(v, design, theta=theta, shape=shape) for k, v in parts.items()}
+    angle = theta if theta is not None else (shape.angle_rad if shape is not None else 0.0)
     return {
-        "angle_rad": theta if theta is not None else (shape.angle_rad if shape is not None else 0.0),
+        "angle_rad": angle,
+        "self_contact": bool(angle >= SELF_CONTACT_ANGLE_RAD),
         "parts": {k: (np.asarray(m.vertices) * 1e3, np.asarray(m.faces)) for k, m in parts.items()},
     }
 

@@ -57,6 +57,12 @@ def create_store(db) -> dict:
     return rep.to_dict()
 
 
+def missing_bundled(db) -> list[Path]:
+    """The files of :func:`bundled_inputs` the store ``db`` does not hold (by source key; no parsing)."""
+    with Store(db, create=False) as st:
+        return st.missing(bundled_inputs())
+
+
 def store_counts(db) -> dict:
     """Number of tests per kind in the store (for page headers)."""
     with Store(db, create=False) as st:
