@@ -893,13 +893,43 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     a("--wall-mm", default=None, help="wall bounds low:high (mm, default 1.5:4; never below 1.5)")
     a("--r-in-mm", default=None, help="inner radius bounds low:high (mm, default 3:7)")
     a("--length-mm", default=None, help="length bounds low:high (mm, default 80:250)")
-    a("--pop-size", type=int, default=None, help="population of the genetic search (default 30; path/segments 60)")
-    a("--generations", type=int, default=None, help="generations (default 30; path or segments 80)")
-    a("--seed", type=int, default=1, help="random seed of the search and the sampling (default 1)")
-    a("--samples", type=int, default=64, help="modulus samples for the probabilities (default 64)")
-    a("--fem-check", type=int, default=3, help="FEM-check this many of the best designs (0: none; default 3)")
+    a(
+        "--pop-size",
+        type=bounded(int, minimum=4, maximum=1000),
+        default=None,
+        help="population of the genetic search (default 30; path/segments 60)",
+    )
+    a(
+        "--generations",
+        type=bounded(int, minimum=1, maximum=1000),
+        default=None,
+        help="generations (default 30; path or segments 80)",
+    )
+    a(
+        "--seed",
+        type=bounded(int, minimum=0, maximum=2**32 - 1),
+        default=1,
+        help="random seed of the search and the sampling (default 1)",
+    )
+    a(
+        "--samples",
+        type=bounded(int, minimum=2, maximum=10000),
+        default=64,
+        help="modulus samples for the probabilities (default 64)",
+    )
+    a(
+        "--fem-check",
+        type=bounded(int, minimum=0, maximum=16),
+        default=3,
+        help="FEM-check this many of the best designs (0: none; default 3)",
+    )
     a("--fem-mesh", choices=("tiny", "coarse", "default"), default="coarse", help="FEM mesh (default coarse)")
-    a("--fem-rounds", type=int, default=2, help="output-space-mapping rounds when the FEM misses (default 2)")
+    a(
+        "--fem-rounds",
+        type=bounded(int, minimum=0, maximum=10),
+        default=2,
+        help="output-space-mapping rounds when the FEM misses (default 2)",
+    )
     a("--scheduler", default=None, help="Dask scheduler tcp://host:port (default a LocalCluster)")
     a("--serial", action="store_true", help="run the FEM checks in this process")
     a("--cache", default=None, help="FEM cache folder (default $HEA_FEM_CACHE or ~/.cache/hea-toolkit/fem)")

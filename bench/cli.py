@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hea_core.cliargs import output_file
+from hea_core.cliargs import bounded, output_file
 
 
 def register(subparsers) -> None:
@@ -42,7 +42,10 @@ def register(subparsers) -> None:
     )
     sp.add_argument("file", help="a .csv, .lvm or .tdms file (need not be a bench test)")
     sp.add_argument(
-        "--rows", type=int, default=5, help="first data lines shown as written (decimal separator; default 5)"
+        "--rows",
+        type=bounded(int, minimum=0, maximum=1000),
+        default=5,
+        help="first data lines shown as written (decimal separator; default 5)",
     )
     sp.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     sp.set_defaults(func=_inspect)
@@ -62,7 +65,7 @@ def register(subparsers) -> None:
         "'CHANNEL=-' ignores it); repeat per channel",
     )
     sp.add_argument("--material", help="the elastomer (hea materials list)")
-    sp.add_argument("--turns", type=int, help="fiber turns")
+    sp.add_argument("--turns", type=bounded(int, minimum=0, maximum=10000, unit="turns"), help="fiber turns")
     sp.add_argument("--steps", help="the declared pressure steps START:STOP:STEP (unit: --steps-unit)")
     sp.add_argument("--steps-unit", default="kPa", help="unit of --steps (default kPa; bar, MPa, Pa, psi)")
     sp.add_argument("--test-id", help="the test's id (default: from the file name)")

@@ -112,7 +112,10 @@ def register(subparsers) -> None:
     )
     c = s.add_argument_group("model-based pressure control (chirp)")
     c.add_argument(
-        "--tol-kPa", type=float, dest="tol_kPa", help="controller's error tolerance (kPa, default the paper's 10)"
+        "--tol-kPa",
+        type=bounded(above=0, maximum=1000, unit="kPa"),
+        dest="tol_kPa",
+        help="controller's error tolerance (kPa, default the paper's 10)",
     )
     c.add_argument(
         "--ideal-valves", action="store_true", dest="ideal_valves", help="valves without armature delay and movement"

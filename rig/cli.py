@@ -21,7 +21,14 @@ from __future__ import annotations
 import argparse
 import sys
 
+from hea_core.cliargs import bounded, output_folder
 from hea_core.output import nan_to_none
+
+#: fault start times and emulator durations: at most a day of emulated bench time
+DAY_S = 86400.0
+SEED = bounded(int, minimum=0, maximum=2**32 - 1)
+START = bounded(minimum=0, maximum=DAY_S, unit="s")
+PROBABILITY = bounded(minimum=0, maximum=1, why="a probability")
 
 EXPERIMENTS = ("chirp", "staircase", "position", "cascade", "force-test", "bending-test")
 
@@ -34,15 +41,15 @@ RUN_EPILOG = """examples:
 
 def _faults(p) -> None:
     g = p.add_argument_group("emulator faults (times in s after the device is first armed)")
-    g.add_argument("--corrupt", type=float, default=0.0, help="probability a frame has a flipped bit (each way)")
-    g.add_argument("--loss", type=float, default=0.0, help="probability a frame is dropped (each way)")
+    g.add_argument("--corrupt", type=PROBABILITY, default=0.0, help="probability a frame has a flipped bit (each way)")
+    g.add_argument("--loss", type=PROBABILITY, default=0.0, help="probability a frame is dropped (each way)")
     g.add_argument("--silence", metavar="START:S", help="host frames dropped for S seconds from START")
-    g.add_argument("--stuck", type=float, metavar="START", help="actuator sensor stuck from START")
+    g.add_argument("--stuck", type=START, metavar="START", help="actuator sensor stuck from START")
     g.add_argument("--offset", metavar="START:KPA", help="actuator sensor offset by KPA from START")
-    g.add_argument("--disconnect", type=float, metavar="START", help="the link is cut at START")
+    g.add_argument("--disconnect", type=START, metavar="START", help="the link is cut at START")
     g.add_argument("--leak", metavar="START:ML_PER_S", help="a leak of ML_PER_S (at 100 kPa) from START")
-    g.add_argument("--overpressure", type=float, metavar="START", help="the tube squeezed above the trip at START")
-    g.add_argument("--fault-seed", type=int, default=0, dest="fault_seed", help="seed of the link faults")
+    g.add_argument("--overpressure", type=START, metavar="START", help="the tube squeezed above the trip at START")
+    g.add_argument("--fault-seed", type=SEED, default=0, dest="fault_seed", help="seed of the link faults")
 
 
 def _fault_args(args) -> list[str]:
@@ -89,8 +96,13 @@ def register(subparsers) -> None:
     e.add_argument("--design", help="design.json (default the paper's linear C_A)")
     e.add_argument("--fixture", choices=("free", "load-cell"), default="free", help="tip free or on the load cell")
     e.add_argument("--camera", choices=("ideal", "render", "off"), default="ideal", help="camera side channel")
-    e.add_argument("--seed", type=int, default=0, help="seed of the sensor and camera noise (default 0)")
-    e.add_argument("--duration-s", type=float, dest="duration_s", help="stop after this long (default: run on)")
+    e.add_argument("--seed", type=SEED, default=0, help="seed of the sensor and camera noise (default 0)")
+    e.add_argument(
+        "--duration-s",
+        type=bounded(above=0, maximum=DAY_S, unit="s"),
+        dest="duration_s",
+        help="stop after this long (default: run on)",
+    )
     e.add_argument("--json", action="store_true", help="the first line is a JSON document with the paths")
     _faults(e)
     e.set_defaults(func=_emulate)
@@ -99,12 +111,23 @@ def register(subparsers) -> None:
     r.add_argument("--camera-port", dest="camera_port", help="the camera's side channel (a running emulator's)")
     r.add_argument("--experiment", required=True, choices=EXPERIMENTS)
     r.add_argument("--design", help="design.json (default the paper's linear C_A)")
-    r.add_argument("--duration-s", type=float, dest="duration_s", help="length of the experiment (s)")
+    r.add_argument(
+        "--duration-s",
+        type=bounded(above=0, maximum=3600, unit="s", why="an hour of 1 kHz samples in one run log"),
+        dest="duration_s",
+        help="length of the experiment (s)",
+    )
     r.add_argument("--db", required=True, help="the bench store (SQLite); force and bending tests land there")
-    r.add_argument("--out", required=True, help="folder for the run's log")
+    r.add_argument("--out", required=True, type=output_folder(), help="folder for the run's log")
     r.add_argument("--material", default="PDMS", help="the tube's material, for the bench test (default PDMS)")
-    r.add_argument("--fiber-turns", type=int, default=240, dest="fiber_turns", help="fiber turns (default 240)")
-    r.add_argument("--seed", type=int, default=0, help="emulator: noise seed")
+    r.add_argument(
+        "--fiber-turns",
+        type=bounded(int, minimum=0, maximum=10000, unit="turns"),
+        default=240,
+        dest="fiber_turns",
+        help="fiber turns (default 240)",
+    )
+    r.add_argument("--seed", type=SEED, default=0, help="emulator: noise seed")
     r.add_argument("--json", action="store_true")
     _faults(r)
     r.set_defaults(func=_run)

@@ -172,6 +172,11 @@ def bases(f: dict) -> dict[tuple, list]:
         ("report", "materials"): ["report", "materials", "--db", str(f["other.db"]), "--out", "rm"],
         ("pipeline",): ["pipeline", "--config", str(f["bad.toml"]), "--out", "po"],
         ("app",): ["app", "--db", "x.db", "--host", "bad host", "--port", "0"],
+        ("rig", "run"): ["rig", "run", "--port", "emulator", "--experiment", "chirp", "--db", "r.db", "--out", "rr",
+                         "--duration-s", "0.1"],
+        ("rig", "emulate"): ["rig", "emulate", "--duration-s", "0.1"],
+        ("design", "inverse"): ["design", "inverse", "--target-angle-deg", "90", "--at-kPa", "300", "--out", "i.json"],
+        ("bench", "sidecar"): ["bench", "sidecar", str(f["binary.csv"]), "--map", "X=force_N", "--out", "s.yaml"],
     }  # fmt: skip
 
 
@@ -243,6 +248,11 @@ def file_cases(f: dict) -> list[Case]:
          ["--out", "x.png"]),
         (["bench", "ingest"], "{}", [*tabular, "force_header.csv", "force_nan.csv", "trunc.lvm", "trunc.tdms",
                                      "missing.csv"], ["--db", "s.db"]),
+        (["bench", "sidecar"], "{}", ["binary.csv", "utf16.csv", "empty.csv", "trunc.lvm", "trunc.tdms", "missing.csv",
+                                      "afolder"], ["--map", "X=force_N", "--out", "s.yaml"]),
+        (["design", "inverse", "--out", "i.json", "--targets"], "{}", ["bad.toml", "utf16.toml", "binary.csv",
+                                                                       "missing.toml"], []),
+        (["design", "inverse", "--out", "i.json", "--path"], "{}", [*tabular, "missing.csv"], []),
         (["bench", "inspect"], "{}", ["binary.csv", "utf16.csv", "longfield.csv", "missing.csv", "afolder"], []),
         (["design", "choose"], "{}", [*tabular, "sweep_header.csv", "missing.csv"], ["--out", "d.json"]),
         (["design", "validate", "--reference"], "{}", [*tabular, "fem_header.csv", "missing.csv"], ["--out", "v"]),
@@ -329,6 +339,13 @@ def value_cases(f: dict) -> list[Case]:
                                                            "--repeats", "5"]),
         Case("control simulate huge duration", ["control", "simulate", "--scenario", "chirp", "--duration-s", "1e7"]),
         Case("app max-upload inf", ["app", "--max-upload-mb", "inf"]),
+        Case("rig check on a port that is not there", ["rig", "check", "--port", "/dev/no-such-tty"]),
+        Case("rig run on a port that is not there", ["rig", "run", "--port", "/dev/no-such-tty", "--experiment",
+                                                     "chirp", "--db", "r.db", "--out", "rr"]),
+        Case("rig run --design damaged", ["rig", "run", "--port", "emulator", "--experiment", "chirp", "--design",
+                                          str(f["broken.json"]), "--db", "r.db", "--out", "rr"]),
+        Case("rig run --silence not START:S", ["rig", "run", "--port", "emulator", "--experiment", "chirp",
+                                               "--silence", "abc", "--db", "r.db", "--out", "rr"]),
     ]  # fmt: skip
     return cases
 

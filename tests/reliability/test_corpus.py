@@ -12,8 +12,8 @@ def test_the_corpus_covers_every_command(tmp_path):
     cases = all_cases(make_files(tmp_path))
     assert len(cases) >= 500
     covered = {tuple(c.argv[: len(p)]) for c in cases for p in _commands() if tuple(c.argv[: len(p)]) == p}
-    # `materials list` reads nothing; `materials report` only points to `hea report materials`
-    leaves = set(_commands()) - {("materials", "list"), ("materials", "report")}
+    # `materials list` and `rig ports` read nothing; `materials report` only points to `hea report materials`
+    leaves = set(_commands()) - {("materials", "list"), ("materials", "report"), ("rig", "ports")}
     assert leaves <= covered, leaves - covered
 
 
