@@ -63,6 +63,17 @@ def tip_from_angle(theta, length):
     """Tip position (x, y) in the base frame (m) of an arc of ``length`` (m) bent by ``theta`` (rad).
 
     Vectorised over ``theta``; scalars give floats.
+
+    Examples
+    --------
+    A quarter turn (theta = pi/2) of an arc of length L = pi/20 m: radius R = L/theta = 0.1 m, so the tip is
+    at (R sin theta, R (1 - cos theta)) = (0.1, 0.1) m; a straight tube's tip is at (L, 0):
+
+    >>> import math
+    >>> [round(v, 12) for v in tip_from_angle(math.pi / 2, math.pi / 20)]
+    [0.1, 0.1]
+    >>> tip_from_angle(0.0, 0.17)
+    (0.17, 0.0)
     """
     L = _check_length(length)
     t = np.asarray(theta, dtype=float)
@@ -92,6 +103,14 @@ def angle_from_tip(x, y, length, rel_tol: float = 0.05):
     UnreachableTip
         With ``.indices`` of the points whose arc length differs from L by more than ``rel_tol * L``
         (or that sit at the base).
+
+    Examples
+    --------
+    The inverse of :func:`tip_from_angle`: the arc of length pi/20 m through (0.1, 0.1) m turns a quarter:
+
+    >>> import math
+    >>> round(angle_from_tip(0.1, 0.1, math.pi / 20) / math.pi, 9)
+    0.5
     """
     L = _check_length(length)
     xa = np.asarray(x, dtype=float)
@@ -122,6 +141,14 @@ def axis_tip_from_angle(theta, length, r_out):
         x = L sin(theta)/theta + r_out sin(theta),   y = L (1 - cos(theta))/theta + r_out (1 - cos(theta))
 
     (the axis is the arc of radius L/theta + r_out, longer than L by the factor 1 + theta r_out / L).
+
+    Examples
+    --------
+    A quarter turn of the layer (R = 0.1 m) puts the axis, 8 mm outside it, on the radius 0.108 m:
+
+    >>> import math
+    >>> [round(v, 12) for v in axis_tip_from_angle(math.pi / 2, math.pi / 20, 0.008)]
+    [0.108, 0.108]
     """
     t = np.asarray(theta, dtype=float)
     x, y = tip_from_angle(t, length)
@@ -142,6 +169,14 @@ def angle_from_tip_y(y, length):
 
     ``y(theta)`` rises monotonically to ``0.7246 L`` at :data:`THETA_Y_MAX`; the inverse there is unique
     (solved by vectorised bisection to 1e-12 rad). Larger |y| raises :class:`UnreachableTip`.
+
+    Examples
+    --------
+    A quarter turn of an arc of pi/20 m lifts its tip by R = 0.1 m:
+
+    >>> import math
+    >>> round(angle_from_tip_y(0.1, math.pi / 20) / math.pi, 9)
+    0.5
     """
     L = _check_length(length)
     ya = np.asarray(y, dtype=float)
@@ -175,6 +210,15 @@ def added_bore_volume(r_out, length, kappa, lam2=1.0, layer_strain=0.0):
     (the outer section's centroid, lambda_2 r_o from the layer of length L (1 + eps_L), sweeps an arc of
     length L (1 + eps_L + kappa lambda_2 r_o); the wall keeps its volume). ``layer_strain`` eps_L is the
     yarn's stretch (0: inextensible). Vectorised; see :mod:`actuator_design.volume`.
+
+    Examples
+    --------
+    Straight (kappa = 0), the bore only widens: ``pi r_o^2 L (lam2^2 - 1)``, 21 % of pi r_o^2 L at lam2 = 1.1:
+
+    >>> import math
+    >>> v = added_bore_volume(0.008, 0.17, 0.0, lam2=1.1)
+    >>> round(float(v) / (math.pi * 0.008**2 * 0.17), 12)
+    0.21
     """
     k = np.asarray(kappa, float)
     l2 = np.asarray(lam2, float)
@@ -193,6 +237,17 @@ def pose_from_segments(lengths_m, angles_rad):
 
     with R the rotation by the heading so far. Arrays ``(n_seg, ...)``: every further axis is broadcast
     (pressures); a single segment gives :func:`tip_from_angle` and ``theta = t``.
+
+    Examples
+    --------
+    Two straight pieces of 50 mm end 100 mm along x; one quarter-turn arc of pi/20 m ends at (0.1, 0.1) m
+    heading pi/2 (as :func:`tip_from_angle`):
+
+    >>> import math
+    >>> pose_from_segments([0.05, 0.05], [0.0, 0.0])
+    (0.1, 0.0, 0.0)
+    >>> [round(v, 12) for v in pose_from_segments([math.pi / 20], [math.pi / 2])]
+    [0.1, 0.1, 1.570796326795]
     """
     Ls = np.asarray(lengths_m, float)
     ts = np.asarray(angles_rad, float)
@@ -240,6 +295,14 @@ def self_contact_pressure(pressure_Pa, angle_rad) -> float | None:
     -------
     float or None
         The first pressure at which the angle reaches ``2 pi`` (Pa), or None when it never does.
+
+    Examples
+    --------
+    A curve rising linearly to 4 pi rad (two turns) at 400 kPa closes its arc (2 pi) at 200 kPa:
+
+    >>> import math
+    >>> self_contact_pressure([0.0, 400e3], [0.0, 4 * math.pi])
+    200000.0
     """
     p = np.asarray(pressure_Pa, dtype=float)
     a = np.asarray(angle_rad, dtype=float)

@@ -111,17 +111,42 @@ def _check_shore(shore_a) -> float:
 
 
 def gent_E_Pa(s: float) -> float:
-    """Gent (1958): E[MPa] = 0.0981 (56 + 7.62336 S) / (0.137505 (254 - 2.54 S)); returns Pa."""
+    """Gent (1958): E[MPa] = 0.0981 (56 + 7.62336 S) / (0.137505 (254 - 2.54 S)); returns Pa.
+
+    Examples
+    --------
+    At Shore A 50: 0.0981 (56 + 381.168) / (0.137505 x 127) = 42.886 / 17.463 = 2.4558 MPa:
+
+    >>> round(gent_E_Pa(50) / 1e6, 4)
+    2.4558
+    """
     return 1e6 * 0.0981 * (56.0 + 7.62336 * s) / (0.137505 * (254.0 - 2.54 * s))
 
 
 def loglinear_E_Pa(s: float) -> float:
-    """Kunz & Studer (2006): log10 E[MPa] = 0.0235 S - 0.6403; returns Pa."""
+    """Kunz & Studer (2006): log10 E[MPa] = 0.0235 S - 0.6403; returns Pa.
+
+    Examples
+    --------
+    At Shore A 50: log10 E = 1.175 - 0.6403 = 0.5347, E = 3.4253 MPa:
+
+    >>> round(loglinear_E_Pa(50) / 1e6, 4)
+    3.4253
+    """
     return 1e6 * 10.0 ** (0.0235 * s - 0.6403)
 
 
 def bs903_E_Pa(s: float) -> float:
-    """BS 903 / ISO 48: S = 100 erf(3.186e-4 sqrt(E[Pa])) solved for E (Pa)."""
+    """BS 903 / ISO 48: S = 100 erf(3.186e-4 sqrt(E[Pa])) solved for E (Pa).
+
+    Examples
+    --------
+    Where 3.186e-4 sqrt(E) = 0.5, i.e. S = 100 erf(0.5) = 52.05: E = (0.5 / 3.186e-4)^2 = 2.4629 MPa:
+
+    >>> import math
+    >>> round(bs903_E_Pa(100 * math.erf(0.5)) / 1e6, 4)
+    2.4629
+    """
     from scipy.special import erfinv
 
     return float((erfinv(s / 100.0) / _BS903_K) ** 2)
@@ -145,6 +170,14 @@ def shore_a_to_modulus(shore_a, method: str = "gent", *, warn: bool = True) -> M
     Returns
     -------
     ModulusEstimate
+
+    Examples
+    --------
+    Gent at Shore A 50 (inside 40-95): E = 2.4558 MPa, mu = E/3 = 0.8186 MPa:
+
+    >>> e = shore_a_to_modulus(50)
+    >>> e.method, round(e.E_Pa / 1e6, 4), round(e.mu_Pa / 1e6, 4), e.in_range
+    ('gent', 2.4558, 0.8186, True)
     """
     if method not in _FUNCS:
         raise InputError(f"unknown method {method!r}; expected one of {', '.join(METHODS)} or all", column="method")
@@ -163,12 +196,28 @@ def shore_a_to_modulus(shore_a, method: str = "gent", *, warn: bool = True) -> M
 
 
 def shore_a_to_modulus_all(shore_a, methods=METHODS, *, warn: bool = True) -> list[ModulusEstimate]:
-    """:func:`shore_a_to_modulus` for each method in ``methods`` (default: all three)."""
+    """:func:`shore_a_to_modulus` for each method in ``methods`` (default: all three).
+
+    Examples
+    --------
+    At Shore A 50 the three relations give 2.4558 (Gent), 3.4253 (Kunz & Studer) and 2.2409 MPa (BS 903):
+
+    >>> [(e.method, round(e.E_Pa / 1e6, 4)) for e in shore_a_to_modulus_all(50)]
+    [('gent', 2.4558), ('loglinear', 3.4253), ('bs903', 2.2409)]
+    """
     return [shore_a_to_modulus(shore_a, m, warn=warn) for m in methods]
 
 
 def modulus_to_shore_a(E_Pa: float, method: str = "gent") -> float:
-    """Inverse of :func:`shore_a_to_modulus` (closed forms): the Shore A that gives ``E_Pa``."""
+    """Inverse of :func:`shore_a_to_modulus` (closed forms): the Shore A that gives ``E_Pa``.
+
+    Examples
+    --------
+    The inverse of :func:`gent_E_Pa`:
+
+    >>> round(modulus_to_shore_a(gent_E_Pa(50)), 6)
+    50.0
+    """
     try:
         ok = float(E_Pa) > 0 and math.isfinite(float(E_Pa))
     except (TypeError, ValueError):
@@ -202,6 +251,14 @@ def default_model(material_name_or_shore_a, method: str = "gent"):
     -------
     elastomers.hyperelastic.NeoHookean
         With ``.source`` saying the hardness, method and modulus it came from.
+
+    Examples
+    --------
+    Shore A 50 by Gent: mu = E/3 = 2.4558 / 3 = 0.8186 MPa:
+
+    >>> m = default_model(50)
+    >>> type(m).__name__, round(m.mu0 / 1e6, 4)
+    ('NeoHookean', 0.8186)
     """
     from elastomers.hyperelastic import NeoHookean
 
