@@ -443,3 +443,10 @@ def test_parse_pair_names_the_parameter():
 def test_records_turn_missing_values_into_none():
     df = pd.DataFrame({"a": [1.0, float("nan")], "b": pd.array([1, None], dtype="Int64")})
     assert common_services.records(df) == [{"a": 1.0, "b": 1}, {"a": None, "b": None}]
+
+
+def test_the_drive_page_offers_the_registered_scenarios_each_described():
+    from control.scenarios.registry import SCENARIOS
+    from hea.app.pages.drive import DESCRIPTIONS
+
+    assert set(DESCRIPTIONS) == set(SCENARIOS)

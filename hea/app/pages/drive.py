@@ -10,6 +10,7 @@ from plotly.subplots import make_subplots
 
 from hea.app import ui
 from hea.app.messages import error_line
+from control.scenarios.registry import SCENARIOS
 from hea.app.services import drive as services
 from hea_core import paper
 from hea_core.errors import InputError
@@ -29,7 +30,7 @@ DESCRIPTIONS = {
     "cascade": "PI position loop over the model-based pressure loop (no pressure sensor), vision feedback.",
     "fusion": "The cascade on the Kalman-fused estimate of delayed vision and the pressure model.",
 }
-SCENARIOS = list(DESCRIPTIONS)
+# the names come from control's registry (tests/app/test_services.py: each has a description here)
 
 
 def _design_options(state):
@@ -53,7 +54,7 @@ def layout(state):
                             "scenario",
                             dcc.Dropdown(
                                 id="drv-scenario",
-                                options=SCENARIOS,
+                                options=list(SCENARIOS),
                                 value="chirp",
                                 clearable=False,
                                 style={"width": "200px"},
