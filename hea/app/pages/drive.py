@@ -8,9 +8,9 @@ import plotly.graph_objects as go
 from dash import ALL, Input, Output, State, dcc, html, no_update
 from plotly.subplots import make_subplots
 
+from control.scenarios.registry import SCENARIOS
 from hea.app import ui
 from hea.app.messages import error_line
-from control.scenarios.registry import SCENARIOS
 from hea.app.services import drive as services
 from hea_core import paper
 from hea_core.errors import InputError
