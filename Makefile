@@ -37,7 +37,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 # Line coverage (pytest-cov, CLI subprocesses included): one figure per package, the page in $(OUT)/coverage/.
-COVERED := hea_core elastomers actuator_design bench control vision hea
+COVERED := hea_core elastomers actuator_design bench control vision rig hea
 coverage: $(STAMP)
 	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --cov --cov-report=html:$(OUT)/coverage
 	@for p in $(COVERED); do \
