@@ -137,20 +137,10 @@ def monte_carlo(
     mbc_state0 = mbc.initial_state(p0_Pa)
     spt = ticks_per(TICK_S, variants[0].dt_s, "dt_s")
     args = (settings, model_volume, model_pressure, mbc_state0, ref, spt, decim)
+    # one variant over two ticks: compiles (or loads) the kernel before the clock starts
+    first = (params_rows[:1], x0s[:1], table_volumes[:1], table_pressures[:1], *args[:4], ref[:2], spt, decim)
     if executor == "serial":
-        _run_chunk(
-            params_rows[:1],
-            x0s[:1],
-            table_volumes[:1],
-            table_pressures[:1],
-            settings,
-            model_volume,
-            model_pressure,
-            mbc_state0,
-            ref[:2],
-            spt,
-            decim,
-        )  # compile
+        _run_chunk(*first)
         w0 = time.perf_counter()
         res = _run_chunk(params_rows, x0s, table_volumes, table_pressures, *args)
         wall = time.perf_counter() - w0
@@ -162,21 +152,7 @@ def monte_carlo(
             size = int(chunk or max(1, -(-n // (4 * n_workers))))
             if size < 1:
                 raise ParameterError("chunk", chunk, ">= 1")
-            # compile on every worker before the clock starts
-            client.run(
-                _run_chunk,
-                params_rows[:1],
-                x0s[:1],
-                table_volumes[:1],
-                table_pressures[:1],
-                settings,
-                model_volume,
-                model_pressure,
-                mbc_state0,
-                ref[:2],
-                spt,
-                decim,
-            )
+            client.run(_run_chunk, *first)  # on every worker before the clock starts
             w0 = time.perf_counter()
             shared = client.scatter(args, broadcast=True)
             futs = [
