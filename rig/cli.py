@@ -191,12 +191,18 @@ def _emulate(args) -> int:
 
 def _run(args) -> int:
     from hea_core.output import print_json
+    from rig.drive import actuator_for
     from rig.runtime import RigFault
     from rig.session import open_links, run_experiment
 
     fixture = "load-cell" if args.experiment == "force-test" else "free"
+    # what the emulator process would refuse is checked here first: a refusal there would leave this host
+    # waiting for a device that never answers
+    plan = fault_plan(args)
+    if args.design is not None:
+        actuator_for(args.design)
     extra = [*_fault_args(args), "--seed", str(args.seed)] if args.port == "emulator" else []
-    if args.port != "emulator" and fault_plan(args).any:
+    if args.port != "emulator" and plan.any:
         from hea_core.errors import InputError
 
         raise InputError("fault options act on the emulator only: use --port emulator", column="--port")
