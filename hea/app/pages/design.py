@@ -33,6 +33,24 @@ DEFAULTS = {
 }
 
 
+def _mesh_trace(name, vertices, faces, color, opacity):
+    """One body of a 3-D view (vertices in mm, triangle faces) as a named, hoverable Mesh3d trace."""
+    return go.Mesh3d(
+        x=vertices[:, 0],
+        y=vertices[:, 1],
+        z=vertices[:, 2],
+        i=faces[:, 0],
+        j=faces[:, 1],
+        k=faces[:, 2],
+        color=color,
+        opacity=opacity,
+        flatshading=False,
+        name=name,
+        showlegend=True,
+        hoverinfo="name",
+    )
+
+
 def layout(state):
     names = services.material_names()
     return html.Div(
@@ -512,22 +530,7 @@ def _fig_mesh(view, design, p_kPa):
     colours = {"tube": "#e8893a", "hoop fiber": "#333333", "strain-limiting fiber": "#1f5fa8"}
     fig = go.Figure()
     for name, (v, f) in view["parts"].items():
-        fig.add_trace(
-            go.Mesh3d(
-                x=v[:, 0],
-                y=v[:, 1],
-                z=v[:, 2],
-                i=f[:, 0],
-                j=f[:, 1],
-                k=f[:, 2],
-                color=colours.get(name, "#888"),
-                opacity=0.55 if name == "tube" else 1.0,
-                flatshading=False,
-                name=name,
-                showlegend=True,
-                hoverinfo="name",
-            )
-        )
+        fig.add_trace(_mesh_trace(name, v, f, colours.get(name, "#888"), 0.55 if name == "tube" else 1.0))
     title = f"Bent at {p_kPa:g} kPa: {math.degrees(view['angle_rad']):.1f} deg (mesh)"
     if view.get("self_contact"):
         # the mesh bends past a full turn: drawn as the model gives it, said plainly
@@ -786,19 +789,7 @@ def _fig_inverse_3d(doc, view):
     off = view.get("layer_offset_mm", doc["chosen"]["r_out_mm"])
     for name, (v, f) in (view.get("parts") or {}).items():
         fig.add_trace(
-            go.Mesh3d(
-                x=v[:, 0],
-                y=v[:, 1],
-                z=v[:, 2],
-                i=f[:, 0],
-                j=f[:, 1],
-                k=f[:, 2],
-                name=name,
-                showlegend=True,
-                color="#e8893a" if name == "tube" else "#1f5fa8",
-                opacity=0.45 if name == "tube" else 1.0,
-                hoverinfo="name",
-            )
+            _mesh_trace(name, v, f, "#e8893a" if name == "tube" else "#1f5fa8", 0.45 if name == "tube" else 1.0)
         )
     cur = doc["chosen"]["curves"]
     tp = cur["tip_path"]
