@@ -272,6 +272,25 @@ def register_upload_check(app, upload_id: str, store_id: str, msg_id: str) -> No
     )
 
 
+def after_paint(id_: str, selector: str):
+    """Two stores: ``id_`` receives ``True`` once the element ``selector`` is painted (assets/app.js).
+
+    A page's heavy parts (an AG Grid, a Plotly figure) hang on it: their bundles (AG Grid 0.9 MB, Plotly
+    4.8 MB) are fetched and parsed on the browser's one main thread, and when they came with the first layout
+    the page's controls (lazily loaded components too) were drawn only after them.
+    Register the callback once per page with :func:`register_after_paint`.
+    """
+    return html.Div([dcc.Store(id=f"{id_}-selector", data=selector), dcc.Store(id=id_)], style={"display": "none"})
+
+
+def register_after_paint(app, id_: str) -> None:
+    app.clientside_callback(
+        ClientsideFunction(namespace="heaApp", function_name="afterPaint"),
+        Output(id_, "data"),
+        Input(f"{id_}-selector", "data"),
+    )
+
+
 def key_values(id_: str, doc: dict, digits: int = 4):
     """A one-record document as a two-column table (name, value); the CSV keeps every digit."""
     rows = [{"name": k, "value": _cell(v)} for k, v in doc.items()]

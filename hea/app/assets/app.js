@@ -23,6 +23,24 @@ window.dash_clientside = Object.assign({}, window.dash_clientside, {
                     " MB; hea app --max-upload-mb raises it)", null];
             }
             return [{contents: c, names: n, at: Date.now()}, "", null];
+        },
+        /* True once `selector` is in the page and a frame with it has been painted (ui.after_paint): the
+           page's heavy parts are requested only then. A page in a background tab gets no frames: after
+           `wait` ms it goes on without them. */
+        afterPaint: function (selector) {
+            var wait = 3000, t0 = Date.now();
+            return new Promise(function (resolve) {
+                var done = false;
+                var finish = function () { if (!done) { done = true; resolve(true); } };
+                (function look() {
+                    if (document.querySelector(selector) || Date.now() - t0 > wait) {
+                        requestAnimationFrame(function () { setTimeout(finish, 0); });
+                        setTimeout(finish, 500);
+                    } else {
+                        setTimeout(look, 25);
+                    }
+                })();
+            });
         }
     }
 });

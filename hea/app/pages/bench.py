@@ -13,7 +13,6 @@ from dash import ALL, Input, Output, State, dcc, html, no_update
 from hea.app import ui
 from hea.app.messages import error_line
 from hea.app.services import bench as services
-from hea.app.services.store import store_counts
 from hea_core.errors import InputError
 
 PATH = "/bench"
@@ -27,20 +26,13 @@ MAX_EARLIER = 10
 
 def layout(state):
     tests = pd.DataFrame(services.list_tests(state.db)["tests"])
-    counts = {k: int((tests["kind"] == k).sum()) if len(tests) else 0 for k in ("force", "bending", "tensile")}
     return html.Div(
         [
             html.H1("Bench data"),
-            html.P(
-                [
-                    f"Store {state.db}: {counts['force']} force and {counts['bending']} bending tests, "
-                    f"{counts['tensile']} tensile tests. ",
-                    "The bundled actuator tests are SYNTHETIC (data/bench, scripts/make_bench_reference.py, seed "
-                    "20161); the tensile tests are real measurements (Soft Robotics Materials Database).",
-                ],
-                id="bench-store-info",
-                className="lead",
-            ),
+            html.P(_store_info(state, tests), id="bench-store-info", className="lead"),
+            # the tests grid and the first curves are built once the upload box is on screen: with the first
+            # layout, parsing AG Grid's and Plotly's bundles held the whole page (3.0 s cold, perf/RESULTS.md)
+            ui.after_paint("bench-painted", "#bench-upload"),
             ui.section(
                 "Upload bench files",
                 ui.upload_box(
@@ -77,6 +69,7 @@ def layout(state):
                 ui.upload_box("bench-map-upload", "one .lvm, .tdms or .csv file", multiple=False),
                 dcc.Store(id="bench-map-batch"),
                 dcc.Store(id="bench-map-file"),
+                dcc.Store(id="bench-map-ingested"),
                 ui.message("bench-map-msg"),
                 html.Div(id="bench-map-form"),
                 html.Div(id="bench-map-preview"),
@@ -98,8 +91,6 @@ def layout(state):
                     ],
                     className="row filters",
                 ),
-                # filled by the table callback right after the page is on screen: the grid is the page's
-                # heaviest part to draw, and the upload box should not wait for it
                 html.Div(html.P("Loading the tests ...", className="note"), id="bench-tests-box"),
             ),
             ui.section(
@@ -113,13 +104,21 @@ def layout(state):
                         clearable=False,
                     ),
                 ),
-                # the graph comes with its first figure: a Graph in the first layout makes the browser load and
-                # parse Plotly (4.8 MB) before it shows any of the page, the upload box included
-                html.Div(id="bench-curves-box"),
+                html.Div(html.P("Loading the curves ...", className="note"), id="bench-curves-box"),
                 html.Div(id="bench-test-tables"),
             ),
         ]
     )
+
+
+def _store_info(state, tests):
+    counts = {k: int((tests["kind"] == k).sum()) if len(tests) else 0 for k in ("force", "bending", "tensile")}
+    return [
+        f"Store {state.db}: {counts['force']} force and {counts['bending']} bending tests, "
+        f"{counts['tensile']} tensile tests. ",
+        "The bundled actuator tests are SYNTHETIC (data/bench, scripts/make_bench_reference.py, seed "
+        "20161); the tensile tests are real measurements (Soft Robotics Materials Database).",
+    ]
 
 
 def _tests_box(df):
@@ -146,6 +145,7 @@ def _default_test(tests):
 def register(app, state):
     ui.register_job_poll(app, state.jobs, "bench-ingest", "bench-msg")
     ui.register_upload_check(app, "bench-upload", "bench-upload-batch", "bench-msg")
+    ui.register_after_paint(app, "bench-painted")
 
     @app.callback(
         Output("bench-ingest-job", "data"),
@@ -168,7 +168,6 @@ def register(app, state):
 
     @app.callback(
         Output("bench-ingest-result", "children"),
-        Output("bench-store-info", "children"),
         Input("bench-ingest-done", "data"),
         State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
@@ -176,7 +175,7 @@ def register(app, state):
     def _ingested(job_id, jobs):
         res = state.jobs.result(job_id)
         if res is None:
-            return no_update, no_update
+            return no_update
         earlier = [_earlier(state, j) for j in reversed(jobs or []) if j != job_id]
         rep = res["report"]
         rows = [
@@ -216,25 +215,25 @@ def register(app, state):
             ]
         if any(earlier):
             out += [html.H3("Earlier uploads"), html.Ul([e for e in earlier if e], id="bench-earlier")]
-        counts = store_counts(state.db)
-        info = (
-            f"Store {state.db}: {counts['force']} force and {counts['bending']} bending tests, "
-            f"{counts['tensile']} tensile tests."
-        )
-        return out, info
+        return out
 
     _register_map(app, state)
 
     @app.callback(
         Output("bench-tests-box", "children"),
         Output("bench-test", "options"),
+        Output("bench-store-info", "children"),
+        Input("bench-painted", "data"),
         Input("bench-f-material", "value"),
         Input("bench-f-turns", "value"),
         Input("bench-f-kind", "value"),
+        # an upload's ingest and the sidecar form's ingest: the list shows what they stored at once
         Input("bench-ingest-done", "data"),
+        Input("bench-map-ingested", "data"),
+        prevent_initial_call=True,
     )
-    def _tests(materials, turns, kinds, _done):
-        df = pd.DataFrame(services.list_tests(state.db)["tests"])
+    def _tests(_painted, materials, turns, kinds, _done, _mapped):
+        df = all_tests = pd.DataFrame(services.list_tests(state.db)["tests"])
         if len(df):
             if materials:
                 df = df[df["material"].isin(materials)]
@@ -242,16 +241,17 @@ def register(app, state):
                 df = df[df["fiber_turns"].isin(turns)]
             if kinds:
                 df = df[df["kind"].isin(kinds)]
-        return _tests_box(df), list(df["test_id"]) if len(df) else []
+        return _tests_box(df), list(df["test_id"]) if len(df) else [], _store_info(state, all_tests)
 
     @app.callback(
         Output("bench-curves-box", "children"),
         Output("bench-test-tables", "children"),
         Output("bench-msg", "children", allow_duplicate=True),
         Input("bench-test", "value"),
-        prevent_initial_call="initial_duplicate",
+        Input("bench-painted", "data"),
+        prevent_initial_call=True,
     )
-    def _curves(test_id):
+    def _curves(test_id, _painted):
         fig, tables, msg = _curves_of(test_id)
         return ui.graph("bench-curves", fig), tables, msg
 
@@ -420,25 +420,23 @@ def _register_map(app, state):
 
     @app.callback(
         Output("bench-map-msg", "children", allow_duplicate=True),
+        Output("bench-map-ingested", "data"),
         Input("bench-map-ingest", "n_clicks"),
         State("bench-map-file", "data"),
         prevent_initial_call=True,
     )
     def _ingest(_n, f):
         if not _n or not f:
-            return no_update
+            return no_update, no_update
         try:
             b = state.uploads.get(f["token"])
             with _INGEST_LOCK:
                 res = services.ingest(state.db, [b.files[0]], display_root=b.folder, source_names=b.source_names)
         except InputError as exc:
-            return error_line(exc)
+            return error_line(exc), no_update
         rep = res["report"]
-        line = (
-            f"{f['name']} with its sidecar: {rep['ingested']} ingested, {rep['duplicates']} already in the store "
-            "(the tests list shows it after a change of its filters or the next upload)"
-        )
-        return res["message"] or line
+        line = f"{f['name']} with its sidecar: {rep['ingested']} ingested, {rep['duplicates']} already in the store"
+        return res["message"] or line, {"file": f["name"], "ingested": rep["ingested"], "n": _n}
 
     @app.callback(
         Output("bench-map-download", "data"),
