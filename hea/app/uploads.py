@@ -160,6 +160,10 @@ def guard(server, uploads: Uploads) -> None:
             body = request.get_json(silent=True)
         except RequestEntityTooLarge:
             return refuse(413, too_big)
+        if n is None and len(request.get_data(cache=True)) >= limit:
+            # werkzeug's server cuts a chunked body at the limit without an error: a body that reached the
+            # limit is over it (without this the cut JSON was answered "malformed", 400)
+            return refuse(413, too_big)
         if not isinstance(body, dict) or not isinstance(body.get("inputs", []), list):
             return refuse(400, "malformed request: expected a Dash callback's JSON object")
         for item in body.get("inputs", []):

@@ -1,11 +1,12 @@
 """``hea app`` end to end in headless Chromium (Debian's ``chromium``; ``.ci/run`` installs it).
 
-One server per session: ``hea app --port 0`` in a subprocess on a new store (so its first start is tested
-too), one browser. The tests open every page, upload a good and a bad bench file and an over-size one,
-run a small sweep in two tabs at once, a short drive scenario, position statistics over 20 runs (and a bad
-option) and the measurement of a rendered frame, and compare the numbers shown with the library's for the
-same inputs. A screenshot of each page is saved in
-the session's temporary folder (``pytest --basetemp DIR`` keeps them).
+One server per module: ``hea app --port 0`` in a subprocess on a new store (so its first start is tested
+too, and at the end its stop by SIGTERM), one browser. The tests open every page, upload a good and a bad
+bench file and an over-size one, map a lab file's channels, run a small sweep in two tabs at once, a short
+drive scenario, position statistics over 20 runs (and a bad option) and the measurement of a rendered frame,
+and compare the numbers shown with the library's for the same inputs; without a browser, the same server
+refuses a chunked body over its limit while it streams. A screenshot of each page is saved in the session's
+temporary folder (``pytest --basetemp DIR`` keeps them).
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ import json
 import math
 import os
 import re
+import select
 import shutil
+import signal
+import socket
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -51,31 +54,34 @@ SLOW = 120_000  # ms: the first visit of Materials fits every group of the new s
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    if not Path(CHROMIUM).exists():
-        if os.environ.get("CI"):
-            pytest.fail(f"{CHROMIUM} missing: .ci/run installs Debian's chromium")
-        pytest.skip("no chromium (apt-get install chromium chromium-driver)")
     root = tmp_path_factory.mktemp("app")
-    db, out = root / "hea.db", root / "out"
+    db, out, tmp = root / "hea.db", root / "out", root / "tmp"
+    tmp.mkdir()
     proc = subprocess.Popen(
         [sys.executable, "-m", "hea", "app", "--db", str(db), "--out", str(out), "--port", "0"]
         + ["--max-upload-mb", str(LIMIT_MB)],
         stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
         text=True,
         cwd=root,
+        env={**os.environ, "TMPDIR": str(tmp)},  # its upload folder, alone in there
     )
     url = proc.stdout.readline().strip()
     if not url.startswith("http://127.0.0.1:"):
         proc.kill()
-        pytest.fail(f"hea app did not print its URL: {url!r} {proc.stderr.read()}")
-    yield {"url": url, "db": db, "out": out, "root": root, "proc": proc}
-    proc.terminate()
-    proc.wait(timeout=30)
+        pytest.fail(f"hea app did not print its URL: {url!r}")
+    yield {"url": url, "db": db, "out": out, "root": root, "proc": proc, "tmp": tmp}
+    if proc.poll() is None:
+        proc.terminate()
+        proc.wait(timeout=60)
 
 
 @pytest.fixture(scope="module")
 def browser(server):
+    if not Path(CHROMIUM).exists():
+        if os.environ.get("CI"):
+            pytest.fail(f"{CHROMIUM} missing: .ci/run installs Debian's chromium")
+        pytest.skip("no chromium (apt-get install chromium chromium-driver)")
     with sync_api.sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         yield b
@@ -179,7 +185,7 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     page.set_input_files("#bench-upload input[type=file]", str(big))
     page.wait_for_selector("#bench-msg:has-text('over the 1 MB limit')")
     assert store_state(server["db"]) == before
-    assert not list(Path(tempfile.gettempdir()).glob("hea-app-uploads-*/*/big.csv"))
+    assert not list(server["tmp"].glob("hea-app-uploads-*/*/big.csv"))
     with page.expect_download() as dl:
         page.click("#bench-tests button.csv")
     import pandas as pd
@@ -187,6 +193,54 @@ def test_bench_upload_good_bad_and_too_large(page, server, shots, tmp_path):
     csv = pd.read_csv(dl.value.path(), encoding="utf-8-sig")
     assert list(csv.columns) == bench_services.TEST_COLUMNS
     assert len(csv) == len(bench_services.list_tests(server["db"])["tests"])
+
+
+def memory_kB(pid, key):
+    """``VmRSS`` or ``VmHWM`` (peak) of process ``pid``, kB (Linux)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(key + ":"):
+            return int(line.split()[1])
+    raise AssertionError(f"no {key} in /proc/{pid}/status")
+
+
+def test_a_chunked_body_over_the_limit_is_refused_while_it_streams(server):
+    """300 MB without Content-Length (chunked, 1 MB pieces) to the live server (1 MB limit): it answers 413
+    after reading about its request limit, while the body is still being sent, and holds none of the rest:
+    its peak memory grows far less than the body (loosely: < 100 MB)."""
+    pid = server["proc"].pid
+    try:
+        Path(f"/proc/{pid}/clear_refs").write_text("5")  # the peak (VmHWM) starts again from the current size
+    except OSError:
+        pass
+    rss0 = memory_kB(pid, "VmRSS")
+    port = int(re.search(r":(\d+)/", server["url"]).group(1))
+    piece = b"0" * (1 << 20)
+    chunk = b"%x\r\n" % len(piece) + piece + b"\r\n"
+    sent, answered_at, answer = 0, None, b""
+    with socket.create_connection(("127.0.0.1", port), timeout=30) as s:
+        s.sendall(
+            f"POST /_dash-update-component HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
+            "Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n".encode()
+        )
+        try:
+            while sent < 300 * len(piece):
+                if answered_at is None and select.select([s], [], [], 0)[0]:
+                    answered_at = sent
+                    answer = s.recv(65536)
+                s.sendall(chunk)  # after the answer the server reads on and drops the rest (werkzeug)
+                sent += len(piece)
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the server closed the connection: it stopped reading
+        if answered_at is None:
+            answered_at = sent
+            answer = s.recv(65536)
+    head, _, text = answer.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 413"), head
+    assert b"upload over the 1 MB limit" in text
+    assert answered_at < 50 * len(piece)  # the answer came after a few MB, not after the body
+    grown = memory_kB(pid, "VmHWM") - rss0
+    assert grown < 100_000, f"the server's peak memory grew by {grown / 1e3:.0f} MB for {sent / 1e6:.0f} MB sent"
+    assert server["proc"].poll() is None
 
 
 def test_bench_sidecar_form_quick_uploads_and_navigation_keep_the_page(page, server, tmp_path):
@@ -213,6 +267,14 @@ def test_bench_sidecar_form_quick_uploads_and_navigation_keep_the_page(page, ser
     page.wait_for_selector("#bench-map-verdict:has-text('ingestible with this sidecar')")
     assert "Pressure (bar): pressure_bar" in page.inner_text("#bench-map-yaml")
     assert str(tmp_path) not in page.inner_text("#page-bench")
+    # its ingest shows in the tests list and the store line at once (no filter change, no other upload)
+    page.click("#bench-map-ingest")
+    page.wait_for_selector("#bench-map-msg:has-text('lab_run.lvm with its sidecar: 1 ingested')", timeout=60_000)
+    tests = bench_services.list_tests(server["db"])["tests"]
+    assert any(t["source"] == "lab_run.lvm" for t in tests)
+    bending = sum(t["kind"] == "bending" for t in tests)
+    page.wait_for_selector(f"#bench-tests:has-text('of {len(tests)}')", timeout=30_000)
+    page.wait_for_selector(f"#bench-store-info:has-text('and {bending} bending tests')")
     # the page keeps all of it through a visit of another page
     page.click("#nav-drive")
     page.wait_for_selector("#drv-run")
@@ -223,6 +285,10 @@ def test_bench_sidecar_form_quick_uploads_and_navigation_keep_the_page(page, ser
 
 def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, shots):
     go(page, server, "/design", "#des-sweep-summary", timeout=60_000)
+    page.wait_for_selector("#des-curves .gtitle", timeout=60_000)
+    # the 3-D view is built when its tab is first shown, not with the page
+    assert page.locator("#des-mesh .gtitle").count() == 0
+    page.click("#des-tab-3d")
     page.wait_for_selector("#des-mesh .gtitle:has-text('Bent at')", timeout=60_000)
     page.screenshot(path=shots / "app_design.png", full_page=True)
     other = page.context.new_page()
@@ -410,3 +476,14 @@ def test_rig_runs_on_the_emulator_live_and_stops(page, server, shots):
     assert runs(server["db"])["status"].tolist() == ["complete"]
     page.click("#rig-estop")
     wait_until(lambda: "emergency stop" in page.inner_text("#rig-msg"), 30)
+
+
+def test_sigterm_stops_the_app_and_removes_its_upload_folder(server):
+    """Last of this file: a service manager's stop (SIGTERM) ends ``hea app`` as Ctrl-C does, exit code 0,
+    and its upload folder is removed."""
+    folders = list(server["tmp"].glob("hea-app-uploads-*"))
+    assert len(folders) == 1 and folders[0].is_dir()
+    proc = server["proc"]
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 0
+    assert not folders[0].exists()

@@ -111,9 +111,37 @@ def layout(state):
             ui.section(
                 "The chosen design",
                 html.Div(id="des-choice-box"),
+                # the 3-D view is built when its tab is first shown (and again for a new pressure or design): its
+                # mesh is computed on the server, sent as some 10^4 triangles and drawn with WebGL
+                dcc.Tabs(
+                    id="des-views",
+                    value="curves",
+                    children=[
+                        dcc.Tab(label="Bending and force vs pressure", value="curves", id="des-tab-curves"),
+                        dcc.Tab(label="3-D view (mesh)", value="3d", id="des-tab-3d"),
+                    ],
+                ),
+                html.Div(ui.graph("des-curves"), id="des-curves-view"),
                 html.Div(
-                    [ui.graph("des-curves"), html.Div([ui.graph("des-mesh"), html.Div(id="des-slider-box")])],
-                    className="grid2",
+                    [
+                        # in the layout from the start (a callback's input must exist); a choice sets its range
+                        ui.field(
+                            "pressure of the 3-D view",
+                            dcc.Slider(
+                                id="des-p3d",
+                                min=0,
+                                max=600,
+                                value=None,
+                                step=10,
+                                tooltip={"placement": "bottom", "always_visible": False},
+                            ),
+                            "kPa",
+                        ),
+                        ui.graph("des-mesh"),
+                        dcc.Store(id="des-mesh-drawn"),
+                    ],
+                    id="des-3d-view",
+                    style={"display": "none"},
                 ),
                 html.Div(
                     [
@@ -201,7 +229,9 @@ def register(app, state):
     @app.callback(
         Output("des-choice-box", "children"),
         Output("des-curves", "figure"),
-        Output("des-slider-box", "children"),
+        Output("des-p3d", "max"),
+        Output("des-p3d", "marks"),
+        Output("des-p3d", "value"),
         Output("des-json-box", "children", allow_duplicate=True),
         Output("des-dl-json", "disabled", allow_duplicate=True),
         Input("des-choice", "data"),
@@ -209,7 +239,7 @@ def register(app, state):
     )
     def _chosen(token):
         if not token:
-            return [], ui.empty_figure(), [], [], True
+            return [], ui.empty_figure(), no_update, no_update, None, [], True
         obj = state.objects.get(token, "chosen design")
         choice, df = obj["choice"], obj["sweep"]
         curves = services.design_curves(df, choice)
@@ -221,20 +251,7 @@ def register(app, state):
         if contact is not None:
             marks = {k: v for k, v in marks.items() if abs(k - contact / 1e3) > 0.08 * p_max}
             marks[round(contact / 1e3, 1)] = {"label": "self-contact", "style": {"color": "#b30000"}}
-        slider = ui.field(
-            "pressure of the 3-D view",
-            dcc.Slider(
-                id="des-p3d",
-                min=0,
-                max=p_max,
-                value=p0,
-                step=10,
-                marks=marks,
-                tooltip={"placement": "bottom", "always_visible": False},
-            ),
-            "kPa",
-        )
-        return _choice_box(choice), _fig_curves(curves, choice, contact), slider, [], True
+        return _choice_box(choice), _fig_curves(curves, choice, contact), p_max, marks, p0, [], True
 
     @app.callback(
         Output("des-json-job", "data"),
@@ -253,22 +270,34 @@ def register(app, state):
             state.jobs, "design.json", lambda progress: services.design_json(choice, progress=progress), cache_key=key
         )
 
+    app.clientside_callback(
+        "function(v) { var on = {display: 'block'}, off = {display: 'none'}; "
+        "return v === '3d' ? [off, on] : [on, off]; }",
+        Output("des-curves-view", "style"),
+        Output("des-3d-view", "style"),
+        Input("des-views", "value"),
+    )
+
     @app.callback(
         Output("des-mesh", "figure"),
+        Output("des-mesh-drawn", "data"),
         Output("des-dl-msg", "children", allow_duplicate=True),
         Input("des-p3d", "value"),
+        Input("des-views", "value"),
         State("des-choice", "data"),
+        State("des-mesh-drawn", "data"),
         prevent_initial_call="initial_duplicate",
     )
-    def _mesh(p_kPa, token):
-        if not token or p_kPa is None:
-            return no_update, no_update
+    def _mesh(p_kPa, view_tab, token, drawn):
+        key = [token, p_kPa]
+        if view_tab != "3d" or not token or p_kPa is None or drawn == key:
+            return no_update, no_update, no_update
         try:
             d = services.chosen_design(state.objects.get(token, "chosen design")["choice"])
             view = services.mesh_view(d, float(p_kPa) * 1e3)
         except HEAError as exc:
-            return ui.empty_figure(error_line(exc)), ""
-        return _fig_mesh(view, d, float(p_kPa)), ""
+            return ui.empty_figure(error_line(exc)), None, ""
+        return _fig_mesh(view, d, float(p_kPa)), key, ""
 
     @app.callback(
         Output("des-json-box", "children"),
@@ -535,11 +564,20 @@ def _fig_mesh(view, design, p_kPa):
     if view.get("self_contact"):
         # the mesh bends past a full turn: drawn as the model gives it, said plainly
         title += "<br><span style='color:#b30000'>past a full turn: a real tube touches itself here</span>"
-    return _scene_layout(fig, title, 440, top=70 if view.get("self_contact") else 50)
+    return _scene_layout(fig, title, 560, top=70 if view.get("self_contact") else 50)
 
 
 def _scene_layout(fig, title, height, top=50):
-    """The 3-D views' layout: the bending plane facing the viewer, equal axes in mm."""
+    """The 3-D views' layout: the bending plane facing the viewer, equal axes in mm.
+
+    The axes' ratio is given scaled to the longest extent: Plotly's ``aspectmode="data"`` scales the box to
+    the extents' geometric mean, so a long, thin tube (170 x 100 x 16 mm) reached out of the view."""
+    spans = [
+        np.ptp(np.concatenate([np.asarray(t[a], dtype=float) for t in fig.data if t[a] is not None] or [[0.0]]))
+        for a in ("x", "y", "z")
+    ]
+    longest = max(max(spans), 1e-9)
+    ratio = dict(zip("xyz", (max(s / longest, 0.02) for s in spans)))
     fig.update_layout(
         template="plotly_white",
         title={"text": title, "x": 0.01, "font": {"size": 15}},
@@ -547,11 +585,12 @@ def _scene_layout(fig, title, height, top=50):
         margin={"l": 0, "r": 0, "t": top, "b": 0},
         legend={"orientation": "h", "y": -0.02},
         scene={
-            "aspectmode": "data",
+            "aspectmode": "manual",
+            "aspectratio": ratio,
             "xaxis_title": "x (mm)",
             "yaxis_title": "y (mm)",
             "zaxis_title": "z (mm)",
-            "camera": {"eye": {"x": 0.25, "y": -0.9, "z": 2.4}, "up": {"x": 0, "y": 1, "z": 0}},
+            "camera": {"eye": {"x": 0.15, "y": -0.56, "z": 1.5}, "up": {"x": 0, "y": 1, "z": 0}},
         },
     )
     return fig
