@@ -223,6 +223,9 @@ def register(app, state):
         Output("bench-tests-box", "children"),
         Output("bench-test", "options"),
         Output("bench-store-info", "children"),
+        Output("bench-f-material", "options"),
+        Output("bench-f-turns", "options"),
+        Output("bench-f-kind", "options"),
         Input("bench-painted", "data"),
         Input("bench-f-material", "value"),
         Input("bench-f-turns", "value"),
@@ -241,7 +244,8 @@ def register(app, state):
                 df = df[df["fiber_turns"].isin(turns)]
             if kinds:
                 df = df[df["kind"].isin(kinds)]
-        return _tests_box(df), list(df["test_id"]) if len(df) else [], _store_info(state, all_tests)
+        options = [_opts(all_tests, c) for c in ("material", "fiber_turns", "kind")]
+        return _tests_box(df), list(df["test_id"]) if len(df) else [], _store_info(state, all_tests), *options
 
     @app.callback(
         Output("bench-curves-box", "children"),
