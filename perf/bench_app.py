@@ -2,6 +2,11 @@
 
     .venv/bin/python perf/bench_app.py [--loads 5]
     .venv/bin/python perf/bench_app.py --cold [--loads 3]
+    .venv/bin/python perf/bench_app.py --cold --compare URL [--page bench] [--loads 6]
+
+``--compare URL``: cold loads of one page alternated between this checkout's server and another ``hea app``
+already serving at URL (another commit, e.g. a ``git archive main`` copy run with ``PYTHONPATH`` on it and a
+copy of the store), in turns so both see the same machine load: the time to the page's controls, each.
 
 ``--cold``: each load of each page in a new browser context (empty HTTP cache, as a first visit or a new
 browser), after one warm-up visit of every page so the server's caches hold their results: the time to the
@@ -61,6 +66,8 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--loads", type=int, default=7)
     ap.add_argument("--cold", action="store_true", help="loads in new browser contexts (empty cache)")
+    ap.add_argument("--compare", metavar="URL", help="with --cold: alternate the loads with the server at URL")
+    ap.add_argument("--page", default="bench", choices=sorted(PAGES), help="the page of --compare")
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
@@ -86,6 +93,10 @@ def main() -> int:
                 for name, (_, content) in PAGES.items():  # warm-up: first visits compute and cache
                     page.goto(f"{url}/{name}")
                     page.wait_for_selector(content, timeout=300_000)
+                if args.cold and args.compare:
+                    compare_loads(b, {"this checkout": url, args.compare: args.compare.rstrip("/")}, args)
+                    b.close()
+                    return 0
                 if args.cold:
                     cold_loads(b, url, args.loads)
                     b.close()
@@ -203,6 +214,31 @@ def cold_loads(browser, url, loads):
 
         print(f"{name:10s} {mm(usable):>18s} {mm(done):>14s} {sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB")
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+
+
+def compare_loads(browser, urls, args):
+    """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable, seconds."""
+    layout, content = PAGES[args.page]
+    for u in urls.values():  # a first visit: the other server's caches too
+        pg = browser.new_page()
+        pg.goto(f"{u}/{args.page}")
+        pg.wait_for_selector(content, timeout=300_000)
+        pg.close()
+    print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+    times = {k: [] for k in urls}
+    for i in range(args.loads):
+        for name in list(urls) if i % 2 == 0 else list(urls)[::-1]:
+            ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            pg = ctx.new_page()
+            t = time.perf_counter()
+            pg.goto(f"{urls[name]}/{args.page}", wait_until="commit")
+            pg.wait_for_selector(layout, timeout=120_000)
+            times[name].append(time.perf_counter() - t)
+            pg.wait_for_selector(content, timeout=120_000)
+            ctx.close()
+    print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+    for name, v in times.items():
+        print(f"{args.page} usable on {name}: median {statistics.median(v):.2f} s, largest {max(v):.2f} s of {len(v)}")
 
 
 if __name__ == "__main__":
