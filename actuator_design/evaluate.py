@@ -15,7 +15,8 @@ distal to it. So each segment takes its own free response:
   ``L_i``: the zone takes about as much volume as it would bent (measured against the segmented FEM set:
   volume within 3.2 % this way; taking the lost length's bending volume out gave 10 %, filling it as an
   extending segment 4.2 %).
-- **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`.
+- **extending** (no axial fibre): axial stretch ``lambda_i`` of :func:`actuator_design.extension.extend`,
+  less the end zone where the clamp (first segment) or the cap (last segment) holds its end.
 
 Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.kinematics.pose_from_segments`)
 of the layer line (the tip frame of CONTRIBUTING.md): bending segments are arcs of their length L_i (the
@@ -137,11 +138,13 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
                 moment = np.maximum(sol.pressure_moment_Nm - sol.wall_moment_straight_Nm, 0.0)
                 first = len(angles) - 1
         else:
-            ext = extend(design, seg.length_m, seg.fiber_turns, p, model)
+            # the clamp holds the first segment's base, the cap the last one's tip
+            bonded = int(i == 0) + int(i == len(design.segments) - 1)
+            ext = extend(design, seg.length_m, seg.fiber_turns, p, model, bonded_ends=bonded)
             kappas.append(np.zeros(p.shape))
             angles.append(np.zeros(p.shape))
-            stretch.append(ext.stretch)
-            lengths.append(ext.stretch * seg.length_m)
+            stretch.append(ext.mean_stretch)
+            lengths.append(ext.mean_stretch * seg.length_m)
             vols.append(ext.volume_m3)
             stats.append(ext.status)
             stretch_max.append(np.maximum(ext.stretch, 1.0 + ext.hoop_strain_mid))

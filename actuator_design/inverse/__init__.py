@@ -12,6 +12,7 @@ Modules (one concept each):
 - :mod:`~actuator_design.inverse.search` pymoo's mixed-variable GA / NSGA-II, then the scipy polish
 - :mod:`~actuator_design.inverse.robustness` probabilities of meeting each target under the modulus uncertainty
 - :mod:`~actuator_design.inverse.verify` the FEM check (Dask, cached), the model's error, output space mapping
+- :mod:`~actuator_design.inverse.mapping` the output space mapping's aim and its Broyden-updated Jacobian
 - :mod:`~actuator_design.inverse.answer` the whole run, the choice and the answer document
 
 Entry point: :func:`actuator_design.inverse.answer.design_inverse`; the CLI is ``hea design inverse``.

@@ -9,8 +9,10 @@
    (most force / least volume) or the smallest mismatch; then the designs that miss, by how far;
 4. the first ``n_fem`` are checked by the FEM in parallel (:mod:`.verify`); the chosen design is the first
    in that order the FEM confirms; if none is confirmed, the best is corrected by output space mapping
-   (:func:`.verify.corrections`) for up to ``fem_rounds`` rounds, each checked by the FEM again (also when
-   the model alone could not meet every target: the FEM's error is what the correction removes);
+   (:mod:`.mapping`: the first round the FEM-over-model factors and shifts, later rounds a Broyden-updated
+   map) for up to ``fem_rounds`` rounds, each checked by the FEM again (also when the model alone could not
+   meet every target: the FEM's error is what the correction removes); if no round meets the targets, the
+   checked design closest to them by the FEM is the answer;
 5. the answer states, for the chosen design, its targets' errors by the model and by the FEM, the model's
    error against the FEM, the probabilities and the strength margin (or "unknown").
 
@@ -24,6 +26,7 @@ import time
 from dataclasses import dataclass, field
 
 from actuator_design.inverse import robustness, search, verify
+from actuator_design.inverse.mapping import Mapping, fem_vector, model_vector
 from actuator_design.inverse.space import variables_of
 from actuator_design.inverse.strength import strength_report
 
@@ -189,18 +192,23 @@ def design_inverse(
         chosen = confirmed[0] if confirmed else cands[0]
         rounds.append({"round": 0, "checked": min(n_fem, len(cands)), "confirmed": len(confirmed)})
         base = chosen
+        mapping = Mapping(targets)
+        f0 = fem_vector(base.fem["responses"], targets) if not base.fem.get("met") else None
+        if f0 is not None:
+            mapping.observe(model_vector(base.score, targets), f0)
         for k in range(1, fem_rounds + 1):
             if chosen.fem.get("met"):
                 break
             kw = verify.corrections(base.score, base.fem["responses"], targets)
-            if kw is None:
+            if kw is None or mapping.S is None:
                 rounds.append({"round": k, "stopped": "the FEM did not reach every target pressure"})
                 break
             say(0.5 + 0.4 * k / (fem_rounds + 1), f"output space mapping, round {k}")
-            shifted = targets.scaled(**kw)
+            limits = {key: kw[key] for key in ("force_factor", "volume_factor") if key in kw}
+            shifted, kw = mapping.scaled_targets(limits) if mapping.m.size else (targets.scaled(**limits), limits)
             start = variables_of(base.design, base.option.name)
             new = _refine(shifted, space, start, seed, base)
-            # the corrected model (the model times the FEM's factors) is what the shifted targets encode
+            # the corrected model (the model mapped onto the FEM) is what the shifted targets encode
             new.robustness = robustness.probabilities(new.design, new.option, shifted, space, n_samples, seed)
             new.robustness["model"] = "the reduced model corrected by the FEM (output space mapping)"
             # the refined design is scored against the original targets for the report
@@ -212,17 +220,32 @@ def design_inverse(
                     "corrections": {
                         key: (v.tolist() if hasattr(v, "tolist") else v) for key, v in kw.items() if key != "path_shift"
                     },
+                    "jacobian_updates": mapping.updates,
                     "fem_met": bool(new.fem.get("met")),
+                    "fem_errors": new.fem.get("errors"),
                     "model_error": new.fem.get("model_error"),
                 }
             )
             new.origin = f"output space mapping, round {k}"
             cands.insert(0, new)
             chosen = base = new
+            f_new = fem_vector(new.fem["responses"], targets)
+            if f_new is None:
+                continue  # the next round stops: the FEM did not reach a target pressure
+            mapping.observe(model_vector(new.score, targets), f_new)
+        if not chosen.fem.get("met"):
+            # none met: the checked design closest to the targets by the FEM
+            seen = [c for c in cands if c.fem and c.fem.get("errors")]
+            chosen = min(seen, key=_fem_worst, default=chosen)
         stats["fem_s"] = time.perf_counter() - t1
     stats["total_s"] = time.perf_counter() - t0
     say(1.0, "done")
     return InverseResult(targets, space, cands, chosen, rounds, stats, checked)
+
+
+def _fem_worst(c) -> float:
+    """The largest FEM error of a checked candidate (a target the FEM did not reach counts as infinite)."""
+    return max((math.inf if e is None else e for e in c.fem["errors"]), default=math.inf)
 
 
 def _refine(shifted, space, start: dict, seed, base):

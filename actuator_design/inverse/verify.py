@@ -18,7 +18,9 @@ output space mapping): where the FEM misses a target, the model is corrected by 
 candidate, ``c = FEM / model`` (angles, force, volume) or ``d = FEM - model`` (tips, path), and the search
 aims the model at the shifted targets (:meth:`~.targets.Targets.scaled`); the new design is checked by the
 FEM again. The correction is exact where the model's error does not change between the two designs; each
-round's FEM check says how well that held.
+round's FEM check says how well that held, and from the second round on :mod:`.mapping` updates the map
+from the two checks by Broyden's secant formula (:func:`corrections` gives the first round's factors and
+the limits' factors).
 """
 
 from __future__ import annotations

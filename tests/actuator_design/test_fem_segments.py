@@ -62,18 +62,19 @@ def test_one_point_re_run_matches_the_bundled_table(tmp_path, capsys):
 
 def test_reduced_model_within_the_goal_on_held_out_segmented_tubes(table):
     """Angle within 5 % on all seven held-out tubes (3.0 %), volume within 2.5 % on all but the tube without
-    a bending segment; that one checks the extension law alone: its extension within 3.1 %, its volume 5.4 %
-    high (the clamp and the cap's plug keep the wall from thinning near the ends; the law has no end
-    correction)."""
+    a bending segment; that one checks the extension law alone, with the end zones of the clamp and the
+    cap (actuator_design.extension.end_zone_length): its extension within 2.1 %, its volume 4.4 % high (without
+    the end zones 3.0 % and 5.4 %; of what is left, about 2.3 % of the volume is the coarse mesh's, which the
+    default mesh fills, perf/RESULTS.md)."""
     s = validation.summary(table)
     held = s["held-out"]
     assert held["n_designs"] == 7 and held["max_abs_err_angle"] <= validation.GOAL
     ext = table["name"] == "PDMS extending"
     ok = ~table["beyond_full_turn"] & (table["role"] == "held-out")
     assert np.max(np.abs(table.loc[ok & ~ext, "err_volume"])) <= 0.025  # 2.4 % measured
-    assert np.max(np.abs(table.loc[ext, "err_extension"])) <= 0.031
-    assert 0.045 < np.max(table.loc[ext, "err_volume"]) <= 0.055
-    assert {b["name"] for b in s["beyond_goal"]} == {"PDMS extending"}
+    assert np.max(np.abs(table.loc[ext, "err_extension"])) <= 0.021  # 2.0 % measured
+    assert 0.035 < np.max(table.loc[ext, "err_volume"]) <= 0.045  # 4.4 % measured
+    assert s["beyond_goal"] == []  # the extending-only tube was the one beyond the 5 % goal
 
 
 def test_end_zone_losses_reproduce_their_calibration_tubes(table):

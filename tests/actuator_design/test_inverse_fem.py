@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from actuator_design.designfile import load_design
@@ -104,3 +105,50 @@ def test_output_space_mapping_meets_the_target_by_the_fem(tmp_path):
     df = load_design(out)
     assert df.doc["choice"]["rule"] == "inverse" and df.design.material == "NR"
     assert len(list((tmp_path / "cache").glob("*.json"))) == len(doc["fem_rounds"])
+
+
+def _angle_targets(*angles):
+    return Targets(angles=[AngleTarget(1e5 * (i + 1), a) for i, a in enumerate(angles)])
+
+
+def test_broyden_mapping_meets_an_affine_fem_in_two_rounds_by_hand():
+    """Model m(x) = x, 'FEM' f(x) = 1.2 x + 0.1, target 1 rad. Round 1 (S_0 = f/m = 1.3 at x = 1): aim
+    1/1.3 = 0.76923, f = 1.02308; the secant update gives S_1 = df/dm = 1.2 exactly, so round 2 aims at
+    0.76923 + (1 - 1.02308)/1.2 = 0.75, where f = 1 exactly. The plain multiplicative correction (c = f/m at
+    the last design) would aim at 0.76923/1.02308 = 0.75188: f = 1.00226, still off."""
+    from actuator_design.inverse.mapping import Mapping
+
+    def fem(x):
+        return 1.2 * x + 0.1
+
+    t = _angle_targets(1.0)
+    mp = Mapping(t)
+    mp.observe([1.0], [fem(1.0)])
+    a1 = mp.aim()[0]
+    assert a1 == pytest.approx(1 / 1.3)
+    s1, kw = mp.scaled_targets()
+    assert s1.angles[0].angle_rad == pytest.approx(a1) and kw["angle_factors"][0] == pytest.approx(1.3)
+    mp.observe([a1], [fem(a1)])
+    assert mp.S[0, 0] == pytest.approx(1.2) and mp.updates == 1
+    a2 = mp.aim()[0]
+    assert a2 == pytest.approx(0.75) and fem(a2) == pytest.approx(1.0)
+    assert fem(a1 / fem(a1)) == pytest.approx(1.002255639, rel=1e-9)  # the plain correction's miss
+
+
+def test_broyden_update_keeps_the_secant_condition_and_shifts_tips():
+    """Two angles and a tip: after an update S dm = df (Broyden's secant condition), and a tip's aim is
+    the target less the FEM-minus-model shift in the first round."""
+    from actuator_design.inverse.mapping import Mapping, target_vector
+
+    t = Targets(angles=[AngleTarget(1e5, 0.5), AngleTarget(2e5, 1.0)], tips=[TipTarget(2e5, 0.08, 0.05)])
+    assert target_vector(t) == pytest.approx([0.5, 1.0, 0.08, 0.05])
+    mp = Mapping(t)
+    m0, f0 = np.array([0.6, 1.1, 0.081, 0.048]), np.array([0.55, 0.9, 0.082, 0.049])
+    mp.observe(m0, f0)
+    s, kw = mp.scaled_targets({"force_factor": 1.1})
+    assert kw["angle_factors"] == pytest.approx([0.55 / 0.6, 0.9 / 1.1]) and kw["force_factor"] == 1.1
+    assert kw["tip_shift"][0] == pytest.approx((0.001, 0.001))
+    assert (s.tips[0].x_m, s.tips[0].y_m) == pytest.approx((0.079, 0.049))
+    m1, f1 = np.array([0.55, 1.2, 0.079, 0.050]), np.array([0.51, 1.02, 0.0805, 0.0505])
+    mp.observe(m1, f1)
+    assert mp.S @ (m1 - m0) == pytest.approx(f1 - f0, abs=1e-12)

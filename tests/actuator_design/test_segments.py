@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from actuator_design import junction
+from actuator_design import extension, junction
 from actuator_design.bending import solve
 from actuator_design.evaluate import evaluate
 from actuator_design.extension import extend
@@ -60,6 +60,32 @@ def test_extension_small_strain_hand_worked():
     assert float(e.stretch) - 1 == pytest.approx(lin / 50, rel=2e-3)
 
 
+def test_end_zone_of_a_bonded_end_hand_worked():
+    """l_e^2 = I / (2 (3 + rho^2)(r_o^2 - r_i^2)), I = r_o^4 ln rho - r_o^2 (r_o^2 - r_i^2) + (r_o^4 - r_i^4)/4:
+    the paper's section (mm) I = 4096 x 0.4700036 - 64 x 39 + 3471 / 4 = 296.885, denominator 2 x 5.56 x 39 =
+    433.68, l_e = 0.8274 mm; the thin-wall limit is t / sqrt(12). A segment held at both ends lengthens by
+    (lambda - 1)(L - 2 l_e) and fills pi r_o^2 of that (dense turns: lambda_2 = 1)."""
+    assert extension.end_zone_length(0.008, 0.005) == pytest.approx(0.82739e-3, rel=1e-4)
+    assert extension.end_zone_length(0.1, 0.0999) == pytest.approx(1e-4 / math.sqrt(12.0), rel=2e-3)
+    d = Design(material_model=NeoHookean(0.502e6))
+    free = extend(d, 0.1, 10_000, 5e4)
+    held = extend(d, 0.1, 10_000, 5e4, bonded_ends=2)
+    le = 0.82739e-3
+    assert float(held.stretch) == float(free.stretch)
+    assert (float(held.mean_stretch) - 1) * 0.1 == pytest.approx((float(free.stretch) - 1) * (0.1 - 2 * le), rel=1e-4)
+    assert float(held.volume_m3) == pytest.approx(
+        math.pi * 0.008**2 * (float(free.stretch) - 1) * (0.1 - 2 * le), rel=2e-4
+    )
+    # one bonded end: half the loss; the clamp and the cap hold a lone segment at both ends
+    one = extend(d, 0.1, 10_000, 5e4, bonded_ends=1)
+    assert float(one.mean_stretch) - 1 == pytest.approx(0.5 * (float(free.mean_stretch) + float(held.mean_stretch)) - 1)
+    lone = Design.from_segments([Segment(0.1, 2000, "extending")], material_model=NeoHookean(0.502e6))
+    r = evaluate(lone, 5e4)
+    both = extend(lone, 0.1, 2000, 5e4, bonded_ends=2)
+    assert float(r.tip_x_m) == pytest.approx(0.1 * float(both.mean_stretch), rel=1e-12)
+    assert float(r.volume_m3) == pytest.approx(float(both.volume_m3), rel=1e-12)
+
+
 def test_pose_from_segments():
     # one arc is tip_from_angle; two straight pieces add; two half arcs make the whole arc
     x, y, th = pose_from_segments([0.17], [1.2])
@@ -94,6 +120,9 @@ def test_largest_stretch_is_the_far_fibre_or_the_extension():
     r, s = evaluate(d, 2e5), solve(d, 2e5)
     assert float(r.max_stretch) == pytest.approx(1 + 2 * 0.008 * float(s.lam2) * float(s.angle_rad) / 0.17, rel=1e-12)
     assert float(r.max_stretch) == pytest.approx(1.231, abs=1e-3)
-    e = evaluate(Design.from_segments([Segment(0.17, 240, "extending")]), 2e5)
-    assert float(e.max_stretch) == pytest.approx(float(e.segment_stretch[0]), rel=1e-12)
+    ext = Design.from_segments([Segment(0.17, 240, "extending")])
+    e = evaluate(ext, 2e5)
+    # the stretch away from the bonded ends, not the segment's mean (which the end zones lower)
+    assert float(e.max_stretch) == pytest.approx(float(extend(ext, 0.17, 240, 2e5).stretch), rel=1e-12)
+    assert float(e.max_stretch) > float(e.segment_stretch[0])
     assert float(e.angle_rad) == 0 and float(e.blocked_force_N) == 0
