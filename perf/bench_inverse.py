@@ -11,16 +11,17 @@ speed      one target (90 deg at 300 kPa, force >= 1 N, volume <= 5 ml, the pape
 roundtrip  ``--n`` hidden designs drawn at random (seed 2026: material among PUR/TPE/NR/PDMS, 1-3 segments
            of random kind with a bending one among them, turns 20-300 a segment, wall 2-4 mm, r_in 3.5-6 mm,
            length 100-200 mm); each is run by the FEM and its angles at two pressures (0.1 and 0.25 mu0,
-           at most 250/500 kPa) become the targets (2 % each); the inverse design (any material, uniform tube)
-           is checked by the same FEM with up to 3 rounds of output space mapping; reported: how many meet
-           both angles within 2 % by the FEM, the median and largest FEM error.
+           at most 250/500 kPa) become the targets (2 % each); the inverse design (any material, a uniform
+           tube first, then 1-3 segments in series where the uniform one misses by the FEM) is checked by the
+           same FEM with up to ``--rounds`` rounds of output space mapping (Broyden-updated, default 4);
+           reported: how many meet both angles within 2 % by the FEM, the median and largest FEM error.
 path       a hidden two-segment extend-then-bend tube (NR, r_in 5 mm, wall 3.5 mm: 50 mm extending with 60
            turns, 100 mm bending with 150 turns); its FEM tip path at 8 pressures of 50-250 kPa is the target
            (RMS 1 mm); the inverse design (1-3 segments) checked by the FEM; reported: the FEM's RMS.
 paper      the design reaching 90 deg at 500 kPa with the most blocked force, per material (PUR, TPE, NR,
            PDMS, or ``--materials``; Shore-A neo-Hookean, the spread of the three Shore-A relations as its
            uncertainty; length 40-250 mm, r_in 3-7 mm, wall 1.5-4 mm), FEM-checked (free ramp and the straight
-           stop) with up to 2 rounds of output space mapping.
+           stop) with up to ``--rounds`` rounds of output space mapping.
 spread     the paper part's chosen designs under the Shore-A spread (200 samples): 5/50/95 % of the model's
            angle and blocked force at 500 kPa.
 cluster    FEM checks of 8 candidates (the speed part's single-target problem) on a Dask LocalCluster of two
@@ -38,6 +39,7 @@ import math
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -164,7 +166,7 @@ def part_roundtrip(args, out):
         ps.append([min(0.10 * mu, 250e3), min(0.25 * mu, 500e3)])
         hidden.append(d)
     t0 = time.perf_counter()
-    docs = _fem_docs(hidden, ps, args.mesh, args.cache)
+    docs = _fem_docs(hidden, ps, args.mesh, args.cache, "serial")
     print(f"roundtrip: FEM of {len(hidden)} hidden designs {time.perf_counter() - t0:.0f} s", flush=True)
     space = Space(tuple(materials_from(list(MATERIALS))))
     rows = []
@@ -192,9 +194,21 @@ def part_roundtrip(args, out):
             continue
         targets = Targets(angles=[AngleTarget(pk, math.radians(a)) for pk, a in zip(p, angles)])
         t1 = time.perf_counter()
-        res = design_inverse(
-            targets, space, n_fem=1, fem_rounds=3, fem_mesh=args.mesh, executor="serial", cache_dir=args.cache
-        )
+        tried = []
+        # a uniform tube first; segments in series (1-3) where no uniform tube meets both angles by the FEM
+        for sp in (space, replace(space, segments=(1, 3))):
+            res = design_inverse(
+                targets,
+                sp,
+                n_fem=1,
+                fem_rounds=args.rounds,
+                fem_mesh=args.mesh,
+                executor="serial",
+                cache_dir=args.cache,
+            )
+            tried.append(sp.segments[1])
+            if (res.chosen.fem or {}).get("met"):
+                break
         ch = res.chosen
         fem = ch.fem or {}
         errs = fem.get("errors") or []
@@ -207,11 +221,14 @@ def part_roundtrip(args, out):
                     "r_in_mm": ch.design.r_in_m * 1e3,
                     "wall_mm": ch.design.wall_thickness_m * 1e3,
                     "turns": ch.design.fiber_turns,
+                    "segments": [(s.kind, round(s.length_m * 1e3, 1), s.fiber_turns) for s in ch.design.segments],
+                    "max_segments_searched": tried,
                 },
                 "fem_met": bool(fem.get("met")),
                 "fem_angle_rel_err": [None if a is None else math.degrees(a) / t - 1.0 for a, t in zip(fa, angles)],
                 "fem_errors_of_tolerance": errs,
                 "rounds": len(res.rounds) - 1,
+                "round_errors": [r.get("fem_errors") for r in res.rounds if r.get("round", 0) > 0],
                 "model_error_first": (res.candidates[-1].fem or {}).get("model_error", {}).get("largest_angle_rel")
                 if res.candidates
                 else None,
@@ -279,7 +296,7 @@ def part_paper(args, out):
         space = Space(tuple(materials_from([m])), length_m=(0.04, 0.25))
         t0 = time.perf_counter()
         res = design_inverse(
-            targets, space, n_fem=1, fem_rounds=2, fem_mesh=args.mesh, executor="serial", cache_dir=args.cache
+            targets, space, n_fem=1, fem_rounds=args.rounds, fem_mesh=args.mesh, executor="serial", cache_dir=args.cache
         )
         ch = res.chosen
         d = ch.design
@@ -302,6 +319,12 @@ def part_paper(args, out):
                 "turns": d.fiber_turns,
             },
             "model_error": fem.get("model_error"),
+            "rounds": len(res.rounds) - 1,
+            "round_angles_deg": [
+                None if not (c.fem or {}).get("responses") else [math.degrees(a) for a in c.fem["responses"]["angle_rad"]]
+                for c in reversed(res.candidates)
+                if c.origin.startswith("output space mapping")
+            ],
             "wall_s": time.perf_counter() - t0,
         }
         print(f"paper {m}: {json.dumps(rows[m])}", flush=True)
@@ -368,6 +391,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="perf/out/inverse.json")
     ap.add_argument("--cache", default=None)
     ap.add_argument("--materials", default=",".join(MATERIALS), help="materials of the paper part")
+    ap.add_argument("--rounds", type=int, default=4, help="roundtrip and paper: rounds of output space mapping")
     ap.add_argument("--only", default=None, help="roundtrip: only these hidden designs (0-based, comma list)")
     args = ap.parse_args(argv)
     outp = Path(args.out)

@@ -23,6 +23,7 @@ from hea.app.services import bench as bench_services
 from hea.app.services import common as common_services
 from hea.app.services import design as design_services
 from hea.app.services import drive as drive_services
+from hea.app.services import inverse as inverse_services
 from hea.app.services import materials as materials_services
 from hea.app.services import store as store_services
 from hea.app.services import vision as vision_services
@@ -198,6 +199,37 @@ def test_tensile_fit_matches_cli_on_the_file(app_store, srmd_dir, capsys, tmp_pa
 def test_tensile_fit_refuses_an_actuator_test(app_store):
     with pytest.raises(InputError, match="not a tensile test"):
         materials_services.fit_tensile(app_store, "NR-240-force", "yeoh", 3)
+
+
+def test_inverse_panel_matches_cli_on_a_small_problem(tmp_path, capsys):
+    """The Inverse panel's service and ``hea design inverse --json`` on one small problem (NR, one angle, one
+    section, a short search, no FEM check): the same document (chosen design, target errors, probabilities, candidates) and
+    the same design.json tables; the search's timings and the output path are the only fields left out."""
+    form = {
+        "target_angle_deg": "30",
+        "at_kPa": "100",
+        "materials": ["NR"],
+        "fem_check": 0,
+        "length_mm": "80:120",
+        "wall_mm": "3:3",
+        "r_in_mm": "4.5:4.5",
+        "pop_size": 8,
+        "generations": 4,
+        "samples": 8,
+    }
+    argv = ["design", "inverse", "--target-angle-deg", "30", "--at-kPa", "100", "--materials", "NR"]
+    argv += ["--fem-check", "0", "--length-mm", "80:120", "--wall-mm", "3:3", "--r-in-mm", "4.5:4.5"]
+    argv += ["--pop-size", "8", "--generations", "4", "--samples", "8"]
+    rc, cli, _ = cli_json(capsys, *argv, "--out", str(tmp_path / "cli.json"), "--json")
+    assert rc == 0
+    app = plain(inverse_services.inverse(form, tmp_path / "app.json", executor="serial"))
+    for doc in (cli, app):
+        assert doc.pop("out").endswith(".json")
+        doc["search"] = drop(doc["search"], {"search_s", "robustness_s", "total_s"})
+    assert app == cli
+    assert cli["chosen"]["model"]["met"] and cli["chosen"]["fem"] is None
+    mine, theirs = (json.loads((tmp_path / f).read_text()) for f in ("app.json", "cli.json"))
+    assert mine["design"] == theirs["design"] and mine["tables"] == theirs["tables"]
 
 
 def test_sweep_choice_design_and_meshes_match_cli(tmp_path, capsys):

@@ -39,6 +39,10 @@ OPTIONS = (
     "length_mm",
     "wall_mm",
     "r_in_mm",
+    # the search's budget (the command's --pop-size, --generations, --samples; the panel keeps the defaults)
+    "pop_size",
+    "generations",
+    "samples",
 )
 
 
