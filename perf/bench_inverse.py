@@ -321,7 +321,10 @@ def part_paper(args, out):
             "model_error": fem.get("model_error"),
             "rounds": len(res.rounds) - 1,
             "round_angles_deg": [
-                None if not (c.fem or {}).get("responses") else [math.degrees(a) for a in c.fem["responses"]["angle_rad"]]
+                [
+                    None if a is None else math.degrees(a)
+                    for a in ((c.fem or {}).get("responses") or {}).get("angle_rad", [])
+                ]
                 for c in reversed(res.candidates)
                 if c.origin.startswith("output space mapping")
             ],

@@ -203,8 +203,8 @@ def test_tensile_fit_refuses_an_actuator_test(app_store):
 
 def test_inverse_panel_matches_cli_on_a_small_problem(tmp_path, capsys):
     """The Inverse panel's service and ``hea design inverse --json`` on one small problem (NR, one angle, one
-    section, a short search, no FEM check): the same document (chosen design, target errors, probabilities, candidates) and
-    the same design.json tables; the search's timings and the output path are the only fields left out."""
+    section, a short search, no FEM check): the same document (chosen design, target errors, probabilities,
+    candidates) and the same design.json tables; the search's timings and the output path are left out."""
     form = {
         "target_angle_deg": "30",
         "at_kPa": "100",
