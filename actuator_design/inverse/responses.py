@@ -65,6 +65,27 @@ class Score:
         return max(vals) if vals else -1.0
 
 
+def check_supported(targets, space) -> None:
+    """Refuse a payload or a force at a contact angle over segments in series: both are modelled for uniform
+    tubes only (the elastica of :mod:`actuator_design.elastica` and the contact balance of
+    :func:`actuator_design.force.blocked_force` take one curvature law along the whole tube; a segmented tube
+    has a law a segment and straight extending pieces between them)."""
+    if space.segments[1] <= 1:
+        return
+    what = []
+    if targets.payload is not None:
+        what.append("a payload to lift")
+    if targets.force is not None and targets.force.angle_rad != 0:
+        what.append("a blocked force at a contact angle")
+    if what:
+        raise InputError(
+            f"{' and '.join(what)} is modelled for uniform tubes only, but segments "
+            f"{space.segments[0]}-{space.segments[1]} were asked: give --segments 1 (or a force held straight, "
+            "angle 0)",
+            column="segments",
+        )
+
+
 def working_range_Pa(targets) -> float:
     """Top of the working range: the stated working pressure, else the largest target pressure."""
     return float(targets.max_pressure_Pa if targets.max_pressure_Pa is not None else max(targets.pressures_Pa()))
