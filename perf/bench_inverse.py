@@ -12,7 +12,7 @@ roundtrip  ``--n`` hidden designs drawn at random (seed 2026: material among PUR
            of random kind with a bending one among them, turns 20-300 a segment, wall 2-4 mm, r_in 3.5-6 mm,
            length 100-200 mm); each is run by the FEM and its angles at two pressures (0.1 and 0.25 mu0,
            at most 250/500 kPa) become the targets (2 % each); the inverse design (any material, a uniform
-           tube first, then 1-3 segments in series where the uniform one misses by the FEM) is checked by the
+           tube first, then 2-3 segments in series where the uniform one misses by the FEM) is checked by the
            same FEM with up to ``--rounds`` rounds of output space mapping (Broyden-updated, default 4);
            reported: how many meet both angles within 2 % by the FEM, the median and largest FEM error.
 path       a hidden two-segment extend-then-bend tube (NR, r_in 5 mm, wall 3.5 mm: 50 mm extending with 60
@@ -195,12 +195,13 @@ def part_roundtrip(args, out):
         targets = Targets(angles=[AngleTarget(pk, math.radians(a)) for pk, a in zip(p, angles)])
         t1 = time.perf_counter()
         tried = []
-        # a uniform tube first; segments in series (1-3) where no uniform tube meets both angles by the FEM
-        for sp in (space, replace(space, segments=(1, 3))):
+        # a uniform tube first; where none meets both angles by the FEM, 2-3 segments in series (the uniform
+        # ones are then known not to do), the best two checked
+        for sp, n_fem in ((space, 1), (replace(space, segments=(2, 3)), 2)):
             res = design_inverse(
                 targets,
                 sp,
-                n_fem=1,
+                n_fem=n_fem,
                 fem_rounds=args.rounds,
                 fem_mesh=args.mesh,
                 executor="serial",
