@@ -37,6 +37,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import sys
 import time
 from dataclasses import replace
@@ -342,11 +343,17 @@ def part_cluster(args, out):
     t, s = request_from_options(target_angle_deg="90", at_kPa="300", min_force_N="1", max_volume_ml="5")
     cands, _, _ = search.run(t, s, seed=1)
     cands = cands[:8]
-    t0 = time.perf_counter()
+    load0 = os.getloadavg()
+    t0, c0, k0 = time.perf_counter(), time.process_time(), resource.getrusage(resource.RUSAGE_CHILDREN)
     verify.check(cands, t, args.mesh, "dask", False, n_workers=2)
+    k1 = resource.getrusage(resource.RUSAGE_CHILDREN)  # the worker processes, reaped when the cluster closes
     out["cluster"] = {
         "n": len(cands),
         "wall_s": time.perf_counter() - t0,
+        "cpu_s_this_process": time.process_time() - c0,
+        "cpu_s_workers": (k1.ru_utime - k0.ru_utime) + (k1.ru_stime - k0.ru_stime),
+        "load_avg_before": load0,
+        "load_avg_after": os.getloadavg(),
         "workers": 2,
         "met": [bool(c.fem.get("met")) for c in cands],
         "fem_task_s": [c.fem.get("elapsed_s") for c in cands],
