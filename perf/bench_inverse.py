@@ -17,7 +17,8 @@ roundtrip  ``--n`` hidden designs drawn at random (seed 2026: material among PUR
            reported: how many meet both angles within 2 % by the FEM, the median and largest FEM error.
 path       a hidden two-segment extend-then-bend tube (NR, r_in 5 mm, wall 3.5 mm: 50 mm extending with 60
            turns, 100 mm bending with 150 turns); its FEM tip path at 8 pressures of 50-250 kPa is the target
-           (RMS 1 mm); the inverse design (1-3 segments) checked by the FEM; reported: the FEM's RMS.
+           (RMS 1 mm); the inverse design (1-3 segments; the best four checked by the FEM, the mapping from the
+           one closest by the FEM, up to ``--rounds`` rounds); reported: the FEM's RMS.
 paper      the design reaching 90 deg at 500 kPa with the most blocked force, per material (PUR, TPE, NR,
            PDMS, or ``--materials``; Shore-A neo-Hookean, the spread of the three Shore-A relations as its
            uncertainty; length 40-250 mm, r_in 3-7 mm, wall 1.5-4 mm), FEM-checked (free ramp and the straight
@@ -263,7 +264,13 @@ def part_path(args, out):
     space = Space(tuple(materials_from(["NR", "PDMS", "TPE"])), segments=(1, 3))
     t0 = time.perf_counter()
     res = design_inverse(
-        Targets(path=path), space, n_fem=2, fem_rounds=3, fem_mesh=args.mesh, executor="dask", cache_dir=args.cache
+        Targets(path=path),
+        space,
+        n_fem=4,
+        fem_rounds=args.rounds,
+        fem_mesh=args.mesh,
+        executor="dask",
+        cache_dir=args.cache,
     )
     ch = res.chosen
     me = (ch.fem or {}).get("model_error", {})

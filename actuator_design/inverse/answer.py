@@ -8,7 +8,8 @@
    probability of meeting them all** first (the rule stated in the answer), then the extra objective
    (most force / least volume) or the smallest mismatch; then the designs that miss, by how far;
 4. the first ``n_fem`` are checked by the FEM in parallel (:mod:`.verify`); the chosen design is the first
-   in that order the FEM confirms; if none is confirmed, the best is corrected by output space mapping
+   in that order the FEM confirms; if none is confirmed, the checked design closest to the targets by the
+   FEM is corrected by output space mapping
    (:mod:`.mapping`: the first round the FEM-over-model factors and shifts, later rounds a Broyden-updated
    map) for up to ``fem_rounds`` rounds, each checked by the FEM again (also when the model alone could not
    meet every target: the FEM's error is what the correction removes); if no round meets the targets, the
@@ -189,7 +190,8 @@ def design_inverse(
         t1 = time.perf_counter()
         verify.check(cands[:n_fem], targets, fem_mesh, executor, cache_dir, n_workers)
         confirmed = [c for c in cands[:n_fem] if c.fem.get("met")]
-        chosen = confirmed[0] if confirmed else cands[0]
+        # none confirmed: the mapping starts from the checked design the FEM puts closest to the targets
+        chosen = confirmed[0] if confirmed else min(cands[:n_fem], key=_fem_worst)
         rounds.append({"round": 0, "checked": min(n_fem, len(cands)), "confirmed": len(confirmed)})
         base = chosen
         mapping = Mapping(targets)
