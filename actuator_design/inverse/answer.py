@@ -12,8 +12,10 @@
    FEM is corrected by output space mapping
    (:mod:`.mapping`: the first round the FEM-over-model factors and shifts, later rounds a Broyden-updated
    map) for up to ``fem_rounds`` rounds, each checked by the FEM again (also when the model alone could not
-   meet every target: the FEM's error is what the correction removes); if no round meets the targets, the
-   checked design closest to them by the FEM is the answer;
+   meet every target: the FEM's error is what the correction removes); a mapping that stalls (a round not
+   bringing the FEM's worst error below 0.97 of its best: the continuous variables cannot reach the aim)
+   restarts from the next checked design; if no round meets the targets, the checked design closest to them
+   by the FEM is the answer;
 5. the answer states, for the chosen design, its targets' errors by the model and by the FEM, the model's
    error against the FEM, the probabilities and the strength margin (or "unknown").
 
@@ -190,59 +192,98 @@ def design_inverse(
         t1 = time.perf_counter()
         verify.check(cands[:n_fem], targets, fem_mesh, executor, cache_dir, n_workers)
         confirmed = [c for c in cands[:n_fem] if c.fem.get("met")]
-        # none confirmed: the mapping starts from the checked design the FEM puts closest to the targets
-        chosen = confirmed[0] if confirmed else min(cands[:n_fem], key=_fem_worst)
         rounds.append({"round": 0, "checked": min(n_fem, len(cands)), "confirmed": len(confirmed)})
-        base = chosen
-        mapping = Mapping(targets)
-        f0 = fem_vector(base.fem["responses"], targets) if not base.fem.get("met") else None
-        if f0 is not None:
-            mapping.observe(model_vector(base.score, targets), f0)
-        for k in range(1, fem_rounds + 1):
-            if chosen.fem.get("met"):
-                break
-            kw = verify.corrections(base.score, base.fem["responses"], targets)
-            if kw is None or mapping.S is None:
-                rounds.append({"round": k, "stopped": "the FEM did not reach every target pressure"})
-                break
-            say(0.5 + 0.4 * k / (fem_rounds + 1), f"output space mapping, round {k}")
-            limits = {key: kw[key] for key in ("force_factor", "volume_factor") if key in kw}
-            shifted, kw = mapping.scaled_targets(limits) if mapping.m.size else (targets.scaled(**limits), limits)
-            start = variables_of(base.design, base.option.name)
-            new = _refine(shifted, space, start, seed, base)
-            # the corrected model (the model mapped onto the FEM) is what the shifted targets encode
-            new.robustness = robustness.probabilities(new.design, new.option, shifted, space, n_samples, seed)
-            new.robustness["model"] = "the reduced model corrected by the FEM (output space mapping)"
-            # the refined design is scored against the original targets for the report
-            new.score = problem.score_of(new.x)[2]
-            verify.check([new], targets, fem_mesh, "serial", cache_dir, n_workers)
-            rounds.append(
-                {
-                    "round": k,
-                    "corrections": {
-                        key: (v.tolist() if hasattr(v, "tolist") else v) for key, v in kw.items() if key != "path_shift"
-                    },
-                    "jacobian_updates": mapping.updates,
-                    "fem_met": bool(new.fem.get("met")),
-                    "fem_errors": new.fem.get("errors"),
-                    "model_error": new.fem.get("model_error"),
-                }
+        if confirmed:
+            chosen = confirmed[0]
+        else:
+            # the mapping starts from the checked design the FEM puts closest to the targets, the others
+            # wait in that order for a mapping that stalls
+            queue = sorted(cands[:n_fem], key=_fem_worst)
+            ctx = (targets, space, problem, fem_mesh, cache_dir, n_workers, seed, n_samples)
+            mapped = _map(
+                queue,
+                ctx,
+                fem_rounds,
+                rounds,
+                lambda k: say(0.5 + 0.4 * k / (fem_rounds + 1), f"output space mapping, round {k}"),
             )
-            new.origin = f"output space mapping, round {k}"
-            cands.insert(0, new)
-            chosen = base = new
-            f_new = fem_vector(new.fem["responses"], targets)
-            if f_new is None:
-                continue  # the next round stops: the FEM did not reach a target pressure
-            mapping.observe(model_vector(new.score, targets), f_new)
-        if not chosen.fem.get("met"):
+            for c in reversed(mapped):
+                cands.insert(0, c)
+            met = [c for c in mapped if c.fem.get("met")]
             # none met: the checked design closest to the targets by the FEM
             seen = [c for c in cands if c.fem and c.fem.get("errors")]
-            chosen = min(seen, key=_fem_worst, default=chosen)
+            chosen = met[0] if met else min(seen, key=_fem_worst)
         stats["fem_s"] = time.perf_counter() - t1
     stats["total_s"] = time.perf_counter() - t0
     say(1.0, "done")
     return InverseResult(targets, space, cands, chosen, rounds, stats, checked)
+
+
+#: a mapping round whose worst FEM error is above this share of its start's best has stalled
+STALL = 0.97
+
+
+def _start(c, targets):
+    """A new mapping at checked candidate ``c`` (None where the FEM did not reach a target pressure)."""
+    f0 = fem_vector(c.fem["responses"], targets)
+    if f0 is None or verify.corrections(c.score, c.fem["responses"], targets) is None:
+        return None
+    mp = Mapping(targets)
+    mp.observe(model_vector(c.score, targets), f0)
+    return mp
+
+
+def _map(queue, ctx, fem_rounds, rounds, say) -> list:
+    """Up to ``fem_rounds`` rounds of output space mapping from the first of ``queue`` (checked candidates,
+    closest by the FEM first); where a round does not bring the worst FEM error below :data:`STALL` times the
+    best so far from that start (the model cannot reach the aim with the continuous variables alone), the
+    next candidate of the queue starts a new mapping. Returns the new designs, the latest first."""
+    targets, space, problem, fem_mesh, cache_dir, n_workers, seed, n_samples = ctx
+    out, queue = [], list(queue)
+    base = mapping = None
+    best = math.inf
+    for k in range(1, fem_rounds + 1):
+        while mapping is None and queue:
+            base = queue.pop(0)
+            mapping, best = _start(base, targets), _fem_worst(base)
+        if mapping is None:
+            rounds.append({"round": k, "stopped": "the FEM did not reach every target pressure"})
+            break
+        say(k)
+        kw = verify.corrections(base.score, base.fem["responses"], targets)
+        limits = {key: kw[key] for key in ("force_factor", "volume_factor") if key in (kw or {})}
+        shifted, kw = mapping.scaled_targets(limits) if mapping.m.size else (targets.scaled(**limits), limits)
+        new = _refine(shifted, space, variables_of(base.design, base.option.name), seed, base)
+        # the corrected model (the model mapped onto the FEM) is what the shifted targets encode
+        new.robustness = robustness.probabilities(new.design, new.option, shifted, space, n_samples, seed)
+        new.robustness["model"] = "the reduced model corrected by the FEM (output space mapping)"
+        # the refined design is scored against the original targets for the report
+        new.score = problem.score_of(new.x)[2]
+        verify.check([new], targets, fem_mesh, "serial", cache_dir, n_workers)
+        new.origin = f"output space mapping, round {k}"
+        out.insert(0, new)
+        worst = _fem_worst(new)
+        row = {
+            "round": k,
+            "corrections": {
+                key: (v.tolist() if hasattr(v, "tolist") else v) for key, v in kw.items() if key != "path_shift"
+            },
+            "jacobian_updates": mapping.updates,
+            "fem_met": bool(new.fem.get("met")),
+            "fem_errors": new.fem.get("errors"),
+            "model_error": new.fem.get("model_error"),
+        }
+        rounds.append(row)
+        if new.fem.get("met"):
+            break
+        f_new = fem_vector(new.fem["responses"], targets)
+        if f_new is None or (worst > STALL * best and queue):
+            row["next"] = "stalled: the next checked design starts a new mapping"
+            mapping = None
+            continue
+        mapping.observe(model_vector(new.score, targets), f_new)
+        base, best = new, min(best, worst)
+    return out
 
 
 def _fem_worst(c) -> float:
