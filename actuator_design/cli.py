@@ -927,8 +927,8 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     a(
         "--fem-rounds",
         type=bounded(int, minimum=0, maximum=10),
-        default=2,
-        help="output-space-mapping rounds when the FEM misses (default 2)",
+        default=4,
+        help="output-space-mapping rounds when the FEM misses (default 4)",
     )
     a("--scheduler", default=None, help="Dask scheduler tcp://host:port (default a LocalCluster)")
     a("--serial", action="store_true", help="run the FEM checks in this process")

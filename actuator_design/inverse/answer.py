@@ -167,7 +167,7 @@ def design_inverse(
     seed=1,
     n_samples=robustness.N_SAMPLES,
     n_fem=3,
-    fem_rounds=2,
+    fem_rounds=4,
     fem_mesh="coarse",
     executor="dask",
     cache_dir=None,

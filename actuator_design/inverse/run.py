@@ -21,7 +21,7 @@ _SEARCH = {
     "samples": 64,
     "fem_check": 3,
     "fem_mesh": "coarse",
-    "fem_rounds": 2,
+    "fem_rounds": 4,
 }
 
 
