@@ -93,9 +93,10 @@ class Mapping:
         if self.S is None:
             d = np.ones(m.size)
             k = n_angles(self.targets)
-            d[:k] = f[:k] / m[:k]
+            # a model angle of 0 (no bending) gives no factor: start additive there
+            d[:k] = np.where(m[:k] > 0, f[:k] / np.where(m[:k] > 0, m[:k], 1.0), 1.0)
             self.S = np.diag(d)
-        else:
+        elif m.size:
             dm, df = m - self.m, f - self.f
             scale = max(float(np.max(np.abs(self.m))), 1e-12)
             if float(np.linalg.norm(dm)) > MIN_STEP * scale:
@@ -118,7 +119,8 @@ class Mapping:
         k = n_angles(self.targets)
         kw = dict(limits or {})
         if k:
-            fallback = t[:k] * self.m[:k] / self.f[:k]
+            ok = (self.f[:k] > 0) & (self.m[:k] > 0)
+            fallback = np.where(ok, t[:k] * self.m[:k] / np.where(ok, self.f[:k], 1.0), t[:k])
             aim_angles = np.where(a[:k] > 0, a[:k], fallback)
             kw["angle_factors"] = (t[:k] / aim_angles).tolist()
         i = k

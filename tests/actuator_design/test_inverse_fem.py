@@ -152,3 +152,18 @@ def test_broyden_update_keeps_the_secant_condition_and_shifts_tips():
     m1, f1 = np.array([0.55, 1.2, 0.079, 0.050]), np.array([0.51, 1.02, 0.0805, 0.0505])
     mp.observe(m1, f1)
     assert mp.S @ (m1 - m0) == pytest.approx(f1 - f0, abs=1e-12)
+
+
+def test_mapping_without_response_targets_and_with_a_straight_model():
+    """Only limits (no angle, tip or path): nothing to aim, the limits' factors pass through; a model angle
+    of 0 starts additive (no factor from a division by zero)."""
+    from actuator_design.inverse.mapping import Mapping
+
+    t = Targets(force=ForceLimit(1.0, 2e5))
+    mp = Mapping(t)
+    mp.observe([], [])
+    mp.observe([], [])
+    assert mp.S.shape == (0, 0) and mp.updates == 0
+    mp = Mapping(_angle_targets(0.5))
+    mp.observe([0.0], [0.1])
+    assert mp.S[0, 0] == 1.0 and mp.aim()[0] == pytest.approx(0.4)
