@@ -167,3 +167,40 @@ def test_mapping_without_response_targets_and_with_a_straight_model():
     mp = Mapping(_angle_targets(0.5))
     mp.observe([0.0], [0.1])
     assert mp.S[0, 0] == 1.0 and mp.aim()[0] == pytest.approx(0.4)
+
+
+def test_a_stalled_mapping_restarts_from_the_next_checked_design(monkeypatch):
+    """The rounds' control, with a scripted FEM: from A (closest) the worst error goes 2.0 -> 1.2 -> 1.19,
+    above 0.97 x 1.2, so the mapping has stalled and restarts from B; B's first round meets the target."""
+    from types import SimpleNamespace
+
+    from actuator_design.inverse import answer
+
+    t = _angle_targets(1.0)
+
+    def cand(name, model_angle, fem_angle, err):
+        fr = {"angle_rad": [fem_angle], "tip_m": [], "path_m": None, "force_N": None, "volume_m3": None}
+        sc = SimpleNamespace(responses={"angle_rad": [model_angle]}, force_N=None, volume_m3=None)
+        fem = {"responses": fr, "errors": [err], "met": err <= 1.0}
+        return SimpleNamespace(name=name, score=sc, fem=fem, design=None, option=SimpleNamespace(name="NR"), x={})
+
+    script = iter([("A1", 1.2), ("A2", 1.19), ("B1", 0.5)])
+
+    def refine(shifted, space, start, seed, base):
+        return cand(None, 1.0, 1.0, 9.0)
+
+    def check(cs, *a, **k):
+        for c in cs:
+            c.name, err = next(script)
+            c.fem = cand(c.name, 1.0, 1.0 + 0.02 * err, err).fem
+
+    monkeypatch.setattr(answer, "_refine", refine)
+    monkeypatch.setattr(answer, "variables_of", lambda d, m: {})
+    monkeypatch.setattr(answer.robustness, "probabilities", lambda *a, **k: {})
+    monkeypatch.setattr(answer.verify, "check", check)
+    problem = SimpleNamespace(score_of=lambda x: (None, None, cand(None, 1.0, 1.0, 9.0).score))
+    rounds = []
+    queue = [cand("A", 1.1, 1.04, 2.0), cand("B", 0.9, 1.05, 2.5)]
+    out = answer._map(queue, (t, None, problem, "tiny", None, None, 1, 8), 6, rounds, lambda k: None)
+    assert [c.name for c in out] == ["B1", "A2", "A1"] and out[0].fem["met"]
+    assert [r.get("next") is not None for r in rounds] == [False, True, False]
