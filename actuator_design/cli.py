@@ -10,14 +10,26 @@ from hea_core.outpath import check_output
 
 #: most pressures of one FEM ramp (each is a load step)
 MAX_FEM_PRESSURES = 1000
+#: most load steps (designs x pressures) of one FEM sweep: 100 designs of 200 pressures
+MAX_FEM_STEPS = 20_000
 
 
-def _design_options(p, with_turns=True):
+#: most hoop turns of a design (actuator_design.geometry.max_turns bounds them by the length too)
+MAX_TURNS = 20000
+
+
+def _mesh_turns_bytes(turns):
+    from actuator_design.meshes import mesh_bytes
+
+    return mesh_bytes(0.17, turns)
+
+
+def _design_options(p, with_turns=True, turns_type=None):
     p.add_argument("--material", default="PDMS", help="library material name (default PDMS)")
     if with_turns:
         p.add_argument(
             "--turns",
-            type=bounded(int, minimum=0, maximum=20000),
+            type=turns_type or bounded(int, minimum=0, maximum=MAX_TURNS),
             default=240,
             help="hoop fiber turns over the length (default 240)",
         )
@@ -228,7 +240,10 @@ def register(subparsers) -> None:
         "(as slicers read them), GLB in metres (glTF's unit)",
     )
     m.add_argument("--design", default=None, help="design.json (else the design options below)")
-    _design_options(m)
+    mesh_turns = bounded(
+        int, minimum=0, maximum=MAX_TURNS, memory=_mesh_turns_bytes, what="the meshes of {v:g} turns on a 170 mm tube"
+    )
+    _design_options(m, turns_type=mesh_turns)
     m.add_argument(
         "--pressure-kPa",
         type=bounded(minimum=0, maximum=600, unit="kPa"),
@@ -586,6 +601,7 @@ def cmd_mesh(args) -> int:
             file=args.out,
         )
     d = _design_from_args(args)
+    meshes.check_mesh_size(d, "--design" if args.design else "--turns x --length-mm")
     from hea_core.cliargs import check_number
 
     check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
@@ -664,7 +680,7 @@ def cmd_fem(args) -> int:
             f"--pressure-kPa {args.pressure_kPa!r}: {p.size} pressures; at most {MAX_FEM_PRESSURES} (each is a "
             "load step of the FEM ramp)"
         )
-    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=20000, integer=True)]
+    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=MAX_TURNS, integer=True)]
     materials = [m.strip() for m in (args.materials or args.material).split(",") if m.strip()]
     for m in materials:
         get_material(m)
@@ -678,11 +694,27 @@ def cmd_fem(args) -> int:
         return _fem_one(args, None, None, p, out, cache)
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
+    n_steps = len(materials) * len(turns) * p.size
+    if n_steps > MAX_FEM_STEPS:
+        from actuator_design.fem.mesh import fem_seconds
+        from hea_core.sizes import format_seconds
+
+        args.material, args.turns = materials[0], 0  # the mesh hardly depends on the turns
+        took = format_seconds(fem_seconds(_design_from_args(args), args.mesh, args.element, n_steps))
+        raise InputError(
+            f"--materials x --turns x --pressure-kPa: {len(materials) * len(turns)} designs x {p.size} pressures is "
+            f"{n_steps} FEM load steps; at most {MAX_FEM_STEPS} (they would take about {took} on the {args.mesh} mesh)"
+        )
     designs = []
     for m in materials:
         for n in turns:
             args.material, args.turns = m, n
             designs.append(_design_from_args(args))
+    import os
+
+    at_once = min(len(designs), os.cpu_count() or 1) if executor_is_local(args) else 1
+    for d in designs:
+        _check_fem_size(args, d, 0, at_once)
     tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     executor = args.scheduler or ("serial" if args.serial else "dask")
     info(f"FEM sweep: {len(tasks)} design(s) x {p.size} pressure(s), mesh {args.mesh}, executor {executor}")
@@ -739,6 +771,7 @@ def _fem_one(args, material, turns, p, out, cache):
     if material is not None:
         args.material, args.turns = material, turns
     d = _design_from_args(args)
+    _check_fem_size(args, d, p.size + 1, 1)  # the states of every pressure are kept for the XDMF file
     from tqdm import tqdm
 
     top = float(max(p))
@@ -819,6 +852,24 @@ def _fem_one(args, material, turns, p, out, cache):
             )
         info(f"wrote {out}/fem.json, fem.vtu, fem.xdmf in {res.elapsed_s:.1f} s")
     return 0
+
+
+def executor_is_local(args) -> bool:
+    """Whether a FEM sweep's runs share this machine (a LocalCluster or this process), not a scheduler's."""
+    return not args.scheduler
+
+
+def _check_fem_size(args, design, n_states, at_once):
+    from actuator_design.fem.mesh import check_fem_size
+
+    check_fem_size(
+        design,
+        args.mesh,
+        args.element,
+        n_states,
+        f"--mesh {args.mesh} --element {args.element} (a {design.length_m * 1e3:g} mm tube)",
+        runs_at_once=at_once,
+    )
 
 
 def _pct(v) -> str:

@@ -46,6 +46,60 @@ from hea_core.errors import InputError
 
 SIDES = 96
 AXIAL_PER_M = 1000  # axial rings per metre of tube (1 mm): bent faces stay close to the arc
+#: points of the hoop yarn's helix per turn, and sides of its swept circle (:func:`helix_mesh`)
+HELIX_PER_TURN, HELIX_SIDES = 24, 8
+#: sides of the strain-limiting fiber's swept circle (:func:`layer_mesh`)
+LAYER_SIDES = 12
+#: peak bytes a vertex of the parts costs in ``hea design mesh`` (build, bend, check, export, read back). A
+#: vertex and its two triangles are 72 B (3 float64, 2 x 3 int64); about 25 such copies are alive at the
+#: peak: the parts straight, bent and scaled for export (3), trimesh's caches of each (face normals, sorted
+#: and unique edges: about 6), and the file read back, whose STL stores each triangle's three corners apart
+#: (3 copies) before trimesh merges them (the merge's keys and sort: about 13). tracemalloc measured 1770 B
+#: a vertex at 0.44 million vertices (PDMS, 2000 turns, bent)
+VERTEX_BYTES = 25 * 72
+
+#: most vertices of one ``hea design mesh``: a 1 m tube of 10 000 turns (the paper's tube has 0.1 million)
+MAX_VERTICES = 2.5e6
+
+
+def check_mesh_size(design, option: str) -> None:
+    """Refuse meshes of more than :data:`MAX_VERTICES`, or more than this machine can hold, before any is
+    built; the message names ``option`` and what the meshes would need."""
+    from hea_core.sizes import check_fits, format_bytes
+
+    n = mesh_vertices(design.length_m, sum(sg.fiber_turns for sg in design.segments), design.cap_length_m)
+    what = f"the meshes of a {design.length_m * 1e3:g} mm tube with {design.fiber_turns} turns ({n:.3g} vertices)"
+    if n > MAX_VERTICES:
+        raise InputError(
+            f"{option}: {what}; at most {MAX_VERTICES:.3g} vertices (they would need about "
+            f"{format_bytes(design_mesh_bytes(design))})"
+        )
+    check_fits(design_mesh_bytes(design), what, option)
+
+
+def mesh_vertices(length_m: float, fiber_turns: float, cap_length_m: float = 0.0) -> float:
+    """Vertices of the parts of a tube of ``length_m`` with ``fiber_turns`` (counted as the builders
+    below make them: rings of :data:`SIDES` every 1/:data:`AXIAL_PER_M`, the helix's
+    :data:`HELIX_PER_TURN` x :data:`HELIX_SIDES` a turn, the layer's and the bore's rings). A float: the
+    count of a refused request (1e9 turns) need not fit an integer array."""
+    rings = max(round(length_m * AXIAL_PER_M), 8) + 1
+    cap_rings = math.ceil(cap_length_m * AXIAL_PER_M) if cap_length_m > 0 else 0
+    tube = (2 * rings + cap_rings) * SIDES + 2
+    bore = rings * SIDES + 2
+    layer = rings * LAYER_SIDES + 2
+    helix = (float(fiber_turns) * HELIX_PER_TURN + 1) * HELIX_SIDES + 2 if fiber_turns else 0.0
+    return float(tube + bore + layer + helix)
+
+
+def mesh_bytes(length_m: float, fiber_turns: float, cap_length_m: float = 0.0) -> float:
+    """Peak memory (bytes) of ``hea design mesh`` for such a tube: :func:`mesh_vertices` x
+    :data:`VERTEX_BYTES` (tested against tracemalloc's peak of a small tube within a factor 2)."""
+    return mesh_vertices(length_m, fiber_turns, cap_length_m) * VERTEX_BYTES
+
+
+def design_mesh_bytes(design) -> float:
+    """:func:`mesh_bytes` of a :class:`~actuator_design.geometry.Design` (its segments' turns summed)."""
+    return mesh_bytes(design.length_m, sum(sg.fiber_turns for sg in design.segments), design.cap_length_m)
 
 
 def _trimesh(vertices, faces):
@@ -162,7 +216,7 @@ def _joined(meshes):
     return meshes[0] if len(meshes) == 1 else trimesh.util.concatenate(meshes)
 
 
-def helix_mesh(design, per_turn: int = 24, sides: int = 8):
+def helix_mesh(design, per_turn: int = HELIX_PER_TURN, sides: int = HELIX_SIDES):
     """The hoop turns as swept yarns, one helix per segment with turns (trimesh.Trimesh), or None for none."""
     r = design.r_out_m + design.fiber_diameter_m / 2.0
     df = design.fiber_diameter_m
@@ -178,7 +232,7 @@ def helix_mesh(design, per_turn: int = 24, sides: int = 8):
     return _joined(parts)
 
 
-def layer_mesh(design, sides: int = 12):
+def layer_mesh(design, sides: int = LAYER_SIDES):
     """The strain-limiting fiber along the outer wall at y = +r_o over the bending segments (trimesh.Trimesh),
     or None for a tube without one."""
     parts = []

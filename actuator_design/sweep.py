@@ -32,6 +32,7 @@ from elastomers.library import get_material
 from hea_core import paper
 from hea_core.cliargs import number_list
 from hea_core.errors import InputError
+from hea_core.sizes import check_fits, format_bytes
 
 SUPPLY_LIMIT_PA = paper.SUPPLY_MAX_PA
 OPERATING_PRESSURE_PA = 200e3
@@ -66,6 +67,37 @@ COLUMNS = [
     "mu0_Pa",
     "fem_calibrated",
 ]
+
+
+#: most points (designs x pressures) of one sweep: the default sweep has 5124, the perf benchmark's 80 200
+MAX_POINTS = 20_000_000
+#: bytes a sweep point holds at the peak, over the whole sweep: its row of :data:`COLUMNS` (17 values of 8
+#: bytes: float64, int64, the object columns' pointers; two bools of 1) three times over: the tasks'
+#: result arrays, their DataFrames, and the concatenated table (or its Arrow copy while it is written)
+POINT_BYTES = 3 * ((len(COLUMNS) - 2) * 8 + 2)
+#: bytes a point of the largest task holds while :func:`actuator_design.bending.solve` runs (the turns x
+#: pressures grids and the solution's 10 fields of float64, with about as many temporaries)
+SOLVE_POINT_BYTES = 24 * 8
+
+
+def sweep_bytes(n_points: int, largest_task_points: int) -> float:
+    """Peak memory (bytes) of a sweep of ``n_points``, whose largest task has ``largest_task_points``:
+    ``n_points * POINT_BYTES + largest_task_points * SOLVE_POINT_BYTES`` (a process pool holds one task a
+    worker, a few at once; tested against tracemalloc's peak of a small serial sweep)."""
+    return float(n_points) * POINT_BYTES + float(largest_task_points) * SOLVE_POINT_BYTES
+
+
+def check_sweep_size(n_groups: int, n_turns: int, n_pressures: int, options: str) -> None:
+    """Refuse a sweep of more than :data:`MAX_POINTS` points, or one this machine cannot hold, before its task
+    list is built; the message names ``options`` (as typed) and what the sweep would need."""
+    n = float(n_groups) * n_turns * n_pressures
+    need = sweep_bytes(n, float(n_turns) * n_pressures)
+    what = f"a sweep of {n:.3g} points ({n_groups:g} groups x {n_turns} turns x {n_pressures} pressures)"
+    if n > MAX_POINTS:
+        raise InputError(
+            f"{options}: {what}; at most {MAX_POINTS:.3g} points (it would need about {format_bytes(need)})"
+        )
+    check_fits(need, what, options)
 
 
 def evaluate_task(task: dict) -> dict:
@@ -159,6 +191,12 @@ def make_tasks(
     from actuator_design.bending import layer_compliance
 
     fd = FIBER_DIAMETER_M if fiber_diameter_m is None else float(fiber_diameter_m)
+    check_sweep_size(
+        len(materials) * len(r_in_m) * len(wall_thickness_m) * len(length_m),
+        t.size,
+        p.size,
+        "materials x r_in x wall x length x turns x pressures",
+    )
     tasks = []
     for m in materials:
         for ri in r_in_m:
@@ -201,14 +239,17 @@ def tasks_from_options(
     def mm(text, flag):
         return [x * 1e-3 for x in number_list(text, flag, "mm", above=0.0, maximum=2000.0)]
 
+    n = number_list(turns, "--turns", None, minimum=0, maximum=20000, integer=True)
+    p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3  # <= supply: make_tasks
+    r_in, wall, length = mm(r_in_mm, "--r-in-mm"), mm(wall_mm, "--wall-mm"), mm(length_mm, "--length-mm")
+    check_sweep_size(
+        len(names) * len(r_in) * len(wall) * len(length),
+        len(n),
+        p.size,
+        "--materials x --r-in-mm x --wall-mm x --length-mm x --turns x --pressure-kPa",
+    )
     return make_tasks(
-        names,
-        number_list(turns, "--turns", None, minimum=0, maximum=20000, integer=True),
-        np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3,  # <= supply: make_tasks
-        r_in_m=mm(r_in_mm, "--r-in-mm"),
-        wall_thickness_m=mm(wall_mm, "--wall-mm"),
-        length_m=mm(length_mm, "--length-mm"),
-        winding_stiffening=bool(winding_stiffening),
+        names, n, p, r_in_m=r_in, wall_thickness_m=wall, length_m=length, winding_stiffening=bool(winding_stiffening)
     )
 
 

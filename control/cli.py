@@ -48,6 +48,24 @@ BATCH_EPILOG = """examples:
 """
 
 
+def _repeats_seconds(repeats):
+    from control.statistics.repeats import repeats_seconds
+
+    return repeats_seconds(repeats)
+
+
+def _variants_seconds(n):
+    from control.plant.batch import batch_seconds
+
+    return batch_seconds(n, 10.0)
+
+
+def _variant_seconds(duration_s):
+    from control.plant.batch import batch_seconds
+
+    return batch_seconds(1, duration_s)
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "control",
@@ -70,7 +88,7 @@ def register(subparsers) -> None:
     g = s.add_argument_group("position control (position, loaded)")
     g.add_argument(
         "--repeats",
-        type=bounded(int, minimum=1, maximum=10000),
+        type=bounded(int, minimum=1, maximum=10000, seconds=_repeats_seconds, what="{v:g} runs of 8 s"),
         help="runs over random targets and seeds (statistics; position only)",
     )
     g.add_argument(
@@ -158,11 +176,14 @@ def register(subparsers) -> None:
         formatter_class=fmt,
     )
     b.add_argument(
-        "--variants", type=bounded(int, minimum=1, maximum=1_000_000), required=True, help="number of plant variants"
+        "--variants",
+        type=bounded(int, minimum=1, maximum=1_000_000, seconds=_variants_seconds, what="{v:g} variants of 10 s"),
+        required=True,
+        help="number of plant variants",
     )
     b.add_argument(
         "--duration-s",
-        type=bounded(above=0, maximum=2000, unit="s"),
+        type=bounded(above=0, maximum=2000, unit="s", seconds=_variant_seconds, what="each variant of {v:g} s"),
         dest="duration_s",
         default=10.0,
         help="chirp per variant (s)",
@@ -261,7 +282,9 @@ def _simulate(args) -> int:
     _check_suffix(args.plot, PLOT_FORMATS, "plot")
     _check_suffix(args.out, (".csv",), "out")
     options = {**_position_options(args), **_chirp_options(args)}
-    check_duration(args.duration_s, options.get("repeats") or 1)
+    from control.statistics.repeats import KEEP_LOGS
+
+    check_duration(args.duration_s, min(options.get("repeats") or 1, KEEP_LOGS))
     res = run_scenario(args.scenario, design=args.design, duration_s=args.duration_s, **options)
     doc = res.document()
     if args.out:

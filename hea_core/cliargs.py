@@ -18,6 +18,7 @@ from pathlib import Path
 
 from hea_core.errors import InputError, OutputError
 from hea_core.outpath import check_output
+from hea_core.sizes import check_fits, format_bytes, format_seconds
 
 #: a token that starts like a negative number: ``-50``, ``-.5``, ``-50,100``, ``-1e3:0:100``
 NEGATIVE_VALUE = re.compile(r"^-\.?\d[0-9eE.+\-,:]*$")
@@ -129,16 +130,35 @@ class Bounded:
     """An option's type with its bounds declared beside it: ``type=bounded(int, minimum=1, maximum=5000)``.
 
     argparse calls it while parsing, so a value out of bounds ends the command before any work, in one line
-    that names the option as typed (argparse prefixes ``argument --turns:``) and its unit. ``memory(value)``
-    (bytes) states what the largest values would take, so the message says why the bound is there, as
-    ``--duration-s`` does. A whole-number option reads ``1e3`` as 1000 and refuses ``2.5``.
+    that names the option as typed (argparse prefixes ``argument --turns:``) and its unit. A size states what
+    it would take: ``memory(value)`` (bytes), ``seconds(value)`` (where time, not memory, is the limit) or
+    ``disk(value)`` (bytes written, for work that streams to a file),
+    said of ``what`` (``"a mesh of {v:g} turns"``); a value inside the bound whose ``memory`` is more than
+    this machine has is refused with the same figure (:func:`hea_core.sizes.check_fits`). A whole-number
+    option reads ``1e3`` as 1000 and refuses ``2.5``.
     """
 
-    def __init__(self, kind, *, minimum=None, above=None, maximum=None, unit=None, memory=None, why=None):
+    def __init__(
+        self,
+        kind,
+        *,
+        minimum=None,
+        above=None,
+        maximum=None,
+        unit=None,
+        memory=None,
+        seconds=None,
+        disk=None,
+        what=None,
+        why=None,
+    ):
         self.kind = kind
         self.minimum, self.above, self.maximum = minimum, above, maximum
         self.unit = unit
         self.memory = memory
+        self.seconds = seconds
+        self.disk = disk
+        self.what = what
         self.why = why
         self.__name__ = "whole number" if kind is int else "number"  # argparse names the type by it
 
@@ -152,6 +172,17 @@ class Bounded:
             low = f"> {self.above:g}"
         high = f"<= {self.maximum:g}" if self.maximum is not None else None
         return " and ".join(x for x in (low, high) if x) + u if (low or high) else "any finite value"
+
+    def cost(self, v) -> str | None:
+        """What ``v`` would take, in words (``"a mesh of 1e+09 turns would need about 179 GiB"``), or None."""
+        what = (self.what or "it").format(v=v)
+        if self.memory is not None:
+            return f"{what} would need about {format_bytes(self.memory(v))}"
+        if self.seconds is not None:
+            return f"{what} would take about {format_seconds(self.seconds(v))}"
+        if self.disk is not None:
+            return f"{what} would take about {format_bytes(self.disk(v))} on disk"
+        return None
 
     def __call__(self, text):
         u = f" {self.unit}" if self.unit else ""
@@ -170,20 +201,23 @@ class Bounded:
         if self.above is not None and v <= self.above:
             raise argparse.ArgumentTypeError(f"{text}: {v:g}{u} must be above {self.above:g}{u}")
         if self.maximum is not None and v > self.maximum:
-            why = f" ({self.why})" if self.why else ""
-            if self.memory is not None:
-                why = f" ({self.why + ': ' if self.why else ''}it would take about {_gib(self.memory(v))})"
-            raise argparse.ArgumentTypeError(f"{text}: {v:g}{u} is above the largest allowed, {self.maximum:g}{u}{why}")
+            why = "; ".join(x for x in (self.why, self.cost(v)) if x)
+            raise argparse.ArgumentTypeError(
+                f"{text}: {v:g}{u} is above the largest allowed, {self.maximum:g}{u}" + (f" ({why})" if why else "")
+            )
+        if self.memory is not None:
+            try:
+                check_fits(self.memory(v), (self.what or "it").format(v=v), text)
+            except InputError as exc:
+                raise argparse.ArgumentTypeError(str(exc)) from None
         return v
-
-
-def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**30:.3g} GiB" if n_bytes >= 2**30 else f"{n_bytes / 2**20:.3g} MiB"
 
 
 def bounded(kind=float, **bounds) -> Bounded:
     """Declare a numeric option's bounds (see :class:`Bounded`): ``minimum``, ``above``, ``maximum``,
-    ``unit``, ``memory`` (bytes as a function of the value) and ``why`` (the reason for the maximum)."""
+    ``unit``, ``memory`` (bytes as a function of the value), ``seconds`` (its time) or ``disk`` (bytes
+    written), ``what`` (the work it
+    sizes, ``"a mesh of {v:g} turns"``) and ``why`` (the reason for the maximum)."""
     return Bounded(kind, **bounds)
 
 

@@ -30,6 +30,13 @@ SEED = bounded(int, minimum=0, maximum=2**32 - 1)
 START = bounded(minimum=0, maximum=DAY_S, unit="s")
 PROBABILITY = bounded(minimum=0, maximum=1, why="a probability")
 
+
+def _log_bytes(duration_s):
+    from rig.runlog import log_bytes
+
+    return log_bytes(duration_s)
+
+
 EXPERIMENTS = ("chirp", "staircase", "position", "cascade", "force-test", "bending-test")
 
 RUN_EPILOG = """examples:
@@ -99,7 +106,7 @@ def register(subparsers) -> None:
     e.add_argument("--seed", type=SEED, default=0, help="seed of the sensor and camera noise (default 0)")
     e.add_argument(
         "--duration-s",
-        type=bounded(above=0, maximum=DAY_S, unit="s"),
+        type=bounded(above=0, maximum=DAY_S, unit="s", seconds=float, what="emulating {v:g} s in real time"),
         dest="duration_s",
         help="stop after this long (default: run on)",
     )
@@ -113,7 +120,14 @@ def register(subparsers) -> None:
     r.add_argument("--design", help="design.json (default the paper's linear C_A)")
     r.add_argument(
         "--duration-s",
-        type=bounded(above=0, maximum=3600, unit="s", why="an hour of 1 kHz samples in one run log"),
+        type=bounded(
+            above=0,
+            maximum=3600,
+            unit="s",
+            disk=_log_bytes,
+            what="its log of {v:g} s of 1 kHz samples",
+            why="an hour of 1 kHz samples in one run log",
+        ),
         dest="duration_s",
         help="length of the experiment (s)",
     )

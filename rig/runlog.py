@@ -28,6 +28,17 @@ SAMPLE_COLUMNS = ("tick", "t_us", "supply_Pa", "actuator_Pa", "load_N", "valves"
 TICK_COLUMNS = ("tick", "t_s", "bits", "p_ref_Pa", "p_hat_Pa", "target_m", "tip_y_m")
 CAMERA_COLUMNS = ("i", "t_us", "tip_x_m", "tip_y_m", "angle_rad", "ok")
 EVENT_COLUMNS = ("t_host_s", "tick", "source", "code", "value", "text")
+#: samples and ticks a second of a run (the device's 1 kHz)
+ROWS_PER_S = 1000
+#: characters of a samples.csv row plus a ticks.csv row as written: 7 and 7 numbers of up to 18 digits
+#: (repr of a float64 in SI), commas and the line end
+ROW_PAIR_BYTES = 2 * 7 * 18
+
+
+def log_bytes(duration_s: float) -> float:
+    """Bytes of a run's log on disk for ``duration_s`` of device time: ``ROWS_PER_S`` sample and tick rows a
+    second, :data:`ROW_PAIR_BYTES` a pair (the camera's and the events' rows are a few per cent more)."""
+    return float(duration_s) * ROWS_PER_S * ROW_PAIR_BYTES
 
 
 class _Table:

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError, ParameterError
-from vision.imagefile import MAX_PIXELS, read_image
+from vision.imagefile import MAX_PIXELS, read_image, size_problem
 
 SCHEMA = "hea-camera/1"
 MAX_RMS_PX = 1.0  # px
@@ -181,7 +181,9 @@ def load_calibration(path) -> Calibration:
         if not ok
     ]
     if bad:
-        raise DataFormatError(f"unusable calibration: bad {', '.join(bad)}", file=path)
+        size = size_problem(*c.image_size) if "image_size" in bad else None
+        why = f" (image_size: {size.removeprefix('the image is ')})" if size else ""
+        raise DataFormatError(f"unusable calibration: bad {', '.join(bad)}{why}", file=path)
     return c
 
 

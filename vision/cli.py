@@ -21,8 +21,6 @@ def _pair(text: str, name: str, typ=float):
 IMAGE_OUT = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 TABLE_OUT = (".csv", ".parquet")
 JSON_OUT = (".json",)
-#: the renderer's peak memory per supersampled ray (vision.render.BYTES_PER_RAY; not imported: fast --help)
-BYTES_PER_RAY = 120
 
 
 def _check_suffix(path, allowed, option: str) -> None:
@@ -65,6 +63,12 @@ RENDER_EXAMPLES = """examples:
   hea vision render --centreline shape.csv --out bent.png      (x_m,y_m base frame or x_mm,y_mm board frame)
 Images are synthetic (ray-cast) and say so in their ground truth; |angle| must stay below 360 deg.
 """
+
+
+def _scene_bytes(supersample):
+    from vision.render import scene_bytes
+
+    return scene_bytes(800, 600, supersample)
 
 
 def register(subparsers) -> None:
@@ -209,8 +213,8 @@ def register(subparsers) -> None:
             minimum=1,
             maximum=6,
             unit="rays per pixel per axis",
-            memory=lambda n: 800 * 600 * n * n * BYTES_PER_RAY,
-            why="for the rig's 800x600 image",
+            memory=_scene_bytes,
+            what="the rig's 800x600 image at {v:g}x{v:g} rays a pixel",
         ),
         default=3,
         help="rays per pixel per axis (default 3)",

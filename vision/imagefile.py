@@ -16,6 +16,27 @@ from hea_core.errors import DataFormatError, InputError
 
 #: most pixels an image may have (50 megapixels: 150 MB as BGR; the rig's camera has 0.48)
 MAX_PIXELS = 50_000_000
+#: bytes a decoded pixel takes: BGR, one uint8 a channel (what OpenCV's imread returns)
+PIXEL_BYTES = 3
+
+
+def decoded_bytes(width: float, height: float) -> float:
+    """Bytes of a ``width`` x ``height`` image decoded (``PIXEL_BYTES`` a pixel; tested against the array
+    OpenCV returns)."""
+    return float(width) * float(height) * PIXEL_BYTES
+
+
+def size_problem(width: float, height: float) -> str | None:
+    """Why a ``width`` x ``height`` image is too large to decode, with what it would take, or None."""
+    from hea_core.sizes import format_bytes
+
+    n = float(width) * float(height)
+    if n <= MAX_PIXELS:
+        return None
+    return (
+        f"the image is {width:g}x{height:g} px ({n / 1e6:.3g} megapixels); at most {MAX_PIXELS / 1e6:g} megapixels "
+        f"(decoded it would need about {format_bytes(decoded_bytes(width, height))})"
+    )
 
 
 def image_size(path) -> tuple[int, int]:
@@ -33,12 +54,9 @@ def image_size(path) -> tuple[int, int]:
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         # Pillow reads the formats OpenCV writes and reads here (PNG, JPEG, BMP, TIFF, PPM/PGM)
         raise DataFormatError(f"unreadable image header ({exc})", file=p) from None
-    if w * h > MAX_PIXELS:
-        raise DataFormatError(
-            f"the image is {w}x{h} px ({w * h / 1e6:.3g} megapixels, {w * h * 3 / 2**30:.3g} GiB decoded); "
-            f"at most {MAX_PIXELS / 1e6:g} megapixels",
-            file=p,
-        )
+    problem = size_problem(w, h)
+    if problem:
+        raise DataFormatError(problem, file=p)
     return int(w), int(h)
 
 

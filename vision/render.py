@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from hea_core.errors import ParameterError
+from hea_core.sizes import format_bytes
 from vision import camera
 
 
@@ -156,6 +157,12 @@ BYTES_PER_RAY = 120
 MAX_RAYS = 2e7
 
 
+def scene_bytes(width: float, height: float, supersample: float) -> float:
+    """Peak memory (bytes) of building a :class:`Scene`: ``width * height * supersample^2`` rays of
+    :data:`BYTES_PER_RAY` (tested against tracemalloc's peak of a small scene within a factor 2)."""
+    return float(width) * float(height) * float(supersample) ** 2 * BYTES_PER_RAY
+
+
 @dataclass
 class Lighting:
     """Shading constants: ``I = albedo (ambient + diffuse max(0, n.l)) + specular max(0, n.h)^shininess``.
@@ -213,7 +220,7 @@ class Scene:
                 "supersample",
                 ss,
                 f"at most {MAX_RAYS:.3g} rays: a {W}x{H} image with {ss}x{ss} rays a pixel is {rays:.3g} rays, "
-                f"about {rays * BYTES_PER_RAY / 2**30:.3g} GiB",
+                f"about {format_bytes(scene_bytes(W, H, ss))}",
             )
         self.W, self.H = W, H
         # stratified jittered samples (pixel centres at integer coordinates, OpenCV's convention): a regular

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hea_core.errors import ParameterError
+from hea_core.errors import InputError, ParameterError
 
 #: mesh presets: (elements through the wall, around the half circumference, axial size h in m, cap layers)
 PRESETS = {
@@ -206,6 +206,75 @@ def _disc_section(r_in, n_phi):
     cross = (b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0])
     quads = np.where((cross < 0)[:, None], quads[:, ::-1], quads)
     return pts, quads
+
+
+#: peak bytes a cell costs in a FEM run (tracemalloc over :func:`actuator_design.fem.simulate.simulate`):
+#: per quadrature point (8 for a trilinear hexahedron, 27 for a 20-node one) the three-field solid keeps the
+#: deformation gradient, the stress and the 81-term elasticity tensor (about 100 float64), and the cell's
+#: stiffness block (24 x 24, or 60 x 60 values) is assembled with its row and column indices (3 numbers of
+#: 8 B a value) and einsum's temporaries of the same size again; the banded factor of the natural ordering
+#: adds a few kB a cell. Trilinear: 8 x 100 x 8 + 2 x 576 x 3 x 8 = 34 kB, measured 43-49 kB; 20-node:
+#: 27 x 100 x 8 + 2 x 3600 x 3 x 8 = 194 kB, measured 280 kB (the factor's band is wider)
+CELL_BYTES = {"linear": 48e3, "quadratic": 280e3}
+#: what a FEM run holds whatever its size (felupe's regions, the solver's workspaces), measured about 30 MB
+FEM_FIXED_BYTES = 32 * 2**20
+#: most cells of one FEM mesh: a 0.9 m tube at the fine preset (a 2 m one has 64 000; the default tube
+#: 2 200), where one load step takes minutes (:data:`CELL_STEP_SECONDS`)
+MAX_FEM_CELLS = 30_000
+
+
+def mesh_counts(design, resolution="default", element="linear") -> tuple[int, int]:
+    """``(points, cells)`` :func:`tube_mesh` would make for ``design``, counted without building it: the
+    section's nodes on every axial row (:func:`segment_rows`), the cap's rows with the bore disc, and for
+    20-node elements a mid-side node on every edge (2.6 a corner node: three edges each, fewer on faces)."""
+    n_r, n_phi, h, n_cap = _resolution(resolution)
+    xs = segment_rows(design, h, quadratic=element == "quadratic")[0]
+    n2, q2 = (n_r + 1) * (n_phi + 1), n_r * n_phi
+    # the half bore disc's O-grid (felupe's Circle, two quarter sections): 3 (n_phi/4)^2 cells a quarter
+    k = n_phi // 4
+    disc_cells = 6 * k * k
+    disc_points = (2 * k + 1) * (k + 1) + k * (k + 1) - (n_phi + 1)  # its rim is the wall's bore row
+    cap = design.cap_length_m > 0
+    points = xs.size * n2 + (n_cap * n2 + (n_cap + 1) * disc_points if cap else 0)
+    cells = (xs.size - 1) * q2 + (n_cap * (q2 + disc_cells) if cap else 0)
+    if element == "quadratic":
+        points = round(points * 3.6)  # a corner node shares 3 edges, fewer on the faces: 3.55-3.77 counted
+    return int(points), int(cells)
+
+
+def fem_bytes(design, resolution="default", element="linear", n_states: int = 0) -> float:
+    """Peak memory (bytes) of one FEM run of ``design``: ``FEM_FIXED_BYTES + cells x CELL_BYTES[element]``,
+    plus ``n_states`` kept displacement fields (points x 3 float64 each, for the XDMF export); tested against
+    tracemalloc's peak of small runs within a factor 2."""
+    points, cells = mesh_counts(design, resolution, element)
+    return FEM_FIXED_BYTES + cells * CELL_BYTES.get(element, CELL_BYTES["quadratic"]) + n_states * points * 24.0
+
+
+#: seconds a cell costs a load step (the Newton iterations of one output pressure), trilinear: measured
+#: 6-7 ms on 2 cores at load 3 (default tube, 2196 cells, 0 -> 50 kPa: 15 s besides 3 s of set-up); a
+#: 20-node cell about 6 times that (perf/RESULTS.md, the quadratic elements)
+CELL_STEP_SECONDS = {"linear": 6.5e-3, "quadratic": 40e-3}
+
+
+def fem_seconds(design, resolution="default", element="linear", n_steps: int = 1) -> float:
+    """About how long (s) ``n_steps`` load steps of ``design``'s FEM take: cells x :data:`CELL_STEP_SECONDS`
+    a step (an order of magnitude for refusals; speed itself is measured in ``perf/``)."""
+    return mesh_counts(design, resolution, element)[1] * CELL_STEP_SECONDS.get(element, 40e-3) * float(n_steps)
+
+
+def check_fem_size(design, resolution, element, n_states: int, option: str, runs_at_once: int = 1) -> None:
+    """Refuse a mesh of more than :data:`MAX_FEM_CELLS` cells, or FEM runs (``runs_at_once`` side by side,
+    a sweep's workers) this machine cannot hold, before any is built; messages name ``option``."""
+    from hea_core.sizes import check_fits, format_bytes
+
+    points, cells = mesh_counts(design, resolution, element)
+    need = fem_bytes(design, resolution, element, n_states) * runs_at_once
+    what = f"a {element} mesh of {cells} cells ({points} points, preset {resolution})" + (
+        f" in {runs_at_once} runs at once" if runs_at_once > 1 else ""
+    )
+    if cells > MAX_FEM_CELLS:
+        raise InputError(f"{option}: {what}; at most {MAX_FEM_CELLS} cells (it would need about {format_bytes(need)})")
+    check_fits(need, what, option)
 
 
 #: the six faces of a VTK hexahedron, each counter-clockwise seen from outside the cell

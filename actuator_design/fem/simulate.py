@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actuator_design.fem import measures, require_felupe
-from actuator_design.fem.mesh import tube_mesh
+from actuator_design.fem.mesh import check_fem_size, tube_mesh
 from actuator_design.fem.model import build
 from actuator_design.fem.stepping import ramp
 from hea_core.errors import InputError, ModelError
@@ -246,6 +246,8 @@ def simulate(
     p_req = np.atleast_1d(np.asarray(pressures_Pa, float))
     p = check_pressures(p_req)
     with_zero = bool(np.any(p_req == 0))
+    if not hasattr(mesh, "mesh"):  # a mesh given is already built; a preset is checked before it is
+        check_fem_size(design, mesh, element, p.size + 1 if keep_states else 0, "mesh")
     if element != "linear" and not hasattr(mesh, "mesh"):
         mesh = tube_mesh(design, mesh, half=half, element=element)
     fm = build(design, mesh, half=half, model=model, fiber_modulus_Pa=fiber_modulus_Pa)

@@ -32,6 +32,7 @@ from control.plant import loop
 from control.plant.drive import Drive, ticks_per
 from control.plant.params import PARAMS, RHO_WATER, DriveParams, ValveTiming
 from hea_core.errors import InputError, ParameterError
+from hea_core.sizes import beyond_machine
 
 TICK_S = 1e-3
 #: most variants one batch accepts (the arrays stay below about 0.5 GB)
@@ -100,6 +101,26 @@ def _client(executor, workers):
         raise InputError(f"cannot reach the Dask scheduler {executor}: {exc}", column="dask") from exc
 
 
+#: bytes a variant holds: its drawn parameters as Python objects (the plant's dataclasses: valves, pump,
+#: orifices, about 1 kB) and its packed rows (parameters, initial state, two table points: about 60 float64);
+#: tracemalloc measured 1.5 kB a variant over 1000 (0.01 s chirps)
+VARIANT_BYTES = 1024 + 60 * 8
+#: simulated seconds a wall-clock second of the compiled batch covers in this process: perf/RESULTS.md
+#: (control, item 3: 3798x real time, serial); an order of magnitude for refusals
+REALTIME_FACTOR = 3798.0
+
+
+def batch_bytes(n: float) -> float:
+    """Peak memory (bytes) of ``n`` variants besides the chirp reference: ``n * VARIANT_BYTES``."""
+    return float(n) * VARIANT_BYTES
+
+
+def batch_seconds(n: float, duration_s: float) -> float:
+    """About how long (wall s) ``n`` variants of ``duration_s`` take in one process (time, not memory, is
+    what limits a batch): ``n * duration_s / REALTIME_FACTOR``."""
+    return float(n) * float(duration_s) / REALTIME_FACTOR
+
+
 def monte_carlo(
     n: int = 1000,
     duration_s: float = 10.0,
@@ -119,6 +140,9 @@ def monte_carlo(
     """
     if not (np.isfinite(duration_s) and 0 < duration_s <= 3600):
         raise ParameterError("duration_s", duration_s, "in (0, 3600] s per variant")
+    beyond = beyond_machine(batch_bytes(n))
+    if beyond:
+        raise ParameterError("variants", n, f"as many variants as this machine holds: {n:g} would need {beyond}")
     variants, c_a = draw_variants(n, seed, **spreads)
     mbc = (mbc or MBCParams()).validate()
     nt = ticks_per(duration_s, TICK_S, "duration_s")

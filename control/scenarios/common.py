@@ -17,12 +17,20 @@ from control.scenarios.registry import scenario_module
 from hea_core import paper
 from hea_core.errors import ParameterError
 from hea_core.output import nan_to_none
+from hea_core.sizes import beyond_machine, format_bytes
 
 TICK_S = 1e-3
 #: longest simulated time of one run: every scenario logs one row per 1 ms tick
 MAX_DURATION_S = 2000.0
-#: bytes of one log row (about 20 float columns)
-LOG_ROW_BYTES = 20 * 8
+#: bytes a log row holds at the peak: up to 18 float64 columns, twice (each run's frame and the
+#: concatenated log); tracemalloc measured 287 B a row (position, 3 runs of 2 s)
+LOG_ROW_BYTES = 2 * 18 * 8
+
+
+def log_bytes(duration_s: float, runs: int = 1) -> float:
+    """Peak memory (bytes) of the logs of ``runs`` runs of ``duration_s``: one row per :data:`TICK_S` tick,
+    :data:`LOG_ROW_BYTES` each (tested against a scenario's measured allocation within a factor 2)."""
+    return float(duration_s) / TICK_S * runs * LOG_ROW_BYTES
 
 
 @dataclass
@@ -67,19 +75,23 @@ def actuator_of(design) -> Actuator:
 
 
 def check_duration(duration_s, runs: int = 1) -> None:
-    """Refuse durations whose log could not be held (one row per 1 ms tick), naming the size."""
+    """Refuse durations whose logs (``runs`` of them kept, one row per 1 ms tick) could not be held, naming the
+    size they would take (:func:`log_bytes`)."""
     if duration_s is None:
         return
     if not (math.isfinite(duration_s) and duration_s >= TICK_S):
         raise ParameterError("duration_s", duration_s, f">= {TICK_S} s (one control tick)")
+    rows = duration_s / TICK_S * runs
+    what = f"the log has one row per {TICK_S * 1e3:g} ms tick, so {duration_s:g} s would be {rows:.3g} rows"
     if duration_s > MAX_DURATION_S:
-        rows = duration_s / TICK_S * runs
         raise ParameterError(
             "duration_s",
             duration_s,
-            f"<= {MAX_DURATION_S:g} s per run: the log has one row per {TICK_S * 1e3:g} ms tick, so {duration_s:g} s "
-            f"would be {rows:.3g} rows (about {rows * LOG_ROW_BYTES / 2**30:.3g} GiB)",
+            f"<= {MAX_DURATION_S:g} s per run: {what} (about {format_bytes(log_bytes(duration_s, runs))})",
         )
+    beyond = beyond_machine(log_bytes(duration_s, runs))
+    if beyond:
+        raise ParameterError("duration_s", duration_s, f"a log this machine can hold: {what}, {beyond}")
 
 
 def describe_option(v):

@@ -27,7 +27,7 @@ from control.models.actuator import Actuator
 from control.plant.drive import Drive, count_switches
 from control.plant.params import DriveParams
 from control.scenarios.common import TICK_S, ScenarioResult, check_duration, warm_up
-from control.statistics.repeats import period_tip_step_mm, position_statistics
+from control.statistics.repeats import KEEP_LOGS, period_tip_step_mm, position_statistics
 from hea_core import paper
 from hea_core.errors import ParameterError
 
@@ -183,7 +183,7 @@ def run(
     if repeats is not None:
         if sensor is not None or targets is not None:
             raise ParameterError("repeats", repeats, "without a sensor or fixed targets (runs draw their own)")
-        check_duration(duration, int(repeats))
+        check_duration(duration, min(int(repeats), KEEP_LOGS))
         run_switching_ideal(0.01, 0.2)  # compile the loop before the clock starts
         w0 = time.perf_counter()
         lo, hi = target_range_kPa

@@ -54,6 +54,19 @@ def target_range(act: Actuator, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=
     return lo, min(hi, top)
 
 
+#: runs whose full log a statistics run keeps (for its figures); the others keep one row each
+KEEP_LOGS = 2
+#: simulated seconds a wall-clock second of the compiled switching loop covers: perf/RESULTS.md (control,
+#: item 5: 50 runs x 8 s in 0.20 s, 1959x real time); an order of magnitude for refusals, not a measurement
+REALTIME_FACTOR = 1959.0
+
+
+def repeats_seconds(repeats: float, duration_s: float = 8.0) -> float:
+    """About how long (wall s) ``repeats`` runs of ``duration_s`` take: ``repeats * duration_s /
+    REALTIME_FACTOR`` (time, not memory, limits the runs: only :data:`KEEP_LOGS` keep their log)."""
+    return float(repeats) * float(duration_s) / REALTIME_FACTOR
+
+
 def draw_targets(act: Actuator, repeats: int, seed: int, pressure_range_Pa=PRESSURE_RANGE_PA, payload_kg=0.0):
     """(pressures Pa, target tip y m) of ``repeats`` runs, pressures uniform in :func:`target_range`."""
     lo, hi = target_range(act, pressure_range_Pa, payload_kg)
@@ -93,7 +106,7 @@ def position_statistics(
     pressure_range_Pa=PRESSURE_RANGE_PA,
     payload_kg: float = 0.0,
     hysteresis: PIHysteresis | None = None,
-    keep_logs: int = 2,
+    keep_logs: int = KEEP_LOGS,
 ):
     """Run the setting ``repeats`` times (module docstring); returns ``(runs, summary, logs)``: one row per
     run, the summary dict, and the logs of the first ``keep_logs`` runs (for figures)."""
