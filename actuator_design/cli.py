@@ -24,6 +24,12 @@ def _mesh_turns_bytes(turns):
     return mesh_bytes(0.17, turns)
 
 
+def _table_bytes(n_pressures):
+    from actuator_design.designfile import table_bytes
+
+    return table_bytes(n_pressures)
+
+
 def _design_options(p, with_turns=True, turns_type=None):
     p.add_argument("--material", default="PDMS", help="library material name (default PDMS)")
     if with_turns:
@@ -226,7 +232,15 @@ def register(subparsers) -> None:
     )
     c.add_argument(
         "--n-pressures",
-        type=bounded(int, minimum=2, maximum=6001, unit="pressures", why="a 0.1 kPa grid"),
+        type=bounded(
+            int,
+            minimum=2,
+            maximum=6001,
+            unit="pressures",
+            disk=_table_bytes,
+            what="a design.json of {v:g} pressures",
+            why="a 0.1 kPa grid",
+        ),
         default=61,
         help="table pressures 0..600 kPa (default 61: 10 kPa)",
     )
@@ -906,6 +920,36 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def _pop_seconds(pop_size):
+    from actuator_design.inverse.search import N_GEN, search_seconds
+
+    return search_seconds(pop_size, N_GEN)
+
+
+def _gen_seconds(n_gen):
+    from actuator_design.inverse.search import POP_SIZE, search_seconds
+
+    return search_seconds(POP_SIZE, n_gen)
+
+
+def _samples_seconds(samples):
+    from actuator_design.inverse.search import samples_seconds
+
+    return samples_seconds(samples)
+
+
+def _check_seconds(n):
+    from actuator_design.inverse.verify import check_seconds
+
+    return check_seconds(n)
+
+
+def _rounds_seconds(rounds):
+    from actuator_design.inverse.verify import check_seconds
+
+    return check_seconds(3 * rounds)
+
+
 def _register_inverse(sub) -> None:
     i = sub.add_parser(
         "inverse",
@@ -946,13 +990,15 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     a("--length-mm", default=None, help="length bounds low:high (mm, default 80:250)")
     a(
         "--pop-size",
-        type=bounded(int, minimum=4, maximum=1000),
+        type=bounded(
+            int, minimum=4, maximum=1000, seconds=_pop_seconds, what="a population of {v:g} over 30 generations"
+        ),
         default=None,
         help="population of the genetic search (default 30; path/segments 60)",
     )
     a(
         "--generations",
-        type=bounded(int, minimum=1, maximum=1000),
+        type=bounded(int, minimum=1, maximum=1000, seconds=_gen_seconds, what="{v:g} generations of 30 designs"),
         default=None,
         help="generations (default 30; path or segments 80)",
     )
@@ -964,20 +1010,20 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     )
     a(
         "--samples",
-        type=bounded(int, minimum=2, maximum=10000),
+        type=bounded(int, minimum=2, maximum=10000, seconds=_samples_seconds, what="{v:g} samples of 8 candidates"),
         default=64,
         help="modulus samples for the probabilities (default 64)",
     )
     a(
         "--fem-check",
-        type=bounded(int, minimum=0, maximum=16),
+        type=bounded(int, minimum=0, maximum=16, seconds=_check_seconds, what="{v:g} FEM checks on the coarse mesh"),
         default=3,
         help="FEM-check this many of the best designs (0: none; default 3)",
     )
     a("--fem-mesh", choices=("tiny", "coarse", "default"), default="coarse", help="FEM mesh (default coarse)")
     a(
         "--fem-rounds",
-        type=bounded(int, minimum=0, maximum=10),
+        type=bounded(int, minimum=0, maximum=10, seconds=_rounds_seconds, what="{v:g} rounds of 3 FEM checks"),
         default=2,
         help="output-space-mapping rounds when the FEM misses (default 2)",
     )

@@ -21,6 +21,12 @@ from hea_core.cliargs import bounded, output_file
 MODEL_NAMES = ("neo-hookean", "mooney-rivlin", "yeoh", "ogden", "gent", "arruda-boyce")
 
 
+def _fit_seconds(starts):
+    from elastomers.fitting import fit_seconds
+
+    return fit_seconds(starts)
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "materials",
@@ -55,7 +61,9 @@ def register(subparsers) -> None:
         q.add_argument("--residual", default="relative", choices=("relative", "absolute"))
         q.add_argument(
             "--starts",
-            type=bounded(int, minimum=1, maximum=1000, why="each start is a full fit"),
+            type=bounded(
+                int, minimum=1, maximum=1000, seconds=_fit_seconds, what="{v:g} starts", why="each start is a full fit"
+            ),
             default=None,
             help="Ogden starts (default 4)",
         )

@@ -36,9 +36,20 @@ import numpy as np
 from elastomers import hyperelastic as hy
 from elastomers.stability import StabilityReport, drucker_stability
 from hea_core.errors import InputError, ModelError, ParameterError
+from hea_core.sizes import format_seconds
 
 #: most Ogden starts a fit refines (each is a full Levenberg-Marquardt solve; the default is 4)
 MAX_STARTS = 1000
+#: wall seconds an Ogden start costs: perf/RESULTS.md (elastomers: a joint 3-mode Ogden-3 fit with 4 LM
+#: starts, median 36-52 ms); an order of magnitude for refusals
+START_SECONDS = 0.012
+
+
+def fit_seconds(starts: float) -> float:
+    """About how long (s) an Ogden fit of ``starts`` starts takes (time, not memory, limits it)."""
+    return float(starts) * START_SECONDS
+
+
 _FLOOR = 0.01
 _ILL = 1e8
 
@@ -224,7 +235,9 @@ def fit(
     if starts is not None and (
         isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS
     ):
-        raise ParameterError("starts", starts, f"a whole number of Ogden starts, 1 to {MAX_STARTS}")
+        big = isinstance(starts, (int, float)) and not isinstance(starts, bool) and starts > MAX_STARTS
+        took = f" ({starts:g} starts would take about {format_seconds(fit_seconds(starts))})" if big else ""
+        raise ParameterError("starts", starts, f"a whole number of Ogden starts, 1 to {MAX_STARTS}{took}")
     use, mode, l1, l2, l3, P, w, attrs = _prepare(data, modes)
     if residual == "absolute":
         w = np.full_like(P, np.max(np.abs(P)))

@@ -35,6 +35,21 @@ N_GEN = 30
 POP_SIZE_LARGE = 60
 N_GEN_LARGE = 80
 N_CANDIDATES = 8
+#: wall seconds an evaluation of the reduced model costs: perf/RESULTS.md (inverse design: 900 evaluations
+#: with polish and probabilities in 3.7 s of one core, a path's 4800 in 32 s); for refusals, not a measurement
+EVALUATION_SECONDS = 5e-3
+
+
+def search_seconds(pop_size: float, n_gen: float) -> float:
+    """About how long (s) a search of ``pop_size`` x ``n_gen`` evaluations takes (time, not memory, limits
+    the search): ``pop_size * n_gen * EVALUATION_SECONDS``."""
+    return float(pop_size) * float(n_gen) * EVALUATION_SECONDS
+
+
+def samples_seconds(samples: float) -> float:
+    """About how long (s) the probabilities take: ``samples`` model evaluations for each of the
+    :data:`N_CANDIDATES` candidates."""
+    return float(samples) * N_CANDIDATES * EVALUATION_SECONDS
 
 
 def budget(targets, space, pop_size=None, n_gen=None) -> tuple[int, int]:

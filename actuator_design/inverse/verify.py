@@ -31,6 +31,19 @@ from actuator_design.fem import sweep as fem_sweep
 from actuator_design.inverse.responses import pressures_of
 from actuator_design.inverse.strength import strength_margin
 
+#: load steps of a candidate's FEM check: the ramp to its target pressures (about 8 outputs) and its stop
+CHECK_STEPS = 12
+
+
+def check_seconds(candidates: float, rounds: float = 0, mesh: str = "coarse") -> float:
+    """About how long (s) the FEM checks take: ``candidates`` ramps of :data:`CHECK_STEPS` steps of the
+    paper's tube on ``mesh``, then one more ramp a round of output space mapping
+    (:func:`actuator_design.fem.mesh.fem_seconds`)."""
+    from actuator_design.fem.mesh import fem_seconds
+    from actuator_design.geometry import Design
+
+    return fem_seconds(Design(), mesh, "linear", CHECK_STEPS) * (float(candidates) + float(rounds))
+
 
 def fem_pressures(targets) -> list[float]:
     """The FEM ramp's output pressures (Pa): 0 and every pressure a target names (the ramp's own steps

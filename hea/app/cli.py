@@ -13,6 +13,12 @@ from __future__ import annotations
 from hea_core.cliargs import bounded, output_folder
 
 
+def _upload_bytes(limit_mb):
+    from hea.app.uploads import upload_bytes
+
+    return upload_bytes(limit_mb)
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "app",
@@ -35,7 +41,13 @@ def register(subparsers) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1, this machine only)")
     p.add_argument(
         "--max-upload-mb",
-        type=bounded(above=0, maximum=10000, unit="MB"),
+        type=bounded(
+            above=0,
+            maximum=10000,
+            unit="MB",
+            memory=_upload_bytes,
+            what="serving an upload of {v:g} MB (its body, its text and its files at once)",
+        ),
         default=200.0,
         help="upload size limit per upload (MB, default 200)",
     )

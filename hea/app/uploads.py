@@ -30,6 +30,13 @@ DEFAULT_LIMIT_MB = 200.0
 _SAFE = re.compile(r"[^A-Za-z0-9._+() -]")
 
 
+def upload_bytes(limit_mb: float) -> float:
+    """Peak memory (bytes) of serving one upload batch at ``limit_mb``: the HTTP body (base64, 4/3 of the
+    files), the JSON text Dash parses from it (4/3 again) and the decoded files (1): 11/3 of the files' bytes
+    (the issue's measurement: a 210 MB upload took the server from 438 to 1196 MB, 3.6 times)."""
+    return float(limit_mb) * 1e6 * (4 / 3 + 4 / 3 + 1)
+
+
 #: longest saved file name (characters); a longer one is shortened in its stem, keeping its suffix
 MAX_NAME = 120
 
