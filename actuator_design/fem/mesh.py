@@ -213,10 +213,11 @@ def _disc_section(r_in, n_phi):
 #: deformation gradient, the stress and the 81-term elasticity tensor (about 100 float64), and the cell's
 #: stiffness block (24 x 24, or 60 x 60 values) is assembled with its row and column indices (3 numbers of
 #: 8 B a value) and einsum's temporaries of the same size again; the banded factor of the natural ordering
-#: adds a few kB a cell. Trilinear: 8 x 100 x 8 + 2 x 576 x 3 x 8 = 34 kB, measured 43-49 kB; 20-node:
-#: 27 x 100 x 8 + 2 x 3600 x 3 x 8 = 194 kB, measured 280 kB (the factor's band is wider)
-CELL_BYTES = {"linear": 48e3, "quadratic": 280e3}
-#: what a FEM run holds whatever its size (felupe's regions, the solver's workspaces), measured about 30 MB
+#: adds a few kB a cell. Trilinear: 8 x 100 x 8 + 2 x 576 x 3 x 8 = 34 kB, measured 49-68 kB (72 to 2196
+#: cells); 20-node: 27 x 100 x 8 + 2 x 3600 x 3 x 8 = 194 kB, measured 280 kB (the factor's band is wider)
+CELL_BYTES = {"linear": 55e3, "quadratic": 280e3}
+#: what a process's first FEM run allocates whatever its size (felupe's and tensortrax's caches), measured
+#: about 30 MB; a later run in the same process reuses them
 FEM_FIXED_BYTES = 32 * 2**20
 #: most cells of one FEM mesh: a 0.9 m tube at the fine preset (a 2 m one has 64 000; the default tube
 #: 2 200), where one load step takes minutes (:data:`CELL_STEP_SECONDS`)
