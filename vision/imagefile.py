@@ -8,11 +8,13 @@ image of some size (a chessboard cannot be found in a 1x1 PNG). Errors name the 
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 
 from hea_core.errors import DataFormatError, InputError
+from hea_core.sizes import format_bytes
 
 #: most pixels an image may have (50 megapixels: 150 MB as BGR; the rig's camera has 0.48)
 MAX_PIXELS = 50_000_000
@@ -28,8 +30,6 @@ def decoded_bytes(width: float, height: float) -> float:
 
 def size_problem(width: float, height: float) -> str | None:
     """Why a ``width`` x ``height`` image is too large to decode, with what it would take, or None."""
-    from hea_core.sizes import format_bytes
-
     n = float(width) * float(height)
     if n <= MAX_PIXELS:
         return None
@@ -49,8 +49,15 @@ def image_size(path) -> tuple[int, int]:
     try:
         with Image.open(p) as im:
             w, h = im.size
-    except Image.DecompressionBombError:  # Pillow's own bound (about 179 megapixels), above ours
-        raise DataFormatError(f"the image header declares more than {MAX_PIXELS / 1e6:g} megapixels", file=p) from None
+    except Image.DecompressionBombError as exc:  # Pillow's own bound (about 179 megapixels), above ours
+        # Pillow says the header's pixel count ("Image size (400000000 pixels) exceeds limit ..."), not w x h
+        m = re.search(r"\((\d+) pixels\)", str(exc))
+        n = float(m.group(1)) if m else None
+        said = f"{n / 1e6:.3g} megapixels" if n else f"more than {MAX_PIXELS / 1e6:g} megapixels"
+        need = f" (decoded it would need about {format_bytes(decoded_bytes(n, 1))})" if n else ""
+        raise DataFormatError(
+            f"the image header declares {said}; at most {MAX_PIXELS / 1e6:g} megapixels{need}", file=p
+        ) from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         # Pillow reads the formats OpenCV writes and reads here (PNG, JPEG, BMP, TIFF, PPM/PGM)
         raise DataFormatError(f"unreadable image header ({exc})", file=p) from None

@@ -27,6 +27,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import shutil
 import signal
 import sqlite3
@@ -337,7 +338,6 @@ def value_cases(f: dict) -> list[Case]:
         Case("design evaluate 1e4 turns on 10 mm", ["design", "evaluate", "--turns", "10000", "--length-mm", "10"]),
         Case("control simulate repeats without position", ["control", "simulate", "--scenario", "chirp",
                                                            "--repeats", "5"]),
-        Case("control simulate huge duration", ["control", "simulate", "--scenario", "chirp", "--duration-s", "1e7"]),
         Case("app max-upload inf", ["app", "--max-upload-mb", "inf"]),
         Case("rig check on a port that is not there", ["rig", "check", "--port", "/dev/no-such-tty"]),
         Case("rig run on a port that is not there", ["rig", "run", "--port", "/dev/no-such-tty", "--experiment",
@@ -350,8 +350,49 @@ def value_cases(f: dict) -> list[Case]:
     return cases
 
 
+#: a figure of what a request would take, as :mod:`hea_core.sizes` words it ("about 179 GiB", "about 3 h")
+FIGURE = re.compile(r"about \d[\d.e+]* (MiB|GiB|TiB|PiB|EiB|s|min|h|days|years)\b")
+
+
+def size_cases(f: dict) -> list[tuple[Case, str]]:
+    """Sizes refused past the parser (products of lists, a design's mesh, a file's image size), each with
+    the option or field its message must name beside the figure of what the request would take."""
+    fem = ["design", "fem", "--out", "fem", "--no-cache", "--pressure-kPa", "0:100:50"]
+    return [
+        (Case("size: sweep turns x pressures", ["design", "sweep", "--turns", "0:20000:1", "--pressure-kPa",
+                                                "0:600:1", "--out", "sw.csv"]), "--turns"),
+        (Case("size: sweep lengths x turns", ["design", "sweep", "--turns", "0:20000:1", "--length-mm", "100:200:1",
+                                              "--out", "sw.csv"]), "--length-mm"),
+        (Case("size: fem sweep designs x pressures", [*fem, "--turns", "0:20000:1", "--materials", "PDMS,NR"]),
+         "--turns"),
+        (Case("size: fem mesh of a 2 m tube", [*fem, "--length-mm", "2000", "--mesh", "fine", "--element",
+                                               "quadratic"]), "--mesh"),
+        (Case("size: surface mesh of 20000 turns on 2 m", ["design", "mesh", "--length-mm", "2000", "--turns",
+                                                           "20000", "--fiber-diameter-mm", "0.05", "--out", "m.stl"]),
+         "--turns"),
+        (Case("size: scenario log of 1e7 s", ["control", "simulate", "--scenario", "chirp", "--duration-s", "1e7"]),
+         "--duration-s"),
+        (Case("size: calibration image_size 100000x100000", ["vision", "render", "--calib", str(f["calib_huge.json"]),
+                                                             "--angle-deg", "60", "--out", "r.png"]), "image_size"),
+        (Case("size: image header 20000x20000", ["vision", "calibrate", str(f["bomb.png"]), "--out", "c.json"]),
+         "bomb.png"),
+    ]  # fmt: skip
+
+
+def sized_options() -> list[tuple[str, str]]:
+    """``(case name, flag)`` of the above-the-maximum case of every option whose bound states a cost."""
+    out = []
+    for path, p in sorted(_commands().items()):
+        for a in p._actions:
+            t = a.type
+            if isinstance(t, Bounded) and t.maximum is not None and (t.memory or t.seconds or t.disk):
+                flag = next(o for o in a.option_strings if o.startswith("--"))
+                out.append((f"{' '.join(path)} {flag} {f'{t.maximum * 10 + 10:g}'!r}", flag))
+    return out
+
+
 def all_cases(f: dict) -> list[Case]:
-    return option_cases(f) + file_cases(f) + value_cases(f)
+    return option_cases(f) + file_cases(f) + value_cases(f) + [c for c, _ in size_cases(f)]
 
 
 # --- running --------------------------------------------------------------------------------------------
