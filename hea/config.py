@@ -141,6 +141,10 @@ class ControlSection(_Section):
     repeats: int = _field(..., "an integer number of runs, 2 to 10000", ge=2, le=10000)
 
 
+#: most camera frames of one target's run in the vision loop: 30 frames/s for 20 minutes
+MAX_LOOP_FRAMES = 36_000
+
+
 class LoopSection(_Section):
     enabled: bool = _field(..., "true or false")
     fps: float = _field(..., "a number (frames per second), above 0 and at most 1000", gt=0, le=1000)
@@ -148,6 +152,20 @@ class LoopSection(_Section):
     can_delay_ms: float = _field(..., "a number (ms), 0 to 1000", ge=0, le=1000)
     duration_s: float = _field(..., "a number (s) above 0, at most 600", gt=0, le=600)
     targets_mm: list[Millimetres] = _field(..., "a list of tip-y targets (mm)", max_length=100)
+
+    @model_validator(mode="after")
+    def _frames(self):
+        # every camera frame of a target's run is rendered and measured: time, not memory, is the limit
+        n = self.fps * self.duration_s
+        if n > MAX_LOOP_FRAMES:
+            from hea_core.sizes import format_seconds
+            from vision.render import frames_seconds
+
+            raise ValueError(
+                f"fps x duration_s: {n:.6g} frames a target; at most {MAX_LOOP_FRAMES} (rendering and measuring them "
+                f"would take about {format_seconds(frames_seconds(n))} a target)"
+            )
+        return self
 
 
 class CameraSection(_Section):

@@ -157,6 +157,16 @@ BYTES_PER_RAY = 120
 MAX_RAYS = 2e7
 
 
+#: wall seconds a rendered 800x600 frame costs at 2x2 rays a pixel, measured included (perf/RESULTS.md,
+#: vision: render 60 ms a frame, measure 2 ms); an order of magnitude for refusals
+FRAME_SECONDS = 0.062
+
+
+def frames_seconds(frames: float) -> float:
+    """About how long (s) rendering and measuring ``frames`` camera frames takes (time limits a vision loop)."""
+    return float(frames) * FRAME_SECONDS
+
+
 def scene_bytes(width: float, height: float, supersample: float) -> float:
     """Peak memory (bytes) of building a :class:`Scene`: ``width * height * supersample^2`` rays of
     :data:`BYTES_PER_RAY` (tested against tracemalloc's peak of a small scene within a factor 2)."""
