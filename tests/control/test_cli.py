@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -106,7 +107,8 @@ def test_huge_duration_is_a_clear_parameter_error(capsys):
     # it used to try a 74 GiB allocation
     assert main(["control", "simulate", "--scenario", "chirp", "--duration-s", "1e7", "--json"]) == 2
     cap = capsys.readouterr()
-    assert cap.out == "" and "parameter --duration-s=" in cap.err and "GiB" in cap.err and "2000" in cap.err
+    assert cap.out == "" and "parameter --duration-s=" in cap.err and "2000" in cap.err
+    assert re.search(r"1e\+10 rows \(about 2.62 TiB\)", cap.err)  # control.scenarios.common.log_bytes
 
 
 def test_library_parameter_errors_name_the_option_the_user_typed(capsys):
