@@ -25,6 +25,8 @@ NEGATIVE_VALUE = re.compile(r"^-\.?\d[0-9eE.+\-,:]*$")
 
 #: largest number of values a range may expand to (a typo such as 0:600:0.0001 would expand to 6 million)
 MAX_VALUES = 100_000
+#: bytes a value of a list takes as parsed: a Python float (24 B) and the list's pointer to it (8 B)
+VALUE_BYTES = 32
 
 
 def number_list(
@@ -78,7 +80,10 @@ def number_list(
                 raise InputError(f"{where}: stop {b:g}{u} is below start {a:g}{u}")
             n = int(math.floor((b - a) / step + 1e-9)) + 1
             if n > MAX_VALUES:
-                raise InputError(f"{where}: expands to {n} values (at most {MAX_VALUES}); use a larger step")
+                raise InputError(
+                    f"{where}: expands to {n} values (at most {MAX_VALUES}: the list alone would need about "
+                    f"{format_bytes(n * VALUE_BYTES)}); use a larger step"
+                )
             values = [a + i * step for i in range(n)]
         else:
             values = [float(x) for x in s.split(",") if x.strip()]

@@ -175,3 +175,12 @@ def test_upload_estimate_against_parsing_and_saving_a_batch(tmp_path):
     finally:
         up.close()
     _within_2x(upload_bytes(len(data) / 1e6), peak)
+
+
+def test_a_range_too_long_states_what_its_list_would_take():
+    from hea_core.cliargs import VALUE_BYTES, number_list
+
+    values, peak = _peak(lambda: number_list("0:999:1", "--x"))
+    _within_2x(len(values) * VALUE_BYTES, peak)
+    with pytest.raises(InputError, match=r"^--turns '0:1e9:1': expands to 1000000001 values .* about 29.8 GiB\)"):
+        number_list("0:1e9:1", "--turns")
