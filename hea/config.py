@@ -243,6 +243,35 @@ def merge_config(cfg: dict, raw: dict, *, base_dir: Path | None = None, file=Non
     return out
 
 
+def _log_cost(duration_s) -> str:
+    from control.scenarios.common import log_bytes
+    from hea_core.sizes import format_bytes
+
+    return f"a log of {duration_s:g} s would need about {format_bytes(log_bytes(duration_s))}"
+
+
+def _repeats_cost(repeats) -> str:
+    from control.statistics.repeats import repeats_seconds
+    from hea_core.sizes import format_seconds
+
+    return f"{repeats:g} runs of 8 s would take about {format_seconds(repeats_seconds(repeats))}"
+
+
+def _frames_cost(frames: float) -> str:
+    from hea_core.sizes import format_seconds
+    from vision.render import frames_seconds
+
+    return f"rendering {frames:.6g} frames a target would take about {format_seconds(frames_seconds(frames))}"
+
+
+#: what a size key's value above its bound would take, said in its message (the others at their defaults)
+COSTS = {
+    ("control", "duration_s"): _log_cost,
+    ("control", "repeats"): _repeats_cost,
+    ("loop", "duration_s"): lambda v: _frames_cost(v * DEFAULTS["loop"]["fps"]),
+}
+
+
 def _problem(err: dict, merged: dict, file) -> Problem:
     """One pydantic error as a line naming ``[section].key``, the value written and what is expected."""
     loc = [str(x) for x in err["loc"] if not isinstance(x, int)]
@@ -256,6 +285,9 @@ def _problem(err: dict, merged: dict, file) -> Problem:
     value = merged[section].get(key)
     expected = fields[key].description
     why = err["msg"][0].lower() + err["msg"][1:]
+    cost = COSTS.get((section, key))
+    if cost is not None and err["type"] in ("less_than_equal", "less_than") and isinstance(value, (int, float)):
+        expected += f" ({cost(value)})"
     return Problem(f"[{section}].{key} = {value!r}: {why}; expected {expected}", file=file)
 
 

@@ -98,6 +98,7 @@ def make_files(d: Path) -> dict[str, Path]:
     put("huge.toml", "[design]\nturns = [0, 1000000000, 1]\n[control]\nrepeats = 1000000000\n")
     put("badmat.toml", "[design]\nmaterials = ['Unobtainium']\n")
     put("loop_huge.toml", "[loop]\nfps = 1000.0\nduration_s = 600.0\n")
+    put("duration_huge.toml", "[control]\nduration_s = 1e7\n")
     for src, name in (("bending_PDMS.lvm", "trunc.lvm"), ("force_PDMS_turns.tdms", "trunc.tdms")):
         raw = data_path("bench", src).read_bytes()
         put(name, raw[: len(raw) // 3])
@@ -377,6 +378,8 @@ def size_cases(f: dict) -> list[tuple[Case, str]]:
                                                              "--angle-deg", "60", "--out", "r.png"]), "image_size"),
         (Case("size: vision loop of 600000 frames", ["pipeline", "--config", str(f["loop_huge.toml"]), "--out",
                                                      "po"]), "fps x duration_s"),
+        (Case("size: pipeline log of 1e7 s", ["pipeline", "--config", str(f["duration_huge.toml"]), "--out", "po"]),
+         "[control].duration_s"),
         (Case("size: image header 20000x20000", ["vision", "calibrate", str(f["bomb.png"]), "--out", "c.json"]),
          "bomb.png"),
     ]  # fmt: skip
