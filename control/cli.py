@@ -60,6 +60,12 @@ def _variants_seconds(n):
     return batch_seconds(n, 10.0)
 
 
+def _workers_bytes(n):
+    from control.plant.batch import workers_bytes
+
+    return workers_bytes(n)
+
+
 def _variant_seconds(duration_s):
     from control.plant.batch import batch_seconds
 
@@ -192,7 +198,7 @@ def register(subparsers) -> None:
     b.add_argument("--dask", help="'local' for a LocalCluster on this machine, or a scheduler address tcp://host:port")
     b.add_argument(
         "--workers",
-        type=bounded(int, minimum=1, maximum=256),
+        type=bounded(int, minimum=1, maximum=256, memory=_workers_bytes, what="{v:g} worker processes"),
         help="worker processes of --dask local (default: 2 or the cores)",
     )
     b.add_argument("--out", type=output_file(".csv"), help="write one row per variant as CSV")

@@ -88,6 +88,11 @@ def _client(executor, workers):
         return executor, None, False
     if executor == "local":
         n = workers or min(2, os.cpu_count() or 1)
+        beyond = beyond_machine(workers_bytes(n))
+        if beyond:
+            raise ParameterError(
+                "workers", n, f"as many worker processes as this machine holds: {n} would need {beyond}"
+            )
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
         return Client(cluster), cluster, True
     if not executor.startswith(("tcp://", "tls://", "inproc://", "ws://")):
@@ -108,6 +113,17 @@ VARIANT_BYTES = 1024 + 60 * 8
 #: simulated seconds a wall-clock second of the compiled batch covers in this process: perf/RESULTS.md
 #: (control, item 3: 3798x real time, serial); an order of magnitude for refusals
 REALTIME_FACTOR = 3798.0
+
+
+#: resident memory of a LocalCluster worker process once it has run a chunk (Python with numpy, pandas,
+#: numba, distributed and the compiled loop): 294 MiB measured (ru_maxrss, 2026-12-22), not tested (a worker
+#: takes seconds to start)
+WORKER_BYTES = 300 * 2**20
+
+
+def workers_bytes(n: float) -> float:
+    """Memory (bytes) of ``n`` LocalCluster worker processes: ``n * WORKER_BYTES``."""
+    return float(n) * WORKER_BYTES
 
 
 def batch_bytes(n: float) -> float:
