@@ -35,18 +35,18 @@ from hea_core.designschema import SCHEMA, check_design_document
 from hea_core.errors import InputError, ModelError
 from hea_core.jsonfile import read_json_object
 
-#: values a table pressure adds to design.json: the main table's 8 columns (pressure, angle, curvature,
-#: tip x and y, force, volume, stretches) and the two payload tables' 4 (pressure, tip x, y, angle), less
-#: the shared stretch column
-VALUES_PER_PRESSURE = 17
+#: values a table pressure adds to design.json: the main table's 9 columns (pressure, angle, curvature, tip
+#: x and y, force, volume, hoop and largest stretch), and 4 for each payload table (pressure, angle, tip x, y)
+MAIN_VALUES, PAYLOAD_VALUES = 9, 4
 #: characters a value takes in the file: a float64's repr (up to 22), its comma, line end and indentation
 CHARS_PER_VALUE = 25
 
 
-def table_bytes(n_pressures: float) -> float:
-    """Bytes the pressure tables of a design.json of ``n_pressures`` take: ``n_pressures x
-    VALUES_PER_PRESSURE x CHARS_PER_VALUE`` (tested against written files within a factor 2)."""
-    return float(n_pressures) * VALUES_PER_PRESSURE * CHARS_PER_VALUE
+def table_bytes(n_pressures: float, n_payloads: int = 2) -> float:
+    """Bytes the pressure tables of a design.json of ``n_pressures`` take (``n_payloads`` payload tables, the
+    default two): ``n_pressures x (MAIN_VALUES + n_payloads x PAYLOAD_VALUES) x CHARS_PER_VALUE`` (tested
+    against written documents within a factor 2)."""
+    return float(n_pressures) * (MAIN_VALUES + n_payloads * PAYLOAD_VALUES) * CHARS_PER_VALUE
 
 
 def design_document(

@@ -148,14 +148,14 @@ def test_decoded_image_and_render_scene_estimates(tmp_path):
     _within_2x(scene_bytes(80, 60, 2), peak)
 
 
-def test_design_file_table_estimate_against_written_files(tmp_path):
-    from actuator_design.designfile import table_bytes, write_design
+def test_design_file_table_estimate_against_written_documents():
+    from actuator_design.designfile import design_document, table_bytes
     from actuator_design.geometry import Design
+    from hea_core.output import dumps  # what write_design writes
 
-    a, b = tmp_path / "a.json", tmp_path / "b.json"
-    write_design(a, Design(), n_pressures=4)
-    write_design(b, Design(), n_pressures=12)
-    _within_2x(table_bytes(8), b.stat().st_size - a.stat().st_size)
+    # without the payload tables (their elastica shapes are the slow part); the estimate counts them apart
+    a, b = (len(dumps(design_document(Design(), n_pressures=n, payloads_kg=()))) for n in (11, 61))
+    _within_2x(table_bytes(50, n_payloads=0), b - a)
 
 
 def test_upload_estimate_against_parsing_and_saving_a_batch(tmp_path):
