@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from hea_core.errors import InputError
+from hea_core.outpath import check_output
 from rig import store
 from rig.camera import CameraSpec
 from rig.drive import actuator_for
@@ -32,7 +33,7 @@ from rig.experiments import Experiment, StepTest, make
 from rig.faults import FaultPlan
 from rig.link import FdLink, LockstepLink, SerialLink
 from rig.physics import CONTACT_ANGLE_RAD
-from rig.runlog import RunLog
+from rig.runlog import RunLog, log_bytes
 from rig.runtime import Host, HostConfig, RigFault
 
 
@@ -117,6 +118,8 @@ def run_experiment(
     act = actuator_for(design)
     exp = make(name, act, cfg.tick_s, duration_s, **options)
     out = Path(out_dir)
+    # the log streams to disk: a folder without room for it fails now, not an hour into the run
+    check_output(out, folder=True, need_bytes=int(log_bytes(exp.total_s)), what="--out")
     run_id = f"{time.strftime('%Y%m%dT%H%M%S')}-{uuid.uuid4().hex[:6]}"
     conf = {
         "host": asdict(cfg),
