@@ -66,11 +66,10 @@ def frames(source, fps: float = 30.0):
             if not cap.isOpened():
                 raise DataFormatError("cannot open as a video", file=src)
             w, h = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
-            if w * h > imagefile.MAX_PIXELS:
+            problem = imagefile.size_problem(w, h)
+            if problem:
                 cap.release()
-                raise DataFormatError(
-                    f"the video's frames are {w}x{h} px; at most {imagefile.MAX_PIXELS / 1e6:g} megapixels", file=src
-                )
+                raise DataFormatError(problem.replace("the image is", "the video's frames are", 1), file=src)
             vfps = cap.get(cv2.CAP_PROP_FPS) or fps
             i = 0
             try:
