@@ -10,8 +10,6 @@ from hea_core.outpath import check_output
 
 #: most pressures of one FEM ramp (each is a load step)
 MAX_FEM_PRESSURES = 1000
-#: most load steps (designs x pressures) of one FEM sweep: 100 designs of 200 pressures
-MAX_FEM_STEPS = 20_000
 
 
 #: most hoop turns of a design (actuator_design.geometry.max_turns bounds them by the length too)
@@ -708,29 +706,18 @@ def cmd_fem(args) -> int:
         return _fem_one(args, None, None, p, out, cache)
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
-    n_steps = len(materials) * len(turns) * p.size
-    if n_steps > MAX_FEM_STEPS:
-        from actuator_design.fem.mesh import fem_seconds
-        from hea_core.sizes import format_seconds
-
+    if len(materials) * len(turns) * p.size > sweep.MAX_STEPS:  # before a Design for each of them is made
         args.material, args.turns = materials[0], 0  # the mesh hardly depends on the turns
-        took = format_seconds(fem_seconds(_design_from_args(args), args.mesh, args.element, n_steps))
-        raise InputError(
-            f"--materials x --turns x --pressure-kPa: {len(materials) * len(turns)} designs x {p.size} pressures is "
-            f"{n_steps} FEM load steps; at most {MAX_FEM_STEPS} (they would take about {took} on the {args.mesh} mesh)"
-        )
+        sweep.check_sweep_size([_design_from_args(args)] * (len(materials) * len(turns)), p.size, args.mesh,
+                               args.element, None, "--materials x --turns x --pressure-kPa")  # fmt: skip
     designs = []
     for m in materials:
         for n in turns:
             args.material, args.turns = m, n
             designs.append(_design_from_args(args))
-    import os
-
-    at_once = min(len(designs), os.cpu_count() or 1) if executor_is_local(args) else 1
-    for d in designs:
-        _check_fem_size(args, d, 0, at_once)
-    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     executor = args.scheduler or ("serial" if args.serial else "dask")
+    sweep.check_sweep_size(designs, p.size, args.mesh, args.element, executor, "--materials x --turns x --pressure-kPa")
+    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     info(f"FEM sweep: {len(tasks)} design(s) x {p.size} pressure(s), mesh {args.mesh}, executor {executor}")
     docs = sweep.run(tasks, executor, cache_dir=cache, progress=not args.json)
     import pandas as pd
@@ -866,11 +853,6 @@ def _fem_one(args, material, turns, p, out, cache):
             )
         info(f"wrote {out}/fem.json, fem.vtu, fem.xdmf in {res.elapsed_s:.1f} s")
     return 0
-
-
-def executor_is_local(args) -> bool:
-    """Whether a FEM sweep's runs share this machine (a LocalCluster or this process), not a scheduler's."""
-    return not args.scheduler
 
 
 def _check_fem_size(args, design, n_states, at_once):

@@ -137,9 +137,10 @@ class Bounded:
     argparse calls it while parsing, so a value out of bounds ends the command before any work, in one line
     that names the option as typed (argparse prefixes ``argument --turns:``) and its unit. A size states what
     it would take: ``memory(value)`` (bytes), ``seconds(value)`` (where time, not memory, is the limit) or
-    ``disk(value)`` (bytes written, for work that streams to a file),
-    said of ``what`` (``"a mesh of {v:g} turns"``); a value inside the bound whose ``memory`` is more than
-    this machine has is refused with the same figure (:func:`hea_core.sizes.check_fits`). A whole-number
+    ``disk(value)`` (bytes written, for work that streams to a file), said of ``what`` (``"a mesh of {v:g}
+    turns"``); a value inside the bound whose ``memory`` is more than this machine has is refused with the
+    same figure (:func:`hea_core.sizes.check_fits`). Each such function lives beside the work it describes
+    (the CLI passes a small wrapper that imports it when called, so ``--help`` stays fast). A whole-number
     option reads ``1e3`` as 1000 and refuses ``2.5``.
     """
 
@@ -221,8 +222,8 @@ class Bounded:
 def bounded(kind=float, **bounds) -> Bounded:
     """Declare a numeric option's bounds (see :class:`Bounded`): ``minimum``, ``above``, ``maximum``,
     ``unit``, ``memory`` (bytes as a function of the value), ``seconds`` (its time) or ``disk`` (bytes
-    written), ``what`` (the work it
-    sizes, ``"a mesh of {v:g} turns"``) and ``why`` (the reason for the maximum)."""
+    written), ``what`` (the work it sizes, ``"a mesh of {v:g} turns"``) and ``why`` (the reason for the
+    maximum)."""
     return Bounded(kind, **bounds)
 
 

@@ -35,6 +35,30 @@ FEM_VERSION = "hea-fem/4"
 REPRODUCES = ("hea-fem/3", "hea-fem/2")
 
 
+#: most load steps (designs x pressures) of one FEM sweep: 100 designs of 200 pressures
+MAX_STEPS = 20_000
+
+
+def check_sweep_size(designs, n_pressures: int, mesh, element, executor, options: str) -> None:
+    """Refuse a FEM sweep of more than :data:`MAX_STEPS` load steps (with the time they would take), or whose
+    meshes this machine cannot hold as many at once as the executor runs (a LocalCluster: one a core; this
+    process: one; a scheduler's workers are its own), before any task is made; messages name ``options``."""
+    from actuator_design.fem.mesh import check_fem_size, fem_seconds
+    from hea_core.sizes import format_seconds
+
+    n_steps = len(designs) * n_pressures
+    if n_steps > MAX_STEPS:
+        took = format_seconds(fem_seconds(designs[0], mesh, element, n_steps))
+        raise InputError(
+            f"{options}: {len(designs)} designs x {n_pressures} pressures is {n_steps} FEM load steps; at most "
+            f"{MAX_STEPS} (they would take about {took} on the {mesh} mesh)"
+        )
+    at_once = min(len(designs), os.cpu_count() or 1) if executor == "dask" else 1
+    for d in designs:
+        check_fem_size(d, mesh, element, 0, f"--mesh {mesh} --element {element} (a {d.length_m * 1e3:g} mm tube)",
+                       runs_at_once=at_once)  # fmt: skip
+
+
 def default_cache_dir() -> Path:
     """``$HEA_FEM_CACHE`` or ``~/.cache/hea-toolkit/fem``."""
     env = os.environ.get("HEA_FEM_CACHE")
