@@ -141,6 +141,10 @@ class ControlSection(_Section):
     repeats: int = _field(..., "an integer number of runs, 2 to 10000", ge=2, le=10000)
 
 
+#: most camera frames of one target's run in the vision loop: 30 frames/s for 20 minutes
+MAX_LOOP_FRAMES = 36_000
+
+
 class LoopSection(_Section):
     enabled: bool = _field(..., "true or false")
     fps: float = _field(..., "a number (frames per second), above 0 and at most 1000", gt=0, le=1000)
@@ -148,6 +152,20 @@ class LoopSection(_Section):
     can_delay_ms: float = _field(..., "a number (ms), 0 to 1000", ge=0, le=1000)
     duration_s: float = _field(..., "a number (s) above 0, at most 600", gt=0, le=600)
     targets_mm: list[Millimetres] = _field(..., "a list of tip-y targets (mm)", max_length=100)
+
+    @model_validator(mode="after")
+    def _frames(self):
+        # every camera frame of a target's run is rendered and measured: time, not memory, is the limit
+        n = self.fps * self.duration_s
+        if n > MAX_LOOP_FRAMES:
+            from hea_core.sizes import format_seconds
+            from vision.render import frames_seconds
+
+            raise ValueError(
+                f"fps x duration_s: {n:.6g} frames a target; at most {MAX_LOOP_FRAMES} (rendering and measuring them "
+                f"would take about {format_seconds(frames_seconds(n))} a target)"
+            )
+        return self
 
 
 class CameraSection(_Section):
@@ -225,6 +243,35 @@ def merge_config(cfg: dict, raw: dict, *, base_dir: Path | None = None, file=Non
     return out
 
 
+def _log_cost(duration_s) -> str:
+    from control.scenarios.common import log_bytes
+    from hea_core.sizes import format_bytes
+
+    return f"a log of {duration_s:g} s would need about {format_bytes(log_bytes(duration_s))}"
+
+
+def _repeats_cost(repeats) -> str:
+    from control.statistics.repeats import repeats_seconds
+    from hea_core.sizes import format_seconds
+
+    return f"{repeats:g} runs of 8 s would take about {format_seconds(repeats_seconds(repeats))}"
+
+
+def _frames_cost(frames: float) -> str:
+    from hea_core.sizes import format_seconds
+    from vision.render import frames_seconds
+
+    return f"rendering {frames:.6g} frames a target would take about {format_seconds(frames_seconds(frames))}"
+
+
+#: what a size key's value above its bound would take, said in its message (the others at their defaults)
+COSTS = {
+    ("control", "duration_s"): _log_cost,
+    ("control", "repeats"): _repeats_cost,
+    ("loop", "duration_s"): lambda v: _frames_cost(v * DEFAULTS["loop"]["fps"]),
+}
+
+
 def _problem(err: dict, merged: dict, file) -> Problem:
     """One pydantic error as a line naming ``[section].key``, the value written and what is expected."""
     loc = [str(x) for x in err["loc"] if not isinstance(x, int)]
@@ -238,6 +285,9 @@ def _problem(err: dict, merged: dict, file) -> Problem:
     value = merged[section].get(key)
     expected = fields[key].description
     why = err["msg"][0].lower() + err["msg"][1:]
+    cost = COSTS.get((section, key))
+    if cost is not None and err["type"] in ("less_than_equal", "less_than") and isinstance(value, (int, float)):
+        expected += f" ({cost(value)})"
     return Problem(f"[{section}].{key} = {value!r}: {why}; expected {expected}", file=file)
 
 
