@@ -18,7 +18,9 @@ output space mapping): where the FEM misses a target, the model is corrected by 
 candidate, ``c = FEM / model`` (angles, force, volume) or ``d = FEM - model`` (tips, path), and the search
 aims the model at the shifted targets (:meth:`~.targets.Targets.scaled`); the new design is checked by the
 FEM again. The correction is exact where the model's error does not change between the two designs; each
-round's FEM check says how well that held.
+round's FEM check says how well that held, and from the second round on :mod:`.mapping` updates the map
+from the two checks by Broyden's secant formula (:func:`corrections` gives the first round's factors and
+the limits' factors).
 """
 
 from __future__ import annotations
@@ -30,6 +32,19 @@ import numpy as np
 from actuator_design.fem import sweep as fem_sweep
 from actuator_design.inverse.responses import pressures_of
 from actuator_design.inverse.strength import strength_margin
+
+#: load steps of a candidate's FEM check: the ramp to its target pressures (about 8 outputs) and its stop
+CHECK_STEPS = 12
+
+
+def check_seconds(candidates: float, rounds: float = 0, mesh: str = "coarse") -> float:
+    """About how long (s) the FEM checks take: ``candidates`` ramps of :data:`CHECK_STEPS` steps of the
+    paper's tube on ``mesh``, then one more ramp a round of output space mapping
+    (:func:`actuator_design.fem.mesh.fem_seconds`)."""
+    from actuator_design.fem.mesh import fem_seconds
+    from actuator_design.geometry import Design
+
+    return fem_seconds(Design(), mesh, "linear", CHECK_STEPS) * (float(candidates) + float(rounds))
 
 
 def fem_pressures(targets) -> list[float]:
