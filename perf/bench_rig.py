@@ -25,6 +25,7 @@ import tempfile
 import time
 
 import numpy as np
+import pandas as pd
 
 
 def latency(ticks: int, busy: bool, watchdog_ms: int = 50) -> dict:
@@ -108,25 +109,106 @@ def frames(n: int, rate: float = 0.01, seed: int = 0) -> dict:
     }
 
 
-def compare(runs: int, seed: int = 0) -> dict:
+def rig_sensor(seed: int):
+    """The rig's actuator channel as control's sensor model: 2 kPa RMS noise (rig.physics), the 10-bit ADC's
+    steps and its count 0 (the paper's bench, rig.device.PAPER_CHANNELS)."""
+    from control.models.sensors import PressureSensor
+    from rig.device import PAPER_CHANNELS
+    from rig.physics import PRESSURE_NOISE_PA
+
+    ch = PAPER_CHANNELS[1]
+    return PressureSensor(noise_Pa=PRESSURE_NOISE_PA, quantum_Pa=ch.gain, seed=seed, zero_Pa=ch.offset)
+
+
+def _stats(x) -> dict:
+    x = np.asarray(x, dtype=float)
+    return {
+        "median": float(np.median(x)),
+        "p95": float(np.percentile(x, 95)),
+        "min": float(x.min()),
+        "max": float(x.max()),
+    }
+
+
+def compare_chirp(runs: int, duration_s: float = 20.0) -> dict:
+    """The chirp on both sides, seeds 0..runs-1: the rig on the lockstep emulator (its noise seeded with the
+    seed), control's chirp scenario set up as the rig runs it (vented start, the rig's fill and its vented
+    time before the first command, the rig's sensor, the error per 5 ms tick of five samples; its noise
+    seeded with the same number, a different random stream). Also, for seed 0, the offline figure as each
+    difference of the old comparison is removed in turn."""
+    from rig.drive import run_scenario
+    from rig.experiments import Chirp
+    from rig.session import lockstep_emulator, open_links, run_experiment
+
+    rig_rms, off_rms, off_true, vent = [], [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for s in range(runs):
+            emu = lockstep_emulator("chirp", seed=s)
+            doc = run_experiment(open_links("lockstep", lockstep=emu), "chirp", f"{tmp}/c{s}", duration_s=duration_s)
+            # the device ran vented (its safe state) from power-up to the first commanded tick
+            first = int(pd.read_csv(f"{tmp}/c{s}/ticks.csv", usecols=["tick"])["tick"].min())
+            vent_s = first * emu.tick_s
+            m = run_scenario(
+                "chirp",
+                duration_s=duration_s,
+                start_kPa=0.0,
+                fill_s=Chirp.settle_s,
+                vent_s=vent_s,
+                sensor=rig_sensor(s),
+            ).metrics
+            rig_rms.append(doc["metrics"]["rms_error_kPa"])
+            off_rms.append(m["sensor_period_rms_error_kPa"])
+            off_true.append(m["rms_error_kPa"])
+            vent.append(vent_s)
+    diff = np.asarray(rig_rms) - np.asarray(off_rms)
+    steps = [
+        ("control's chirp as before: starts at 200 kPa, 12-bit sensor, error per 1 ms tick", {}, "sensor_1ms"),
+        ("+ the rig's sensor (10-bit ADC, count 0 at -125 kPa, 2 kPa noise)", {"sensor": rig_sensor(0)}, "sensor_1ms"),
+        ("+ the rig's error: per 5 ms tick, mean of its five readings", {"sensor": rig_sensor(0)}, "period"),
+        ("+ vented start, 1 s fill", {"sensor": rig_sensor(0), "start_kPa": 0.0, "fill_s": Chirp.settle_s}, "period"),
+        (
+            f"+ vented {vent[0] * 1e3:.0f} ms before the first command (handshake, arming)",
+            {"sensor": rig_sensor(0), "start_kPa": 0.0, "fill_s": Chirp.settle_s, "vent_s": vent[0]},
+            "period",
+        ),
+    ]
+    table = []
+    for what, kw, metric in steps:
+        r = run_scenario("chirp", duration_s=duration_s, **kw)
+        if metric == "period":
+            v = r.metrics["sensor_period_rms_error_kPa"]
+        else:
+            df = r.log.iloc[int(round(kw.get("fill_s", 0.0) / 1e-3)) :]
+            v = float(np.sqrt(np.mean((df["p_ref_kPa"] - df["pressure_sensor_kPa"]) ** 2)))
+        table.append({"offline": what, "rms_error_kPa": v, "true_pressure_rms_error_kPa": r.metrics["rms_error_kPa"]})
+    return {
+        "duration_s": duration_s,
+        "runs": runs,
+        "seeds": f"0..{runs - 1}",
+        "noise_model": "pressure sensors: Gaussian 2 kPa RMS per 1 ms sample, then the 10-bit ADC "
+        "(1221.9 Pa a count, count 0 = -125 kPa), on both sides; independent streams with the same seed",
+        "rig_rms_error_kPa": _stats(rig_rms),
+        "offline_rms_error_kPa": _stats(off_rms),
+        "offline_true_pressure_rms_error_kPa": _stats(off_true),
+        "rig_minus_offline_kPa": _stats(diff),
+        "abs_difference_kPa": _stats(np.abs(diff)),
+        "vent_s": sorted(set(vent)),
+        "rig_seed0_kPa": rig_rms[0],
+        "offline_steps_seed0": table,
+    }
+
+
+def compare(runs: int, seed: int = 0, parts=("chirp", "position")) -> dict:
     from rig.camera import CameraSpec
     from rig.drive import run_scenario
     from rig.session import lockstep_emulator, open_links, run_experiment
 
     out: dict = {}
-    dur = 20.0
+    if "chirp" in parts:
+        out["chirp"] = compare_chirp(runs)
+    if "position" not in parts:
+        return out
     with tempfile.TemporaryDirectory() as tmp:
-        emu = lockstep_emulator("chirp", seed=seed)
-        doc = run_experiment(open_links("lockstep", lockstep=emu), "chirp", f"{tmp}/c", duration_s=dur)
-        off = run_scenario("chirp", duration_s=dur)
-        df = off.log
-        sensor_rms = float(np.sqrt(np.mean((df["p_ref_kPa"] - df["pressure_sensor_kPa"]) ** 2)))
-        out["chirp"] = {
-            "duration_s": dur,
-            "rig_rms_error_kPa": doc["metrics"]["rms_error_kPa"],
-            "offline_rms_error_kPa_true": off.metrics["rms_error_kPa"],
-            "offline_rms_error_kPa_sensor": sensor_rms,
-        }
         off = run_scenario("position", repeats=runs, seed=seed)
         table = off.tables["runs"]
         rig_err = []
@@ -159,6 +241,6 @@ if __name__ == "__main__":
     elif cmd == "frames":
         res = frames(opt("--n", 1_000_000))
     else:
-        res = compare(opt("--runs", 20))
+        res = compare(opt("--runs", 20), parts=tuple(opt("--parts", "chirp,position").split(",")))
     res["date_utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())
     print(json.dumps(res, indent=2))

@@ -17,18 +17,30 @@ from control.plant.params import DriveParams
 from control.scenarios.common import TICK_S, warm_up
 
 
-def pressure_metrics(df: pd.DataFrame, skip_s: float = 0.0) -> dict:
-    sel = df["time_s"] > skip_s
+def pressure_metrics(df: pd.DataFrame, skip_s: float = 0.0, skip_rows: int = 0, period_rows: int = 0) -> dict:
+    """Errors against the true pressure per 1 ms tick, from ``skip_s`` (log time) and row ``skip_rows`` on.
+
+    With ``period_rows`` (the controller's ticks per decision) and a sensor column in the log, also the error
+    as a device logs it: per controller period, the reference of its decision against the mean of the
+    period's sensor readings (``sensor_period_rms_error_kPa``; the rig's ``rms_error_kPa``)."""
+    sel = (df["time_s"] > skip_s) & (np.arange(len(df)) >= skip_rows)
     e = (df["p_ref_kPa"] - df["pressure_kPa"])[sel]
     est = (df["p_hat_kPa"] - df["pressure_kPa"])[sel]
     u = df["u_hp"].to_numpy(), df["u_lp"].to_numpy()
-    return {
+    out = {
         "rms_error_kPa": float(np.sqrt(np.mean(e**2))),
         "max_error_kPa": float(np.max(np.abs(e))),
         "estimate_rms_error_kPa": float(np.sqrt(np.mean(est**2))),
         "valve_switches": count_switches(u[0]) + count_switches(u[1]),
         "min_command_ms": min_run_ms(u[0], u[1]),
     }
+    if period_rows and "pressure_sensor_kPa" in df:
+        n = (len(df) - skip_rows) // period_rows
+        rows = slice(skip_rows, skip_rows + n * period_rows)
+        mean = df["pressure_sensor_kPa"].to_numpy()[rows].reshape(n, period_rows).mean(axis=1)
+        ref = df["p_ref_kPa"].to_numpy()[rows][::period_rows]
+        out["sensor_period_rms_error_kPa"] = float(np.sqrt(np.mean((ref - mean) ** 2)))
+    return out
 
 
 def min_run_ms(*us) -> float:
@@ -43,10 +55,20 @@ def min_run_ms(*us) -> float:
     return best if math.isfinite(best) else 0.0
 
 
-def chirp_run(act, duration, plant_params, mbc, p0=200e3, sensor: PressureSensor | None = None):
+def chirp_run(act, duration, plant_params, mbc, p0=200e3, sensor: PressureSensor | None = None, fill_s=0.0, vent_s=0.0):
+    """The model-based law following the chirp from ``p0`` (Pa; the controller believes it too).
+
+    ``fill_s``: the chirp's first value held that long first (a tube starting vented fills); ``vent_s``:
+    before the law starts, the plant runs that long with the LP valve open (a bench's handshake and arming
+    with the tube vented: the pump charges the accumulator meanwhile). The log holds the law's ticks only,
+    the fill first."""
     drive = Drive(plant_params, act, p_A0=p0)
-    t = (np.arange(int(round(duration / TICK_S))) + 1) * TICK_S
-    ref = chirp_reference(t, duration_s=duration)
+    n_vent = int(round(vent_s / TICK_S))
+    if n_vent:
+        drive.run_commands(np.tile([0.0, 1.0], (n_vent, 1)), TICK_S)
+    t = (np.arange(int(round((duration + fill_s) / TICK_S))) + 1) * TICK_S
+    # the decision at each period's first tick reads the chirp 1 ms into it, with or without the fill
+    ref = chirp_reference(np.maximum(t - fill_s, TICK_S), duration_s=duration)
     arrs = mbc.arrays(TICK_S)
     mbc_state = mbc.initial_state(p0)
     warm_up()
