@@ -8,16 +8,26 @@
    each: every corrupted and lost frame detected and counted, none used (each frame handed on compared with
    the one sent under its sequence number).
 3. ``compare``: the same experiment on the emulator (lockstep: the same device, plant, sensors and host
-   code without the clock) and in control's offline simulation, same seed and design: chirp RMS error
-   (against the noisy sensor reading in both), and position final errors over 20 runs to the same targets.
+   code without the clock) and in control's offline simulation, same design, seeds 0..runs-1: chirp RMS
+   error as the rig defines it (per 5 ms tick, the mean of its five sensor readings against the reference;
+   the offline chirp started, sensed and scored as the rig's), and position final errors over 20 runs to the
+   same targets.
+4. ``camera``: the render camera in real time (the emulator's render process at ``--scales``, default
+   0.625 of 800x600): frames a second the host received and measured, frames dropped and missing, render
+   time, the emulator's tick overruns, while the host runs the bending test (open-loop steps, every frame
+   measured); and
+   the host's measurement accuracy on rendered frames of known tip (``--baseline`` adds a run with the
+   ideal camera).
 
 Run: ``.venv/bin/python perf/bench_rig.py latency --ticks 100000 [--busy]``, ``... frames --n 1000000``,
-``... compare --runs 20``. Each prints one JSON document.
+``... compare --runs 20 [--parts chirp,position]``, ``... camera --duration-s 20 --scales 0.625,1
+[--baseline]``. Each prints one JSON document.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -65,6 +75,98 @@ def latency(ticks: int, busy: bool, watchdog_ms: int = 50) -> dict:
         "frames_lost_host": doc["counters_host"]["lost"],
         "frames_lost_device": doc["counters_device"].get("lost"),
         "load_1min": os.getloadavg()[0],
+    }
+
+
+def camera(duration_s: float, scale: float, mode: str = "render") -> dict:
+    """The bending test (pressure steps 50-300 kPa, open loop, the camera read and measured by the host) for
+    ``duration_s`` against the real-time emulator with its ``mode`` camera (render: in its own process at
+    ``scale`` of 800x600): frames the host received and measured a second,
+    frames dropped (the emulator's count) and missing (the host's count of skipped indices), the render
+    time a frame, the emulator's tick overruns, the host's latency."""
+    import re
+
+    from rig.link import FdLink, SerialLink
+    from rig.runtime import HostConfig
+    from rig.session import Links, run_experiment, start_emulator
+
+    t_start = time.monotonic()
+    proc, dev, cam = start_emulator(["--camera", mode, "--camera-scale", str(scale)])
+    start_s = time.monotonic() - t_start
+    links = Links(SerialLink(dev), FdLink(cam), process=proc, port=dev)
+    cfg = HostConfig(watchdog_ms=1000, silence_s=1.0)
+    load0 = os.getloadavg()[0]
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            doc = run_experiment(links, "bending-test", tmp, duration_s=duration_s, config=cfg)
+            cam_log = pd.read_csv(f"{tmp}/camera.csv")
+    finally:
+        links.device.close()
+        links.camera.close()
+        proc.terminate()
+        proc.wait(30)
+        proc.stderr.seek(0)
+        text = proc.stderr.read()
+        proc.stdout.close()
+        proc.stderr.close()
+    stopped = re.findall(r"emulator: stopped (\{.*\})", text)
+    emu = json.loads(stopped[-1]) if stopped else {}
+    m = doc["metrics"]
+    span_s = (cam_log["t_us"].max() - cam_log["t_us"].min()) * 1e-6 if len(cam_log) > 1 else math.nan
+    return {
+        "mode": mode,
+        "scale": scale,
+        "image_px": [round(800 * scale), round(600 * scale)],
+        "duration_s": duration_s,
+        "emulator_start_s": start_s,
+        "frames_received": m["camera_frames"],
+        "frames_per_s": (len(cam_log) - 1) / span_s if span_s > 0 else math.nan,
+        "frames_measured_ok": int(cam_log["ok"].sum()),
+        "frame_age_at_host_ms": _stats(cam_log["age_us"].dropna() * 1e-3) if cam_log["age_us"].notna().any() else None,
+        "frames_dropped_emulator": m.get("camera_dropped"),
+        "frames_missing_host": m.get("camera_missing"),
+        "emulator_camera": emu.get("camera"),
+        "emulator_ticks": emu.get("ticks"),
+        "emulator_tick_overruns": doc["counters_device"].get("overruns"),
+        "late_commands_device": doc["counters_device"].get("late"),
+        "host_latency_ms": {k: m[f"latency_{k}_ms"] for k in ("p50", "p99", "max")},
+        "load_1min": [load0, os.getloadavg()[0]],
+    }
+
+
+def camera_accuracy(scale: float, n: int = 41) -> dict:
+    """The host's measurement of rendered frames (:class:`rig.frames.Renderer`, ``scale`` of 800x600)
+    against the tube drawn: the paper's tube at ``n`` pressures over 0-200 kPa (the position loop's range),
+    each frame's own noise seed; render and measure times a frame in this process."""
+    from control.models.actuator import paper_actuator
+    from rig.frames import Renderer
+
+    act = paper_actuator()
+    r = Renderer(scale=scale)
+    r.jpeg(0.0, 0)
+    err, t_render, t_measure, failed = [], [], [], 0
+    for i, p in enumerate(np.linspace(0.0, 200e3, n)):
+        angle, _, y = (float(v) for v in act.tip(p))
+        t0 = time.perf_counter()
+        img = r.jpeg(angle, 1000 + i)
+        t1 = time.perf_counter()
+        y_meas, _ = r.measure(img)
+        t_render.append(t1 - t0)
+        t_measure.append(time.perf_counter() - t1)
+        if y_meas is None:
+            failed += 1
+        else:
+            err.append((y_meas - y) * 1e3)
+    e = np.abs(err)
+    return {
+        "scale": scale,
+        "frames": n,
+        "not_measured": failed,
+        "tip_y_abs_error_mm": _stats(e),
+        "tip_y_bias_mm": float(np.mean(err)),
+        "render_ms_p50": 1e3 * float(np.median(t_render)),
+        "measure_ms_p50": 1e3 * float(np.median(t_measure)),
+        "noise_model": "vision.render: blur 0.8 px, Gaussian 2 DN per channel, JPEG quality 90",
     }
 
 
@@ -240,6 +342,14 @@ if __name__ == "__main__":
         res = latency(opt("--ticks", 100_000), "--busy" in args, opt("--watchdog-ms", 50))
     elif cmd == "frames":
         res = frames(opt("--n", 1_000_000))
+    elif cmd == "camera":
+        scales = [float(x) for x in opt("--scales", "0.625").split(",")]
+        res = {
+            "accuracy": [camera_accuracy(s) for s in scales],
+            "runs": [camera(opt("--duration-s", 20.0), s) for s in scales],
+        }
+        if "--baseline" in args:
+            res["runs"].append(camera(opt("--duration-s", 20.0), 1.0, "ideal"))
     else:
         res = compare(opt("--runs", 20), parts=tuple(opt("--parts", "chirp,position").split(",")))
     res["date_utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())

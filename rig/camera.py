@@ -7,8 +7,10 @@ Wire format (a second byte stream beside the device's, a pty in the emulator)::
 The header holds ``i`` (frame index), ``t_us`` (device time of the exposure, us, not wrapped) and, from an
 ``ideal`` camera, ``tip_y_m``: the true tip y plus Gaussian noise (``noise_m`` RMS; 0.1 mm assumed as
 control's ideal camera assumes). A ``render`` camera sends the JPEG of the tube rendered by
-:mod:`vision.render` on the documented synthetic rig (:func:`vision.rig.synthetic_rig`) and the host
-measures it (:func:`vision.measure.measure`).
+:mod:`vision.render` on the documented synthetic rig (:func:`vision.rig.synthetic_rig`), its camera at
+``scale`` of 800x600 (header ``scale``), and the host measures it (:func:`vision.measure.measure`). A frame
+the emulator could not render in time is dropped, never sent late: the header's ``dropped`` counts the
+frames dropped before it, and its index ``i`` skips them.
 
 Geometry of a rendered frame (the relation :mod:`hea.vision_loop` states): the drive's tip is the
 strain-limiting layer's, an arc of length L and angle theta; the camera sees the tube's axis, r_o on the
@@ -32,17 +34,23 @@ _U32 = struct.Struct("<I")
 MODES = ("ideal", "render", "off")
 MAX_HEADER = 4096
 MAX_IMAGE = 8 << 20
+#: the emulator's render camera: 400x300 px, one ray a pixel (a quarter of the 800x600 frame's rays), the
+#: largest that renders within the 33 ms frame period here; the host measures its tip y to 0.9 mm (95th
+#: percentile, against 0.2 mm at 800x600; perf/RESULTS.md, rig)
+RENDER_SCALE = 0.5
 
 
 @dataclass(frozen=True)
 class CameraSpec:
-    """Rate (frames/s), latency from exposure to delivery (s), mode and the ideal camera's noise (m RMS)."""
+    """Rate (frames/s), latency from exposure to delivery (s), mode, the ideal camera's noise (m RMS) and
+    the render camera's resolution (a fraction of 800x600 giving whole pixels)."""
 
     mode: str = "ideal"
     fps: float = 30.0
     latency_s: float = 0.040
     noise_m: float = 0.1e-3
     seed: int = 0
+    scale: float = RENDER_SCALE
 
     def validate(self) -> CameraSpec:
         if self.mode not in MODES:
@@ -53,6 +61,14 @@ class CameraSpec:
             v = getattr(self, n)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(n, v, ">= 0")
+        s = self.scale
+        if not (
+            math.isfinite(s)
+            and 0.1 <= s <= 1
+            and abs(800 * s - round(800 * s)) < 1e-9
+            and abs(600 * s - round(600 * s)) < 1e-9
+        ):
+            raise ParameterError("camera_scale", s, "in [0.1, 1], giving whole pixels of 800x600 (e.g. 0.5, 0.625, 1)")
         return self
 
 

@@ -1,7 +1,8 @@
 """``hea rig``: drive the bench through its device, or an emulator of it.
 
     hea rig ports [--json]
-    hea rig emulate [--design design.json] [--fixture free|load-cell] [--camera ideal|render|off] [--seed N]
+    hea rig emulate [--design design.json] [--fixture free|load-cell] [--camera ideal|render|off]
+                    [--camera-scale S] [--seed N]
                     [--duration-s S] [--corrupt P] [--loss P] [--silence START:S] [--stuck START]
                     [--offset START:KPA] [--disconnect START] [--leak START:ML_PER_S] [--overpressure START]
                     [--json]
@@ -23,6 +24,7 @@ import sys
 
 from hea_core.cliargs import bounded, output_folder
 from hea_core.output import nan_to_none
+from rig.camera import RENDER_SCALE
 
 #: fault start times and emulator durations: at most a day of emulated bench time
 DAY_S = 86400.0
@@ -96,6 +98,14 @@ def register(subparsers) -> None:
     e.add_argument("--design", help="design.json (default the paper's linear C_A)")
     e.add_argument("--fixture", choices=("free", "load-cell"), default="free", help="tip free or on the load cell")
     e.add_argument("--camera", choices=("ideal", "render", "off"), default="ideal", help="camera side channel")
+    e.add_argument(
+        "--camera-scale",
+        type=bounded(minimum=0.1, maximum=1.0, why="a fraction of the 800x600 camera"),
+        default=RENDER_SCALE,
+        dest="camera_scale",
+        help=f"render camera's resolution as a fraction of 800x600 (default {RENDER_SCALE:g}: 400x300 px, which "
+        "renders within the 33 ms frame period; 1 renders the full frame, too slow for 30 frames/s)",
+    )
     e.add_argument("--seed", type=SEED, default=0, help="seed of the sensor and camera noise (default 0)")
     e.add_argument(
         "--duration-s",
@@ -166,10 +176,13 @@ def _emulate(args) -> int:
         args.design,
         args.fixture,
         fault_plan(args),
-        CameraSpec(mode=args.camera, seed=args.seed).validate(),
+        CameraSpec(mode=args.camera, seed=args.seed, scale=args.camera_scale).validate(),
         args.seed,
         on_transition=print_transition,
     )
+    # the render camera in its own process, ready before the paths are printed (its first frames would
+    # otherwise be dropped while vision loads)
+    emu.start_render_worker()
     dev_fd, dev_slave, dev_path = open_pty()
     cam_fd, cam_slave, cam_path = open_pty() if args.camera != "off" else (None, None, None)
     stop = {"now": False}
@@ -182,7 +195,8 @@ def _emulate(args) -> int:
         counts = serve(emu, dev_fd, cam_fd, args.duration_s, stop=lambda: stop["now"])
     except KeyboardInterrupt:
         counts = {}
-    print(f"emulator: stopped {counts}", file=sys.stderr, flush=True)
+    counts["camera"] = emu.close()
+    print(f"emulator: stopped {json.dumps(counts)}", file=sys.stderr, flush=True)
     for fd in (dev_fd, dev_slave, cam_fd, cam_slave):
         if fd is not None:
             os.close(fd)

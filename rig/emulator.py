@@ -25,6 +25,8 @@ from rig.faults import FaultPlan, FrameFilter
 from rig.physics import EmulatedBench, SensorFaults
 
 GENERATOR = "hea rig emulate (rig.emulator)"
+#: camera bytes the real-time loop holds for a host that reads slowly (about ten rendered frames)
+CAMERA_BACKLOG_BYTES = 1 << 20
 
 
 @dataclass
@@ -85,15 +87,40 @@ class Emulator:
         self._cam_next_us = 0
         self._cam_index = 0
         self._cam_pending: deque = deque()
+        self._cam_waiting: dict[int, list] = {}
         self._done: set[str] = set()
         self.renderer = None
+        #: the render camera's process in real time (:meth:`start_render_worker`); None renders in the tick
+        self.worker = None
+        self.camera_stats = {"captured": 0, "delivered": 0, "dropped_busy": 0, "dropped_late": 0}
         # keep_sent: the device's SAMPLES frames as sent, before the link's faults (tests compare with them)
         self.sent_samples: list[P.Samples] | None = [] if keep_sent else None
         self._mirror = P.Receiver("device") if keep_sent else None
         if self.camera.mode == "render":
             from rig.frames import Renderer
 
-            self.renderer = Renderer(self.bench.actuator.length_m)
+            self.renderer = Renderer(self.bench.actuator.length_m, scale=self.camera.scale)
+
+    def start_render_worker(self, depth: int | None = None) -> None:
+        """Render in a process of its own (real time): a frame then arrives some ticks after its exposure,
+        and one not back by its delivery time is dropped and counted (:mod:`rig.render_worker`)."""
+        if self.camera.mode != "render" or self.worker is not None:
+            return
+        from rig.render_worker import DEPTH, RenderWorker
+
+        self.worker = RenderWorker(self.bench.actuator.length_m, scale=self.camera.scale, depth=depth or DEPTH)
+
+    def close(self) -> dict:
+        """Stop the render process (if any); returns the camera's counts."""
+        stats = dict(self.camera_stats)
+        if self.worker is not None:
+            r = sorted(self.worker.render_s)
+            if r:
+                stats["render_ms_p50"] = 1e3 * r[len(r) // 2]
+                stats["render_ms_p95"] = 1e3 * r[min(len(r) - 1, int(0.95 * len(r)))]
+            self.worker.close()
+            self.worker = None
+        return stats
 
     @property
     def tick_s(self) -> float:
@@ -168,25 +195,54 @@ class Emulator:
             self._note(f"status {'+'.join(names) or 'none'} valves {now[1]:02b} ({when})")
 
     def _camera(self) -> bytes:
+        """Expose the frames due by this tick's start and send those whose latency has passed.
+
+        Each entry of the pending queue is ``[delivery us, header, image]``; a render camera's image is None
+        until its worker returns it, and a frame still without one at its delivery time is dropped."""
         spec = self.camera
         if spec.mode == "off":
             return b""
         now = self.dev.tick_start_us
+        st = self.camera_stats
         while now >= self._cam_next_us:
             ang, tx, ty = self.bench.tip()
-            head = {"i": self._cam_index, "t_us": self._cam_next_us, "fps": spec.fps}
-            img = b""
+            i = self._cam_index
+            head = {"i": i, "t_us": self._cam_next_us, "fps": spec.fps}
+            entry = [self._cam_next_us + int(spec.latency_s * 1e6), head, b""]
+            st["captured"] += 1
             if spec.mode == "ideal":
                 n = self.cam_rng.normal(0.0, spec.noise_m, 2)
                 head.update(tip_x_m=tx + n[0], tip_y_m=ty + n[1], angle_rad=ang)
             else:
-                img = self.renderer.jpeg(ang, spec.seed + self._cam_index)
-            self._cam_pending.append((self._cam_next_us + int(spec.latency_s * 1e6), encode_frame(head, img)))
+                head["scale"] = spec.scale
+                if self.worker is None:
+                    entry[2] = self.renderer.jpeg(ang, spec.seed + i)
+                elif self.worker.submit(i, ang, spec.seed + i):
+                    entry[2] = None
+                    self._cam_waiting[i] = entry
+                else:
+                    entry = None
+                    st["dropped_busy"] += 1
+            if entry is not None:
+                self._cam_pending.append(entry)
             self._cam_index += 1
             self._cam_next_us = int(round(self._cam_index * 1e6 / spec.fps))
+        if self.worker is not None:
+            for i, img in self.worker.results():
+                entry = self._cam_waiting.pop(i, None)
+                if entry is not None:
+                    entry[2] = img
         out = bytearray()
         while self._cam_pending and self._cam_pending[0][0] <= now:
-            out += self._cam_pending.popleft()[1]
+            _, head, img = self._cam_pending.popleft()
+            if img is None:
+                # not rendered by its delivery time: dropped, never sent late
+                self._cam_waiting.pop(head["i"], None)
+                st["dropped_late"] += 1
+                continue
+            head["dropped"] = st["dropped_busy"] + st["dropped_late"]
+            st["delivered"] += 1
+            out += encode_frame(head, img)
         return bytes(out)
 
 
@@ -206,11 +262,29 @@ def _write(fd: int, data: bytes) -> int:
         return 0
 
 
+def _drain(fd: int | None, backlog: bytearray, deadline: float) -> None:
+    """Until ``deadline`` (monotonic s): write the camera's ``backlog`` as the pty takes it (a frame is
+    several times what a pty holds, and a frame written once a tick would arrive ticks late), else sleep."""
+    while True:
+        rest = deadline - time.monotonic()
+        if rest <= 0:
+            return
+        if fd is None or not backlog:
+            time.sleep(rest)
+            return
+        _, w, _ = select.select([], [fd], [], rest)
+        if w:
+            del backlog[: _write(fd, backlog)]
+            if backlog:  # the pty is full: the host reads it within about a millisecond
+                time.sleep(min(rest, 1e-3))
+
+
 def serve(emu: Emulator, dev_fd: int, cam_fd: int | None, duration_s: float | None = None, stop=None) -> dict:
     """Run ``emu`` in real time on the pty masters until ``duration_s`` or ``stop()``; returns counts."""
     t0 = time.monotonic()
     k = 0
-    overruns = dropped = 0
+    overruns = dropped = cam_dropped_bytes = 0
+    cam_backlog = bytearray()
     while duration_s is None or k * emu.tick_s < duration_s:
         if stop is not None and stop():
             break
@@ -226,8 +300,14 @@ def serve(emu: Emulator, dev_fd: int, cam_fd: int | None, duration_s: float | No
             host += chunk
         out, cam = emu.step(bytes(host))
         dropped += len(out) - _write(dev_fd, out)
-        if cam_fd is not None and cam:
-            _write(cam_fd, cam)
+        if cam_fd is not None:
+            # a frame is larger than the pty takes at once: the rest goes out at the next ticks (a frame
+            # cut short would be lost whole); a host that stops reading loses the backlog beyond a few frames
+            cam_backlog += cam
+            del cam_backlog[: _write(cam_fd, cam_backlog)]
+            if len(cam_backlog) > CAMERA_BACKLOG_BYTES:
+                cam_dropped_bytes += len(cam_backlog)
+                cam_backlog.clear()
         k += 1
         late = time.monotonic() - deadline
         if late > 0:
@@ -237,11 +317,8 @@ def serve(emu: Emulator, dev_fd: int, cam_fd: int | None, duration_s: float | No
                 # far behind (the machine stalled): restart the schedule instead of racing to catch up
                 t0 = time.monotonic() - k * emu.tick_s
         else:
-            select.select([dev_fd], [], [], max(0.0, deadline - time.monotonic()))
-            rest = deadline - time.monotonic()
-            if rest > 0:
-                time.sleep(rest)
-    return {"ticks": k, "overruns": overruns, "dropped_bytes": dropped}
+            _drain(cam_fd, cam_backlog, deadline)
+    return {"ticks": k, "overruns": overruns, "dropped_bytes": dropped, "camera_dropped_bytes": cam_dropped_bytes}
 
 
 def print_transition(t: Transition) -> None:

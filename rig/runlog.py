@@ -5,9 +5,13 @@ Files in the run's folder (CSV, SI units in the column names):
 - ``samples.csv``: ``tick, t_us, supply_Pa, actuator_Pa, load_N, valves, status`` -- one row a sample;
 - ``ticks.csv``: ``tick, t_s, bits, p_ref_Pa, p_hat_Pa, target_m, tip_y_m`` -- the command the host sent for
   each device tick and what its law saw;
-- ``camera.csv``: ``i, t_us, tip_x_m, tip_y_m, angle_rad, ok``;
+- ``camera.csv``: ``i, t_us, tip_x_m, tip_y_m, angle_rad, ok, age_us`` (``age_us``: device time when the host
+  had the frame, from its latest samples, minus the exposure);
 - ``events.csv``: ``t_host_s, tick, source, code, value, text``;
-- ``run.json``: the run's record (written atomically at the start and at the end).
+- ``run.json``: the run's record (written atomically at the start and at the end);
+- ``frame.json``: the latest rendered camera frame (JPEG, base64) with what the host measured on it
+  (``centreline_px``, ``tip_px``, ``ok``), replaced atomically at most every :data:`FRAME_S` of device time
+  (the app shows it).
 
 Durability: rows are written to the operating system at least every :data:`FLUSH_S` of device time (and
 on every event), so a host killed with ``kill -9`` loses at most that much; the kernel keeps what was
@@ -16,6 +20,7 @@ written. A power cut can lose more (no fsync on every flush: 1 kHz of fsyncs wou
 
 from __future__ import annotations
 
+import base64
 import csv
 import json
 import time
@@ -24,9 +29,10 @@ from pathlib import Path
 from hea_core.atomic import write_text
 
 FLUSH_S = 0.1
+FRAME_S = 0.5
 SAMPLE_COLUMNS = ("tick", "t_us", "supply_Pa", "actuator_Pa", "load_N", "valves", "status")
 TICK_COLUMNS = ("tick", "t_s", "bits", "p_ref_Pa", "p_hat_Pa", "target_m", "tip_y_m")
-CAMERA_COLUMNS = ("i", "t_us", "tip_x_m", "tip_y_m", "angle_rad", "ok")
+CAMERA_COLUMNS = ("i", "t_us", "tip_x_m", "tip_y_m", "angle_rad", "ok", "age_us")
 EVENT_COLUMNS = ("t_host_s", "tick", "source", "code", "value", "text")
 
 
@@ -60,6 +66,7 @@ class RunLog:
         self.events = _Table(self.dir / "events.csv", EVENT_COLUMNS)
         self.record = dict(record)
         self._last_flush_us: int | None = None
+        self._last_frame_us: int | None = None
         self.t0 = time.monotonic()
         self.write_record()
 
@@ -78,6 +85,25 @@ class RunLog:
         if (s.t_us - self._last_flush_us) % (1 << 32) >= FLUSH_S * 1e6:
             self.flush()
             self._last_flush_us = s.t_us
+
+    def latest_frame(self, head: dict, image: bytes, measured: dict) -> None:
+        """Keep the camera frame ``image`` (JPEG) with its measurement as ``frame.json`` (module docstring)."""
+        t = int(head["t_us"])
+        if self._last_frame_us is not None and t - self._last_frame_us < FRAME_S * 1e6:
+            return
+        self._last_frame_us = t
+        doc = {
+            "i": head.get("i"),
+            "t_us": t,
+            "scale": head.get("scale", 1.0),
+            "ok": bool(measured.get("ok")),
+            "flags": measured.get("flags", []),
+            "tip_y_mm": measured.get("tip_y_mm"),
+            "centreline_px": measured.get("centreline_px"),
+            "tip_px": measured.get("tip_px"),
+            "jpeg_base64": base64.b64encode(image).decode("ascii"),
+        }
+        write_text(self.dir / "frame.json", json.dumps(doc))
 
     def event(self, tick, source: str, code, value, text: str) -> None:
         self.events.add((round(time.monotonic() - self.t0, 6), tick, source, code, value, text))

@@ -78,6 +78,10 @@ class RunStats:
     counters_host: dict = field(default_factory=dict)
     counters_device: dict = field(default_factory=dict)
     camera_frames: int = 0
+    #: frames the camera's index skipped (dropped by the emulator's render camera, or lost on the way)
+    camera_missing: int = 0
+    #: frames the emulator reports it dropped (the last header's ``dropped``)
+    camera_dropped: int = 0
 
 
 class Host:
@@ -106,6 +110,8 @@ class Host:
         self.estop_requested = False
         #: called with each SAMPLES frame and its SI rows (the app's live plots)
         self.on_samples = None
+        self._frame_i: int | None = None
+        self._now_tick: int | None = None
 
     # -- sending and receiving ---------------------------------------------------------------------------
     def send(self, *msgs: P.Message) -> None:
@@ -240,6 +246,8 @@ class Host:
                 self._fault(
                     log, f"no valid frame from the device for {cfg.silence_s * 1e3:.0f} ms (disconnected?)", None
                 )
+            # the device's time now: the end of the newest tick it reported (the camera's frames' age)
+            self._now_tick = max((m.tick for m in msgs if isinstance(m, P.Samples)), default=self._now_tick)
             self._camera(log)
             for m in msgs:
                 if isinstance(m, P.Event):
@@ -324,22 +332,33 @@ class Host:
         if not data:
             return
         for head, image in self.frames.feed(data):
+            i = int(head.get("i", -1))
+            if self._frame_i is not None and i > self._frame_i + 1:
+                self.stats.camera_missing += i - self._frame_i - 1
+            self._frame_i = i
+            self.stats.camera_dropped = int(head.get("dropped", self.stats.camera_dropped))
             ty, tx, ang, ok = head.get("tip_y_m"), head.get("tip_x_m"), head.get("angle_rad"), True
             if image:
-                ty, meas = self._measure(image)
+                ty, meas = self._measure(image, float(head.get("scale", 1.0)))
                 ok = ty is not None
                 tx, ang = (meas.get("tip_x_mm") or math.nan) * 1e-3, math.radians(meas.get("angle_deg") or math.nan)
+                log.latest_frame(head, image, meas)
             if ok:
                 self.obs.tip_y_m, self.obs.tip_x_m, self.obs.angle_rad = float(ty), tx, ang
             self.stats.camera_frames += 1
-            log.camera.add((head["i"], head["t_us"], tx, ty, ang, int(ok)))
+            # the device's clock when the host has the frame: the end of the latest tick it reported
+            age = "" if self._now_tick is None else (self._now_tick + 1) * self.cfg.tick_us - int(head["t_us"])
+            log.camera.add((head["i"], head["t_us"], tx, ty, ang, int(ok), age))
 
-    def _measure(self, image: bytes):
-        if not hasattr(self, "_renderer"):
+    def _measure(self, image: bytes, scale: float = 1.0):
+        """Measure a rendered frame with the calibration of its camera's resolution (header ``scale``)."""
+        if not hasattr(self, "_renderers"):
+            self._renderers = {}
+        if scale not in self._renderers:
             from rig.frames import Renderer
 
-            self._renderer = Renderer()
-        return self._renderer.measure(image)
+            self._renderers[scale] = Renderer(scale=scale)
+        return self._renderers[scale].measure(image)
 
     def _event_text(self, ev: P.Event) -> str:
         code = P.EventCode(ev.code) if ev.code in P.EventCode._value2member_map_ else None

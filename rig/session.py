@@ -152,6 +152,8 @@ def run_experiment(
         ticks=stats.ticks,
         late_events=stats.late_events,
         camera_frames=stats.camera_frames,
+        camera_missing=stats.camera_missing,
+        camera_dropped=stats.camera_dropped,
         latency_p50_ms=_pct(stats.latency_s, 50),
         latency_p99_ms=_pct(stats.latency_s, 99),
         latency_max_ms=_pct(stats.latency_s, 100),

@@ -27,7 +27,8 @@ camera the lab would use), or when the principal point lies outside the image.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +106,35 @@ class Calibration:
     @property
     def principal_point(self) -> tuple:
         return float(self.camera_matrix[0, 2]), float(self.camera_matrix[1, 2])
+
+    def scaled(self, factor: float) -> Calibration:
+        """The same camera with its image resampled by ``factor`` (a camera set to a lower resolution).
+
+        A pixel (u, v) of the full image (centres at integers, OpenCV's convention) lies at
+        ``u' = (u + 0.5) s - 0.5`` in the scaled one, so ``fx' = s fx``, ``cx' = (cx + 0.5) s - 0.5`` (and the
+        same for y); the distortion acts on normalised coordinates and the board pose is the camera's, both
+        unchanged. The size is rounded to whole pixels: ``factor`` must give whole sizes.
+        """
+        s = float(factor)
+        W, H = self.image_size
+        if (
+            not (math.isfinite(s) and 0 < s <= 1)
+            or abs(W * s - round(W * s)) > 1e-9
+            or abs(H * s - round(H * s)) > 1e-9
+        ):
+            raise ParameterError("scale", factor, f"in (0, 1], giving whole image sizes from {W}x{H}")
+        K = self.camera_matrix.copy()
+        K[0, 0] *= s
+        K[1, 1] *= s
+        K[0, 2] = (K[0, 2] + 0.5) * s - 0.5
+        K[1, 2] = (K[1, 2] + 0.5) * s - 0.5
+        return replace(
+            self,
+            image_size=(round(W * s), round(H * s)),
+            camera_matrix=K,
+            views=[],
+            source=f"{self.source}; scaled by {s:g}",
+        )
 
     def to_dict(self) -> dict:
         return {

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from hea_core.errors import DataFormatError, InputError
+from hea_core.errors import DataFormatError, InputError, ParameterError
 from vision.calibration import Calibration, calibrate, find_corners, load_calibration
 
 
@@ -105,3 +105,19 @@ def test_inconsistent_view_is_rejected(rig):
     assert used[5] is False and all(used[:5])
     assert c.views[5]["rms_px"] > 1.0 and "rejected" in c.views[5]
     assert c.fx == pytest.approx(620.0, rel=0.01)
+
+
+def test_a_scaled_camera_sees_each_point_at_the_scaled_pixel():
+    """Calibration.scaled: pixel centres map as u' = (u + 0.5) s - 0.5 (hand-worked: u = 403.5 at s = 0.5 is
+    201.5), with the distortion and the pose unchanged."""
+    from vision.camera import project
+    from vision.rig import synthetic_camera
+
+    full = synthetic_camera()
+    half = full.scaled(0.5)
+    assert half.image_size == (400, 300)
+    assert half.principal_point == (201.5, 148.0) and half.fx == 310.0
+    pts = np.array([[0.0, 0.0, 0.0], [180.0, 120.0, -20.0], [350.0, 230.0, 0.0]])
+    assert np.allclose(project(half, pts), (project(full, pts) + 0.5) * 0.5 - 0.5, atol=1e-9)
+    with pytest.raises(ParameterError, match="scale"):
+        full.scaled(0.333)
