@@ -1,6 +1,6 @@
 """The camera side channel: frames of the tube with their device capture time, emulated and read.
 
-Wire format (a second byte stream beside the device's, a pty in the emulator)::
+Wire format (a second byte stream beside the device's, a named pipe in the emulator)::
 
     b"HEAC" | header_len u32 | header (JSON, UTF-8) | image_len u32 | image (JPEG, may be empty)
 
@@ -9,8 +9,9 @@ The header holds ``i`` (frame index), ``t_us`` (device time of the exposure, us,
 control's ideal camera assumes). A ``render`` camera sends the JPEG of the tube rendered by
 :mod:`vision.render` on the documented synthetic rig (:func:`vision.rig.synthetic_rig`), its camera at
 ``scale`` of 800x600 (header ``scale``), and the host measures it (:func:`vision.measure.measure`). A frame
-the emulator could not render in time is dropped, never sent late: the header's ``dropped`` counts the
-frames dropped before it, and its index ``i`` skips them.
+the emulator renders too slowly for its latency is sent when it is done, marked ``late_us`` (how late; the
+host logs it but does not control on it), one it could not start rendering is dropped: the header's
+``dropped`` counts those before it, and the index ``i`` skips them.
 
 Geometry of a rendered frame (the relation :mod:`hea.vision_loop` states): the drive's tip is the
 strain-limiting layer's, an arc of length L and angle theta; the camera sees the tube's axis, r_o on the
@@ -38,6 +39,8 @@ MAX_IMAGE = 8 << 20
 #: largest that renders within the 33 ms frame period here; the host measures its tip y to 0.9 mm (95th
 #: percentile, against 0.2 mm at 800x600; perf/RESULTS.md, rig)
 RENDER_SCALE = 0.5
+#: the synthetic rig's camera (vision.rig.synthetic_camera), which ``scale`` resamples
+FULL_SIZE_PX = (800, 600)
 
 
 @dataclass(frozen=True)
@@ -61,14 +64,11 @@ class CameraSpec:
             v = getattr(self, n)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(n, v, ">= 0")
-        s = self.scale
+        s, (w, h) = self.scale, FULL_SIZE_PX
         if not (
-            math.isfinite(s)
-            and 0.1 <= s <= 1
-            and abs(800 * s - round(800 * s)) < 1e-9
-            and abs(600 * s - round(600 * s)) < 1e-9
+            math.isfinite(s) and 0.1 <= s <= 1 and abs(w * s - round(w * s)) < 1e-9 and abs(h * s - round(h * s)) < 1e-9
         ):
-            raise ParameterError("camera_scale", s, "in [0.1, 1], giving whole pixels of 800x600 (e.g. 0.5, 0.625, 1)")
+            raise ParameterError("camera_scale", s, f"in [0.1, 1], giving whole pixels of {w}x{h} (e.g. 0.5, 0.625, 1)")
         return self
 
 

@@ -11,7 +11,7 @@
                 [--camera-port PATH]
     hea rig check --port PORT|emulator [--json]
 
-``emulate`` prints the device's pty path (and the camera's) on its first stdout line and runs until stopped
+``emulate`` prints the device's pty path (and the camera's named pipe) on its first stdout line and runs until stopped
 (or ``--duration-s``); fault times are seconds after the device is first armed. ``run --port emulator``
 starts one for the run (with the faults given) and stops it after. A run ends normally on SIGTERM and
 with the emergency stop on SIGUSR1 (the app's Stop and EMERGENCY STOP).
@@ -170,7 +170,7 @@ def _emulate(args) -> int:
     import signal
 
     from rig.camera import CameraSpec
-    from rig.emulator import Emulator, open_pty, print_transition, serve
+    from rig.emulator import Emulator, close_fifo, open_fifo, open_pty, print_transition, serve
 
     emu = Emulator(
         args.design,
@@ -184,7 +184,7 @@ def _emulate(args) -> int:
     # otherwise be dropped while vision loads)
     emu.start_render_worker()
     dev_fd, dev_slave, dev_path = open_pty()
-    cam_fd, cam_slave, cam_path = open_pty() if args.camera != "off" else (None, None, None)
+    cam_fd, cam_path = open_fifo() if args.camera != "off" else (None, None)
     stop = {"now": False}
     signal.signal(signal.SIGTERM, lambda *a: stop.update(now=True))
     if args.json:
@@ -197,9 +197,10 @@ def _emulate(args) -> int:
         counts = {}
     counts["camera"] = emu.close()
     print(f"emulator: stopped {json.dumps(counts)}", file=sys.stderr, flush=True)
-    for fd in (dev_fd, dev_slave, cam_fd, cam_slave):
-        if fd is not None:
-            os.close(fd)
+    for fd in (dev_fd, dev_slave):
+        os.close(fd)
+    if cam_fd is not None:
+        close_fifo(cam_fd, cam_path)
     return 0
 
 

@@ -92,7 +92,8 @@ class Emulator:
         self.renderer = None
         #: the render camera's process in real time (:meth:`start_render_worker`); None renders in the tick
         self.worker = None
-        self.camera_stats = {"captured": 0, "delivered": 0, "dropped_busy": 0, "dropped_late": 0}
+        self.camera_stats = {"captured": 0, "delivered": 0, "delivered_late": 0, "dropped_busy": 0}
+        self._late: list = []
         # keep_sent: the device's SAMPLES frames as sent, before the link's faults (tests compare with them)
         self.sent_samples: list[P.Samples] | None = [] if keep_sent else None
         self._mirror = P.Receiver("device") if keep_sent else None
@@ -102,8 +103,8 @@ class Emulator:
             self.renderer = Renderer(self.bench.actuator.length_m, scale=self.camera.scale)
 
     def start_render_worker(self, depth: int | None = None) -> None:
-        """Render in a process of its own (real time): a frame then arrives some ticks after its exposure,
-        and one not back by its delivery time is dropped and counted (:mod:`rig.render_worker`)."""
+        """Render in a process of its own (real time): the tick loop never waits for a frame; one not back
+        by its delivery time goes out marked late, one the busy worker cannot take is dropped (:meth:`_camera`)."""
         if self.camera.mode != "render" or self.worker is not None:
             return
         from rig.render_worker import DEPTH, RenderWorker
@@ -198,7 +199,9 @@ class Emulator:
         """Expose the frames due by this tick's start and send those whose latency has passed.
 
         Each entry of the pending queue is ``[delivery us, header, image]``; a render camera's image is None
-        until its worker returns it, and a frame still without one at its delivery time is dropped."""
+        until its worker returns it. A frame not back by its delivery time is sent when it is back, marked
+        ``late_us`` (how late); one that could not be handed over (the worker busy) is dropped; both counted.
+        """
         spec = self.camera
         if spec.mode == "off":
             return b""
@@ -227,23 +230,62 @@ class Emulator:
                 self._cam_pending.append(entry)
             self._cam_index += 1
             self._cam_next_us = int(round(self._cam_index * 1e6 / spec.fps))
+        out = bytearray()
         if self.worker is not None:
             for i, img in self.worker.results():
                 entry = self._cam_waiting.pop(i, None)
-                if entry is not None:
-                    entry[2] = img
-        out = bytearray()
+                if entry is None:
+                    continue
+                entry[2] = img
+                if entry[0] <= now and entry in self._late:
+                    # past its delivery time: sent now, marked
+                    self._late.remove(entry)
+                    out += self._send(entry, now, late=True)
         while self._cam_pending and self._cam_pending[0][0] <= now:
-            _, head, img = self._cam_pending.popleft()
-            if img is None:
-                # not rendered by its delivery time: dropped, never sent late
-                self._cam_waiting.pop(head["i"], None)
-                st["dropped_late"] += 1
+            entry = self._cam_pending.popleft()
+            if entry[2] is None:
+                self._late.append(entry)  # still being rendered
                 continue
-            head["dropped"] = st["dropped_busy"] + st["dropped_late"]
-            st["delivered"] += 1
-            out += encode_frame(head, img)
+            out += self._send(entry, now)
         return bytes(out)
+
+    def _send(self, entry, now: int, late: bool = False) -> bytes:
+        """A frame's bytes; ``late``: it missed the tick of its delivery time (``late_us`` past that time)."""
+        due, head, img = entry
+        st = self.camera_stats
+        if late:
+            head["late_us"] = now - due
+            st["delivered_late"] += 1
+        head["dropped"] = st["dropped_busy"]
+        st["delivered"] += 1
+        return encode_frame(head, img)
+
+
+def open_fifo() -> tuple[int, str]:
+    """(fd, path) of a named pipe for the camera's frames, in a new folder of its own, its buffer raised to
+    1 MiB: a pty holds 4 KiB, so a rendered frame of 20-40 KiB crossed it in pieces, one a host read,
+    arriving some 25 ms late."""
+    import fcntl
+    import tempfile
+
+    path = os.path.join(tempfile.mkdtemp(prefix="hea-camera-"), "camera")
+    os.mkfifo(path, 0o600)
+    # read-write: opening needs no reader yet, and writes never fail for want of one
+    fd = os.open(path, os.O_RDWR | os.O_NONBLOCK)
+    try:
+        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), CAMERA_BACKLOG_BYTES)
+    except OSError:
+        pass  # the system's limit is lower: the default 64 KiB holds two frames
+    return fd, path
+
+
+def close_fifo(fd: int, path: str) -> None:
+    os.close(fd)
+    for f in (os.unlink, os.rmdir):
+        try:
+            f(path if f is os.unlink else os.path.dirname(path))
+        except OSError:
+            pass
 
 
 def open_pty() -> tuple[int, int, str]:
@@ -263,8 +305,8 @@ def _write(fd: int, data: bytes) -> int:
 
 
 def _drain(fd: int | None, backlog: bytearray, deadline: float) -> None:
-    """Until ``deadline`` (monotonic s): write the camera's ``backlog`` as the pty takes it (a frame is
-    several times what a pty holds, and a frame written once a tick would arrive ticks late), else sleep."""
+    """Until ``deadline`` (monotonic s): write the camera's ``backlog`` as its channel takes it (a frame
+    written once a tick would arrive ticks late), else sleep."""
     while True:
         rest = deadline - time.monotonic()
         if rest <= 0:
@@ -275,7 +317,7 @@ def _drain(fd: int | None, backlog: bytearray, deadline: float) -> None:
         _, w, _ = select.select([], [fd], [], rest)
         if w:
             del backlog[: _write(fd, backlog)]
-            if backlog:  # the pty is full: the host reads it within about a millisecond
+            if backlog:  # the channel is full: the host reads it within about a millisecond
                 time.sleep(min(rest, 1e-3))
 
 
@@ -301,8 +343,8 @@ def serve(emu: Emulator, dev_fd: int, cam_fd: int | None, duration_s: float | No
         out, cam = emu.step(bytes(host))
         dropped += len(out) - _write(dev_fd, out)
         if cam_fd is not None:
-            # a frame is larger than the pty takes at once: the rest goes out at the next ticks (a frame
-            # cut short would be lost whole); a host that stops reading loses the backlog beyond a few frames
+            # what the channel does not take now goes out at the next ticks (a frame cut short would be lost
+            # whole); a host that stops reading loses the backlog beyond a few frames
             cam_backlog += cam
             del cam_backlog[: _write(cam_fd, cam_backlog)]
             if len(cam_backlog) > CAMERA_BACKLOG_BYTES:
@@ -325,4 +367,4 @@ def print_transition(t: Transition) -> None:
     print(f"emulator: tick {t.tick} t={t.t_us / 1e6:.3f} s {t.what}", file=sys.stderr, flush=True)
 
 
-__all__ = ["GENERATOR", "Emulator", "open_pty", "serve", "P"]
+__all__ = ["GENERATOR", "Emulator", "close_fifo", "open_fifo", "open_pty", "serve", "P"]

@@ -1,5 +1,6 @@
 """The host's byte links to the device and the camera: a serial port (pyserial; a pty path works too), a
-plain pty/file path for the camera, and the in-process lockstep link to an :class:`rig.emulator.Emulator`.
+plain path for the camera (the emulator's named pipe, or a pty), and the in-process lockstep link to an
+:class:`rig.emulator.Emulator`.
 
 A link has ``write(data)``, ``read(timeout_s) -> bytes`` (what arrived, waiting at most ``timeout_s``; b""
 when nothing did) and ``close()``; a link that has gone raises :class:`LinkLost`.
@@ -13,6 +14,8 @@ import select
 from hea_core.errors import HEAError, InputError
 
 DEFAULT_BAUD = 1_000_000
+#: bytes a camera read takes at most (a few rendered frames)
+MAX_READ = 1 << 20
 
 
 class LinkLost(HEAError):
@@ -60,7 +63,7 @@ class SerialLink:
 
 
 class FdLink:
-    """A readable path opened non-blocking (the emulator's camera pty)."""
+    """A readable path opened non-blocking (the emulator's camera pipe); a read takes all that is there."""
 
     def __init__(self, path: str):
         try:
@@ -82,12 +85,18 @@ class FdLink:
         r, _, _ = select.select([self.fd], [], [], max(0.0, timeout_s))
         if not r:
             return b""
-        try:
-            return os.read(self.fd, 1 << 16)
-        except BlockingIOError:
-            return b""
-        except OSError as e:
-            raise LinkLost(f"{self.path}: {e}") from None
+        out = bytearray()
+        while len(out) < MAX_READ:
+            try:
+                chunk = os.read(self.fd, 1 << 16)
+            except BlockingIOError:
+                break
+            except OSError as e:
+                raise LinkLost(f"{self.path}: {e}") from None
+            if not chunk:
+                break
+            out += chunk
+        return bytes(out)
 
     def close(self) -> None:
         os.close(self.fd)

@@ -2,9 +2,9 @@
 
 Rendering a frame takes several device ticks (perf/RESULTS.md, rig), so in real time the emulator hands
 each exposure (frame index, tube angle, noise seed) to this process and takes its JPEG back when done, at
-most ``depth`` frames in flight; the tick loop never waits for a frame. The emulator drops (and counts) a
-frame that is not back by its delivery time, or that it could not hand over because ``depth`` frames were
-still being rendered (:meth:`rig.emulator.Emulator.start_render_worker`).
+most ``depth`` frames in flight; the tick loop never waits for a frame. The emulator sends a frame not back
+by its delivery time when it is back, marked late, and drops (and counts) one it could not hand over because
+``depth`` frames were still being rendered (:meth:`rig.emulator.Emulator._camera`).
 """
 
 from __future__ import annotations

@@ -82,6 +82,10 @@ class RunStats:
     camera_missing: int = 0
     #: frames the emulator reports it dropped (the last header's ``dropped``)
     camera_dropped: int = 0
+    #: frames that came past the camera's latency (header ``late_us``): logged, not used by the laws
+    camera_late: int = 0
+    #: frames of a backlog logged without being measured (only the newest of a read is)
+    camera_skipped: int = 0
 
 
 class Host:
@@ -110,7 +114,7 @@ class Host:
         self.estop_requested = False
         #: called with each SAMPLES frame and its SI rows (the app's live plots)
         self.on_samples = None
-        self._frame_i: int | None = None
+        self._frames_seen: set[int] = set()
         self._now_tick: int | None = None
 
     # -- sending and receiving ---------------------------------------------------------------------------
@@ -232,6 +236,9 @@ class Host:
         stuck_run, stuck_val = 0, None
         dev_since = None
         self.last_rx = self.clock()
+        if self.camera_link is not None:
+            # frames from before the run (the camera ran while the host connected): not this run's
+            self.camera_link.read(0.0)
         while True:
             try:
                 data = self.link.read(cfg.tick_s)
@@ -331,19 +338,28 @@ class Host:
         data = self.camera_link.read(0.0)
         if not data:
             return
-        for head, image in self.frames.feed(data):
+        frames = self.frames.feed(data)
+        for k, (head, image) in enumerate(frames):
+            if image and k < len(frames) - 1:
+                # a backlog (the host was held up): only the newest frame is measured, so that measuring
+                # stale frames does not hold the tick loop up further; the others are logged unmeasured
+                image = b""
+                head = {**head, "tip_y_m": None, "skipped": True}
+                self.stats.camera_skipped += 1
             i = int(head.get("i", -1))
-            if self._frame_i is not None and i > self._frame_i + 1:
-                self.stats.camera_missing += i - self._frame_i - 1
-            self._frame_i = i
-            self.stats.camera_dropped = int(head.get("dropped", self.stats.camera_dropped))
-            ty, tx, ang, ok = head.get("tip_y_m"), head.get("tip_x_m"), head.get("angle_rad"), True
+            self._frames_seen.add(i)
+            self.stats.camera_missing = max(self._frames_seen) - min(self._frames_seen) + 1 - len(self._frames_seen)
+            self.stats.camera_dropped = max(self.stats.camera_dropped, int(head.get("dropped", 0)))
+            late = int(head.get("late_us", 0)) > 0
+            self.stats.camera_late += late
+            ty, tx, ang = head.get("tip_y_m"), head.get("tip_x_m"), head.get("angle_rad")
+            ok = not head.get("skipped")
             if image:
                 ty, meas = self._measure(image, float(head.get("scale", 1.0)))
                 ok = ty is not None
                 tx, ang = (meas.get("tip_x_mm") or math.nan) * 1e-3, math.radians(meas.get("angle_deg") or math.nan)
                 log.latest_frame(head, image, meas)
-            if ok:
+            if ok and not late:  # a late frame is logged, the laws keep the camera's latency
                 self.obs.tip_y_m, self.obs.tip_x_m, self.obs.angle_rad = float(ty), tx, ang
             self.stats.camera_frames += 1
             # the device's clock when the host has the frame: the end of the latest tick it reported

@@ -154,6 +154,8 @@ def run_experiment(
         camera_frames=stats.camera_frames,
         camera_missing=stats.camera_missing,
         camera_dropped=stats.camera_dropped,
+        camera_late=stats.camera_late,
+        camera_skipped=stats.camera_skipped,
         latency_p50_ms=_pct(stats.latency_s, 50),
         latency_p99_ms=_pct(stats.latency_s, 99),
         latency_max_ms=_pct(stats.latency_s, 100),

@@ -410,3 +410,36 @@ def test_rig_runs_on_the_emulator_live_and_stops(page, server, shots):
     assert runs(server["db"])["status"].tolist() == ["complete"]
     page.click("#rig-estop")
     wait_until(lambda: "emergency stop" in page.inner_text("#rig-msg"), 30)
+
+
+def pick(page, dropdown, option):
+    page.click(f"#{dropdown}")
+    page.locator(".dash-dropdown-option").filter(has_text=re.compile(rf"^\s*{option}\s*$")).first.click()
+
+
+def test_rig_shows_the_render_cameras_frame_with_the_measured_centreline(page, server, shots):
+    """The emulator's render camera: the position loop on the measured tip, the page showing the latest frame
+    with the centreline the host measured on it (the frame's own numbers, from the run's frame.json)."""
+    go(page, server, "/rig", "#rig-connect")
+    pick(page, "rig-camera", "render")
+    pick(page, "rig-exp", "position")
+    page.click("#rig-connect")
+    wait_until(lambda: "(camera render)" in page.inner_text("#rig-msg"), 240)
+    page.fill("#rig-duration", "2")
+    page.click("#rig-start")
+    try:
+        wait_until(lambda: "position: complete" in page.inner_text("#rig-status"), 240)
+        wait_until(lambda: page.locator("#rig-fig-tip .imagelayer image").count() == 1, 30)
+    except AssertionError:
+        raise AssertionError(page.inner_text("#rig-status") + " | " + page.inner_text("#rig-msg")) from None
+    title = page.inner_text("#rig-fig-tip .gtitle")
+    run_dir = max((server["out"] / "rig").iterdir())
+    frame = json.loads((run_dir / "frame.json").read_text())
+    assert f"Camera frame {frame['i']} " in title and "measured" in title and frame["ok"]
+    # the centreline trace drawn over the frame is the host's measurement of that frame
+    assert page.locator("#rig-fig-tip .scatterlayer .trace").count() == 2
+    src = page.locator("#rig-fig-tip .imagelayer image").get_attribute("href")
+    assert src.endswith(frame["jpeg_base64"][-40:])
+    page.locator("#rig-fig-tip").screenshot(path=shots / "app_rig_camera.png")
+    page.screenshot(path=shots / "app_rig_render.png", full_page=True)
+    assert page.errors == []

@@ -41,14 +41,27 @@ def layout(state):
                         ui.field(
                             "port", ui.text_input("rig-port", "emulator", width=220), hint="a serial port or emulator"
                         ),
+                        ui.field(
+                            "camera",
+                            dcc.Dropdown(
+                                id="rig-camera",
+                                options=list(services.CAMERAS),
+                                value="ideal",
+                                clearable=False,
+                                style={"width": "120px"},
+                            ),
+                            hint="the emulator's",
+                        ),
                         html.Button("Connect", id="rig-connect"),
                     ],
                     className="row",
                 ),
                 html.P(
                     "The emulator runs the device's logic on control's drive model in real time (synthetic data: "
-                    "seeded sensor noise, 10-bit ADC), with an ideal camera (tip y plus 0.1 mm noise); its tip rests "
-                    "on the load cell when the experiment chosen at Connect is the force test.",
+                    "seeded sensor noise, 10-bit ADC), with an ideal camera (tip y plus 0.1 mm noise) or a render "
+                    "camera (frames of the tube, 400x300 px, that the host measures: the latest is shown with the "
+                    "centreline measured on it); its tip rests on the load cell when the experiment chosen at "
+                    "Connect is the force test.",
                     className="hint",
                 ),
             ),
@@ -82,7 +95,7 @@ def layout(state):
                 [
                     ui.graph("rig-fig-p", height=320),
                     ui.graph("rig-fig-v", height=220),
-                    ui.graph("rig-fig-tip", height=320),
+                    ui.graph("rig-fig-tip", height=380),
                 ]
             ),
             ui.section("Fault counters", html.Div(id="rig-counters")),
@@ -103,6 +116,12 @@ def _figures(st: dict):
     fv.add_scatter(x=t, y=s["hp"], name="HP valve", line={"shape": "hv"})
     fv.add_scatter(x=t, y=[v * 0.9 for v in s["lp"]], name="LP valve (x0.9)", line={"shape": "hv"})
     ui.layout(fv, "Valve bits applied by the device", "time (s)", "open", height=220)
+    ft = _frame_figure(st["frame"]) if "frame" in st else _tube_figure(st)
+    return fp, fv, ft
+
+
+def _tube_figure(st: dict):
+    """The ideal camera: the tube drawn from the measured tip angle."""
     ft = go.Figure()
     if "centreline_mm" in st:
         c = st["centreline_mm"]
@@ -112,7 +131,24 @@ def _figures(st: dict):
     title = f"Tube from the camera (tip y {ty:.1f} mm)" if ty is not None else "Tube from the camera (no frame yet)"
     ui.layout(ft, title, "x along the straight tube (mm)", "y toward the bend (mm)", height=320)
     ft.update_yaxes(scaleanchor="x")
-    return fp, fv, ft
+    return ft
+
+
+def _frame_figure(f: dict):
+    """The render camera: its latest frame with the centreline and tip the host measured on it (pixels)."""
+    w, h = f["size_px"]
+    ft = go.Figure()
+    ft.add_trace(go.Image(source=f["src"], name="camera frame", hoverinfo="skip"))
+    if f["centreline_px"]:
+        u, v = zip(*f["centreline_px"])
+        ft.add_scatter(x=u, y=v, name="measured centreline", mode="lines", line={"color": "#00e5ff", "width": 3})
+    if f.get("tip_px"):
+        ft.add_scatter(x=[f["tip_px"][0]], y=[f["tip_px"][1]], name="measured tip", mode="markers", marker={"size": 11})
+    what = "measured" if f["ok"] else f"not measured ({', '.join(f['flags']) or 'no tube found'})"
+    ui.layout(ft, f"Camera frame {f['i']} at {f['t_s']:.2f} s, {what}", "u (px)", "v (px)", height=380)
+    ft.update_xaxes(range=[-0.5, w - 0.5], showgrid=False)
+    ft.update_yaxes(range=[h - 0.5, -0.5], showgrid=False, scaleanchor="x")
+    return ft
 
 
 def register(app, state):
@@ -127,15 +163,17 @@ def register(app, state):
         State("rig-port", "value"),
         State("rig-exp", "value"),
         State("rig-duration", "value"),
+        State("rig-camera", "value"),
         prevent_initial_call=True,
     )
-    def _action(_c, _s, _p, _e, port, exp, duration):
+    def _action(_c, _s, _p, _e, port, exp, duration, camera):
         from dash import ctx
 
         try:
             which = ctx.triggered_id
             if which == "rig-connect":
-                st = rig.connect((port or "emulator").strip(), "load-cell" if exp == "force-test" else "free")
+                fixture = "load-cell" if exp == "force-test" else "free"
+                st = rig.connect((port or "emulator").strip(), fixture, camera or "ideal")
             elif which == "rig-start":
                 st = rig.start(exp, float(duration or 5.0), state.db)
             elif which == "rig-stop":

@@ -1,11 +1,13 @@
 """The Rig page's actions: connect to the device (the emulator by default), run an experiment, stop it,
 emergency stop, and the live state for the plots.
 
-Connect with ``emulator`` starts ``hea rig emulate`` (its own process); Start runs ``hea rig run --json`` in
+Connect with ``emulator`` starts ``hea rig emulate`` (its own process; its camera ``ideal``, the tip with
+noise, or ``render``, frames of the tube the host measures); Start runs ``hea rig run --json`` in
 its own process (the CLI itself, so the document is the CLI's), logging to ``<out>/rig/<time>``. The
 host's tick loop must not share the app's interpreter: the app's background jobs (the materials fits)
 would take its time and its commands would be late. The live plots read the run's log as it is written
-(``samples.csv`` flushed every 100 ms, ``camera.csv``, ``events.csv``); Stop sends SIGTERM (a normal end),
+(``samples.csv`` flushed every 100 ms, ``camera.csv``, ``events.csv``, and a render camera's latest frame
+with the centreline the host measured on it, ``frame.json``); Stop sends SIGTERM (a normal end),
 EMERGENCY STOP sends SIGUSR1 (the run's ESTOP), or, with no run, an ESTOP frame to the device.
 """
 
@@ -24,12 +26,13 @@ import pandas as pd
 
 from hea_core.errors import InputError
 from rig import protocol as P
-from rig.camera import layer_arc
+from rig.camera import FULL_SIZE_PX, layer_arc
 from rig.experiments import NAMES
 from rig.link import SerialLink
 from rig.session import start_emulator
 
 EXPERIMENTS = NAMES
+CAMERAS = ("ideal", "render")
 TAIL_BYTES = 400_000  # about 10 s of samples
 _RIGS: dict[int, LiveRig] = {}
 
@@ -50,6 +53,29 @@ def _tail(path: Path, n_bytes: int = TAIL_BYTES) -> pd.DataFrame | None:
         return pd.read_csv(io.BytesIO(header + body))
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
         return None
+
+
+def latest_frame(run_dir: Path) -> dict | None:
+    """The run's latest rendered camera frame (``frame.json``, rig.runlog) as the page draws it: the JPEG as a
+    data URI, its size, and the centreline and tip the host measured on it (pixels)."""
+    path = run_dir / "frame.json"
+    if not path.exists():
+        return None
+    try:
+        f = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    scale = float(f.get("scale") or 1.0)
+    return {
+        "i": f.get("i"),
+        "t_s": f.get("t_us", 0) * 1e-6,
+        "ok": bool(f.get("ok")),
+        "flags": f.get("flags") or [],
+        "size_px": [round(n * scale) for n in FULL_SIZE_PX],
+        "src": "data:image/jpeg;base64," + f.get("jpeg_base64", ""),
+        "centreline_px": f.get("centreline_px") or [],
+        "tip_px": f.get("tip_px"),
+    }
 
 
 class LiveRig:
@@ -91,14 +117,17 @@ class LiveRig:
     def running(self) -> bool:
         return self.run is not None and self.run.poll() is None
 
-    def connect(self, port: str = "emulator", fixture: str = "free") -> dict:
-        """``emulator``: start one (the tip on the load cell with ``fixture="load-cell"``); else a serial port."""
+    def connect(self, port: str = "emulator", fixture: str = "free", camera: str = "ideal") -> dict:
+        """``emulator``: start one (the tip on the load cell with ``fixture="load-cell"``, its camera
+        ``camera``: ideal or render); else a serial port."""
         if self.running:
             raise InputError("a run is in progress: stop it first", column="port")
+        if camera not in CAMERAS:
+            raise InputError(f"unknown camera {camera!r}; expected one of {', '.join(CAMERAS)}", column="camera")
         self.disconnect()
         if port == "emulator":
-            self.emulator, self.port, self.camera_port = start_emulator(["--fixture", fixture])
-            self.status = f"connected: emulator {self.port}"
+            self.emulator, self.port, self.camera_port = start_emulator(["--fixture", fixture, "--camera", camera])
+            self.status = f"connected: emulator {self.port} (camera {camera})"
         else:
             SerialLink(port).close()  # it opens (else InputError naming the port)
             self.port = port
@@ -197,6 +226,9 @@ class LiveRig:
                         doc["tip_y_mm"] = float(ok["tip_y_m"].iloc[-1] * 1e3)
                         x, y, _ = layer_arc(float(ok["angle_rad"].iloc[-1]), 0.17)
                         doc["centreline_mm"] = {"x": (x * 1e3).tolist(), "y": (y * 1e3).tolist()}
+                frame = latest_frame(self.run_dir)
+                if frame is not None:
+                    doc["frame"] = frame
             ev = _tail(self.run_dir / "events.csv", 100_000)
             if ev is not None and len(ev):
                 events = (
