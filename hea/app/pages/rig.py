@@ -141,7 +141,9 @@ def _frame_figure(f: dict):
     ft.add_trace(go.Image(source=f["src"], name="camera frame", hoverinfo="skip"))
     if f["centreline_px"]:
         u, v = zip(*f["centreline_px"])
-        ft.add_scatter(x=u, y=v, name="measured centreline", mode="lines", line={"color": "#00e5ff", "width": 3})
+        ft.add_scatter(
+            x=u, y=v, name="measured centreline", mode="lines", line={"color": "#00e5ff", "width": 1.5}, opacity=0.9
+        )
     if f.get("tip_px"):
         ft.add_scatter(x=[f["tip_px"][0]], y=[f["tip_px"][1]], name="measured tip", mode="markers", marker={"size": 11})
     what = "measured" if f["ok"] else f"not measured ({', '.join(f['flags']) or 'no tube found'})"
