@@ -14,8 +14,8 @@
    same targets.
 4. ``camera``: the render camera in real time (the emulator's render process at ``--scales``, default
    0.625 of 800x600): frames a second the host received and measured, frames dropped and missing, render
-   time, the emulator's tick overruns, while the host runs the bending test (open-loop steps, every frame
-   measured); and
+   time, the emulator's tick overruns, while the host runs the staircase (open-loop steps) and measures every
+   frame; and
    the host's measurement accuracy on rendered frames of known tip (``--baseline`` adds a run with the
    ideal camera).
 
@@ -79,7 +79,7 @@ def latency(ticks: int, busy: bool, watchdog_ms: int = 50) -> dict:
 
 
 def camera(duration_s: float, scale: float, mode: str = "render") -> dict:
-    """The bending test (pressure steps 50-300 kPa, open loop, the camera read and measured by the host) for
+    """The staircase (pressure steps 50-250 kPa, open loop; the host reads and measures every camera frame) for
     ``duration_s`` against the real-time emulator with its ``mode`` camera (render: in its own process at
     ``scale`` of 800x600): frames the host received and measured a second,
     frames dropped (the emulator's count) and missing (the host's count of skipped indices), the render
@@ -87,18 +87,22 @@ def camera(duration_s: float, scale: float, mode: str = "render") -> dict:
     import re
 
     from rig.link import FdLink, SerialLink
-    from rig.runtime import HostConfig
+    from rig.runtime import Host, HostConfig
     from rig.session import Links, run_experiment, start_emulator
 
     t_start = time.monotonic()
     proc, dev, cam = start_emulator(["--camera", mode, "--camera-scale", str(scale)])
     start_s = time.monotonic() - t_start
     links = Links(SerialLink(dev), FdLink(cam), process=proc, port=dev)
+    # a shared machine stalls the host past the default watchdog (the run would end in the safe state): the
+    # camera's figures need the run to go on, as the latency benchmark's do
     cfg = HostConfig(watchdog_ms=1000, silence_s=1.0)
     load0 = os.getloadavg()[0]
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            doc = run_experiment(links, "bending-test", tmp, duration_s=duration_s, config=cfg)
+            # the staircase (open loop, 50-250 kPa) with the camera read and every frame measured by the host
+            host = Host(links.device, links.camera, cfg)
+            doc = run_experiment(links, "staircase", tmp, duration_s=duration_s, config=cfg, host=host)
             cam_log = pd.read_csv(f"{tmp}/camera.csv")
     finally:
         links.device.close()

@@ -29,6 +29,13 @@ ESTOP_STYLE = {
 }
 
 
+def _choice(label: str, id_: str, options, value: str, width_px: int, **kw):
+    dropdown = dcc.Dropdown(
+        id=id_, options=list(options), value=value, clearable=False, style={"width": f"{width_px}px"}
+    )
+    return ui.field(label, dropdown, **kw)
+
+
 def layout(state):
     return html.Div(
         [
@@ -41,17 +48,7 @@ def layout(state):
                         ui.field(
                             "port", ui.text_input("rig-port", "emulator", width=220), hint="a serial port or emulator"
                         ),
-                        ui.field(
-                            "camera",
-                            dcc.Dropdown(
-                                id="rig-camera",
-                                options=list(services.CAMERAS),
-                                value="ideal",
-                                clearable=False,
-                                style={"width": "120px"},
-                            ),
-                            hint="the emulator's",
-                        ),
+                        _choice("camera", "rig-camera", services.CAMERAS, "ideal", 120, hint="the emulator's"),
                         html.Button("Connect", id="rig-connect"),
                     ],
                     className="row",
@@ -69,16 +66,7 @@ def layout(state):
                 "Experiment",
                 html.Div(
                     [
-                        ui.field(
-                            "experiment",
-                            dcc.Dropdown(
-                                id="rig-exp",
-                                options=list(services.EXPERIMENTS),
-                                value="chirp",
-                                clearable=False,
-                                style={"width": "200px"},
-                            ),
-                        ),
+                        _choice("experiment", "rig-exp", services.EXPERIMENTS, "chirp", 200),
                         ui.field("duration", ui.number_input("rig-duration", 5.0, width=90), "s"),
                         html.Button("Start", id="rig-start"),
                         html.Button("Stop", id="rig-stop"),
