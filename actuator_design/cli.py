@@ -12,12 +12,28 @@ from hea_core.outpath import check_output
 MAX_FEM_PRESSURES = 1000
 
 
-def _design_options(p, with_turns=True):
+#: most hoop turns of a design (actuator_design.geometry.max_turns bounds them by the length too)
+MAX_TURNS = 20000
+
+
+def _mesh_turns_bytes(turns):
+    from actuator_design.meshes import mesh_bytes
+
+    return mesh_bytes(0.17, turns)
+
+
+def _table_bytes(n_pressures):
+    from actuator_design.designfile import table_bytes
+
+    return table_bytes(n_pressures)
+
+
+def _design_options(p, with_turns=True, turns_type=None):
     p.add_argument("--material", default="PDMS", help="library material name (default PDMS)")
     if with_turns:
         p.add_argument(
             "--turns",
-            type=bounded(int, minimum=0, maximum=20000),
+            type=turns_type or bounded(int, minimum=0, maximum=MAX_TURNS),
             default=240,
             help="hoop fiber turns over the length (default 240)",
         )
@@ -214,7 +230,15 @@ def register(subparsers) -> None:
     )
     c.add_argument(
         "--n-pressures",
-        type=bounded(int, minimum=2, maximum=6001, unit="pressures", why="a 0.1 kPa grid"),
+        type=bounded(
+            int,
+            minimum=2,
+            maximum=6001,
+            unit="pressures",
+            disk=_table_bytes,
+            what="a design.json of {v:g} pressures",
+            why="a 0.1 kPa grid",
+        ),
         default=61,
         help="table pressures 0..600 kPa (default 61: 10 kPa)",
     )
@@ -228,7 +252,10 @@ def register(subparsers) -> None:
         "(as slicers read them), GLB in metres (glTF's unit)",
     )
     m.add_argument("--design", default=None, help="design.json (else the design options below)")
-    _design_options(m)
+    mesh_turns = bounded(
+        int, minimum=0, maximum=MAX_TURNS, memory=_mesh_turns_bytes, what="the meshes of {v:g} turns on a 170 mm tube"
+    )
+    _design_options(m, turns_type=mesh_turns)
     m.add_argument(
         "--pressure-kPa",
         type=bounded(minimum=0, maximum=600, unit="kPa"),
@@ -586,6 +613,7 @@ def cmd_mesh(args) -> int:
             file=args.out,
         )
     d = _design_from_args(args)
+    meshes.check_mesh_size(d, "--design" if args.design else "--turns x --length-mm")
     from hea_core.cliargs import check_number
 
     check_number(args.pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)
@@ -664,7 +692,7 @@ def cmd_fem(args) -> int:
             f"--pressure-kPa {args.pressure_kPa!r}: {p.size} pressures; at most {MAX_FEM_PRESSURES} (each is a "
             "load step of the FEM ramp)"
         )
-    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=20000, integer=True)]
+    turns = [int(round(t)) for t in _floats(args.turns, "--turns", None, minimum=0, maximum=MAX_TURNS, integer=True)]
     materials = [m.strip() for m in (args.materials or args.material).split(",") if m.strip()]
     for m in materials:
         get_material(m)
@@ -678,13 +706,18 @@ def cmd_fem(args) -> int:
         return _fem_one(args, None, None, p, out, cache)
     if len(turns) * len(materials) == 1:
         return _fem_one(args, materials[0], turns[0], p, out, cache)
+    if len(materials) * len(turns) * p.size > sweep.MAX_STEPS:  # before a Design for each of them is made
+        args.material, args.turns = materials[0], 0  # the mesh hardly depends on the turns
+        sweep.check_sweep_size([_design_from_args(args)] * (len(materials) * len(turns)), p.size, args.mesh,
+                               args.element, None, "--materials x --turns x --pressure-kPa")  # fmt: skip
     designs = []
     for m in materials:
         for n in turns:
             args.material, args.turns = m, n
             designs.append(_design_from_args(args))
-    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     executor = args.scheduler or ("serial" if args.serial else "dask")
+    sweep.check_sweep_size(designs, p.size, args.mesh, args.element, executor, "--materials x --turns x --pressure-kPa")
+    tasks = [sweep.make_task(d, p, args.mesh, args.blocked_force, element=args.element) for d in designs]
     info(f"FEM sweep: {len(tasks)} design(s) x {p.size} pressure(s), mesh {args.mesh}, executor {executor}")
     docs = sweep.run(tasks, executor, cache_dir=cache, progress=not args.json)
     import pandas as pd
@@ -739,6 +772,7 @@ def _fem_one(args, material, turns, p, out, cache):
     if material is not None:
         args.material, args.turns = material, turns
     d = _design_from_args(args)
+    _check_fem_size(args, d, p.size + 1, 1)  # the states of every pressure are kept for the XDMF file
     from tqdm import tqdm
 
     top = float(max(p))
@@ -821,6 +855,19 @@ def _fem_one(args, material, turns, p, out, cache):
     return 0
 
 
+def _check_fem_size(args, design, n_states, at_once):
+    from actuator_design.fem.mesh import check_fem_size
+
+    check_fem_size(
+        design,
+        args.mesh,
+        args.element,
+        n_states,
+        f"--mesh {args.mesh} --element {args.element} (a {design.length_m * 1e3:g} mm tube)",
+        runs_at_once=at_once,
+    )
+
+
 def _pct(v) -> str:
     return "-" if v is None else f"{100 * v:.1f} %"
 
@@ -853,6 +900,36 @@ def cmd_validate(args) -> int:
                 sys.stdout.write(f"{label}points beyond the 5 % goal: {len(part['beyond_goal'])}\n")
         info(f"wrote {s['table']} and {s['figure']}" + (f", {seg['table']} and {seg['figure']}" if seg else ""))
     return 0
+
+
+def _pop_seconds(pop_size):
+    from actuator_design.inverse.search import N_GEN, search_seconds
+
+    return search_seconds(pop_size, N_GEN)
+
+
+def _gen_seconds(n_gen):
+    from actuator_design.inverse.search import POP_SIZE, search_seconds
+
+    return search_seconds(POP_SIZE, n_gen)
+
+
+def _samples_seconds(samples):
+    from actuator_design.inverse.search import samples_seconds
+
+    return samples_seconds(samples)
+
+
+def _check_seconds(n):
+    from actuator_design.inverse.verify import check_seconds
+
+    return check_seconds(n)
+
+
+def _rounds_seconds(rounds):
+    from actuator_design.inverse.verify import check_seconds
+
+    return check_seconds(3 * rounds)
 
 
 def _register_inverse(sub) -> None:
@@ -895,13 +972,15 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     a("--length-mm", default=None, help="length bounds low:high (mm, default 80:250)")
     a(
         "--pop-size",
-        type=bounded(int, minimum=4, maximum=1000),
+        type=bounded(
+            int, minimum=4, maximum=1000, seconds=_pop_seconds, what="a population of {v:g} over 30 generations"
+        ),
         default=None,
         help="population of the genetic search (default 30; path/segments 60)",
     )
     a(
         "--generations",
-        type=bounded(int, minimum=1, maximum=1000),
+        type=bounded(int, minimum=1, maximum=1000, seconds=_gen_seconds, what="{v:g} generations of 30 designs"),
         default=None,
         help="generations (default 30; path or segments 80)",
     )
@@ -913,22 +992,22 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     )
     a(
         "--samples",
-        type=bounded(int, minimum=2, maximum=10000),
+        type=bounded(int, minimum=2, maximum=10000, seconds=_samples_seconds, what="{v:g} samples of 8 candidates"),
         default=64,
         help="modulus samples for the probabilities (default 64)",
     )
     a(
         "--fem-check",
-        type=bounded(int, minimum=0, maximum=16),
+        type=bounded(int, minimum=0, maximum=16, seconds=_check_seconds, what="{v:g} FEM checks on the coarse mesh"),
         default=3,
         help="FEM-check this many of the best designs (0: none; default 3)",
     )
     a("--fem-mesh", choices=("tiny", "coarse", "default"), default="coarse", help="FEM mesh (default coarse)")
     a(
         "--fem-rounds",
-        type=bounded(int, minimum=0, maximum=10),
-        default=2,
-        help="output-space-mapping rounds when the FEM misses (default 2)",
+        type=bounded(int, minimum=0, maximum=10, seconds=_rounds_seconds, what="{v:g} rounds of 3 FEM checks"),
+        default=4,
+        help="output-space-mapping rounds when the FEM misses (default 4)",
     )
     a("--scheduler", default=None, help="Dask scheduler tcp://host:port (default a LocalCluster)")
     a("--serial", action="store_true", help="run the FEM checks in this process")
