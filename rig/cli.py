@@ -1,7 +1,8 @@
 """``hea rig``: drive the bench through its device, or an emulator of it.
 
     hea rig ports [--json]
-    hea rig emulate [--design design.json] [--fixture free|load-cell] [--camera ideal|render|off] [--seed N]
+    hea rig emulate [--design design.json] [--fixture free|load-cell] [--camera ideal|render|off]
+                    [--camera-scale S] [--seed N]
                     [--duration-s S] [--corrupt P] [--loss P] [--silence START:S] [--stuck START]
                     [--offset START:KPA] [--disconnect START] [--leak START:ML_PER_S] [--overpressure START]
                     [--json]
@@ -10,7 +11,7 @@
                 [--camera-port PATH]
     hea rig check --port PORT|emulator [--json]
 
-``emulate`` prints the device's pty path (and the camera's) on its first stdout line and runs until stopped
+``emulate`` prints the device's pty path (and the camera's named pipe) on its first stdout line and runs until stopped
 (or ``--duration-s``); fault times are seconds after the device is first armed. ``run --port emulator``
 starts one for the run (with the faults given) and stops it after. A run ends normally on SIGTERM and
 with the emergency stop on SIGUSR1 (the app's Stop and EMERGENCY STOP).
@@ -23,6 +24,7 @@ import sys
 
 from hea_core.cliargs import bounded, output_folder
 from hea_core.output import nan_to_none
+from rig.camera import RENDER_SCALE
 
 #: fault start times and emulator durations: at most a day of emulated bench time
 DAY_S = 86400.0
@@ -103,6 +105,14 @@ def register(subparsers) -> None:
     e.add_argument("--design", help="design.json (default the paper's linear C_A)")
     e.add_argument("--fixture", choices=("free", "load-cell"), default="free", help="tip free or on the load cell")
     e.add_argument("--camera", choices=("ideal", "render", "off"), default="ideal", help="camera side channel")
+    e.add_argument(
+        "--camera-scale",
+        type=bounded(minimum=0.1, maximum=1.0, why="a fraction of the 800x600 camera"),
+        default=RENDER_SCALE,
+        dest="camera_scale",
+        help=f"render camera's resolution as a fraction of 800x600 (default {RENDER_SCALE:g}: 400x300 px, which "
+        "renders within the 33 ms frame period; 1 renders the full frame, too slow for 30 frames/s)",
+    )
     e.add_argument("--seed", type=SEED, default=0, help="seed of the sensor and camera noise (default 0)")
     e.add_argument(
         "--duration-s",
@@ -174,18 +184,21 @@ def _emulate(args) -> int:
     import signal
 
     from rig.camera import CameraSpec
-    from rig.emulator import Emulator, open_pty, print_transition, serve
+    from rig.emulator import Emulator, close_fifo, open_fifo, open_pty, print_transition, serve
 
     emu = Emulator(
         args.design,
         args.fixture,
         fault_plan(args),
-        CameraSpec(mode=args.camera, seed=args.seed).validate(),
+        CameraSpec(mode=args.camera, seed=args.seed, scale=args.camera_scale).validate(),
         args.seed,
         on_transition=print_transition,
     )
+    # the render camera in its own process, ready before the paths are printed (its first frames would
+    # otherwise be dropped while vision loads)
+    emu.start_render_worker()
     dev_fd, dev_slave, dev_path = open_pty()
-    cam_fd, cam_slave, cam_path = open_pty() if args.camera != "off" else (None, None, None)
+    cam_fd, cam_path = open_fifo() if args.camera != "off" else (None, None)
     stop = {"now": False}
     signal.signal(signal.SIGTERM, lambda *a: stop.update(now=True))
     if args.json:
@@ -196,10 +209,12 @@ def _emulate(args) -> int:
         counts = serve(emu, dev_fd, cam_fd, args.duration_s, stop=lambda: stop["now"])
     except KeyboardInterrupt:
         counts = {}
-    print(f"emulator: stopped {counts}", file=sys.stderr, flush=True)
-    for fd in (dev_fd, dev_slave, cam_fd, cam_slave):
-        if fd is not None:
-            os.close(fd)
+    counts["camera"] = emu.close()
+    print(f"emulator: stopped {json.dumps(counts)}", file=sys.stderr, flush=True)
+    for fd in (dev_fd, dev_slave):
+        os.close(fd)
+    if cam_fd is not None:
+        close_fifo(cam_fd, cam_path)
     return 0
 
 
