@@ -5,7 +5,7 @@
                     [--camera-scale S] [--seed N]
                     [--duration-s S] [--corrupt P] [--loss P] [--silence START:S] [--stuck START]
                     [--offset START:KPA] [--disconnect START] [--leak START:ML_PER_S] [--overpressure START]
-                    [--json]
+                    [--json] [--with-parent]
     hea rig run --port PORT|emulator --experiment chirp|staircase|position|cascade|force-test|bending-test
                 [--design design.json] [--duration-s S] --db hea.db --out DIR [--json] [emulator faults]
                 [--camera-port PATH]
@@ -121,6 +121,11 @@ def register(subparsers) -> None:
         help="stop after this long (default: run on)",
     )
     e.add_argument("--json", action="store_true", help="the first line is a JSON document with the paths")
+    e.add_argument(
+        "--with-parent",
+        action="store_true",
+        help="stop when standard input closes: the program that started the emulator has ended (even killed)",
+    )
     _faults(e)
     e.set_defaults(func=_emulate)
     r = sub.add_parser("run", help="run an experiment on the rig", epilog=RUN_EPILOG, formatter_class=fmt)
@@ -182,6 +187,8 @@ def _emulate(args) -> int:
     import json
     import os
     import signal
+    import threading
+    import time
 
     from rig.camera import CameraSpec
     from rig.emulator import Emulator, close_fifo, open_fifo, open_pty, print_transition, serve
@@ -201,6 +208,16 @@ def _emulate(args) -> int:
     cam_fd, cam_path = open_fifo() if args.camera != "off" else (None, None)
     stop = {"now": False}
     signal.signal(signal.SIGTERM, lambda *a: stop.update(now=True))
+    if args.with_parent:
+        # a host that dies without stopping its emulator (kill -9, a crashed app) closes this pipe; an
+        # emulator left running would hold a core and its render process for nobody. It runs on for half a
+        # second, so the device's watchdog still brings it to its safe state first, as on the bench.
+        def watch_parent():
+            sys.stdin.buffer.read()
+            time.sleep(0.5)
+            stop.update(now=True)
+
+        threading.Thread(target=watch_parent, daemon=True).start()
     if args.json:
         print(json.dumps({"device": dev_path, "camera": cam_path}), flush=True)
     else:

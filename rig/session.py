@@ -63,7 +63,8 @@ def start_emulator(args: list[str], timeout_s: float = 120.0) -> tuple[subproces
     # its messages go to a file, not a pipe nobody reads (a full pipe would stall the emulator's loop)
     err_file = tempfile.TemporaryFile("w+")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "hea", "rig", "emulate", "--json", *args],
+        [sys.executable, "-m", "hea", "rig", "emulate", "--json", "--with-parent", *args],
+        stdin=subprocess.PIPE,  # held open by this process: its end, however it ends, stops the emulator
         stdout=subprocess.PIPE,
         stderr=err_file,
         text=True,
