@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import plotly.graph_objects as go
-from dash import ALL, Input, Output, State, dcc, html, no_update
+from dash import ALL, Input, Output, State, ctx, dcc, html, no_update
 
 from hea.app import ui
 from hea.app.messages import error_line
@@ -46,6 +46,8 @@ def layout(state):
                 ui.job_panel("bench-ingest"),
                 ui.message("bench-msg"),
                 html.Div(id="bench-ingest-result"),
+                # re-draws the result while an earlier upload of a quick succession is still being ingested
+                dcc.Interval(id="bench-earlier-tick", interval=500, disabled=True),
             ),
             ui.section(
                 "Map a lab file's channels (sidecar)",
@@ -168,15 +170,21 @@ def register(app, state):
 
     @app.callback(
         Output("bench-ingest-result", "children"),
+        Output("bench-earlier-tick", "disabled"),
         Input("bench-ingest-done", "data"),
+        Input("bench-earlier-tick", "n_intervals"),
         State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
     )
-    def _ingested(job_id, jobs):
+    def _ingested(job_id, _n, jobs):
         res = state.jobs.result(job_id)
         if res is None:
-            return no_update
-        earlier = [_earlier(state, j) for j in reversed(jobs or []) if j != job_id]
+            return no_update, True
+        others = [j for j in reversed(jobs or []) if j != job_id]
+        pending = any(_running(state, j) for j in others)
+        if ctx.triggered_id == "bench-earlier-tick" and pending:
+            return no_update, False
+        earlier = [_earlier(state, j) for j in others]
         rep = res["report"]
         rows = [
             {
@@ -215,7 +223,7 @@ def register(app, state):
             ]
         if any(earlier):
             out += [html.H3("Earlier uploads"), html.Ul([e for e in earlier if e], id="bench-earlier")]
-        return out
+        return out, not pending
 
     _register_map(app, state)
 
@@ -342,6 +350,11 @@ def _ingest_job(progress, state, batch):
         return res
     finally:
         state.uploads.discard(batch.token)
+
+
+def _running(state, job_id) -> bool:
+    st = state.jobs.status(job_id)
+    return st is not None and st["state"] not in ("done", "error")
 
 
 def _earlier(state, job_id):
