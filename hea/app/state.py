@@ -50,6 +50,8 @@ class AppState:
     jobs: JobRunner
     uploads: Uploads
     objects: Registry = field(default_factory=Registry)
+    #: the Bench page's latest ingest jobs, oldest first (its "Earlier uploads")
+    recent_ingests: list[str] = field(default_factory=list)
 
     @property
     def app_design_path(self) -> Path:

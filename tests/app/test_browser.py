@@ -407,6 +407,7 @@ def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_pat
     assert abs(d["angle_deg"] - 45) < 1.0
 
 
+@pytest.mark.usefixtures("shared_data")  # the store's tensile tests come from ../shared
 def test_materials_page_shows_the_comparison(page, server, shots):
     page.goto(server["url"].rstrip("/") + "/materials")
     wait_until(

@@ -159,6 +159,7 @@ def test_ingest_of_a_data_file_with_its_sidecar_matches_cli(tmp_path, capsys):
     assert [f["status"] for f in doc["files"]] == ["ingested", "skipped"]
 
 
+@pytest.mark.usefixtures("shared_data")  # the store's tensile tests come from ../shared
 def test_list_show_and_fit_match_cli(app_store, capsys):
     rc, doc, _ = cli_json(capsys, "bench", "list", "--db", str(app_store), "--json")
     assert rc == 0 and bench_services.list_tests(app_store) == doc

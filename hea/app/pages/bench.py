@@ -22,6 +22,7 @@ TITLE = "Bench"
 _INGEST_LOCK = threading.Lock()
 #: earlier uploads listed under the last one
 MAX_EARLIER = 10
+_RECENT_LOCK = threading.Lock()
 
 
 def layout(state):
@@ -42,7 +43,6 @@ def layout(state):
                     "any problem stores nothing.",
                 ),
                 dcc.Store(id="bench-upload-batch"),
-                dcc.Store(id="bench-ingest-jobs", data=[]),
                 ui.job_panel("bench-ingest"),
                 ui.message("bench-msg"),
                 html.Div(id="bench-ingest-result"),
@@ -153,34 +153,35 @@ def register(app, state):
         Output("bench-ingest-job", "data"),
         Output("bench-ingest-tick", "disabled"),
         Output("bench-msg", "children", allow_duplicate=True),
-        Output("bench-ingest-jobs", "data"),
         Input("bench-upload-batch", "data"),
-        State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
     )
-    def _start(batch, jobs):
+    def _start(batch):
         if not batch:
-            return no_update, no_update, no_update, no_update
+            return no_update, no_update, no_update
         try:
             b = state.uploads.save(batch["contents"], batch["names"])
         except InputError as exc:
-            return no_update, True, error_line(exc), no_update
+            return no_update, True, error_line(exc)
         jid, tick, msg = ui.start_job(state.jobs, "ingest", _ingest_job, state, b)
-        return jid, tick, msg, ([*(jobs or []), jid])[-(MAX_EARLIER + 1) :]
+        # kept on the server: of two uploads in quick succession the browser may drop the first call's
+        # outputs (a newer call of the same callback supersedes it), and with them the first job's id
+        with _RECENT_LOCK:
+            state.recent_ingests = [*state.recent_ingests, jid][-(MAX_EARLIER + 1) :]
+        return jid, tick, msg
 
     @app.callback(
         Output("bench-ingest-result", "children"),
         Output("bench-earlier-tick", "disabled"),
         Input("bench-ingest-done", "data"),
         Input("bench-earlier-tick", "n_intervals"),
-        State("bench-ingest-jobs", "data"),
         prevent_initial_call=True,
     )
-    def _ingested(job_id, _n, jobs):
+    def _ingested(job_id, _n):
         res = state.jobs.result(job_id)
         if res is None:
             return no_update, True
-        others = [j for j in reversed(jobs or []) if j != job_id]
+        others = [j for j in reversed(state.recent_ingests) if j != job_id]
         pending = any(_running(state, j) for j in others)
         if ctx.triggered_id == "bench-earlier-tick" and pending:
             return no_update, False
