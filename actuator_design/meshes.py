@@ -68,13 +68,13 @@ def check_mesh_size(design, option: str) -> None:
     from hea_core.sizes import check_fits, format_bytes
 
     n = mesh_vertices(design.length_m, sum(sg.fiber_turns for sg in design.segments), design.cap_length_m)
+    need = n * VERTEX_BYTES
     what = f"the meshes of a {design.length_m * 1e3:g} mm tube with {design.fiber_turns} turns ({n:.3g} vertices)"
     if n > MAX_VERTICES:
         raise InputError(
-            f"{option}: {what}; at most {MAX_VERTICES:.3g} vertices (they would need about "
-            f"{format_bytes(design_mesh_bytes(design))})"
+            f"{option}: {what}; at most {MAX_VERTICES:.3g} vertices (they would need about {format_bytes(need)})"
         )
-    check_fits(design_mesh_bytes(design), what, option)
+    check_fits(need, what, option)
 
 
 def mesh_vertices(length_m: float, fiber_turns: float, cap_length_m: float = 0.0) -> float:

@@ -174,8 +174,10 @@ def make_tasks(
     length_m=(0.17,),
     winding_stiffening=False,
     fiber_diameter_m=None,
+    options="materials x r_in x wall x length x turns x pressures",
 ):
-    """The task list of a full-factorial sweep (pressures above the supply limit are refused)."""
+    """The task list of a full-factorial sweep (pressures above the supply limit are refused); a size
+    refusal names ``options``, the lists as the caller's user typed them."""
     from actuator_design.geometry import FIBER_DIAMETER_M
 
     if not materials:
@@ -195,7 +197,7 @@ def make_tasks(
         len(materials) * len(r_in_m) * len(wall_thickness_m) * len(length_m),
         t.size,
         p.size,
-        "materials x r_in x wall x length x turns x pressures",
+        options,
     )
     tasks = []
     for m in materials:
@@ -242,14 +244,15 @@ def tasks_from_options(
     n = number_list(turns, "--turns", None, minimum=0, maximum=20000, integer=True)
     p = np.asarray(number_list(pressure_kPa, "--pressure-kPa", "kPa", minimum=0.0)) * 1e3  # <= supply: make_tasks
     r_in, wall, length = mm(r_in_mm, "--r-in-mm"), mm(wall_mm, "--wall-mm"), mm(length_mm, "--length-mm")
-    check_sweep_size(
-        len(names) * len(r_in) * len(wall) * len(length),
-        len(n),
-        p.size,
-        "--materials x --r-in-mm x --wall-mm x --length-mm x --turns x --pressure-kPa",
-    )
     return make_tasks(
-        names, n, p, r_in_m=r_in, wall_thickness_m=wall, length_m=length, winding_stiffening=bool(winding_stiffening)
+        names,
+        n,
+        p,
+        r_in_m=r_in,
+        wall_thickness_m=wall,
+        length_m=length,
+        winding_stiffening=bool(winding_stiffening),
+        options="--materials x --r-in-mm x --wall-mm x --length-mm x --turns x --pressure-kPa",
     )
 
 
