@@ -7,8 +7,10 @@ uniform tubes).
 Tables come from :func:`actuator_design.evaluate.evaluate` (for a uniform tube exactly the moment balance of
 :func:`actuator_design.bending.solve`); a segmented tube's ``angle_rad`` is its tip angle and
 ``curvature_1_per_m`` the mean (angle over length), with ``max_stretch`` and ``tip_theta_rad`` beside them.
-The elastica of :mod:`actuator_design.elastica` is of the uniform tube: a segmented design carries no payload
-tables and no payload limit (``payload_note`` says so), and the drive then has no model for a tip mass.
+The payload tables of a segmented tube come from the elastica of its segments in series
+(:mod:`actuator_design.elastica`); its buckling limit is the uniform tube's of the same section and length, an
+estimate (``payload_note`` says so). The drive reads a segmented tube's payload tables; a mass without a
+table has no model there.
 
 Tip tables are the strain-limiting layer's arc of length L (kinematics frame: origin at the layer's base,
 x along the straight tube, y toward the bending side); the payload tables come from the elastica with
@@ -101,7 +103,7 @@ def design_document(
     else:
         tables["tip_theta_rad"] = sol.tip_theta_rad
     payload_tables = {}
-    masses = list(payloads_kg) if design.uniform else []
+    masses = list(payloads_kg)
     for m, (got, ok) in zip(masses, payload_shapes(design, p, masses, gravity, True, model)):
         got, ok = got[: p.size], ok[: p.size]  # an earlier payload may have cut the tables
         if not ok.all():
@@ -139,7 +141,7 @@ def design_document(
         "operating_pressure_Pa": p_op,
         "compliance_Pa_per_m3": compliance(design, p_op, "secant", model),
         "compliance_tangent_Pa_per_m3": compliance(design, p_op, "tangent", model),
-        "payload_limit": payload_limit(design, p_op, gravity, model) if design.uniform else None,
+        "payload_limit": payload_limit(design, p_op, gravity, model),
         "gravity": list(gravity),
         "choice": choice or {"rule": "given", "rule_text": "design given directly, not chosen from a sweep"},
         "tip_frame": "layer arc of length L: origin at the strain-limiting layer's base, x along the straight "
@@ -154,7 +156,8 @@ def design_document(
     }
     if not design.uniform:
         doc["payload_note"] = (
-            "segmented tube: the elastica (payload tables, payload limit) is of the uniform tube, so none here"
+            "segmented tube: payload tables and the lift limit from the elastica of the segments in series; the "
+            "buckling limit is the uniform tube's of the same section and length (an estimate)"
         )
         doc["notes"] += "; segments in series: piecewise constant curvature plus extension (actuator_design.evaluate)"
     return doc

@@ -18,6 +18,26 @@ steps, vectorised over candidate values and over (pressure, payload) rows, then 
 secant step). With no load this is the constant-curvature arc exactly (test); negative curvature (the
 wall compressed on the far side) is allowed down to a stretch of 0.5.
 
+**Segments in series** (:class:`actuator_design.geometry.Segment`): the same balance along an arc made of
+the segments, base to tip, with m, phi, x and y continuous across each junction. A bending segment i has the
+law above at its own pitch on the whole tube (turns ``N_i L / L_i``, as :func:`actuator_design.evaluate.
+evaluate`), its curvature scaled by ``1 - dL_i / L_i`` for the fibre's end zones (:func:`actuator_design.
+junction.lost_length`), so the unloaded arc has evaluate's angle over its length L_i. An extending segment
+(no axial fibre) has no pressure moment (the pressure's resultant is on its axis) and the linear law::
+
+    kappa = m / B_e,   B_e = 4 mu0 pi/4 (r_o^4 - r_i^4)
+
+the hoop-wound wall bent about its centroid with the plane-strain modulus 4 mu0 (the hoop turns hold the
+hoop strain; the lateral stiffness of the buckling criterion below), valid while ``|kappa| r_o <= 0.5``
+(outside: no equilibrium reported). Internal pressure does not enter B_e: with closed ends the pressure's end
+load balances the wall's tension, so the effective axial force is zero (the effective-tension argument of
+Sparks 1984, "The influence of tension, pressure and weight on pipe and riser deformations and
+stresses", J. Energy Resour. Technol. 106). Its current length is ``lambda_i L_i`` of
+:func:`actuator_design.extension.extend` (evaluate's), and its mass is spread over that length. Each segment
+takes about its share of the 100 RK4 steps (at least :data:`MIN_SEGMENT_STEPS`). Unloaded, the shape is
+evaluate's piecewise arc (test); an extending tube under a small tip load and its weight is the linear
+cantilever (test).
+
 Payload limits (:func:`payload_limit`), two criteria, both reported:
 
 1. Plane stability (the paper: over the limit the tube "starts twisting around itself"): lateral-torsional
@@ -43,6 +63,8 @@ import numpy as np
 
 from actuator_design import turns as _turns_model
 from actuator_design.bending import LAMBDA_MAX, curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.evaluate import evaluate
+from actuator_design.junction import lost_length
 from actuator_design.section import wall_nodes
 from hea_core import paper
 from hea_core.errors import InputError, ModelError
@@ -50,6 +72,9 @@ from hea_core.errors import InputError, ModelError
 G_ACCEL = paper.G_STANDARD
 N_STEPS = 100
 LAMBDA_MIN = 0.5
+#: RK4 steps of the shortest segment in series; the far fibre's strain limit of the extending law
+MIN_SEGMENT_STEPS = 12
+KAPPA_R_MAX = 0.5
 
 
 @dataclass
@@ -110,17 +135,18 @@ class _RowTables:
         return Kf[idx - 1] + w * (Kf[idx] - Kf[idx - 1])
 
 
-def _tables(design, model, p):
+def _tables(design, model, p, fiber_turns=None):
     """Row tables kappa(M) of the wall at each pressure (hoop stretch from ballooning) and M_p (column).
 
     The wall quadrature runs once per distinct pressure (rows at one pressure with several payloads, as
     :func:`lift_payload_kg` and :func:`payload_shapes` ask, share it)."""
     p_u, row = np.unique(p, return_inverse=True)
     if p_u.size < p.size:
-        tab_u, Mp_u = _tables(design, model, p_u)
+        tab_u, Mp_u = _tables(design, model, p_u, fiber_turns)
         return _RowTables(tab_u.K[row], tab_u.M[row]), Mp_u[row]
+    n = design.fiber_turns if fiber_turns is None else fiber_turns
     g_mean, _ = _turns_model.hoop_compliance(
-        design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
+        design.length_m, design.r_out_m, design.r_in_m, n, design.fiber_diameter_m, model.mu0
     )
     l2 = (1.0 + float(g_mean) * p)[:, None]
     # strain grid e = 2 r_o kappa lambda_2, quadratic spacing on both sides of 0 (small loads, small angles)
@@ -135,39 +161,104 @@ def _tables(design, model, p):
     M = wall_moment(design, K, l2, model, nodes)
     Mp = pressure_moment(design, p[:, None], l2) + wall_pressure_moment(design, p[:, None], l2)
     # the corrected section law kappa = (1 - delta) c_FEM kappa_wall (actuator_design.bending.curvature_factor)
-    ck, _ = curvature_factor(design, design.fiber_turns, p, model)
+    ck, _ = curvature_factor(design, n, p, model)
     K = K * ck[:, None]
     return _RowTables(K, M), Mp
 
 
-def _integrate(tab, Mp, m0, m_tip, rho_l, g, L, keep=False):
-    """RK4 over s for m(0) values ``m0`` (n_p, c); returns the end states, or every state with ``keep``."""
-    h = L / N_STEPS
+class _Linear:
+    """Linear law of an extending segment: ``kappa = M / B_e`` inside ``|kappa| r_o <= KAPPA_R_MAX``."""
 
-    def rhs(s, phi, m):
-        kap = tab.kappa(Mp + m)
-        Gm = m_tip + rho_l * (L - s)
-        c, sn = np.cos(phi), np.sin(phi)
-        return c, sn, kap, -(c * g[1] - sn * g[0]) * Gm
+    def __init__(self, B, n_p, r_o):
+        self.B = B
+        self.top = np.full(n_p, B * KAPPA_R_MAX / r_o)
+        self.lo = -self.top[:, None]
 
+    def kappa(self, Mq):
+        return Mq / self.B
+
+
+@dataclass
+class _Piece:
+    """One segment on the elastica's arc: its law kappa(M_p + m), pressure moment M_p (n_p, 1; 0 for an
+    extending segment), current length (n_p, 1, m), RK4 steps, mass per current length (n_p, 1, kg/m) and
+    the tube's mass beyond its distal end (n_p, 1, kg; the tip mass apart)."""
+
+    law: object
+    Mp: np.ndarray
+    length: np.ndarray
+    n: int
+    rho: np.ndarray
+    beyond: np.ndarray
+
+
+def extending_stiffness(design, model) -> float:
+    """Bending stiffness ``B_e = 4 mu0 pi/4 (r_o^4 - r_i^4)`` (N m^2) of an extending segment (module
+    docstring): the hoop-wound wall about its centroid, plane-strain modulus 4 mu0."""
+    return 4.0 * model.mu0 * math.pi / 4.0 * (design.r_out_m**4 - design.r_in_m**4)
+
+
+def _pieces(design, model, p, self_weight):
+    """The design's segments as :class:`_Piece` rows at pressures ``p`` (n_p,), base to tip."""
+    n_p = p.size
+    rho_l = design.linear_weight_density_kg_per_m if self_weight else 0.0
+    col = np.ones((n_p, 1))
+    if design.uniform:
+        tab, Mp = _tables(design, model, p)
+        return [_Piece(tab, Mp, design.length_m * col, N_STEPS, rho_l * col, 0.0 * col)]
+    r = evaluate(design, p, model=model)
+    L = design.length_m
+    uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
+    out = []
+    for i, seg in enumerate(design.segments):
+        n = max(MIN_SEGMENT_STEPS, round(N_STEPS * seg.length_m / L))
+        length = r.segment_length_m[i][:, None]
+        rho = rho_l * seg.length_m / length  # the segment's mass spread over its current length
+        beyond = rho_l * sum(s.length_m for s in design.segments[i + 1 :]) * col
+        if seg.bending:
+            # the segment's pitch on the whole tube (as evaluate.evaluate), its angle less the fibre's end zones
+            n_eq = seg.fiber_turns * L / seg.length_m
+            tab, Mp = _tables(uniform, model, p, n_eq)
+            _, calibrated = curvature_factor(uniform, n_eq, p, model)
+            keep = 1.0 - lost_length(design, i, p / model.mu0, calibrated) / seg.length_m
+            law = _RowTables(tab.K * keep[:, None], tab.M)
+            out.append(_Piece(law, Mp, length, n, rho, beyond))
+        else:
+            law = _Linear(extending_stiffness(design, model), n_p, design.r_out_m)
+            out.append(_Piece(law, 0.0 * col, length, n, rho, beyond))
+    return out, r.ok
+
+
+def _integrate(pieces, m0, m_tip, g, keep=False):
+    """RK4 over s, piece by piece, for m(0) values ``m0`` (n_p, c); the end states, or with ``keep`` every
+    state (each (n_p, c, steps + 1)) and the step lengths (n_p, steps)."""
     x = np.zeros_like(m0)
     y = np.zeros_like(m0)
     phi = np.zeros_like(m0)
     m = m0.copy()
     out = [(x, y, phi, m)] if keep else None
-    s = 0.0
-    for _ in range(N_STEPS):
-        a = rhs(s, phi, m)
-        b = rhs(s + h / 2, phi + h / 2 * a[2], m + h / 2 * a[3])
-        c = rhs(s + h / 2, phi + h / 2 * b[2], m + h / 2 * b[3])
-        d = rhs(s + h, phi + h * c[2], m + h * c[3])
-        x = x + h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
-        y = y + h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
-        phi = phi + h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
-        m = m + h / 6 * (a[3] + 2 * b[3] + 2 * c[3] + d[3])
-        s += h
-        if keep:
-            out.append((x, y, phi, m))
+    for pc in pieces:
+        h = pc.length / pc.n
+
+        def rhs(sl, phi, m, pc=pc):
+            kap = pc.law.kappa(pc.Mp + m)
+            Gm = m_tip + pc.beyond + pc.rho * (pc.length - sl)
+            c, sn = np.cos(phi), np.sin(phi)
+            return c, sn, kap, -(c * g[1] - sn * g[0]) * Gm
+
+        sl = 0.0
+        for _ in range(pc.n):
+            a = rhs(sl, phi, m)
+            b = rhs(sl + h / 2, phi + h / 2 * a[2], m + h / 2 * a[3])
+            c = rhs(sl + h / 2, phi + h / 2 * b[2], m + h / 2 * b[3])
+            d = rhs(sl + h, phi + h * c[2], m + h * c[3])
+            x = x + h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
+            y = y + h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
+            phi = phi + h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
+            m = m + h / 6 * (a[3] + 2 * b[3] + 2 * c[3] + d[3])
+            sl = sl + h
+            if keep:
+                out.append((x, y, phi, m))
     if keep:
         return [np.stack([o[i] for o in out], axis=-1) for i in range(4)]  # each (n_p, c, n+1)
     return x, y, phi, m
@@ -182,24 +273,35 @@ def _gravity(gravity):
     return g / np.hypot(*g) * G_ACCEL
 
 
+def _nodes(pieces, what):
+    """A per-piece quantity (n_p, 1) spread on the nodes (n_p, steps + 1), a junction node to the proximal
+    piece."""
+    cols = [np.repeat(getattr(pc, what) if not callable(what) else what(pc), pc.n, axis=1) for pc in pieces]
+    return np.concatenate([cols[0][:, :1]] + cols, axis=1)
+
+
 def _solve_rows(design, model, p, payload, g, self_weight):
-    """Shooting for rows of (pressure, payload): returns s grid, x, y, phi, kappa (n, steps+1) and ok (n,)."""
-    L = design.length_m
+    """Shooting for rows of (pressure, payload): returns s (n, steps+1), x, y, phi, kappa (n, steps+1) and
+    ok (n,)."""
     n = p.size
-    rho_l = design.linear_weight_density_kg_per_m if self_weight else 0.0
     m_tip = (payload + (design.cap_mass_kg if self_weight else 0.0))[:, None]
-    tab, Mp = _tables(design, model, p)
-    ok = Mp[:, 0] <= tab.top
-    span = (m_tip[:, 0] + rho_l * L) * G_ACCEL * L * 1.0001 + 1e-12
+    built = _pieces(design, model, p, self_weight)
+    pieces, ok = (built, np.ones(n, bool)) if design.uniform else built
+    for pc in pieces:
+        ok = ok & (pc.Mp[:, 0] <= pc.law.top)
+    length = sum(pc.length for pc in pieces)[:, 0]
+    mass = sum(pc.rho * pc.length for pc in pieces)[:, 0]
+    span = (m_tip[:, 0] + mass) * G_ACCEL * length * 1.0001 + 1e-12
     cand = span[:, None] * np.linspace(-1.0, 1.0, 41)[None, :]
-    mL = _integrate(tab, Mp, cand, m_tip, rho_l, g, L)[3]
+    mL = _integrate(pieces, cand, m_tip, g)[3]
     sc = np.sign(mL[:, :-1]) * np.sign(mL[:, 1:]) <= 0
     ok &= sc.any(axis=1)
     # several equilibria: take the bracket nearest the moment of the loads on the free (unloaded) arc
-    fx, fy, _, _ = _integrate(tab, Mp, np.zeros((n, 1)), 0.0, 0.0, g, L, keep=True)
-    sgrid = np.linspace(0.0, L, N_STEPS + 1)
-    est = m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0]) + rho_l * np.trapezoid(
-        fx[:, 0] * g[1] - fy[:, 0] * g[0], sgrid, axis=-1
+    fx, fy, _, _ = _integrate(pieces, np.zeros((n, 1)), 0.0, g, keep=True)
+    sgrid = np.concatenate([np.zeros((n, 1)), np.cumsum(_nodes(pieces, lambda pc: pc.length / pc.n)[:, 1:], axis=1)], 1)
+    rho = _nodes(pieces, "rho")
+    est = m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0]) + np.trapezoid(
+        rho * (fx[:, 0] * g[1] - fy[:, 0] * g[0]), sgrid, axis=-1
     )
     mids = 0.5 * (cand[:, :-1] + cand[:, 1:])
     b = np.argmin(np.where(sc, np.abs(mids - est[:, None]), np.inf), axis=1)
@@ -210,15 +312,21 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     # (m(L) is smooth in m(0), linear to rounding over the last bracket)
     for _ in range(4):
         grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, 17)[None, :]
-        f = _integrate(tab, Mp, grid, m_tip, rho_l, g, L)[3]
+        f = _integrate(pieces, grid, m_tip, g)[3]
         f[:, 0], f[:, -1] = flo, fhi
         i = np.argmax(np.sign(f[:, :-1]) * np.sign(f[:, 1:]) <= 0, axis=1)
         lo, hi, flo, fhi = grid[r, i], grid[r, i + 1], f[r, i], f[r, i + 1]
     m0 = np.where(fhi == flo, lo, lo - flo * (hi - lo) / np.where(fhi == flo, 1.0, fhi - flo))
-    x, y, phi, m = (a[:, 0, :] for a in _integrate(tab, Mp, m0[:, None], m_tip, rho_l, g, L, keep=True))
-    Mq = Mp + m
-    ok &= np.all((Mq <= tab.top[:, None]) & (Mq >= tab.lo), axis=1)
-    return sgrid, x, y, phi, tab.kappa(Mq), ok
+    x, y, phi, m = (a[:, 0, :] for a in _integrate(pieces, m0[:, None], m_tip, g, keep=True))
+    kap = np.empty_like(m)
+    j = 0
+    for k, pc in enumerate(pieces):
+        nodes = slice(j, j + pc.n + 1) if k == 0 else slice(j + 1, j + pc.n + 1)
+        Mq = pc.Mp + m[:, nodes]
+        ok &= np.all((Mq <= pc.law.top[:, None]) & (Mq >= pc.law.lo), axis=1)
+        kap[:, nodes] = pc.law.kappa(Mq)
+        j += pc.n
+    return sgrid, x, y, phi, kap, ok
 
 
 def _check(p, payload):
@@ -254,7 +362,8 @@ def payload_shapes(design, pressures_Pa, payloads_kg, gravity=(0.0, -1.0), self_
         r = slice(i * p.size, (i + 1) * p.size)
         xs, ys, phis, kaps, oks = x[r], y[r], phi[r], kap[r], ok[r]
         got = [
-            Shape(s, xs[j], ys[j], phis[j], kaps[j], float(p[j]), float(m)) if oks[j] else None for j in range(p.size)
+            Shape(s[r][j], xs[j], ys[j], phis[j], kaps[j], float(p[j]), float(m)) if oks[j] else None
+            for j in range(p.size)
         ]
         out.append((got, oks))
     return out

@@ -45,7 +45,7 @@ import numpy as np
 
 from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve
 from actuator_design.extension import extend
-from actuator_design.junction import end_loss, free_ends
+from actuator_design.junction import lost_length
 from actuator_design.kinematics import pose_from_segments
 
 
@@ -124,9 +124,7 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
             sol = solve(uniform, p, fiber_turns=n_eq, model=model, fem_correction=fem_correction)
             calibrated = calibrated or sol.calibrated
             k, l2 = sol.kappa_1_per_m, sol.lam2
-            lost = np.zeros(p.shape)
-            if sol.calibrated:
-                lost = np.minimum(end_loss(p / model.mu0, *free_ends(design.segments, i)) * ro, seg.length_m)
+            lost = lost_length(design, i, p / model.mu0, sol.calibrated)
             kappas.append(k)
             angles.append(k * (seg.length_m - lost))
             lengths.append(np.full(p.shape, seg.length_m))

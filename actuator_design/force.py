@@ -25,6 +25,21 @@ What the bench measures: the paper found material-dependent forces (TPE highest,
 saturating above "2 KPa"), which a straight-held tube cannot give: the tube must bend toward the load cell
 before it touches, and then ``F(theta_contact)`` falls with the wall moment, most for stiff walls at low
 pressure. Give the contact angle as ``angle_rad``.
+
+**Segments in series** (:func:`segmented_blocked_force`): the same constant-curvature balance, taken about
+the base of the first bending segment j (as :mod:`actuator_design.evaluate` takes the straight-held force).
+The tube bends freely (:func:`~actuator_design.evaluate.evaluate`) up to the contact pressure p_c where its
+tip angle is theta; from there the stop holds that shape: each bending segment keeps its curvature at p_c,
+each extending segment its stretch at p (the cell is frictionless along x). Then::
+
+    F(theta, p) = (M_p,j + M_q,j - M_w(kappa_j(p_c) / c_kappa,j, lambda_2,j)) / a,   F = 0 for p < p_c
+
+with the section laws at segment j's pitch on the whole tube (turns ``N_j L / L_j``, as evaluate) and the arm
+``a`` the tip's x minus the segment's base x in the held pose (:func:`~actuator_design.kinematics.
+pose_from_segments`). p_c is interpolated on a ramp of :data:`N_CONTACT_GRID` pressures. For a uniform tube,
+or bending segments of one pitch, this is the uniform balance above exactly (test); held straight it is
+evaluate's blocked force. The held-shape assumption is the model's, as the uniform arc is; the FEM's load cell
+(:mod:`actuator_design.fem.simulate`, ``blocked_force=theta``) is the reference for segmented tubes too.
 """
 
 from __future__ import annotations
@@ -33,15 +48,32 @@ import numpy as np
 
 from actuator_design import turns as _turns_model
 from actuator_design.bending import curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
-from actuator_design.kinematics import tip_from_angle
+from actuator_design.evaluate import evaluate
+from actuator_design.kinematics import pose_from_segments, tip_from_angle
 from hea_core.errors import InputError
+
+
+def net_moment(design, pressure_Pa, kappa_1_per_m, model=None, fem_correction=True, fiber_turns=None):
+    """``M_p + M_q - M_w(kappa / c_kappa, lambda_2)`` (N m): what is left of the pressure moment once the wall
+    holds the curvature ``kappa_1_per_m`` (1/m; the corrected law's, as the tube's shape shows it) at
+    ``pressure_Pa`` (Pa); ``fiber_turns`` overrides the design's turns (a segment's pitch on the whole tube)."""
+    model = design.model() if model is None else model
+    p, k = np.broadcast_arrays(np.asarray(pressure_Pa, float), np.asarray(kappa_1_per_m, float))
+    n = design.fiber_turns if fiber_turns is None else fiber_turns
+    g_mean, _ = _turns_model.hoop_compliance(
+        design.length_m, design.r_out_m, design.r_in_m, n, design.fiber_diameter_m, model.mu0
+    )
+    lam2 = 1.0 + float(g_mean) * p
+    ck, _ = curvature_factor(design, n, p, model, fem_correction)
+    Mp = pressure_moment(design, p, lam2) + wall_pressure_moment(design, p, lam2)
+    return Mp - wall_moment(design, k / ck, lam2, model)
 
 
 def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None, fem_correction=True):
     """Tip force (N) on a stop holding ``design`` at ``angle_rad`` (rad) under ``pressure_Pa`` (Pa).
 
     Vectorised (pressure and angle broadcast). Returns 0 where the free angle at that pressure is at or
-    below ``angle_rad``.
+    below ``angle_rad``. A segmented design takes :func:`segmented_blocked_force`.
     """
     model = design.model() if model is None else model
     p = np.asarray(pressure_Pa, dtype=float)
@@ -51,14 +83,53 @@ def blocked_force(design, pressure_Pa, angle_rad=0.0, model=None, fem_correction
     if np.any(~np.isfinite(th)) or np.any(th < 0) or np.any(th >= np.pi):
         raise InputError("angle must be finite, 0 <= angle < pi rad", column="angle_rad")
     p, th = np.broadcast_arrays(p, th)
-    g_mean, _ = _turns_model.hoop_compliance(
-        design.length_m, design.r_out_m, design.r_in_m, design.fiber_turns, design.fiber_diameter_m, model.mu0
-    )
-    lam2 = 1.0 + float(g_mean) * p
-    ck, _ = curvature_factor(design, design.fiber_turns, p, model, fem_correction)
-    k = th / (design.length_m * ck)
-    Mp = pressure_moment(design, p, lam2) + wall_pressure_moment(design, p, lam2)
-    Mw = wall_moment(design, k, lam2, model)
+    if not design.uniform:
+        F = segmented_blocked_force(design, p, th, model, fem_correction)
+        return float(F) if F.ndim == 0 else F
     x, _ = tip_from_angle(th.ravel(), design.length_m)
-    F = np.maximum(Mp - Mw, 0.0) / np.reshape(x, th.shape)
+    M = net_moment(design, p, th / design.length_m, model, fem_correction)
+    F = np.maximum(M, 0.0) / np.reshape(x, th.shape)
     return float(F) if F.ndim == 0 else F
+
+
+#: pressures of the free ramp on which a segmented tube's contact pressure is found
+N_CONTACT_GRID = 201
+
+
+def segmented_blocked_force(design, pressure_Pa, angle_rad, model=None, fem_correction=True):
+    """Tip force (N) on a stop holding a tube of segments in series at tip angle ``angle_rad`` (module
+    docstring, segments): arrays of one shape, checked by :func:`blocked_force`."""
+    model = design.model() if model is None else model
+    p, th = (np.asarray(a, float) for a in (pressure_Pa, angle_rad))
+    segs = design.segments
+    bend = [i for i, s in enumerate(segs) if s.bending]
+    if not bend:
+        return np.zeros(p.shape)
+    j = bend[0]
+    L = design.length_m
+    pg = np.unique(np.concatenate([np.linspace(0.0, float(np.max(p, initial=0.0)), N_CONTACT_GRID), p.ravel()]))
+    r = evaluate(design, pg, model=model, fem_correction=fem_correction)
+    A = r.tip_theta_rad
+    # the contact pressure of each angle: the free ramp's first crossing (0 held straight)
+    pf, thf = p.ravel(), th.ravel()
+    reached = A[None, :] >= thf[:, None]
+    k = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)
+    k0, k1 = np.maximum(k - 1, 0), np.maximum(k, 0)
+    dA = A[k1] - A[k0]
+    w = np.where(dA > 0, (thf - A[k0]) / np.where(dA > 0, dA, 1.0), 0.0)
+
+    def at_contact(a):  # (n_seg, n_grid) -> (n_seg, n) held values
+        return a[:, k0] + w * (a[:, k1] - a[:, k0])
+
+    held = np.where(thf > 0, at_contact(r.segment_angle_rad), 0.0)
+    kappa_j = np.where(thf > 0, at_contact(r.segment_curvature_1_per_m)[j], 0.0)
+    lengths = np.array([np.interp(pf, pg, r.segment_length_m[i]) for i in range(len(segs))])
+    # the arm: tip minus the first bending segment's base along x (the extending segments before it are
+    # straight, so its base frame is the clamp's)
+    arm, _, _ = pose_from_segments(lengths[j:], held[j:])
+    uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
+    n_eq = segs[j].fiber_turns * L / segs[j].length_m
+    M = net_moment(uniform, pf, kappa_j, model, fem_correction, n_eq)
+    p_c = pg[k0] + w * (pg[k1] - pg[k0])
+    F = np.where((k >= 0) & (pf >= p_c) & (arm > 0), np.maximum(M, 0.0) / np.where(arm > 0, arm, 1.0), 0.0)
+    return F.reshape(p.shape)

@@ -63,3 +63,12 @@ def free_ends(segments, i) -> tuple[bool, bool]:
     prox = i > 0 and not segments[i - 1].bending
     dist = i + 1 < len(segments) and not segments[i + 1].bending
     return prox, dist
+
+
+def lost_length(design, i, p_over_mu0, calibrated: bool):
+    """Bending length (m) segment ``i`` of ``design`` loses to its free fibre ends at p/mu0: ``r_o`` times
+    :func:`end_loss`, at most the segment's length; 0 where the FEM calibration does not apply."""
+    x = np.asarray(p_over_mu0, float)
+    if not calibrated:
+        return np.zeros(x.shape)
+    return np.minimum(end_loss(x, *free_ends(design.segments, i)) * design.r_out_m, design.segments[i].length_m)

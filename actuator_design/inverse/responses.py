@@ -3,7 +3,7 @@
 The responses are the reduced model's (:func:`actuator_design.evaluate.evaluate`: angle, tip pose,
 straight blocked force, added volume and largest wall stretch of uniform and segmented tubes; a contact
 angle for the force takes :func:`actuator_design.force.blocked_force`, a payload the elastica of
-:func:`actuator_design.elastica.shapes`, both for uniform tubes). One call evaluates every pressure a
+:func:`actuator_design.elastica.shapes`, both for uniform and segmented tubes). One call evaluates every pressure a
 target names plus the working range, so scoring a design costs one model evaluation.
 
 :class:`Score` holds, for one design and material model:
@@ -27,7 +27,6 @@ from actuator_design.elastica import shapes
 from actuator_design.evaluate import evaluate
 from actuator_design.force import blocked_force
 from actuator_design.inverse.strength import strength_margin
-from hea_core.errors import InputError
 
 #: pressures over the working range checked to be inside the model (besides the targets' own)
 N_RANGE = 7
@@ -63,27 +62,6 @@ class Score:
         """Largest limit margin (> 0: violated); what the search treats as its inequality constraint."""
         vals = [v for v in self.limits.values() if v is not None]
         return max(vals) if vals else -1.0
-
-
-def check_supported(targets, space) -> None:
-    """Refuse a payload or a force at a contact angle over segments in series: both are modelled for uniform
-    tubes only (the elastica of :mod:`actuator_design.elastica` and the contact balance of
-    :func:`actuator_design.force.blocked_force` take one curvature law along the whole tube; a segmented tube
-    has a law a segment and straight extending pieces between them)."""
-    if space.segments[1] <= 1:
-        return
-    what = []
-    if targets.payload is not None:
-        what.append("a payload to lift")
-    if targets.force is not None and targets.force.angle_rad != 0:
-        what.append("a blocked force at a contact angle")
-    if what:
-        raise InputError(
-            f"{' and '.join(what)} is modelled for uniform tubes only, but segments "
-            f"{space.segments[0]}-{space.segments[1]} were asked: give --segments 1 (or a force held straight, "
-            "angle 0)",
-            column="segments",
-        )
 
 
 def working_range_Pa(targets) -> float:
@@ -128,8 +106,6 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
         if f.angle_rad == 0:
             force = at(r.blocked_force_N, f.pressure_Pa)
         else:
-            if not design.uniform:
-                raise InputError("a force at a contact angle is modelled for uniform tubes only; give angle 0")
             force = float(blocked_force(design, f.pressure_Pa, f.angle_rad, model=model))
         limits["force"] = 1.0 - force / f.force_N
     elif targets.objective == "max-force":
@@ -139,8 +115,6 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
         limits["volume"] = vol / targets.max_volume_m3 - 1.0
     if targets.payload is not None:
         pl = targets.payload
-        if not design.uniform:
-            raise InputError("a payload target is modelled for uniform tubes only (the elastica has no segments)")
         got, ok = shapes(design, [pl.pressure_Pa], pl.mass_kg, model=model)
         y = got[0].tip_y_m if ok[0] else -math.inf
         limits["payload"] = (pl.height_m - y) / PAYLOAD_SCALE_M if math.isfinite(y) else 1e3

@@ -27,7 +27,6 @@ from pymoo.optimize import minimize as pymoo_minimize
 from scipy.optimize import minimize as scipy_minimize
 
 from actuator_design.inverse.problem import InverseProblem, objectives
-from actuator_design.inverse.responses import check_supported
 
 #: defaults: population, generations, candidates kept; a path or segments in series take the larger budget
 #: (perf/bench_inverse.py: the extend-then-bend path needs about 5000 evaluations to find its kinds)
@@ -135,7 +134,6 @@ def run(targets, space, pop_size=None, n_gen=None, n_candidates=N_CANDIDATES, se
 
     ``initial`` (optional): variable dicts put into the first population (e.g. a design to refine).
     """
-    check_supported(targets, space)
     pop_size, n_gen = budget(targets, space, pop_size, n_gen)
     problem = InverseProblem(targets, space)
     survival = RankAndCrowding() if problem.n_obj > 1 else None

@@ -18,14 +18,12 @@ from actuator_design.geometry import FIBER_DIAMETER_M, Design, Segment
 from actuator_design.inverse import robustness, search
 from actuator_design.inverse.materials import Z95, MaterialOption, library_option, model_json_option
 from actuator_design.inverse.request import request_from_options
-from actuator_design.inverse.responses import check_supported, score
+from actuator_design.inverse.responses import score
 from actuator_design.inverse.space import MIN_WALL_M, Space, variables_of
 from actuator_design.inverse.strength import strength_margin, strength_report
 from actuator_design.inverse.targets import (
     AngleTarget,
-    ForceLimit,
     PathTarget,
-    PayloadLimit,
     Targets,
     TipTarget,
     read_path_csv,
@@ -65,20 +63,6 @@ def test_output_space_mapping_shifts_targets_by_hand():
     # a FEM reading 1.25 x the model: the model must aim at 1/1.25 of the angle; a tip 2 mm ahead: 2 mm short
     assert s.angles[0].angle_rad == pytest.approx(0.8)
     assert (s.tips[0].x_m, s.tips[0].y_m) == pytest.approx((0.098, 0.051))
-
-
-def test_payload_and_contact_force_over_segments_are_refused_in_one_line():
-    """Both are modelled for uniform tubes only: asked with segments in series, one error names them and the
-    option, before any search."""
-    space = Space((library_option("NR"),), segments=(1, 3))
-    for t, what in (
-        (Targets(angles=[AngleTarget(1e5, 1.0)], payload=PayloadLimit(0.01, 0.02, 1e5)), "payload"),
-        (Targets(angles=[AngleTarget(1e5, 1.0)], force=ForceLimit(0.5, 1e5, 0.3)), "contact angle"),
-    ):
-        with pytest.raises(InputError, match=f"{what}.*uniform tubes only.*--segments 1"):
-            search.run(t, space)
-    # a force held straight is modelled for segments too
-    check_supported(Targets(angles=[AngleTarget(1e5, 1.0)], force=ForceLimit(0.5, 1e5)), space)
 
 
 def test_strength_margin_by_hand_and_unknown_without_elongation():

@@ -28,8 +28,20 @@ def seg_json(tmp_path_factory):
 def test_segmented_design_json_round_trip(seg_json):
     raw = json.loads(seg_json.read_text())
     assert raw["schema"] == "hea-design/2" and len(raw["design"]["segments"]) == 2
-    assert raw["payload_tables"] == {} and raw["payload_limit"] is None and "segmented" in raw["payload_note"]
+    assert "segmented" in raw["payload_note"]
+    # the soft extending base sags under the water-filled tip half: at the operating pressure even the empty
+    # tip ends below the base, so nothing can be lifted (the lift limit is 0, and it binds)
+    pl, unloaded = raw["payload_limit"], raw["payload_tables"]["0"]
+    k = unloaded["pressure_Pa"].index(raw["operating_pressure_Pa"])
+    assert unloaded["tip_y_m"][k] < 0 and pl["lift_kg"] == 0 and pl["binding"] == "lift against gravity"
     df = load_design(seg_json)
+    # the payload tables are the segmented elastica's, at the table's pressures
+    from actuator_design.elastica import shapes
+
+    tab = raw["payload_tables"]["0.01"]
+    got, ok = shapes(SEG, tab["pressure_Pa"], 0.01)
+    assert ok.all()
+    np.testing.assert_allclose(tab["tip_y_m"], [sh.tip_y_m for sh in got], rtol=1e-9, atol=1e-12)
     assert df.design == SEG
     r = evaluate(SEG, df.tables["pressure_Pa"])
     np.testing.assert_allclose(df.tables["tip_x_m"], r.tip_x_m, rtol=1e-12)
@@ -39,6 +51,7 @@ def test_segmented_design_json_round_trip(seg_json):
 
     act = load_actuator(seg_json)
     assert act.pressure(float(df.tables["volume_m3"][3])) == pytest.approx(df.tables["pressure_Pa"][3], rel=1e-9)
+    assert 0.01 in act.payload_tables
 
 
 def test_version_1_files_still_read(tmp_path):
