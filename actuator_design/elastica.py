@@ -63,6 +63,7 @@ import numpy as np
 
 from actuator_design import turns as _turns_model
 from actuator_design.bending import LAMBDA_MAX, curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.elastica_kernel import march
 from actuator_design.evaluate import evaluate
 from actuator_design.junction import lost_length
 from actuator_design.section import wall_nodes
@@ -119,7 +120,8 @@ class _RowTables:
         span = mono - self.lo
         self.width = float(span.max()) * 1.01 + 1e-30
         eps = self.width * 1e-15 * np.arange(n_k)
-        self.flat = (span + eps + np.arange(n_p)[:, None] * self.width).ravel()
+        self.rel = span + eps  # M - M_lo, strictly increasing per row (the compiled march's table)
+        self.flat = (self.rel + np.arange(n_p)[:, None] * self.width).ravel()
         self.n_k = n_k
         self.rows = np.arange(n_p)[:, None]
 
@@ -229,39 +231,37 @@ def _pieces(design, model, p, self_weight):
     return out, r.ok
 
 
-def _integrate(pieces, m0, m_tip, g, keep=False):
-    """RK4 over s, piece by piece, for m(0) values ``m0`` (n_p, c); the end states, or with ``keep`` every
-    state (each (n_p, c, steps + 1)) and the step lengths (n_p, steps)."""
-    x = np.zeros_like(m0)
-    y = np.zeros_like(m0)
-    phi = np.zeros_like(m0)
-    m = m0.copy()
-    out = [(x, y, phi, m)] if keep else None
-    for pc in pieces:
-        h = pc.length / pc.n
+def _pack(pieces):
+    """The pieces as the arrays of :func:`actuator_design.elastica_kernel.march`."""
+    n = pieces[0].length.shape[0]
+    k = max((pc.law.rel.shape[1] for pc in pieces if isinstance(pc.law, _RowTables)), default=1)
+    P = len(pieces)
+    kinds = np.array([0 if isinstance(pc.law, _RowTables) else 1 for pc in pieces], np.int64)
+    tab_M, tab_K = np.zeros((P, n, k)), np.zeros((P, n, k))
+    lo, B = np.zeros((P, n)), np.ones(P)
+    for i, pc in enumerate(pieces):
+        if kinds[i] == 0:
+            kk = pc.law.rel.shape[1]
+            # a shorter table is padded with its last point (flat beyond: the clamp at the end)
+            tab_M[i] = np.pad(pc.law.rel, ((0, 0), (0, k - kk)), mode="edge")
+            tab_K[i] = np.pad(pc.law.K, ((0, 0), (0, k - kk)), mode="edge")
+            lo[i] = pc.law.lo[:, 0]
+        else:
+            B[i] = pc.law.B
+    col = [np.ascontiguousarray(np.stack([np.broadcast_to(getattr(pc, a), (n, 1))[:, 0] for pc in pieces]), float)
+           for a in ("Mp", "length", "rho", "beyond")]  # fmt: skip
+    steps = np.array([pc.n for pc in pieces], np.int64)
+    return kinds, tab_M, tab_K, lo, B, col[0], col[1], steps, col[2], col[3]
 
-        def rhs(sl, phi, m, pc=pc):
-            kap = pc.law.kappa(pc.Mp + m)
-            Gm = m_tip + pc.beyond + pc.rho * (pc.length - sl)
-            c, sn = np.cos(phi), np.sin(phi)
-            return c, sn, kap, -(c * g[1] - sn * g[0]) * Gm
 
-        sl = 0.0
-        for _ in range(pc.n):
-            a = rhs(sl, phi, m)
-            b = rhs(sl + h / 2, phi + h / 2 * a[2], m + h / 2 * a[3])
-            c = rhs(sl + h / 2, phi + h / 2 * b[2], m + h / 2 * b[3])
-            d = rhs(sl + h, phi + h * c[2], m + h * c[3])
-            x = x + h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
-            y = y + h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
-            phi = phi + h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
-            m = m + h / 6 * (a[3] + 2 * b[3] + 2 * c[3] + d[3])
-            sl = sl + h
-            if keep:
-                out.append((x, y, phi, m))
-    if keep:
-        return [np.stack([o[i] for o in out], axis=-1) for i in range(4)]  # each (n_p, c, n+1)
-    return x, y, phi, m
+def _integrate(packed, m0, m_tip, g, keep=False):
+    """RK4 over s, piece by piece, for m(0) values ``m0`` (n_p, c) (the compiled march): the end states
+    x, y, phi, m (each (n_p, c)), or with ``keep`` every node's (each (n_p, c, steps + 1))."""
+    m0 = np.ascontiguousarray(m0, float)
+    tip = np.ascontiguousarray(np.broadcast_to(np.asarray(m_tip, float).reshape(-1, 1)[:, 0], (m0.shape[0],)))
+    kinds, tab_M, tab_K, lo, B, Mp, length, steps, rho, beyond = packed
+    out = march(m0, tip, np.asarray(g, float), kinds, tab_M, tab_K, lo, B, Mp, length, steps, rho, beyond, keep)
+    return tuple(out) if keep else tuple(out[..., 0])
 
 
 def _gravity(gravity):
@@ -287,17 +287,18 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     m_tip = (payload + (design.cap_mass_kg if self_weight else 0.0))[:, None]
     built = _pieces(design, model, p, self_weight)
     pieces, ok = (built, np.ones(n, bool)) if design.uniform else built
+    packed = _pack(pieces)
     for pc in pieces:
         ok = ok & (pc.Mp[:, 0] <= pc.law.top)
     length = sum(pc.length for pc in pieces)[:, 0]
     mass = sum(pc.rho * pc.length for pc in pieces)[:, 0]
     span = (m_tip[:, 0] + mass) * G_ACCEL * length * 1.0001 + 1e-12
     cand = span[:, None] * np.linspace(-1.0, 1.0, 41)[None, :]
-    mL = _integrate(pieces, cand, m_tip, g)[3]
+    mL = _integrate(packed, cand, m_tip, g)[3]
     sc = np.sign(mL[:, :-1]) * np.sign(mL[:, 1:]) <= 0
     ok &= sc.any(axis=1)
     # several equilibria: take the bracket nearest the moment of the loads on the free (unloaded) arc
-    fx, fy, _, _ = _integrate(pieces, np.zeros((n, 1)), 0.0, g, keep=True)
+    fx, fy, _, _ = _integrate(packed, np.zeros((n, 1)), 0.0, g, keep=True)
     sgrid = np.concatenate([np.zeros((n, 1)), np.cumsum(_nodes(pieces, lambda pc: pc.length / pc.n)[:, 1:], axis=1)], 1)
     rho = _nodes(pieces, "rho")
     est = m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0]) + np.trapezoid(
@@ -312,12 +313,12 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     # (m(L) is smooth in m(0), linear to rounding over the last bracket)
     for _ in range(4):
         grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, 17)[None, :]
-        f = _integrate(pieces, grid, m_tip, g)[3]
+        f = _integrate(packed, grid, m_tip, g)[3]
         f[:, 0], f[:, -1] = flo, fhi
         i = np.argmax(np.sign(f[:, :-1]) * np.sign(f[:, 1:]) <= 0, axis=1)
         lo, hi, flo, fhi = grid[r, i], grid[r, i + 1], f[r, i], f[r, i + 1]
     m0 = np.where(fhi == flo, lo, lo - flo * (hi - lo) / np.where(fhi == flo, 1.0, fhi - flo))
-    x, y, phi, m = (a[:, 0, :] for a in _integrate(pieces, m0[:, None], m_tip, g, keep=True))
+    x, y, phi, m = (a[:, 0, :] for a in _integrate(packed, m0[:, None], m_tip, g, keep=True))
     kap = np.empty_like(m)
     j = 0
     for k, pc in enumerate(pieces):
