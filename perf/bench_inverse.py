@@ -25,6 +25,12 @@ paper      the design reaching 90 deg at 500 kPa with the most blocked force, pe
            stop) with up to ``--rounds`` rounds of output space mapping.
 spread     the paper part's chosen designs under the Shore-A spread (200 samples): 5/50/95 % of the model's
            angle and blocked force at 500 kPa.
+loads      segments in series under loads: (1) the speed of a problem with a payload and a contact force
+           (NR, 1-2 segments: 60 deg at 200 kPa, lift 10 g to 20 mm at 200 kPa, at least 0.5 N at 300 kPa on a
+           load cell met at 30 deg), CPU on one core; (2) the contact balance against the FEM's load cell
+           (``blocked_force=theta``) on the paper's tube, extend-then-bend and bend-then-extend halves (NR,
+           contact at 0.5 rad): force by model and FEM at each pressure past contact. The FEM has no gravity,
+           so the elastica's payload is not FEM-checked here.
 cluster    FEM checks of 8 candidates (the speed part's single-target problem) on a Dask LocalCluster of two
            single-threaded workers: wall time.
 
@@ -343,6 +349,73 @@ def part_paper(args, out):
     out["paper"] = rows
 
 
+def _load_designs():
+    from actuator_design.geometry import Design, Segment
+
+    kw = {"material": "NR"}
+    return {
+        "uniform": Design(**kw),
+        "extend-bend": Design.from_segments([Segment(0.085, 120, "extending"), Segment(0.085, 120)], **kw),
+        "bend-extend": Design.from_segments([Segment(0.085, 120), Segment(0.085, 120, "extending")], **kw),
+    }
+
+
+def part_loads(args, out):
+    from actuator_design.fem import sweep
+    from actuator_design.force import blocked_force
+    from actuator_design.inverse import robustness, search
+    from actuator_design.inverse.request import materials_from
+    from actuator_design.inverse.space import Space
+    from actuator_design.inverse.targets import AngleTarget, ForceLimit, PayloadLimit, Targets
+
+    res = {}
+    t = Targets(
+        angles=[AngleTarget(2e5, math.radians(60))],
+        force=ForceLimit(0.5, 3e5, math.radians(30)),
+        payload=PayloadLimit(0.01, 0.02, 2e5),
+    )
+    sp = Space(tuple(materials_from(["NR"])), segments=(1, 2))
+    _pin()
+    c0, w0 = time.process_time(), time.perf_counter()
+    cands, _, st = search.run(t, sp, seed=1)
+    for c in cands:
+        c.robustness = robustness.probabilities(c.design, c.option, t, sp)
+    res["speed"] = {
+        "cpu_s": time.process_time() - c0,
+        "wall_s": time.perf_counter() - w0,
+        "evaluations": st["evaluations"],
+        "pop_size": st["pop_size"],
+        "n_gen": st["n_gen"],
+        "met": cands[0].score.met,
+        "chosen": [(g.kind, round(g.length_m * 1e3, 1), g.fiber_turns) for g in cands[0].design.segments],
+        "segmented_among_candidates": sum(len(c.design.segments) > 1 for c in cands),
+    }
+    print(f"loads speed: {res['speed']}", flush=True)
+    _unpin()
+    theta = 0.5
+    p = [0.0, 50e3, 100e3, 150e3, 200e3, 250e3, 300e3]
+    designs = _load_designs()
+    tasks = [sweep.make_task(d, p, mesh=args.mesh, blocked_force=theta) for d in designs.values()]
+    docs = sweep.run(tasks, "dask", args.cache, progress=False, n_workers=2)
+    rows = {}
+    for (name, d), doc in zip(designs.items(), docs):
+        pts = doc["points"]
+        pk = np.array([pt["pressure_kPa"] * 1e3 for pt in pts])
+        fem_f = [pt.get("blocked_force_N") for pt in pts]
+        model_f = blocked_force(d, pk, theta)
+        rows[name] = {
+            "pressure_kPa": (pk / 1e3).tolist(),
+            "fem_N": fem_f,
+            "model_N": np.asarray(model_f).tolist(),
+            "fem_over_model": [None if (f is None or m <= 0) else f / m for f, m in zip(fem_f, model_f)],
+            "contact_kPa": (doc.get("contact") or {}).get("pressure_kPa"),
+            "fem_angle_deg": [pt["angle_deg"] for pt in pts],
+        }
+        print(f"loads {name}: {rows[name]}", flush=True)
+    res["contact"] = {"theta_rad": theta, "mesh": args.mesh, "designs": rows}
+    out["loads"] = res
+
+
 def part_cluster(args, out):
     from actuator_design.inverse import search, verify
     from actuator_design.inverse.request import request_from_options
@@ -392,6 +465,7 @@ def part_spread(args, out):
 
 
 PARTS = {
+    "loads": part_loads,
     "spread": part_spread,
     "speed": part_speed,
     "roundtrip": part_roundtrip,

@@ -15,8 +15,8 @@ from actuator_design.inverse.request import request_from_options
 from hea_core.errors import InputError
 
 _SEARCH = {
-    "pop_size": 30,
-    "generations": 30,
+    "pop_size": None,  # the search's default for the problem's kind (search.budget)
+    "generations": None,
     "seed": 1,
     "samples": 64,
     "fem_check": 3,

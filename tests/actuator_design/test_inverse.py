@@ -65,6 +65,19 @@ def test_output_space_mapping_shifts_targets_by_hand():
     assert (s.tips[0].x_m, s.tips[0].y_m) == pytest.approx((0.098, 0.051))
 
 
+def test_cli_budget_defaults_follow_the_problems_kind():
+    """Without --pop-size/--generations the run takes the search's budget for its kind: segments in series or
+    a path get the larger one (the CLI's help says 60 x 80), a single uniform target the smaller."""
+    from actuator_design.inverse import run
+
+    assert run._int({}, "pop_size", 4) is None and run._int({}, "generations", 1) is None
+    t = Targets(angles=[AngleTarget(1e5, 1.0)])
+    nr = (library_option("NR"),)
+    assert search.budget(t, Space(nr, segments=(1, 2))) == (search.POP_SIZE_LARGE, search.N_GEN_LARGE) == (60, 80)
+    assert search.budget(t, Space(nr)) == (search.POP_SIZE, search.N_GEN) == (30, 30)
+    assert search.budget(t, Space(nr), pop_size=8, n_gen=2) == (8, 2)
+
+
 def test_strength_margin_by_hand_and_unknown_without_elongation():
     opt = MaterialOption("X", NeoHookean(1e5), None, None, "none", "", elongation_at_break=2.0)
     # 50 % strain against half of 200 %: margin 0.5 / 1.0 - 1 = -0.5 (within)
