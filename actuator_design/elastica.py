@@ -62,9 +62,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from actuator_design import turns as _turns_model
-from actuator_design.bending import LAMBDA_MAX, curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.bending import (
+    BALLOONING,
+    LAMBDA_MAX,
+    OVERSTRETCH,
+    curvature_factor,
+    pressure_moment,
+    wall_moment,
+    wall_pressure_moment,
+)
 from actuator_design.elastica_kernel import march
-from actuator_design.evaluate import evaluate
+from actuator_design.free_segments import free_segments
 from actuator_design.junction import lost_length
 from actuator_design.section import wall_nodes
 from hea_core import paper
@@ -125,6 +133,9 @@ class _RowTables:
         self.n_k = n_k
         self.rows = np.arange(n_p)[:, None]
 
+    def take(self, idx):
+        return _RowTables(self.K[idx], self.M[idx])
+
     def kappa(self, Mq):
         q = np.clip(Mq - self.lo, 0.0, None)
         q = np.minimum(q, self.flat.reshape(-1, self.n_k)[:, -1:] - self.rows * self.width)
@@ -137,14 +148,14 @@ class _RowTables:
         return Kf[idx - 1] + w * (Kf[idx] - Kf[idx - 1])
 
 
-def _tables(design, model, p, fiber_turns=None):
+def _tables(design, model, p, fiber_turns=None, fem_correction=True):
     """Row tables kappa(M) of the wall at each pressure (hoop stretch from ballooning) and M_p (column).
 
     The wall quadrature runs once per distinct pressure (rows at one pressure with several payloads, as
     :func:`lift_payload_kg` and :func:`payload_shapes` ask, share it)."""
     p_u, row = np.unique(p, return_inverse=True)
     if p_u.size < p.size:
-        tab_u, Mp_u = _tables(design, model, p_u, fiber_turns)
+        tab_u, Mp_u = _tables(design, model, p_u, fiber_turns, fem_correction)
         return _RowTables(tab_u.K[row], tab_u.M[row]), Mp_u[row]
     n = design.fiber_turns if fiber_turns is None else fiber_turns
     g_mean, _ = _turns_model.hoop_compliance(
@@ -163,7 +174,7 @@ def _tables(design, model, p, fiber_turns=None):
     M = wall_moment(design, K, l2, model, nodes)
     Mp = pressure_moment(design, p[:, None], l2) + wall_pressure_moment(design, p[:, None], l2)
     # the corrected section law kappa = (1 - delta) c_FEM kappa_wall (actuator_design.bending.curvature_factor)
-    ck, _ = curvature_factor(design, n, p, model)
+    ck, _ = curvature_factor(design, n, p, model, fem_correction)
     K = K * ck[:, None]
     return _RowTables(K, M), Mp
 
@@ -172,9 +183,12 @@ class _Linear:
     """Linear law of an extending segment: ``kappa = M / B_e`` inside ``|kappa| r_o <= KAPPA_R_MAX``."""
 
     def __init__(self, B, n_p, r_o):
-        self.B = B
+        self.B, self.r_o = B, r_o
         self.top = np.full(n_p, B * KAPPA_R_MAX / r_o)
         self.lo = -self.top[:, None]
+
+    def take(self, idx):
+        return _Linear(self.B, len(idx), self.r_o)
 
     def kappa(self, Mq):
         return Mq / self.B
@@ -200,35 +214,37 @@ def extending_stiffness(design, model) -> float:
     return 4.0 * model.mu0 * math.pi / 4.0 * (design.r_out_m**4 - design.r_in_m**4)
 
 
-def _pieces(design, model, p, self_weight):
-    """The design's segments as :class:`_Piece` rows at pressures ``p`` (n_p,), base to tip."""
+def _pieces(design, model, p, self_weight, fem_correction=True):
+    """The design's segments as :class:`_Piece` rows at pressures ``p`` (n_p,), base to tip, and whether
+    every segment's free response is inside its model at each pressure."""
     n_p = p.size
     rho_l = design.linear_weight_density_kg_per_m if self_weight else 0.0
     col = np.ones((n_p, 1))
     if design.uniform:
-        tab, Mp = _tables(design, model, p)
-        return [_Piece(tab, Mp, design.length_m * col, N_STEPS, rho_l * col, 0.0 * col)]
-    r = evaluate(design, p, model=model)
+        tab, Mp = _tables(design, model, p, fem_correction=fem_correction)
+        return [_Piece(tab, Mp, design.length_m * col, N_STEPS, rho_l * col, 0.0 * col)], np.ones(n_p, bool)
+    fs = free_segments(design, p, model, fem_correction)
     L = design.length_m
     uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
     out = []
     for i, seg in enumerate(design.segments):
         n = max(MIN_SEGMENT_STEPS, round(N_STEPS * seg.length_m / L))
-        length = r.segment_length_m[i][:, None]
+        length = fs.length_m[i][:, None]
         rho = rho_l * seg.length_m / length  # the segment's mass spread over its current length
         beyond = rho_l * sum(s.length_m for s in design.segments[i + 1 :]) * col
         if seg.bending:
-            # the segment's pitch on the whole tube (as evaluate.evaluate), its angle less the fibre's end zones
+            # the segment's pitch on the whole tube (as free_segments), its angle less the fibre's end zones
             n_eq = seg.fiber_turns * L / seg.length_m
-            tab, Mp = _tables(uniform, model, p, n_eq)
-            _, calibrated = curvature_factor(uniform, n_eq, p, model)
+            tab, Mp = _tables(uniform, model, p, n_eq, fem_correction)
+            _, calibrated = curvature_factor(uniform, n_eq, p, model, fem_correction)
             keep = 1.0 - lost_length(design, i, p / model.mu0, calibrated) / seg.length_m
             law = _RowTables(tab.K * keep[:, None], tab.M)
             out.append(_Piece(law, Mp, length, n, rho, beyond))
         else:
             law = _Linear(extending_stiffness(design, model), n_p, design.r_out_m)
             out.append(_Piece(law, 0.0 * col, length, n, rho, beyond))
-    return out, r.ok
+    ok = np.all((fs.status != OVERSTRETCH) & (fs.status != BALLOONING), axis=0)
+    return out, ok
 
 
 def _pack(pieces):
@@ -280,20 +296,30 @@ def _nodes(pieces, what):
     return np.concatenate([cols[0][:, :1]] + cols, axis=1)
 
 
-def _solve_rows(design, model, p, payload, g, self_weight):
-    """Shooting for rows of (pressure, payload): returns s (n, steps+1), x, y, phi, kappa (n, steps+1) and
-    ok (n,)."""
-    n = p.size
-    m_tip = (payload + (design.cap_mass_kg if self_weight else 0.0))[:, None]
-    built = _pieces(design, model, p, self_weight)
-    pieces, ok = (built, np.ones(n, bool)) if design.uniform else built
-    packed = _pack(pieces)
+def _prepare(design, model, p, self_weight, fem_correction=True):
+    """``(pieces, packed, ok)`` of rows at pressures ``p``: what every shooting at those pressures shares."""
+    pieces, ok = _pieces(design, model, p, self_weight, fem_correction)
     for pc in pieces:
         ok = ok & (pc.Mp[:, 0] <= pc.law.top)
+    return pieces, _pack(pieces), ok
+
+
+def _solve_rows(design, model, p, payload, g, self_weight, prepared=None, near=None):
+    """Shooting for rows of (pressure, payload): returns s (n, steps+1), x, y, phi, kappa (n, steps+1), ok (n,)
+    and the base moments m(0) (n,). ``prepared`` (:func:`_prepare` at ``p``) is reused when given; ``near``
+    (n,) picks, among several equilibria, the one whose m(0) is nearest it (a continuation's last step)."""
+    n = p.size
+    m_tip = (payload + (design.cap_mass_kg if self_weight else 0.0))[:, None]
+    pieces, packed, ok = _prepare(design, model, p, self_weight) if prepared is None else prepared
+    ok = ok.copy()
     length = sum(pc.length for pc in pieces)[:, 0]
     mass = sum(pc.rho * pc.length for pc in pieces)[:, 0]
     span = (m_tip[:, 0] + mass) * G_ACCEL * length * 1.0001 + 1e-12
     cand = span[:, None] * np.linspace(-1.0, 1.0, 41)[None, :]
+    if near is not None:
+        # a continuation: a fine grid about the expected base moment too (branches can lie close together)
+        fine = np.asarray(near, float)[:, None] + span[:, None] * np.linspace(-0.05, 0.05, 17)[None, :]
+        cand = np.sort(np.concatenate([cand, fine], axis=1), axis=1)
     mL = _integrate(packed, cand, m_tip, g)[3]
     sc = np.sign(mL[:, :-1]) * np.sign(mL[:, 1:]) <= 0
     ok &= sc.any(axis=1)
@@ -304,6 +330,8 @@ def _solve_rows(design, model, p, payload, g, self_weight):
     est = m_tip[:, 0] * (fx[:, 0, -1] * g[1] - fy[:, 0, -1] * g[0]) + np.trapezoid(
         rho * (fx[:, 0] * g[1] - fy[:, 0] * g[0]), sgrid, axis=-1
     )
+    if near is not None:
+        est = np.asarray(near, float)
     mids = 0.5 * (cand[:, :-1] + cand[:, 1:])
     b = np.argmin(np.where(sc, np.abs(mids - est[:, None]), np.inf), axis=1)
     r = np.arange(n)
@@ -327,7 +355,100 @@ def _solve_rows(design, model, p, payload, g, self_weight):
         ok &= np.all((Mq <= pc.law.top[:, None]) & (Mq >= pc.law.lo), axis=1)
         kap[:, nodes] = pc.law.kappa(Mq)
         j += pc.n
-    return sgrid, x, y, phi, kap, ok
+    return sgrid, x, y, phi, kap, ok, m0
+
+
+#: the stop force: largest pressure step of its ramp (Pa), secant iterations a step, height tolerance (m)
+STOP_STEP_PA = 25e3
+STOP_ITERATIONS = 12
+STOP_TOL_M = 1e-8
+
+
+def _rows_of(prepared, idx):
+    """:func:`_prepare`'s rows ``idx`` (a list of row indices)."""
+    pieces, _packed, ok = prepared
+    sub = [_Piece(pc.law.take(idx), pc.Mp[idx], pc.length[idx], pc.n, pc.rho[idx], pc.beyond[idx]) for pc in pieces]
+    return sub, _pack(sub), ok[idx]
+
+
+def stop_force(design, pressures_Pa, height_m=0.0, start_Pa=0.0, model=None, fem_correction=True):
+    """Force (N) along -y on a point stop holding the tip at ``height_m`` (m) from ``start_Pa`` (Pa; where the
+    free tip is at that height) on, at each of ``pressures_Pa`` (Pa): ``(F, ok)``.
+
+    The elastica (module docstring) without self-weight; the stop's reaction is a dead tip load along -y (a
+    frictionless flat load cell normal to y, free to rotate: the FEM's stop). F solves ``y_tip(F, p) = h``
+    along a pressure ramp from ``start_Pa`` in steps of at most :data:`STOP_STEP_PA`, each step by secant
+    iterations from the last step's force, on the equilibrium branch nearest the last step's (a tube held
+    from the start stays on the near-straight branch; a curled tube pressed down to the same height is
+    another equilibrium). F = 0 at and below ``start_Pa``. ``ok`` is False from the first step the held tube
+    has no planar equilibrium inside the model's range, the iteration does not converge, or the base moment
+    leaves the branch (more than half the last step's change from its prediction: the held tube snaps).
+    """
+    model = design.model() if model is None else model
+    p = np.atleast_1d(np.asarray(pressures_Pa, float))
+    _check(p, np.zeros(p.shape))
+    h, p0 = float(height_m), float(start_Pa)
+    if not (math.isfinite(h) and math.isfinite(p0) and p0 >= 0):
+        raise InputError(f"stop height {height_m!r} m and start {start_Pa!r} Pa must be finite, start >= 0")
+    F = np.zeros(p.shape)
+    ok = np.ones(p.shape, bool)
+    want = np.unique(p[p > p0])
+    if want.size == 0:
+        return F, ok
+    # the ramp: every asked pressure, with steps of at most STOP_STEP_PA from the start
+    edges = np.concatenate([[p0], want])
+    ramp = np.concatenate(
+        [np.linspace(a, b, int(np.ceil((b - a) / STOP_STEP_PA)) + 1)[1:] for a, b in zip(edges[:-1], edges[1:])]
+    )
+    g = _gravity((0.0, -1.0))
+    prep = _prepare(design, model, ramp, False, fem_correction)
+    B_min = min(extending_stiffness(design, model), 4.0 * model.mu0 * design.I_layer_m4)
+    L = sum(pc.length for pc in prep[0])[0, 0]
+    got = np.full(ramp.shape, np.nan)
+    F_prev, rF, m0_prev, rm = 0.0, None, 0.0, 0.0  # last force, base moment, and their rates (per Pa)
+    for k in range(ramp.size):
+        row = _rows_of(prep, [k])
+        pk = ramp[k : k + 1]
+        dp = ramp[k] - (ramp[k - 1] if k else p0)
+        dF, dm0 = (None if rF is None else rF * dp), rm * dp
+
+        def f(Fv, near, row=row, pk=pk):
+            *_, y, _phi, _kap, okr, m0 = _solve_rows(design, model, pk, np.array([Fv / G_ACCEL]), g, False, row, near)
+            return (float(y[0, -1]) - h if okr[0] else math.nan), float(m0[0])
+
+        # predictor: force and base moment extrapolated from the last two steps (the branch to follow)
+        Fa = F_prev + (dF or 0.0)
+        fa, ma = f(Fa, None if k == 0 else np.array([m0_prev + dm0]))
+        if not math.isfinite(fa):
+            break
+        if fa <= 0 and F_prev == 0.0 and Fa == 0.0:  # the free tip is not above the stop yet
+            got[k] = 0.0
+            continue
+        # second point: a tenth of the last step's increment, or the linear cantilever's stiffness at first
+        Fb = Fa + (0.1 * dF if dF else max(fa, 0.0) * 3.0 * B_min / L**3 + 1e-6)
+        fb, mb = f(Fb, np.array([ma]))
+        for _ in range(STOP_ITERATIONS):
+            if not math.isfinite(fb):
+                Fb, (fb, mb) = 0.5 * (Fa + Fb), f(0.5 * (Fa + Fb), np.array([ma]))
+                continue
+            if abs(fb) <= STOP_TOL_M or fb == fa:
+                break
+            Fc = Fb - fb * (Fb - Fa) / (fb - fa)
+            Fa, fa, ma = Fb, fb, mb
+            Fb = max(Fc, 0.0)
+            fb, mb = f(Fb, np.array([ma]))
+        if not (math.isfinite(fb) and abs(fb) <= max(STOP_TOL_M, 1e-6 * abs(h) + STOP_TOL_M)):
+            break
+        if k > 1 and abs(mb - (m0_prev + dm0)) > 0.5 * abs(dm0) + 0.02 * Fb * L:
+            break  # the held tube left its branch (it snaps to another equilibrium): the model ends here
+        rF, rm = (Fb - F_prev) / dp, ((mb - m0_prev) / dp if k > 0 else 0.0)
+        F_prev, m0_prev = Fb, mb
+        got[k] = Fb
+    for i, pi in enumerate(p):
+        if pi > p0:
+            v = got[np.searchsorted(ramp, pi)]
+            F[i], ok[i] = (v, True) if math.isfinite(v) else (0.0, False)
+    return F, ok
 
 
 def _check(p, payload):
@@ -357,7 +478,7 @@ def payload_shapes(design, pressures_Pa, payloads_kg, gravity=(0.0, -1.0), self_
         return []
     pp, pay = np.tile(p, masses.size), np.repeat(masses, p.size)
     _check(pp, pay)
-    s, x, y, phi, kap, ok = _solve_rows(design, model, pp, pay, _gravity(gravity), self_weight)
+    s, x, y, phi, kap, ok, _ = _solve_rows(design, model, pp, pay, _gravity(gravity), self_weight)
     out = []
     for i, m in enumerate(masses):
         r = slice(i * p.size, (i + 1) * p.size)
@@ -436,7 +557,7 @@ def lift_payload_kg(design, pressure_Pa, gravity=(0.0, -1.0), model=None, m_max=
     lo, hi = 0.0, float(m_max)
     for _ in range(3):
         masses = np.linspace(lo, hi, 17)
-        _s, x, y, _phi, _k, ok = _solve_rows(design, model, np.full(17, p), masses, g, True)
+        _s, x, y, _phi, _k, ok, _ = _solve_rows(design, model, np.full(17, p), masses, g, True)
         lifted = ok & (x[:, -1] * up[0] + y[:, -1] * up[1] >= 0)
         if not lifted[0]:
             return lo

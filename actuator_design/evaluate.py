@@ -22,11 +22,11 @@ Tip pose: piecewise constant curvature plus extension (:func:`actuator_design.ki
 of the layer line (the tip frame of CONTRIBUTING.md): bending segments are arcs of their length L_i (the
 layer is inextensible), extending segments straight pieces of length ``lambda_i L_i``.
 
-Blocked force (the tube held straight by a stop at the tip, pushing along -y): the moment balance of
-:mod:`actuator_design.force` about the base of the first bending segment, ``F = (M_p + M_q - M_w(0)) / a``
-with the arm ``a`` from there to the tip along the straight tube (extending segments distal to it count
-with their stretched length). A uniform tube gives ``F = (M_p + M_q - M_w(0)) / L``, the design file's
-``blocked_force_N``. A tube without a bending segment pushes no tip sideways: 0.
+Blocked force (the tube held straight by a stop at the tip, pushing along -y): for a uniform tube the moment
+balance of :mod:`actuator_design.force`, ``F = (M_p + M_q - M_w(0)) / L``, the design file's
+``blocked_force_N``; for segments in series the elastica's point stop holding the tip at y = 0
+(:func:`actuator_design.elastica.stop_force`; why, in :mod:`actuator_design.force`). A tube without a
+bending segment pushes no tip sideways: 0.
 
 Largest wall stretch (for the strength margin against the elongation at break): the largest principal
 stretch in the wall, over the segments, of the model's fields: the axial stretch of the fibre farthest from
@@ -43,9 +43,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES, solve
-from actuator_design.extension import extend
-from actuator_design.junction import lost_length
+from actuator_design.bending import BALLOONING, NO_BENDING, OVERSTRETCH, STATUS_NAMES
+from actuator_design.elastica import stop_force
+from actuator_design.free_segments import free_segments
 from actuator_design.kinematics import pose_from_segments
 
 
@@ -104,56 +104,27 @@ class Response:
         return out
 
 
-def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
+def evaluate(design, pressure_Pa, model=None, fem_correction=True, force=True) -> Response:
     """Responses of ``design`` at ``pressure_Pa`` (Pa, >= 0, any shape); see the module docstring.
 
     A status per point instead of raising (an optimiser reads :attr:`Response.ok`); ``model`` overrides the
-    design's material model, ``fem_correction=False`` gives the closed forms alone.
+    design's material model, ``fem_correction=False`` gives the closed forms alone. ``force=False`` leaves
+    the blocked force of a tube with a bending segment out (``blocked_force_N`` None): a segmented tube's
+    is an elastica solve, which a caller without a force target need not pay for.
     """
     model = design.model() if model is None else model
     p = np.asarray(pressure_Pa, float)
-    L = design.length_m
-    uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
-    angles, stretch, lengths, vols, stats, stretch_max, kappas = [], [], [], [], [], [], []
-    moment = None  # net pressure moment at the first bending segment's base
-    calibrated = False
-    ro = design.r_out_m
-    for i, seg in enumerate(design.segments):
-        if seg.bending:
-            n_eq = seg.fiber_turns * L / seg.length_m
-            sol = solve(uniform, p, fiber_turns=n_eq, model=model, fem_correction=fem_correction)
-            calibrated = calibrated or sol.calibrated
-            k, l2 = sol.kappa_1_per_m, sol.lam2
-            lost = lost_length(design, i, p / model.mu0, sol.calibrated)
-            kappas.append(k)
-            angles.append(k * (seg.length_m - lost))
-            lengths.append(np.full(p.shape, seg.length_m))
-            stretch.append(np.ones(p.shape))
-            vols.append(sol.volume_m3 * seg.length_m / L)
-            stats.append(sol.status)
-            stretch_max.append(np.maximum(1.0 + 2.0 * k * l2 * ro, 1.0 + sol.hoop_strain_mid))
-            if moment is None:
-                moment = np.maximum(sol.pressure_moment_Nm - sol.wall_moment_straight_Nm, 0.0)
-                first = len(angles) - 1
-        else:
-            # the clamp holds the first segment's base, the cap the last one's tip
-            bonded = int(i == 0) + int(i == len(design.segments) - 1)
-            ext = extend(design, seg.length_m, seg.fiber_turns, p, model, bonded_ends=bonded)
-            kappas.append(np.zeros(p.shape))
-            angles.append(np.zeros(p.shape))
-            stretch.append(ext.mean_stretch)
-            lengths.append(ext.mean_stretch * seg.length_m)
-            vols.append(ext.volume_m3)
-            stats.append(ext.status)
-            stretch_max.append(np.maximum(ext.stretch, 1.0 + ext.hoop_strain_mid))
-    angles, lengths = np.array(angles), np.array(lengths)
+    fs = free_segments(design, p, model, fem_correction)
+    angles, lengths = fs.angle_rad, fs.length_m
     x, y, th = pose_from_segments(lengths, angles)
-    dV = np.sum(vols, axis=0)
-    if moment is None:
-        force = np.zeros(p.shape)
+    dV = np.sum(fs.volume_m3, axis=0)
+    if fs.moment_Nm is None or not force:
+        force_N = np.zeros(p.shape) if fs.moment_Nm is None else None
+    elif design.uniform:
+        force_N = fs.moment_Nm / design.length_m
     else:
-        force = moment / np.sum(lengths[first:], axis=0)
-    status = np.max(np.array(stats), axis=0)
+        force_N = stop_force(design, p.ravel(), 0.0, 0.0, model, fem_correction)[0].reshape(p.shape)
+    status = np.max(fs.status, axis=0)
     # a bending tube whose every bending segment stays straight is "no bending"; extension alone is not
     status = np.where((status == NO_BENDING) & np.any(angles > 0, axis=0), 0, status)
     return Response(
@@ -162,14 +133,14 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True) -> Response:
         np.asarray(x, float),
         np.asarray(y, float),
         np.asarray(th, float),
-        np.asarray(force, float),
+        None if force_N is None else np.asarray(force_N, float),
         dV,
         design.bore_volume_m3 + dV,
-        np.max(np.array(stretch_max), axis=0),
+        np.max(fs.max_stretch, axis=0),
         status.astype(int),
         angles,
-        np.array(stretch),
+        fs.stretch,
         lengths,
-        calibrated,
-        np.array(kappas),
+        fs.calibrated,
+        fs.curvature_1_per_m,
     )

@@ -26,20 +26,24 @@ saturating above "2 KPa"), which a straight-held tube cannot give: the tube must
 before it touches, and then ``F(theta_contact)`` falls with the wall moment, most for stiff walls at low
 pressure. Give the contact angle as ``angle_rad``.
 
-**Segments in series** (:func:`segmented_blocked_force`): the same constant-curvature balance, taken about
-the base of the first bending segment j (as :mod:`actuator_design.evaluate` takes the straight-held force).
-The tube bends freely (:func:`~actuator_design.evaluate.evaluate`) up to the contact pressure p_c where its
-tip angle is theta; from there the stop holds that shape: each bending segment keeps its curvature at p_c,
-each extending segment its stretch at p (the cell is frictionless along x). Then::
-
-    F(theta, p) = (M_p,j + M_q,j - M_w(kappa_j(p_c) / c_kappa,j, lambda_2,j)) / a,   F = 0 for p < p_c
-
-with the section laws at segment j's pitch on the whole tube (turns ``N_j L / L_j``, as evaluate) and the arm
-``a`` the tip's x minus the segment's base x in the held pose (:func:`~actuator_design.kinematics.
-pose_from_segments`). p_c is interpolated on a ramp of :data:`N_CONTACT_GRID` pressures. For a uniform tube,
-or bending segments of one pitch, this is the uniform balance above exactly (test); held straight it is
-evaluate's blocked force. The held-shape assumption is the model's, as the uniform arc is; the FEM's load cell
-(:mod:`actuator_design.fem.simulate`, ``blocked_force=theta``) is the reference for segmented tubes too.
+**Segments in series** (:func:`segmented_blocked_force`): the held-arc balance above does not carry over. An
+extending segment has no strain-limiting layer and bends about its centroid (stiffness ``B_e = 4 mu0 I_c``,
+:mod:`actuator_design.elastica`), so a stop at the tip does not hold the tube's shape: it presses the tube
+down where it is softest. Against the FEM's load cell (NR, the paper's tube of an extending and a bending
+85 mm half, contact at 0.5 rad, ``perf/bench_inverse.py --parts loads``) the held-shape balance taken about
+the first bending segment's base read 25 times the FEM's force (extend-then-bend) and 1.5 times
+(bend-then-extend). The model for segments is therefore the elastica's point stop (:func:`actuator_design.
+elastica.stop_force`): the tube bends freely (:func:`~actuator_design.evaluate.evaluate`) up to the contact
+pressure p_c where its tip angle is theta (interpolated on a ramp of :data:`N_CONTACT_GRID` pressures),
+then a frictionless stop normal to y, free to rotate, holds the tip at its height there, ``y_tip = y_c``,
+with the force F along -y, followed along the pressure ramp; F = 0 for p <= p_c. Held straight (theta 0) the
+stop holds y = 0 from p = 0 (:func:`actuator_design.evaluate.evaluate`'s segmented blocked force). On a
+uniform tube in the linear range this point stop reads 3/2 of the balance above (the tip force's moment
+grows along the tube; test) and about 1.17 times the FEM's, where the balance reads 0.70-0.77 times; the
+uniform tube keeps the balance (the bench fits and design files read it), so the two are different models
+and a uniform tube written as two equal bending segments takes the stop's. Past the contact the held tube
+can snap to another equilibrium at high pressure (the elastica's branch ends): beyond that the force is not
+modelled (a clear error).
 """
 
 from __future__ import annotations
@@ -48,9 +52,10 @@ import numpy as np
 
 from actuator_design import turns as _turns_model
 from actuator_design.bending import curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
+from actuator_design.elastica import stop_force
 from actuator_design.evaluate import evaluate
-from actuator_design.kinematics import pose_from_segments, tip_from_angle
-from hea_core.errors import InputError
+from actuator_design.kinematics import tip_from_angle
+from hea_core.errors import InputError, ModelError
 
 
 def net_moment(design, pressure_Pa, kappa_1_per_m, model=None, fem_correction=True, fiber_turns=None):
@@ -97,39 +102,35 @@ N_CONTACT_GRID = 201
 
 
 def segmented_blocked_force(design, pressure_Pa, angle_rad, model=None, fem_correction=True):
-    """Tip force (N) on a stop holding a tube of segments in series at tip angle ``angle_rad`` (module
+    """Tip force (N) on a stop holding a tube of segments in series, met at tip angle ``angle_rad`` (module
     docstring, segments): arrays of one shape, checked by :func:`blocked_force`."""
     model = design.model() if model is None else model
     p, th = (np.asarray(a, float) for a in (pressure_Pa, angle_rad))
-    segs = design.segments
-    bend = [i for i, s in enumerate(segs) if s.bending]
-    if not bend:
+    if not any(s.bending for s in design.segments):
         return np.zeros(p.shape)
-    j = bend[0]
-    L = design.length_m
-    pg = np.unique(np.concatenate([np.linspace(0.0, float(np.max(p, initial=0.0)), N_CONTACT_GRID), p.ravel()]))
-    r = evaluate(design, pg, model=model, fem_correction=fem_correction)
-    A = r.tip_theta_rad
-    # the contact pressure of each angle: the free ramp's first crossing (0 held straight)
     pf, thf = p.ravel(), th.ravel()
+    pg = np.unique(np.concatenate([np.linspace(0.0, float(np.max(p, initial=0.0)), N_CONTACT_GRID), pf]))
+    r = evaluate(design, pg, model=model, fem_correction=fem_correction, force=False)
+    # the contact pressure of each angle (the free ramp's first crossing; 0 held straight) and the height
+    # of the free tip there, which the stop then holds
+    A = r.tip_theta_rad
     reached = A[None, :] >= thf[:, None]
     k = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)
     k0, k1 = np.maximum(k - 1, 0), np.maximum(k, 0)
     dA = A[k1] - A[k0]
     w = np.where(dA > 0, (thf - A[k0]) / np.where(dA > 0, dA, 1.0), 0.0)
-
-    def at_contact(a):  # (n_seg, n_grid) -> (n_seg, n) held values
-        return a[:, k0] + w * (a[:, k1] - a[:, k0])
-
-    held = np.where(thf > 0, at_contact(r.segment_angle_rad), 0.0)
-    kappa_j = np.where(thf > 0, at_contact(r.segment_curvature_1_per_m)[j], 0.0)
-    lengths = np.array([np.interp(pf, pg, r.segment_length_m[i]) for i in range(len(segs))])
-    # the arm: tip minus the first bending segment's base along x (the extending segments before it are
-    # straight, so its base frame is the clamp's)
-    arm, _, _ = pose_from_segments(lengths[j:], held[j:])
-    uniform = design.replace(segments=(), length_m=L, fiber_turns=design.fiber_turns)
-    n_eq = segs[j].fiber_turns * L / segs[j].length_m
-    M = net_moment(uniform, pf, kappa_j, model, fem_correction, n_eq)
-    p_c = pg[k0] + w * (pg[k1] - pg[k0])
-    F = np.where((k >= 0) & (pf >= p_c) & (arm > 0), np.maximum(M, 0.0) / np.where(arm > 0, arm, 1.0), 0.0)
+    p_c = np.where(thf > 0, pg[k0] + w * (pg[k1] - pg[k0]), 0.0)
+    y_c = np.where(thf > 0, r.tip_y_m[k0] + w * (r.tip_y_m[k1] - r.tip_y_m[k0]), 0.0)
+    F = np.zeros(pf.shape)
+    # one held ramp per distinct contact (the stop switched on at p_c, holding y_c)
+    for a in np.unique(thf[k >= 0]):
+        rows = (k >= 0) & (thf == a)
+        i = int(np.flatnonzero(rows)[0])
+        got, ok = stop_force(design, pf[rows], float(y_c[i]), float(p_c[i]), model, fem_correction)
+        if not ok.all():
+            raise ModelError(
+                f"the held tube (stop met at {np.degrees(a):.3g} deg) has no equilibrium on its branch at "
+                f"{pf[rows][~ok][0]:g} Pa: it leaves the model's range or snaps to another shape"
+            )
+        F[rows] = got
     return F.reshape(p.shape)

@@ -281,7 +281,7 @@ def segment_shape(design, pressure_Pa, model=None, per_m: int = 2000) -> Segment
     from actuator_design.evaluate import evaluate
     from hea_core.errors import ModelError
 
-    r = evaluate(design, float(pressure_Pa), model=model)
+    r = evaluate(design, float(pressure_Pa), model=model, force=False)
     if not bool(r.ok):
         raise ModelError(
             f"{design.material} at {float(pressure_Pa):g} Pa: {STATUS_NAMES[int(r.status)]}, outside the model"

@@ -161,7 +161,7 @@ def compare_segments(ref):
     for (name, mat, spec), g in ref[ref["pressure_Pa"] > 0].groupby(["name", "material", "segments"], sort=False):
         d = segmented_design(mat, spec)
         p = g["pressure_Pa"].to_numpy(float)
-        r = evaluate(d, p)
+        r = evaluate(d, p, force=False)
         f = g.reset_index(drop=True)
         bends = any(s.bending for s in d.segments)
         fem_ext = f["tip_x_m"].to_numpy(float) - d.length_m

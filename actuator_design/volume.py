@@ -50,7 +50,7 @@ def volume_added(design, pressure_Pa, model=None, fem_correction=True):
         _raise_bad(design, sol)
         dV = sol.volume_m3
     else:
-        res = evaluate(design, pressure_Pa, model=model, fem_correction=fem_correction)
+        res = evaluate(design, pressure_Pa, model=model, fem_correction=fem_correction, force=False)
         if not np.all(res.ok):
             i = int(np.flatnonzero(~np.ravel(res.ok))[0])
             raise ModelError(

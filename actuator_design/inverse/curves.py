@@ -32,7 +32,7 @@ class LayerShape:
 
 def layer_shape(design, pressure_Pa: float, model=None, n_per_segment: int = 24) -> LayerShape:
     """The layer line of ``design`` at ``pressure_Pa`` (module docstring), base to tip."""
-    r = evaluate(design, np.array([float(pressure_Pa)]), model=model)
+    r = evaluate(design, np.array([float(pressure_Pa)]), model=model, force=False)
     lengths, angles = r.segment_length_m[:, 0], r.segment_angle_rad[:, 0]
     s0 = 0.0
     S, X, Y, PHI, K = [0.0], [0.0], [0.0], [0.0], [0.0]
@@ -60,7 +60,7 @@ def layer_line(design, pressure_Pa: float, model=None) -> tuple[np.ndarray, np.n
 def tip_path(design, p_max_Pa: float, model=None, n: int = 25) -> dict:
     """The model's tip over ``n`` pressures 0..p_max (units in the keys, for JSON)."""
     p = np.linspace(0.0, float(p_max_Pa), n)
-    r = evaluate(design, p, model=model)
+    r = evaluate(design, p, model=model, force=False)
     ok = r.ok
     return {
         "pressure_kPa": (p[ok] / 1e3).tolist(),

@@ -80,7 +80,9 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
     """Score ``design`` (its material model, or ``model``) against ``targets`` (module docstring)."""
     model = design.model() if model is None else model
     p = pressures_of(targets) if pressures is None else pressures
-    r = evaluate(design, p, model=model)
+    # a uniform tube's force comes with the responses; a segmented one's is an elastica solve, asked below
+    # only at the pressure a force target or the max-force objective names
+    r = evaluate(design, p, model=model, force=design.uniform)
 
     def at(arr, pk):
         return float(np.interp(pk, p, arr))
@@ -103,13 +105,14 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
     force = None
     if targets.force is not None:
         f = targets.force
-        if f.angle_rad == 0:
+        if f.angle_rad == 0 and design.uniform:
             force = at(r.blocked_force_N, f.pressure_Pa)
         else:
             force = float(blocked_force(design, f.pressure_Pa, f.angle_rad, model=model))
         limits["force"] = 1.0 - force / f.force_N
     elif targets.objective == "max-force":
-        force = at(r.blocked_force_N, targets.operating_pressure_Pa)
+        p_op = targets.operating_pressure_Pa
+        force = at(r.blocked_force_N, p_op) if design.uniform else float(blocked_force(design, p_op, model=model))
     vol = at(r.volume_m3, targets.operating_pressure_Pa)
     if targets.max_volume_m3 is not None:
         limits["volume"] = vol / targets.max_volume_m3 - 1.0

@@ -5,8 +5,9 @@ The file is checked by the one schema, :mod:`hea_core.designschema` (the drive's
 all problems are reported together as one :class:`hea_core.errors.ValidationError` naming file and field.
 A tip mass without a payload table is solved by the elastica of the design's tube
 (:func:`control.models.payload.direct_table`) when the file describes the tube completely and the tube is
-uniform (the elastica is of the uniform tube; a segmented design, ``design.segments`` of schema version 2,
-carries no payload model and a tip mass needs its payload table).
+uniform (that fallback maps the drive's angles through the uniform tube's arc; a segmented design,
+``design.segments`` of schema version 2, has none: a tip mass needs its payload table, which design files
+of segmented tubes carry like uniform ones, from the elastica of the segments in series).
 """
 
 from __future__ import annotations

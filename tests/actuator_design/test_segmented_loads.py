@@ -10,13 +10,12 @@ import math
 import numpy as np
 import pytest
 
-from actuator_design.bending import curvature_factor, pressure_moment, wall_moment, wall_pressure_moment
-from actuator_design.elastica import lift_payload_kg, shape, shapes
+from actuator_design.bending import curvature_factor
+from actuator_design.elastica import lift_payload_kg, shape, shapes, stop_force
 from actuator_design.evaluate import evaluate
 from actuator_design.extension import extend
 from actuator_design.force import blocked_force
 from actuator_design.geometry import Design, Segment
-from actuator_design.turns import hoop_compliance
 from elastomers.hyperelastic import NeoHookean
 
 NH = NeoHookean(0.5e6)
@@ -75,27 +74,76 @@ def test_extending_tube_is_a_linear_cantilever():
 
 
 def test_two_equal_bending_segments_are_the_uniform_tube():
+    """The elastica of two equal bending segments (same pitch) is the uniform tube's; their stop force is
+    the uniform tube's point stop (:func:`stop_force`), not its held-arc balance."""
     u = Design(material_model=NH)
     d = _seg((0.085, 120, "bending"), (0.085, 120, "bending"))
     p = np.array([0.5e5, 1e5, 2e5])
     for a, b in zip(shapes(d, p, 0.02)[0], shapes(u, p, 0.02)[0]):
         assert (a.tip_x_m, a.tip_y_m, a.angle_rad) == pytest.approx((b.tip_x_m, b.tip_y_m, b.angle_rad), rel=1e-9)
-    pp = np.array([0.0, 1e5, 2e5, 4e5])
-    for th in (0.0, 0.5, 1.0, 2.0):
-        np.testing.assert_allclose(blocked_force(d, pp, th), blocked_force(u, pp, th), rtol=1e-9, atol=1e-12)
     assert lift_payload_kg(d, 1e5) == pytest.approx(lift_payload_kg(u, 1e5), rel=1e-9)
+    pp = np.array([0.0, 1e5, 2e5])
+    F, ok = stop_force(u, pp)
+    assert ok.all() and F[0] == 0.0
+    np.testing.assert_allclose(blocked_force(d, pp, 0.0), F, rtol=1e-9)
 
 
-def _net_by_hand(d, seg, p, kappa):
-    """M_p + M_q - M_w(kappa / c_kappa) of segment ``seg``'s pitch on the whole tube, written out."""
-    n_eq = seg.fiber_turns * d.length_m / seg.length_m
-    u = Design(material_model=NH, fiber_turns=round(n_eq)) if float(n_eq).is_integer() else None
-    g_mean, _ = hoop_compliance(d.length_m, d.r_out_m, d.r_in_m, n_eq, d.fiber_diameter_m, NH.mu0)
-    l2 = 1.0 + float(g_mean) * p
-    ck, _ = curvature_factor(u, n_eq, p, NH)
-    Mp = p * u.Q_m3 * l2**3 + p * u.wall_area_m2 * u.r_out_m * l2**3
-    assert Mp == pytest.approx(float(pressure_moment(u, p, l2) + wall_pressure_moment(u, p, l2)), rel=1e-12)
-    return Mp - float(wall_moment(u, kappa / float(ck), l2, NH))
+def test_point_stop_is_three_halves_of_the_balance_in_the_linear_range():
+    """Exact small-deflection result: a uniform pressure curvature k_p = M / B held at the tip by a point
+    force: ``y = k_p L^2 / 2 - F L^3 / (3 B) = 0`` gives ``F = 3/2 M / L``, 3/2 of the held-arc balance."""
+    u = Design(material_model=NH)
+    p = np.array([1e3, 2e3])
+    F, ok = stop_force(u, p)
+    assert ok.all()
+    np.testing.assert_allclose(F / blocked_force(u, p, 0.0), 1.5, rtol=3e-3)
+
+
+def test_extend_bend_stop_force_is_the_two_stiffness_cantilever():
+    """Small-deflection hand case for an extending base (a, B_e) and a bending tip segment (b, B_b): the free
+    tip height y_f = k_p b^2 / 2 is pushed back to 0 by F through the compliance
+    ``C = (L^3 - b^3) / (3 B_e) + b^3 / (3 B_b)`` (tip load on a beam of two stiffnesses), so F = y_f / C.
+    B_b = mu0 (3 + rho^2) I_layer / c_kappa, the held wall's stiffness about the layer (as the uniform
+    cantilever of test_volume_elastica), B_e = 4 mu0 pi/4 (r_o^4 - r_i^4)."""
+    d = EXT_BEND
+    p = 2e3
+    yf = float(evaluate(d, p, force=False).tip_y_m)
+    n_eq = 120 * 0.17 / 0.085
+    ck, _ = curvature_factor(Design(material_model=NH), n_eq, p, NH)
+    B_b = 0.5e6 * (3 + (0.008 / 0.005) ** 2) * d.I_layer_m4 / float(ck)
+    B_e = 4 * 0.5e6 * math.pi / 4 * (0.008**4 - 0.005**4)
+    L, b = 0.17, 0.085
+    C = (L**3 - b**3) / (3 * B_e) + b**3 / (3 * B_b)
+    F, ok = stop_force(d, [p])
+    assert ok[0] and F[0] == pytest.approx(yf / C, rel=0.03)
+    assert float(evaluate(d, p).blocked_force_N) == pytest.approx(F[0], rel=1e-12)
+
+
+def test_contact_force_holds_the_tip_at_its_contact_height():
+    """Self-consistency of the contact: zero up to the contact pressure, then the force that, as a tip load
+    on the elastica at that pressure, puts the tip back at the height the free tube had at contact. (The
+    extend-then-bend tube: under the same tip load the bend-then-extend tube has a curled equilibrium
+    besides the held one, and a single solve may pick either; the stop follows the held one along its ramp.)"""
+    d = EXT_BEND
+    theta, p = 0.6, 3e5
+    p_c, rc = _contact(d, theta)
+    assert 0 < p_c < p
+    assert blocked_force(d, 0.95 * p_c, theta) == 0.0
+    F = blocked_force(d, p, theta)
+    sh = shape(d, p, F / G, self_weight=False)
+    assert sh.tip_y_m == pytest.approx(float(rc.tip_y_m), abs=2e-6)
+    # pushing harder than the straight stop is not needed: held at an angle it takes less
+    assert 0 < F < blocked_force(d, p, 0.0)
+
+
+def test_held_tube_that_snaps_is_refused():
+    """Two equal bending segments (the paper's NR tube) held at 0.5 rad: the held arch leaves its branch
+    between 300 and 400 kPa (the elastica's next equilibrium is a curl); no force is made up there."""
+    from hea_core.errors import ModelError
+
+    d = Design.from_segments([Segment(0.085, 120), Segment(0.085, 120)], material="NR")
+    assert blocked_force(d, 3e5, 0.5) > 0
+    with pytest.raises(ModelError, match="snaps"):
+        blocked_force(d, [3e5, 4e5], 0.5)
 
 
 def _contact(d, theta):
@@ -103,32 +151,8 @@ def _contact(d, theta):
     lo, hi = 0.0, 6e5
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if evaluate(d, mid).tip_theta_rad < theta else (lo, mid)
-    return 0.5 * (lo + hi), evaluate(d, 0.5 * (lo + hi))
-
-
-@pytest.mark.parametrize("which", ["ext-bend", "bend-ext"])
-def test_contact_force_of_segments_worked_by_hand(which):
-    """The stop at the tip pushes along -y; held from the contact pressure p_c on, the tube keeps its shape
-    at contact (each bending segment its curvature there, extending ones their stretch at p) and the force
-    balances the moment left at the first bending segment's base over its arm along x:
-    ext-bend ``a = L_2 sin(t)/t``; bend-ext ``a = L_1 sin(t)/t + lambda L_2 cos(t)``, t the contact angle."""
-    d = EXT_BEND if which == "ext-bend" else BEND_EXT
-    theta, p = 0.6, 3e5
-    p_c, rc = _contact(d, theta)
-    j = 1 if which == "ext-bend" else 0
-    kappa = float(rc.segment_curvature_1_per_m[j])
-    r = evaluate(d, p)
-    if which == "ext-bend":
-        arm = 0.085 * math.sin(theta) / theta
-    else:
-        arm = 0.085 * math.sin(theta) / theta + float(r.segment_length_m[1]) * math.cos(theta)
-    F = _net_by_hand(d, d.segments[j], p, kappa) / arm
-    assert 0 < p_c < p
-    assert blocked_force(d, p, theta) == pytest.approx(F, rel=2e-3)
-    # below the contact pressure the stop is not touched; held straight it is evaluate's blocked force
-    assert blocked_force(d, 0.9 * p_c, theta) == 0.0
-    assert blocked_force(d, p, 0.0) == pytest.approx(float(r.blocked_force_N), rel=1e-9)
+        lo, hi = (mid, hi) if evaluate(d, mid, force=False).tip_theta_rad < theta else (lo, mid)
+    return 0.5 * (lo + hi), evaluate(d, 0.5 * (lo + hi), force=False)
 
 
 def test_payload_and_contact_targets_score_segmented_designs():

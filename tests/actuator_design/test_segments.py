@@ -109,8 +109,12 @@ def test_extend_then_bend():
     lost = junction.end_loss(P / Design().model().mu0, True, False) * 0.008
     np.testing.assert_allclose(r.angle_rad, full.kappa_1_per_m * (0.085 - lost), rtol=1e-12)
     assert np.all(lost[1:] > 0.002) and np.all(lost < 0.012)
-    # blocked force: the moment about the bending segment's base over its length
-    np.testing.assert_allclose(r.blocked_force_N, 2 * full.blocked_force_straight_N, rtol=1e-9)
+    # blocked force: the elastica's point stop at y = 0 (actuator_design.elastica.stop_force): the soft
+    # extending base yields, so it is far below the bending half's held-arc balance (2 x the uniform tube's)
+    from actuator_design.elastica import stop_force
+
+    np.testing.assert_allclose(r.blocked_force_N, stop_force(d, P)[0], rtol=1e-12)
+    assert np.all(r.blocked_force_N[1:] < 0.1 * 2 * full.blocked_force_straight_N[1:])
 
 
 def test_largest_stretch_is_the_far_fibre_or_the_extension():
