@@ -360,7 +360,52 @@ def _load_designs():
     }
 
 
+def _uniform_stop(d, p, theta):
+    """The uniform tube's point stop met at ``theta`` (the segmented model applied to it): two equal halves."""
+    from actuator_design.force import blocked_force
+    from actuator_design.geometry import Segment
+
+    h = d.fiber_turns // 2
+    two = d.from_segments([Segment(d.length_m / 2, h), Segment(d.length_m / 2, d.fiber_turns - h)], material=d.material)
+    return blocked_force(two, p, theta)
+
+
+def _held_arc(d, p, theta):
+    """The held-arc balance about the first bending segment's base (each bending segment keeps its curvature
+    at contact, the arm along x in that pose): the model segments had before the point stop."""
+    from actuator_design.evaluate import evaluate
+    from actuator_design.force import net_moment
+    from actuator_design.kinematics import pose_from_segments
+
+    j = next(i for i, s in enumerate(d.segments) if s.bending)
+    pg = np.linspace(0.0, float(np.max(p)), 201)
+    r = evaluate(d, pg, force=False)
+    out = []
+    for pk in p:
+        if theta > 0:
+            if r.tip_theta_rad[-1] < theta:
+                out.append(0.0)
+                continue
+            k = int(np.argmax(r.tip_theta_rad >= theta))
+            w = (theta - r.tip_theta_rad[k - 1]) / (r.tip_theta_rad[k] - r.tip_theta_rad[k - 1])
+            held = r.segment_angle_rad[:, k - 1] + w * (r.segment_angle_rad[:, k] - r.segment_angle_rad[:, k - 1])
+            kap = r.segment_curvature_1_per_m[j, k - 1] + w * (
+                r.segment_curvature_1_per_m[j, k] - r.segment_curvature_1_per_m[j, k - 1]
+            )
+            p_c = pg[k - 1] + w * (pg[k] - pg[k - 1])
+        else:
+            held, kap, p_c = np.zeros(len(d.segments)), 0.0, 0.0
+        lengths = np.array([np.interp(pk, pg, r.segment_length_m[i]) for i in range(len(d.segments))])
+        arm = pose_from_segments(lengths[j:], held[j:])[0]
+        u = d.replace(segments=(), length_m=d.length_m, fiber_turns=d.fiber_turns)
+        n_eq = d.segments[j].fiber_turns * d.length_m / d.segments[j].length_m
+        M = float(net_moment(u, pk, kap, fiber_turns=n_eq))
+        out.append(max(M, 0.0) / arm if pk > p_c else 0.0)
+    return np.array(out)
+
+
 def part_loads(args, out):
+    from actuator_design.elastica import stop_force
     from actuator_design.fem import sweep
     from actuator_design.force import blocked_force
     from actuator_design.inverse import robustness, search
@@ -395,24 +440,33 @@ def part_loads(args, out):
     theta = 0.5
     p = [0.0, 50e3, 100e3, 150e3, 200e3, 250e3, 300e3]
     designs = _load_designs()
-    tasks = [sweep.make_task(d, p, mesh=args.mesh, blocked_force=theta) for d in designs.values()]
-    docs = sweep.run(tasks, "dask", args.cache, progress=False, n_workers=2)
     rows = {}
-    for (name, d), doc in zip(designs.items(), docs):
-        pts = doc["points"]
-        pk = np.array([pt["pressure_kPa"] * 1e3 for pt in pts])
-        fem_f = [pt.get("blocked_force_N") for pt in pts]
-        model_f = blocked_force(d, pk, theta)
-        rows[name] = {
-            "pressure_kPa": (pk / 1e3).tolist(),
-            "fem_N": fem_f,
-            "model_N": np.asarray(model_f).tolist(),
-            "fem_over_model": [None if (f is None or m <= 0) else f / m for f, m in zip(fem_f, model_f)],
-            "contact_kPa": (doc.get("contact") or {}).get("pressure_kPa"),
-            "fem_angle_deg": [pt["angle_deg"] for pt in pts],
-        }
-        print(f"loads {name}: {rows[name]}", flush=True)
-    res["contact"] = {"theta_rad": theta, "mesh": args.mesh, "designs": rows}
+    for stop in (True, theta):  # the straight stop, then the load cell met at theta
+        tasks = [sweep.make_task(d, p, mesh=args.mesh, blocked_force=stop) for d in designs.values()]
+        docs = sweep.run(tasks, "dask", args.cache, progress=False, n_workers=2)
+        for (name, d), doc in zip(designs.items(), docs):
+            pts = doc["points"]
+            pk = np.array([pt["pressure_kPa"] * 1e3 for pt in pts])
+            fem_f = [pt.get("blocked_force_N") for pt in pts]
+            th = 0.0 if stop is True else theta
+            model_f = np.asarray(blocked_force(d, pk, th), float)
+            # the other model beside it: the point stop on a uniform tube, the held-arc balance on segments
+            if d.uniform:
+                other = stop_force(d, pk)[0] if th == 0 else _uniform_stop(d, pk, th)
+            else:
+                other = _held_arc(d, pk, th)
+            key = f"{name} {'straight' if th == 0 else f'at {th} rad'}"
+            rows[key] = {
+                "pressure_kPa": (pk / 1e3).tolist(),
+                "fem_N": fem_f,
+                "model_N": model_f.tolist(),
+                "model_over_fem": [None if not f else m / f for f, m in zip(fem_f, model_f)],
+                "other_model": "point stop (elastica)" if d.uniform else "held-arc balance",
+                "other_over_fem": [None if not f else o / f for f, o in zip(fem_f, np.asarray(other, float))],
+                "contact_kPa": (doc.get("contact") or {}).get("pressure_kPa"),
+            }
+            print(f"loads {key}: {rows[key]}", flush=True)
+    res["stops"] = {"theta_rad": theta, "mesh": args.mesh, "designs": rows}
     out["loads"] = res
 
 
