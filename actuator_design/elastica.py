@@ -359,9 +359,9 @@ def _solve_rows(design, model, p, payload, g, self_weight, prepared=None, near=N
 
 
 #: the stop force: largest pressure step of its ramp (Pa), secant iterations a step, height tolerance (m)
-STOP_STEP_PA = 25e3
+STOP_STEP_PA = 50e3
 STOP_ITERATIONS = 12
-STOP_TOL_M = 1e-8
+STOP_TOL_M = 1e-7
 
 
 def _rows_of(prepared, idx):

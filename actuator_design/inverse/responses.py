@@ -11,7 +11,10 @@ target names plus the working range, so scoring a design costs one model evaluat
 - ``errors``: one normalised error per target (:mod:`.targets`; met when <= 1);
 - ``limits``: a margin per limit, ``<= 0`` when it holds (force ``1 - F/F_min``, volume ``V/V_max - 1``,
   payload ``(h - y_tip) / h_scale``, strength (:mod:`.strength`), the model's range (count of working
-  pressures outside it), fabrication (:meth:`.space.Space.fabrication_violation`));
+  pressures outside it), fabrication (:meth:`.space.Space.fabrication_violation`)); None where it was not
+  computed: a segmented tube's force and any payload (the elastica's, the costly ones) are left out for a
+  design that misses a target by more than :data:`LAZY_ERRORS` tolerances (it cannot be met; the search
+  ranks it by its mismatch);
 - ``mismatch``: the objective the search minimises, ``sum(errors^2)`` (smooth, 0 at an exact match);
 - ``force_N``, ``volume_m3``: for the extra objectives and the report.
 """
@@ -32,6 +35,8 @@ from actuator_design.inverse.strength import strength_margin
 N_RANGE = 7
 #: height scale (m) of the payload margin
 PAYLOAD_SCALE_M = 0.01
+#: a design missing a target by more than this many tolerances is not given the elastica's limits
+LAZY_ERRORS = 5.0
 
 
 @dataclass
@@ -103,7 +108,12 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
         resp["path_m"] = [xs.tolist(), ys.tolist()]
     limits = {}
     force = None
-    if targets.force is not None:
+    # the elastica's limits (a segmented tube's force, any payload) cost 10-100 times the rest: a design
+    # missing a target by more than LAZY_ERRORS tolerances cannot be met, so they are left out for it
+    lazy = bool(errors) and not (np.all(np.isfinite(errors)) and max(errors) <= LAZY_ERRORS)
+    if targets.force is not None and lazy and not design.uniform:
+        limits["force"] = None
+    elif targets.force is not None:
         f = targets.force
         if f.angle_rad == 0 and design.uniform:
             force = at(r.blocked_force_N, f.pressure_Pa)
@@ -116,7 +126,9 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
     vol = at(r.volume_m3, targets.operating_pressure_Pa)
     if targets.max_volume_m3 is not None:
         limits["volume"] = vol / targets.max_volume_m3 - 1.0
-    if targets.payload is not None:
+    if targets.payload is not None and lazy:
+        limits["payload"] = None
+    elif targets.payload is not None:
         pl = targets.payload
         got, ok = shapes(design, [pl.pressure_Pa], pl.mass_kg, model=model)
         y = got[0].tip_y_m if ok[0] else -math.inf

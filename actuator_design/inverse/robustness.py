@@ -8,7 +8,9 @@ its probability; ``all`` is the fraction meeting everything at once. ``spread`` 
 95 % points of each angle target's angle and of the blocked force over the samples (what the uncertainty
 does to the responses, beside whether they stay in tolerance). With ``n`` samples a probability has
 a binomial standard error ``sqrt(P (1 - P) / n)`` (reported). The geometry is taken as exact: only the
-material is uncertain here.
+material is uncertain here. A sample that misses a target by more than :data:`.responses.LAZY_ERRORS`
+tolerances has no force (segmented tubes) or payload margin computed; it counts as not meeting them (it
+cannot meet every target either).
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ def probabilities(design, option, targets, space=None, n=N_SAMPLES, seed=0) -> d
         for k, v in sc.limits.items():
             if v is not None:
                 met_l.setdefault(k, [False] * i).append(v <= 0)
+            elif k in ("force", "payload"):  # left out for a sample far from a target: counted as not met
+                met_l.setdefault(k, [False] * i).append(False)
         met_all[i] = sc.met
     n_s = max(factors.size, 1)
     out_t = [{"target": lab, "probability": float(met_t[:, j].mean())} for j, lab in enumerate(labels)]

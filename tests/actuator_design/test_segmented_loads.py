@@ -157,13 +157,16 @@ def _contact(d, theta):
 
 def test_payload_and_contact_targets_score_segmented_designs():
     """The inverse design's payload and contact-force limits on a segmented tube are the elastica's and the
-    contact balance's."""
-    from actuator_design.inverse.responses import PAYLOAD_SCALE_M, score
+    point stop's; a design far from its targets (more than LAZY_ERRORS tolerances) is not given them."""
+    from actuator_design.inverse.responses import LAZY_ERRORS, PAYLOAD_SCALE_M, score
     from actuator_design.inverse.targets import AngleTarget, ForceLimit, PayloadLimit, Targets
 
     d = EXT_BEND
-    t = Targets(angles=[AngleTarget(2e5, 1.0)], force=ForceLimit(0.5, 3e5, 0.6), payload=PayloadLimit(0.01, 0.02, 2e5))
-    sc = score(d, t)
+    a = float(evaluate(d, 2e5, force=False).angle_rad)
+    kw = {"force": ForceLimit(0.05, 3e5, 0.6), "payload": PayloadLimit(0.01, 0.02, 2e5)}
+    sc = score(d, Targets(angles=[AngleTarget(2e5, a)], **kw))
     y = shape(d, 2e5, 0.01).tip_y_m
     assert sc.limits["payload"] == pytest.approx((0.02 - y) / PAYLOAD_SCALE_M, rel=1e-9)
     assert sc.force_N == pytest.approx(blocked_force(d, 3e5, 0.6), rel=1e-12)
+    far = score(d, Targets(angles=[AngleTarget(2e5, a * (1 + 0.02 * (LAZY_ERRORS + 1)))], **kw))
+    assert far.limits["force"] is None and far.limits["payload"] is None and not far.met
