@@ -18,7 +18,7 @@ from pathlib import Path
 
 from dash import Dash, Input, Output, State, dcc, html, no_update
 
-from hea.app import compression, ui, uploads
+from hea.app import compression, plotlyjs, ui, uploads
 from hea.app.jobs import JobRunner
 from hea.app.messages import error_line
 from hea.app.pages import bench, design, drive, materials, rig, vision
@@ -85,6 +85,7 @@ def _build(db, state: AppState) -> Dash:
         serve_locally=True,
     )
     compression.enable(app.server)
+    plotlyjs.enable(app.server, app.config.requests_pathname_prefix)
     # a request larger than a batch at the limit is refused by its length, before it is read and parsed
     uploads.guard(app.server, state.uploads)
     app.layout = html.Div(

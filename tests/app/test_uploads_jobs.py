@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+from hea.app import plotlyjs
 from hea.app.jobs import JobRunner
 from hea.app.server import create_app, is_loopback, make_server, url_of
 from hea.app.uploads import Uploads, decoded_size, original_name, safe_name
@@ -137,6 +138,8 @@ def test_loopback_and_the_server_binds_a_free_port(app_store, tmp_path):
             make_server(app, "127.0.0.1", srv.port)
         assert app.server.config["MAX_CONTENT_LENGTH"] > 5e6 * 4 / 3
         assert not app.server.debug
+        # Dash's graphs get the app's plotly.js bundle (hea/app/plotlyjs.py), not the full one
+        assert app.server.test_client().get("/" + plotlyjs.DASH_PATH).data == plotlyjs.bundle_bytes()[0]
     finally:
         srv.server_close()
         state.close()
