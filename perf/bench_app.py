@@ -10,7 +10,9 @@ copy of the store), in turns so both see the same machine load: the time to the 
 
 ``--cold``: each load of each page in a new browser context (empty HTTP cache, as a first visit or a new
 browser), after one warm-up visit of every page so the server's caches hold their results: the time to the
-page's controls ("usable") and to its first results, and the bytes transferred (compressed) and decoded.
+page's controls ("usable", as Playwright sees them, and "in page", as the page's own code first does), the
+longest main-thread task after the controls are visible (what a click may wait for), the time to its first
+results, and the bytes transferred (compressed) and decoded.
 
 Starts ``hea app --port 0`` on a new store in a temporary folder (its first start fills the store; the
 first visit of Materials fits every group, so each page is loaded once before timing) and drives Debian's
@@ -57,6 +59,7 @@ PAGES = {
     "design": ("#des-run", "#des-pareto .gtitle"),
     "drive": ("#drv-run", "#drv-fig-0 .gtitle"),
     "vision": ("#vis-measure", "#vis-measurement .ag-row"),
+    "rig": ("#rig-start", "#rig-fig-p .main-svg"),
 }
 # the default turns range written five ways: the same sweep, five cache keys
 SPELLINGS = ["0:400:20", "0.0:400:20", "0:400.0:20", "0:400:20.0", "0.0:400.0:20.0", "0:400:20.00", "0.00:400:20"]
@@ -189,16 +192,45 @@ _BYTES = (
     "['resource','navigation'].flatMap(t => performance.getEntriesByType(t))"
     ".reduce((a, e) => [a[0] + (e.transferSize || 0), a[1] + (e.decodedBodySize || 0)], [0, 0])"
 )
+# In the page from its first script on: when the controls are first visible to the page's own code (a 5 ms
+# poll, which a long task holds up as it would hold up a click) and every main-thread task over 50 ms
+# (PerformanceObserver 'longtask'), both in ms since the navigation started.
+_WATCH = """(() => {
+  const w = window.__heaLoad = {visible: null, tasks: []};
+  new PerformanceObserver(l => l.getEntries().forEach(e => w.tasks.push([e.startTime, e.duration])))
+    .observe({type: 'longtask', buffered: true});
+  (function look() {
+    const el = document.querySelector(%r);
+    if (el && el.checkVisibility()) { w.visible = performance.now(); } else { setTimeout(look, 5); }
+  })();
+})();"""
+
+
+def _after_visible(pg):
+    """(controls visible in the page, s; longest main-thread task starting after that, s; its start, s)."""
+    w = pg.evaluate("window.__heaLoad")
+    after = [(d, t) for t, d in w["tasks"] if t + d > w["visible"]]
+    d, t = max(after, default=(0.0, w["visible"]))
+    return w["visible"] / 1e3, d / 1e3, t / 1e3
 
 
 def cold_loads(browser, url, loads):
-    """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds."""
+    """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds.
+
+    "usable" is when Playwright finds the controls visible (its polling of the page adds up to about half a
+    second); "in page" when the page's own code first sees them; "longest task" the longest main-thread task
+    that ends after that moment: the longest a click on the controls can wait for the browser.
+    """
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    print(f"{'page':10s} {'usable (controls)':>18s} {'first results':>14s} {'transferred':>12s} {'decoded':>9s}")
+    print(
+        f"{'page':10s} {'usable (controls)':>18s} {'in page':>10s} {'longest task':>13s} {'first results':>14s} "
+        f"{'transferred':>12s} {'decoded':>9s}"
+    )
     for name, (layout, content) in PAGES.items():
-        usable, done, sizes = [], [], None
+        usable, seen, longest, done, sizes = [], [], [], [], None
         for _ in range(loads):
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            ctx.add_init_script(_WATCH % layout)
             pg = ctx.new_page()
             t = time.perf_counter()
             pg.goto(f"{url}/{name}", wait_until="commit")
@@ -206,13 +238,20 @@ def cold_loads(browser, url, loads):
             usable.append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
             done.append(time.perf_counter() - t)
+            time.sleep(0.5)  # the tasks right after the first results (a figure's first draw) are reported
+            v, d, _ = _after_visible(pg)
+            seen.append(v)
+            longest.append(d)
             sizes = pg.evaluate(_BYTES)
             ctx.close()
 
         def mm(v):
             return f"{statistics.median(v):.2f}/{max(v):.2f}"
 
-        print(f"{name:10s} {mm(usable):>18s} {mm(done):>14s} {sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB")
+        print(
+            f"{name:10s} {mm(usable):>18s} {mm(seen):>10s} {mm(longest):>13s} {mm(done):>14s} "
+            f"{sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB"
+        )
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
 
 

@@ -144,6 +144,16 @@ def wait_until(fn, timeout_s=60.0):
         time.sleep(0.2)
 
 
+def drawn(page, graph_id):
+    """The trace types of a graph that plotly.js drew: a type the served bundle lacks (hea/app/plotlyjs.py)
+    has no module there and is left out of the picture without an error."""
+    return page.evaluate(
+        "id => (document.querySelector('#' + id + ' .js-plotly-plot')._fullData || [])"
+        ".filter(t => t._module && t.visible === true).map(t => t.type)",
+        graph_id,
+    )
+
+
 def store_state(db):
     from bench.store import Store
 
@@ -291,6 +301,8 @@ def test_design_sweep_in_two_tabs_matches_the_library(page, browser, server, sho
     page.click("#des-tab-3d")
     page.wait_for_selector("#des-mesh .gtitle:has-text('Bent at')", timeout=60_000)
     page.screenshot(path=shots / "app_design.png", full_page=True)
+    # tube and both fibres, drawn by the mesh3d module the bundle registers on first use
+    assert drawn(page, "des-mesh") == ["mesh3d"] * 3
     other = page.context.new_page()
     go(other, server, "/design", "#des-sweep-summary", timeout=60_000)
     runs = {page: "0:400:50", other: "0:400:80"}
@@ -366,6 +378,7 @@ def test_drive_position_statistics_match_the_library(page, server, shots):
     page.wait_for_selector("#drv-stats .ag-row", timeout=60_000)
     page.wait_for_selector("#drv-fig-hist .gtitle", timeout=30_000)
     assert page.inner_text("#drv-msg") == ""
+    assert drawn(page, "drv-fig-hist") and set(drawn(page, "drv-fig-hist")) == {"histogram"}
     doc, _ = drive_services.simulate("position", None, None, {"repeats": 20, "noise_mm": 0.2})
     for q, k in (
         ("final position error, median (mm)", "final_error_mm_p50"),
@@ -395,6 +408,7 @@ def test_vision_measures_an_uploaded_rendered_frame(page, server, shots, tmp_pat
     page.set_input_files("#vis-frame-upload input[type=file]", str(png))
     page.wait_for_selector("#vis-overlay .main-svg")
     page.wait_for_selector("#vis-frame-name:has-text('frame45.png')", timeout=60_000)
+    assert drawn(page, "vis-overlay")[0] == "image"
     m, _ = vision_services.measure_image(png, vision_services.calibration_from_file(cam), (70, 50), 0, 20)
     d = m.to_dict()
     for q, k in (
@@ -418,6 +432,9 @@ def test_materials_page_shows_the_comparison(page, server, shots):
     page.wait_for_selector("#materials-fig2 .main-svg")
     time.sleep(0.5)  # let the figures finish their transition before the picture
     page.screenshot(path=shots / "app_materials.png", full_page=True)
+    page.click("#materials-figtabs >> text=Fig. 3")
+    page.wait_for_selector("#materials-fig3 .main-svg")
+    assert drawn(page, "materials-fig3") == ["bar"]
     c = materials_services.material_comparison(server["db"])
     shown = page.inner_text("#materials-conclusions")
     for sentence in c.conclusions:
@@ -444,6 +461,7 @@ def test_design_inverse_panel_shows_the_fem_checked_answer(page, server, shots):
     page.click("#inv-run")
     page.wait_for_selector("#inv-verdict", timeout=240_000)
     page.wait_for_selector("#inv-3d .gtitle:has-text('Chosen: NR')", timeout=30_000)
+    assert {"mesh3d", "scatter3d"} <= set(drawn(page, "inv-3d"))
     time.sleep(0.5)
     page.screenshot(path=shots / "app_design_inverse.png", full_page=True)
     doc = json.loads((server["out"] / "app" / "design.json").read_text())
