@@ -42,9 +42,58 @@ def _cell(v):
     return v
 
 
+#: a column's width from its text: pixels a character of the grid's 14 px sans-serif (Arial's and Liberation
+#: Sans' digits are 7.8 px, lower-case letters 3-8 px), the cell's padding (16 px a side) and, in the header,
+#: the filter icon
+CHAR_PX, CELL_PAD_PX, HEADER_ICONS_PX = 7.8, 34, 32
+MIN_WIDTH_PX, MAX_WIDTH_PX = 70, 900
+#: header height of one line of text, and each further line of a wrapped header
+HEADER_PX, HEADER_LINE_PX = 34, 17
+
+
+def shown_text(v, digits: int) -> str:
+    """``v`` as the tables show it: assets/app.js ``heaSig`` (``digits`` significant digits) in Python."""
+    if v is None or v == "":
+        return ""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return str(v)
+    if float(v).is_integer() and abs(v) < 1e9:
+        return str(int(v))
+    if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e6):
+        m, e = f"{v:.{digits - 1}e}".split("e")
+        return f"{m.rstrip('0').rstrip('.')}e{int(e):+d}"
+    return f"{float(f'{v:.{digits}g}'):g}" if abs(v) < 1e16 else str(v)
+
+
+def column_width(header: str, texts) -> int:
+    """Pixels of a column that fits its longest shown value and its header's longest word (headers wrap).
+
+    Computed here rather than by AG Grid's ``autoSize``, which measured every column's cells in the page
+    and then re-measured every header's height: the longest main-thread task of a cold load (0.2-0.9 s a
+    page with tables, perf/RESULTS.md, "cold page loads").
+    """
+    cells = max((len(t) for t in texts), default=0) * CHAR_PX + CELL_PAD_PX
+    head = max((len(w) for w in str(header).split()), default=0) * CHAR_PX + CELL_PAD_PX + HEADER_ICONS_PX
+    return int(min(max(cells, head, MIN_WIDTH_PX), MAX_WIDTH_PX))
+
+
+def header_lines(header: str, width: int) -> int:
+    """Lines of ``header`` wrapped at word boundaries in a column ``width`` pixels wide (AG Grid's
+    ``wrapHeaderText``); the grid's header height follows from it instead of being measured in the page."""
+    room = max(1, int((width - CELL_PAD_PX - HEADER_ICONS_PX) // CHAR_PX))
+    lines, used = 1, 0
+    for w in str(header).split():
+        if used and used + 1 + len(w) > room:
+            lines, used = lines + 1, len(w)
+        else:
+            used += len(w) + (1 if used else 0)
+    return lines
+
+
 def table(id_: str, df, page_size: int = 12, digits: int = 4, **kw):
     """A sortable, filterable table (AG Grid) with a "Download CSV" button; numbers shown to ``digits``
     significant digits, the CSV has the full-precision values and the same column names (units in the names).
+    Column widths come from the shown text (:func:`column_width`); the user can still resize them.
     """
     df = pd.DataFrame(df) if not isinstance(df, pd.DataFrame) else df
     data = [{str(k): _cell(v) for k, v in rec.items()} for rec in df.to_dict(orient="records")]
@@ -53,6 +102,7 @@ def table(id_: str, df, page_size: int = 12, digits: int = 4, **kw):
         col = {
             "field": str(c),
             "headerName": str(c),
+            "width": column_width(str(c), (shown_text(r[str(c)], digits) for r in data)),
             "useValueFormatterForExport": False,
             "valueFormatter": {"function": f"heaSig(params.value, {int(digits)})"},
         }
@@ -69,9 +119,7 @@ def table(id_: str, df, page_size: int = 12, digits: int = 4, **kw):
             "filter": True,
             "resizable": True,
             "wrapHeaderText": True,
-            "autoHeaderHeight": True,
         },
-        columnSize="autoSize",
         csvExportParams={"fileName": f"{id_.removeprefix('bench-').removeprefix('des-')}.csv"},
         dashGridOptions={
             "pagination": len(data) > page_size,
@@ -81,7 +129,8 @@ def table(id_: str, df, page_size: int = 12, digits: int = 4, **kw):
             "suppressColumnVirtualisation": True,
             "enableCellTextSelection": True,
             "rowHeight": 30,
-            "headerHeight": 34,
+            "headerHeight": HEADER_PX
+            + HEADER_LINE_PX * (max((header_lines(c["headerName"], c["width"]) for c in cols), default=1) - 1),
         },
         style={"width": "100%"},
         className="ag-theme-quartz",
