@@ -18,14 +18,12 @@ from actuator_design.geometry import FIBER_DIAMETER_M, Design, Segment
 from actuator_design.inverse import robustness, search
 from actuator_design.inverse.materials import Z95, MaterialOption, library_option, model_json_option
 from actuator_design.inverse.request import request_from_options
-from actuator_design.inverse.responses import check_supported, score
+from actuator_design.inverse.responses import score
 from actuator_design.inverse.space import MIN_WALL_M, Space, variables_of
 from actuator_design.inverse.strength import strength_margin, strength_report
 from actuator_design.inverse.targets import (
     AngleTarget,
-    ForceLimit,
     PathTarget,
-    PayloadLimit,
     Targets,
     TipTarget,
     read_path_csv,
@@ -67,18 +65,17 @@ def test_output_space_mapping_shifts_targets_by_hand():
     assert (s.tips[0].x_m, s.tips[0].y_m) == pytest.approx((0.098, 0.051))
 
 
-def test_payload_and_contact_force_over_segments_are_refused_in_one_line():
-    """Both are modelled for uniform tubes only: asked with segments in series, one error names them and the
-    option, before any search."""
-    space = Space((library_option("NR"),), segments=(1, 3))
-    for t, what in (
-        (Targets(angles=[AngleTarget(1e5, 1.0)], payload=PayloadLimit(0.01, 0.02, 1e5)), "payload"),
-        (Targets(angles=[AngleTarget(1e5, 1.0)], force=ForceLimit(0.5, 1e5, 0.3)), "contact angle"),
-    ):
-        with pytest.raises(InputError, match=f"{what}.*uniform tubes only.*--segments 1"):
-            search.run(t, space)
-    # a force held straight is modelled for segments too
-    check_supported(Targets(angles=[AngleTarget(1e5, 1.0)], force=ForceLimit(0.5, 1e5)), space)
+def test_cli_budget_defaults_follow_the_problems_kind():
+    """Without --pop-size/--generations the run takes the search's budget for its kind: segments in series or
+    a path get the larger one (the CLI's help says 60 x 80), a single uniform target the smaller."""
+    from actuator_design.inverse import run
+
+    assert run._int({}, "pop_size", 4) is None and run._int({}, "generations", 1) is None
+    t = Targets(angles=[AngleTarget(1e5, 1.0)])
+    nr = (library_option("NR"),)
+    assert search.budget(t, Space(nr, segments=(1, 2))) == (search.POP_SIZE_LARGE, search.N_GEN_LARGE) == (60, 80)
+    assert search.budget(t, Space(nr)) == (search.POP_SIZE, search.N_GEN) == (30, 30)
+    assert search.budget(t, Space(nr), pop_size=8, n_gen=2) == (8, 2)
 
 
 def test_strength_margin_by_hand_and_unknown_without_elongation():
