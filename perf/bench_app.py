@@ -256,7 +256,8 @@ def cold_loads(browser, url, loads):
 
 
 def compare_loads(browser, urls, args):
-    """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable, seconds."""
+    """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable (Playwright),
+    in page and the longest task after it (as :func:`cold_loads`), seconds."""
     layout, content = PAGES[args.page]
     for u in urls.values():  # a first visit: the other server's caches too
         pg = browser.new_page()
@@ -264,20 +265,29 @@ def compare_loads(browser, urls, args):
         pg.wait_for_selector(content, timeout=300_000)
         pg.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    times = {k: [] for k in urls}
+    times = {k: ([], [], []) for k in urls}
     for i in range(args.loads):
         for name in list(urls) if i % 2 == 0 else list(urls)[::-1]:
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            ctx.add_init_script(_WATCH % layout)
             pg = ctx.new_page()
             t = time.perf_counter()
             pg.goto(f"{urls[name]}/{args.page}", wait_until="commit")
             pg.wait_for_selector(layout, timeout=120_000)
-            times[name].append(time.perf_counter() - t)
+            times[name][0].append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
+            time.sleep(0.5)
+            v, d, _ = _after_visible(pg)
+            times[name][1].append(v)
+            times[name][2].append(d)
             ctx.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    for name, v in times.items():
-        print(f"{args.page} usable on {name}: median {statistics.median(v):.2f} s, largest {max(v):.2f} s of {len(v)}")
+    for name, (u, v, d) in times.items():
+        print(
+            f"{args.page} on {name} ({len(u)} loads), median / largest: usable {statistics.median(u):.2f} / "
+            f"{max(u):.2f} s, in page {statistics.median(v):.2f} / {max(v):.2f} s, longest task after it "
+            f"{statistics.median(d):.2f} / {max(d):.2f} s"
+        )
 
 
 if __name__ == "__main__":
