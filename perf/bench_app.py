@@ -11,8 +11,9 @@ copy of the store), in turns so both see the same machine load: the time to the 
 ``--cold``: each load of each page in a new browser context (empty HTTP cache, as a first visit or a new
 browser), after one warm-up visit of every page so the server's caches hold their results: the time to the
 page's controls ("usable", as Playwright sees them, and "in page", as the page's own code first does), the
-longest main-thread task after the controls are visible (what a click may wait for), the time to its first
-results, and the bytes transferred (compressed) and decoded.
+longest main-thread task after the controls are visible (what a click may wait for), "interactive" (the end
+of the last long task: :func:`cold_loads`), the time to its first results, and the bytes transferred
+(compressed) and decoded.
 
 Starts ``hea app --port 0`` on a new store in a temporary folder (its first start fills the store; the
 first visit of Materials fits every group, so each page is loaded once before timing) and drives Debian's
@@ -207,27 +208,32 @@ _WATCH = """(() => {
 
 
 def _after_visible(pg):
-    """(controls visible in the page, s; longest main-thread task starting after that, s; its start, s)."""
+    """(controls visible in the page; the longest main-thread task ending after that; the end of the last
+    task over 50 ms, or the visible time if later: "interactive"), seconds since the navigation started."""
     w = pg.evaluate("window.__heaLoad")
-    after = [(d, t) for t, d in w["tasks"] if t + d > w["visible"]]
-    d, t = max(after, default=(0.0, w["visible"]))
-    return w["visible"] / 1e3, d / 1e3, t / 1e3
+    after = [(d, t + d) for t, d in w["tasks"] if t + d > w["visible"]]
+    longest = max((d for d, _ in after), default=0.0)
+    interactive = max([w["visible"]] + [end for _, end in after])
+    return w["visible"] / 1e3, longest / 1e3, interactive / 1e3
 
 
 def cold_loads(browser, url, loads):
     """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds.
 
-    "usable" is when Playwright finds the controls visible (its polling of the page adds up to about half a
-    second); "in page" when the page's own code first sees them; "longest task" the longest main-thread task
-    that ends after that moment: the longest a click on the controls can wait for the browser.
+    "usable" is when Playwright finds the controls visible (its polling adds 0.1-0.5 s: an element added at
+    0.3-1.5 s to a blank page was found 0.13-0.52 s late); "in page" when the page's own code first sees them;
+    "longest task" the longest main-thread task that ends after that moment (the longest a click on the
+    controls can wait for the browser); "interactive" the end of the last task over 50 ms seen until 1 s
+    after the first results, or the "in page" time if later (Lighthouse's time to interactive, with that
+    1 s quiet window instead of 5 s): from then on a click is answered without waiting for a long task.
     """
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
     print(
-        f"{'page':10s} {'usable (controls)':>18s} {'in page':>10s} {'longest task':>13s} {'first results':>14s} "
-        f"{'transferred':>12s} {'decoded':>9s}"
+        f"{'page':10s} {'usable (controls)':>18s} {'in page':>10s} {'longest task':>13s} {'interactive':>12s} "
+        f"{'first results':>14s} {'transferred':>12s} {'decoded':>9s}"
     )
     for name, (layout, content) in PAGES.items():
-        usable, seen, longest, done, sizes = [], [], [], [], None
+        usable, seen, longest, quiet, done, sizes = [], [], [], [], [], None
         for _ in range(loads):
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
             ctx.add_init_script(_WATCH % layout)
@@ -238,10 +244,11 @@ def cold_loads(browser, url, loads):
             usable.append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
             done.append(time.perf_counter() - t)
-            time.sleep(0.5)  # the tasks right after the first results (a figure's first draw) are reported
-            v, d, _ = _after_visible(pg)
+            time.sleep(1.0)  # the tasks after the first results (a figure's first draw) are reported
+            v, d, q = _after_visible(pg)
             seen.append(v)
             longest.append(d)
+            quiet.append(q)
             sizes = pg.evaluate(_BYTES)
             ctx.close()
 
@@ -249,7 +256,7 @@ def cold_loads(browser, url, loads):
             return f"{statistics.median(v):.2f}/{max(v):.2f}"
 
         print(
-            f"{name:10s} {mm(usable):>18s} {mm(seen):>10s} {mm(longest):>13s} {mm(done):>14s} "
+            f"{name:10s} {mm(usable):>18s} {mm(seen):>10s} {mm(longest):>13s} {mm(quiet):>12s} {mm(done):>14s} "
             f"{sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB"
         )
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
@@ -257,7 +264,7 @@ def cold_loads(browser, url, loads):
 
 def compare_loads(browser, urls, args):
     """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable (Playwright),
-    in page and the longest task after it (as :func:`cold_loads`), seconds."""
+    in page, the longest task after it and interactive (as :func:`cold_loads`), seconds."""
     layout, content = PAGES[args.page]
     for u in urls.values():  # a first visit: the other server's caches too
         pg = browser.new_page()
@@ -265,7 +272,7 @@ def compare_loads(browser, urls, args):
         pg.wait_for_selector(content, timeout=300_000)
         pg.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    times = {k: ([], [], []) for k in urls}
+    times = {k: ([], [], [], []) for k in urls}
     for i in range(args.loads):
         for name in list(urls) if i % 2 == 0 else list(urls)[::-1]:
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
@@ -276,17 +283,18 @@ def compare_loads(browser, urls, args):
             pg.wait_for_selector(layout, timeout=120_000)
             times[name][0].append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
-            time.sleep(0.5)
-            v, d, _ = _after_visible(pg)
+            time.sleep(1.0)
+            v, d, q = _after_visible(pg)
             times[name][1].append(v)
             times[name][2].append(d)
+            times[name][3].append(q)
             ctx.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    for name, (u, v, d) in times.items():
+    for name, (u, v, d, q) in times.items():
         print(
             f"{args.page} on {name} ({len(u)} loads), median / largest: usable {statistics.median(u):.2f} / "
             f"{max(u):.2f} s, in page {statistics.median(v):.2f} / {max(v):.2f} s, longest task after it "
-            f"{statistics.median(d):.2f} / {max(d):.2f} s"
+            f"{statistics.median(d):.2f} / {max(d):.2f} s, interactive {statistics.median(q):.2f} / {max(q):.2f} s"
         )
 
 
