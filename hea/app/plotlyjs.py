@@ -17,6 +17,7 @@ build none and that the bundle registers each of them.
 from __future__ import annotations
 
 import hashlib
+import re
 from functools import cache
 from pathlib import Path
 
@@ -42,11 +43,14 @@ def enable(server, prefix: str = "/") -> None:
     """Serve the bundle at Dash's plotly.js address on ``server`` (Flask), under the path ``prefix``."""
     from flask import Response, request
 
-    path = prefix.rstrip("/") + "/" + DASH_PATH
+    # the plain address, or Dash's fingerprinted form of it (plotly.v4_1_1m1797943815.min.js) should a script
+    # tag name it
+    head, tail = (prefix.rstrip("/") + "/" + DASH_PATH).rsplit(".min.js", 1)
+    address = re.compile(re.escape(head) + r"(\.v[\w]+m\d+)?" + re.escape(".min.js" + tail) + "$")
 
     @server.before_request
     def _plotlyjs():
-        if request.path != path:
+        if not address.match(request.path):
             return None
         data, tag = bundle_bytes()
         if request.if_none_match.contains(tag):

@@ -67,5 +67,8 @@ def test_dash_s_plotly_address_serves_the_bundle():
     assert r.data == plotlyjs.bundle_bytes()[0]
     again = client.get("/app/" + plotlyjs.DASH_PATH, headers={"If-None-Match": r.headers["ETag"]})
     assert again.status_code == 304 and not again.data
+    fingerprinted = "/app/" + plotlyjs.DASH_PATH.replace(".min.js", ".v4_1_1m1797943815.min.js")
+    assert client.get(fingerprinted).data == r.data
     # other addresses are left to the app (here: none)
     assert client.get("/" + plotlyjs.DASH_PATH).status_code == 404
+    assert client.get("/app/" + plotlyjs.DASH_PATH + "x").status_code == 404
