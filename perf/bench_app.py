@@ -10,7 +10,10 @@ copy of the store), in turns so both see the same machine load: the time to the 
 
 ``--cold``: each load of each page in a new browser context (empty HTTP cache, as a first visit or a new
 browser), after one warm-up visit of every page so the server's caches hold their results: the time to the
-page's controls ("usable") and to its first results, and the bytes transferred (compressed) and decoded.
+page's controls ("usable", as Playwright sees them, and "in page", as the page's own code first does), the
+longest main-thread task after the controls are visible (what a click may wait for), "interactive" (the end
+of the last long task: :func:`cold_loads`), the time to its first results, and the bytes transferred
+(compressed) and decoded.
 
 Starts ``hea app --port 0`` on a new store in a temporary folder (its first start fills the store; the
 first visit of Materials fits every group, so each page is loaded once before timing) and drives Debian's
@@ -57,6 +60,7 @@ PAGES = {
     "design": ("#des-run", "#des-pareto .gtitle"),
     "drive": ("#drv-run", "#drv-fig-0 .gtitle"),
     "vision": ("#vis-measure", "#vis-measurement .ag-row"),
+    "rig": ("#rig-start", "#rig-fig-p .main-svg"),
 }
 # the default turns range written five ways: the same sweep, five cache keys
 SPELLINGS = ["0:400:20", "0.0:400:20", "0:400.0:20", "0:400:20.0", "0.0:400.0:20.0", "0:400:20.00", "0.00:400:20"]
@@ -189,16 +193,50 @@ _BYTES = (
     "['resource','navigation'].flatMap(t => performance.getEntriesByType(t))"
     ".reduce((a, e) => [a[0] + (e.transferSize || 0), a[1] + (e.decodedBodySize || 0)], [0, 0])"
 )
+# In the page from its first script on: when the controls are first visible to the page's own code (a 5 ms
+# poll, which a long task holds up as it would hold up a click) and every main-thread task over 50 ms
+# (PerformanceObserver 'longtask'), both in ms since the navigation started.
+_WATCH = """(() => {
+  const w = window.__heaLoad = {visible: null, tasks: []};
+  new PerformanceObserver(l => l.getEntries().forEach(e => w.tasks.push([e.startTime, e.duration])))
+    .observe({type: 'longtask', buffered: true});
+  (function look() {
+    const el = document.querySelector(%r);
+    if (el && el.checkVisibility()) { w.visible = performance.now(); } else { setTimeout(look, 5); }
+  })();
+})();"""
+
+
+def _after_visible(pg):
+    """(controls visible in the page; the longest main-thread task ending after that; the end of the last
+    task over 50 ms, or the visible time if later: "interactive"), seconds since the navigation started."""
+    w = pg.evaluate("window.__heaLoad")
+    after = [(d, t + d) for t, d in w["tasks"] if t + d > w["visible"]]
+    longest = max((d for d, _ in after), default=0.0)
+    interactive = max([w["visible"]] + [end for _, end in after])
+    return w["visible"] / 1e3, longest / 1e3, interactive / 1e3
 
 
 def cold_loads(browser, url, loads):
-    """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds."""
+    """Every page loaded ``loads`` times, each in a new context (empty cache): median / largest seconds.
+
+    "usable" is when Playwright finds the controls visible (its polling adds 0.1-0.5 s: an element added at
+    0.3-1.5 s to a blank page was found 0.13-0.52 s late); "in page" when the page's own code first sees them;
+    "longest task" the longest main-thread task that ends after that moment (the longest a click on the
+    controls can wait for the browser); "interactive" the end of the last task over 50 ms seen until 1 s
+    after the first results, or the "in page" time if later (Lighthouse's time to interactive, with that
+    1 s quiet window instead of 5 s): from then on a click is answered without waiting for a long task.
+    """
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    print(f"{'page':10s} {'usable (controls)':>18s} {'first results':>14s} {'transferred':>12s} {'decoded':>9s}")
+    print(
+        f"{'page':10s} {'usable (controls)':>18s} {'in page':>10s} {'longest task':>13s} {'interactive':>12s} "
+        f"{'first results':>14s} {'transferred':>12s} {'decoded':>9s}"
+    )
     for name, (layout, content) in PAGES.items():
-        usable, done, sizes = [], [], None
+        usable, seen, longest, quiet, done, sizes = [], [], [], [], [], None
         for _ in range(loads):
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            ctx.add_init_script(_WATCH % layout)
             pg = ctx.new_page()
             t = time.perf_counter()
             pg.goto(f"{url}/{name}", wait_until="commit")
@@ -206,18 +244,27 @@ def cold_loads(browser, url, loads):
             usable.append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
             done.append(time.perf_counter() - t)
+            time.sleep(1.0)  # the tasks after the first results (a figure's first draw) are reported
+            v, d, q = _after_visible(pg)
+            seen.append(v)
+            longest.append(d)
+            quiet.append(q)
             sizes = pg.evaluate(_BYTES)
             ctx.close()
 
         def mm(v):
             return f"{statistics.median(v):.2f}/{max(v):.2f}"
 
-        print(f"{name:10s} {mm(usable):>18s} {mm(done):>14s} {sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB")
+        print(
+            f"{name:10s} {mm(usable):>18s} {mm(seen):>10s} {mm(longest):>13s} {mm(quiet):>12s} {mm(done):>14s} "
+            f"{sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB"
+        )
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
 
 
 def compare_loads(browser, urls, args):
-    """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable, seconds."""
+    """Cold loads of ``args.page`` on each server in turn (the order swapped every round): usable (Playwright),
+    in page, the longest task after it and interactive (as :func:`cold_loads`), seconds."""
     layout, content = PAGES[args.page]
     for u in urls.values():  # a first visit: the other server's caches too
         pg = browser.new_page()
@@ -225,20 +272,30 @@ def compare_loads(browser, urls, args):
         pg.wait_for_selector(content, timeout=300_000)
         pg.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    times = {k: [] for k in urls}
+    times = {k: ([], [], [], []) for k in urls}
     for i in range(args.loads):
         for name in list(urls) if i % 2 == 0 else list(urls)[::-1]:
             ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+            ctx.add_init_script(_WATCH % layout)
             pg = ctx.new_page()
             t = time.perf_counter()
             pg.goto(f"{urls[name]}/{args.page}", wait_until="commit")
             pg.wait_for_selector(layout, timeout=120_000)
-            times[name].append(time.perf_counter() - t)
+            times[name][0].append(time.perf_counter() - t)
             pg.wait_for_selector(content, timeout=120_000)
+            time.sleep(1.0)
+            v, d, q = _after_visible(pg)
+            times[name][1].append(v)
+            times[name][2].append(d)
+            times[name][3].append(q)
             ctx.close()
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
-    for name, v in times.items():
-        print(f"{args.page} usable on {name}: median {statistics.median(v):.2f} s, largest {max(v):.2f} s of {len(v)}")
+    for name, (u, v, d, q) in times.items():
+        print(
+            f"{args.page} on {name} ({len(u)} loads), median / largest: usable {statistics.median(u):.2f} / "
+            f"{max(u):.2f} s, in page {statistics.median(v):.2f} / {max(v):.2f} s, longest task after it "
+            f"{statistics.median(d):.2f} / {max(d):.2f} s, interactive {statistics.median(q):.2f} / {max(q):.2f} s"
+        )
 
 
 if __name__ == "__main__":
