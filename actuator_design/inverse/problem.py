@@ -69,11 +69,12 @@ class InverseProblem(ElementwiseProblem):
         n_obj = 1 if targets.objective == "none" else 2
         super().__init__(vars=variables(space), n_obj=n_obj, n_ieq_constr=1, **kw)
 
-    def score_of(self, x: dict):
-        """``(design, option, score)`` of one variable dict; score None where the model cannot say."""
+    def score_of(self, x: dict, costly: bool = True):
+        """``(design, option, score)`` of one variable dict; score None where the model cannot say.
+        ``costly=False`` leaves the elastica's limits out (:func:`~.responses.score`)."""
         try:
             design, opt = self.space.design(x)
-            sc = score(design, self.targets, self.space, opt, pressures=self.pressures)
+            sc = score(design, self.targets, self.space, opt, pressures=self.pressures, costly=costly)
         except HEAError:
             return None, None, None
         return design, opt, sc

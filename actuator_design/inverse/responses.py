@@ -81,8 +81,9 @@ def pressures_of(targets) -> np.ndarray:
     return np.unique(p)
 
 
-def score(design, targets, space=None, option=None, model=None, pressures=None) -> Score:
-    """Score ``design`` (its material model, or ``model``) against ``targets`` (module docstring)."""
+def score(design, targets, space=None, option=None, model=None, pressures=None, costly=True) -> Score:
+    """Score ``design`` (its material model, or ``model``) against ``targets`` (module docstring).
+    ``costly=False`` leaves the elastica's limits out (None) whatever the errors (the polish's inner loop)."""
     model = design.model() if model is None else model
     p = pressures_of(targets) if pressures is None else pressures
     # a uniform tube's force comes with the responses; a segmented one's is an elastica solve, asked below
@@ -110,7 +111,7 @@ def score(design, targets, space=None, option=None, model=None, pressures=None) 
     force = None
     # the elastica's limits (a segmented tube's force, any payload) cost 10-100 times the rest: a design
     # missing a target by more than LAZY_ERRORS tolerances cannot be met, so they are left out for it
-    lazy = bool(errors) and not (np.all(np.isfinite(errors)) and max(errors) <= LAZY_ERRORS)
+    lazy = not costly or (bool(errors) and not (np.all(np.isfinite(errors)) and max(errors) <= LAZY_ERRORS))
     if targets.force is not None and lazy and not design.uniform:
         limits["force"] = None
     elif targets.force is not None:

@@ -11,7 +11,9 @@ scipy polish of the continuous variables of the best designs.
    mismatch; one design per (material, segment kinds, turns, wall, radius).
 3. Polish: the mismatch of each kept candidate minimised over its continuous variables (length and the
    segment weights; material, turns and grid values fixed) by scipy's bounded Powell method (Powell 1964),
-   a penalty ``1e3 max(0, G)^2`` keeping the limits.
+   a penalty ``1e3 max(0, G)^2`` keeping the limits. The elastica's limits (a segmented tube's force, a
+   payload) are left out of the inner loop and checked on the polished design: if it breaks a limit the
+   candidate held, the candidate is kept unpolished.
 
 The random seed is a parameter (default 1): the same seed gives the same answer.
 """
@@ -112,7 +114,7 @@ def polish(problem: InverseProblem, cand: Candidate, maxiter: int = 200) -> Cand
     def fun(v):
         x = dict(cand.x)
         x.update({n: float(val) for n, val in zip(names, v)})
-        design, opt, sc = problem.score_of(x)
+        design, opt, sc = problem.score_of(x, costly=False)
         if sc is None:
             return 1e12
         val = sc.mismatch + 1e3 * max(sc.constraint(), 0.0) ** 2
@@ -125,7 +127,9 @@ def polish(problem: InverseProblem, cand: Candidate, maxiter: int = 200) -> Cand
     scipy_minimize(fun, x0, method="Powell", bounds=bounds, options={"maxiter": maxiter, "xtol": 1e-6, "ftol": 1e-10})
     if best["r"] is None:
         return cand
-    design, opt, sc = best["r"]
+    design, opt, sc = problem.score_of(best["x"])  # with every limit
+    if sc is None or sc.constraint() > max(cand.score.constraint(), 0.0):
+        return cand
     return Candidate(best["x"], design, opt, sc, objectives(sc, problem.targets))
 
 
