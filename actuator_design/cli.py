@@ -954,6 +954,11 @@ strength and space bounds (actuator_design.inverse.targets). Flags replace the f
     a("--path", default=None, help="tip path CSV: pressure_kPa, tip_x_mm, tip_y_mm")
     a("--min-force-N", default=None, help="blocked force at least this (N)")
     a("--force-at-kPa", default=None, help="pressure of --min-force-N (kPa; default the largest --at-kPa)")
+    a(
+        "--force-angle-deg",
+        default=None,
+        help="tip angle at which the load cell of --min-force-N is met (deg; default 0: the tube held straight)",
+    )
     a("--max-volume-ml", default=None, help="fill volume at the operating pressure at most this (ml)")
     a("--operating-pressure-kPa", default=None, help="where the volume is taken (kPa; default the top target)")
     a("--max-pressure-kPa", default=None, help="working pressure limit (kPa; default the top target pressure)")
@@ -1037,7 +1042,7 @@ def cmd_inverse(args) -> int:
 
 _INVERSE_OPTIONS = (
     "targets", "target_angle_deg", "at_kPa", "tip_mm", "tip_at_kPa", "path", "min_force_N", "force_at_kPa",
-    "max_volume_ml", "operating_pressure_kPa", "max_pressure_kPa", "payload_g", "payload_height_mm",
+    "force_angle_deg", "max_volume_ml", "operating_pressure_kPa", "max_pressure_kPa", "payload_g", "payload_height_mm",
     "payload_at_kPa", "strength_fraction", "objective", "segments", "materials", "fits", "model_json", "turns",
     "wall_mm", "r_in_mm", "length_mm", "pop_size", "generations", "seed", "samples", "fem_check", "fem_mesh",
     "fem_rounds",

@@ -70,6 +70,7 @@ def request_from_options(
     path=None,
     min_force_N=None,
     force_at_kPa=None,
+    force_angle_deg=None,
     max_volume_ml=None,
     operating_pressure_kPa=None,
     max_pressure_kPa=None,
@@ -118,7 +119,12 @@ def request_from_options(
                 raise InputError("--min-force-N needs --force-at-kPa (or an --at-kPa to take it from)")
             pf = max(top) / 1e3
         pf = number_list(pf, "--force-at-kPa", "kPa", above=0.0)[0]
-        kw["force"] = ForceLimit(f, pf * 1e3)
+        th = 0.0 if force_angle_deg is None else number_list(force_angle_deg, "--force-angle-deg", "deg")[0]
+        if not 0.0 <= th < 180.0:
+            raise InputError(f"--force-angle-deg {force_angle_deg!r}: expected 0 <= angle < 180 deg")
+        kw["force"] = ForceLimit(f, pf * 1e3, math.radians(th))
+    elif force_angle_deg is not None:
+        raise InputError("--force-angle-deg needs --min-force-N (the force the load cell must take)")
     if payload_g is not None:
         if payload_height_mm is None or payload_at_kPa is None:
             raise InputError("--payload-g needs --payload-height-mm and --payload-at-kPa")

@@ -260,6 +260,12 @@ def test_cli_bad_input_is_one_line(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--at-kPa" in err[0]
     assert main(["design", "inverse", "--target-angle-deg", "90", "--at-kPa", "300", "--out", "x.csv"]) == 2
+    capsys.readouterr()
+    base = ["design", "inverse", "--target-angle-deg", "90", "--at-kPa", "300", "--out", "x.json"]
+    assert main(base + ["--force-angle-deg", "20"]) == 2  # an angle without a force
+    assert main(base + ["--min-force-N", "1", "--force-angle-deg", "200"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("--force-angle-deg" in e for e in err)
 
 
 def test_bench_fits_give_a_material_beside_the_library_one(tmp_path):

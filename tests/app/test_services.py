@@ -209,6 +209,11 @@ def test_inverse_panel_matches_cli_on_a_small_problem(tmp_path, capsys):
     form = {
         "target_angle_deg": "30",
         "at_kPa": "100",
+        "min_force_N": "0.05",
+        "force_angle_deg": "10",
+        "payload_g": "2",
+        "payload_height_mm": "0",
+        "payload_at_kPa": "100",
         "materials": ["NR"],
         "fem_check": 0,
         "length_mm": "80:120",
@@ -219,6 +224,8 @@ def test_inverse_panel_matches_cli_on_a_small_problem(tmp_path, capsys):
         "samples": 8,
     }
     argv = ["design", "inverse", "--target-angle-deg", "30", "--at-kPa", "100", "--materials", "NR"]
+    argv += ["--min-force-N", "0.05", "--force-angle-deg", "10"]
+    argv += ["--payload-g", "2", "--payload-height-mm", "0", "--payload-at-kPa", "100"]
     argv += ["--fem-check", "0", "--length-mm", "80:120", "--wall-mm", "3:3", "--r-in-mm", "4.5:4.5"]
     argv += ["--pop-size", "8", "--generations", "4", "--samples", "8"]
     rc, cli, _ = cli_json(capsys, *argv, "--out", str(tmp_path / "cli.json"), "--json")
@@ -229,6 +236,8 @@ def test_inverse_panel_matches_cli_on_a_small_problem(tmp_path, capsys):
         doc["search"] = drop(doc["search"], {"search_s", "robustness_s", "total_s"})
     assert app == cli
     assert cli["chosen"]["model"]["met"] and cli["chosen"]["fem"] is None
+    # the load cell's angle and the payload reached the targets, from the form as from the flags
+    assert cli["targets"]["min_force"]["angle_deg"] == pytest.approx(10.0) and cli["targets"]["payload"]["mass_g"] == 2
     mine, theirs = (json.loads((tmp_path / f).read_text()) for f in ("app.json", "cli.json"))
     assert mine["design"] == theirs["design"] and mine["tables"] == theirs["tables"]
 

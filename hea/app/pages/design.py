@@ -601,7 +601,11 @@ INVERSE_DEFAULTS = {
     "angle": "90",
     "at": "300",
     "force": "1",
+    "force_angle": "0",
     "volume": "5",
+    "payload": "",
+    "payload_height": "",
+    "payload_at": "",
     "segments": "1",
     "materials": ["TPE", "NR", "PDMS"],
     "fem": 2,
@@ -628,6 +632,12 @@ def _inverse_section(names):
                 ui.field("target angle", ui.text_input("inv-angle", d["angle"], width=80), "deg", hint="list"),
                 ui.field("at", ui.text_input("inv-at", d["at"], width=80), "kPa", hint="one a target"),
                 ui.field("blocked force at least", ui.text_input("inv-force", d["force"], width=70), "N"),
+                ui.field(
+                    "load cell met at",
+                    ui.text_input("inv-force-angle", d["force_angle"], width=60),
+                    "deg",
+                    hint="0: held straight",
+                ),
                 ui.field("fill volume at most", ui.text_input("inv-volume", d["volume"], width=70), "ml"),
                 ui.field(
                     "segments",
@@ -636,6 +646,19 @@ def _inverse_section(names):
                 ui.field("length bounds", ui.text_input("inv-length", d["length"], width=90), "mm"),
                 ui.field("wall bounds", ui.text_input("inv-wall", d["wall"], width=80), "mm", hint=">= 1.5"),
                 ui.field("inner radius bounds", ui.text_input("inv-rin", d["r_in"], width=80), "mm"),
+            ],
+            className="row",
+        ),
+        html.Div(
+            [
+                ui.field(
+                    "payload to lift (optional)",
+                    ui.text_input("inv-payload", d["payload"], width=70),
+                    "g",
+                    hint="the elastica, with self-weight",
+                ),
+                ui.field("to a tip height of", ui.text_input("inv-payload-h", d["payload_height"], width=70), "mm"),
+                ui.field("at", ui.text_input("inv-payload-at", d["payload_at"], width=70), "kPa"),
             ],
             className="row",
         ),
@@ -689,7 +712,11 @@ def _register_inverse(app, state):
         State("inv-angle", "value"),
         State("inv-at", "value"),
         State("inv-force", "value"),
+        State("inv-force-angle", "value"),
         State("inv-volume", "value"),
+        State("inv-payload", "value"),
+        State("inv-payload-h", "value"),
+        State("inv-payload-at", "value"),
         State("inv-segments", "value"),
         State("inv-length", "value"),
         State("inv-wall", "value"),
@@ -701,14 +728,22 @@ def _register_inverse(app, state):
         State("inv-mesh", "value"),
         prevent_initial_call=True,
     )
-    def _run(_n, angle, at, force, volume, segments, length, wall, r_in, materials, fits, path, fem, mesh):
+    def _run(
+        _n, angle, at, force, force_angle, volume, payload, payload_h, payload_at, segments, length, wall, r_in,
+        materials, fits, path, fem, mesh,
+    ):  # fmt: skip
         if not materials:
             return no_update, True, "error: choose at least one material"
         opts = {
             "target_angle_deg": angle or None,
             "at_kPa": at or None,
             "min_force_N": force or None,
+            # a contact angle only with a force (0, the default, is the straight stop either way)
+            "force_angle_deg": (force_angle or None) if force else None,
             "max_volume_ml": volume or None,
+            "payload_g": payload or None,
+            "payload_height_mm": payload_h or None,
+            "payload_at_kPa": payload_at or None,
             "segments": segments,
             "length_mm": length or None,
             "wall_mm": wall or None,
