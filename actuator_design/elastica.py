@@ -236,8 +236,8 @@ def _pieces(design, model, p, self_weight, fem_correction=True):
             # the segment's pitch on the whole tube (as free_segments), its angle less the fibre's end zones
             n_eq = seg.fiber_turns * L / seg.length_m
             tab, Mp = _tables(uniform, model, p, n_eq, fem_correction)
-            _, calibrated = curvature_factor(uniform, n_eq, p, model, fem_correction)
-            keep = 1.0 - lost_length(design, i, p / model.mu0, calibrated) / seg.length_m
+            # the calibration applies to the whole tube's section, so to every bending segment alike
+            keep = 1.0 - lost_length(design, i, p / model.mu0, fs.calibrated) / seg.length_m
             law = _RowTables(tab.K * keep[:, None], tab.M)
             out.append(_Piece(law, Mp, length, n, rho, beyond))
         else:

@@ -8,9 +8,10 @@ planar elastica of :mod:`actuator_design.elastica` along its pieces (segments), 
 
 with fixed-step classical RK4 (n_i steps over the piece's current length l_i). A piece's law is either the
 tabulated wall law (``kind`` 0: kappa interpolated linearly in a strictly increasing table of M - M_lo per
-row, the argument clamped to the table's ends, as :class:`actuator_design.elastica._RowTables`) or the linear
-law ``kappa = M / B`` (``kind`` 1, an extending segment). Self-contained (no other module's compiled code),
-so numba's own cache is safe here.
+row, the argument clamped to the table's ends, as :class:`actuator_design.elastica._RowTables`:
+:func:`hea_core.interp_kernel.interp_held`) or the linear law ``kappa = M / B`` (``kind`` 1, an extending
+segment). It inlines that compiled lookup, so its cache is stamped by hea_core's sources too
+(:mod:`hea_core.numbacache`).
 """
 
 from __future__ import annotations
@@ -18,29 +19,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hea_core.interp_kernel import interp_held
+from hea_core.numbacache import dependency_cache
 
-@njit(cache=True, inline="always")
+#: cached on disk, stamped by every source file of hea_core (hea_core.numbacache)
+CACHE = dependency_cache(__name__, ("hea_core",))
+
+
+@njit(cache=CACHE, inline="always")
 def _kappa(kind, Mq, tab_M, tab_K, lo, B):
     if kind == 1:
         return Mq / B
-    q = Mq - lo
-    n = tab_M.size
-    if q <= tab_M[0]:
-        return tab_K[0]
-    if q >= tab_M[n - 1]:
-        return tab_K[n - 1]
-    a, b = 0, n - 1
-    while b - a > 1:
-        c = (a + b) >> 1
-        if tab_M[c] <= q:
-            a = c
-        else:
-            b = c
-    w = (q - tab_M[a]) / (tab_M[b] - tab_M[a])
-    return tab_K[a] + w * (tab_K[b] - tab_K[a])
+    return interp_held(Mq - lo, tab_M, tab_K)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def march(m0, m_tip, g, kinds, tab_M, tab_K, lo, B, Mp, length, steps, rho, beyond, keep):
     """RK4 over the pieces for every row and candidate (module docstring).
 

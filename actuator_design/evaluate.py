@@ -118,8 +118,10 @@ def evaluate(design, pressure_Pa, model=None, fem_correction=True, force=True) -
     angles, lengths = fs.angle_rad, fs.length_m
     x, y, th = pose_from_segments(lengths, angles)
     dV = np.sum(fs.volume_m3, axis=0)
-    if fs.moment_Nm is None or not force:
-        force_N = np.zeros(p.shape) if fs.moment_Nm is None else None
+    if fs.moment_Nm is None:  # no bending segment: no tip pushed sideways
+        force_N = np.zeros(p.shape)
+    elif not force:
+        force_N = None
     elif design.uniform:
         force_N = fs.moment_Nm / design.length_m
     else:

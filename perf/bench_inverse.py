@@ -100,8 +100,18 @@ def _path_target(mesh, cache):
     )
 
 
-def part_speed(args, out):
+def _timed_search(targets, space):
+    """The search and the candidates' probabilities, timed: ``(candidates, stats, cpu_s, wall_s)``."""
     from actuator_design.inverse import robustness, search
+
+    c0, w0 = time.process_time(), time.perf_counter()
+    cands, _, st = search.run(targets, space, seed=1)
+    for c in cands:
+        c.robustness = robustness.probabilities(c.design, c.option, targets, space)
+    return cands, st, time.process_time() - c0, time.perf_counter() - w0
+
+
+def part_speed(args, out):
     from actuator_design.inverse.request import materials_from, request_from_options
     from actuator_design.inverse.space import Space
     from actuator_design.inverse.targets import Targets
@@ -110,13 +120,10 @@ def part_speed(args, out):
     res = {}
     t, s = request_from_options(target_angle_deg="90", at_kPa="300", min_force_N="1", max_volume_ml="5")
     for label, (targets, space) in {"single": (t, s)}.items():
-        c0, w0 = time.process_time(), time.perf_counter()
-        cands, _, st = search.run(targets, space, seed=1)
-        for c in cands:
-            c.robustness = robustness.probabilities(c.design, c.option, targets, space)
+        cands, st, cpu, wall = _timed_search(targets, space)
         res[label] = {
-            "cpu_s": time.process_time() - c0,
-            "wall_s": time.perf_counter() - w0,
+            "cpu_s": cpu,
+            "wall_s": wall,
             "evaluations": st["evaluations"],
             "met": cands[0].score.met,
         }
@@ -126,13 +133,10 @@ def part_speed(args, out):
     _pin()
     tp = Targets(path=path)
     sp = Space(tuple(materials_from(["NR", "PDMS", "TPE"])), segments=(1, 3))
-    c0, w0 = time.process_time(), time.perf_counter()
-    cands, _, st = search.run(tp, sp, seed=1)
-    for c in cands:
-        c.robustness = robustness.probabilities(c.design, c.option, tp, sp)
+    cands, st, cpu, wall = _timed_search(tp, sp)
     res["trajectory"] = {
-        "cpu_s": time.process_time() - c0,
-        "wall_s": time.perf_counter() - w0,
+        "cpu_s": cpu,
+        "wall_s": wall,
         "evaluations": st["evaluations"],
         "model_rms_mm": float(cands[0].score.errors[0]),
         "segments": [(g.kind, g.length_m * 1e3, g.fiber_turns) for g in cands[0].design.segments],
@@ -408,7 +412,6 @@ def part_loads(args, out):
     from actuator_design.elastica import stop_force
     from actuator_design.fem import sweep
     from actuator_design.force import blocked_force
-    from actuator_design.inverse import robustness, search
     from actuator_design.inverse.request import materials_from
     from actuator_design.inverse.space import Space
     from actuator_design.inverse.targets import AngleTarget, ForceLimit, PayloadLimit, Targets
@@ -421,13 +424,10 @@ def part_loads(args, out):
     )
     sp = Space(tuple(materials_from(["NR"])), segments=(1, 2))
     _pin()
-    c0, w0 = time.process_time(), time.perf_counter()
-    cands, _, st = search.run(t, sp, seed=1)
-    for c in cands:
-        c.robustness = robustness.probabilities(c.design, c.option, t, sp)
+    cands, st, cpu, wall = _timed_search(t, sp)
     res["speed"] = {
-        "cpu_s": time.process_time() - c0,
-        "wall_s": time.perf_counter() - w0,
+        "cpu_s": cpu,
+        "wall_s": wall,
         "evaluations": st["evaluations"],
         "pop_size": st["pop_size"],
         "n_gen": st["n_gen"],

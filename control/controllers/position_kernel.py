@@ -28,29 +28,11 @@ from control.laws.switching import switching_law
 from control.models.hysteresis import effective_pressure
 from control.plant.loop import L_SIZE, X, log_row, plant_steps
 from control.plant.params import P
+from hea_core.interp_kernel import interp_held
 from hea_core.numbacache import dependency_cache
 
 #: cached on disk, stamped by every source file of control and hea_core (hea_core.numbacache)
 CACHE = dependency_cache(__name__, ("control", "hea_core"))
-
-
-@njit(cache=CACHE, inline="always")
-def _tip_y(p, tip_p, tip_y):
-    """The tip map, as ``numpy.interp`` evaluates it (linear, held at the ends), without numba's costly
-    compile of ``np.interp``."""
-    n = tip_p.shape[0]
-    if p <= tip_p[0]:
-        return tip_y[0]
-    if p >= tip_p[n - 1]:
-        return tip_y[n - 1]
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if tip_p[mid] <= p:
-            lo = mid
-        else:
-            hi = mid
-    return tip_y[lo] + (tip_y[hi] - tip_y[lo]) * (p - tip_p[lo]) / (tip_p[hi] - tip_p[lo])
 
 
 @njit(cache=CACHE)
@@ -75,7 +57,7 @@ def switching_loop(
     for k in range(n_ticks):
         if fi < nf and frames[fi] == k:
             q_arrival[q_tail] = k + delay
-            q_z[q_tail] = _tip_y(p_eff, tip_p, tip_y) + noise[fi]
+            q_z[q_tail] = interp_held(p_eff, tip_p, tip_y) + noise[fi]
             q_tail += 1
             fi += 1
         if k % period == 0:
