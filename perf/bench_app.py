@@ -235,22 +235,12 @@ def cold_loads(browser, url, loads):
     for name, (layout, content) in PAGES.items():
         usable, seen, longest, quiet, done, sizes = [], [], [], [], [], None
         for _ in range(loads):
-            ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
-            ctx.add_init_script(_WATCH % layout)
-            pg = ctx.new_page()
-            t = time.perf_counter()
-            pg.goto(f"{url}/{name}", wait_until="commit")
-            pg.wait_for_selector(layout, timeout=120_000)
-            usable.append(time.perf_counter() - t)
-            pg.wait_for_selector(content, timeout=120_000)
-            done.append(time.perf_counter() - t)
-            time.sleep(1.0)  # the tasks after the first results (a figure's first draw) are reported
-            v, d, q = _after_visible(pg)
+            u, f, v, d, q, sizes = _cold_load(browser, f"{url}/{name}", layout, content)
+            usable.append(u)
+            done.append(f)
             seen.append(v)
             longest.append(d)
             quiet.append(q)
-            sizes = pg.evaluate(_BYTES)
-            ctx.close()
 
         def mm(v):
             return f"{statistics.median(v):.2f}/{max(v):.2f}"
@@ -260,6 +250,25 @@ def cold_loads(browser, url, loads):
             f"{sizes[0] / 1e6:9.2f} MB {sizes[1] / 1e6:6.2f} MB"
         )
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
+
+
+def _cold_load(browser, page_url, layout, content):
+    """One load of ``page_url`` in a new browser context (empty cache): ``(usable, first results, in page,
+    longest task after, interactive, (transferred, decoded bytes))``, seconds (:func:`cold_loads`)."""
+    ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+    ctx.add_init_script(_WATCH % layout)
+    pg = ctx.new_page()
+    t = time.perf_counter()
+    pg.goto(page_url, wait_until="commit")
+    pg.wait_for_selector(layout, timeout=120_000)
+    usable = time.perf_counter() - t
+    pg.wait_for_selector(content, timeout=120_000)
+    done = time.perf_counter() - t
+    time.sleep(1.0)  # the tasks after the first results (a figure's first draw) are reported
+    v, d, q = _after_visible(pg)
+    sizes = pg.evaluate(_BYTES)
+    ctx.close()
+    return usable, done, v, d, q, sizes
 
 
 def compare_loads(browser, urls, args):
@@ -275,20 +284,9 @@ def compare_loads(browser, urls, args):
     times = {k: ([], [], [], []) for k in urls}
     for i in range(args.loads):
         for name in list(urls) if i % 2 == 0 else list(urls)[::-1]:
-            ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
-            ctx.add_init_script(_WATCH % layout)
-            pg = ctx.new_page()
-            t = time.perf_counter()
-            pg.goto(f"{urls[name]}/{args.page}", wait_until="commit")
-            pg.wait_for_selector(layout, timeout=120_000)
-            times[name][0].append(time.perf_counter() - t)
-            pg.wait_for_selector(content, timeout=120_000)
-            time.sleep(1.0)
-            v, d, q = _after_visible(pg)
-            times[name][1].append(v)
-            times[name][2].append(d)
-            times[name][3].append(q)
-            ctx.close()
+            u, _f, v, d, q, _sizes = _cold_load(browser, f"{urls[name]}/{args.page}", layout, content)
+            for col, val in zip(times[name], (u, v, d, q)):
+                col.append(val)
     print(f"load average: {' '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores)")
     for name, (u, v, d, q) in times.items():
         print(
